@@ -1,0 +1,136 @@
+//! Directional concept belief of HI-TD3 (appendix, HI-TD3 EMA equation):
+//! `b_k <- normalise((1 - eta) b_k + eta g_hat)`, with `g_hat` the normalised
+//! action-gradient `grad_a min(Q1, Q2)` (DESIGN 3.8 normalises `g`; the paper's
+//! equation uses the raw gradient, available with `normalise_gradient = false`).
+//!
+//! `b_k` starts at 0; the first update sets it to `g_hat`. A zero gradient
+//! leaves `b_k` unchanged, and so does an update whose sum is exactly zero
+//! (a gradient exactly opposite to the belief with `eta = 1/2`), so `b_k` is
+//! always either 0 or a unit vector.
+
+use super::{check_index, check_len, check_size, remap_rows, BeliefError};
+use crate::fusion::directional::norm;
+use serde::{Deserialize, Serialize};
+
+/// Per-concept unit direction.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DirectionalBelief {
+    n_concepts: usize,
+    dim: usize,
+    eta: f32,
+    normalise_gradient: bool,
+    dirs: Vec<f32>,
+}
+
+impl DirectionalBelief {
+    /// Zero directions for `n_concepts` concepts of dimension `dim`, EMA rate `eta` in (0, 1].
+    pub fn new(n_concepts: usize, dim: usize, eta: f32) -> Result<Self, BeliefError> {
+        check_size("n_concepts", n_concepts)?;
+        check_size("action_dim", dim)?;
+        if !(eta > 0.0 && eta <= 1.0) {
+            return Err(BeliefError::OutOfRange {
+                name: "eta",
+                value: f64::from(eta),
+                range: "(0, 1]",
+            });
+        }
+        Ok(Self {
+            n_concepts,
+            dim,
+            eta,
+            normalise_gradient: true,
+            dirs: vec![0.0; n_concepts * dim],
+        })
+    }
+
+    /// Use the raw gradient in the EMA (the paper's equation) instead of the normalised one.
+    #[must_use]
+    pub fn with_raw_gradient(mut self) -> Self {
+        self.normalise_gradient = false;
+        self
+    }
+
+    /// Number of concepts.
+    pub fn n_concepts(&self) -> usize {
+        self.n_concepts
+    }
+
+    /// Action dimension.
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+
+    /// The direction of concept `k` (zero until its first update).
+    pub fn direction(&self, k: usize) -> &[f32] {
+        &self.dirs[k * self.dim..(k + 1) * self.dim]
+    }
+
+    /// One EMA step of concept `k` towards the gradient `g`.
+    pub fn update(&mut self, k: usize, g: &[f32]) -> Result<(), BeliefError> {
+        check_index("concept", k, self.n_concepts)?;
+        check_len("g", g.len(), self.dim)?;
+        let gn = norm(g);
+        if !(gn > 0.0 && gn.is_finite()) {
+            return Ok(());
+        }
+        let scale = if self.normalise_gradient { 1.0 / gn } else { 1.0 };
+        let d = self.dim;
+        let row = &mut self.dirs[k * d..(k + 1) * d];
+        let fresh = row.iter().all(|&x| x == 0.0);
+        let mut next = [0.0f32; 32];
+        let mut heap;
+        let buf: &mut [f32] = if d <= 32 {
+            &mut next[..d]
+        } else {
+            heap = vec![0.0f32; d];
+            &mut heap
+        };
+        for ((o, &b), &gi) in buf.iter_mut().zip(row.iter()).zip(g) {
+            *o = if fresh {
+                gi * scale
+            } else {
+                (1.0 - self.eta) * b + self.eta * gi * scale
+            };
+        }
+        let n = norm(buf);
+        if n > 0.0 && n.is_finite() {
+            for (r, &o) in row.iter_mut().zip(buf.iter()) {
+                *r = o / n;
+            }
+        }
+        Ok(())
+    }
+
+    /// The belief carried to a refitted concept map (see `concept::ConceptRemap`).
+    pub fn remap(&self, new_to_old: &[usize]) -> Result<Self, BeliefError> {
+        check_size("new_to_old length", new_to_old.len())?;
+        Ok(Self {
+            n_concepts: new_to_old.len(),
+            dirs: remap_rows(&self.dirs, self.dim, new_to_old)?,
+            ..self.clone()
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn first_update_sets_the_normalised_gradient_then_ema() {
+        let mut b = DirectionalBelief::new(1, 2, 0.5).unwrap();
+        b.update(0, &[0.0, 0.0]).unwrap();
+        assert_eq!(b.direction(0), &[0.0, 0.0]);
+        b.update(0, &[3.0, 0.0]).unwrap();
+        assert_eq!(b.direction(0), &[1.0, 0.0]);
+        b.update(0, &[0.0, 5.0]).unwrap();
+        let s = std::f32::consts::FRAC_1_SQRT_2;
+        assert!((b.direction(0)[0] - s).abs() < 1e-6 && (b.direction(0)[1] - s).abs() < 1e-6);
+    }
+
+    #[test]
+    fn bad_eta_is_named() {
+        assert!(DirectionalBelief::new(1, 1, 0.0).unwrap_err().to_string().contains("eta"));
+        assert!(DirectionalBelief::new(1, 1, 1.5).unwrap_err().to_string().contains("eta"));
+    }
+}

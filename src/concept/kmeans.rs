@@ -1,0 +1,394 @@
+//! K-means concepts (DESIGN 3.1): linfa-clustering K-means (k-means++ init)
+//! on standardised features, nearest centroid in L2 on the same features.
+//!
+//! Standardisation uses the mean and standard deviation of the fitting sample
+//! (a feature with zero spread keeps scale 1, as scikit-learn's StandardScaler
+//! does), so that one large-scale feature does not decide every cluster.
+//! Assignment is done in raw coordinates with per-feature weights
+//! `w_j = 1 / std_j^2`, which is the same L2 distance on standardised features
+//! without standardising each query.
+
+use super::{ConceptError, ConceptMap, ConceptRemap};
+use linfa::prelude::*;
+use linfa_clustering::KMeans;
+use ndarray::Array2;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+/// Hyperparameters of K-means concept formation, checked by [`fit`](Self::fit).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[must_use]
+pub struct KMeansConceptParams {
+    /// Number of concepts K (>= 1, and at most the number of distinct fitting states).
+    pub n_concepts: usize,
+    /// Seed of the k-means++ initialisation.
+    pub seed: u64,
+    /// Maximum Lloyd iterations per run (>= 1; default 300, as scikit-learn).
+    pub max_iter: u64,
+    /// Convergence tolerance on centroid movement (> 0; default 1e-4).
+    pub tolerance: f64,
+    /// Independent k-means++ restarts, best inertia kept (>= 1; default 1,
+    /// scikit-learn's `n_init="auto"` for k-means++).
+    pub n_runs: usize,
+    /// Standardise features before clustering (default true; DESIGN 3.1).
+    pub standardise: bool,
+}
+
+impl KMeansConceptParams {
+    /// Defaults for `n_concepts` concepts.
+    pub fn new(n_concepts: usize) -> Self {
+        Self {
+            n_concepts,
+            seed: 0,
+            max_iter: 300,
+            tolerance: 1e-4,
+            n_runs: 1,
+            standardise: true,
+        }
+    }
+
+    /// Sets the seed.
+    pub fn seed(mut self, seed: u64) -> Self {
+        self.seed = seed;
+        self
+    }
+
+    /// Sets the maximum number of iterations.
+    pub fn max_iter(mut self, max_iter: u64) -> Self {
+        self.max_iter = max_iter;
+        self
+    }
+
+    /// Sets the number of restarts.
+    pub fn n_runs(mut self, n_runs: usize) -> Self {
+        self.n_runs = n_runs;
+        self
+    }
+
+    /// Turns feature standardisation on or off.
+    pub fn standardise(mut self, on: bool) -> Self {
+        self.standardise = on;
+        self
+    }
+
+    /// Checks every field that does not depend on the data.
+    pub fn check(&self) -> Result<(), ConceptError> {
+        if self.n_concepts == 0 {
+            return Err(ConceptError::ZeroConcepts);
+        }
+        if self.max_iter == 0 {
+            return Err(ConceptError::OutOfRange {
+                name: "max_iter",
+                value: 0.0,
+                range: ">= 1",
+            });
+        }
+        if !(self.tolerance > 0.0 && self.tolerance.is_finite()) {
+            return Err(ConceptError::OutOfRange {
+                name: "tolerance",
+                value: self.tolerance,
+                range: "(0, inf)",
+            });
+        }
+        if self.n_runs == 0 {
+            return Err(ConceptError::OutOfRange {
+                name: "n_runs",
+                value: 0.0,
+                range: ">= 1",
+            });
+        }
+        Ok(())
+    }
+
+    /// Fits K concepts to the row-major sample `states` of `[n, dim]` states.
+    pub fn fit(&self, states: &[f32], dim: usize) -> Result<KMeansConcepts, ConceptError> {
+        self.check()?;
+        if dim == 0 {
+            return Err(ConceptError::ZeroDim);
+        }
+        if states.len() % dim != 0 {
+            return Err(ConceptError::DimMismatch {
+                what: "states (not a multiple of dim)",
+                got: states.len(),
+                expected: (states.len() / dim + 1) * dim,
+            });
+        }
+        let n = states.len() / dim;
+        if self.n_concepts > n {
+            return Err(ConceptError::TooFewSamples {
+                k: self.n_concepts,
+                n,
+                what: "",
+            });
+        }
+        if let Some(i) = states.iter().position(|x| !x.is_finite()) {
+            return Err(ConceptError::NonFinite { index: i / dim });
+        }
+        let distinct = count_distinct(states, dim, self.n_concepts);
+        if distinct < self.n_concepts {
+            return Err(ConceptError::TooFewSamples {
+                k: self.n_concepts,
+                n: distinct,
+                what: "distinct",
+            });
+        }
+
+        // Standardise with the sample's mean and std.
+        let mut mean = vec![0.0f64; dim];
+        let mut scale = vec![1.0f64; dim];
+        if self.standardise {
+            for s in states.chunks_exact(dim) {
+                for (m, &x) in mean.iter_mut().zip(s) {
+                    *m += f64::from(x);
+                }
+            }
+            mean.iter_mut().for_each(|m| *m /= n as f64);
+            let mut var = vec![0.0f64; dim];
+            for s in states.chunks_exact(dim) {
+                for ((v, &x), &m) in var.iter_mut().zip(s).zip(&mean) {
+                    *v += (f64::from(x) - m).powi(2);
+                }
+            }
+            for (sc, v) in scale.iter_mut().zip(&var) {
+                let sd = (v / n as f64).sqrt();
+                *sc = if sd > 1e-12 { sd } else { 1.0 };
+            }
+        }
+        let data = Array2::from_shape_fn((n, dim), |(i, j)| {
+            (f64::from(states[i * dim + j]) - mean[j]) / scale[j]
+        });
+        let dataset = DatasetBase::from(data);
+        let rng = ChaCha8Rng::seed_from_u64(self.seed);
+        let model = KMeans::params_with_rng(self.n_concepts, rng)
+            .max_n_iterations(self.max_iter)
+            .tolerance(self.tolerance)
+            .n_runs(self.n_runs)
+            .fit(&dataset)
+            .map_err(|e| ConceptError::Fit(e.to_string()))?;
+        let c = model.centroids();
+        if c.iter().any(|x| !x.is_finite()) {
+            return Err(ConceptError::Fit("a centroid is not finite".into()));
+        }
+        let mut centroids = Vec::with_capacity(self.n_concepts * dim);
+        for k in 0..self.n_concepts {
+            for j in 0..dim {
+                centroids.push((c[[k, j]] * scale[j] + mean[j]) as f32);
+            }
+        }
+        let weights = scale.iter().map(|s| (1.0 / (s * s)) as f32).collect();
+        Ok(KMeansConcepts {
+            dim,
+            n_concepts: self.n_concepts,
+            centroids,
+            weights,
+            inertia: model.inertia(),
+        })
+    }
+}
+
+/// Counts distinct rows, stopping once `enough` have been seen.
+fn count_distinct(states: &[f32], dim: usize, enough: usize) -> usize {
+    let mut seen: Vec<&[f32]> = Vec::with_capacity(enough);
+    for s in states.chunks_exact(dim) {
+        if !seen.iter().any(|t| *t == s) {
+            seen.push(s);
+            if seen.len() >= enough {
+                break;
+            }
+        }
+    }
+    seen.len()
+}
+
+/// K concepts given by centroids; a state belongs to the concept of its
+/// nearest centroid (standardised L2, first index on ties).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct KMeansConcepts {
+    dim: usize,
+    n_concepts: usize,
+    /// Centroids in raw state coordinates, row-major `[K, dim]`.
+    centroids: Vec<f32>,
+    /// Per-feature weights `1 / std_j^2` of the fitting sample.
+    weights: Vec<f32>,
+    /// Sum of squared standardised distances to the nearest centroid at fit time.
+    inertia: f64,
+}
+
+impl KMeansConcepts {
+    /// Centroid of concept `k` in raw state coordinates.
+    pub fn centroid(&self, k: usize) -> &[f32] {
+        &self.centroids[k * self.dim..(k + 1) * self.dim]
+    }
+
+    /// K-means inertia (standardised units) at fit time.
+    pub fn inertia(&self) -> f64 {
+        self.inertia
+    }
+
+    /// Per-feature weights `1/std^2` used by the distance.
+    pub fn weights(&self) -> &[f32] {
+        &self.weights
+    }
+
+    /// Nearest concept of `x` and its weighted squared distance, using `weights`.
+    fn nearest(&self, x: &[f32], weights: &[f32]) -> (usize, f32) {
+        let mut best = (0, f32::INFINITY);
+        for (k, c) in self.centroids.chunks_exact(self.dim).enumerate() {
+            let mut d = 0.0f32;
+            for ((&xi, &ci), &w) in x.iter().zip(c).zip(weights) {
+                let t = xi - ci;
+                d += w * t * t;
+            }
+            if d < best.1 {
+                best = (k, d);
+            }
+        }
+        best
+    }
+
+    /// Fits a new map with `params` on `states` and relates its concepts to
+    /// this one's by nearest centroid (in the new map's standardised metric).
+    pub fn refit(
+        &self,
+        states: &[f32],
+        params: &KMeansConceptParams,
+    ) -> Result<(KMeansConcepts, ConceptRemap), ConceptError> {
+        let new = params.fit(states, self.dim)?;
+        let new_to_old = (0..new.n_concepts)
+            .map(|j| self.nearest(new.centroid(j), &new.weights).0)
+            .collect();
+        let old_to_new = (0..self.n_concepts)
+            .map(|i| new.nearest(self.centroid(i), &new.weights).0)
+            .collect();
+        Ok((
+            new,
+            ConceptRemap {
+                new_to_old,
+                old_to_new,
+            },
+        ))
+    }
+}
+
+impl ConceptMap for KMeansConcepts {
+    fn n_concepts(&self) -> usize {
+        self.n_concepts
+    }
+
+    fn dim(&self) -> usize {
+        self.dim
+    }
+
+    fn assign(&self, state: &[f32]) -> Result<usize, ConceptError> {
+        if state.len() != self.dim {
+            return Err(ConceptError::DimMismatch {
+                what: "state",
+                got: state.len(),
+                expected: self.dim,
+            });
+        }
+        let (k, d) = self.nearest(state, &self.weights);
+        if d.is_finite() {
+            Ok(k)
+        } else {
+            Err(ConceptError::NonFinite { index: 0 })
+        }
+    }
+
+    fn assign_batch(&self, states: &[f32], out: &mut [usize]) -> Result<(), ConceptError> {
+        if states.len() != out.len() * self.dim {
+            return Err(ConceptError::DimMismatch {
+                what: "states",
+                got: states.len(),
+                expected: out.len() * self.dim,
+            });
+        }
+        for (i, (o, s)) in out.iter_mut().zip(states.chunks_exact(self.dim)).enumerate() {
+            let (k, d) = self.nearest(s, &self.weights);
+            if !d.is_finite() {
+                return Err(ConceptError::NonFinite { index: i });
+            }
+            *o = k;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::Rng;
+
+    /// Three well-separated blobs in 2-D, the second feature on a 1000x scale.
+    fn blobs(n: usize, seed: u64) -> Vec<f32> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let centres = [(0.0f32, 0.0f32), (5.0, 5000.0), (-5.0, 3000.0)];
+        let mut v = Vec::new();
+        for i in 0..n {
+            let (cx, cy) = centres[i % 3];
+            v.push(cx + rng.gen_range(-0.5..0.5));
+            v.push(cy + rng.gen_range(-500.0..500.0));
+        }
+        v
+    }
+
+    #[test]
+    fn recovers_blobs_and_assigns_consistently() {
+        let x = blobs(300, 1);
+        let m = KMeansConceptParams::new(3).seed(7).fit(&x, 2).unwrap();
+        let mut labels = vec![0; 300];
+        m.assign_batch(&x, &mut labels).unwrap();
+        for i in 0..300 {
+            assert_eq!(labels[i], labels[i % 3], "point {i} not with its blob");
+            assert_eq!(m.assign(&x[2 * i..2 * i + 2]).unwrap(), labels[i]);
+        }
+        let distinct: std::collections::BTreeSet<_> = labels.iter().collect();
+        assert_eq!(distinct.len(), 3);
+    }
+
+    #[test]
+    fn same_seed_same_concepts() {
+        let x = blobs(90, 2);
+        let a = KMeansConceptParams::new(4).seed(3).fit(&x, 2).unwrap();
+        let b = KMeansConceptParams::new(4).seed(3).fit(&x, 2).unwrap();
+        assert_eq!(a, b);
+    }
+
+    #[test]
+    fn refit_maps_matching_clusters() {
+        let x = blobs(300, 3);
+        let a = KMeansConceptParams::new(3).seed(1).fit(&x, 2).unwrap();
+        let (b, remap) = a.refit(&blobs(300, 4), &KMeansConceptParams::new(3).seed(9)).unwrap();
+        for j in 0..3 {
+            let old = remap.new_to_old[j];
+            assert_eq!(remap.old_to_new[old], j);
+            assert_eq!(a.assign(b.centroid(j)).unwrap(), old);
+        }
+    }
+
+    #[test]
+    fn bad_inputs_are_typed_errors() {
+        let x = blobs(30, 5);
+        assert_eq!(KMeansConceptParams::new(0).fit(&x, 2), Err(ConceptError::ZeroConcepts));
+        assert!(matches!(
+            KMeansConceptParams::new(31).fit(&x, 2),
+            Err(ConceptError::TooFewSamples { k: 31, n: 30, .. })
+        ));
+        assert!(matches!(
+            KMeansConceptParams::new(3).fit(&[1.0, 1.0, 1.0, 1.0, 1.0, 1.0], 2),
+            Err(ConceptError::TooFewSamples { what: "distinct", .. })
+        ));
+        assert!(matches!(KMeansConceptParams::new(2).fit(&x[..5], 2), Err(ConceptError::DimMismatch { .. })));
+        let mut bad = x.clone();
+        bad[7] = f32::NAN;
+        assert_eq!(KMeansConceptParams::new(2).fit(&bad, 2), Err(ConceptError::NonFinite { index: 3 }));
+        let m = KMeansConceptParams::new(2).fit(&x, 2).unwrap();
+        assert!(matches!(m.assign(&[1.0]), Err(ConceptError::DimMismatch { .. })));
+        assert!(matches!(m.assign(&[f32::NAN, 0.0]), Err(ConceptError::NonFinite { .. })));
+        let mut out = vec![0; 2];
+        assert!(matches!(m.assign_batch(&[0.0; 3], &mut out), Err(ConceptError::DimMismatch { .. })));
+        assert!(KMeansConceptParams::new(2).n_runs(0).fit(&x, 2).unwrap_err().to_string().contains("n_runs"));
+        assert!(KMeansConceptParams::new(2).max_iter(0).fit(&x, 2).unwrap_err().to_string().contains("max_iter"));
+    }
+}

@@ -1,0 +1,170 @@
+//! A finite MDP: `P(s'|s,a)`, expected reward `r(s,a)`, discount `gamma`.
+
+use super::TabularError;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// A finite, discounted MDP with expected rewards.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FiniteMdp {
+    n_states: usize,
+    n_actions: usize,
+    gamma: f64,
+    /// `P(s'|s,a)` row-major `[S, A, S]`.
+    p: Vec<f64>,
+    /// `r(s,a)` row-major `[S, A]`.
+    r: Vec<f64>,
+}
+
+impl FiniteMdp {
+    /// Builds and validates an MDP: every `P(.|s,a)` a probability vector
+    /// (to 1e-9), rewards finite, `gamma` in `[0, 1)`.
+    pub fn new(
+        n_states: usize,
+        n_actions: usize,
+        gamma: f64,
+        p: Vec<f64>,
+        r: Vec<f64>,
+    ) -> Result<Self, TabularError> {
+        if n_states == 0 {
+            return Err(TabularError::ZeroSize { name: "n_states" });
+        }
+        if n_actions == 0 {
+            return Err(TabularError::ZeroSize { name: "n_actions" });
+        }
+        if !(0.0..1.0).contains(&gamma) {
+            return Err(TabularError::OutOfRange {
+                name: "gamma",
+                value: gamma,
+                range: "[0, 1)",
+            });
+        }
+        let sa = n_states * n_actions;
+        if p.len() != sa * n_states {
+            return Err(TabularError::LengthMismatch {
+                what: "p",
+                got: p.len(),
+                expected: sa * n_states,
+            });
+        }
+        if r.len() != sa {
+            return Err(TabularError::LengthMismatch {
+                what: "r",
+                got: r.len(),
+                expected: sa,
+            });
+        }
+        for (i, row) in p.chunks_exact(n_states).enumerate() {
+            let sum: f64 = row.iter().sum();
+            if row.iter().any(|&x| !(x >= 0.0)) || (sum - 1.0).abs() > 1e-9 {
+                return Err(TabularError::NotStochastic {
+                    state: i / n_actions,
+                    action: i % n_actions,
+                    sum,
+                });
+            }
+        }
+        if let Some(&x) = r.iter().find(|x| !x.is_finite()) {
+            return Err(TabularError::OutOfRange {
+                name: "r",
+                value: x,
+                range: "finite",
+            });
+        }
+        Ok(Self {
+            n_states,
+            n_actions,
+            gamma,
+            p,
+            r,
+        })
+    }
+
+    /// A random MDP: each `(s, a)` leads to 1-3 random next states with random
+    /// weights; rewards uniform in `[-1, 1]`. Same seed, same MDP.
+    pub fn random(n_states: usize, n_actions: usize, gamma: f64, seed: u64) -> Result<Self, TabularError> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let sa = n_states * n_actions;
+        let mut p = vec![0.0; sa * n_states];
+        for row in p.chunks_exact_mut(n_states.max(1)) {
+            let fanout = rng.gen_range(1..=3.min(n_states.max(1)));
+            for _ in 0..fanout {
+                let s2 = rng.gen_range(0..n_states);
+                row[s2] += rng.gen_range(0.1..1.0);
+            }
+            let sum: f64 = row.iter().sum();
+            row.iter_mut().for_each(|x| *x /= sum);
+        }
+        let r = (0..sa).map(|_| rng.gen_range(-1.0..=1.0)).collect();
+        Self::new(n_states, n_actions, gamma, p, r)
+    }
+
+    /// Number of states.
+    pub fn n_states(&self) -> usize {
+        self.n_states
+    }
+
+    /// Number of actions.
+    pub fn n_actions(&self) -> usize {
+        self.n_actions
+    }
+
+    /// Discount factor.
+    pub fn gamma(&self) -> f64 {
+        self.gamma
+    }
+
+    /// `P(.|s,a)`.
+    pub fn transition(&self, s: usize, a: usize) -> &[f64] {
+        let i = (s * self.n_actions + a) * self.n_states;
+        &self.p[i..i + self.n_states]
+    }
+
+    /// `r(s,a)`.
+    pub fn reward(&self, s: usize, a: usize) -> f64 {
+        self.r[s * self.n_actions + a]
+    }
+
+    /// `R_max = max |r(s,a)|`.
+    pub fn r_max(&self) -> f64 {
+        self.r.iter().fold(0.0, |m, x| m.max(x.abs()))
+    }
+
+    /// Samples `s' ~ P(.|s,a)`.
+    pub fn sample_next<R: Rng>(&self, s: usize, a: usize, rng: &mut R) -> usize {
+        let u: f64 = rng.gen();
+        let mut acc = 0.0;
+        let row = self.transition(s, a);
+        for (s2, &p) in row.iter().enumerate() {
+            acc += p;
+            if u < acc {
+                return s2;
+            }
+        }
+        // Rounding: the last state with positive probability.
+        row.iter().rposition(|&p| p > 0.0).unwrap_or(0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn random_mdps_are_valid_and_reproducible() {
+        let a = FiniteMdp::random(5, 3, 0.9, 42).unwrap();
+        let b = FiniteMdp::random(5, 3, 0.9, 42).unwrap();
+        assert_eq!(a, b);
+        assert!(a.r_max() <= 1.0);
+    }
+
+    #[test]
+    fn invalid_mdps_are_named() {
+        let e = FiniteMdp::new(1, 1, 1.0, vec![1.0], vec![0.0]).unwrap_err();
+        assert!(e.to_string().contains("gamma"));
+        let e = FiniteMdp::new(1, 1, 0.5, vec![0.5], vec![0.0]).unwrap_err();
+        assert!(matches!(e, TabularError::NotStochastic { .. }));
+        let e = FiniteMdp::new(0, 1, 0.5, vec![], vec![]).unwrap_err();
+        assert!(e.to_string().contains("n_states"));
+    }
+}
