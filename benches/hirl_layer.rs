@@ -16,7 +16,10 @@ fn states(n: usize, d: usize, seed: u64) -> Vec<f32> {
 
 fn bench(c: &mut Criterion) {
     let (dim, k, batch) = (8, 10, 256);
-    let concepts = KMeansConceptParams::new(k).seed(1).fit(&states(2_000, dim, 0), dim).unwrap();
+    let concepts = KMeansConceptParams::new(k)
+        .seed(1)
+        .fit(&states(2_000, dim, 0), dim)
+        .unwrap();
     let x = states(batch, dim, 1);
     let mut labels = vec![0usize; batch];
     c.bench_function("concept_assign_batch_256x8_k10", |b| {
@@ -50,11 +53,17 @@ fn bench(c: &mut Criterion) {
     let mut g = GaussianBelief::new(k, 6, VarianceFix::None).unwrap();
     let (mu, var) = (vec![0.1f64; 6], vec![0.5f64; 6]);
     c.bench_function("gaussian_belief_update_6d", |b| {
-        b.iter(|| g.update(black_box(3), black_box(&mu), black_box(&var)).unwrap())
+        b.iter(|| {
+            g.update(black_box(3), black_box(&mu), black_box(&var))
+                .unwrap()
+        })
     });
     let (mub, varb) = (states(batch, 6, 3), vec![0.5f32; batch * 6]);
     c.bench_function("gaussian_belief_update_from_batch_256x6", |b| {
-        b.iter(|| g.update_from_batch(black_box(&labels), &mub, &varb).unwrap())
+        b.iter(|| {
+            g.update_from_batch(black_box(&labels), &mub, &varb)
+                .unwrap()
+        })
     });
 }
 

@@ -44,16 +44,26 @@ fn claim6_counterexample_fixed_point_is_not_q_star() {
     let q_star = value_iteration(&m, 1e-12).unwrap();
     let q_b = hi_fixed_point(&m, &[0.5, 0.5], 0.5);
     assert!((q_star[0] - 10.0).abs() < 1e-9 && (q_star[1] - 9.0).abs() < 1e-9);
-    assert!((q_b[0] - 7.75).abs() < 1e-9 && (q_b[1] - 6.75).abs() < 1e-9, "{q_b:?}");
+    assert!(
+        (q_b[0] - 7.75).abs() < 1e-9 && (q_b[1] - 6.75).abs() < 1e-9,
+        "{q_b:?}"
+    );
 
-    let cfg = QLearningConfig { steps: 200_000, step_size: StepSize::Polynomial(0.7), seed: 7 };
+    let cfg = QLearningConfig {
+        steps: 200_000,
+        step_size: StepSize::Polynomial(0.7),
+        seed: 7,
+    };
     let learned = q_learning(&m, &cfg, |_, _, row, out| {
         let mut z = [0.0; 2];
         smoothing::greedy(row, &mut z).unwrap();
         out.copy_from_slice(&fuse(&z, &[0.5, 0.5], 0.5).unwrap());
     })
     .unwrap();
-    assert!((learned[0] - 7.75).abs() < 0.05, "Q-learning reached {learned:?}");
+    assert!(
+        (learned[0] - 7.75).abs() < 0.05,
+        "Q-learning reached {learned:?}"
+    );
     assert!(q_star[0] - learned[0] > 2.0);
 }
 

@@ -10,7 +10,11 @@ use proptest::prelude::*;
 
 fn updates() -> impl Strategy<Value = (usize, usize, Vec<(usize, usize)>)> {
     (1usize..=12, 1usize..=8).prop_flat_map(|(k, a)| {
-        (Just(k), Just(a), proptest::collection::vec((0..k, 0..a), 0..400))
+        (
+            Just(k),
+            Just(a),
+            proptest::collection::vec((0..k, 0..a), 0..400),
+        )
     })
 }
 

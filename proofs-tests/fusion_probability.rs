@@ -95,10 +95,17 @@ fn claim1_smoothing_with_infinities() {
     ];
     for q in &rows {
         let mut out = vec![0.0; 3];
-        for op in [Smoothing::Greedy, Smoothing::Softmax, Smoothing::TopKSoftmax { k: 2 }] {
+        for op in [
+            Smoothing::Greedy,
+            Smoothing::Softmax,
+            Smoothing::TopKSoftmax { k: 2 },
+        ] {
             op.apply(q, 0.5, &mut out).unwrap();
             let s: f64 = out.iter().sum();
-            assert!((s - 1.0).abs() < 1e-12 && out.iter().all(|x| *x >= 0.0), "{op:?} {q:?} -> {out:?}");
+            assert!(
+                (s - 1.0).abs() < 1e-12 && out.iter().all(|x| *x >= 0.0),
+                "{op:?} {q:?} -> {out:?}"
+            );
         }
     }
 }

@@ -7,7 +7,9 @@ mod common;
 
 use common::{mdp, prob_vector, q_values};
 use hirl::fusion::{expectation, fuse, smoothing};
-use hirl::tabular::operators::{bellman_optimality, fixed_point, policy_evaluation, smoothed_bellman, value_iteration};
+use hirl::tabular::operators::{
+    bellman_optimality, fixed_point, policy_evaluation, smoothed_bellman, value_iteration,
+};
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 

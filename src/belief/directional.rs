@@ -73,7 +73,11 @@ impl DirectionalBelief {
         if !(gn > 0.0 && gn.is_finite()) {
             return Ok(());
         }
-        let scale = if self.normalise_gradient { 1.0 / gn } else { 1.0 };
+        let scale = if self.normalise_gradient {
+            1.0 / gn
+        } else {
+            1.0
+        };
         let d = self.dim;
         let row = &mut self.dirs[k * d..(k + 1) * d];
         let fresh = row.iter().all(|&x| x == 0.0);
@@ -130,7 +134,13 @@ mod tests {
 
     #[test]
     fn bad_eta_is_named() {
-        assert!(DirectionalBelief::new(1, 1, 0.0).unwrap_err().to_string().contains("eta"));
-        assert!(DirectionalBelief::new(1, 1, 1.5).unwrap_err().to_string().contains("eta"));
+        assert!(DirectionalBelief::new(1, 1, 0.0)
+            .unwrap_err()
+            .to_string()
+            .contains("eta"));
+        assert!(DirectionalBelief::new(1, 1, 1.5)
+            .unwrap_err()
+            .to_string()
+            .contains("eta"));
     }
 }

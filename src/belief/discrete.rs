@@ -127,7 +127,11 @@ impl DiscreteBelief {
     }
 
     /// [`update`](Self::update) for a batch of (concept, action) pairs.
-    pub fn update_batch(&mut self, concepts: &[usize], actions: &[usize]) -> Result<(), BeliefError> {
+    pub fn update_batch(
+        &mut self,
+        concepts: &[usize],
+        actions: &[usize],
+    ) -> Result<(), BeliefError> {
         check_len("actions", actions.len(), concepts.len())?;
         for (&k, &a) in concepts.iter().zip(actions) {
             self.update(k, a)?;
@@ -204,15 +208,23 @@ mod tests {
         b.update(0, 2).unwrap();
         b.update(0, 0).unwrap();
         let p = b.belief(0).unwrap();
-        assert!((p[0] - 1.0 / 3.0).abs() < 1e-12 && p[1] == 0.0 && (p[2] - 2.0 / 3.0).abs() < 1e-12);
+        assert!(
+            (p[0] - 1.0 / 3.0).abs() < 1e-12 && p[1] == 0.0 && (p[2] - 2.0 / 3.0).abs() < 1e-12
+        );
     }
 
     #[test]
     fn pseudo_count_and_forgetting() {
-        let mut b = DiscreteBeliefParams::new(1, 2).pseudo_count(1.0).build().unwrap();
+        let mut b = DiscreteBeliefParams::new(1, 2)
+            .pseudo_count(1.0)
+            .build()
+            .unwrap();
         b.update(0, 0).unwrap();
         assert_eq!(b.belief(0).unwrap(), vec![2.0 / 3.0, 1.0 / 3.0]);
-        let mut f = DiscreteBeliefParams::new(1, 2).forgetting(0.5).build().unwrap();
+        let mut f = DiscreteBeliefParams::new(1, 2)
+            .forgetting(0.5)
+            .build()
+            .unwrap();
         for _ in 0..50 {
             f.update(0, 0).unwrap();
         }
@@ -223,11 +235,23 @@ mod tests {
 
     #[test]
     fn bad_inputs_name_the_field() {
-        assert!(DiscreteBelief::new(0, 2).unwrap_err().to_string().contains("n_concepts"));
-        assert!(DiscreteBelief::new(2, 0).unwrap_err().to_string().contains("n_actions"));
-        let e = DiscreteBeliefParams::new(2, 2).pseudo_count(-1.0).build().unwrap_err();
+        assert!(DiscreteBelief::new(0, 2)
+            .unwrap_err()
+            .to_string()
+            .contains("n_concepts"));
+        assert!(DiscreteBelief::new(2, 0)
+            .unwrap_err()
+            .to_string()
+            .contains("n_actions"));
+        let e = DiscreteBeliefParams::new(2, 2)
+            .pseudo_count(-1.0)
+            .build()
+            .unwrap_err();
         assert!(e.to_string().contains("pseudo_count"));
-        let e = DiscreteBeliefParams::new(2, 2).forgetting(0.0).build().unwrap_err();
+        let e = DiscreteBeliefParams::new(2, 2)
+            .forgetting(0.0)
+            .build()
+            .unwrap_err();
         assert!(e.to_string().contains("forgetting"));
         let mut b = DiscreteBelief::new(2, 2).unwrap();
         assert!(b.update(2, 0).unwrap_err().to_string().contains("concept"));

@@ -213,33 +213,50 @@ mod tests {
 
     #[test]
     fn fixes_keep_the_variance_away_from_zero() {
-        let mut decay = GaussianBelief::new(1, 1, VarianceFix::PrecisionDecay { rho: 0.9 }).unwrap();
+        let mut decay =
+            GaussianBelief::new(1, 1, VarianceFix::PrecisionDecay { rho: 0.9 }).unwrap();
         let mut floor = GaussianBelief::new(1, 1, VarianceFix::Floor { min_var: 0.05 }).unwrap();
         for _ in 0..10_000 {
             decay.update(0, &[0.3], &[0.2]).unwrap();
             floor.update(0, &[0.3], &[0.2]).unwrap();
         }
-        assert!((decay.var(0)[0] - 0.2 * 0.1).abs() < 1e-9, "{:?}", decay.var(0));
+        assert!(
+            (decay.var(0)[0] - 0.2 * 0.1).abs() < 1e-9,
+            "{:?}",
+            decay.var(0)
+        );
         assert_eq!(floor.var(0), &[0.05]);
     }
 
     #[test]
     fn batch_update_averages_per_concept() {
         let mut b = GaussianBelief::new(2, 1, VarianceFix::None).unwrap();
-        b.update_from_batch(&[1, 1], &[1.0, 3.0], &[1.0, 1.0]).unwrap();
+        b.update_from_batch(&[1, 1], &[1.0, 3.0], &[1.0, 1.0])
+            .unwrap();
         assert_eq!(b.mean(0), &[0.0]);
         assert_eq!(b.mean(1), &[1.0]);
     }
 
     #[test]
     fn bad_inputs_name_the_field() {
-        assert!(GaussianBelief::new(0, 1, VarianceFix::None).unwrap_err().to_string().contains("n_concepts"));
+        assert!(GaussianBelief::new(0, 1, VarianceFix::None)
+            .unwrap_err()
+            .to_string()
+            .contains("n_concepts"));
         let e = GaussianBelief::new(1, 1, VarianceFix::PrecisionDecay { rho: 1.0 }).unwrap_err();
         assert!(e.to_string().contains("precision_decay"));
         let e = GaussianBelief::new(1, 1, VarianceFix::Floor { min_var: 0.0 }).unwrap_err();
         assert!(e.to_string().contains("variance_floor"));
         let mut b = GaussianBelief::new(1, 1, VarianceFix::None).unwrap();
-        assert!(b.update(0, &[0.0], &[0.0]).unwrap_err().to_string().contains("var_c"));
-        assert!(b.update(0, &[f64::NAN], &[1.0]).unwrap_err().to_string().contains("mu_c"));
+        assert!(b
+            .update(0, &[0.0], &[0.0])
+            .unwrap_err()
+            .to_string()
+            .contains("var_c"));
+        assert!(b
+            .update(0, &[f64::NAN], &[1.0])
+            .unwrap_err()
+            .to_string()
+            .contains("mu_c"));
     }
 }

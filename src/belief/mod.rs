@@ -54,7 +54,11 @@ pub(crate) fn check_size(name: &'static str, value: usize) -> Result<(), BeliefE
     }
 }
 
-pub(crate) fn check_index(name: &'static str, value: usize, bound: usize) -> Result<(), BeliefError> {
+pub(crate) fn check_index(
+    name: &'static str,
+    value: usize,
+    bound: usize,
+) -> Result<(), BeliefError> {
     if value < bound {
         Ok(())
     } else {
@@ -62,7 +66,11 @@ pub(crate) fn check_index(name: &'static str, value: usize, bound: usize) -> Res
     }
 }
 
-pub(crate) fn check_len(what: &'static str, got: usize, expected: usize) -> Result<(), BeliefError> {
+pub(crate) fn check_len(
+    what: &'static str,
+    got: usize,
+    expected: usize,
+) -> Result<(), BeliefError> {
     if got == expected {
         Ok(())
     } else {

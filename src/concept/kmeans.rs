@@ -304,7 +304,11 @@ impl ConceptMap for KMeansConcepts {
                 expected: out.len() * self.dim,
             });
         }
-        for (i, (o, s)) in out.iter_mut().zip(states.chunks_exact(self.dim)).enumerate() {
+        for (i, (o, s)) in out
+            .iter_mut()
+            .zip(states.chunks_exact(self.dim))
+            .enumerate()
+        {
             let (k, d) = self.nearest(s, &self.weights);
             if !d.is_finite() {
                 return Err(ConceptError::NonFinite { index: i });
@@ -359,7 +363,9 @@ mod tests {
     fn refit_maps_matching_clusters() {
         let x = blobs(300, 3);
         let a = KMeansConceptParams::new(3).seed(1).fit(&x, 2).unwrap();
-        let (b, remap) = a.refit(&blobs(300, 4), &KMeansConceptParams::new(3).seed(9)).unwrap();
+        let (b, remap) = a
+            .refit(&blobs(300, 4), &KMeansConceptParams::new(3).seed(9))
+            .unwrap();
         for j in 0..3 {
             let old = remap.new_to_old[j];
             assert_eq!(remap.old_to_new[old], j);
@@ -370,25 +376,56 @@ mod tests {
     #[test]
     fn bad_inputs_are_typed_errors() {
         let x = blobs(30, 5);
-        assert_eq!(KMeansConceptParams::new(0).fit(&x, 2), Err(ConceptError::ZeroConcepts));
+        assert_eq!(
+            KMeansConceptParams::new(0).fit(&x, 2),
+            Err(ConceptError::ZeroConcepts)
+        );
         assert!(matches!(
             KMeansConceptParams::new(31).fit(&x, 2),
             Err(ConceptError::TooFewSamples { k: 31, n: 30, .. })
         ));
         assert!(matches!(
             KMeansConceptParams::new(3).fit(&[1.0, 1.0, 1.0, 1.0, 1.0, 1.0], 2),
-            Err(ConceptError::TooFewSamples { what: "distinct", .. })
+            Err(ConceptError::TooFewSamples {
+                what: "distinct",
+                ..
+            })
         ));
-        assert!(matches!(KMeansConceptParams::new(2).fit(&x[..5], 2), Err(ConceptError::DimMismatch { .. })));
+        assert!(matches!(
+            KMeansConceptParams::new(2).fit(&x[..5], 2),
+            Err(ConceptError::DimMismatch { .. })
+        ));
         let mut bad = x.clone();
         bad[7] = f32::NAN;
-        assert_eq!(KMeansConceptParams::new(2).fit(&bad, 2), Err(ConceptError::NonFinite { index: 3 }));
+        assert_eq!(
+            KMeansConceptParams::new(2).fit(&bad, 2),
+            Err(ConceptError::NonFinite { index: 3 })
+        );
         let m = KMeansConceptParams::new(2).fit(&x, 2).unwrap();
-        assert!(matches!(m.assign(&[1.0]), Err(ConceptError::DimMismatch { .. })));
-        assert!(matches!(m.assign(&[f32::NAN, 0.0]), Err(ConceptError::NonFinite { .. })));
+        assert!(matches!(
+            m.assign(&[1.0]),
+            Err(ConceptError::DimMismatch { .. })
+        ));
+        assert!(matches!(
+            m.assign(&[f32::NAN, 0.0]),
+            Err(ConceptError::NonFinite { .. })
+        ));
         let mut out = vec![0; 2];
-        assert!(matches!(m.assign_batch(&[0.0; 3], &mut out), Err(ConceptError::DimMismatch { .. })));
-        assert!(KMeansConceptParams::new(2).n_runs(0).fit(&x, 2).unwrap_err().to_string().contains("n_runs"));
-        assert!(KMeansConceptParams::new(2).max_iter(0).fit(&x, 2).unwrap_err().to_string().contains("max_iter"));
+        assert!(matches!(
+            m.assign_batch(&[0.0; 3], &mut out),
+            Err(ConceptError::DimMismatch { .. })
+        ));
+        assert!(KMeansConceptParams::new(2)
+            .n_runs(0)
+            .fit(&x, 2)
+            .unwrap_err()
+            .to_string()
+            .contains("n_runs"));
+        assert!(KMeansConceptParams::new(2)
+            .max_iter(0)
+            .fit(&x, 2)
+            .unwrap_err()
+            .to_string()
+            .contains("max_iter"));
     }
 }

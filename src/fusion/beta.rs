@@ -21,7 +21,11 @@ pub enum BetaSchedule {
     Linear { start: f64, end: f64, steps: u64 },
     /// `beta_t = end + (start - end) * exp(-t / timescale)`: an exponential
     /// approach to `end` from either side.
-    Exponential { start: f64, end: f64, timescale: f64 },
+    Exponential {
+        start: f64,
+        end: f64,
+        timescale: f64,
+    },
 }
 
 impl BetaSchedule {

@@ -41,7 +41,11 @@ pub fn fusion_coefficient(b: &[f32], g: &[f32]) -> f32 {
 pub fn directional_step(g: &[f32], b: &[f32], c: f32, out: &mut [f32]) -> f32 {
     let beta = fusion_coefficient(b, g);
     let n = norm(g);
-    let inv = if n > 0.0 && n.is_finite() { 1.0 / n } else { 0.0 };
+    let inv = if n > 0.0 && n.is_finite() {
+        1.0 / n
+    } else {
+        0.0
+    };
     for ((o, &gi), &bi) in out.iter_mut().zip(g).zip(b) {
         *o = (1.0 - beta) * gi * inv + beta * bi;
     }

@@ -64,8 +64,16 @@ mod tests {
     #[test]
     fn fused_moments_interpolate() {
         let (mut m, mut v) = ([0.0f32; 2], [0.0f32; 2]);
-        fuse_gaussian_into(&[0.0, 1.0], &[1.0, 1.0], &[2.0, 1.0], &[3.0, 0.5], 0.5, &mut m, &mut v)
-            .unwrap();
+        fuse_gaussian_into(
+            &[0.0, 1.0],
+            &[1.0, 1.0],
+            &[2.0, 1.0],
+            &[3.0, 0.5],
+            0.5,
+            &mut m,
+            &mut v,
+        )
+        .unwrap();
         assert_eq!(m, [1.0, 1.0]);
         assert_eq!(v, [2.0, 0.75]);
     }
@@ -75,7 +83,9 @@ mod tests {
         let u = [0.3, -1.2];
         let (mu, var) = ([0.1, -0.5], [0.4, 2.0]);
         let naive = gaussian_log_prob(&u, &mu, &var)
-            - u.iter().map(|x: &f64| (1.0 - x.tanh().powi(2)).ln()).sum::<f64>();
+            - u.iter()
+                .map(|x: &f64| (1.0 - x.tanh().powi(2)).ln())
+                .sum::<f64>();
         assert!((squashed_gaussian_log_prob(&u, &mu, &var) - naive).abs() < 1e-10);
     }
 }

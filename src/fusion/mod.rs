@@ -64,7 +64,11 @@ pub fn check_beta(name: &'static str, beta: f64) -> Result<(), FusionError> {
     }
 }
 
-pub(crate) fn check_len(what: &'static str, got: usize, expected: usize) -> Result<(), FusionError> {
+pub(crate) fn check_len(
+    what: &'static str,
+    got: usize,
+    expected: usize,
+) -> Result<(), FusionError> {
     if got == expected {
         Ok(())
     } else {

@@ -163,7 +163,12 @@ pub fn softmax<F: Float>(q: &[F], tau: F, out: &mut [F]) -> Result<(), FusionErr
 
 /// Softmax over the `k` largest Q-values, 0 elsewhere (paper eq. 6). Ties at
 /// the k-th place go to the lower index.
-pub fn top_k_softmax<F: Float>(q: &[F], k: usize, tau: F, out: &mut [F]) -> Result<(), FusionError> {
+pub fn top_k_softmax<F: Float>(
+    q: &[F],
+    k: usize,
+    tau: F,
+    out: &mut [F],
+) -> Result<(), FusionError> {
     check_q(q, out.len())?;
     check_k(k, q.len())?;
     check_tau(tau)?;

@@ -82,7 +82,12 @@ impl FiniteMdp {
 
     /// A random MDP: each `(s, a)` leads to 1-3 random next states with random
     /// weights; rewards uniform in `[-1, 1]`. Same seed, same MDP.
-    pub fn random(n_states: usize, n_actions: usize, gamma: f64, seed: u64) -> Result<Self, TabularError> {
+    pub fn random(
+        n_states: usize,
+        n_actions: usize,
+        gamma: f64,
+        seed: u64,
+    ) -> Result<Self, TabularError> {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let sa = n_states * n_actions;
         let mut p = vec![0.0; sa * n_states];

@@ -92,11 +92,21 @@ where
 /// `Q*` by value iteration, to `tol` in the max norm of successive iterates
 /// (so within `tol * gamma / (1 - gamma)` of the true fixed point).
 pub fn value_iteration(mdp: &FiniteMdp, tol: f64) -> Result<Vec<f64>, TabularError> {
-    fixed_point(mdp, |q, o| bellman_optimality(mdp, q, o), tol, 1_000_000, "value iteration")
+    fixed_point(
+        mdp,
+        |q, o| bellman_optimality(mdp, q, o),
+        tol,
+        1_000_000,
+        "value iteration",
+    )
 }
 
 /// `Q^pi` of a fixed policy, by iterating `T_pi`.
-pub fn policy_evaluation(mdp: &FiniteMdp, policy: &[f64], tol: f64) -> Result<Vec<f64>, TabularError> {
+pub fn policy_evaluation(
+    mdp: &FiniteMdp,
+    policy: &[f64],
+    tol: f64,
+) -> Result<Vec<f64>, TabularError> {
     let n = mdp.n_states() * mdp.n_actions();
     if policy.len() != n {
         return Err(TabularError::LengthMismatch {
@@ -105,13 +115,22 @@ pub fn policy_evaluation(mdp: &FiniteMdp, policy: &[f64], tol: f64) -> Result<Ve
             expected: n,
         });
     }
-    fixed_point(mdp, |q, o| policy_bellman(mdp, q, policy, o), tol, 1_000_000, "policy evaluation")
+    fixed_point(
+        mdp,
+        |q, o| policy_bellman(mdp, q, policy, o),
+        tol,
+        1_000_000,
+        "policy evaluation",
+    )
 }
 
 /// The greedy policy of `q` (one-hot on the first argmax of each row).
 pub fn greedy_policy(q: &[f64], n_actions: usize) -> Vec<f64> {
     let mut pi = vec![0.0; q.len()];
-    for (row, out) in q.chunks_exact(n_actions).zip(pi.chunks_exact_mut(n_actions)) {
+    for (row, out) in q
+        .chunks_exact(n_actions)
+        .zip(pi.chunks_exact_mut(n_actions))
+    {
         out[crate::fusion::smoothing::argmax(row)] = 1.0;
     }
     pi
@@ -126,7 +145,10 @@ mod tests {
     fn value_iteration_on_a_bandit_loop() {
         let mdp = FiniteMdp::new(1, 2, 0.9, vec![1.0, 1.0], vec![1.0, 0.0]).unwrap();
         let q = value_iteration(&mdp, 1e-12).unwrap();
-        assert!((q[0] - 10.0).abs() < 1e-9 && (q[1] - 9.0).abs() < 1e-9, "{q:?}");
+        assert!(
+            (q[0] - 10.0).abs() < 1e-9 && (q[1] - 9.0).abs() < 1e-9,
+            "{q:?}"
+        );
         let uniform = policy_evaluation(&mdp, &[0.5, 0.5], 1e-12).unwrap();
         assert!((uniform[0] - 5.5).abs() < 1e-9, "{uniform:?}");
     }

@@ -52,7 +52,11 @@ pub struct QLearningConfig {
 }
 
 /// Runs smoothed Q-learning from `Q = 0`; `target(t, s', Q(s',.), out)` writes `q_t(.|s')`.
-pub fn q_learning<D>(mdp: &FiniteMdp, cfg: &QLearningConfig, mut target: D) -> Result<Vec<f64>, TabularError>
+pub fn q_learning<D>(
+    mdp: &FiniteMdp,
+    cfg: &QLearningConfig,
+    mut target: D,
+) -> Result<Vec<f64>, TabularError>
 where
     D: FnMut(u64, usize, &[f64], &mut [f64]),
 {

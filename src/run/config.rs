@@ -1,0 +1,272 @@
+//! Hyperparameter resolution: defaults, then a TOML file, then `--set key=value`
+//! overrides, each key checked against the algorithm's own struct before
+//! anything runs.
+//!
+//! An algorithm's hyperparameters are one serde struct with defaults (the
+//! struct is the documentation) that implements [`Validate`]. [`resolve`]
+//! turns the defaults into a TOML table, applies the overrides key by key
+//! (an unknown key is an error that lists the allowed ones), deserialises
+//! (a wrong type is an error naming the key), then validates ranges (an
+//! out-of-range value is an error naming the field and the allowed range).
+
+use serde::de::DeserializeOwned;
+use serde::Serialize;
+use std::fmt;
+
+/// An error in a hyperparameter configuration; the CLI exits with status 2.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ConfigError {
+    /// A key the algorithm does not take.
+    #[error("unknown key `{key}` for algorithm `{algo}`; allowed keys: {allowed}")]
+    UnknownKey {
+        key: String,
+        algo: String,
+        allowed: String,
+    },
+    /// A value of the wrong type.
+    #[error("bad value for `{key}` of algorithm `{algo}`: {message}")]
+    BadType {
+        key: String,
+        algo: String,
+        message: String,
+    },
+    /// A value outside its allowed range.
+    #[error("`{field}` = {value} is out of range: allowed {allowed}")]
+    OutOfRange {
+        field: &'static str,
+        value: String,
+        allowed: String,
+    },
+    /// A `--set` argument without `=`.
+    #[error("`--set {0}` is not of the form key=value")]
+    BadSet(String),
+    /// A configuration file that cannot be read or parsed.
+    #[error("config file {path}: {message}")]
+    File { path: String, message: String },
+    /// A choice (environment, algorithm, experiment) that does not exist.
+    #[error("unknown {what} `{value}`; known: {known}")]
+    Unknown {
+        what: &'static str,
+        value: String,
+        known: String,
+    },
+    /// An algorithm that cannot act in the environment's action space.
+    #[error("algorithm `{algo}` does not support {space} action spaces (environment `{env}`)")]
+    Incompatible {
+        algo: String,
+        env: String,
+        space: &'static str,
+    },
+}
+
+/// Range checks of a hyperparameter struct.
+pub trait Validate {
+    /// Checks every field; the error names the field and the allowed range.
+    fn validate(&self) -> Result<(), ConfigError>;
+}
+
+/// `Err(OutOfRange)` unless `ok`.
+pub fn check(
+    ok: bool,
+    field: &'static str,
+    value: impl fmt::Display,
+    allowed: &str,
+) -> Result<(), ConfigError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(ConfigError::OutOfRange {
+            field,
+            value: value.to_string(),
+            allowed: allowed.to_string(),
+        })
+    }
+}
+
+/// A value in `[lo, hi]`.
+pub fn check_range(field: &'static str, value: f64, lo: f64, hi: f64) -> Result<(), ConfigError> {
+    check(
+        value.is_finite() && value >= lo && value <= hi,
+        field,
+        value,
+        &format!("[{lo}, {hi}]"),
+    )
+}
+
+/// A value `> 0`.
+pub fn check_positive(field: &'static str, value: f64) -> Result<(), ConfigError> {
+    check(value.is_finite() && value > 0.0, field, value, "> 0")
+}
+
+/// A count `>= 1`.
+pub fn check_count(field: &'static str, value: usize) -> Result<(), ConfigError> {
+    check(value >= 1, field, value, ">= 1")
+}
+
+/// Splits `key=value` and parses the value as a TOML value (a bare word that
+/// is not valid TOML is taken as a string, so `--set activation=relu` works).
+pub fn parse_set(arg: &str) -> Result<(String, toml::Value), ConfigError> {
+    let (key, raw) = arg
+        .split_once('=')
+        .ok_or_else(|| ConfigError::BadSet(arg.to_string()))?;
+    let key = key.trim();
+    if key.is_empty() {
+        return Err(ConfigError::BadSet(arg.to_string()));
+    }
+    let raw = raw.trim();
+    let value = toml::from_str::<toml::Table>(&format!("v = {raw}"))
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| toml::Value::String(raw.to_string()));
+    Ok((key.to_string(), value))
+}
+
+/// Reads a TOML file of hyperparameters.
+pub fn read_table(path: &std::path::Path) -> Result<toml::Table, ConfigError> {
+    let text = std::fs::read_to_string(path).map_err(|e| ConfigError::File {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })?;
+    toml::from_str(&text).map_err(|e| ConfigError::File {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })
+}
+
+/// The defaults of `P` as a TOML table (the allowed keys and their values).
+pub fn defaults_table<P: Serialize + Default>() -> toml::Table {
+    toml::Table::try_from(P::default()).expect("hyperparameter defaults serialise to TOML")
+}
+
+/// Defaults of `P`, overridden by `overrides` in order, deserialised and validated.
+pub fn resolve<P>(algo: &str, overrides: &[(String, toml::Value)]) -> Result<P, ConfigError>
+where
+    P: Serialize + DeserializeOwned + Default + Validate,
+{
+    let mut table = defaults_table::<P>();
+    for (key, value) in overrides {
+        if !table.contains_key(key) {
+            let allowed: Vec<&str> = table.keys().map(|k| k.as_str()).collect();
+            return Err(ConfigError::UnknownKey {
+                key: key.clone(),
+                algo: algo.to_string(),
+                allowed: allowed.join(", "),
+            });
+        }
+        let slot = table.get_mut(key).expect("checked above");
+        // Integers are accepted where floats are expected (`--set learning_rate=1`).
+        *slot = match (&*slot, value) {
+            (toml::Value::Float(_), toml::Value::Integer(i)) => toml::Value::Float(*i as f64),
+            _ => value.clone(),
+        };
+        // Deserialise now, so that a type error is attributed to this key.
+        if let Err(e) = toml::Value::Table(table.clone()).try_into::<P>() {
+            return Err(ConfigError::BadType {
+                key: key.clone(),
+                algo: algo.to_string(),
+                message: e.message().to_string(),
+            });
+        }
+    }
+    let params: P = toml::Value::Table(table)
+        .try_into()
+        .map_err(|e: toml::de::Error| ConfigError::BadType {
+            key: "?".into(),
+            algo: algo.to_string(),
+            message: e.message().to_string(),
+        })?;
+    params.validate()?;
+    Ok(params)
+}
+
+/// Flattens a TOML value for display in `hirl list` and CSV headers.
+pub fn show_value(v: &toml::Value) -> String {
+    match v {
+        toml::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde::Deserialize;
+
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    #[serde(default, deny_unknown_fields)]
+    struct Demo {
+        learning_rate: f64,
+        net_arch: Vec<usize>,
+        double: bool,
+        activation: String,
+    }
+
+    impl Default for Demo {
+        fn default() -> Self {
+            Self {
+                learning_rate: 1e-3,
+                net_arch: vec![64, 64],
+                double: false,
+                activation: "relu".into(),
+            }
+        }
+    }
+
+    impl Validate for Demo {
+        fn validate(&self) -> Result<(), ConfigError> {
+            check_positive("learning_rate", self.learning_rate)
+        }
+    }
+
+    fn sets(args: &[&str]) -> Vec<(String, toml::Value)> {
+        args.iter().map(|a| parse_set(a).unwrap()).collect()
+    }
+
+    #[test]
+    fn overrides_apply_in_order() {
+        let p: Demo = resolve(
+            "demo",
+            &sets(&[
+                "learning_rate=1",
+                "net_arch=[8, 8, 8]",
+                "double=true",
+                "activation=tanh",
+            ]),
+        )
+        .unwrap();
+        assert_eq!(p.learning_rate, 1.0);
+        assert_eq!(p.net_arch, vec![8, 8, 8]);
+        assert!(p.double);
+        assert_eq!(p.activation, "tanh");
+    }
+
+    #[test]
+    fn errors_name_the_key() {
+        let e = resolve::<Demo>("demo", &sets(&["lerning_rate=1"])).unwrap_err();
+        assert!(
+            matches!(&e, ConfigError::UnknownKey { key, .. } if key == "lerning_rate"),
+            "{e}"
+        );
+        assert!(
+            e.to_string().contains("learning_rate"),
+            "allowed keys listed: {e}"
+        );
+        let e = resolve::<Demo>("demo", &sets(&["double=3"])).unwrap_err();
+        assert!(
+            matches!(&e, ConfigError::BadType { key, .. } if key == "double"),
+            "{e}"
+        );
+        let e = resolve::<Demo>("demo", &sets(&["learning_rate=-1"])).unwrap_err();
+        assert!(
+            matches!(
+                &e,
+                ConfigError::OutOfRange {
+                    field: "learning_rate",
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        assert!(matches!(parse_set("novalue"), Err(ConfigError::BadSet(_))));
+    }
+}

@@ -1,0 +1,165 @@
+//! Evaluation rows as CSV (DESIGN section 6): one row per evaluation, columns
+//! `experiment,env,algo,seed,step,wall_s,eval_return_mean,eval_return_std,episodes`
+//! first, then the training metrics by name.
+//!
+//! Rows go to `<out>.partial` as they are produced (flushed each row) and the
+//! file is renamed to `<out>` when the run completes, so a complete CSV is
+//! never half-written.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+/// The fixed leading columns.
+pub const FIXED_COLUMNS: [&str; 9] = [
+    "experiment",
+    "env",
+    "algo",
+    "seed",
+    "step",
+    "wall_s",
+    "eval_return_mean",
+    "eval_return_std",
+    "episodes",
+];
+
+/// Columns whose values depend on the machine's speed, not on the seed.
+pub const TIMING_COLUMNS: [&str; 2] = ["wall_s", "sps"];
+
+/// Identifies a run in every row.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RunId {
+    pub experiment: String,
+    pub env: String,
+    pub algo: String,
+    pub seed: u64,
+}
+
+/// One evaluation row.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    pub step: u64,
+    pub wall_s: f64,
+    pub eval_return_mean: f64,
+    pub eval_return_std: f64,
+    /// Training episodes finished so far.
+    pub episodes: u64,
+    /// Metric values in the order of the logger's metric names (NaN when not yet defined).
+    pub metrics: Vec<f64>,
+}
+
+/// Incremental CSV writer.
+pub struct CsvLog {
+    id: RunId,
+    metric_names: Vec<String>,
+    partial: PathBuf,
+    path: PathBuf,
+    out: BufWriter<File>,
+}
+
+fn io_err(path: &Path, e: std::io::Error) -> std::io::Error {
+    std::io::Error::new(e.kind(), format!("{}: {e}", path.display()))
+}
+
+fn fmt_f64(x: f64) -> String {
+    if x.is_nan() {
+        String::new()
+    } else {
+        format!("{x}")
+    }
+}
+
+impl CsvLog {
+    /// Creates `<path>.partial` (and missing parent folders) and writes the header.
+    pub fn create(path: &Path, id: RunId, metric_names: Vec<String>) -> std::io::Result<Self> {
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
+        }
+        let partial = partial_path(path);
+        let file = File::create(&partial).map_err(|e| io_err(&partial, e))?;
+        let mut log = Self {
+            id,
+            metric_names,
+            partial,
+            path: path.to_path_buf(),
+            out: BufWriter::new(file),
+        };
+        let header: Vec<&str> = FIXED_COLUMNS
+            .iter()
+            .copied()
+            .chain(log.metric_names.iter().map(String::as_str))
+            .collect();
+        writeln!(log.out, "{}", header.join(","))?;
+        log.out.flush()?;
+        Ok(log)
+    }
+
+    /// Appends one row and flushes it.
+    pub fn write(&mut self, row: &Row) -> std::io::Result<()> {
+        let mut fields = vec![
+            self.id.experiment.clone(),
+            self.id.env.clone(),
+            self.id.algo.clone(),
+            self.id.seed.to_string(),
+            row.step.to_string(),
+            format!("{:.3}", row.wall_s),
+            fmt_f64(row.eval_return_mean),
+            fmt_f64(row.eval_return_std),
+            row.episodes.to_string(),
+        ];
+        fields.extend(row.metrics.iter().map(|&m| fmt_f64(m)));
+        writeln!(self.out, "{}", fields.join(","))?;
+        self.out.flush()
+    }
+
+    /// Renames the partial file to its final name.
+    pub fn finish(mut self) -> std::io::Result<PathBuf> {
+        self.out.flush()?;
+        drop(self.out);
+        std::fs::rename(&self.partial, &self.path).map_err(|e| io_err(&self.path, e))?;
+        Ok(self.path)
+    }
+}
+
+/// `<path>.partial`.
+pub fn partial_path(path: &Path) -> PathBuf {
+    let mut s = path.as_os_str().to_owned();
+    s.push(".partial");
+    PathBuf::from(s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn writes_header_rows_and_renames() {
+        let dir = std::env::temp_dir().join(format!("hirl-csv-{}", std::process::id()));
+        let path = dir.join("run.csv");
+        let id = RunId {
+            experiment: "e".into(),
+            env: "CartPole-v1".into(),
+            algo: "dqn".into(),
+            seed: 1,
+        };
+        let mut log = CsvLog::create(&path, id, vec!["loss".into()]).unwrap();
+        assert!(partial_path(&path).exists() && !path.exists());
+        log.write(&Row {
+            step: 10,
+            wall_s: 0.5,
+            eval_return_mean: 9.5,
+            eval_return_std: 0.5,
+            episodes: 3,
+            metrics: vec![f64::NAN],
+        })
+        .unwrap();
+        log.finish().unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert_eq!(
+            text,
+            "experiment,env,algo,seed,step,wall_s,eval_return_mean,eval_return_std,episodes,loss\n\
+             e,CartPole-v1,dqn,1,10,0.500,9.5,0.5,3,\n"
+        );
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+}
