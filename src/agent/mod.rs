@@ -1,1 +1,254 @@
-//! placeholder
+//! Agents: DQN (+ double, dueling, HI), PPO (+ HI), A2C.
+//!
+//! Each agent file reads top to bottom like a CleanRL script: one documented
+//! hyperparameter struct with defaults (XuanCe's, the paper's code base), the
+//! networks, then the update in plain view, with metrics set by name. The
+//! environment loop is not in the agent: `run::train` drives off-policy
+//! agents through [`OffPolicyAgent`] and on-policy ones through
+//! [`OnPolicyAgent`], so there is one loop of each kind.
+
+pub mod a2c;
+mod actor_critic;
+pub mod dqn;
+pub mod hi_discrete;
+pub mod ppo;
+mod registry;
+
+pub use registry::{algorithms, build, AlgoInfo, AnyAgent};
+
+use crate::buffer::{AdvNorm, Batch as ReplayBatch, RolloutBuffer};
+use crate::nn::Activation;
+use crate::run::config::ConfigError;
+
+/// Seed offsets of the independent random streams derived from a run seed,
+/// so that adding the HI layer (K-means) never shifts the baseline's streams.
+pub(crate) const EXPLORATION_STREAM: u64 = 0x9E37_79B9;
+pub(crate) const SHUFFLE_STREAM: u64 = 0x7F4A_7C15;
+pub(crate) const KMEANS_STREAM: u64 = 0x5851_F42D_4C95_7F2D;
+
+/// Parses an activation name: relu, tanh, leaky_relu, sigmoid, identity.
+pub fn parse_activation(name: &str) -> Result<Activation, ConfigError> {
+    match name {
+        "relu" => Ok(Activation::ReLU),
+        "tanh" => Ok(Activation::Tanh),
+        "leaky_relu" => Ok(Activation::LEAKY_RELU),
+        "sigmoid" => Ok(Activation::Sigmoid),
+        "identity" => Ok(Activation::Identity),
+        other => Err(ConfigError::OutOfRange {
+            field: "activation",
+            value: other.to_string(),
+            allowed: "relu, tanh, leaky_relu, sigmoid, identity".into(),
+        }),
+    }
+}
+
+/// A hidden-layer list: at least one layer, every size >= 1.
+pub fn validate_net_arch(field: &'static str, arch: &[usize]) -> Result<(), ConfigError> {
+    crate::run::config::check(
+        !arch.is_empty() && arch.iter().all(|&h| h >= 1),
+        field,
+        format!("{arch:?}"),
+        "a non-empty list of sizes >= 1",
+    )
+}
+
+/// Errors an agent can raise while acting or learning.
+#[derive(Debug, thiserror::Error)]
+pub enum AgentError {
+    /// A network error (shapes, parameters).
+    #[error("network: {0}")]
+    Nn(#[from] crate::nn::NnError),
+    /// Concept formation failed (e.g. K larger than the warm-up sample).
+    #[error("concepts: {0}")]
+    Concept(#[from] crate::concept::ConceptError),
+    /// A belief update failed.
+    #[error("belief: {0}")]
+    Belief(#[from] crate::belief::BeliefError),
+    /// A buffer error.
+    #[error("buffer: {0}")]
+    Buffer(#[from] crate::buffer::BufferError),
+    /// A fusion or smoothing error.
+    #[error("fusion: {0}")]
+    Fusion(#[from] crate::fusion::FusionError),
+    /// A loss or value became NaN or infinite: the run stops here.
+    #[error("{what} is not finite at env step {step}")]
+    Diverged { what: &'static str, step: u64 },
+    /// Anything else, with a message.
+    #[error("{0}")]
+    Other(String),
+}
+
+/// Actions for a batch of environments.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Actions {
+    /// One index per environment.
+    Discrete(Vec<usize>),
+    /// `n_envs * action_dim` values, row-major, in the env's own bounds.
+    Continuous(Vec<f32>),
+}
+
+/// Training metrics, set by name and written to the CSV in a fixed order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Metrics {
+    names: &'static [&'static str],
+    values: Vec<f64>,
+}
+
+impl Metrics {
+    /// Metrics with these names, all undefined (NaN) until set.
+    pub fn new(names: &'static [&'static str]) -> Self {
+        Self {
+            names,
+            values: vec![f64::NAN; names.len()],
+        }
+    }
+
+    /// Sets a metric. Panics on a name that was not declared (a programming error).
+    pub fn set(&mut self, name: &str, value: f64) {
+        let i = self
+            .names
+            .iter()
+            .position(|n| *n == name)
+            .unwrap_or_else(|| panic!("metric `{name}` not declared in {:?}", self.names));
+        self.values[i] = value;
+    }
+
+    /// The declared names.
+    pub fn names(&self) -> &'static [&'static str] {
+        self.names
+    }
+
+    /// The values, in the order of [`names`](Self::names).
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+
+    /// The value of one metric.
+    pub fn get(&self, name: &str) -> Option<f64> {
+        self.names.iter().position(|n| *n == name).map(|i| self.values[i])
+    }
+}
+
+/// Running normalisation the loop applies for an agent.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Normalization {
+    /// Normalise observations.
+    pub obs: bool,
+    /// Scale rewards by the running std of the discounted return.
+    pub reward: bool,
+    /// Clip of normalised values.
+    pub clip: f64,
+    /// Discount of the return used for reward scaling.
+    pub gamma: f64,
+}
+
+impl Default for Normalization {
+    fn default() -> Self {
+        Self { obs: false, reward: false, clip: 10.0, gamma: 0.99 }
+    }
+}
+
+/// Returns `Diverged` unless `x` is finite.
+pub fn ensure_finite(x: f32, what: &'static str, step: u64) -> Result<f32, AgentError> {
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(AgentError::Diverged { what, step })
+    }
+}
+
+/// What every agent can do: act on a batch of (normalised) observations.
+pub trait Policy {
+    /// Actions for `obs` (`n * obs_dim`, row-major). `explore = false` is the
+    /// deterministic evaluation policy (greedy, or the mean action).
+    fn act(&mut self, obs: &[f32], n: usize, explore: bool, step: u64) -> Result<Actions, AgentError>;
+
+    /// The latest training metrics.
+    fn metrics(&self) -> &Metrics;
+
+    /// Whether and how the loop normalises observations and rewards with
+    /// running statistics (SB3's VecNormalize). Default: not at all.
+    fn normalization(&self) -> Normalization {
+        Normalization::default()
+    }
+}
+
+/// How an off-policy agent wants to be driven (XuanCe semantics, DESIGN 3.10).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OffPolicySchedule {
+    /// Parallel environments; one loop iteration steps each once.
+    pub n_envs: usize,
+    /// Replay capacity in transitions.
+    pub buffer_size: usize,
+    /// Minibatch size.
+    pub batch_size: usize,
+    /// Env steps (over all envs) before the first update.
+    pub learning_starts: u64,
+    /// Loop iterations between training phases.
+    pub train_freq: u64,
+    /// Gradient steps per training phase.
+    pub gradient_steps: usize,
+}
+
+/// An off-policy agent: the loop owns the replay buffer and calls
+/// [`observe`](Self::observe) after every vector step and
+/// [`update`](Self::update) on the schedule.
+pub trait OffPolicyAgent: Policy {
+    /// The driving schedule.
+    fn schedule(&self) -> OffPolicySchedule;
+
+    /// Sees the transitions of one vector step: `obs` are the states acted
+    /// on, `actions` what was done (HI agents update their beliefs here).
+    fn observe(&mut self, _obs: &[f32], _actions: &Actions, _step: u64) -> Result<(), AgentError> {
+        Ok(())
+    }
+
+    /// One gradient step on a sampled minibatch.
+    fn update(&mut self, batch: &ReplayBatch, step: u64) -> Result<(), AgentError>;
+}
+
+/// How an on-policy agent wants to be driven.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OnPolicySchedule {
+    /// Parallel environments.
+    pub n_envs: usize,
+    /// Steps per environment per rollout (the horizon).
+    pub n_steps: usize,
+    /// Discount.
+    pub gamma: f32,
+    /// GAE lambda.
+    pub gae_lambda: f32,
+    /// Advantage normalisation.
+    pub adv_norm: AdvNorm,
+}
+
+/// One step of a rollout as the agent computed it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RolloutStep {
+    /// The actions to take.
+    pub actions: Actions,
+    /// Log-probability of each env's action under the rollout policy.
+    pub log_probs: Vec<f32>,
+    /// Value estimate of each env's state.
+    pub values: Vec<f32>,
+}
+
+/// An on-policy agent: the loop owns the rollout buffer.
+pub trait OnPolicyAgent: Policy {
+    /// The driving schedule.
+    fn schedule(&self) -> OnPolicySchedule;
+
+    /// Samples actions for a rollout step with their log-probabilities and values.
+    fn act_rollout(&mut self, obs: &[f32], n: usize, step: u64) -> Result<RolloutStep, AgentError>;
+
+    /// Value estimates of `obs` (bootstrap of truncated episodes and of the last step).
+    fn values(&mut self, obs: &[f32], n: usize) -> Result<Vec<f32>, AgentError>;
+
+    /// Sees the (state, action) pairs of one vector step (HI belief counts).
+    fn observe(&mut self, _obs: &[f32], _actions: &Actions, _step: u64) -> Result<(), AgentError> {
+        Ok(())
+    }
+
+    /// Learns from a full rollout whose advantages and returns are computed.
+    fn update(&mut self, rollout: &RolloutBuffer, step: u64) -> Result<(), AgentError>;
+}

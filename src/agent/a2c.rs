@@ -1,0 +1,182 @@
+//! A2C (synchronous advantage actor-critic), discrete actions.
+//!
+//! A baseline of the paper's Table 1. Defaults are XuanCe's A2C for
+//! CartPole-v1: shared representation [256], heads [256], leaky ReLU, 10
+//! envs, horizon 128, one gradient step per rollout on the whole batch,
+//! lr 4e-4, GAE(0.95), gamma 0.98, advantage/observation/reward
+//! normalisation.
+//!
+//! Loss: `-mean(log pi(a|s) A) + vf_coef mean((V - R)^2) - ent_coef mean(H[pi])`.
+
+use super::actor_critic::CategoricalPolicy;
+use super::{ensure_finite, Actions, AgentError, Metrics, Normalization, OnPolicyAgent, OnPolicySchedule, Policy, RolloutStep};
+use crate::buffer::{AdvNorm, RolloutBatch, RolloutBuffer};
+use crate::nn::{self, Adam, AdamConfig};
+use crate::run::config::{check, check_count, check_positive, check_range, ConfigError, Validate};
+use dfdx::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// A2C hyperparameters. Defaults: XuanCe's A2C for CartPole-v1.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct A2cParams {
+    /// Hidden sizes of the shared representation.
+    pub rep_arch: Vec<usize>,
+    /// Hidden sizes of the actor head.
+    pub net_arch: Vec<usize>,
+    /// Hidden sizes of the critic head.
+    pub critic_arch: Vec<usize>,
+    /// Hidden activation.
+    pub activation: String,
+    /// Parallel environments.
+    pub n_envs: usize,
+    /// Steps per environment per rollout.
+    pub n_steps: usize,
+    /// Adam learning rate.
+    pub learning_rate: f64,
+    /// Adam epsilon.
+    pub adam_eps: f64,
+    /// Discount.
+    pub gamma: f64,
+    /// GAE lambda.
+    pub gae_lambda: f64,
+    /// Entropy bonus coefficient.
+    pub ent_coef: f64,
+    /// Value loss coefficient.
+    pub vf_coef: f64,
+    /// Gradient-norm clipping (0: none).
+    pub max_grad_norm: f64,
+    /// Normalise advantages over the rollout.
+    pub normalize_advantage: bool,
+    /// Running observation normalisation.
+    pub normalize_obs: bool,
+    /// Running return-based reward scaling.
+    pub normalize_reward: bool,
+    /// Clip of normalised observations and rewards.
+    pub norm_clip: f64,
+}
+
+impl Default for A2cParams {
+    fn default() -> Self {
+        Self {
+            rep_arch: vec![256],
+            net_arch: vec![256],
+            critic_arch: vec![256],
+            activation: "leaky_relu".into(),
+            n_envs: 10,
+            n_steps: 128,
+            learning_rate: 4e-4,
+            adam_eps: 1e-5,
+            gamma: 0.98,
+            gae_lambda: 0.95,
+            ent_coef: 0.01,
+            vf_coef: 0.25,
+            max_grad_norm: 0.5,
+            normalize_advantage: true,
+            normalize_obs: true,
+            normalize_reward: true,
+            norm_clip: 5.0,
+        }
+    }
+}
+
+impl Validate for A2cParams {
+    fn validate(&self) -> Result<(), ConfigError> {
+        super::validate_net_arch("net_arch", &self.net_arch)?;
+        super::validate_net_arch("critic_arch", &self.critic_arch)?;
+        super::parse_activation(&self.activation)?;
+        check_count("n_envs", self.n_envs)?;
+        check_count("n_steps", self.n_steps)?;
+        check_positive("learning_rate", self.learning_rate)?;
+        check_positive("adam_eps", self.adam_eps)?;
+        check_range("gamma", self.gamma, 0.0, 1.0)?;
+        check_range("gae_lambda", self.gae_lambda, 0.0, 1.0)?;
+        check(self.ent_coef >= 0.0, "ent_coef", self.ent_coef, ">= 0")?;
+        check(self.vf_coef >= 0.0, "vf_coef", self.vf_coef, ">= 0")?;
+        check(self.max_grad_norm >= 0.0, "max_grad_norm", self.max_grad_norm, ">= 0 (0: no clipping)")?;
+        check_positive("norm_clip", self.norm_clip)
+    }
+}
+
+const METRICS: &[&str] = &["policy_loss", "value_loss", "entropy"];
+
+/// An A2C agent.
+pub struct A2c {
+    p: A2cParams,
+    policy: CategoricalPolicy,
+    opt: Adam,
+    batch: RolloutBatch,
+    metrics: Metrics,
+}
+
+impl A2c {
+    /// Builds the agent.
+    pub fn new(p: A2cParams, obs_dim: usize, n_actions: usize, seed: u64) -> Result<Self, AgentError> {
+        p.validate().map_err(|e| AgentError::Other(e.to_string()))?;
+        let act = super::parse_activation(&p.activation).map_err(|e| AgentError::Other(e.to_string()))?;
+        let policy = CategoricalPolicy::new(obs_dim, n_actions, [&p.rep_arch, &p.net_arch, &p.critic_arch], act, seed)?;
+        let opt = Adam::new(AdamConfig::new(p.learning_rate as f32)?.eps(p.adam_eps as f32), &policy.net);
+        Ok(Self { p, policy, opt, batch: RolloutBatch::default(), metrics: Metrics::new(METRICS) })
+    }
+}
+
+impl Policy for A2c {
+    fn act(&mut self, obs: &[f32], n: usize, explore: bool, _step: u64) -> Result<Actions, AgentError> {
+        self.policy.act(obs, n, explore)
+    }
+
+    fn metrics(&self) -> &Metrics {
+        &self.metrics
+    }
+
+    fn normalization(&self) -> Normalization {
+        Normalization { obs: self.p.normalize_obs, reward: self.p.normalize_reward, clip: self.p.norm_clip, gamma: self.p.gamma }
+    }
+}
+
+impl OnPolicyAgent for A2c {
+    fn schedule(&self) -> OnPolicySchedule {
+        OnPolicySchedule {
+            n_envs: self.p.n_envs,
+            n_steps: self.p.n_steps,
+            gamma: self.p.gamma as f32,
+            gae_lambda: self.p.gae_lambda as f32,
+            adv_norm: if self.p.normalize_advantage { AdvNorm::Buffer } else { AdvNorm::None },
+        }
+    }
+
+    fn act_rollout(&mut self, obs: &[f32], n: usize, _step: u64) -> Result<RolloutStep, AgentError> {
+        self.policy.act_rollout(obs, n)
+    }
+
+    fn values(&mut self, obs: &[f32], n: usize) -> Result<Vec<f32>, AgentError> {
+        self.policy.values(obs, n)
+    }
+
+    fn update(&mut self, rollout: &RolloutBuffer, step: u64) -> Result<(), AgentError> {
+        // One step on the whole rollout, in stored order.
+        let rows: Vec<usize> = (0..rollout.steps() * self.p.n_envs).collect();
+        rollout.fill_batch(&rows, &mut self.batch)?;
+        let b = &self.batch;
+        let n = b.len;
+        let adv = self.policy.dev.tensor_from_vec(b.advantages.clone(), (n,));
+        let obs = self.policy.obs_tensor(&b.obs, n)?;
+        let (logits, values) = self.policy.net.logits_and_value(obs.leaky_trace())?;
+        let entropy = nn::entropy(logits.with_empty_tape()).mean();
+        let logp = nn::gather(nn::log_softmax(logits), &b.actions_discrete)?;
+        let policy_loss = (logp * adv).mean().negate();
+        let value_loss = nn::mse_to_target(values, &b.returns)?;
+        let (pl, vl, ent) = (policy_loss.array(), value_loss.array(), entropy.array());
+        let loss = policy_loss + value_loss * self.p.vf_coef as f32 - entropy * self.p.ent_coef as f32;
+        ensure_finite(loss.array(), "A2C loss", step)?;
+        let mut grads = loss.backward();
+        if self.p.max_grad_norm > 0.0 {
+            nn::clip_grad_norm(&self.policy.net, &mut grads, self.p.max_grad_norm as f32)?;
+        }
+        self.opt.step(&mut self.policy.net, &mut grads)?;
+        self.metrics.set("policy_loss", f64::from(pl));
+        self.metrics.set("value_loss", f64::from(vl));
+        self.metrics.set("entropy", f64::from(ent));
+        Ok(())
+    }
+}

@@ -1,0 +1,405 @@
+//! DQN with the Double, Dueling and HI-RL (HI-Q) options.
+//!
+//! Paper eq. 1 (DQN target), eq. 4-7 (HI-Q) and appendix algorithm HI-Q;
+//! DESIGN 3.5 and 3.10. Defaults are XuanCe's CartPole/Acrobot DQN
+//! configuration; the HI defaults are the authors' (K = 10, top-2 softmax with
+//! inverse temperature `min(0.1 + 1e-4 t, 10)`, `beta = min(t / 199000, 0.25)`,
+//! `t` counted in learner updates).
+//!
+//! Targets, for a sampled transition `(s, a, r, s', terminated)`:
+//! - DQN:    `y = r + gamma (1 - terminated) max_a' Q_target(s', a')`
+//! - Double: `y = r + gamma (1 - terminated) Q_target(s', argmax_a' Q(s', a'))`
+//! - HI:     `y = r + gamma (1 - terminated) sum_a' B(a'|s') Q_target(s', a')`,
+//!   `B = (1 - beta_t) q_t(.|s') + beta_t b(.|c(s'))`, `q_t` the smoothing
+//!   (top-k softmax) of `Q_target(s', .)` (of the online `Q(s', .)` when
+//!   `double` is also on).
+//!
+//! Truncated transitions are stored as not terminated with their true final
+//! observation, so they bootstrap.
+
+use super::hi_discrete::{ConceptBelief, HiDiscreteParams};
+use super::{ensure_finite, Actions, AgentError, Metrics, OffPolicyAgent, OffPolicySchedule, Policy};
+use crate::buffer::Batch;
+use crate::fusion::{fuse_into, BetaSchedule, Smoothing};
+use crate::nn::{self, Adam, AdamConfig, DuelingQNetwork, HasParams, NetSpec, ParamMut, ParamRef, QNetwork, T2, Tp};
+use crate::run::config::{check, check_count, check_positive, check_range, ConfigError, Validate};
+use dfdx::prelude::*;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+/// DQN hyperparameters. Defaults: XuanCe's DQN for CartPole-v1 / Acrobot-v1.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DqnParams {
+    /// Hidden layer sizes of the Q network.
+    pub net_arch: Vec<usize>,
+    /// Hidden activation: relu, tanh, leaky_relu, sigmoid.
+    pub activation: String,
+    /// Parallel environments (one loop iteration steps each once).
+    pub n_envs: usize,
+    /// Adam learning rate.
+    pub learning_rate: f64,
+    /// Adam epsilon (XuanCe: 1e-5).
+    pub adam_eps: f64,
+    /// Discount.
+    pub gamma: f64,
+    /// Replay capacity (transitions).
+    pub buffer_size: usize,
+    /// Minibatch size.
+    pub batch_size: usize,
+    /// Epsilon at the start.
+    pub exploration_initial_eps: f64,
+    /// Epsilon after the decay.
+    pub exploration_final_eps: f64,
+    /// Fraction of the run's env steps over which epsilon decays linearly
+    /// (XuanCe: 10k env steps, i.e. 0.05 of its 200k budget).
+    pub exploration_fraction: f64,
+    /// Hard target copy every this many gradient updates.
+    pub target_update_interval: u64,
+    /// Env steps before learning starts.
+    pub learning_starts: u64,
+    /// Loop iterations between training phases.
+    pub train_freq: u64,
+    /// Gradient steps per training phase.
+    pub gradient_steps: usize,
+    /// Gradient-norm clipping (0: none, XuanCe's default).
+    pub max_grad_norm: f64,
+    /// Double DQN target.
+    pub double: bool,
+    /// Dueling head.
+    pub dueling: bool,
+    /// HI-Q target (the HI keys below are only accepted by `hi-dqn`).
+    pub hi: bool,
+    /// HI: number of concepts K.
+    pub n_concepts: usize,
+    /// HI: env steps of own behaviour before K-means is fitted.
+    pub concept_warmup: u64,
+    /// HI: Dirichlet pseudo-count of the belief.
+    pub pseudo_count: f64,
+    /// HI: per-visit forgetting of the belief (1: none).
+    pub forgetting: f64,
+    /// HI: smoothing of Q(s', .): greedy, softmax, top_k, clipped_max.
+    pub smoothing: String,
+    /// HI: k of the top-k softmax.
+    pub top_k: usize,
+    /// HI: inverse temperature at update 0.
+    pub inv_temp_start: f64,
+    /// HI: inverse temperature increase per update.
+    pub inv_temp_slope: f64,
+    /// HI: inverse temperature cap.
+    pub inv_temp_max: f64,
+    /// HI: beta at update 0.
+    pub beta_start: f64,
+    /// HI: beta after `beta_steps` updates (the limit beta_star).
+    pub beta_end: f64,
+    /// HI: updates of the linear beta ramp (authors: 0.25 * 199000).
+    pub beta_steps: u64,
+}
+
+impl Default for DqnParams {
+    fn default() -> Self {
+        Self {
+            net_arch: vec![128, 128],
+            activation: "relu".into(),
+            n_envs: 10,
+            learning_rate: 1e-3,
+            adam_eps: 1e-5,
+            gamma: 0.99,
+            buffer_size: 100_000,
+            batch_size: 256,
+            exploration_initial_eps: 0.5,
+            exploration_final_eps: 0.01,
+            exploration_fraction: 0.05,
+            target_update_interval: 50,
+            learning_starts: 1_000,
+            train_freq: 1,
+            gradient_steps: 1,
+            max_grad_norm: 0.0,
+            double: false,
+            dueling: false,
+            hi: false,
+            n_concepts: 10,
+            concept_warmup: 1_000,
+            pseudo_count: 0.0,
+            forgetting: 1.0,
+            smoothing: "top_k".into(),
+            top_k: 2,
+            inv_temp_start: 0.1,
+            inv_temp_slope: 1e-4,
+            inv_temp_max: 10.0,
+            beta_start: 0.0,
+            beta_end: 0.25,
+            beta_steps: 49_750,
+        }
+    }
+}
+
+impl DqnParams {
+    fn smoothing_op(&self) -> Result<Smoothing, ConfigError> {
+        match self.smoothing.as_str() {
+            "greedy" => Ok(Smoothing::Greedy),
+            "softmax" => Ok(Smoothing::Softmax),
+            "top_k" => Ok(Smoothing::TopKSoftmax { k: self.top_k }),
+            "clipped_max" => Ok(Smoothing::ClippedMax),
+            other => Err(ConfigError::OutOfRange {
+                field: "smoothing",
+                value: other.into(),
+                allowed: "greedy, softmax, top_k, clipped_max".into(),
+            }),
+        }
+    }
+
+    fn beta(&self) -> BetaSchedule {
+        BetaSchedule::Linear { start: self.beta_start, end: self.beta_end, steps: self.beta_steps }
+    }
+}
+
+impl Validate for DqnParams {
+    fn validate(&self) -> Result<(), ConfigError> {
+        super::validate_net_arch("net_arch", &self.net_arch)?;
+        super::parse_activation(&self.activation)?;
+        check_count("n_envs", self.n_envs)?;
+        check_positive("learning_rate", self.learning_rate)?;
+        check_positive("adam_eps", self.adam_eps)?;
+        check_range("gamma", self.gamma, 0.0, 1.0)?;
+        check_count("buffer_size", self.buffer_size)?;
+        check_count("batch_size", self.batch_size)?;
+        check_range("exploration_initial_eps", self.exploration_initial_eps, 0.0, 1.0)?;
+        check_range("exploration_final_eps", self.exploration_final_eps, 0.0, 1.0)?;
+        check_range("exploration_fraction", self.exploration_fraction, 0.0, 1.0)?;
+        check(self.target_update_interval >= 1, "target_update_interval", self.target_update_interval, ">= 1")?;
+        check(self.train_freq >= 1, "train_freq", self.train_freq, ">= 1")?;
+        check_count("gradient_steps", self.gradient_steps)?;
+        check(self.max_grad_norm >= 0.0, "max_grad_norm", self.max_grad_norm, ">= 0 (0: no clipping)")?;
+        if self.hi {
+            self.hi_params().validate()?;
+            self.smoothing_op()?;
+            check(self.top_k >= 1, "top_k", self.top_k, ">= 1 and <= number of actions")?;
+            check_positive("inv_temp_start", self.inv_temp_start)?;
+            check(self.inv_temp_slope >= 0.0, "inv_temp_slope", self.inv_temp_slope, ">= 0")?;
+            check(self.inv_temp_max >= self.inv_temp_start, "inv_temp_max", self.inv_temp_max, ">= inv_temp_start")?;
+            self.beta().validate().map_err(|e| ConfigError::OutOfRange {
+                field: "beta_start/beta_end/beta_steps",
+                value: e.to_string(),
+                allowed: "beta in [0, 1], beta_steps >= 1".into(),
+            })?;
+        }
+        Ok(())
+    }
+}
+
+impl DqnParams {
+    fn hi_params(&self) -> HiDiscreteParams {
+        HiDiscreteParams {
+            n_concepts: self.n_concepts,
+            concept_warmup: self.concept_warmup,
+            pseudo_count: self.pseudo_count,
+            forgetting: self.forgetting,
+        }
+    }
+}
+
+/// The Q network: plain MLP or dueling head.
+#[derive(Debug, Clone)]
+enum QNet {
+    Plain(QNetwork),
+    Dueling(DuelingQNetwork),
+}
+
+impl QNet {
+    fn forward<T: Tp>(&self, obs: T2<T>) -> nn::Result<T2<T>> {
+        match self {
+            QNet::Plain(q) => q.forward(obs),
+            QNet::Dueling(q) => q.forward(obs),
+        }
+    }
+}
+
+impl HasParams for QNet {
+    fn params(&self) -> Vec<ParamRef<'_>> {
+        match self {
+            QNet::Plain(q) => q.params(),
+            QNet::Dueling(q) => q.params(),
+        }
+    }
+    fn params_mut(&mut self) -> Vec<ParamMut<'_>> {
+        match self {
+            QNet::Plain(q) => q.params_mut(),
+            QNet::Dueling(q) => q.params_mut(),
+        }
+    }
+}
+
+const METRICS: &[&str] = &["loss", "q_mean", "epsilon", "beta", "inv_temp", "updates"];
+
+/// A DQN-family agent.
+pub struct Dqn {
+    p: DqnParams,
+    total_steps: u64,
+    n_actions: usize,
+    obs_dim: usize,
+    dev: Cpu,
+    q: QNet,
+    q_target: QNet,
+    opt: Adam,
+    rng: ChaCha8Rng,
+    hi: Option<ConceptBelief>,
+    smoothing: Smoothing,
+    updates: u64,
+    metrics: Metrics,
+}
+
+impl Dqn {
+    /// Builds the agent for `obs_dim` observations and `n_actions` actions;
+    /// `total_steps` sets the epsilon decay; `seed` decides init and exploration.
+    pub fn new(p: DqnParams, obs_dim: usize, n_actions: usize, total_steps: u64, seed: u64) -> Result<Self, AgentError> {
+        p.validate().map_err(|e| AgentError::Other(e.to_string()))?;
+        let dev = Cpu::seed_from_u64(seed);
+        let mut init_rng = ChaCha8Rng::seed_from_u64(seed);
+        let spec = NetSpec::new(p.net_arch.clone()).activation(super::parse_activation(&p.activation).map_err(|e| AgentError::Other(e.to_string()))?);
+        let q = if p.dueling {
+            QNet::Dueling(DuelingQNetwork::new(&dev, obs_dim, n_actions, &spec, &mut init_rng)?)
+        } else {
+            QNet::Plain(QNetwork::new(&dev, obs_dim, n_actions, &spec, &mut init_rng)?)
+        };
+        let opt = Adam::new(AdamConfig::new(p.learning_rate as f32)?.eps(p.adam_eps as f32), &q);
+        let hi = if p.hi {
+            Some(ConceptBelief::new(p.hi_params(), obs_dim, n_actions, seed ^ super::KMEANS_STREAM)?)
+        } else {
+            None
+        };
+        let smoothing = if p.hi { p.smoothing_op().map_err(|e| AgentError::Other(e.to_string()))? } else { Smoothing::Greedy };
+        smoothing.validate(n_actions)?;
+        Ok(Self {
+            total_steps,
+            n_actions,
+            obs_dim,
+            q_target: q.clone(),
+            q,
+            opt,
+            rng: ChaCha8Rng::seed_from_u64(seed.wrapping_add(super::EXPLORATION_STREAM)),
+            hi,
+            smoothing,
+            updates: 0,
+            metrics: Metrics::new(METRICS),
+            dev,
+            p,
+        })
+    }
+
+    /// Epsilon at env step `step`: linear from initial to final over
+    /// `exploration_fraction * total_steps` steps.
+    fn epsilon(&self, step: u64) -> f64 {
+        let horizon = self.p.exploration_fraction * self.total_steps as f64;
+        let frac = if horizon > 0.0 { (step as f64 / horizon).min(1.0) } else { 1.0 };
+        self.p.exploration_initial_eps + frac * (self.p.exploration_final_eps - self.p.exploration_initial_eps)
+    }
+
+    fn q_values(&self, net: &QNet, obs: &[f32], n: usize) -> Result<Vec<f32>, AgentError> {
+        let x = nn::tensor2(&self.dev, obs, n, self.obs_dim)?;
+        Ok(net.forward(x)?.as_vec())
+    }
+}
+
+impl Policy for Dqn {
+    fn act(&mut self, obs: &[f32], n: usize, explore: bool, step: u64) -> Result<Actions, AgentError> {
+        // XuanCe: one draw per iteration decides whether every env acts randomly.
+        if explore {
+            let eps = self.epsilon(step);
+            self.metrics.set("epsilon", eps);
+            if self.rng.gen::<f64>() < eps {
+                return Ok(Actions::Discrete((0..n).map(|_| self.rng.gen_range(0..self.n_actions)).collect()));
+            }
+        }
+        let q = self.q_values(&self.q, obs, n)?;
+        Ok(Actions::Discrete(nn::argmax_rows(&q, self.n_actions)?))
+    }
+
+    fn metrics(&self) -> &Metrics {
+        &self.metrics
+    }
+}
+
+impl OffPolicyAgent for Dqn {
+    fn schedule(&self) -> OffPolicySchedule {
+        OffPolicySchedule {
+            n_envs: self.p.n_envs,
+            buffer_size: self.p.buffer_size,
+            batch_size: self.p.batch_size,
+            learning_starts: self.p.learning_starts,
+            train_freq: self.p.train_freq,
+            gradient_steps: self.p.gradient_steps,
+        }
+    }
+
+    fn observe(&mut self, obs: &[f32], actions: &Actions, _step: u64) -> Result<(), AgentError> {
+        // HI: counts N(c(s), a) on every env step (eq. 3).
+        if let (Some(hi), Actions::Discrete(a)) = (self.hi.as_mut(), actions) {
+            hi.observe(obs, a)?;
+        }
+        Ok(())
+    }
+
+    fn update(&mut self, batch: &Batch, step: u64) -> Result<(), AgentError> {
+        let (n, na) = (batch.len, self.n_actions);
+        let gamma = self.p.gamma as f32;
+
+        // ---- bootstrap value of s' ----
+        let q_next_target = self.q_values(&self.q_target, &batch.next_obs, n)?;
+        let mut next_value = vec![0.0f32; n];
+        if let Some(hi) = self.hi.as_mut() {
+            // HI-Q (eq. 4-7): B = (1 - beta) q_t(.|s') + beta b(.|c(s')).
+            let t = self.updates;
+            let inv_temp = (self.p.inv_temp_start + self.p.inv_temp_slope * t as f64).min(self.p.inv_temp_max);
+            let beta = self.p.beta().value(t) as f32;
+            self.metrics.set("inv_temp", inv_temp);
+            self.metrics.set("beta", f64::from(beta));
+            let q_smooth = if self.p.double { self.q_values(&self.q, &batch.next_obs, n)? } else { q_next_target.clone() };
+            let mut belief = vec![0.0f32; n * na];
+            hi.belief_batch(&batch.next_obs, &mut belief)?;
+            let (mut z, mut fused) = (vec![0.0f32; na], vec![0.0f32; na]);
+            for i in 0..n {
+                let rows = i * na..(i + 1) * na;
+                self.smoothing.apply(&q_smooth[rows.clone()], (1.0 / inv_temp) as f32, &mut z)?;
+                fuse_into(&z, &belief[rows.clone()], beta, &mut fused)?;
+                next_value[i] = crate::fusion::expectation(&fused, &q_next_target[rows]);
+            }
+        } else if self.p.double {
+            let q_next_online = self.q_values(&self.q, &batch.next_obs, n)?;
+            let a_star = nn::argmax_rows(&q_next_online, na)?;
+            for i in 0..n {
+                next_value[i] = q_next_target[i * na + a_star[i]];
+            }
+        } else {
+            for (v, row) in next_value.iter_mut().zip(q_next_target.chunks_exact(na)) {
+                *v = row.iter().cloned().fold(f32::NEG_INFINITY, f32::max);
+            }
+        }
+        // Terminated transitions do not bootstrap; truncated ones were stored with terminated = 0.
+        let target: Vec<f32> = (0..n)
+            .map(|i| batch.rewards[i] + gamma * (1.0 - batch.terminated[i]) * next_value[i])
+            .collect();
+
+        // ---- TD regression on Q(s, a) ----
+        let obs = nn::tensor2(&self.dev, &batch.obs, n, self.obs_dim)?;
+        let q_all = self.q.forward(obs.leaky_trace())?;
+        let q_sa = nn::gather(q_all, &batch.actions_discrete)?;
+        let q_mean = q_sa.as_vec().iter().map(|&x| f64::from(x)).sum::<f64>() / n as f64;
+        let loss = nn::mse_to_target(q_sa, &target)?;
+        let loss_value = ensure_finite(loss.array(), "DQN loss", step)?;
+        let mut grads = loss.backward();
+        if self.p.max_grad_norm > 0.0 {
+            nn::clip_grad_norm(&self.q, &mut grads, self.p.max_grad_norm as f32)?;
+        }
+        self.opt.step(&mut self.q, &mut grads)?;
+        self.updates += 1;
+        if self.updates % self.p.target_update_interval == 0 {
+            nn::hard_update(&mut self.q_target, &self.q)?;
+        }
+        self.metrics.set("loss", f64::from(loss_value));
+        self.metrics.set("q_mean", q_mean);
+        self.metrics.set("updates", self.updates as f64);
+        Ok(())
+    }
+}

@@ -1,0 +1,151 @@
+//! The HI-RL pieces shared by HI-DQN and HI-PPO: K-means concepts fitted on
+//! the agent's own warm-up states (DESIGN 3.1) and the discrete belief of
+//! paper eq. 3, counted on every environment step (DESIGN 3.5, 3.6).
+//!
+//! Until `concept_warmup` env steps have been seen, (state, action) pairs
+//! are kept; then K-means is fitted on those states and all kept pairs are
+//! counted, so the counts cover every env step from the start. Before the fit
+//! every state has the uniform belief.
+//!
+//! Concepts are fitted on the observations the agent's networks see (after
+//! observation normalisation where it is on); K-means standardises features
+//! itself. K-means uses its own seed stream, so the HI layer never perturbs
+//! the random numbers of the baseline agent it is added to.
+
+use crate::belief::{DiscreteBelief, DiscreteBeliefParams};
+use crate::concept::{ConceptMap, KMeansConceptParams, KMeansConcepts};
+use crate::run::config::{check, check_count, ConfigError};
+use serde::{Deserialize, Serialize};
+
+use super::AgentError;
+
+/// Keys of the HI hyperparameters (refused for the baseline algorithms).
+pub const HI_KEYS: &[&str] = &[
+    "n_concepts",
+    "concept_warmup",
+    "pseudo_count",
+    "forgetting",
+    "beta_start",
+    "beta_end",
+    "beta_steps",
+    "top_k",
+    "inv_temp_start",
+    "inv_temp_slope",
+    "inv_temp_max",
+    "smoothing",
+];
+
+/// Concept and belief settings of a discrete HI agent.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HiDiscreteParams {
+    /// K, the number of concepts.
+    pub n_concepts: usize,
+    /// Env steps (over all envs) of own behaviour before K-means is fitted.
+    pub concept_warmup: u64,
+    /// Dirichlet pseudo-count of the belief (0: eq. 3 as written).
+    pub pseudo_count: f64,
+    /// Per-visit forgetting factor of the belief (1: none).
+    pub forgetting: f64,
+}
+
+impl HiDiscreteParams {
+    /// Range checks.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        check_count("n_concepts", self.n_concepts)?;
+        check(self.concept_warmup >= self.n_concepts as u64, "concept_warmup", self.concept_warmup, ">= n_concepts")?;
+        check(self.pseudo_count.is_finite() && self.pseudo_count >= 0.0, "pseudo_count", self.pseudo_count, ">= 0")?;
+        check(self.forgetting > 0.0 && self.forgetting <= 1.0, "forgetting", self.forgetting, "(0, 1]")
+    }
+}
+
+/// Concepts plus the discrete belief over them.
+#[derive(Debug, Clone)]
+pub struct ConceptBelief {
+    params: HiDiscreteParams,
+    obs_dim: usize,
+    n_actions: usize,
+    seed: u64,
+    warmup_obs: Vec<f32>,
+    warmup_actions: Vec<usize>,
+    map: Option<KMeansConcepts>,
+    belief: DiscreteBelief,
+    concepts: Vec<usize>,
+    row: Vec<f64>,
+}
+
+impl ConceptBelief {
+    /// An unfitted concept belief; `seed` seeds K-means.
+    pub fn new(params: HiDiscreteParams, obs_dim: usize, n_actions: usize, seed: u64) -> Result<Self, AgentError> {
+        let belief = DiscreteBeliefParams::new(params.n_concepts, n_actions)
+            .pseudo_count(params.pseudo_count)
+            .forgetting(params.forgetting)
+            .build()?;
+        Ok(Self {
+            params,
+            obs_dim,
+            n_actions,
+            seed,
+            warmup_obs: Vec::new(),
+            warmup_actions: Vec::new(),
+            map: None,
+            belief,
+            concepts: Vec::new(),
+            row: vec![0.0; n_actions],
+        })
+    }
+
+    /// True once K-means has been fitted.
+    pub fn fitted(&self) -> bool {
+        self.map.is_some()
+    }
+
+    /// The belief counts.
+    pub fn belief(&self) -> &DiscreteBelief {
+        &self.belief
+    }
+
+    /// Counts the taken actions in the concepts of `obs` (fitting K-means
+    /// once the warm-up sample is complete).
+    pub fn observe(&mut self, obs: &[f32], actions: &[usize]) -> Result<(), AgentError> {
+        match &self.map {
+            Some(map) => {
+                self.concepts.resize(actions.len(), 0);
+                map.assign_batch(obs, &mut self.concepts)?;
+                self.belief.update_batch(&self.concepts, actions)?;
+            }
+            None => {
+                self.warmup_obs.extend_from_slice(obs);
+                self.warmup_actions.extend_from_slice(actions);
+                if self.warmup_actions.len() as u64 >= self.params.concept_warmup {
+                    let map = KMeansConceptParams::new(self.params.n_concepts)
+                        .seed(self.seed)
+                        .fit(&self.warmup_obs, self.obs_dim)?;
+                    let obs = std::mem::take(&mut self.warmup_obs);
+                    let actions = std::mem::take(&mut self.warmup_actions);
+                    self.map = Some(map);
+                    self.observe(&obs, &actions)?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Writes `b(.|c(s))` for each row of `obs` into `out` (`n * n_actions`).
+    pub fn belief_batch(&mut self, obs: &[f32], out: &mut [f32]) -> Result<(), AgentError> {
+        let n = obs.len() / self.obs_dim;
+        match &self.map {
+            None => out.iter_mut().for_each(|o| *o = 1.0 / self.n_actions as f32),
+            Some(map) => {
+                self.concepts.resize(n, 0);
+                map.assign_batch(obs, &mut self.concepts)?;
+                for (i, &k) in self.concepts.iter().enumerate() {
+                    self.belief.belief_into(k, &mut self.row)?;
+                    for (o, &p) in out[i * self.n_actions..(i + 1) * self.n_actions].iter_mut().zip(&self.row) {
+                        *o = p as f32;
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,327 @@
+//! PPO (clipped surrogate) with the HI-RL option (HI-PPO), discrete actions.
+//!
+//! Paper eq. 8-10 and appendix algorithm HI-PPO; DESIGN 3.6. Defaults are
+//! XuanCe's PPO for CartPole-v1; the HI defaults are the authors' (K = 10,
+//! `beta = min(t / 49000, 0.05)`, `t` in minibatch updates).
+//!
+//! HI-PPO fuses the policy with the concept belief,
+//! `B(.|s) = (1 - beta) pi_theta(.|s) + beta b(.|c(s))`, and uses the ratio
+//! `B(a|s) / pi_old(a|s)` in the clipped surrogate, where `pi_old` is the
+//! un-mixed rollout policy; gradients flow through `pi_theta` only; the
+//! entropy bonus is the entropy of `B`. At `theta = theta_old` the ratio is
+//! `(1 - beta) + beta b(a|c(s)) / pi_old(a|s)`, not 1 (CRUCIAL and easy to
+//! overlook: the clip is already active at the first epoch where `b` and
+//! `pi_old` disagree). With `beta = 0` the HI path is skipped and the update
+//! is PPO's, bit for bit.
+
+use super::actor_critic::CategoricalPolicy;
+use super::hi_discrete::{ConceptBelief, HiDiscreteParams};
+use super::{ensure_finite, Actions, AgentError, Metrics, OnPolicyAgent, OnPolicySchedule, Policy, RolloutStep};
+use crate::buffer::{AdvNorm, RolloutBatch, RolloutBuffer};
+use crate::fusion::BetaSchedule;
+use crate::nn::{self, Adam, AdamConfig};
+use crate::run::config::{check, check_count, check_positive, check_range, ConfigError, Validate};
+use dfdx::prelude::*;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+/// PPO hyperparameters. Defaults: XuanCe's PPO for CartPole-v1.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PpoParams {
+    /// Hidden sizes of the representation shared by actor and critic (XuanCe's
+    /// `representation_hidden_size`; empty: none).
+    pub rep_arch: Vec<usize>,
+    /// Hidden sizes of the actor head.
+    pub net_arch: Vec<usize>,
+    /// Hidden sizes of the critic.
+    pub critic_arch: Vec<usize>,
+    /// Hidden activation: relu, tanh, leaky_relu, sigmoid.
+    pub activation: String,
+    /// Parallel environments.
+    pub n_envs: usize,
+    /// Steps per environment per rollout (XuanCe's horizon).
+    pub n_steps: usize,
+    /// Epochs over each rollout.
+    pub n_epochs: usize,
+    /// Minibatch size (XuanCe: n_envs * n_steps / 8 = 320).
+    pub batch_size: usize,
+    /// Adam learning rate.
+    pub learning_rate: f64,
+    /// Adam epsilon.
+    pub adam_eps: f64,
+    /// Anneal learning rate and clip range linearly to 0 over the run (rl-zoo style).
+    pub linear_decay: bool,
+    /// Discount.
+    pub gamma: f64,
+    /// GAE lambda.
+    pub gae_lambda: f64,
+    /// Clip range epsilon of the surrogate.
+    pub clip_range: f64,
+    /// Entropy bonus coefficient.
+    pub ent_coef: f64,
+    /// Value loss coefficient.
+    pub vf_coef: f64,
+    /// Gradient-norm clipping (0: none).
+    pub max_grad_norm: f64,
+    /// Normalise advantages over the rollout (XuanCe).
+    pub normalize_advantage: bool,
+    /// Running observation normalisation.
+    pub normalize_obs: bool,
+    /// Running return-based reward scaling.
+    pub normalize_reward: bool,
+    /// Clip of normalised observations and rewards (XuanCe: 5).
+    pub norm_clip: f64,
+    /// HI-PPO (the HI keys below are only accepted by `hi-ppo`).
+    pub hi: bool,
+    /// HI: number of concepts K.
+    pub n_concepts: usize,
+    /// HI: env steps of own behaviour before K-means is fitted (default: one rollout).
+    pub concept_warmup: u64,
+    /// HI: Dirichlet pseudo-count of the belief.
+    pub pseudo_count: f64,
+    /// HI: per-visit forgetting of the belief.
+    pub forgetting: f64,
+    /// HI: beta at minibatch update 0.
+    pub beta_start: f64,
+    /// HI: beta after `beta_steps` minibatch updates.
+    pub beta_end: f64,
+    /// HI: minibatch updates of the linear beta ramp (authors: 0.05 * 49000).
+    pub beta_steps: u64,
+}
+
+impl Default for PpoParams {
+    fn default() -> Self {
+        Self {
+            rep_arch: vec![128],
+            net_arch: vec![128],
+            critic_arch: vec![128],
+            activation: "leaky_relu".into(),
+            n_envs: 10,
+            n_steps: 256,
+            n_epochs: 8,
+            batch_size: 320,
+            learning_rate: 4e-4,
+            adam_eps: 1e-5,
+            linear_decay: false,
+            gamma: 0.98,
+            gae_lambda: 0.95,
+            clip_range: 0.2,
+            ent_coef: 0.01,
+            vf_coef: 0.25,
+            max_grad_norm: 0.5,
+            normalize_advantage: true,
+            normalize_obs: true,
+            normalize_reward: true,
+            norm_clip: 5.0,
+            hi: false,
+            n_concepts: 10,
+            concept_warmup: 2_560,
+            pseudo_count: 0.0,
+            forgetting: 1.0,
+            beta_start: 0.0,
+            beta_end: 0.05,
+            beta_steps: 2_450,
+        }
+    }
+}
+
+impl PpoParams {
+    fn hi_params(&self) -> HiDiscreteParams {
+        HiDiscreteParams {
+            n_concepts: self.n_concepts,
+            concept_warmup: self.concept_warmup,
+            pseudo_count: self.pseudo_count,
+            forgetting: self.forgetting,
+        }
+    }
+
+    fn beta(&self) -> BetaSchedule {
+        BetaSchedule::Linear { start: self.beta_start, end: self.beta_end, steps: self.beta_steps }
+    }
+}
+
+impl Validate for PpoParams {
+    fn validate(&self) -> Result<(), ConfigError> {
+        super::validate_net_arch("net_arch", &self.net_arch)?;
+        super::validate_net_arch("critic_arch", &self.critic_arch)?;
+        super::parse_activation(&self.activation)?;
+        check_count("n_envs", self.n_envs)?;
+        check_positive("norm_clip", self.norm_clip)?;
+        check_count("n_steps", self.n_steps)?;
+        check_count("n_epochs", self.n_epochs)?;
+        check_count("batch_size", self.batch_size)?;
+        check_positive("learning_rate", self.learning_rate)?;
+        check_positive("adam_eps", self.adam_eps)?;
+        check_range("gamma", self.gamma, 0.0, 1.0)?;
+        check_range("gae_lambda", self.gae_lambda, 0.0, 1.0)?;
+        check_positive("clip_range", self.clip_range)?;
+        check(self.ent_coef >= 0.0, "ent_coef", self.ent_coef, ">= 0")?;
+        check(self.vf_coef >= 0.0, "vf_coef", self.vf_coef, ">= 0")?;
+        check(self.max_grad_norm >= 0.0, "max_grad_norm", self.max_grad_norm, ">= 0 (0: no clipping)")?;
+        if self.hi {
+            self.hi_params().validate()?;
+            self.beta().validate().map_err(|e| ConfigError::OutOfRange {
+                field: "beta_start/beta_end/beta_steps",
+                value: e.to_string(),
+                allowed: "beta in [0, 1], beta_steps >= 1".into(),
+            })?;
+        }
+        Ok(())
+    }
+}
+
+const METRICS: &[&str] = &["policy_loss", "value_loss", "entropy", "approx_kl", "clip_fraction", "ratio_mean", "beta", "learning_rate"];
+
+/// A PPO / HI-PPO agent.
+pub struct Ppo {
+    p: PpoParams,
+    total_steps: u64,
+    policy: CategoricalPolicy,
+    opt: Adam,
+    shuffle_rng: ChaCha8Rng,
+    hi: Option<ConceptBelief>,
+    minibatch_updates: u64,
+    batch: RolloutBatch,
+    metrics: Metrics,
+}
+
+impl Ppo {
+    /// Builds the agent; `total_steps` is the run's env-step budget (for linear decay).
+    pub fn new(p: PpoParams, obs_dim: usize, n_actions: usize, total_steps: u64, seed: u64) -> Result<Self, AgentError> {
+        p.validate().map_err(|e| AgentError::Other(e.to_string()))?;
+        let act = super::parse_activation(&p.activation).map_err(|e| AgentError::Other(e.to_string()))?;
+        let policy = CategoricalPolicy::new(obs_dim, n_actions, [&p.rep_arch, &p.net_arch, &p.critic_arch], act, seed)?;
+        let opt = Adam::new(AdamConfig::new(p.learning_rate as f32)?.eps(p.adam_eps as f32), &policy.net);
+        let hi = if p.hi {
+            Some(ConceptBelief::new(p.hi_params(), obs_dim, n_actions, seed ^ super::KMEANS_STREAM)?)
+        } else {
+            None
+        };
+        Ok(Self {
+            total_steps,
+            policy,
+            opt,
+            shuffle_rng: ChaCha8Rng::seed_from_u64(seed.wrapping_add(super::SHUFFLE_STREAM)),
+            hi,
+            minibatch_updates: 0,
+            batch: RolloutBatch::default(),
+            metrics: Metrics::new(METRICS),
+            p,
+        })
+    }
+}
+
+impl Policy for Ppo {
+    fn act(&mut self, obs: &[f32], n: usize, explore: bool, _step: u64) -> Result<Actions, AgentError> {
+        self.policy.act(obs, n, explore)
+    }
+
+    fn metrics(&self) -> &Metrics {
+        &self.metrics
+    }
+
+    fn normalization(&self) -> super::Normalization {
+        super::Normalization { obs: self.p.normalize_obs, reward: self.p.normalize_reward, clip: self.p.norm_clip, gamma: self.p.gamma }
+    }
+}
+
+impl OnPolicyAgent for Ppo {
+    fn schedule(&self) -> OnPolicySchedule {
+        OnPolicySchedule {
+            n_envs: self.p.n_envs,
+            n_steps: self.p.n_steps,
+            gamma: self.p.gamma as f32,
+            gae_lambda: self.p.gae_lambda as f32,
+            adv_norm: if self.p.normalize_advantage { AdvNorm::Buffer } else { AdvNorm::None },
+        }
+    }
+
+    fn act_rollout(&mut self, obs: &[f32], n: usize, _step: u64) -> Result<RolloutStep, AgentError> {
+        self.policy.act_rollout(obs, n)
+    }
+
+    fn values(&mut self, obs: &[f32], n: usize) -> Result<Vec<f32>, AgentError> {
+        self.policy.values(obs, n)
+    }
+
+    fn observe(&mut self, obs: &[f32], actions: &Actions, _step: u64) -> Result<(), AgentError> {
+        if let (Some(hi), Actions::Discrete(a)) = (self.hi.as_mut(), actions) {
+            hi.observe(obs, a)?;
+        }
+        Ok(())
+    }
+
+    fn update(&mut self, rollout: &RolloutBuffer, step: u64) -> Result<(), AgentError> {
+        let na = self.policy.n_actions;
+        let progress = if self.p.linear_decay { 1.0 - (step as f64 / self.total_steps as f64).min(1.0) } else { 1.0 };
+        let lr = self.p.learning_rate * progress;
+        let clip = (self.p.clip_range * progress) as f32;
+        self.opt.set_lr((lr as f32).max(1e-12))?;
+        self.metrics.set("learning_rate", lr);
+        let (mut sums, mut count) = ([0.0f64; 6], 0usize);
+        for _ in 0..self.p.n_epochs {
+            for idx in rollout.minibatch_indices(self.p.batch_size, &mut self.shuffle_rng)? {
+                rollout.fill_batch(&idx, &mut self.batch)?;
+                let b = &self.batch;
+                let n = b.len;
+                let dev = self.policy.dev.clone();
+                let obs = self.policy.obs_tensor(&b.obs, n)?;
+                let adv = dev.tensor_from_vec(b.advantages.clone(), (n,));
+                let old_logp = dev.tensor_from_vec(b.log_probs.clone(), (n,));
+                let beta = self.hi.as_ref().map_or(0.0, |_| self.p.beta().value(self.minibatch_updates) as f32);
+                self.metrics.set("beta", f64::from(beta));
+
+                // ---- ratio and entropy: PPO, or HI-PPO with the fused B ----
+                let (logits, values) = self.policy.net.logits_and_value(obs.leaky_trace())?;
+                let (ratio, entropy) = if beta > 0.0 {
+                    let hi = self.hi.as_mut().expect("beta > 0 only with HI");
+                    let mut belief = vec![0.0f32; n * na];
+                    hi.belief_batch(&b.obs, &mut belief)?;
+                    belief.iter_mut().for_each(|x| *x *= beta);
+                    let belief = dev.tensor_from_vec(belief, (n, na));
+                    // B = (1 - beta) pi_theta + beta b; gradients flow through pi_theta only.
+                    let fused = nn::softmax(logits) * (1.0 - beta) + belief;
+                    let fused_log = (fused.with_empty_tape() + 1e-8).ln();
+                    let entropy = (fused.with_empty_tape() * fused_log).sum::<(usize,), Axis<1>>().negate();
+                    let b_a = nn::gather(fused, &b.actions_discrete)?;
+                    (b_a / old_logp.exp(), entropy)
+                } else {
+                    let entropy = nn::entropy(logits.with_empty_tape());
+                    let logp = nn::gather(nn::log_softmax(logits), &b.actions_discrete)?;
+                    ((logp - old_logp).exp(), entropy)
+                };
+                // Diagnostics from the ratio before the gradient step.
+                let r = ratio.as_vec();
+                let approx_kl = r.iter().map(|&x| f64::from((x - 1.0) - x.max(1e-12).ln())).sum::<f64>() / n as f64;
+                let clipped = r.iter().filter(|&&x| (x - 1.0).abs() > clip).count() as f64 / n as f64;
+                let ratio_mean = r.iter().map(|&x| f64::from(x)).sum::<f64>() / n as f64;
+
+                // ---- clipped surrogate + value loss - entropy bonus ----
+                let surr1 = ratio.with_empty_tape() * adv.clone();
+                let surr2 = ratio.clamp(1.0 - clip, 1.0 + clip) * adv;
+                let policy_loss = surr1.minimum(surr2).mean().negate();
+                let value_loss = nn::mse_to_target(values, &b.returns)?;
+                let entropy_mean = entropy.mean();
+                let (pl, vl, ent) = (policy_loss.array(), value_loss.array(), entropy_mean.array());
+                let loss = policy_loss + value_loss * self.p.vf_coef as f32 - entropy_mean * self.p.ent_coef as f32;
+                ensure_finite(loss.array(), "PPO loss", step)?;
+                let mut grads = loss.backward();
+                if self.p.max_grad_norm > 0.0 {
+                    nn::clip_grad_norm(&self.policy.net, &mut grads, self.p.max_grad_norm as f32)?;
+                }
+                self.opt.step(&mut self.policy.net, &mut grads)?;
+                self.minibatch_updates += 1;
+                for (s, v) in sums.iter_mut().zip([pl as f64, vl as f64, ent as f64, approx_kl, clipped, ratio_mean]) {
+                    *s += v;
+                }
+                count += 1;
+            }
+        }
+        for (name, s) in ["policy_loss", "value_loss", "entropy", "approx_kl", "clip_fraction", "ratio_mean"].iter().zip(sums) {
+            self.metrics.set(name, s / count.max(1) as f64);
+        }
+        Ok(())
+    }
+}
