@@ -1,0 +1,281 @@
+//! Synchronous vector environment with same-step autoreset, mirroring
+//! Gymnasium 1.4.0 `vector/sync_vector_env.py` with
+//! `autoreset_mode=AutoresetMode.SAME_STEP` (and SB3's `DummyVecEnv`): when a
+//! copy's episode ends, its final observation is handed back in
+//! [`VecStep::final_obs`] and the returned observation is already the first
+//! observation of the next episode.
+//!
+//! Seeding follows Gymnasium's vector envs: `reset(Some(seed))` seeds copy
+//! `i` with `seed + i`; autoresets call `reset(None)`, which continues each
+//! copy's own RNG stream.
+
+use super::{make, Action, Env, EnvError, Space, DEFAULT_SEED};
+
+/// Actions for all copies of a [`VecEnv`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum VecActions<'a> {
+    /// One index per copy.
+    Discrete(&'a [usize]),
+    /// `num_envs * action_dim` values, row-major (copy `i` owns
+    /// `[i * dim, (i + 1) * dim)`).
+    Continuous(&'a [f32]),
+}
+
+/// A finished episode, for logging.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EpisodeRecord {
+    /// Index of the copy.
+    pub env: usize,
+    /// Undiscounted return (raw rewards, before any normalisation).
+    pub ret: f64,
+    /// Number of steps.
+    pub len: usize,
+    /// Ended by termination (otherwise by truncation only).
+    pub terminated: bool,
+}
+
+/// Result of [`VecEnv::step`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct VecStep {
+    /// Observation length per copy.
+    pub obs_dim: usize,
+    /// `num_envs * obs_dim` observations, row-major: the next observation to
+    /// act on (the reset observation for copies whose episode just ended).
+    pub obs: Vec<f32>,
+    /// Reward per copy.
+    pub rewards: Vec<f64>,
+    /// Terminated flag per copy.
+    pub terminated: Vec<bool>,
+    /// Truncated flag per copy.
+    pub truncated: Vec<bool>,
+    /// For copies whose episode ended on this step, the true last
+    /// observation of that episode (bootstrap from it when truncated).
+    pub final_obs: Vec<Option<Vec<f32>>>,
+    /// Episodes that ended on this step.
+    pub episodes: Vec<EpisodeRecord>,
+}
+
+impl VecStep {
+    /// Number of copies.
+    #[must_use]
+    pub fn num_envs(&self) -> usize {
+        self.rewards.len()
+    }
+
+    /// Observation row of copy `i`.
+    #[must_use]
+    pub fn obs_row(&self, i: usize) -> &[f32] {
+        &self.obs[i * self.obs_dim..(i + 1) * self.obs_dim]
+    }
+
+    /// `terminated[i] || truncated[i]`.
+    #[must_use]
+    pub fn done(&self, i: usize) -> bool {
+        self.terminated[i] || self.truncated[i]
+    }
+}
+
+/// N copies of one environment, stepped in lockstep.
+pub struct VecEnv {
+    envs: Vec<Box<dyn Env>>,
+    observation_space: Space,
+    action_space: Space,
+    obs_dim: usize,
+    act_dim: usize,
+    seeded: bool,
+    ep_returns: Vec<f64>,
+    ep_lengths: Vec<usize>,
+    episodes_done: usize,
+}
+
+impl std::fmt::Debug for VecEnv {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("VecEnv")
+            .field("id", &self.id())
+            .field("num_envs", &self.envs.len())
+            .field("episodes_done", &self.episodes_done)
+            .finish()
+    }
+}
+
+impl VecEnv {
+    /// `n` copies of `make(id)` (each with its time limit).
+    pub fn make(id: &str, n: usize) -> Result<Self, EnvError> {
+        let envs = (0..n).map(|_| make(id)).collect::<Result<Vec<_>, _>>()?;
+        Self::from_envs(envs)
+    }
+
+    /// Builds from given copies; they must be at least one and share id and
+    /// spaces.
+    pub fn from_envs(envs: Vec<Box<dyn Env>>) -> Result<Self, EnvError> {
+        let first = envs.first().ok_or(EnvError::InvalidConfig {
+            field: "num_envs",
+            value: "0".into(),
+            allowed: ">= 1",
+        })?;
+        let observation_space = first.observation_space().clone();
+        let action_space = first.action_space().clone();
+        let id = first.id().to_string();
+        if let Some(other) = envs.iter().find(|e| {
+            e.id() != id
+                || *e.observation_space() != observation_space
+                || *e.action_space() != action_space
+        }) {
+            return Err(EnvError::InvalidConfig {
+                field: "envs",
+                value: format!("{} mixed with {}", id, other.id()),
+                allowed: "copies of one environment with identical spaces",
+            });
+        }
+        let n = envs.len();
+        Ok(Self {
+            obs_dim: observation_space.dim(),
+            act_dim: action_space.dim(),
+            observation_space,
+            action_space,
+            envs,
+            seeded: false,
+            ep_returns: vec![0.0; n],
+            ep_lengths: vec![0; n],
+            episodes_done: 0,
+        })
+    }
+
+    /// Number of copies.
+    #[must_use]
+    pub fn num_envs(&self) -> usize {
+        self.envs.len()
+    }
+
+    /// Gymnasium id of the copies.
+    #[must_use]
+    pub fn id(&self) -> &str {
+        self.envs[0].id()
+    }
+
+    /// Observation space of one copy.
+    #[must_use]
+    pub fn observation_space(&self) -> &Space {
+        &self.observation_space
+    }
+
+    /// Action space of one copy.
+    #[must_use]
+    pub fn action_space(&self) -> &Space {
+        &self.action_space
+    }
+
+    /// Observation length of one copy.
+    #[must_use]
+    pub fn obs_dim(&self) -> usize {
+        self.obs_dim
+    }
+
+    /// Episodes finished since construction.
+    #[must_use]
+    pub fn episodes_done(&self) -> usize {
+        self.episodes_done
+    }
+
+    /// The copies.
+    #[must_use]
+    pub fn envs(&self) -> &[Box<dyn Env>] {
+        &self.envs
+    }
+
+    /// Resets every copy; returns `num_envs * obs_dim` observations.
+    ///
+    /// `Some(seed)` seeds copy `i` with `seed + i` (error if that overflows
+    /// u64). `None` continues each copy's RNG; on a never-seeded `VecEnv` it
+    /// seeds copy `i` with [`DEFAULT_SEED`]` + i` so the copies differ.
+    /// Running episode returns are discarded.
+    pub fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f32>, EnvError> {
+        let base = match (seed, self.seeded) {
+            (Some(s), _) => Some(s),
+            (None, false) => Some(DEFAULT_SEED),
+            (None, true) => None,
+        };
+        let n = self.envs.len();
+        if let Some(b) = base {
+            if b.checked_add(n as u64 - 1).is_none() {
+                return Err(EnvError::InvalidConfig {
+                    field: "seed",
+                    value: b.to_string(),
+                    allowed: "seed + num_envs - 1 <= u64::MAX",
+                });
+            }
+        }
+        let mut obs = vec![0.0; n * self.obs_dim];
+        for (i, (env, row)) in self
+            .envs
+            .iter_mut()
+            .zip(obs.chunks_exact_mut(self.obs_dim))
+            .enumerate()
+        {
+            env.reset_into(base.map(|b| b + i as u64), row)?;
+        }
+        self.seeded = true;
+        self.ep_returns.iter_mut().for_each(|r| *r = 0.0);
+        self.ep_lengths.iter_mut().for_each(|l| *l = 0);
+        Ok(obs)
+    }
+
+    /// Steps every copy; copies whose episode ends are reset at once (see
+    /// the module doc).
+    pub fn step(&mut self, actions: VecActions<'_>) -> Result<VecStep, EnvError> {
+        let n = self.envs.len();
+        let (got, expected) = match actions {
+            VecActions::Discrete(a) => (a.len(), n),
+            VecActions::Continuous(a) => (a.len(), n * self.act_dim),
+        };
+        if got != expected {
+            return Err(EnvError::ActionLength {
+                env: format!("VecEnv({})", self.id()),
+                got,
+                expected,
+            });
+        }
+        let mut out = VecStep {
+            obs_dim: self.obs_dim,
+            obs: vec![0.0; n * self.obs_dim],
+            rewards: vec![0.0; n],
+            terminated: vec![false; n],
+            truncated: vec![false; n],
+            final_obs: vec![None; n],
+            episodes: Vec::new(),
+        };
+        for (i, (env, row)) in self
+            .envs
+            .iter_mut()
+            .zip(out.obs.chunks_exact_mut(self.obs_dim))
+            .enumerate()
+        {
+            let action = match actions {
+                VecActions::Discrete(a) => Action::Discrete(a[i]),
+                VecActions::Continuous(a) => {
+                    Action::Continuous(&a[i * self.act_dim..(i + 1) * self.act_dim])
+                }
+            };
+            let o = env.step_into(action, row)?;
+            out.rewards[i] = o.reward;
+            out.terminated[i] = o.terminated;
+            out.truncated[i] = o.truncated;
+            self.ep_returns[i] += o.reward;
+            self.ep_lengths[i] += 1;
+            if o.done() {
+                out.final_obs[i] = Some(row.to_vec());
+                out.episodes.push(EpisodeRecord {
+                    env: i,
+                    ret: self.ep_returns[i],
+                    len: self.ep_lengths[i],
+                    terminated: o.terminated,
+                });
+                self.episodes_done += 1;
+                self.ep_returns[i] = 0.0;
+                self.ep_lengths[i] = 0;
+                env.reset_into(None, row)?;
+            }
+        }
+        Ok(out)
+    }
+}
