@@ -184,6 +184,12 @@ pub trait Env: Send {
     }
 }
 
+impl std::fmt::Debug for dyn Env + '_ {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Env({})", self.id())
+    }
+}
+
 impl<E: Env + ?Sized> Env for Box<E> {
     fn id(&self) -> &str {
         (**self).id()

@@ -13,14 +13,66 @@ use super::{EnvError, Space, VecActions, VecEnv, VecStep};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
+/// Exact (de)serialisation of floats: written as their shortest round-trip
+/// text in a JSON string and read back with the correctly rounded
+/// `str::parse`, because serde_json's default float reader can be 1 ulp off.
+/// Plain JSON numbers are accepted on input too.
+mod exact {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum F {
+        Text(String),
+        Num(f64),
+    }
+
+    fn to_f64<E: serde::de::Error>(f: F) -> Result<f64, E> {
+        match f {
+            F::Text(s) => s
+                .parse()
+                .map_err(|_| E::custom(format!("not a number: {s:?}"))),
+            F::Num(v) => Ok(v),
+        }
+    }
+
+    pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(&format!("{v:?}"))
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        to_f64(F::deserialize(d)?)
+    }
+
+    pub mod vec {
+        use super::{to_f64, F};
+        use serde::{ser::SerializeSeq, Deserialize, Deserializer, Serializer};
+
+        pub fn serialize<S: Serializer>(v: &[f64], s: S) -> Result<S::Ok, S::Error> {
+            let mut seq = s.serialize_seq(Some(v.len()))?;
+            for x in v {
+                seq.serialize_element(&format!("{x:?}"))?;
+            }
+            seq.end()
+        }
+
+        pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+            Vec::<F>::deserialize(d)?.into_iter().map(to_f64).collect()
+        }
+    }
+}
+
 /// Running mean and (population) variance with Chan's parallel update.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunningMeanStd {
     /// Mean per component.
+    #[serde(with = "exact::vec")]
     pub mean: Vec<f64>,
     /// Variance per component.
+    #[serde(with = "exact::vec")]
     pub var: Vec<f64>,
     /// Number of samples seen (starts at `1e-4`, as in SB3).
+    #[serde(with = "exact")]
     pub count: f64,
 }
 
@@ -85,12 +137,16 @@ pub struct NormalizeConfig {
     /// Scale rewards (default true).
     pub norm_reward: bool,
     /// Clip normalised observations to `+-clip_obs` (default 10).
+    #[serde(with = "exact")]
     pub clip_obs: f64,
     /// Clip scaled rewards to `+-clip_reward` (default 10).
+    #[serde(with = "exact")]
     pub clip_reward: f64,
     /// Discount of the return whose variance scales rewards (default 0.99).
+    #[serde(with = "exact")]
     pub gamma: f64,
     /// Added to the variance before the square root (default 1e-8).
+    #[serde(with = "exact")]
     pub epsilon: f64,
 }
 
