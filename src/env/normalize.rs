@@ -387,10 +387,10 @@ impl VecNormalize {
     /// Normalises observations in place with the current statistics
     /// (rows of `obs_dim`), without updating them.
     pub fn normalize_obs(&self, obs: &mut [f32]) {
-        if !self.config.norm_obs {
+        let dim = self.obs_rms.dim();
+        if !self.config.norm_obs || dim == 0 {
             return;
         }
-        let dim = self.obs_rms.dim();
         for row in obs.chunks_exact_mut(dim) {
             for ((x, m), v) in row
                 .iter_mut()

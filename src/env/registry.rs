@@ -31,6 +31,22 @@ pub struct EnvSpec {
     pub reward_threshold: Option<f64>,
 }
 
+impl std::fmt::Display for EnvSpec {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{}  obs {}  action {}  max_episode_steps {}  reward_threshold {}",
+            self.id,
+            self.observation_space,
+            self.action_space,
+            self.max_episode_steps
+                .map_or("none".to_string(), |n| n.to_string()),
+            self.reward_threshold
+                .map_or("none".to_string(), |r| r.to_string()),
+        )
+    }
+}
+
 /// The registered ids, in a fixed order.
 #[must_use]
 pub fn ids() -> &'static [&'static str] {

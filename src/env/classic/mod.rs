@@ -81,11 +81,16 @@ pub trait Dynamics: Send + Clone {
 enum Phase {
     NeedsReset,
     Running,
-    Ended { terminated: bool },
+    /// The last step terminated (a raw env never truncates).
+    Ended,
 }
 
 /// A classic-control environment without time limit: Gymnasium's
 /// `env.unwrapped` plus the order checks of `OrderEnforcing`.
+///
+/// After a terminating step, `step` is an error until `reset` (Gymnasium
+/// warns and keeps integrating, with CartPole's reward dropping to 0; that
+/// behaviour is not reproduced).
 ///
 /// Use [`crate::env::make`] for the registered version with its time limit.
 #[derive(Debug, Clone)]
@@ -214,11 +219,11 @@ impl<D: Dynamics> Env for Classic<D> {
                     env: D::ID.to_string(),
                 })
             }
-            Phase::Ended { terminated } => {
+            Phase::Ended => {
                 return Err(EnvError::EpisodeEnded {
                     env: D::ID.to_string(),
-                    terminated,
-                    truncated: !terminated,
+                    terminated: true,
+                    truncated: false,
                 })
             }
             Phase::Running => {}
@@ -228,7 +233,7 @@ impl<D: Dynamics> Env for Classic<D> {
         let (reward, terminated) = self.dynamics.advance(action);
         self.dynamics.write_obs(obs);
         if terminated {
-            self.phase = Phase::Ended { terminated: true };
+            self.phase = Phase::Ended;
         }
         Ok(StepOutcome {
             reward,
