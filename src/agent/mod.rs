@@ -14,7 +14,7 @@ pub mod hi_discrete;
 pub mod ppo;
 mod registry;
 
-pub use registry::{algorithms, build, AlgoInfo, AnyAgent};
+pub use registry::{algorithms, build, check, AlgoInfo, AnyAgent, BuildError};
 
 use crate::buffer::{AdvNorm, Batch as ReplayBatch, RolloutBuffer};
 use crate::nn::Activation;

@@ -1,1 +1,178 @@
-fn main() {}
+//! `hirl`: train any agent on any environment, list what exists.
+//!
+//! Exit status: 0 on success, 2 for a bad command line or configuration
+//! (reported before any training starts), 1 for a failure during a run.
+
+use clap::{Parser, Subcommand};
+use hirl::agent;
+use hirl::env;
+use hirl::run::config::{parse_set, read_table, show_value, ConfigError};
+use hirl::run::{train, RunConfig};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Research-reproduction suite for Conceptual Belief-Informed RL (HI-RL).
+///
+/// Examples:
+///   hirl list
+///   hirl train --env CartPole-v1 --algo hi-dqn --steps 50000 --seed 123 --out runs/hi-dqn.csv
+///   hirl train --env CartPole-v1 --algo ppo --set n_envs=8 --set net_arch=[64,64] --set activation=tanh
+#[derive(Parser)]
+#[command(name = "hirl", version, about, long_about = None, verbatim_doc_comment)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// List environments, algorithms and every algorithm's hyperparameters with defaults.
+    List {
+        /// Show only this algorithm's hyperparameters.
+        #[arg(long)]
+        algo: Option<String>,
+    },
+    /// Train one agent on one environment and write its evaluation rows as CSV.
+    Train(TrainArgs),
+}
+
+#[derive(clap::Args)]
+struct TrainArgs {
+    /// Gymnasium id, e.g. CartPole-v1 (see `hirl list`).
+    #[arg(long)]
+    env: String,
+    /// Algorithm, e.g. dqn, ddqn, dueling-dqn, hi-dqn, ppo, hi-ppo, a2c.
+    #[arg(long)]
+    algo: String,
+    /// Env-step budget over all parallel environments.
+    #[arg(long, default_value_t = 100_000)]
+    steps: u64,
+    /// The one seed that decides everything (env, exploration, init, K-means).
+    #[arg(long, default_value_t = 123)]
+    seed: u64,
+    /// Evaluate every this many env steps (10 deterministic episodes).
+    #[arg(long, default_value_t = 5_000)]
+    eval_every: u64,
+    /// Episodes per evaluation.
+    #[arg(long, default_value_t = 10)]
+    eval_episodes: usize,
+    /// CSV output file (one row per evaluation).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// TOML file of hyperparameters (applied before --set).
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Override one hyperparameter, e.g. --set learning_rate=3e-4 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+    /// Experiment name written in the CSV.
+    #[arg(long, default_value = "train")]
+    experiment: String,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+fn list(algo: Option<&str>) -> Result<(), ConfigError> {
+    let algos = agent::algorithms();
+    if let Some(name) = algo {
+        let a = algos.iter().find(|a| a.name == name).ok_or_else(|| ConfigError::Unknown {
+            what: "algorithm",
+            value: name.to_string(),
+            known: algos.iter().map(|a| a.name).collect::<Vec<_>>().join(", "),
+        })?;
+        println!("{} ({} actions): {}", a.name, a.actions, a.summary);
+        for (k, v) in &a.defaults {
+            println!("  {k} = {}", show_value(v));
+        }
+        return Ok(());
+    }
+    println!("Environments:");
+    for spec in env::specs() {
+        println!("  {spec}");
+    }
+    println!("\nAlgorithms (hirl list --algo NAME for all hyperparameters):");
+    for a in &algos {
+        println!("  {:<12} {} actions; {}", a.name, a.actions, a.summary);
+    }
+    for a in &algos {
+        println!("\n[{}]", a.name);
+        let keys: Vec<String> = a.defaults.iter().map(|(k, v)| format!("{k}={}", show_value(v))).collect();
+        println!("  {}", keys.join("  "));
+    }
+    Ok(())
+}
+
+fn train_cmd(args: TrainArgs) -> Result<ExitCode, ConfigError> {
+    // ---- everything is validated before any training starts ----
+    let spec = env::spec(&args.env).map_err(|_| ConfigError::Unknown {
+        what: "environment",
+        value: args.env.clone(),
+        known: env::ids().join(", "),
+    })?;
+    let mut overrides = Vec::new();
+    if let Some(path) = &args.config {
+        overrides.extend(read_table(path)?);
+    }
+    for s in &args.sets {
+        overrides.push(parse_set(s)?);
+    }
+    if args.steps == 0 {
+        return Err(ConfigError::OutOfRange { field: "steps", value: "0".into(), allowed: ">= 1".into() });
+    }
+    if args.eval_every == 0 || args.eval_episodes == 0 {
+        return Err(ConfigError::OutOfRange {
+            field: "eval_every/eval_episodes",
+            value: format!("{}/{}", args.eval_every, args.eval_episodes),
+            allowed: ">= 1".into(),
+        });
+    }
+    agent::check(&args.algo, &spec, &overrides)?;
+    let agent = match agent::build(&args.algo, &spec, &overrides, args.steps, args.seed) {
+        Ok(a) => a,
+        Err(agent::BuildError::Config(e)) => return Err(e),
+        Err(agent::BuildError::Agent(e)) => {
+            eprintln!("error: {e}");
+            return Ok(ExitCode::from(1));
+        }
+    };
+    let cfg = RunConfig {
+        experiment: args.experiment,
+        env: args.env,
+        algo: args.algo,
+        steps: args.steps,
+        seed: args.seed,
+        eval_every: args.eval_every,
+        eval_episodes: args.eval_episodes,
+        out: args.out,
+        progress: !args.quiet,
+    };
+    match train(&cfg, agent) {
+        Ok(summary) => {
+            if let Some(csv) = &summary.csv {
+                eprintln!("wrote {}", csv.display());
+            }
+            println!("{}", summary.final_line(&cfg));
+            Ok(ExitCode::SUCCESS)
+        }
+        Err(e) => {
+            eprintln!("error: run stopped: {e}");
+            Ok(ExitCode::from(1))
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::List { algo } => list(algo.as_deref()).map(|_| ExitCode::SUCCESS),
+        Command::Train(args) => train_cmd(args),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}

@@ -138,15 +138,41 @@ pub fn defaults_table<P: Serialize + Default>() -> toml::Table {
     toml::Table::try_from(P::default()).expect("hyperparameter defaults serialise to TOML")
 }
 
-/// Defaults of `P`, overridden by `overrides` in order, deserialised and validated.
-pub fn resolve<P>(algo: &str, overrides: &[(String, toml::Value)]) -> Result<P, ConfigError>
+/// The keys and defaults an algorithm takes: `P`'s defaults with `presets`
+/// applied and the `hidden` keys (fixed by the algorithm's name, or belonging
+/// to a variant) removed.
+pub fn allowed_table<P: Serialize + Default>(presets: &[(&str, toml::Value)], hidden: &[&str]) -> toml::Table {
+    let mut table = defaults_table::<P>();
+    for (k, v) in presets {
+        table.insert((*k).to_string(), v.clone());
+    }
+    table.retain(|k, _| !hidden.contains(&k.as_str()));
+    table
+}
+
+/// Defaults of `P` with the algorithm's `presets`, overridden by `overrides`
+/// in order (a `hidden` key is refused as unknown for this algorithm),
+/// deserialised and validated.
+pub fn resolve<P>(
+    algo: &str,
+    presets: &[(&str, toml::Value)],
+    overrides: &[(String, toml::Value)],
+    hidden: &[&str],
+) -> Result<P, ConfigError>
 where
     P: Serialize + DeserializeOwned + Default + Validate,
 {
     let mut table = defaults_table::<P>();
+    for (k, v) in presets {
+        table.insert((*k).to_string(), v.clone());
+    }
     for (key, value) in overrides {
-        if !table.contains_key(key) {
-            let allowed: Vec<&str> = table.keys().map(|k| k.as_str()).collect();
+        if !table.contains_key(key) || hidden.contains(&key.as_str()) {
+            let allowed: Vec<&str> = table
+                .keys()
+                .map(|k| k.as_str())
+                .filter(|k| !hidden.contains(k))
+                .collect();
             return Err(ConfigError::UnknownKey {
                 key: key.clone(),
                 algo: algo.to_string(),
@@ -168,13 +194,11 @@ where
             });
         }
     }
-    let params: P = toml::Value::Table(table)
-        .try_into()
-        .map_err(|e: toml::de::Error| ConfigError::BadType {
-            key: "?".into(),
-            algo: algo.to_string(),
-            message: e.message().to_string(),
-        })?;
+    let params: P = toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| ConfigError::BadType {
+        key: "(defaults)".into(),
+        algo: algo.to_string(),
+        message: e.message().to_string(),
+    })?;
     params.validate()?;
     Ok(params)
 }
@@ -226,12 +250,14 @@ mod tests {
     fn overrides_apply_in_order() {
         let p: Demo = resolve(
             "demo",
+            &[],
             &sets(&[
                 "learning_rate=1",
                 "net_arch=[8, 8, 8]",
                 "double=true",
                 "activation=tanh",
             ]),
+            &[],
         )
         .unwrap();
         assert_eq!(p.learning_rate, 1.0);
@@ -242,7 +268,7 @@ mod tests {
 
     #[test]
     fn errors_name_the_key() {
-        let e = resolve::<Demo>("demo", &sets(&["lerning_rate=1"])).unwrap_err();
+        let e = resolve::<Demo>("demo", &[], &sets(&["lerning_rate=1"]), &[]).unwrap_err();
         assert!(
             matches!(&e, ConfigError::UnknownKey { key, .. } if key == "lerning_rate"),
             "{e}"
@@ -251,12 +277,12 @@ mod tests {
             e.to_string().contains("learning_rate"),
             "allowed keys listed: {e}"
         );
-        let e = resolve::<Demo>("demo", &sets(&["double=3"])).unwrap_err();
+        let e = resolve::<Demo>("demo", &[], &sets(&["double=3"]), &[]).unwrap_err();
         assert!(
             matches!(&e, ConfigError::BadType { key, .. } if key == "double"),
             "{e}"
         );
-        let e = resolve::<Demo>("demo", &sets(&["learning_rate=-1"])).unwrap_err();
+        let e = resolve::<Demo>("demo", &[], &sets(&["learning_rate=-1"]), &[]).unwrap_err();
         assert!(
             matches!(
                 &e,
@@ -268,5 +294,7 @@ mod tests {
             "{e}"
         );
         assert!(matches!(parse_set("novalue"), Err(ConfigError::BadSet(_))));
+        let e = resolve::<Demo>("demo", &[], &sets(&["double=true"]), &["double"]).unwrap_err();
+        assert!(matches!(&e, ConfigError::UnknownKey { key, allowed, .. } if key == "double" && !allowed.contains("double")), "{e}");
     }
 }

@@ -3,5 +3,9 @@
 
 pub mod config;
 pub mod csv_log;
+pub mod eval;
+mod progress;
+pub mod train;
 
 pub use config::{ConfigError, Validate};
+pub use train::{train, RunConfig, RunError, Summary};
