@@ -1,0 +1,260 @@
+//! Fixed-capacity ring replay buffer with uniform sampling (with
+//! replacement, like SB3).
+//!
+//! Time-limit truncations must be stored with `terminated = false` and
+//! `next_obs` = the true final observation (not the reset observation), so
+//! that the target bootstraps from it.
+
+use super::error::check_len;
+use super::{BufferError, Result};
+use rand::Rng;
+
+/// What the buffer stores as actions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ActionKind {
+    /// One index per transition.
+    Discrete,
+    /// A vector of `dim` floats per transition.
+    Continuous {
+        /// Action dimension, `>= 1`.
+        dim: usize,
+    },
+}
+
+/// A sampled minibatch, row-major and contiguous. Reuse one across calls to
+/// [`ReplayBuffer::sample_into`] to avoid allocation.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Batch {
+    /// Number of rows.
+    pub len: usize,
+    /// `(len, obs_dim)`.
+    pub obs: Vec<f32>,
+    /// `(len, act_dim)` for continuous buffers (empty for discrete ones).
+    pub actions: Vec<f32>,
+    /// `(len,)` for discrete buffers (empty for continuous ones).
+    pub actions_discrete: Vec<usize>,
+    /// `(len,)`.
+    pub rewards: Vec<f32>,
+    /// `(len, obs_dim)`.
+    pub next_obs: Vec<f32>,
+    /// `(len,)`, 1.0 where the episode terminated (no bootstrap), else 0.0.
+    pub terminated: Vec<f32>,
+    /// `(len,)`, the ring slots the rows came from.
+    pub indices: Vec<usize>,
+}
+
+/// Ring replay buffer.
+#[derive(Debug, Clone)]
+pub struct ReplayBuffer {
+    capacity: usize,
+    obs_dim: usize,
+    kind: ActionKind,
+    obs: Vec<f32>,
+    next_obs: Vec<f32>,
+    actions: Vec<f32>,
+    actions_discrete: Vec<usize>,
+    rewards: Vec<f32>,
+    terminated: Vec<bool>,
+    pos: usize,
+    len: usize,
+}
+
+impl ReplayBuffer {
+    /// Allocates storage for `capacity >= 1` transitions.
+    pub fn new(capacity: usize, obs_dim: usize, kind: ActionKind) -> Result<Self> {
+        if capacity == 0 {
+            return Err(BufferError::param("capacity", capacity, ">= 1"));
+        }
+        if obs_dim == 0 {
+            return Err(BufferError::param("obs_dim", obs_dim, ">= 1"));
+        }
+        let act_dim = match kind {
+            ActionKind::Discrete => 0,
+            ActionKind::Continuous { dim: 0 } => {
+                return Err(BufferError::param("action dim", 0, ">= 1"))
+            }
+            ActionKind::Continuous { dim } => dim,
+        };
+        let n_disc = if act_dim == 0 { capacity } else { 0 };
+        Ok(Self {
+            capacity,
+            obs_dim,
+            kind,
+            obs: vec![0.0; capacity * obs_dim],
+            next_obs: vec![0.0; capacity * obs_dim],
+            actions: vec![0.0; capacity * act_dim],
+            actions_discrete: vec![0; n_disc],
+            rewards: vec![0.0; capacity],
+            terminated: vec![false; capacity],
+            pos: 0,
+            len: 0,
+        })
+    }
+
+    /// Capacity.
+    pub fn capacity(&self) -> usize {
+        self.capacity
+    }
+
+    /// Stored transitions (`<= capacity`).
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// True when nothing is stored.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Observation dimension.
+    pub fn obs_dim(&self) -> usize {
+        self.obs_dim
+    }
+
+    /// Action kind.
+    pub fn action_kind(&self) -> ActionKind {
+        self.kind
+    }
+
+    /// Slot the next push writes to.
+    pub fn position(&self) -> usize {
+        self.pos
+    }
+
+    fn push_common(
+        &mut self,
+        obs: &[f32],
+        reward: f32,
+        next_obs: &[f32],
+        terminated: bool,
+    ) -> Result<usize> {
+        check_len("obs", self.obs_dim, obs.len())?;
+        check_len("next_obs", self.obs_dim, next_obs.len())?;
+        let i = self.pos;
+        let d = self.obs_dim;
+        self.obs[i * d..(i + 1) * d].copy_from_slice(obs);
+        self.next_obs[i * d..(i + 1) * d].copy_from_slice(next_obs);
+        self.rewards[i] = reward;
+        self.terminated[i] = terminated;
+        Ok(i)
+    }
+
+    fn advance(&mut self) {
+        self.pos = (self.pos + 1) % self.capacity;
+        self.len = (self.len + 1).min(self.capacity);
+    }
+
+    /// Stores a transition with a continuous action, overwriting the oldest
+    /// one when full.
+    pub fn push(
+        &mut self,
+        obs: &[f32],
+        action: &[f32],
+        reward: f32,
+        next_obs: &[f32],
+        terminated: bool,
+    ) -> Result<()> {
+        let ActionKind::Continuous { dim } = self.kind else {
+            return Err(BufferError::ActionKind {
+                expected: "discrete",
+            });
+        };
+        check_len("action", dim, action.len())?;
+        let i = self.push_common(obs, reward, next_obs, terminated)?;
+        self.actions[i * dim..(i + 1) * dim].copy_from_slice(action);
+        self.advance();
+        Ok(())
+    }
+
+    /// Stores a transition with a discrete action.
+    pub fn push_discrete(
+        &mut self,
+        obs: &[f32],
+        action: usize,
+        reward: f32,
+        next_obs: &[f32],
+        terminated: bool,
+    ) -> Result<()> {
+        if self.kind != ActionKind::Discrete {
+            return Err(BufferError::ActionKind {
+                expected: "continuous",
+            });
+        }
+        let i = self.push_common(obs, reward, next_obs, terminated)?;
+        self.actions_discrete[i] = action;
+        self.advance();
+        Ok(())
+    }
+
+    /// Samples `batch_size >= 1` transitions uniformly with replacement from
+    /// the filled slots into `out` (its vectors are resized, not reallocated
+    /// once large enough).
+    pub fn sample_into<R: Rng + ?Sized>(
+        &self,
+        batch_size: usize,
+        rng: &mut R,
+        out: &mut Batch,
+    ) -> Result<()> {
+        if batch_size == 0 {
+            return Err(BufferError::param("batch_size", batch_size, ">= 1"));
+        }
+        if self.len == 0 {
+            return Err(BufferError::NotEnoughData { len: 0, needed: 1 });
+        }
+        out.indices.clear();
+        out.indices
+            .extend((0..batch_size).map(|_| rng.gen_range(0..self.len)));
+        self.gather_into(out);
+        Ok(())
+    }
+
+    /// Allocating convenience wrapper of [`ReplayBuffer::sample_into`].
+    pub fn sample<R: Rng + ?Sized>(&self, batch_size: usize, rng: &mut R) -> Result<Batch> {
+        let mut b = Batch::default();
+        self.sample_into(batch_size, rng, &mut b)?;
+        Ok(b)
+    }
+
+    /// Fills `out` from the slots in `out.indices` (each `< len()`).
+    fn gather_into(&self, out: &mut Batch) {
+        let d = self.obs_dim;
+        let n = out.indices.len();
+        out.len = n;
+        out.obs.clear();
+        out.next_obs.clear();
+        out.actions.clear();
+        out.actions_discrete.clear();
+        out.rewards.clear();
+        out.terminated.clear();
+        for &i in &out.indices {
+            out.obs.extend_from_slice(&self.obs[i * d..(i + 1) * d]);
+            out.next_obs
+                .extend_from_slice(&self.next_obs[i * d..(i + 1) * d]);
+            out.rewards.push(self.rewards[i]);
+            out.terminated
+                .push(if self.terminated[i] { 1.0 } else { 0.0 });
+            match self.kind {
+                ActionKind::Discrete => out.actions_discrete.push(self.actions_discrete[i]),
+                ActionKind::Continuous { dim } => out
+                    .actions
+                    .extend_from_slice(&self.actions[i * dim..(i + 1) * dim]),
+            }
+        }
+    }
+
+    /// Observation stored in slot `i` (`i < len()`), for inspection.
+    pub fn obs_at(&self, i: usize) -> Result<&[f32]> {
+        if i >= self.len {
+            return Err(BufferError::param("slot", i, "< len()"));
+        }
+        Ok(&self.obs[i * self.obs_dim..(i + 1) * self.obs_dim])
+    }
+
+    /// Reward stored in slot `i` (`i < len()`).
+    pub fn reward_at(&self, i: usize) -> Result<f32> {
+        if i >= self.len {
+            return Err(BufferError::param("slot", i, "< len()"));
+        }
+        Ok(self.rewards[i])
+    }
+}

@@ -1,0 +1,63 @@
+//! Element-wise activation functions, applied to taped or untaped tensors.
+
+use super::{NnError, Result, Tp, T2};
+use dfdx::tensor_ops::leakyrelu;
+
+/// Activation applied after a layer.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Activation {
+    /// No activation (identity).
+    Identity,
+    /// `max(0, x)`.
+    ReLU,
+    /// `tanh(x)`.
+    Tanh,
+    /// `max(0, x) + slope * min(0, x)`; PyTorch's default slope is 0.01.
+    LeakyReLU(f32),
+    /// `1 / (1 + exp(-x))`.
+    Sigmoid,
+}
+
+impl Activation {
+    /// Leaky ReLU with PyTorch's default negative slope 0.01.
+    pub const LEAKY_RELU: Activation = Activation::LeakyReLU(0.01);
+
+    /// Checks parameters (the leaky slope must be finite and in `[0, 1)`).
+    pub fn validate(&self) -> Result<()> {
+        if let Activation::LeakyReLU(s) = *self {
+            if !(s.is_finite() && (0.0..1.0).contains(&s)) {
+                return Err(NnError::param("LeakyReLU slope", s, "[0, 1)"));
+            }
+        }
+        Ok(())
+    }
+
+    /// Applies the activation.
+    pub fn apply<T: Tp>(&self, x: T2<T>) -> T2<T> {
+        match *self {
+            Activation::Identity => x,
+            Activation::ReLU => x.relu(),
+            Activation::Tanh => x.tanh(),
+            Activation::LeakyReLU(s) => leakyrelu(x, s),
+            Activation::Sigmoid => x.sigmoid(),
+        }
+    }
+
+    /// Applies the activation to a single value (used by the reference
+    /// implementation in tests and by callers working on plain slices).
+    pub fn apply_scalar(&self, x: f32) -> f32 {
+        match *self {
+            Activation::Identity => x,
+            Activation::ReLU => x.max(0.0),
+            Activation::Tanh => x.tanh(),
+            Activation::LeakyReLU(s) => {
+                if x >= 0.0 {
+                    x
+                } else {
+                    s * x
+                }
+            }
+            Activation::Sigmoid => 1.0 / (1.0 + (-x).exp()),
+        }
+    }
+}

@@ -1,0 +1,192 @@
+//! Adam optimiser over a network's parameter list (PyTorch's formulation,
+//! bias-corrected), with readable/writable state for checkpoints.
+
+use super::{Grads, HasParams, NnError, Result};
+use serde::{Deserialize, Serialize};
+
+/// Adam hyperparameters.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct AdamConfig {
+    /// Learning rate, `> 0`.
+    pub lr: f32,
+    /// First-moment decay, in `[0, 1)`.
+    pub beta1: f32,
+    /// Second-moment decay, in `[0, 1)`.
+    pub beta2: f32,
+    /// Denominator epsilon, `> 0` (XuanCe uses 1e-5, PyTorch 1e-8).
+    pub eps: f32,
+}
+
+impl AdamConfig {
+    /// `lr` with betas (0.9, 0.999) and XuanCe's eps 1e-5.
+    pub fn new(lr: f32) -> Result<Self> {
+        let c = Self {
+            lr,
+            beta1: 0.9,
+            beta2: 0.999,
+            eps: 1e-5,
+        };
+        c.validate()?;
+        Ok(c)
+    }
+
+    /// Sets the betas.
+    #[must_use]
+    pub fn betas(mut self, beta1: f32, beta2: f32) -> Self {
+        self.beta1 = beta1;
+        self.beta2 = beta2;
+        self
+    }
+
+    /// Sets eps.
+    #[must_use]
+    pub fn eps(mut self, eps: f32) -> Self {
+        self.eps = eps;
+        self
+    }
+
+    /// Checks every field.
+    pub fn validate(&self) -> Result<()> {
+        if !(self.lr.is_finite() && self.lr > 0.0) {
+            return Err(NnError::param("lr", self.lr, "finite and > 0"));
+        }
+        if !(0.0..1.0).contains(&self.beta1) {
+            return Err(NnError::param("beta1", self.beta1, "[0, 1)"));
+        }
+        if !(0.0..1.0).contains(&self.beta2) {
+            return Err(NnError::param("beta2", self.beta2, "[0, 1)"));
+        }
+        if !(self.eps.is_finite() && self.eps > 0.0) {
+            return Err(NnError::param("eps", self.eps, "finite and > 0"));
+        }
+        Ok(())
+    }
+}
+
+/// Optimiser state: step count and moment estimates, one vector per
+/// parameter tensor in [`HasParams::params`] order.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AdamState {
+    /// Number of steps taken.
+    pub step: u64,
+    /// First moments.
+    pub m: Vec<Vec<f32>>,
+    /// Second moments.
+    pub v: Vec<Vec<f32>>,
+}
+
+/// Adam optimiser bound to one network's parameter layout.
+#[derive(Debug, Clone)]
+pub struct Adam {
+    cfg: AdamConfig,
+    state: AdamState,
+    scratch: Vec<f32>,
+}
+
+impl Adam {
+    /// Creates an optimiser for `net` with zeroed moments.
+    pub fn new<N: HasParams + ?Sized>(cfg: AdamConfig, net: &N) -> Self {
+        let sizes: Vec<usize> = net.params().iter().map(|p| p.len()).collect();
+        Self {
+            cfg,
+            state: AdamState {
+                step: 0,
+                m: sizes.iter().map(|&n| vec![0.0; n]).collect(),
+                v: sizes.iter().map(|&n| vec![0.0; n]).collect(),
+            },
+            scratch: Vec::new(),
+        }
+    }
+
+    /// Hyperparameters.
+    pub fn config(&self) -> &AdamConfig {
+        &self.cfg
+    }
+
+    /// Changes the learning rate (for schedules).
+    pub fn set_lr(&mut self, lr: f32) -> Result<()> {
+        if !(lr.is_finite() && lr > 0.0) {
+            return Err(NnError::param("lr", lr, "finite and > 0"));
+        }
+        self.cfg.lr = lr;
+        Ok(())
+    }
+
+    /// Current state (for checkpoints).
+    pub fn state(&self) -> &AdamState {
+        &self.state
+    }
+
+    /// Replaces the state; its layout must match the current one.
+    pub fn set_state(&mut self, state: AdamState) -> Result<()> {
+        let same = state.m.len() == self.state.m.len()
+            && state.v.len() == self.state.v.len()
+            && state
+                .m
+                .iter()
+                .zip(&self.state.m)
+                .all(|(a, b)| a.len() == b.len())
+            && state
+                .v
+                .iter()
+                .zip(&self.state.v)
+                .all(|(a, b)| a.len() == b.len());
+        if !same {
+            return Err(NnError::Layout(
+                "Adam state does not match the network's parameter sizes".into(),
+            ));
+        }
+        self.state = state;
+        Ok(())
+    }
+
+    /// One Adam step on `net` using the gradients in `grads`.
+    pub fn step<N: HasParams + ?Sized>(&mut self, net: &mut N, grads: &mut Grads) -> Result<()> {
+        let mut params = net.params_mut();
+        if params.len() != self.state.m.len() {
+            return Err(NnError::Layout(format!(
+                "optimiser built for {} tensors, network has {}",
+                self.state.m.len(),
+                params.len()
+            )));
+        }
+        self.state.step += 1;
+        let AdamConfig {
+            lr,
+            beta1,
+            beta2,
+            eps,
+        } = self.cfg;
+        let t = self.state.step as i32;
+        let bc1 = 1.0 - beta1.powi(t);
+        let bc2_sqrt = (1.0 - beta2.powi(t)).sqrt();
+        let step_size = lr / bc1;
+        for (i, p) in params.iter_mut().enumerate() {
+            let n = p.as_ref().len();
+            let (m, v) = (&mut self.state.m[i], &mut self.state.v[i]);
+            if m.len() != n {
+                return Err(NnError::Layout(format!(
+                    "tensor {i}: optimiser size {}, parameter size {n}",
+                    m.len()
+                )));
+            }
+            self.scratch.resize(n, 0.0);
+            p.as_ref().copy_into(&mut self.scratch);
+            let g = p.as_ref().grad(grads)?;
+            for (((x, &g), m), v) in self
+                .scratch
+                .iter_mut()
+                .zip(g.iter())
+                .zip(m.iter_mut())
+                .zip(v.iter_mut())
+            {
+                *m = beta1 * *m + (1.0 - beta1) * g;
+                *v = beta2 * *v + (1.0 - beta2) * g * g;
+                let denom = v.sqrt() / bc2_sqrt + eps;
+                *x -= step_size * *m / denom;
+            }
+            p.copy_from(&self.scratch);
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,393 @@
+//! Network heads built from [`Mlp`]: Q networks (plain and dueling),
+//! categorical actor-critic, squashed-Gaussian and deterministic actors,
+//! and (twin) Q critics on `concat(obs, action)`.
+
+use super::{
+    Activation, HasParams, Linear, Mlp, NetSpec, NnError, ParamMut, ParamRef, Result, Tp, T1, T2,
+};
+use dfdx::prelude::*;
+use rand::Rng;
+
+/// Lower clamp of the Gaussian actor's log-std (SB3 / XuanCe value).
+pub const LOG_STD_MIN: f32 = -20.0;
+/// Upper clamp of the Gaussian actor's log-std (SB3 / XuanCe value).
+pub const LOG_STD_MAX: f32 = 2.0;
+
+fn column_to_vec<T: Tp>(x: T2<T>) -> T1<T> {
+    let b = x.shape().0;
+    x.reshape_like(&(b,))
+}
+
+fn last_hidden(spec: &NetSpec, what: &'static str) -> Result<usize> {
+    spec.hidden
+        .last()
+        .copied()
+        .ok_or_else(|| NnError::param(what, "[]", "at least one hidden layer"))
+}
+
+/// Trunk MLP `in -> ... -> hidden.last()` with the hidden activation applied
+/// on its output too.
+fn trunk<R: Rng + ?Sized>(dev: &Cpu, in_dim: usize, spec: &NetSpec, rng: &mut R) -> Result<Mlp> {
+    let h = last_hidden(spec, "net_arch")?;
+    let mut inner = spec.clone();
+    inner.hidden.pop();
+    inner.output_init = None;
+    Mlp::new(dev, in_dim, h, &inner, spec.activation, rng)
+}
+
+/// `obs -> Q(obs, .)` for discrete actions.
+#[derive(Debug, Clone)]
+pub struct QNetwork {
+    /// The underlying MLP (`obs_dim -> n_actions`, no output activation).
+    pub mlp: Mlp,
+}
+
+impl QNetwork {
+    /// Builds the network.
+    pub fn new<R: Rng + ?Sized>(
+        dev: &Cpu,
+        obs_dim: usize,
+        n_actions: usize,
+        spec: &NetSpec,
+        rng: &mut R,
+    ) -> Result<Self> {
+        Ok(Self {
+            mlp: Mlp::new(dev, obs_dim, n_actions, spec, Activation::Identity, rng)?,
+        })
+    }
+
+    /// Q values `(batch, n_actions)`.
+    pub fn forward<T: Tp>(&self, obs: T2<T>) -> Result<T2<T>> {
+        self.mlp.forward(obs)
+    }
+}
+
+impl HasParams for QNetwork {
+    fn params(&self) -> Vec<ParamRef<'_>> {
+        self.mlp.params()
+    }
+    fn params_mut(&mut self) -> Vec<ParamMut<'_>> {
+        self.mlp.params_mut()
+    }
+}
+
+/// Dueling Q network: shared trunk, `Q = V + A - mean_a A`.
+#[derive(Debug, Clone)]
+pub struct DuelingQNetwork {
+    /// `obs -> last hidden` (activation applied).
+    pub trunk: Mlp,
+    /// State value `hidden -> 1`.
+    pub value: Linear,
+    /// Advantages `hidden -> n_actions`.
+    pub advantage: Linear,
+}
+
+impl DuelingQNetwork {
+    /// Builds the network; `spec.hidden` must be non-empty (its last entry is
+    /// the trunk's output size).
+    pub fn new<R: Rng + ?Sized>(
+        dev: &Cpu,
+        obs_dim: usize,
+        n_actions: usize,
+        spec: &NetSpec,
+        rng: &mut R,
+    ) -> Result<Self> {
+        let trunk = trunk(dev, obs_dim, spec, rng)?;
+        let h = trunk.out_dim();
+        let out_init = spec.output_init.unwrap_or(spec.init);
+        Ok(Self {
+            value: Linear::new(dev, h, 1, out_init, rng)?,
+            advantage: Linear::new(dev, h, n_actions, out_init, rng)?,
+            trunk,
+        })
+    }
+
+    /// Q values `(batch, n_actions)`.
+    pub fn forward<T: Tp>(&self, obs: T2<T>) -> Result<T2<T>> {
+        let (q, _, _) = self.forward_parts(obs)?;
+        Ok(q)
+    }
+
+    /// `(Q, V, A)` with shapes `(batch, n)`, `(batch,)`, `(batch, n)`.
+    #[allow(clippy::type_complexity)]
+    pub fn forward_parts<T: Tp>(&self, obs: T2<T>) -> Result<(T2<T>, T1, T2)> {
+        let f = self.trunk.forward(obs)?;
+        let v = self.value.forward(f.with_empty_tape())?;
+        let a = self.advantage.forward(f)?;
+        let shape = *a.shape();
+        let v_plain = v.with_empty_tape().retaped::<NoneTape>();
+        let a_plain = a.with_empty_tape().retaped::<NoneTape>();
+        let mean_a = a
+            .with_empty_tape()
+            .mean::<(usize,), Axis<1>>()
+            .broadcast_like::<_, Axis<1>>(&shape);
+        let v_b = column_to_vec(v).broadcast_like::<_, Axis<1>>(&shape);
+        let q = a - mean_a + v_b;
+        Ok((q, column_to_vec(v_plain), a_plain))
+    }
+}
+
+impl HasParams for DuelingQNetwork {
+    fn params(&self) -> Vec<ParamRef<'_>> {
+        let mut p = self.trunk.params();
+        p.extend(self.value.params());
+        p.extend(self.advantage.params());
+        p
+    }
+    fn params_mut(&mut self) -> Vec<ParamMut<'_>> {
+        let mut p = self.trunk.params_mut();
+        p.extend(self.value.params_mut());
+        p.extend(self.advantage.params_mut());
+        p
+    }
+}
+
+/// Separate actor (`obs -> logits`) and critic (`obs -> V`) MLPs.
+#[derive(Debug, Clone)]
+pub struct CategoricalActorCritic {
+    /// `obs -> n_actions` logits.
+    pub actor: Mlp,
+    /// `obs -> 1` state value.
+    pub critic: Mlp,
+}
+
+impl CategoricalActorCritic {
+    /// Builds both networks (actor first, then critic, from the same RNG).
+    pub fn new<R: Rng + ?Sized>(
+        dev: &Cpu,
+        obs_dim: usize,
+        n_actions: usize,
+        actor_spec: &NetSpec,
+        critic_spec: &NetSpec,
+        rng: &mut R,
+    ) -> Result<Self> {
+        Ok(Self {
+            actor: Mlp::new(
+                dev,
+                obs_dim,
+                n_actions,
+                actor_spec,
+                Activation::Identity,
+                rng,
+            )?,
+            critic: Mlp::new(dev, obs_dim, 1, critic_spec, Activation::Identity, rng)?,
+        })
+    }
+
+    /// Logits `(batch, n_actions)`.
+    pub fn logits<T: Tp>(&self, obs: T2<T>) -> Result<T2<T>> {
+        self.actor.forward(obs)
+    }
+
+    /// Values `(batch,)`.
+    pub fn value<T: Tp>(&self, obs: T2<T>) -> Result<T1<T>> {
+        Ok(column_to_vec(self.critic.forward(obs)?))
+    }
+}
+
+impl HasParams for CategoricalActorCritic {
+    fn params(&self) -> Vec<ParamRef<'_>> {
+        let mut p = self.actor.params();
+        p.extend(self.critic.params());
+        p
+    }
+    fn params_mut(&mut self) -> Vec<ParamMut<'_>> {
+        let mut p = self.actor.params_mut();
+        p.extend(self.critic.params_mut());
+        p
+    }
+}
+
+/// Reparameterised tanh-squashed Gaussian sample: `u = mean + exp(log_std) * eps`,
+/// `a = tanh(u)`, and
+/// `log pi(a) = sum_j [N(u_j; mean_j, std_j)] - sum_j log(1 - a_j^2 + 1e-6)`.
+/// `eps` is standard-normal noise of the same shape (drawn by the caller so
+/// that one RNG decides everything). Returns `(a, log_pi)`.
+pub fn squashed_gaussian<T: Tp>(mean: T2<T>, log_std: T2<T>, eps: &T2) -> Result<(T2<T>, T1<T>)> {
+    let shape = *mean.shape();
+    if *log_std.shape() != shape || *eps.shape() != shape {
+        return Err(NnError::shape(
+            "squashed_gaussian inputs",
+            format!("{shape:?}"),
+            format!("log_std {:?}, eps {:?}", log_std.shape(), eps.shape()),
+        ));
+    }
+    let half_log_2pi = 0.5 * (2.0 * std::f32::consts::PI).ln();
+    let std = log_std.with_empty_tape().exp();
+    let u = mean + std * eps.clone();
+    let a = u.tanh();
+    // (u - mean) / std == eps exactly under the reparameterisation.
+    let gauss = (log_std.negate() - half_log_2pi) + eps.clone().square() * -0.5;
+    let corr = (a.with_empty_tape().square().negate() + (1.0 + 1e-6)).ln();
+    let log_pi = (gauss - corr).sum::<(usize,), Axis<1>>();
+    Ok((a, log_pi))
+}
+
+/// SAC actor: trunk, then linear heads for the mean and the (clamped) log-std.
+#[derive(Debug, Clone)]
+pub struct SquashedGaussianActor {
+    /// `obs -> last hidden` (activation applied).
+    pub trunk: Mlp,
+    /// Mean head.
+    pub mean: Linear,
+    /// Log-std head (clamped to `[LOG_STD_MIN, LOG_STD_MAX]`).
+    pub log_std: Linear,
+}
+
+impl SquashedGaussianActor {
+    /// Builds the actor; `spec.hidden` must be non-empty.
+    pub fn new<R: Rng + ?Sized>(
+        dev: &Cpu,
+        obs_dim: usize,
+        act_dim: usize,
+        spec: &NetSpec,
+        rng: &mut R,
+    ) -> Result<Self> {
+        let trunk = trunk(dev, obs_dim, spec, rng)?;
+        let h = trunk.out_dim();
+        let out_init = spec.output_init.unwrap_or(spec.init);
+        Ok(Self {
+            mean: Linear::new(dev, h, act_dim, out_init, rng)?,
+            log_std: Linear::new(dev, h, act_dim, out_init, rng)?,
+            trunk,
+        })
+    }
+
+    /// `(mean, log_std)` of the pre-tanh Gaussian, each `(batch, act_dim)`.
+    pub fn mean_log_std<T: Tp>(&self, obs: T2<T>) -> Result<(T2<T>, T2<T>)> {
+        let f = self.trunk.forward(obs)?;
+        let mean = self.mean.forward(f.with_empty_tape())?;
+        let log_std = self.log_std.forward(f)?.clamp(LOG_STD_MIN, LOG_STD_MAX);
+        Ok((mean, log_std))
+    }
+
+    /// Sampled action in `[-1, 1]` and its log-probability, given noise `eps`.
+    pub fn sample<T: Tp>(&self, obs: T2<T>, eps: &T2) -> Result<(T2<T>, T1<T>)> {
+        let (mean, log_std) = self.mean_log_std(obs)?;
+        squashed_gaussian(mean, log_std, eps)
+    }
+
+    /// Deterministic action `tanh(mean)`.
+    pub fn deterministic<T: Tp>(&self, obs: T2<T>) -> Result<T2<T>> {
+        let f = self.trunk.forward(obs)?;
+        Ok(self.mean.forward(f)?.tanh())
+    }
+}
+
+impl HasParams for SquashedGaussianActor {
+    fn params(&self) -> Vec<ParamRef<'_>> {
+        let mut p = self.trunk.params();
+        p.extend(self.mean.params());
+        p.extend(self.log_std.params());
+        p
+    }
+    fn params_mut(&mut self) -> Vec<ParamMut<'_>> {
+        let mut p = self.trunk.params_mut();
+        p.extend(self.mean.params_mut());
+        p.extend(self.log_std.params_mut());
+        p
+    }
+}
+
+/// TD3 / DDPG actor: `obs -> tanh(...)` in `[-1, 1]^act_dim`.
+#[derive(Debug, Clone)]
+pub struct DeterministicActor {
+    /// The MLP, with tanh output activation.
+    pub mlp: Mlp,
+}
+
+impl DeterministicActor {
+    /// Builds the actor.
+    pub fn new<R: Rng + ?Sized>(
+        dev: &Cpu,
+        obs_dim: usize,
+        act_dim: usize,
+        spec: &NetSpec,
+        rng: &mut R,
+    ) -> Result<Self> {
+        Ok(Self {
+            mlp: Mlp::new(dev, obs_dim, act_dim, spec, Activation::Tanh, rng)?,
+        })
+    }
+
+    /// Actions `(batch, act_dim)`.
+    pub fn forward<T: Tp>(&self, obs: T2<T>) -> Result<T2<T>> {
+        self.mlp.forward(obs)
+    }
+}
+
+impl HasParams for DeterministicActor {
+    fn params(&self) -> Vec<ParamRef<'_>> {
+        self.mlp.params()
+    }
+    fn params_mut(&mut self) -> Vec<ParamMut<'_>> {
+        self.mlp.params_mut()
+    }
+}
+
+/// Two independent critics `Q_i(concat(obs, action)) -> (batch,)`
+/// (use `q1` alone for DDPG).
+#[derive(Debug, Clone)]
+pub struct TwinQ {
+    /// First critic, `obs_dim + act_dim -> 1`.
+    pub q1: Mlp,
+    /// Second critic, `obs_dim + act_dim -> 1`.
+    pub q2: Mlp,
+}
+
+impl TwinQ {
+    /// Builds both critics (q1 first, then q2).
+    pub fn new<R: Rng + ?Sized>(
+        dev: &Cpu,
+        obs_dim: usize,
+        act_dim: usize,
+        spec: &NetSpec,
+        rng: &mut R,
+    ) -> Result<Self> {
+        let d = obs_dim + act_dim;
+        Ok(Self {
+            q1: Mlp::new(dev, d, 1, spec, Activation::Identity, rng)?,
+            q2: Mlp::new(dev, d, 1, spec, Activation::Identity, rng)?,
+        })
+    }
+
+    /// `concat(obs, act)` along columns. Both inputs carry the same tape
+    /// type; lift a plain tensor with `.retaped::<OwnedTape<f32, Cpu>>()`.
+    pub fn concat<T: Tp>(obs: T2<T>, act: T2<T>) -> Result<T2<T>> {
+        if obs.shape().0 != act.shape().0 {
+            return Err(NnError::shape(
+                "TwinQ action rows",
+                obs.shape().0,
+                act.shape().0,
+            ));
+        }
+        Ok((obs, act).concat_along(Axis::<1>))
+    }
+
+    /// `(Q1, Q2)`, each `(batch,)`.
+    pub fn forward<T: Tp>(&self, obs: T2<T>, act: T2<T>) -> Result<(T1<T>, T1<T>)> {
+        let x = Self::concat(obs, act)?;
+        let q1 = self.q1.forward(x.with_empty_tape())?;
+        let q2 = self.q2.forward(x)?;
+        Ok((column_to_vec(q1), column_to_vec(q2)))
+    }
+
+    /// `Q1` only, `(batch,)` (DDPG, TD3 actor loss).
+    pub fn forward_q1<T: Tp>(&self, obs: T2<T>, act: T2<T>) -> Result<T1<T>> {
+        let x = Self::concat(obs, act)?;
+        Ok(column_to_vec(self.q1.forward(x)?))
+    }
+}
+
+impl HasParams for TwinQ {
+    fn params(&self) -> Vec<ParamRef<'_>> {
+        let mut p = self.q1.params();
+        p.extend(self.q2.params());
+        p
+    }
+    fn params_mut(&mut self) -> Vec<ParamMut<'_>> {
+        let mut p = self.q1.params_mut();
+        p.extend(self.q2.params_mut());
+        p
+    }
+}

@@ -1,0 +1,172 @@
+//! Multi-layer perceptron with configurable hidden sizes and activations.
+
+use super::{Activation, HasParams, Init, Linear, NnError, ParamMut, ParamRef, Result, Tp, T2};
+use dfdx::prelude::*;
+use rand::Rng;
+
+/// Hidden-layer specification shared by all network heads.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NetSpec {
+    /// Hidden layer sizes (`net_arch`), each `>= 1`. May be empty (a single
+    /// affine map).
+    pub hidden: Vec<usize>,
+    /// Activation after every hidden layer.
+    pub activation: Activation,
+    /// Initialisation of the hidden layers.
+    pub init: Init,
+    /// Initialisation of the output layer (`None`: same as `init`).
+    pub output_init: Option<Init>,
+}
+
+impl NetSpec {
+    /// Hidden sizes with XuanCe's defaults: ReLU, orthogonal gain 1, zero bias.
+    #[must_use]
+    pub fn new(hidden: Vec<usize>) -> Self {
+        Self {
+            hidden,
+            activation: Activation::ReLU,
+            init: Init::default(),
+            output_init: None,
+        }
+    }
+
+    /// Sets the hidden activation.
+    #[must_use]
+    pub fn activation(mut self, activation: Activation) -> Self {
+        self.activation = activation;
+        self
+    }
+
+    /// Sets the initialisation of all layers.
+    #[must_use]
+    pub fn init(mut self, init: Init) -> Self {
+        self.init = init;
+        self
+    }
+
+    /// Sets a different initialisation for the output layer (for example
+    /// orthogonal gain 0.01 for a policy head).
+    #[must_use]
+    pub fn output_init(mut self, init: Init) -> Self {
+        self.output_init = Some(init);
+        self
+    }
+
+    /// Checks every field.
+    pub fn validate(&self) -> Result<()> {
+        if let Some(&h) = self.hidden.iter().find(|&&h| h == 0) {
+            return Err(NnError::param("net_arch entry", h, ">= 1"));
+        }
+        self.activation.validate()?;
+        self.init.validate()?;
+        if let Some(i) = self.output_init {
+            i.validate()?;
+        }
+        Ok(())
+    }
+}
+
+/// `in -> hidden[0] -> ... -> out` with `activation` after each hidden layer
+/// and `output_activation` after the last.
+#[derive(Debug, Clone)]
+pub struct Mlp {
+    /// Layers, input to output.
+    pub layers: Vec<Linear>,
+    /// Hidden activation.
+    pub activation: Activation,
+    /// Output activation.
+    pub output_activation: Activation,
+}
+
+impl Mlp {
+    /// Builds an MLP, drawing all weights from `rng`.
+    pub fn new<R: Rng + ?Sized>(
+        dev: &Cpu,
+        in_dim: usize,
+        out_dim: usize,
+        spec: &NetSpec,
+        output_activation: Activation,
+        rng: &mut R,
+    ) -> Result<Self> {
+        spec.validate()?;
+        output_activation.validate()?;
+        if in_dim == 0 {
+            return Err(NnError::param("in_dim", in_dim, ">= 1"));
+        }
+        if out_dim == 0 {
+            return Err(NnError::param("out_dim", out_dim, ">= 1"));
+        }
+        let mut layers = Vec::with_capacity(spec.hidden.len() + 1);
+        let mut prev = in_dim;
+        for &h in &spec.hidden {
+            layers.push(Linear::new(dev, prev, h, spec.init, rng)?);
+            prev = h;
+        }
+        let out_init = spec.output_init.unwrap_or(spec.init);
+        layers.push(Linear::new(dev, prev, out_dim, out_init, rng)?);
+        Ok(Self {
+            layers,
+            activation: spec.activation,
+            output_activation,
+        })
+    }
+
+    /// Input size.
+    pub fn in_dim(&self) -> usize {
+        self.layers[0].in_dim()
+    }
+
+    /// Output size.
+    pub fn out_dim(&self) -> usize {
+        self.layers[self.layers.len() - 1].out_dim()
+    }
+
+    /// Forward pass on a batch `(batch, in_dim)`; pass `x.leaky_trace()` (or
+    /// `x.traced(grads)`) to record a tape, a plain tensor for inference.
+    pub fn forward<T: Tp>(&self, x: T2<T>) -> Result<T2<T>> {
+        let last = self.layers.len() - 1;
+        let mut h = x;
+        for (i, layer) in self.layers.iter().enumerate() {
+            h = layer.forward(h)?;
+            h = if i == last {
+                self.output_activation.apply(h)
+            } else {
+                self.activation.apply(h)
+            };
+        }
+        Ok(h)
+    }
+
+    /// Inference on a flat row-major batch; returns `(batch * out_dim)` values.
+    pub fn forward_slice(&self, x: &[f32], batch: usize) -> Result<Vec<f32>> {
+        let dev = self.layers[0].weight.device().clone();
+        let t = super::tensor2(&dev, x, batch, self.in_dim())?;
+        Ok(self.forward(t)?.as_vec())
+    }
+}
+
+impl HasParams for Mlp {
+    fn params(&self) -> Vec<ParamRef<'_>> {
+        self.layers.iter().flat_map(|l| l.params()).collect()
+    }
+
+    fn params_mut(&mut self) -> Vec<ParamMut<'_>> {
+        self.layers
+            .iter_mut()
+            .flat_map(|l| l.params_mut())
+            .collect()
+    }
+}
+
+impl HasParams for Linear {
+    fn params(&self) -> Vec<ParamRef<'_>> {
+        vec![ParamRef::Matrix(&self.weight), ParamRef::Vector(&self.bias)]
+    }
+
+    fn params_mut(&mut self) -> Vec<ParamMut<'_>> {
+        vec![
+            ParamMut::Matrix(&mut self.weight),
+            ParamMut::Vector(&mut self.bias),
+        ]
+    }
+}
