@@ -9,7 +9,10 @@
 //! Loss: `-mean(log pi(a|s) A) + vf_coef mean((V - R)^2) - ent_coef mean(H[pi])`.
 
 use super::actor_critic::CategoricalPolicy;
-use super::{ensure_finite, Actions, AgentError, Metrics, Normalization, OnPolicyAgent, OnPolicySchedule, Policy, RolloutStep};
+use super::{
+    ensure_finite, Actions, AgentError, Metrics, Normalization, OnPolicyAgent, OnPolicySchedule,
+    Policy, RolloutStep,
+};
 use crate::buffer::{AdvNorm, RolloutBatch, RolloutBuffer};
 use crate::nn::{self, Adam, AdamConfig};
 use crate::run::config::{check, check_count, check_positive, check_range, ConfigError, Validate};
@@ -93,7 +96,12 @@ impl Validate for A2cParams {
         check_range("gae_lambda", self.gae_lambda, 0.0, 1.0)?;
         check(self.ent_coef >= 0.0, "ent_coef", self.ent_coef, ">= 0")?;
         check(self.vf_coef >= 0.0, "vf_coef", self.vf_coef, ">= 0")?;
-        check(self.max_grad_norm >= 0.0, "max_grad_norm", self.max_grad_norm, ">= 0 (0: no clipping)")?;
+        check(
+            self.max_grad_norm >= 0.0,
+            "max_grad_norm",
+            self.max_grad_norm,
+            ">= 0 (0: no clipping)",
+        )?;
         check_positive("norm_clip", self.norm_clip)
     }
 }
@@ -111,17 +119,44 @@ pub struct A2c {
 
 impl A2c {
     /// Builds the agent.
-    pub fn new(p: A2cParams, obs_dim: usize, n_actions: usize, seed: u64) -> Result<Self, AgentError> {
+    pub fn new(
+        p: A2cParams,
+        obs_dim: usize,
+        n_actions: usize,
+        seed: u64,
+    ) -> Result<Self, AgentError> {
         p.validate().map_err(|e| AgentError::Other(e.to_string()))?;
-        let act = super::parse_activation(&p.activation).map_err(|e| AgentError::Other(e.to_string()))?;
-        let policy = CategoricalPolicy::new(obs_dim, n_actions, [&p.rep_arch, &p.net_arch, &p.critic_arch], act, seed)?;
-        let opt = Adam::new(AdamConfig::new(p.learning_rate as f32)?.eps(p.adam_eps as f32), &policy.net);
-        Ok(Self { p, policy, opt, batch: RolloutBatch::default(), metrics: Metrics::new(METRICS) })
+        let act =
+            super::parse_activation(&p.activation).map_err(|e| AgentError::Other(e.to_string()))?;
+        let policy = CategoricalPolicy::new(
+            obs_dim,
+            n_actions,
+            [&p.rep_arch, &p.net_arch, &p.critic_arch],
+            act,
+            seed,
+        )?;
+        let opt = Adam::new(
+            AdamConfig::new(p.learning_rate as f32)?.eps(p.adam_eps as f32),
+            &policy.net,
+        );
+        Ok(Self {
+            p,
+            policy,
+            opt,
+            batch: RolloutBatch::default(),
+            metrics: Metrics::new(METRICS),
+        })
     }
 }
 
 impl Policy for A2c {
-    fn act(&mut self, obs: &[f32], n: usize, explore: bool, _step: u64) -> Result<Actions, AgentError> {
+    fn act(
+        &mut self,
+        obs: &[f32],
+        n: usize,
+        explore: bool,
+        _step: u64,
+    ) -> Result<Actions, AgentError> {
         self.policy.act(obs, n, explore)
     }
 
@@ -130,7 +165,12 @@ impl Policy for A2c {
     }
 
     fn normalization(&self) -> Normalization {
-        Normalization { obs: self.p.normalize_obs, reward: self.p.normalize_reward, clip: self.p.norm_clip, gamma: self.p.gamma }
+        Normalization {
+            obs: self.p.normalize_obs,
+            reward: self.p.normalize_reward,
+            clip: self.p.norm_clip,
+            gamma: self.p.gamma,
+        }
     }
 }
 
@@ -141,11 +181,20 @@ impl OnPolicyAgent for A2c {
             n_steps: self.p.n_steps,
             gamma: self.p.gamma as f32,
             gae_lambda: self.p.gae_lambda as f32,
-            adv_norm: if self.p.normalize_advantage { AdvNorm::Buffer } else { AdvNorm::None },
+            adv_norm: if self.p.normalize_advantage {
+                AdvNorm::Buffer
+            } else {
+                AdvNorm::None
+            },
         }
     }
 
-    fn act_rollout(&mut self, obs: &[f32], n: usize, _step: u64) -> Result<RolloutStep, AgentError> {
+    fn act_rollout(
+        &mut self,
+        obs: &[f32],
+        n: usize,
+        _step: u64,
+    ) -> Result<RolloutStep, AgentError> {
         self.policy.act_rollout(obs, n)
     }
 
@@ -167,7 +216,8 @@ impl OnPolicyAgent for A2c {
         let policy_loss = (logp * adv).mean().negate();
         let value_loss = nn::mse_to_target(values, &b.returns)?;
         let (pl, vl, ent) = (policy_loss.array(), value_loss.array(), entropy.array());
-        let loss = policy_loss + value_loss * self.p.vf_coef as f32 - entropy * self.p.ent_coef as f32;
+        let loss =
+            policy_loss + value_loss * self.p.vf_coef as f32 - entropy * self.p.ent_coef as f32;
         ensure_finite(loss.array(), "A2C loss", step)?;
         let mut grads = loss.backward();
         if self.p.max_grad_norm > 0.0 {

@@ -62,7 +62,11 @@ impl HasParams for SharedActorCritic {
         p
     }
     fn params_mut(&mut self) -> Vec<ParamMut<'_>> {
-        let mut p = self.trunk.as_mut().map(|t| t.params_mut()).unwrap_or_default();
+        let mut p = self
+            .trunk
+            .as_mut()
+            .map(|t| t.params_mut())
+            .unwrap_or_default();
         p.extend(self.actor.params_mut());
         p.extend(self.critic.params_mut());
         p
@@ -95,14 +99,31 @@ impl CategoricalPolicy {
             None => (None, obs_dim),
             Some((&out, hidden)) => {
                 let spec = NetSpec::new(hidden.to_vec()).activation(activation);
-                (Some(Mlp::new(&dev, obs_dim, out, &spec, activation, &mut init_rng)?), out)
+                (
+                    Some(Mlp::new(
+                        &dev,
+                        obs_dim,
+                        out,
+                        &spec,
+                        activation,
+                        &mut init_rng,
+                    )?),
+                    out,
+                )
             }
         };
         let actor = NetSpec::new(actor_arch.to_vec()).activation(activation);
         let critic = NetSpec::new(critic_arch.to_vec()).activation(activation);
         let net = SharedActorCritic {
             trunk,
-            actor: Mlp::new(&dev, feat, n_actions, &actor, Activation::Identity, &mut init_rng)?,
+            actor: Mlp::new(
+                &dev,
+                feat,
+                n_actions,
+                &actor,
+                Activation::Identity,
+                &mut init_rng,
+            )?,
             critic: Mlp::new(&dev, feat, 1, &critic, Activation::Identity, &mut init_rng)?,
         };
         Ok(Self {
@@ -131,7 +152,10 @@ impl CategoricalPolicy {
         if !explore {
             return Ok(Actions::Discrete(nn::argmax_rows(&probs, self.n_actions)?));
         }
-        let actions = probs.chunks_exact(self.n_actions).map(|p| sample(p, &mut self.rng)).collect();
+        let actions = probs
+            .chunks_exact(self.n_actions)
+            .map(|p| sample(p, &mut self.rng))
+            .collect();
         Ok(Actions::Discrete(actions))
     }
 

@@ -18,10 +18,15 @@
 //! observation, so they bootstrap.
 
 use super::hi_discrete::{ConceptBelief, HiDiscreteParams};
-use super::{ensure_finite, Actions, AgentError, Metrics, OffPolicyAgent, OffPolicySchedule, Policy};
+use super::{
+    ensure_finite, Actions, AgentError, Metrics, OffPolicyAgent, OffPolicySchedule, Policy,
+};
 use crate::buffer::Batch;
 use crate::fusion::{fuse_into, BetaSchedule, Smoothing};
-use crate::nn::{self, Adam, AdamConfig, DuelingQNetwork, HasParams, NetSpec, ParamMut, ParamRef, QNetwork, T2, Tp};
+use crate::nn::{
+    self, Adam, AdamConfig, DuelingQNetwork, HasParams, NetSpec, ParamMut, ParamRef, QNetwork, Tp,
+    T2,
+};
 use crate::run::config::{check, check_count, check_positive, check_range, ConfigError, Validate};
 use dfdx::prelude::*;
 use rand::{Rng, SeedableRng};
@@ -151,7 +156,11 @@ impl DqnParams {
     }
 
     fn beta(&self) -> BetaSchedule {
-        BetaSchedule::Linear { start: self.beta_start, end: self.beta_end, steps: self.beta_steps }
+        BetaSchedule::Linear {
+            start: self.beta_start,
+            end: self.beta_end,
+            steps: self.beta_steps,
+        }
     }
 }
 
@@ -165,25 +174,62 @@ impl Validate for DqnParams {
         check_range("gamma", self.gamma, 0.0, 1.0)?;
         check_count("buffer_size", self.buffer_size)?;
         check_count("batch_size", self.batch_size)?;
-        check_range("exploration_initial_eps", self.exploration_initial_eps, 0.0, 1.0)?;
-        check_range("exploration_final_eps", self.exploration_final_eps, 0.0, 1.0)?;
+        check_range(
+            "exploration_initial_eps",
+            self.exploration_initial_eps,
+            0.0,
+            1.0,
+        )?;
+        check_range(
+            "exploration_final_eps",
+            self.exploration_final_eps,
+            0.0,
+            1.0,
+        )?;
         check_range("exploration_fraction", self.exploration_fraction, 0.0, 1.0)?;
-        check(self.target_update_interval >= 1, "target_update_interval", self.target_update_interval, ">= 1")?;
+        check(
+            self.target_update_interval >= 1,
+            "target_update_interval",
+            self.target_update_interval,
+            ">= 1",
+        )?;
         check(self.train_freq >= 1, "train_freq", self.train_freq, ">= 1")?;
         check_count("gradient_steps", self.gradient_steps)?;
-        check(self.max_grad_norm >= 0.0, "max_grad_norm", self.max_grad_norm, ">= 0 (0: no clipping)")?;
+        check(
+            self.max_grad_norm >= 0.0,
+            "max_grad_norm",
+            self.max_grad_norm,
+            ">= 0 (0: no clipping)",
+        )?;
         if self.hi {
             self.hi_params().validate()?;
             self.smoothing_op()?;
-            check(self.top_k >= 1, "top_k", self.top_k, ">= 1 and <= number of actions")?;
+            check(
+                self.top_k >= 1,
+                "top_k",
+                self.top_k,
+                ">= 1 and <= number of actions",
+            )?;
             check_positive("inv_temp_start", self.inv_temp_start)?;
-            check(self.inv_temp_slope >= 0.0, "inv_temp_slope", self.inv_temp_slope, ">= 0")?;
-            check(self.inv_temp_max >= self.inv_temp_start, "inv_temp_max", self.inv_temp_max, ">= inv_temp_start")?;
-            self.beta().validate().map_err(|e| ConfigError::OutOfRange {
-                field: "beta_start/beta_end/beta_steps",
-                value: e.to_string(),
-                allowed: "beta in [0, 1], beta_steps >= 1".into(),
-            })?;
+            check(
+                self.inv_temp_slope >= 0.0,
+                "inv_temp_slope",
+                self.inv_temp_slope,
+                ">= 0",
+            )?;
+            check(
+                self.inv_temp_max >= self.inv_temp_start,
+                "inv_temp_max",
+                self.inv_temp_max,
+                ">= inv_temp_start",
+            )?;
+            self.beta()
+                .validate()
+                .map_err(|e| ConfigError::OutOfRange {
+                    field: "beta_start/beta_end/beta_steps",
+                    value: e.to_string(),
+                    allowed: "beta in [0, 1], beta_steps >= 1".into(),
+                })?;
         }
         Ok(())
     }
@@ -253,23 +299,56 @@ pub struct Dqn {
 impl Dqn {
     /// Builds the agent for `obs_dim` observations and `n_actions` actions;
     /// `total_steps` sets the epsilon decay; `seed` decides init and exploration.
-    pub fn new(p: DqnParams, obs_dim: usize, n_actions: usize, total_steps: u64, seed: u64) -> Result<Self, AgentError> {
+    pub fn new(
+        p: DqnParams,
+        obs_dim: usize,
+        n_actions: usize,
+        total_steps: u64,
+        seed: u64,
+    ) -> Result<Self, AgentError> {
         p.validate().map_err(|e| AgentError::Other(e.to_string()))?;
         let dev = Cpu::seed_from_u64(seed);
         let mut init_rng = ChaCha8Rng::seed_from_u64(seed);
-        let spec = NetSpec::new(p.net_arch.clone()).activation(super::parse_activation(&p.activation).map_err(|e| AgentError::Other(e.to_string()))?);
+        let spec = NetSpec::new(p.net_arch.clone()).activation(
+            super::parse_activation(&p.activation).map_err(|e| AgentError::Other(e.to_string()))?,
+        );
         let q = if p.dueling {
-            QNet::Dueling(DuelingQNetwork::new(&dev, obs_dim, n_actions, &spec, &mut init_rng)?)
+            QNet::Dueling(DuelingQNetwork::new(
+                &dev,
+                obs_dim,
+                n_actions,
+                &spec,
+                &mut init_rng,
+            )?)
         } else {
-            QNet::Plain(QNetwork::new(&dev, obs_dim, n_actions, &spec, &mut init_rng)?)
+            QNet::Plain(QNetwork::new(
+                &dev,
+                obs_dim,
+                n_actions,
+                &spec,
+                &mut init_rng,
+            )?)
         };
-        let opt = Adam::new(AdamConfig::new(p.learning_rate as f32)?.eps(p.adam_eps as f32), &q);
+        let opt = Adam::new(
+            AdamConfig::new(p.learning_rate as f32)?.eps(p.adam_eps as f32),
+            &q,
+        );
         let hi = if p.hi {
-            Some(ConceptBelief::new(p.hi_params(), obs_dim, n_actions, seed ^ super::KMEANS_STREAM)?)
+            Some(ConceptBelief::new(
+                p.hi_params(),
+                obs_dim,
+                n_actions,
+                seed ^ super::KMEANS_STREAM,
+            )?)
         } else {
             None
         };
-        let smoothing = if p.hi { p.smoothing_op().map_err(|e| AgentError::Other(e.to_string()))? } else { Smoothing::Greedy };
+        let smoothing = if p.hi {
+            p.smoothing_op()
+                .map_err(|e| AgentError::Other(e.to_string()))?
+        } else {
+            Smoothing::Greedy
+        };
         smoothing.validate(n_actions)?;
         Ok(Self {
             total_steps,
@@ -292,8 +371,13 @@ impl Dqn {
     /// `exploration_fraction * total_steps` steps.
     fn epsilon(&self, step: u64) -> f64 {
         let horizon = self.p.exploration_fraction * self.total_steps as f64;
-        let frac = if horizon > 0.0 { (step as f64 / horizon).min(1.0) } else { 1.0 };
-        self.p.exploration_initial_eps + frac * (self.p.exploration_final_eps - self.p.exploration_initial_eps)
+        let frac = if horizon > 0.0 {
+            (step as f64 / horizon).min(1.0)
+        } else {
+            1.0
+        };
+        self.p.exploration_initial_eps
+            + frac * (self.p.exploration_final_eps - self.p.exploration_initial_eps)
     }
 
     fn q_values(&self, net: &QNet, obs: &[f32], n: usize) -> Result<Vec<f32>, AgentError> {
@@ -303,13 +387,23 @@ impl Dqn {
 }
 
 impl Policy for Dqn {
-    fn act(&mut self, obs: &[f32], n: usize, explore: bool, step: u64) -> Result<Actions, AgentError> {
+    fn act(
+        &mut self,
+        obs: &[f32],
+        n: usize,
+        explore: bool,
+        step: u64,
+    ) -> Result<Actions, AgentError> {
         // XuanCe: one draw per iteration decides whether every env acts randomly.
         if explore {
             let eps = self.epsilon(step);
             self.metrics.set("epsilon", eps);
             if self.rng.gen::<f64>() < eps {
-                return Ok(Actions::Discrete((0..n).map(|_| self.rng.gen_range(0..self.n_actions)).collect()));
+                return Ok(Actions::Discrete(
+                    (0..n)
+                        .map(|_| self.rng.gen_range(0..self.n_actions))
+                        .collect(),
+                ));
             }
         }
         let q = self.q_values(&self.q, obs, n)?;
@@ -348,20 +442,27 @@ impl OffPolicyAgent for Dqn {
         // ---- bootstrap value of s' ----
         let q_next_target = self.q_values(&self.q_target, &batch.next_obs, n)?;
         let mut next_value = vec![0.0f32; n];
-        if let Some(hi) = self.hi.as_mut() {
+        if self.hi.is_some() {
             // HI-Q (eq. 4-7): B = (1 - beta) q_t(.|s') + beta b(.|c(s')).
             let t = self.updates;
-            let inv_temp = (self.p.inv_temp_start + self.p.inv_temp_slope * t as f64).min(self.p.inv_temp_max);
+            let inv_temp =
+                (self.p.inv_temp_start + self.p.inv_temp_slope * t as f64).min(self.p.inv_temp_max);
             let beta = self.p.beta().value(t) as f32;
             self.metrics.set("inv_temp", inv_temp);
             self.metrics.set("beta", f64::from(beta));
-            let q_smooth = if self.p.double { self.q_values(&self.q, &batch.next_obs, n)? } else { q_next_target.clone() };
+            let q_smooth = if self.p.double {
+                self.q_values(&self.q, &batch.next_obs, n)?
+            } else {
+                q_next_target.clone()
+            };
             let mut belief = vec![0.0f32; n * na];
+            let hi = self.hi.as_mut().expect("checked above");
             hi.belief_batch(&batch.next_obs, &mut belief)?;
             let (mut z, mut fused) = (vec![0.0f32; na], vec![0.0f32; na]);
             for i in 0..n {
                 let rows = i * na..(i + 1) * na;
-                self.smoothing.apply(&q_smooth[rows.clone()], (1.0 / inv_temp) as f32, &mut z)?;
+                self.smoothing
+                    .apply(&q_smooth[rows.clone()], (1.0 / inv_temp) as f32, &mut z)?;
                 fuse_into(&z, &belief[rows.clone()], beta, &mut fused)?;
                 next_value[i] = crate::fusion::expectation(&fused, &q_next_target[rows]);
             }

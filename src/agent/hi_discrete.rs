@@ -15,7 +15,6 @@
 use crate::belief::{DiscreteBelief, DiscreteBeliefParams};
 use crate::concept::{ConceptMap, KMeansConceptParams, KMeansConcepts};
 use crate::run::config::{check, check_count, ConfigError};
-use serde::{Deserialize, Serialize};
 
 use super::AgentError;
 
@@ -52,9 +51,24 @@ impl HiDiscreteParams {
     /// Range checks.
     pub fn validate(&self) -> Result<(), ConfigError> {
         check_count("n_concepts", self.n_concepts)?;
-        check(self.concept_warmup >= self.n_concepts as u64, "concept_warmup", self.concept_warmup, ">= n_concepts")?;
-        check(self.pseudo_count.is_finite() && self.pseudo_count >= 0.0, "pseudo_count", self.pseudo_count, ">= 0")?;
-        check(self.forgetting > 0.0 && self.forgetting <= 1.0, "forgetting", self.forgetting, "(0, 1]")
+        check(
+            self.concept_warmup >= self.n_concepts as u64,
+            "concept_warmup",
+            self.concept_warmup,
+            ">= n_concepts",
+        )?;
+        check(
+            self.pseudo_count.is_finite() && self.pseudo_count >= 0.0,
+            "pseudo_count",
+            self.pseudo_count,
+            ">= 0",
+        )?;
+        check(
+            self.forgetting > 0.0 && self.forgetting <= 1.0,
+            "forgetting",
+            self.forgetting,
+            "(0, 1]",
+        )
     }
 }
 
@@ -75,7 +89,12 @@ pub struct ConceptBelief {
 
 impl ConceptBelief {
     /// An unfitted concept belief; `seed` seeds K-means.
-    pub fn new(params: HiDiscreteParams, obs_dim: usize, n_actions: usize, seed: u64) -> Result<Self, AgentError> {
+    pub fn new(
+        params: HiDiscreteParams,
+        obs_dim: usize,
+        n_actions: usize,
+        seed: u64,
+    ) -> Result<Self, AgentError> {
         let belief = DiscreteBeliefParams::new(params.n_concepts, n_actions)
             .pseudo_count(params.pseudo_count)
             .forgetting(params.forgetting)
@@ -134,13 +153,18 @@ impl ConceptBelief {
     pub fn belief_batch(&mut self, obs: &[f32], out: &mut [f32]) -> Result<(), AgentError> {
         let n = obs.len() / self.obs_dim;
         match &self.map {
-            None => out.iter_mut().for_each(|o| *o = 1.0 / self.n_actions as f32),
+            None => out
+                .iter_mut()
+                .for_each(|o| *o = 1.0 / self.n_actions as f32),
             Some(map) => {
                 self.concepts.resize(n, 0);
                 map.assign_batch(obs, &mut self.concepts)?;
                 for (i, &k) in self.concepts.iter().enumerate() {
                     self.belief.belief_into(k, &mut self.row)?;
-                    for (o, &p) in out[i * self.n_actions..(i + 1) * self.n_actions].iter_mut().zip(&self.row) {
+                    for (o, &p) in out[i * self.n_actions..(i + 1) * self.n_actions]
+                        .iter_mut()
+                        .zip(&self.row)
+                    {
                         *o = p as f32;
                     }
                 }

@@ -125,7 +125,10 @@ impl Metrics {
 
     /// The value of one metric.
     pub fn get(&self, name: &str) -> Option<f64> {
-        self.names.iter().position(|n| *n == name).map(|i| self.values[i])
+        self.names
+            .iter()
+            .position(|n| *n == name)
+            .map(|i| self.values[i])
     }
 }
 
@@ -144,7 +147,12 @@ pub struct Normalization {
 
 impl Default for Normalization {
     fn default() -> Self {
-        Self { obs: false, reward: false, clip: 10.0, gamma: 0.99 }
+        Self {
+            obs: false,
+            reward: false,
+            clip: 10.0,
+            gamma: 0.99,
+        }
     }
 }
 
@@ -161,7 +169,13 @@ pub fn ensure_finite(x: f32, what: &'static str, step: u64) -> Result<f32, Agent
 pub trait Policy {
     /// Actions for `obs` (`n * obs_dim`, row-major). `explore = false` is the
     /// deterministic evaluation policy (greedy, or the mean action).
-    fn act(&mut self, obs: &[f32], n: usize, explore: bool, step: u64) -> Result<Actions, AgentError>;
+    fn act(
+        &mut self,
+        obs: &[f32],
+        n: usize,
+        explore: bool,
+        step: u64,
+    ) -> Result<Actions, AgentError>;
 
     /// The latest training metrics.
     fn metrics(&self) -> &Metrics;

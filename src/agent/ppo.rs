@@ -16,7 +16,10 @@
 
 use super::actor_critic::CategoricalPolicy;
 use super::hi_discrete::{ConceptBelief, HiDiscreteParams};
-use super::{ensure_finite, Actions, AgentError, Metrics, OnPolicyAgent, OnPolicySchedule, Policy, RolloutStep};
+use super::{
+    ensure_finite, Actions, AgentError, Metrics, OnPolicyAgent, OnPolicySchedule, Policy,
+    RolloutStep,
+};
 use crate::buffer::{AdvNorm, RolloutBatch, RolloutBuffer};
 use crate::fusion::BetaSchedule;
 use crate::nn::{self, Adam, AdamConfig};
@@ -138,7 +141,11 @@ impl PpoParams {
     }
 
     fn beta(&self) -> BetaSchedule {
-        BetaSchedule::Linear { start: self.beta_start, end: self.beta_end, steps: self.beta_steps }
+        BetaSchedule::Linear {
+            start: self.beta_start,
+            end: self.beta_end,
+            steps: self.beta_steps,
+        }
     }
 }
 
@@ -159,20 +166,36 @@ impl Validate for PpoParams {
         check_positive("clip_range", self.clip_range)?;
         check(self.ent_coef >= 0.0, "ent_coef", self.ent_coef, ">= 0")?;
         check(self.vf_coef >= 0.0, "vf_coef", self.vf_coef, ">= 0")?;
-        check(self.max_grad_norm >= 0.0, "max_grad_norm", self.max_grad_norm, ">= 0 (0: no clipping)")?;
+        check(
+            self.max_grad_norm >= 0.0,
+            "max_grad_norm",
+            self.max_grad_norm,
+            ">= 0 (0: no clipping)",
+        )?;
         if self.hi {
             self.hi_params().validate()?;
-            self.beta().validate().map_err(|e| ConfigError::OutOfRange {
-                field: "beta_start/beta_end/beta_steps",
-                value: e.to_string(),
-                allowed: "beta in [0, 1], beta_steps >= 1".into(),
-            })?;
+            self.beta()
+                .validate()
+                .map_err(|e| ConfigError::OutOfRange {
+                    field: "beta_start/beta_end/beta_steps",
+                    value: e.to_string(),
+                    allowed: "beta in [0, 1], beta_steps >= 1".into(),
+                })?;
         }
         Ok(())
     }
 }
 
-const METRICS: &[&str] = &["policy_loss", "value_loss", "entropy", "approx_kl", "clip_fraction", "ratio_mean", "beta", "learning_rate"];
+const METRICS: &[&str] = &[
+    "policy_loss",
+    "value_loss",
+    "entropy",
+    "approx_kl",
+    "clip_fraction",
+    "ratio_mean",
+    "beta",
+    "learning_rate",
+];
 
 /// A PPO / HI-PPO agent.
 pub struct Ppo {
@@ -189,13 +212,34 @@ pub struct Ppo {
 
 impl Ppo {
     /// Builds the agent; `total_steps` is the run's env-step budget (for linear decay).
-    pub fn new(p: PpoParams, obs_dim: usize, n_actions: usize, total_steps: u64, seed: u64) -> Result<Self, AgentError> {
+    pub fn new(
+        p: PpoParams,
+        obs_dim: usize,
+        n_actions: usize,
+        total_steps: u64,
+        seed: u64,
+    ) -> Result<Self, AgentError> {
         p.validate().map_err(|e| AgentError::Other(e.to_string()))?;
-        let act = super::parse_activation(&p.activation).map_err(|e| AgentError::Other(e.to_string()))?;
-        let policy = CategoricalPolicy::new(obs_dim, n_actions, [&p.rep_arch, &p.net_arch, &p.critic_arch], act, seed)?;
-        let opt = Adam::new(AdamConfig::new(p.learning_rate as f32)?.eps(p.adam_eps as f32), &policy.net);
+        let act =
+            super::parse_activation(&p.activation).map_err(|e| AgentError::Other(e.to_string()))?;
+        let policy = CategoricalPolicy::new(
+            obs_dim,
+            n_actions,
+            [&p.rep_arch, &p.net_arch, &p.critic_arch],
+            act,
+            seed,
+        )?;
+        let opt = Adam::new(
+            AdamConfig::new(p.learning_rate as f32)?.eps(p.adam_eps as f32),
+            &policy.net,
+        );
         let hi = if p.hi {
-            Some(ConceptBelief::new(p.hi_params(), obs_dim, n_actions, seed ^ super::KMEANS_STREAM)?)
+            Some(ConceptBelief::new(
+                p.hi_params(),
+                obs_dim,
+                n_actions,
+                seed ^ super::KMEANS_STREAM,
+            )?)
         } else {
             None
         };
@@ -214,7 +258,13 @@ impl Ppo {
 }
 
 impl Policy for Ppo {
-    fn act(&mut self, obs: &[f32], n: usize, explore: bool, _step: u64) -> Result<Actions, AgentError> {
+    fn act(
+        &mut self,
+        obs: &[f32],
+        n: usize,
+        explore: bool,
+        _step: u64,
+    ) -> Result<Actions, AgentError> {
         self.policy.act(obs, n, explore)
     }
 
@@ -223,7 +273,12 @@ impl Policy for Ppo {
     }
 
     fn normalization(&self) -> super::Normalization {
-        super::Normalization { obs: self.p.normalize_obs, reward: self.p.normalize_reward, clip: self.p.norm_clip, gamma: self.p.gamma }
+        super::Normalization {
+            obs: self.p.normalize_obs,
+            reward: self.p.normalize_reward,
+            clip: self.p.norm_clip,
+            gamma: self.p.gamma,
+        }
     }
 }
 
@@ -234,11 +289,20 @@ impl OnPolicyAgent for Ppo {
             n_steps: self.p.n_steps,
             gamma: self.p.gamma as f32,
             gae_lambda: self.p.gae_lambda as f32,
-            adv_norm: if self.p.normalize_advantage { AdvNorm::Buffer } else { AdvNorm::None },
+            adv_norm: if self.p.normalize_advantage {
+                AdvNorm::Buffer
+            } else {
+                AdvNorm::None
+            },
         }
     }
 
-    fn act_rollout(&mut self, obs: &[f32], n: usize, _step: u64) -> Result<RolloutStep, AgentError> {
+    fn act_rollout(
+        &mut self,
+        obs: &[f32],
+        n: usize,
+        _step: u64,
+    ) -> Result<RolloutStep, AgentError> {
         self.policy.act_rollout(obs, n)
     }
 
@@ -255,7 +319,11 @@ impl OnPolicyAgent for Ppo {
 
     fn update(&mut self, rollout: &RolloutBuffer, step: u64) -> Result<(), AgentError> {
         let na = self.policy.n_actions;
-        let progress = if self.p.linear_decay { 1.0 - (step as f64 / self.total_steps as f64).min(1.0) } else { 1.0 };
+        let progress = if self.p.linear_decay {
+            1.0 - (step as f64 / self.total_steps as f64).min(1.0)
+        } else {
+            1.0
+        };
         let lr = self.p.learning_rate * progress;
         let clip = (self.p.clip_range * progress) as f32;
         self.opt.set_lr((lr as f32).max(1e-12))?;
@@ -270,7 +338,10 @@ impl OnPolicyAgent for Ppo {
                 let obs = self.policy.obs_tensor(&b.obs, n)?;
                 let adv = dev.tensor_from_vec(b.advantages.clone(), (n,));
                 let old_logp = dev.tensor_from_vec(b.log_probs.clone(), (n,));
-                let beta = self.hi.as_ref().map_or(0.0, |_| self.p.beta().value(self.minibatch_updates) as f32);
+                let beta = self
+                    .hi
+                    .as_ref()
+                    .map_or(0.0, |_| self.p.beta().value(self.minibatch_updates) as f32);
                 self.metrics.set("beta", f64::from(beta));
 
                 // ---- ratio and entropy: PPO, or HI-PPO with the fused B ----
@@ -284,7 +355,9 @@ impl OnPolicyAgent for Ppo {
                     // B = (1 - beta) pi_theta + beta b; gradients flow through pi_theta only.
                     let fused = nn::softmax(logits) * (1.0 - beta) + belief;
                     let fused_log = (fused.with_empty_tape() + 1e-8).ln();
-                    let entropy = (fused.with_empty_tape() * fused_log).sum::<(usize,), Axis<1>>().negate();
+                    let entropy = (fused.with_empty_tape() * fused_log)
+                        .sum::<(usize,), Axis<1>>()
+                        .negate();
                     let b_a = nn::gather(fused, &b.actions_discrete)?;
                     (b_a / old_logp.exp(), entropy)
                 } else {
@@ -294,8 +367,13 @@ impl OnPolicyAgent for Ppo {
                 };
                 // Diagnostics from the ratio before the gradient step.
                 let r = ratio.as_vec();
-                let approx_kl = r.iter().map(|&x| f64::from((x - 1.0) - x.max(1e-12).ln())).sum::<f64>() / n as f64;
-                let clipped = r.iter().filter(|&&x| (x - 1.0).abs() > clip).count() as f64 / n as f64;
+                let approx_kl = r
+                    .iter()
+                    .map(|&x| f64::from((x - 1.0) - x.max(1e-12).ln()))
+                    .sum::<f64>()
+                    / n as f64;
+                let clipped =
+                    r.iter().filter(|&&x| (x - 1.0).abs() > clip).count() as f64 / n as f64;
                 let ratio_mean = r.iter().map(|&x| f64::from(x)).sum::<f64>() / n as f64;
 
                 // ---- clipped surrogate + value loss - entropy bonus ----
@@ -304,8 +382,13 @@ impl OnPolicyAgent for Ppo {
                 let policy_loss = surr1.minimum(surr2).mean().negate();
                 let value_loss = nn::mse_to_target(values, &b.returns)?;
                 let entropy_mean = entropy.mean();
-                let (pl, vl, ent) = (policy_loss.array(), value_loss.array(), entropy_mean.array());
-                let loss = policy_loss + value_loss * self.p.vf_coef as f32 - entropy_mean * self.p.ent_coef as f32;
+                let (pl, vl, ent) = (
+                    policy_loss.array(),
+                    value_loss.array(),
+                    entropy_mean.array(),
+                );
+                let loss = policy_loss + value_loss * self.p.vf_coef as f32
+                    - entropy_mean * self.p.ent_coef as f32;
                 ensure_finite(loss.array(), "PPO loss", step)?;
                 let mut grads = loss.backward();
                 if self.p.max_grad_norm > 0.0 {
@@ -313,13 +396,25 @@ impl OnPolicyAgent for Ppo {
                 }
                 self.opt.step(&mut self.policy.net, &mut grads)?;
                 self.minibatch_updates += 1;
-                for (s, v) in sums.iter_mut().zip([pl as f64, vl as f64, ent as f64, approx_kl, clipped, ratio_mean]) {
+                for (s, v) in sums.iter_mut().zip([
+                    pl as f64, vl as f64, ent as f64, approx_kl, clipped, ratio_mean,
+                ]) {
                     *s += v;
                 }
                 count += 1;
             }
         }
-        for (name, s) in ["policy_loss", "value_loss", "entropy", "approx_kl", "clip_fraction", "ratio_mean"].iter().zip(sums) {
+        for (name, s) in [
+            "policy_loss",
+            "value_loss",
+            "entropy",
+            "approx_kl",
+            "clip_fraction",
+            "ratio_mean",
+        ]
+        .iter()
+        .zip(sums)
+        {
             self.metrics.set(name, s / count.max(1) as f64);
         }
         Ok(())

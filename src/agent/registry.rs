@@ -47,25 +47,70 @@ enum Family {
 const DQN_FLAGS: &[&str] = &["hi", "double", "dueling"];
 
 const ENTRIES: &[Entry] = &[
-    Entry { name: "dqn", summary: "DQN (Mnih et al. 2015), XuanCe defaults", family: Family::Dqn, presets: &[] },
-    Entry { name: "ddqn", summary: "Double DQN", family: Family::Dqn, presets: &[("double", true)] },
-    Entry { name: "dueling-dqn", summary: "Dueling DQN", family: Family::Dqn, presets: &[("dueling", true)] },
-    Entry { name: "hi-dqn", summary: "HI-Q: DQN with the concept-belief fused target (paper eq. 4-7)", family: Family::Dqn, presets: &[("hi", true)] },
-    Entry { name: "ppo", summary: "PPO-Clip, XuanCe defaults", family: Family::Ppo, presets: &[] },
-    Entry { name: "hi-ppo", summary: "HI-PPO: PPO with the fused policy in the ratio (paper eq. 8-10)", family: Family::Ppo, presets: &[("hi", true)] },
-    Entry { name: "a2c", summary: "A2C, XuanCe defaults", family: Family::A2c, presets: &[] },
+    Entry {
+        name: "dqn",
+        summary: "DQN (Mnih et al. 2015), XuanCe defaults",
+        family: Family::Dqn,
+        presets: &[],
+    },
+    Entry {
+        name: "ddqn",
+        summary: "Double DQN",
+        family: Family::Dqn,
+        presets: &[("double", true)],
+    },
+    Entry {
+        name: "dueling-dqn",
+        summary: "Dueling DQN",
+        family: Family::Dqn,
+        presets: &[("dueling", true)],
+    },
+    Entry {
+        name: "hi-dqn",
+        summary: "HI-Q: DQN with the concept-belief fused target (paper eq. 4-7)",
+        family: Family::Dqn,
+        presets: &[("hi", true)],
+    },
+    Entry {
+        name: "ppo",
+        summary: "PPO-Clip, XuanCe defaults",
+        family: Family::Ppo,
+        presets: &[],
+    },
+    Entry {
+        name: "hi-ppo",
+        summary: "HI-PPO: PPO with the fused policy in the ratio (paper eq. 8-10)",
+        family: Family::Ppo,
+        presets: &[("hi", true)],
+    },
+    Entry {
+        name: "a2c",
+        summary: "A2C, XuanCe defaults",
+        family: Family::A2c,
+        presets: &[],
+    },
 ];
 
 fn entry(algo: &str) -> Result<&'static Entry, ConfigError> {
-    ENTRIES.iter().find(|e| e.name == algo).ok_or_else(|| ConfigError::Unknown {
-        what: "algorithm",
-        value: algo.to_string(),
-        known: ENTRIES.iter().map(|e| e.name).collect::<Vec<_>>().join(", "),
-    })
+    ENTRIES
+        .iter()
+        .find(|e| e.name == algo)
+        .ok_or_else(|| ConfigError::Unknown {
+            what: "algorithm",
+            value: algo.to_string(),
+            known: ENTRIES
+                .iter()
+                .map(|e| e.name)
+                .collect::<Vec<_>>()
+                .join(", "),
+        })
 }
 
 fn presets(e: &Entry) -> Vec<(&'static str, toml::Value)> {
-    e.presets.iter().map(|&(k, v)| (k, toml::Value::Boolean(v))).collect()
+    e.presets
+        .iter()
+        .map(|&(k, v)| (k, toml::Value::Boolean(v)))
+        .collect()
 }
 
 /// Keys an algorithm refuses: the flags its name fixes, and the HI keys for a baseline.
@@ -93,7 +138,12 @@ pub fn algorithms() -> Vec<AlgoInfo> {
                 Family::Ppo => allowed_table::<PpoParams>(&p, &h),
                 Family::A2c => allowed_table::<A2cParams>(&p, &h),
             };
-            AlgoInfo { name: e.name, summary: e.summary, actions: "discrete", defaults }
+            AlgoInfo {
+                name: e.name,
+                summary: e.summary,
+                actions: "discrete",
+                defaults,
+            }
         })
         .collect()
 }
@@ -109,19 +159,30 @@ pub enum BuildError {
 
 /// Checks an algorithm name and its overrides against an environment
 /// without building networks (the CLI's up-front validation).
-pub fn check(algo: &str, env: &EnvSpec, overrides: &[(String, toml::Value)]) -> Result<(), ConfigError> {
+pub fn check(
+    algo: &str,
+    env: &EnvSpec,
+    overrides: &[(String, toml::Value)],
+) -> Result<(), ConfigError> {
     let e = entry(algo)?;
     let (p, h) = (presets(e), hidden(e));
     match env.action_space {
         Space::Discrete { .. } => {}
         Space::Box { .. } => {
-            return Err(ConfigError::Incompatible { algo: algo.into(), env: env.id.into(), space: "continuous" })
+            return Err(ConfigError::Incompatible {
+                algo: algo.into(),
+                env: env.id.into(),
+                space: "continuous",
+            })
         }
     }
     match e.family {
         Family::Dqn => {
             let params = resolve::<DqnParams>(algo, &p, overrides, &h)?;
-            check_top_k(params.hi.then_some(params.top_k), env.action_space.n().unwrap_or(0))
+            check_top_k(
+                params.hi.then_some(params.top_k),
+                env.action_space.n().unwrap_or(0),
+            )
         }
         Family::Ppo => resolve::<PpoParams>(algo, &p, overrides, &h).map(|_| ()),
         Family::A2c => resolve::<A2cParams>(algo, &p, overrides, &h).map(|_| ()),
@@ -145,11 +206,23 @@ pub fn build(
     Ok(match e.family {
         Family::Dqn => {
             let params = resolve::<DqnParams>(algo, &p, overrides, &h)?;
-            AnyAgent::Off(Box::new(Dqn::new(params, obs_dim, n_actions, total_steps, seed)?))
+            AnyAgent::Off(Box::new(Dqn::new(
+                params,
+                obs_dim,
+                n_actions,
+                total_steps,
+                seed,
+            )?))
         }
         Family::Ppo => {
             let params = resolve::<PpoParams>(algo, &p, overrides, &h)?;
-            AnyAgent::On(Box::new(Ppo::new(params, obs_dim, n_actions, total_steps, seed)?))
+            AnyAgent::On(Box::new(Ppo::new(
+                params,
+                obs_dim,
+                n_actions,
+                total_steps,
+                seed,
+            )?))
         }
         Family::A2c => {
             let params = resolve::<A2cParams>(algo, &p, overrides, &h)?;

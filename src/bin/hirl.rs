@@ -76,11 +76,14 @@ struct TrainArgs {
 fn list(algo: Option<&str>) -> Result<(), ConfigError> {
     let algos = agent::algorithms();
     if let Some(name) = algo {
-        let a = algos.iter().find(|a| a.name == name).ok_or_else(|| ConfigError::Unknown {
-            what: "algorithm",
-            value: name.to_string(),
-            known: algos.iter().map(|a| a.name).collect::<Vec<_>>().join(", "),
-        })?;
+        let a = algos
+            .iter()
+            .find(|a| a.name == name)
+            .ok_or_else(|| ConfigError::Unknown {
+                what: "algorithm",
+                value: name.to_string(),
+                known: algos.iter().map(|a| a.name).collect::<Vec<_>>().join(", "),
+            })?;
         println!("{} ({} actions): {}", a.name, a.actions, a.summary);
         for (k, v) in &a.defaults {
             println!("  {k} = {}", show_value(v));
@@ -97,7 +100,11 @@ fn list(algo: Option<&str>) -> Result<(), ConfigError> {
     }
     for a in &algos {
         println!("\n[{}]", a.name);
-        let keys: Vec<String> = a.defaults.iter().map(|(k, v)| format!("{k}={}", show_value(v))).collect();
+        let keys: Vec<String> = a
+            .defaults
+            .iter()
+            .map(|(k, v)| format!("{k}={}", show_value(v)))
+            .collect();
         println!("  {}", keys.join("  "));
     }
     Ok(())
@@ -118,7 +125,11 @@ fn train_cmd(args: TrainArgs) -> Result<ExitCode, ConfigError> {
         overrides.push(parse_set(s)?);
     }
     if args.steps == 0 {
-        return Err(ConfigError::OutOfRange { field: "steps", value: "0".into(), allowed: ">= 1".into() });
+        return Err(ConfigError::OutOfRange {
+            field: "steps",
+            value: "0".into(),
+            allowed: ">= 1".into(),
+        });
     }
     if args.eval_every == 0 || args.eval_episodes == 0 {
         return Err(ConfigError::OutOfRange {

@@ -141,12 +141,15 @@ pub fn defaults_table<P: Serialize + Default>() -> toml::Table {
 /// The keys and defaults an algorithm takes: `P`'s defaults with `presets`
 /// applied and the `hidden` keys (fixed by the algorithm's name, or belonging
 /// to a variant) removed.
-pub fn allowed_table<P: Serialize + Default>(presets: &[(&str, toml::Value)], hidden: &[&str]) -> toml::Table {
+pub fn allowed_table<P: Serialize + Default>(
+    presets: &[(&str, toml::Value)],
+    hidden: &[&str],
+) -> toml::Table {
     let mut table = defaults_table::<P>();
     for (k, v) in presets {
         table.insert((*k).to_string(), v.clone());
     }
-    table.retain(|k, _| !hidden.contains(&k.as_str()));
+    table.retain(|k, _| !hidden.iter().any(|h| *h == k));
     table
 }
 
@@ -194,11 +197,13 @@ where
             });
         }
     }
-    let params: P = toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| ConfigError::BadType {
-        key: "(defaults)".into(),
-        algo: algo.to_string(),
-        message: e.message().to_string(),
-    })?;
+    let params: P = toml::Value::Table(table)
+        .try_into()
+        .map_err(|e: toml::de::Error| ConfigError::BadType {
+            key: "(defaults)".into(),
+            algo: algo.to_string(),
+            message: e.message().to_string(),
+        })?;
     params.validate()?;
     Ok(params)
 }
@@ -295,6 +300,9 @@ mod tests {
         );
         assert!(matches!(parse_set("novalue"), Err(ConfigError::BadSet(_))));
         let e = resolve::<Demo>("demo", &[], &sets(&["double=true"]), &["double"]).unwrap_err();
-        assert!(matches!(&e, ConfigError::UnknownKey { key, allowed, .. } if key == "double" && !allowed.contains("double")), "{e}");
+        assert!(
+            matches!(&e, ConfigError::UnknownKey { key, allowed, .. } if key == "double" && !allowed.contains("double")),
+            "{e}"
+        );
     }
 }

@@ -30,7 +30,11 @@ impl Evaluator {
     pub fn new(env_id: &str, run_seed: u64) -> Result<Self, EnvError> {
         let env = make(env_id)?;
         let dim = env.observation_space().dim();
-        Ok(Self { env, seed: Some(run_seed + EVAL_SEED_OFFSET), obs: vec![0.0; dim] })
+        Ok(Self {
+            env,
+            seed: Some(run_seed + EVAL_SEED_OFFSET),
+            obs: vec![0.0; dim],
+        })
     }
 
     /// Mean and (population) std of the return over `episodes` episodes.
@@ -50,8 +54,12 @@ impl Evaluator {
                 input.copy_from_slice(&self.obs);
                 norm.normalize_obs(&mut input);
                 let out = match policy.act(&input, 1, false, step)? {
-                    Actions::Discrete(a) => self.env.step_into(Action::Discrete(a[0]), &mut self.obs)?,
-                    Actions::Continuous(a) => self.env.step_into(Action::Continuous(&a), &mut self.obs)?,
+                    Actions::Discrete(a) => {
+                        self.env.step_into(Action::Discrete(a[0]), &mut self.obs)?
+                    }
+                    Actions::Continuous(a) => {
+                        self.env.step_into(Action::Continuous(&a), &mut self.obs)?
+                    }
                 };
                 ret += out.reward;
                 if out.done() {

@@ -7,7 +7,9 @@
 use super::csv_log::{CsvLog, Row, RunId};
 use super::eval::{EvalError, Evaluator};
 use super::progress::Progress;
-use crate::agent::{Actions, AgentError, AnyAgent, Normalization, OffPolicyAgent, OnPolicyAgent, Policy};
+use crate::agent::{
+    Actions, AgentError, AnyAgent, Normalization, OffPolicyAgent, OnPolicyAgent, Policy,
+};
 use crate::buffer::{ActionKind, BufferError, ReplayBuffer, RolloutBuffer, StepData};
 use crate::env::{EnvError, NormalizeConfig, Space, VecActions, VecEnv, VecNormalize, VecStep};
 use rand::SeedableRng;
@@ -64,7 +66,13 @@ impl Summary {
     pub fn final_line(&self, cfg: &RunConfig) -> String {
         format!(
             "final: env={} algo={} seed={} steps={} eval_return={:.2} +- {:.2} sps={:.0}",
-            cfg.env, cfg.algo, cfg.seed, self.steps, self.eval_return_mean, self.eval_return_std, self.sps
+            cfg.env,
+            cfg.algo,
+            cfg.seed,
+            self.steps,
+            self.eval_return_mean,
+            self.eval_return_std,
+            self.sps
         )
     }
 }
@@ -114,8 +122,17 @@ impl<'a> Tracker<'a> {
     fn new(cfg: &'a RunConfig, metric_names: &[&str]) -> Result<Self, RunError> {
         let log = match &cfg.out {
             Some(path) => {
-                let id = RunId { experiment: cfg.experiment.clone(), env: cfg.env.clone(), algo: cfg.algo.clone(), seed: cfg.seed };
-                let names = metric_names.iter().chain(LOOP_METRICS.iter()).map(|s| s.to_string()).collect();
+                let id = RunId {
+                    experiment: cfg.experiment.clone(),
+                    env: cfg.env.clone(),
+                    algo: cfg.algo.clone(),
+                    seed: cfg.seed,
+                };
+                let names = metric_names
+                    .iter()
+                    .chain(LOOP_METRICS.iter())
+                    .map(|s| s.to_string())
+                    .collect();
                 Some(CsvLog::create(path, id, names)?)
             }
             None => None,
@@ -123,7 +140,11 @@ impl<'a> Tracker<'a> {
         Ok(Self {
             eval: Evaluator::new(&cfg.env, cfg.seed)?,
             log,
-            progress: Progress::new(cfg.steps, cfg.progress, &format!("{} {} seed {}", cfg.env, cfg.algo, cfg.seed)),
+            progress: Progress::new(
+                cfg.steps,
+                cfg.progress,
+                &format!("{} {} seed {}", cfg.env, cfg.algo, cfg.seed),
+            ),
             start: Instant::now(),
             eval_time: 0.0,
             next_eval: 0,
@@ -151,8 +172,15 @@ impl<'a> Tracker<'a> {
     }
 
     /// Evaluates and logs if `step` has reached the next evaluation point (or `force`).
-    fn maybe_eval(&mut self, step: u64, policy: &mut dyn Policy, norm: &VecNormalize, force: bool) -> Result<(), RunError> {
-        self.progress.set(step.min(self.cfg.steps), self.episodes, self.last.0);
+    fn maybe_eval(
+        &mut self,
+        step: u64,
+        policy: &mut dyn Policy,
+        norm: &VecNormalize,
+        force: bool,
+    ) -> Result<(), RunError> {
+        self.progress
+            .set(step.min(self.cfg.steps), self.episodes, self.last.0);
         if step < self.next_eval && !force {
             return Ok(());
         }
@@ -160,9 +188,12 @@ impl<'a> Tracker<'a> {
             self.next_eval += self.cfg.eval_every;
         }
         let t0 = Instant::now();
-        self.last = self.eval.evaluate(policy, norm, self.cfg.eval_episodes, step)?;
+        self.last = self
+            .eval
+            .evaluate(policy, norm, self.cfg.eval_episodes, step)?;
         self.last_eval_step = Some(step);
         self.eval_time += t0.elapsed().as_secs_f64();
+        let sps = self.sps(step);
         if let Some(log) = self.log.as_mut() {
             let train_return = if self.recent_returns.is_empty() {
                 f64::NAN
@@ -171,7 +202,7 @@ impl<'a> Tracker<'a> {
             };
             let mut metrics = policy.metrics().values().to_vec();
             metrics.push(train_return);
-            metrics.push(self.sps(step));
+            metrics.push(sps);
             log.write(&Row {
                 step,
                 wall_s: self.start.elapsed().as_secs_f64(),
@@ -192,7 +223,15 @@ impl<'a> Tracker<'a> {
             Some(log) => Some(log.finish()?),
             None => None,
         };
-        Ok(Summary { steps: step, eval_return_mean: self.last.0, eval_return_std: self.last.1, episodes: self.episodes, sps, wall_s, csv })
+        Ok(Summary {
+            steps: step,
+            eval_return_mean: self.last.0,
+            eval_return_std: self.last.1,
+            episodes: self.episodes,
+            sps,
+            wall_s,
+            csv,
+        })
     }
 }
 
@@ -221,7 +260,10 @@ fn vec_actions(a: &Actions) -> VecActions<'_> {
 }
 
 /// The off-policy loop (DQN family; SAC, TD3, DDPG).
-pub fn train_off_policy(cfg: &RunConfig, agent: &mut dyn OffPolicyAgent) -> Result<Summary, RunError> {
+pub fn train_off_policy(
+    cfg: &RunConfig,
+    agent: &mut dyn OffPolicyAgent,
+) -> Result<Summary, RunError> {
     let s = agent.schedule();
     let mut venv = make_venv(&cfg.env, s.n_envs, agent.normalization())?;
     let obs_dim = venv.observation_space().dim();
@@ -237,11 +279,15 @@ pub fn train_off_policy(cfg: &RunConfig, agent: &mut dyn OffPolicyAgent) -> Resu
         for i in 0..s.n_envs {
             // CRUCIAL: an ended episode's next state is its true final
             // observation; only termination stops the bootstrap.
-            let next = out.final_obs[i].as_deref().unwrap_or_else(|| out.obs_row(i));
+            let next = out.final_obs[i]
+                .as_deref()
+                .unwrap_or_else(|| out.obs_row(i));
             let o = &obs[i * obs_dim..(i + 1) * obs_dim];
             let r = out.rewards[i] as f32;
             match &actions {
-                Actions::Discrete(a) => buffer.push_discrete(o, a[i], r, next, out.terminated[i])?,
+                Actions::Discrete(a) => {
+                    buffer.push_discrete(o, a[i], r, next, out.terminated[i])?
+                }
                 Actions::Continuous(a) => {
                     let d = a.len() / s.n_envs;
                     buffer.push(o, &a[i * d..(i + 1) * d], r, next, out.terminated[i])?
@@ -253,7 +299,10 @@ pub fn train_off_policy(cfg: &RunConfig, agent: &mut dyn OffPolicyAgent) -> Resu
         iteration += 1;
         tracker.record_episodes(&out);
         obs = out.obs;
-        if step >= s.learning_starts && iteration % s.train_freq == 0 && buffer.len() >= s.batch_size.min(buffer.capacity()) {
+        if step >= s.learning_starts
+            && iteration % s.train_freq == 0
+            && buffer.len() >= s.batch_size.min(buffer.capacity())
+        {
             for _ in 0..s.gradient_steps {
                 let batch = buffer.sample(s.batch_size, &mut rng)?;
                 agent.update(&batch, step)?;
@@ -268,11 +317,19 @@ pub fn train_off_policy(cfg: &RunConfig, agent: &mut dyn OffPolicyAgent) -> Resu
 }
 
 /// The on-policy loop (PPO, HI-PPO, A2C).
-pub fn train_on_policy(cfg: &RunConfig, agent: &mut dyn OnPolicyAgent) -> Result<Summary, RunError> {
+pub fn train_on_policy(
+    cfg: &RunConfig,
+    agent: &mut dyn OnPolicyAgent,
+) -> Result<Summary, RunError> {
     let s = agent.schedule();
     let mut venv = make_venv(&cfg.env, s.n_envs, agent.normalization())?;
     let obs_dim = venv.observation_space().dim();
-    let mut rollout = RolloutBuffer::new(s.n_steps, s.n_envs, obs_dim, action_kind(venv.action_space()))?;
+    let mut rollout = RolloutBuffer::new(
+        s.n_steps,
+        s.n_envs,
+        obs_dim,
+        action_kind(venv.action_space()),
+    )?;
     let mut tracker = Tracker::new(cfg, agent.metrics().names())?;
     let mut obs = venv.reset(Some(cfg.seed))?;
     let mut step = 0u64;
