@@ -1,0 +1,179 @@
+//! The CLI: `train` works as documented, and bad input fails before any
+//! training with a message naming what is wrong and exit status 2.
+
+use std::process::{Command, Output};
+
+fn hirl(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_hirl"))
+        .args(args)
+        .env("RAYON_NUM_THREADS", "1")
+        .output()
+        .unwrap()
+}
+
+fn assert_config_error(args: &[&str], needle: &str) {
+    let out = hirl(args);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+    assert!(
+        stderr.contains(needle),
+        "{args:?}: expected `{needle}` in: {stderr}"
+    );
+    assert!(out.stdout.is_empty() || !String::from_utf8_lossy(&out.stdout).contains("final:"));
+}
+
+const TRAIN: &[&str] = &[
+    "train",
+    "--env",
+    "CartPole-v1",
+    "--steps",
+    "2000",
+    "--quiet",
+];
+
+fn with(extra: &[&'static str]) -> Vec<&'static str> {
+    TRAIN.iter().copied().chain(extra.iter().copied()).collect()
+}
+
+#[test]
+fn train_writes_csv_and_final_line() {
+    let path = std::env::temp_dir().join(format!("hirl-cli-{}.csv", std::process::id()));
+    let p = path.to_str().unwrap();
+    let out = hirl(&[
+        "train",
+        "--env",
+        "CartPole-v1",
+        "--algo",
+        "hi-dqn",
+        "--steps",
+        "3000",
+        "--seed",
+        "123",
+        "--eval-every",
+        "1000",
+        "--quiet",
+        "--out",
+        p,
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let last = stdout.lines().last().unwrap();
+    assert!(
+        last.starts_with("final: env=CartPole-v1 algo=hi-dqn seed=123 steps=3000 eval_return="),
+        "{last}"
+    );
+    assert!(last.contains(" +- ") && last.contains(" sps="), "{last}");
+    let csv = std::fs::read_to_string(&path).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(
+        header.starts_with(
+            "experiment,env,algo,seed,step,wall_s,eval_return_mean,eval_return_std,episodes,"
+        ),
+        "{header}"
+    );
+    for col in ["loss", "epsilon", "beta", "q_mean", "sps"] {
+        assert!(
+            header.split(',').any(|h| h == col),
+            "missing {col} in {header}"
+        );
+    }
+    assert_eq!(
+        csv.lines().count(),
+        1 + 4,
+        "rows at steps 0, 1000, 2000, 3000"
+    );
+    std::fs::remove_file(path).unwrap();
+}
+
+#[test]
+fn unknown_environment_and_algorithm() {
+    assert_config_error(
+        &with(&["--algo", "dqn"])
+            .iter()
+            .map(|a| {
+                if *a == "CartPole-v1" {
+                    "CartPole-v9"
+                } else {
+                    a
+                }
+            })
+            .collect::<Vec<_>>(),
+        "CartPole-v1",
+    );
+    assert_config_error(&with(&["--algo", "dqnn"]), "unknown algorithm `dqnn`");
+}
+
+#[test]
+fn unknown_and_foreign_keys() {
+    assert_config_error(
+        &with(&["--algo", "dqn", "--set", "lerning_rate=1e-3"]),
+        "unknown key `lerning_rate`",
+    );
+    // An HI key is not a key of the baseline.
+    assert_config_error(
+        &with(&["--algo", "dqn", "--set", "n_concepts=5"]),
+        "unknown key `n_concepts` for algorithm `dqn`",
+    );
+    // The algorithm's name fixes these flags.
+    assert_config_error(
+        &with(&["--algo", "ddqn", "--set", "double=false"]),
+        "unknown key `double`",
+    );
+    // A PPO key on DQN.
+    assert_config_error(
+        &with(&["--algo", "hi-dqn", "--set", "clip_range=0.1"]),
+        "unknown key `clip_range`",
+    );
+}
+
+#[test]
+fn wrong_types_and_ranges() {
+    assert_config_error(
+        &with(&["--algo", "dqn", "--set", "batch_size=many"]),
+        "batch_size",
+    );
+    assert_config_error(
+        &with(&["--algo", "dqn", "--set", "gamma=1.5"]),
+        "`gamma` = 1.5",
+    );
+    assert_config_error(
+        &with(&["--algo", "hi-dqn", "--set", "n_concepts=0"]),
+        "n_concepts",
+    );
+    assert_config_error(&with(&["--algo", "hi-dqn", "--set", "top_k=3"]), "top_k");
+    assert_config_error(
+        &with(&["--algo", "ppo", "--set", "activation=swish"]),
+        "activation",
+    );
+    assert_config_error(&with(&["--algo", "ppo", "--set", "noequals"]), "key=value");
+    assert_config_error(
+        &with(&["--algo", "dqn", "--config", "/nonexistent/x.toml"]),
+        "/nonexistent/x.toml",
+    );
+    assert_config_error(
+        &["train", "--env", "Pendulum-v1", "--algo", "dqn"],
+        "continuous",
+    );
+}
+
+#[test]
+fn list_shows_environments_algorithms_and_defaults() {
+    let out = hirl(&["list"]);
+    assert!(out.status.success());
+    let s = String::from_utf8_lossy(&out.stdout);
+    for needle in [
+        "CartPole-v1",
+        "Pendulum-v1",
+        "hi-dqn",
+        "hi-ppo",
+        "a2c",
+        "learning_rate=0.001",
+        "beta_end=0.25",
+    ] {
+        assert!(s.contains(needle), "missing {needle}");
+    }
+}
