@@ -50,11 +50,11 @@ proptest! {
             b.update(c, act).unwrap();
             counts[c][act] += 1;
         }
-        for c in 0..k {
-            let total: usize = counts[c].iter().sum();
+        for (c, row_counts) in counts.iter().enumerate() {
+            let total: usize = row_counts.iter().sum();
             let row = b.belief(c).unwrap();
             for act in 0..a {
-                let want = if total == 0 { 1.0 / a as f64 } else { counts[c][act] as f64 / total as f64 };
+                let want = if total == 0 { 1.0 / a as f64 } else { row_counts[act] as f64 / total as f64 };
                 prop_assert!((row[act] - want).abs() < 1e-12, "b({}|{}) = {} != {}", act, c, row[act], want);
             }
         }

@@ -247,6 +247,7 @@ impl DqnParams {
 }
 
 /// The Q network: plain MLP or dueling head.
+#[allow(clippy::large_enum_variant)] // one per agent; boxing buys nothing
 #[derive(Debug, Clone)]
 enum QNet {
     Plain(QNetwork),
@@ -442,7 +443,7 @@ impl OffPolicyAgent for Dqn {
         // ---- bootstrap value of s' ----
         let q_next_target = self.q_values(&self.q_target, &batch.next_obs, n)?;
         let mut next_value = vec![0.0f32; n];
-        if self.hi.is_some() {
+        if let Some(hi) = self.hi.as_mut() {
             // HI-Q (eq. 4-7): B = (1 - beta) q_t(.|s') + beta b(.|c(s')).
             let t = self.updates;
             let inv_temp =
@@ -450,21 +451,20 @@ impl OffPolicyAgent for Dqn {
             let beta = self.p.beta().value(t) as f32;
             self.metrics.set("inv_temp", inv_temp);
             self.metrics.set("beta", f64::from(beta));
+            let mut belief = vec![0.0f32; n * na];
+            hi.belief_batch(&batch.next_obs, &mut belief)?;
             let q_smooth = if self.p.double {
                 self.q_values(&self.q, &batch.next_obs, n)?
             } else {
                 q_next_target.clone()
             };
-            let mut belief = vec![0.0f32; n * na];
-            let hi = self.hi.as_mut().expect("checked above");
-            hi.belief_batch(&batch.next_obs, &mut belief)?;
             let (mut z, mut fused) = (vec![0.0f32; na], vec![0.0f32; na]);
-            for i in 0..n {
+            for (i, v) in next_value.iter_mut().enumerate() {
                 let rows = i * na..(i + 1) * na;
                 self.smoothing
                     .apply(&q_smooth[rows.clone()], (1.0 / inv_temp) as f32, &mut z)?;
                 fuse_into(&z, &belief[rows.clone()], beta, &mut fused)?;
-                next_value[i] = crate::fusion::expectation(&fused, &q_next_target[rows]);
+                *v = crate::fusion::expectation(&fused, &q_next_target[rows]);
             }
         } else if self.p.double {
             let q_next_online = self.q_values(&self.q, &batch.next_obs, n)?;
@@ -495,7 +495,7 @@ impl OffPolicyAgent for Dqn {
         }
         self.opt.step(&mut self.q, &mut grads)?;
         self.updates += 1;
-        if self.updates % self.p.target_update_interval == 0 {
+        if self.updates.is_multiple_of(self.p.target_update_interval) {
             nn::hard_update(&mut self.q_target, &self.q)?;
         }
         self.metrics.set("loss", f64::from(loss_value));

@@ -107,7 +107,7 @@ impl KMeansConceptParams {
         if dim == 0 {
             return Err(ConceptError::ZeroDim);
         }
-        if states.len() % dim != 0 {
+        if !states.len().is_multiple_of(dim) {
             return Err(ConceptError::DimMismatch {
                 what: "states (not a multiple of dim)",
                 got: states.len(),
@@ -191,7 +191,7 @@ impl KMeansConceptParams {
 fn count_distinct(states: &[f32], dim: usize, enough: usize) -> usize {
     let mut seen: Vec<&[f32]> = Vec::with_capacity(enough);
     for s in states.chunks_exact(dim) {
-        if !seen.iter().any(|t| *t == s) {
+        if !seen.contains(&s) {
             seen.push(s);
             if seen.len() >= enough {
                 break;

@@ -149,7 +149,7 @@ pub fn allowed_table<P: Serialize + Default>(
     for (k, v) in presets {
         table.insert((*k).to_string(), v.clone());
     }
-    table.retain(|k, _| !hidden.iter().any(|h| *h == k));
+    table.retain(|k, _| !hidden.contains(&k));
     table
 }
 

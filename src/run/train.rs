@@ -341,10 +341,10 @@ pub fn train_on_policy(
             let out = venv.step(vec_actions(&rs.actions))?;
             // V(true final obs) of truncated episodes, for their bootstrap.
             let mut final_values = vec![0.0f32; s.n_envs];
-            for i in 0..s.n_envs {
+            for (i, v) in final_values.iter_mut().enumerate() {
                 if out.truncated[i] && !out.terminated[i] {
                     if let Some(f) = &out.final_obs[i] {
-                        final_values[i] = agent.values(f, 1)?[0];
+                        *v = agent.values(f, 1)?[0];
                     }
                 }
             }

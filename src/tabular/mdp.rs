@@ -56,7 +56,7 @@ impl FiniteMdp {
         }
         for (i, row) in p.chunks_exact(n_states).enumerate() {
             let sum: f64 = row.iter().sum();
-            if row.iter().any(|&x| !(x >= 0.0)) || (sum - 1.0).abs() > 1e-9 {
+            if row.iter().any(|&x| x.is_nan() || x < 0.0) || (sum - 1.0).abs() > 1e-9 {
                 return Err(TabularError::NotStochastic {
                     state: i / n_actions,
                     action: i % n_actions,
