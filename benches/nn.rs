@@ -392,9 +392,11 @@ mod handwritten {
             let (b1, b2, eps) = (0.9f32, 0.999f32, 1e-5f32);
             let bc1 = 1.0 - b1.powi(self.t);
             let bc2 = (1.0 - b2.powi(self.t)).sqrt();
+            // flush subnormal moments, as hirl::nn::Adam does
+            let fz = |x: f32| if x.abs() < f32::MIN_POSITIVE { 0.0 } else { x };
             let upd = |p: &mut f32, g: f32, m: &mut f32, v: &mut f32| {
-                *m = b1 * *m + (1.0 - b1) * g;
-                *v = b2 * *v + (1.0 - b2) * g * g;
+                *m = fz(b1 * *m + (1.0 - b1) * g);
+                *v = fz(b2 * *v + (1.0 - b2) * g * g);
                 *p -= lr / bc1 * *m / (v.sqrt() / bc2 + eps);
             };
             for l in &mut self.layers {

@@ -486,3 +486,40 @@ fn invalid_specs_are_errors() {
     assert!(net.forward(wrong).is_err());
     assert_eq!(net.forward_slice(&[0.0; 8], 2).unwrap().len(), 4);
 }
+
+#[test]
+fn every_parameter_of_the_heads_receives_gradient() {
+    let dev = dev();
+    let spec = NetSpec::new(vec![16, 8]);
+    let x: T2 = dev.sample_normal_like(&(9, 5));
+    // dueling: value, advantage and trunk all get gradient through Q
+    let duel = nn::DuelingQNetwork::new(&dev, 5, 3, &spec, &mut nn::seeded_rng(1)).unwrap();
+    let q = duel.forward(x.leaky_trace()).unwrap();
+    let loss = nn::gather(q, &[0, 1, 2, 0, 1, 2, 0, 1, 2])
+        .unwrap()
+        .square()
+        .mean();
+    let mut g = loss.backward();
+    for (i, p) in duel.params().iter().enumerate() {
+        let n: f32 = p.grad(&mut g).unwrap().iter().map(|v| v.abs()).sum();
+        assert!(n > 0.0, "dueling parameter {i} has zero gradient");
+    }
+    // actor-critic: PPO-style joint loss reaches actor and critic
+    let ac =
+        nn::CategoricalActorCritic::new(&dev, 5, 3, &spec, &spec, &mut nn::seeded_rng(2)).unwrap();
+    let logp = nn::log_softmax(ac.logits(x.leaky_trace()).unwrap());
+    let lp_a = nn::gather(logp, &[0; 9]).unwrap();
+    let v = ac.value(x.leaky_trace()).unwrap();
+    let ent = nn::entropy(ac.logits(x.leaky_trace()).unwrap());
+    let loss = lp_a.mean().negate() + nn::mse_to_target(v, &[1.0; 9]).unwrap() - ent.mean() * 0.01;
+    let mut g = loss.backward();
+    for (i, p) in ac.params().iter().enumerate() {
+        let n: f32 = p.grad(&mut g).unwrap().iter().map(|v| v.abs()).sum();
+        assert!(n > 0.0, "actor-critic parameter {i} has zero gradient");
+    }
+    let mut opt = Adam::new(AdamConfig::new(1e-3).unwrap(), &ac);
+    let mut ac2 = ac.clone();
+    opt.step(&mut ac2, &mut g).unwrap();
+    assert_ne!(params_flat(&ac2), params_flat(&ac));
+    assert_eq!(ac.params().len(), 12);
+}

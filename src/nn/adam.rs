@@ -63,6 +63,19 @@ impl AdamConfig {
     }
 }
 
+/// Subnormal moments (left behind by parameters whose gradient stays exactly
+/// zero, e.g. dead ReLU units) make `sqrt`/`div` an order of magnitude
+/// slower on x86; flushing them to zero changes the update by less than
+/// `1e-38` relative.
+#[inline(always)]
+fn flush_subnormal(x: f32) -> f32 {
+    if x.abs() < f32::MIN_POSITIVE {
+        0.0
+    } else {
+        x
+    }
+}
+
 /// Optimiser state: step count and moment estimates, one vector per
 /// parameter tensor in [`HasParams::params`] order.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -173,17 +186,17 @@ impl Adam {
             self.scratch.resize(n, 0.0);
             p.as_ref().copy_into(&mut self.scratch);
             let g = p.as_ref().grad(grads)?;
-            for (((x, &g), m), v) in self
-                .scratch
-                .iter_mut()
-                .zip(g.iter())
-                .zip(m.iter_mut())
-                .zip(v.iter_mut())
-            {
-                *m = beta1 * *m + (1.0 - beta1) * g;
-                *v = beta2 * *v + (1.0 - beta2) * g * g;
-                let denom = v.sqrt() / bc2_sqrt + eps;
-                *x -= step_size * *m / denom;
+            let x = &mut self.scratch[..n];
+            let (g, m, v) = (&g[..n], &mut m[..n], &mut v[..n]);
+            let inv_bc2_sqrt = 1.0 / bc2_sqrt;
+            // Index loop over equal-length slices so that LLVM vectorises it.
+            for j in 0..n {
+                let gj = g[j];
+                let mj = flush_subnormal(beta1 * m[j] + (1.0 - beta1) * gj);
+                let vj = flush_subnormal(beta2 * v[j] + (1.0 - beta2) * gj * gj);
+                m[j] = mj;
+                v[j] = vj;
+                x[j] -= step_size * mj / (vj.sqrt() * inv_bc2_sqrt + eps);
             }
             p.copy_from(&self.scratch);
         }

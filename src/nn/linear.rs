@@ -52,8 +52,13 @@ impl Linear {
         if cols != self.in_dim() {
             return Err(NnError::shape("Linear input columns", self.in_dim(), cols));
         }
-        let out = (batch, self.out_dim());
+        let out_dim = self.out_dim();
         let y = x.matmul(self.weight.retaped::<T>());
-        Ok(y + self.bias.retaped::<T>().broadcast_like::<_, Axis<0>>(&out))
+        // Bias as the rank-1 product ones(batch, 1) . b(1, out): both the add
+        // and its backward then run on contiguous tensors (dfdx's broadcast
+        // path is several times slower), and grad_b is a gemm column sum.
+        let ones = y.device().ones_like(&(batch, 1)).retaped::<T>();
+        let b_row = self.bias.retaped::<T>().reshape_like(&(1, out_dim));
+        Ok(y + ones.matmul(b_row))
     }
 }
