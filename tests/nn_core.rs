@@ -523,3 +523,66 @@ fn every_parameter_of_the_heads_receives_gradient() {
     assert_ne!(params_flat(&ac2), params_flat(&ac));
     assert_eq!(ac.params().len(), 12);
 }
+
+#[test]
+fn gaussian_actor_log_prob_and_entropy() {
+    let dev = dev();
+    let actor = nn::GaussianActor::new(
+        &dev,
+        3,
+        2,
+        &NetSpec::new(vec![8]),
+        -0.5,
+        &mut nn::seeded_rng(3),
+    )
+    .unwrap();
+    let obs: T2 = dev.sample_normal_like(&(4, 3));
+    let acts: T2 = dev.sample_normal_like(&(4, 2));
+    let mean = actor.mean.forward(obs.clone()).unwrap().as_vec();
+    let (lp, ent) = actor.log_prob_entropy(obs.clone(), &acts).unwrap();
+    let (lp, ent, a) = (lp.as_vec(), ent.as_vec(), acts.as_vec());
+    let c = 0.5 * (2.0 * std::f64::consts::PI).ln();
+    for r in 0..4 {
+        let mut want = 0.0;
+        for j in 0..2 {
+            let z = (f64::from(a[r * 2 + j]) - f64::from(mean[r * 2 + j])) / (-0.5f64).exp();
+            want += -0.5 * z * z + 0.5 - c;
+        }
+        assert!((want - f64::from(lp[r])).abs() < 1e-4);
+        assert!((f64::from(ent[r]) - 2.0 * (0.5 + c - 0.5)).abs() < 1e-5);
+    }
+    let (lp, ent) = actor.log_prob_entropy(obs.leaky_trace(), &acts).unwrap();
+    let mut g = (lp.mean() + ent.mean()).backward();
+    let p = actor.params();
+    let ls_grad = p.last().unwrap().grad(&mut g).unwrap().to_vec();
+    assert!(ls_grad.iter().all(|v| v.abs() > 0.0));
+}
+
+#[test]
+fn greedy_actions_match_argmax() {
+    let dev = dev();
+    let spec = NetSpec::new(vec![8]);
+    let q = nn::QNetwork::new(&dev, 2, 3, &spec, &mut nn::seeded_rng(1)).unwrap();
+    let d = nn::DuelingQNetwork::new(&dev, 2, 3, &spec, &mut nn::seeded_rng(1)).unwrap();
+    let obs = [0.3, -0.2, 1.0, 0.5, -1.0, 2.0];
+    for (acts, qv) in [
+        (
+            q.greedy_actions(&obs, 3).unwrap(),
+            q.forward(nn::tensor2(&dev, &obs, 3, 2).unwrap())
+                .unwrap()
+                .as_vec(),
+        ),
+        (
+            d.greedy_actions(&obs, 3).unwrap(),
+            d.forward(nn::tensor2(&dev, &obs, 3, 2).unwrap())
+                .unwrap()
+                .as_vec(),
+        ),
+    ] {
+        for (r, &a) in acts.iter().enumerate() {
+            let row = &qv[r * 3..r * 3 + 3];
+            assert!(row.iter().all(|&v| v <= row[a]));
+        }
+    }
+    assert!(q.greedy_actions(&obs, 2).is_err());
+}

@@ -60,6 +60,12 @@ impl QNetwork {
     pub fn forward<T: Tp>(&self, obs: T2<T>) -> Result<T2<T>> {
         self.mlp.forward(obs)
     }
+
+    /// Greedy actions for a flat `(batch, obs_dim)` slice of observations.
+    pub fn greedy_actions(&self, obs: &[f32], batch: usize) -> Result<Vec<usize>> {
+        let q = self.mlp.forward_slice(obs, batch)?;
+        super::argmax_rows(&q, self.mlp.out_dim())
+    }
 }
 
 impl HasParams for QNetwork {
@@ -106,6 +112,14 @@ impl DuelingQNetwork {
     pub fn forward<T: Tp>(&self, obs: T2<T>) -> Result<T2<T>> {
         let (q, _, _) = self.forward_parts(obs)?;
         Ok(q)
+    }
+
+    /// Greedy actions for a flat `(batch, obs_dim)` slice of observations.
+    pub fn greedy_actions(&self, obs: &[f32], batch: usize) -> Result<Vec<usize>> {
+        let dev = self.value.weight.device().clone();
+        let x = super::tensor2(&dev, obs, batch, self.trunk.in_dim())?;
+        let q = self.forward(x)?.as_vec();
+        super::argmax_rows(&q, self.advantage.out_dim())
     }
 
     /// `(Q, V, A)` with shapes `(batch, n)`, `(batch,)`, `(batch, n)`.
@@ -388,6 +402,80 @@ impl HasParams for TwinQ {
     fn params_mut(&mut self) -> Vec<ParamMut<'_>> {
         let mut p = self.q1.params_mut();
         p.extend(self.q2.params_mut());
+        p
+    }
+}
+
+/// Diagonal Gaussian policy for PPO / A2C on continuous actions: an MLP for
+/// the mean and a state-independent log-std parameter (XuanCe and SB3
+/// style, no tanh squashing; the caller clips actions to the bounds).
+#[derive(Debug, Clone)]
+pub struct GaussianActor {
+    /// `obs -> act_dim` mean.
+    pub mean: Mlp,
+    /// Log standard deviation, `(act_dim,)`.
+    pub log_std: T1,
+}
+
+impl GaussianActor {
+    /// Builds the actor with `log_std` initialised to `init_log_std`.
+    pub fn new<R: Rng + ?Sized>(
+        dev: &Cpu,
+        obs_dim: usize,
+        act_dim: usize,
+        spec: &NetSpec,
+        init_log_std: f32,
+        rng: &mut R,
+    ) -> Result<Self> {
+        if !init_log_std.is_finite() {
+            return Err(NnError::param("init_log_std", init_log_std, "finite"));
+        }
+        Ok(Self {
+            mean: Mlp::new(dev, obs_dim, act_dim, spec, Activation::Identity, rng)?,
+            log_std: dev.tensor_from_vec(vec![init_log_std; act_dim], (act_dim,)),
+        })
+    }
+
+    /// `(mean, log_std)` broadcast to `(batch, act_dim)`.
+    pub fn mean_log_std<T: Tp>(&self, obs: T2<T>) -> Result<(T2<T>, T2<T>)> {
+        let mean = self.mean.forward(obs)?;
+        let shape = *mean.shape();
+        let log_std = self
+            .log_std
+            .retaped::<T>()
+            .broadcast_like::<_, Axis<0>>(&shape);
+        Ok((mean, log_std))
+    }
+
+    /// `(log pi(a|s), entropy)` per row for given `actions` `(batch, act_dim)`.
+    pub fn log_prob_entropy<T: Tp>(&self, obs: T2<T>, actions: &T2) -> Result<(T1<T>, T1<T>)> {
+        let (mean, log_std) = self.mean_log_std(obs)?;
+        if mean.shape() != actions.shape() {
+            return Err(NnError::shape(
+                "GaussianActor actions",
+                format!("{:?}", mean.shape()),
+                format!("{:?}", actions.shape()),
+            ));
+        }
+        let half_log_2pi = 0.5 * (2.0 * std::f32::consts::PI).ln();
+        let inv_std = log_std.with_empty_tape().negate().exp();
+        let z = (mean.negate() + actions.clone()) * inv_std;
+        let lp = (z.square() * -0.5 - log_std.with_empty_tape() - half_log_2pi)
+            .sum::<(usize,), Axis<1>>();
+        let ent = (log_std + (0.5 + half_log_2pi)).sum::<(usize,), Axis<1>>();
+        Ok((lp, ent))
+    }
+}
+
+impl HasParams for GaussianActor {
+    fn params(&self) -> Vec<ParamRef<'_>> {
+        let mut p = self.mean.params();
+        p.push(ParamRef::Vector(&self.log_std));
+        p
+    }
+    fn params_mut(&mut self) -> Vec<ParamMut<'_>> {
+        let mut p = self.mean.params_mut();
+        p.push(ParamMut::Vector(&mut self.log_std));
         p
     }
 }

@@ -6,6 +6,20 @@
 //! while this module provides its own parameter list, [`Adam`], gradient
 //! clipping, target-network updates and checkpoints.
 //!
+//! # Why runtime shapes (measured, batch 256, one core, see `benches/nn.rs`)
+//!
+//! dfdx's const-generic `Linear<I, O>` (option A) would need a registry of
+//! every (environment, algorithm) shape; each instantiated training step
+//! cost about 1 s of extra incremental compile time (2 shapes: 7.8 s, 25
+//! shapes: 28 s), while this runtime-sized design (option B) compiles
+//! once regardless of shapes and ran at the same speed as A (DQN update
+//! about 0.8-1.0 ms, [256, 256] critic update about 2.0 ms, roughly 50
+//! GFLOP/s). A hand-written ndarray/matrixmultiply forward/backward
+//! (option C) was 1.2-1.5x faster after the same subnormal fix, not enough to
+//! leave dfdx's autodiff. Two things mattered more than the design choice:
+//! adding the bias through a rank-1 matmul instead of dfdx's (strided,
+//! slow) broadcast add, and flushing subnormal Adam moments.
+//!
 //! Training pattern (see `benches/nn.rs` and the tests). Import names
 //! explicitly: `Adam`, `AdamConfig` and `Linear` also exist in
 //! `dfdx::prelude`, so glob-importing both is ambiguous.
@@ -43,8 +57,8 @@ pub use activation::Activation;
 pub use adam::{Adam, AdamConfig, AdamState};
 pub use error::{NnError, Result};
 pub use heads::{
-    squashed_gaussian, CategoricalActorCritic, DeterministicActor, DuelingQNetwork, QNetwork,
-    SquashedGaussianActor, TwinQ, LOG_STD_MAX, LOG_STD_MIN,
+    squashed_gaussian, CategoricalActorCritic, DeterministicActor, DuelingQNetwork, GaussianActor,
+    QNetwork, SquashedGaussianActor, TwinQ, LOG_STD_MAX, LOG_STD_MIN,
 };
 pub use init::{orthogonal, Init};
 pub use io::{
