@@ -49,7 +49,7 @@ impl DqnB {
         let spec = NetSpec::new(vec![128, 128]);
         let q = QNetwork::new(&dev, 4, 2, &spec, &mut rng).unwrap();
         Self {
-            target: q.clone(),
+            target: nn::target_copy(&q),
             opt: Adam::new(AdamConfig::new(1e-3).unwrap(), &q),
             q,
             obs: dev.sample_normal_like(&(B, 4)),
@@ -142,7 +142,7 @@ impl SacB {
         Self {
             actor_opt: Adam::new(AdamConfig::new(3e-4).unwrap(), &actor),
             critic_opt: Adam::new(AdamConfig::new(3e-4).unwrap(), &critic),
-            critic_target: critic.clone(),
+            critic_target: nn::target_copy(&critic),
             obs: dev.sample_normal_like(&(B, 3)),
             next_obs: dev.sample_normal_like(&(B, 3)),
             actions: dev.sample_uniform_like(&(B, 1)),
@@ -226,7 +226,7 @@ mod const_dfdx {
             let dev = Cpu::default();
             let q = dev.build_module::<QArch, f32>();
             Self {
-                target: q.clone(),
+                target: nn::target_copy(&q),
                 opt: Adam::new(&q, cfg()),
                 grads: Some(q.alloc_grads()),
                 q,

@@ -586,3 +586,28 @@ fn greedy_actions_match_argmax() {
     }
     assert!(q.greedy_actions(&obs, 2).is_err());
 }
+
+#[test]
+fn target_copy_has_independent_gradients() {
+    let dev = dev();
+    let spec = NetSpec::new(vec![8]);
+    let online = nn::QNetwork::new(&dev, 3, 2, &spec, &mut nn::seeded_rng(1)).unwrap();
+    let target = nn::target_copy(&online);
+    assert_eq!(params_flat(&online), params_flat(&target));
+    let x: T2 = dev.sample_normal_like(&(4, 3));
+    let alone = online.forward(x.leaky_trace()).unwrap().sum();
+    let mut g1 = alone.backward();
+    let both = online.forward(x.leaky_trace()).unwrap().sum()
+        + target.forward(x.leaky_trace()).unwrap().sum();
+    let mut g2 = both.backward();
+    for p in online.params() {
+        let a = p.grad(&mut g1).unwrap().to_vec();
+        let b = p.grad(&mut g2).unwrap().to_vec();
+        for (x, y) in a.iter().zip(&b) {
+            assert!(
+                (x - y).abs() < 1e-5,
+                "target gradients leaked into online: {x} vs {y}"
+            );
+        }
+    }
+}

@@ -70,8 +70,8 @@ pub use ops::{
     argmax_rows, entropy, gather, log_softmax, mse_to_target, softmax, tensor1, tensor2, to_vec,
 };
 pub use params::{
-    clip_grad_norm, grad_norm, hard_update, num_params, polyak_update, HasParams, ParamMut,
-    ParamRef,
+    clip_grad_norm, grad_norm, hard_update, num_params, polyak_update, target_copy, HasParams,
+    ParamMut, ParamRef,
 };
 
 use dfdx::tensor::{Cpu, NoneTape, Tape, Tensor};

@@ -81,6 +81,24 @@ impl ParamMut<'_> {
         }
     }
 
+    /// Replaces the tensor by a fresh copy with a new dfdx tensor id (so that
+    /// its gradients are never confused with those of the tensor it was
+    /// cloned from).
+    pub fn reallocate(&mut self) {
+        match self {
+            ParamMut::Matrix(t) => {
+                let shape = *t.shape();
+                let fresh = t.device().tensor_from_vec(t.as_vec(), shape);
+                **t = fresh;
+            }
+            ParamMut::Vector(t) => {
+                let shape = *t.shape();
+                let fresh = t.device().tensor_from_vec(t.as_vec(), shape);
+                **t = fresh;
+            }
+        }
+    }
+
     /// Overwrites the values from `src` (must have `len()` elements).
     pub fn copy_from(&mut self, src: &[f32]) {
         match self {
@@ -157,6 +175,18 @@ fn check_layout(target: &[ParamRef<'_>], source: &[ParamRef<'_>]) -> Result<()> 
         }
     }
     Ok(())
+}
+
+/// A copy of `net` for use as a target network. Unlike `net.clone()` (which
+/// shares dfdx tensor ids with the original), every parameter gets a new id,
+/// so online and target networks can appear in the same taped graph.
+#[must_use]
+pub fn target_copy<N: HasParams + Clone>(net: &N) -> N {
+    let mut t = net.clone();
+    for mut p in t.params_mut() {
+        p.reallocate();
+    }
+    t
 }
 
 /// `target <- source` (values only; the target keeps its own tensor ids).
