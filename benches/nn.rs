@@ -226,7 +226,7 @@ mod const_dfdx {
             let dev = Cpu::default();
             let q = dev.build_module::<QArch, f32>();
             Self {
-                target: nn::target_copy(&q),
+                target: q.clone(),
                 opt: Adam::new(&q, cfg()),
                 grads: Some(q.alloc_grads()),
                 q,
