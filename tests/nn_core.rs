@@ -486,3 +486,128 @@ fn invalid_specs_are_errors() {
     assert!(net.forward(wrong).is_err());
     assert_eq!(net.forward_slice(&[0.0; 8], 2).unwrap().len(), 4);
 }
+
+#[test]
+fn every_parameter_of_the_heads_receives_gradient() {
+    let dev = dev();
+    let spec = NetSpec::new(vec![16, 8]);
+    let x: T2 = dev.sample_normal_like(&(9, 5));
+    // dueling: value, advantage and trunk all get gradient through Q
+    let duel = nn::DuelingQNetwork::new(&dev, 5, 3, &spec, &mut nn::seeded_rng(1)).unwrap();
+    let q = duel.forward(x.leaky_trace()).unwrap();
+    let loss = nn::gather(q, &[0, 1, 2, 0, 1, 2, 0, 1, 2])
+        .unwrap()
+        .square()
+        .mean();
+    let mut g = loss.backward();
+    for (i, p) in duel.params().iter().enumerate() {
+        let n: f32 = p.grad(&mut g).unwrap().iter().map(|v| v.abs()).sum();
+        assert!(n > 0.0, "dueling parameter {i} has zero gradient");
+    }
+    // actor-critic: PPO-style joint loss reaches actor and critic
+    let ac =
+        nn::CategoricalActorCritic::new(&dev, 5, 3, &spec, &spec, &mut nn::seeded_rng(2)).unwrap();
+    let logp = nn::log_softmax(ac.logits(x.leaky_trace()).unwrap());
+    let lp_a = nn::gather(logp, &[0; 9]).unwrap();
+    let v = ac.value(x.leaky_trace()).unwrap();
+    let ent = nn::entropy(ac.logits(x.leaky_trace()).unwrap());
+    let loss = lp_a.mean().negate() + nn::mse_to_target(v, &[1.0; 9]).unwrap() - ent.mean() * 0.01;
+    let mut g = loss.backward();
+    for (i, p) in ac.params().iter().enumerate() {
+        let n: f32 = p.grad(&mut g).unwrap().iter().map(|v| v.abs()).sum();
+        assert!(n > 0.0, "actor-critic parameter {i} has zero gradient");
+    }
+    let mut opt = Adam::new(AdamConfig::new(1e-3).unwrap(), &ac);
+    let mut ac2 = ac.clone();
+    opt.step(&mut ac2, &mut g).unwrap();
+    assert_ne!(params_flat(&ac2), params_flat(&ac));
+    assert_eq!(ac.params().len(), 12);
+}
+
+#[test]
+fn gaussian_actor_log_prob_and_entropy() {
+    let dev = dev();
+    let actor = nn::GaussianActor::new(
+        &dev,
+        3,
+        2,
+        &NetSpec::new(vec![8]),
+        -0.5,
+        &mut nn::seeded_rng(3),
+    )
+    .unwrap();
+    let obs: T2 = dev.sample_normal_like(&(4, 3));
+    let acts: T2 = dev.sample_normal_like(&(4, 2));
+    let mean = actor.mean.forward(obs.clone()).unwrap().as_vec();
+    let (lp, ent) = actor.log_prob_entropy(obs.clone(), &acts).unwrap();
+    let (lp, ent, a) = (lp.as_vec(), ent.as_vec(), acts.as_vec());
+    let c = 0.5 * (2.0 * std::f64::consts::PI).ln();
+    for r in 0..4 {
+        let mut want = 0.0;
+        for j in 0..2 {
+            let z = (f64::from(a[r * 2 + j]) - f64::from(mean[r * 2 + j])) / (-0.5f64).exp();
+            want += -0.5 * z * z + 0.5 - c;
+        }
+        assert!((want - f64::from(lp[r])).abs() < 1e-4);
+        assert!((f64::from(ent[r]) - 2.0 * (0.5 + c - 0.5)).abs() < 1e-5);
+    }
+    let (lp, ent) = actor.log_prob_entropy(obs.leaky_trace(), &acts).unwrap();
+    let mut g = (lp.mean() + ent.mean()).backward();
+    let p = actor.params();
+    let ls_grad = p.last().unwrap().grad(&mut g).unwrap().to_vec();
+    assert!(ls_grad.iter().all(|v| v.abs() > 0.0));
+}
+
+#[test]
+fn greedy_actions_match_argmax() {
+    let dev = dev();
+    let spec = NetSpec::new(vec![8]);
+    let q = nn::QNetwork::new(&dev, 2, 3, &spec, &mut nn::seeded_rng(1)).unwrap();
+    let d = nn::DuelingQNetwork::new(&dev, 2, 3, &spec, &mut nn::seeded_rng(1)).unwrap();
+    let obs = [0.3, -0.2, 1.0, 0.5, -1.0, 2.0];
+    for (acts, qv) in [
+        (
+            q.greedy_actions(&obs, 3).unwrap(),
+            q.forward(nn::tensor2(&dev, &obs, 3, 2).unwrap())
+                .unwrap()
+                .as_vec(),
+        ),
+        (
+            d.greedy_actions(&obs, 3).unwrap(),
+            d.forward(nn::tensor2(&dev, &obs, 3, 2).unwrap())
+                .unwrap()
+                .as_vec(),
+        ),
+    ] {
+        for (r, &a) in acts.iter().enumerate() {
+            let row = &qv[r * 3..r * 3 + 3];
+            assert!(row.iter().all(|&v| v <= row[a]));
+        }
+    }
+    assert!(q.greedy_actions(&obs, 2).is_err());
+}
+
+#[test]
+fn target_copy_has_independent_gradients() {
+    let dev = dev();
+    let spec = NetSpec::new(vec![8]);
+    let online = nn::QNetwork::new(&dev, 3, 2, &spec, &mut nn::seeded_rng(1)).unwrap();
+    let target = nn::target_copy(&online);
+    assert_eq!(params_flat(&online), params_flat(&target));
+    let x: T2 = dev.sample_normal_like(&(4, 3));
+    let alone = online.forward(x.leaky_trace()).unwrap().sum();
+    let mut g1 = alone.backward();
+    let both = online.forward(x.leaky_trace()).unwrap().sum()
+        + target.forward(x.leaky_trace()).unwrap().sum();
+    let mut g2 = both.backward();
+    for p in online.params() {
+        let a = p.grad(&mut g1).unwrap().to_vec();
+        let b = p.grad(&mut g2).unwrap().to_vec();
+        for (x, y) in a.iter().zip(&b) {
+            assert!(
+                (x - y).abs() < 1e-5,
+                "target gradients leaked into online: {x} vs {y}"
+            );
+        }
+    }
+}
