@@ -355,7 +355,7 @@ impl Dqn {
             total_steps,
             n_actions,
             obs_dim,
-            q_target: q.clone(),
+            q_target: nn::target_copy(&q),
             q,
             opt,
             rng: ChaCha8Rng::seed_from_u64(seed.wrapping_add(super::EXPLORATION_STREAM)),

@@ -12,8 +12,8 @@
 //! itself. K-means uses its own seed stream, so the HI layer never perturbs
 //! the random numbers of the baseline agent it is added to.
 
+use super::concepts::WarmupConcepts;
 use crate::belief::{DiscreteBelief, DiscreteBeliefParams};
-use crate::concept::{ConceptMap, KMeansConceptParams, KMeansConcepts};
 use crate::run::config::{check, check_count, ConfigError};
 
 use super::AgentError;
@@ -75,15 +75,12 @@ impl HiDiscreteParams {
 /// Concepts plus the discrete belief over them.
 #[derive(Debug, Clone)]
 pub struct ConceptBelief {
-    params: HiDiscreteParams,
-    obs_dim: usize,
+    concepts: WarmupConcepts,
     n_actions: usize,
-    seed: u64,
-    warmup_obs: Vec<f32>,
     warmup_actions: Vec<usize>,
-    map: Option<KMeansConcepts>,
+    warmup_obs: Vec<f32>,
     belief: DiscreteBelief,
-    concepts: Vec<usize>,
+    labels: Vec<usize>,
     row: Vec<f64>,
 }
 
@@ -100,22 +97,19 @@ impl ConceptBelief {
             .forgetting(params.forgetting)
             .build()?;
         Ok(Self {
-            params,
-            obs_dim,
+            concepts: WarmupConcepts::new(params.n_concepts, params.concept_warmup, obs_dim, seed),
             n_actions,
-            seed,
-            warmup_obs: Vec::new(),
             warmup_actions: Vec::new(),
-            map: None,
+            warmup_obs: Vec::new(),
             belief,
-            concepts: Vec::new(),
+            labels: Vec::new(),
             row: vec![0.0; n_actions],
         })
     }
 
     /// True once K-means has been fitted.
     pub fn fitted(&self) -> bool {
-        self.map.is_some()
+        self.concepts.fitted()
     }
 
     /// The belief counts.
@@ -123,51 +117,42 @@ impl ConceptBelief {
         &self.belief
     }
 
-    /// Counts the taken actions in the concepts of `obs` (fitting K-means
-    /// once the warm-up sample is complete).
+    /// Counts the taken actions in the concepts of `obs` (eq. 3). Before the
+    /// fit the pairs are kept, and counted all at once when K-means is fitted.
     pub fn observe(&mut self, obs: &[f32], actions: &[usize]) -> Result<(), AgentError> {
-        match &self.map {
-            Some(map) => {
-                self.concepts.resize(actions.len(), 0);
-                map.assign_batch(obs, &mut self.concepts)?;
-                self.belief.update_batch(&self.concepts, actions)?;
+        if !self.concepts.fitted() {
+            self.warmup_obs.extend_from_slice(obs);
+            self.warmup_actions.extend_from_slice(actions);
+            if self.concepts.observe(obs)? {
+                let (obs, actions) = (
+                    std::mem::take(&mut self.warmup_obs),
+                    std::mem::take(&mut self.warmup_actions),
+                );
+                self.concepts.assign(&obs, &mut self.labels)?;
+                self.belief.update_batch(&self.labels, &actions)?;
             }
-            None => {
-                self.warmup_obs.extend_from_slice(obs);
-                self.warmup_actions.extend_from_slice(actions);
-                if self.warmup_actions.len() as u64 >= self.params.concept_warmup {
-                    let map = KMeansConceptParams::new(self.params.n_concepts)
-                        .seed(self.seed)
-                        .fit(&self.warmup_obs, self.obs_dim)?;
-                    let obs = std::mem::take(&mut self.warmup_obs);
-                    let actions = std::mem::take(&mut self.warmup_actions);
-                    self.map = Some(map);
-                    self.observe(&obs, &actions)?;
-                }
-            }
+            return Ok(());
         }
+        self.concepts.assign(obs, &mut self.labels)?;
+        self.belief.update_batch(&self.labels, actions)?;
         Ok(())
     }
 
-    /// Writes `b(.|c(s))` for each row of `obs` into `out` (`n * n_actions`).
+    /// Writes `b(.|c(s))` for each row of `obs` into `out` (`n * n_actions`);
+    /// uniform before the fit.
     pub fn belief_batch(&mut self, obs: &[f32], out: &mut [f32]) -> Result<(), AgentError> {
-        let n = obs.len() / self.obs_dim;
-        match &self.map {
-            None => out
+        if !self.concepts.assign(obs, &mut self.labels)? {
+            out.iter_mut()
+                .for_each(|o| *o = 1.0 / self.n_actions as f32);
+            return Ok(());
+        }
+        for (i, &k) in self.labels.iter().enumerate() {
+            self.belief.belief_into(k, &mut self.row)?;
+            for (o, &p) in out[i * self.n_actions..(i + 1) * self.n_actions]
                 .iter_mut()
-                .for_each(|o| *o = 1.0 / self.n_actions as f32),
-            Some(map) => {
-                self.concepts.resize(n, 0);
-                map.assign_batch(obs, &mut self.concepts)?;
-                for (i, &k) in self.concepts.iter().enumerate() {
-                    self.belief.belief_into(k, &mut self.row)?;
-                    for (o, &p) in out[i * self.n_actions..(i + 1) * self.n_actions]
-                        .iter_mut()
-                        .zip(&self.row)
-                    {
-                        *o = p as f32;
-                    }
-                }
+                .zip(&self.row)
+            {
+                *o = p as f32;
             }
         }
         Ok(())

@@ -9,6 +9,7 @@
 
 pub mod a2c;
 mod actor_critic;
+pub mod concepts;
 pub mod dqn;
 pub mod hi_discrete;
 pub mod ppo;

@@ -1,0 +1,79 @@
+//! Concept formation inside an agent (DESIGN 3.1): collect the states of the
+//! agent's own first `warmup` env steps, fit K-means on them once, then
+//! assign. Shared by every HI agent; the beliefs live beside it.
+//!
+//! K-means is seeded from its own stream, so an HI agent draws exactly the
+//! random numbers of its baseline.
+
+use super::AgentError;
+use crate::concept::{ConceptMap, KMeansConceptParams, KMeansConcepts};
+
+/// K-means concepts fitted after a warm-up.
+#[derive(Debug, Clone)]
+pub struct WarmupConcepts {
+    n_concepts: usize,
+    warmup: u64,
+    obs_dim: usize,
+    seed: u64,
+    sample: Vec<f32>,
+    map: Option<KMeansConcepts>,
+}
+
+impl WarmupConcepts {
+    /// K concepts over `obs_dim`-dimensional states, fitted after `warmup` states.
+    pub fn new(n_concepts: usize, warmup: u64, obs_dim: usize, seed: u64) -> Self {
+        Self {
+            n_concepts,
+            warmup,
+            obs_dim,
+            seed,
+            sample: Vec::new(),
+            map: None,
+        }
+    }
+
+    /// Number of concepts K.
+    pub fn n_concepts(&self) -> usize {
+        self.n_concepts
+    }
+
+    /// True once K-means has been fitted.
+    pub fn fitted(&self) -> bool {
+        self.map.is_some()
+    }
+
+    /// The fitted map, if any.
+    pub fn map(&self) -> Option<&KMeansConcepts> {
+        self.map.as_ref()
+    }
+
+    /// Adds states to the warm-up sample and fits when it is complete.
+    /// Returns true on the call that fitted.
+    pub fn observe(&mut self, obs: &[f32]) -> Result<bool, AgentError> {
+        if self.map.is_some() {
+            return Ok(false);
+        }
+        self.sample.extend_from_slice(obs);
+        if (self.sample.len() / self.obs_dim) as u64 >= self.warmup {
+            let map = KMeansConceptParams::new(self.n_concepts)
+                .seed(self.seed)
+                .fit(&self.sample, self.obs_dim)?;
+            self.map = Some(map);
+            self.sample = Vec::new();
+            return Ok(true);
+        }
+        Ok(false)
+    }
+
+    /// Concepts of a batch of states into `out`; false (and `out` untouched) before the fit.
+    pub fn assign(&self, obs: &[f32], out: &mut Vec<usize>) -> Result<bool, AgentError> {
+        match &self.map {
+            None => Ok(false),
+            Some(map) => {
+                out.resize(obs.len() / self.obs_dim, 0);
+                map.assign_batch(obs, out)?;
+                Ok(true)
+            }
+        }
+    }
+}
