@@ -10,10 +10,12 @@
 pub mod a2c;
 mod actor_critic;
 pub mod concepts;
+pub mod continuous;
 pub mod dqn;
 pub mod hi_discrete;
 pub mod ppo;
 mod registry;
+pub mod sac;
 
 pub use registry::{algorithms, build, check, AlgoInfo, AnyAgent, BuildError};
 

@@ -5,6 +5,7 @@ use super::a2c::{A2c, A2cParams};
 use super::dqn::{Dqn, DqnParams};
 use super::hi_discrete::HI_KEYS;
 use super::ppo::{Ppo, PpoParams};
+use super::sac::{Sac, SacParams, HI_SAC_KEYS};
 use super::{AgentError, OffPolicyAgent, OnPolicyAgent};
 use crate::env::{EnvSpec, Space};
 use crate::run::config::{allowed_table, resolve, ConfigError};
@@ -42,6 +43,18 @@ enum Family {
     Dqn,
     Ppo,
     A2c,
+    Sac,
+}
+
+impl Family {
+    /// (discrete, continuous) support.
+    fn supports(self) -> (bool, bool) {
+        match self {
+            Family::Dqn => (true, false),
+            Family::Ppo | Family::A2c => (true, false),
+            Family::Sac => (false, true),
+        }
+    }
 }
 
 const DQN_FLAGS: &[&str] = &["hi", "double", "dueling"];
@@ -89,6 +102,18 @@ const ENTRIES: &[Entry] = &[
         family: Family::A2c,
         presets: &[],
     },
+    Entry {
+        name: "sac",
+        summary: "SAC with automatic entropy tuning, XuanCe MuJoCo defaults",
+        family: Family::Sac,
+        presets: &[],
+    },
+    Entry {
+        name: "hi-sac",
+        summary: "HI-SAC: fused Gaussian belief in actor and critic (paper eq. 11-14)",
+        family: Family::Sac,
+        presets: &[("hi", true)],
+    },
 ];
 
 fn entry(algo: &str) -> Result<&'static Entry, ConfigError> {
@@ -118,11 +143,14 @@ fn hidden(e: &Entry) -> Vec<&'static str> {
     let is_hi = e.presets.iter().any(|&(k, v)| k == "hi" && v);
     let mut h: Vec<&str> = match e.family {
         Family::Dqn => DQN_FLAGS.to_vec(),
-        Family::Ppo => vec!["hi"],
+        Family::Ppo | Family::Sac => vec!["hi"],
         Family::A2c => vec![],
     };
     if !is_hi {
-        h.extend_from_slice(HI_KEYS);
+        h.extend_from_slice(match e.family {
+            Family::Sac => HI_SAC_KEYS,
+            _ => HI_KEYS,
+        });
     }
     h
 }
@@ -137,11 +165,17 @@ pub fn algorithms() -> Vec<AlgoInfo> {
                 Family::Dqn => allowed_table::<DqnParams>(&p, &h),
                 Family::Ppo => allowed_table::<PpoParams>(&p, &h),
                 Family::A2c => allowed_table::<A2cParams>(&p, &h),
+                Family::Sac => allowed_table::<SacParams>(&p, &h),
+            };
+            let actions = match e.family.supports() {
+                (true, true) => "discrete and continuous",
+                (true, false) => "discrete",
+                _ => "continuous",
             };
             AlgoInfo {
                 name: e.name,
                 summary: e.summary,
-                actions: "discrete",
+                actions,
                 defaults,
             }
         })
@@ -166,15 +200,18 @@ pub fn check(
 ) -> Result<(), ConfigError> {
     let e = entry(algo)?;
     let (p, h) = (presets(e), hidden(e));
-    match env.action_space {
-        Space::Discrete { .. } => {}
-        Space::Box { .. } => {
-            return Err(ConfigError::Incompatible {
-                algo: algo.into(),
-                env: env.id.into(),
-                space: "continuous",
-            })
-        }
+    let (discrete, continuous) = e.family.supports();
+    let space = match env.action_space {
+        Space::Discrete { .. } if !discrete => Some("discrete"),
+        Space::Box { .. } if !continuous => Some("continuous"),
+        _ => None,
+    };
+    if let Some(space) = space {
+        return Err(ConfigError::Incompatible {
+            algo: algo.into(),
+            env: env.id.into(),
+            space,
+        });
     }
     match e.family {
         Family::Dqn => {
@@ -186,6 +223,7 @@ pub fn check(
         }
         Family::Ppo => resolve::<PpoParams>(algo, &p, overrides, &h).map(|_| ()),
         Family::A2c => resolve::<A2cParams>(algo, &p, overrides, &h).map(|_| ()),
+        Family::Sac => resolve::<SacParams>(algo, &p, overrides, &h).map(|_| ()),
     }
 }
 
@@ -227,6 +265,15 @@ pub fn build(
         Family::A2c => {
             let params = resolve::<A2cParams>(algo, &p, overrides, &h)?;
             AnyAgent::On(Box::new(A2c::new(params, obs_dim, n_actions, seed)?))
+        }
+        Family::Sac => {
+            let params = resolve::<SacParams>(algo, &p, overrides, &h)?;
+            AnyAgent::Off(Box::new(Sac::new(
+                params,
+                obs_dim,
+                &env.action_space,
+                seed,
+            )?))
         }
     })
 }

@@ -1,0 +1,558 @@
+//! SAC with automatic entropy tuning, and the HI-RL option (HI-SAC).
+//!
+//! Paper eq. 11-14 and appendix algorithm HI-SAC; DESIGN 3.7. Defaults are
+//! XuanCe's MuJoCo SAC; the HI defaults are the authors' (K = 10,
+//! `beta = min(0.5 + 0.5e-6 t, 1)`, `t` in gradient updates).
+//!
+//! HI-SAC keeps a Gaussian belief `(mu_k, var_k)` per concept and action
+//! dimension over the actor's pre-tanh Gaussian, initialised `N(0, 1)`.
+//! - Fusion (eq. 12-13): `mu_B = (1 - beta) mu_pi + beta mu_b`,
+//!   `var_B = (1 - beta) var_pi + beta var_b`, sampled with the tanh squash
+//!   and its log-probability correction. The critic target uses `B(.|s')`
+//!   with the belief of `c(s')`; the actor and temperature losses use
+//!   `B(.|s)` with the belief of `c(s)` (eq. 14).
+//! - Belief update (eq. 11): after each gradient step, for every concept in
+//!   the batch, the product of Gaussians with the actor's mean and variance
+//!   averaged over the batch states of that concept.
+//!
+//! Eq. 11 as written makes `var_k -> 0` (proved in
+//! `proofs-tests/gaussian_belief.rs`); `variance_fix` offers a precision
+//! decay or a floor. Variances are variances: the authors' code passes the
+//! standard deviation where eq. 11-12 have `sigma^2`; we do not. Acting uses
+//! the un-fused actor (the pseudocode's `a_t ~ pi_theta(.|s_t)`) unless
+//! `act_fused` is set.
+
+use super::concepts::WarmupConcepts;
+use super::continuous::{normal, uniform, ActionScale};
+use super::{
+    ensure_finite, Actions, AgentError, Metrics, OffPolicyAgent, OffPolicySchedule, Policy,
+};
+use crate::belief::{GaussianBelief, VarianceFix};
+use crate::buffer::Batch;
+use crate::env::Space;
+use crate::fusion::BetaSchedule;
+use crate::nn::{self, Adam, AdamConfig, NetSpec, SquashedGaussianActor, Tp, TwinQ, T2};
+use crate::run::config::{check, check_count, check_positive, check_range, ConfigError, Validate};
+use dfdx::prelude::*;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+/// SAC hyperparameters. Defaults: XuanCe's MuJoCo SAC.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SacParams {
+    /// Hidden sizes of the actor.
+    pub net_arch: Vec<usize>,
+    /// Hidden sizes of each critic.
+    pub critic_arch: Vec<usize>,
+    /// Hidden activation.
+    pub activation: String,
+    /// Parallel environments.
+    pub n_envs: usize,
+    /// Actor learning rate.
+    pub learning_rate: f64,
+    /// Critic learning rate.
+    pub critic_learning_rate: f64,
+    /// Adam epsilon.
+    pub adam_eps: f64,
+    /// Discount.
+    pub gamma: f64,
+    /// Polyak coefficient of the target critics.
+    pub tau: f64,
+    /// Replay capacity.
+    pub buffer_size: usize,
+    /// Minibatch size.
+    pub batch_size: usize,
+    /// Env steps of uniform random actions before learning starts.
+    pub learning_starts: u64,
+    /// Loop iterations between training phases.
+    pub train_freq: u64,
+    /// Gradient steps per training phase.
+    pub gradient_steps: usize,
+    /// Learn the temperature alpha towards `target_entropy`.
+    pub auto_alpha: bool,
+    /// Initial (or fixed) temperature.
+    pub alpha: f64,
+    /// Entropy target (0: the usual `-action_dim`).
+    pub target_entropy: f64,
+    /// HI-SAC (the HI keys below are only accepted by `hi-sac`).
+    pub hi: bool,
+    /// HI: number of concepts K.
+    pub n_concepts: usize,
+    /// HI: env steps before K-means is fitted.
+    pub concept_warmup: u64,
+    /// HI: beta at update 0.
+    pub beta_start: f64,
+    /// HI: beta after `beta_steps` updates.
+    pub beta_end: f64,
+    /// HI: updates of the linear beta ramp (authors: 1e6).
+    pub beta_steps: u64,
+    /// HI: eq. 11 as written ("none"), "precision_decay" or "floor".
+    pub variance_fix: String,
+    /// HI: rho of the precision decay, or the floor of the variance.
+    pub variance_fix_value: f64,
+    /// HI: act with the fused distribution instead of the actor's.
+    pub act_fused: bool,
+}
+
+impl Default for SacParams {
+    fn default() -> Self {
+        Self {
+            net_arch: vec![256, 256],
+            critic_arch: vec![256, 256],
+            activation: "relu".into(),
+            n_envs: 4,
+            learning_rate: 1e-3,
+            critic_learning_rate: 1e-3,
+            adam_eps: 1e-5,
+            gamma: 0.99,
+            tau: 0.005,
+            buffer_size: 1_000_000,
+            batch_size: 256,
+            learning_starts: 10_000,
+            train_freq: 1,
+            gradient_steps: 1,
+            auto_alpha: true,
+            alpha: 1.0,
+            target_entropy: 0.0,
+            hi: false,
+            n_concepts: 10,
+            concept_warmup: 10_000,
+            beta_start: 0.5,
+            beta_end: 1.0,
+            beta_steps: 1_000_000,
+            variance_fix: "none".into(),
+            variance_fix_value: 0.99,
+            act_fused: false,
+        }
+    }
+}
+
+/// HI keys of SAC (refused by plain `sac`).
+pub const HI_SAC_KEYS: &[&str] = &[
+    "n_concepts",
+    "concept_warmup",
+    "beta_start",
+    "beta_end",
+    "beta_steps",
+    "variance_fix",
+    "variance_fix_value",
+    "act_fused",
+];
+
+impl SacParams {
+    fn variance_fix(&self) -> Result<VarianceFix, ConfigError> {
+        match self.variance_fix.as_str() {
+            "none" => Ok(VarianceFix::None),
+            "precision_decay" => {
+                check(
+                    self.variance_fix_value > 0.0 && self.variance_fix_value < 1.0,
+                    "variance_fix_value",
+                    self.variance_fix_value,
+                    "(0, 1) for precision_decay",
+                )?;
+                Ok(VarianceFix::PrecisionDecay {
+                    rho: self.variance_fix_value,
+                })
+            }
+            "floor" => {
+                check_positive("variance_fix_value", self.variance_fix_value)?;
+                Ok(VarianceFix::Floor {
+                    min_var: self.variance_fix_value,
+                })
+            }
+            other => Err(ConfigError::OutOfRange {
+                field: "variance_fix",
+                value: other.into(),
+                allowed: "none, precision_decay, floor".into(),
+            }),
+        }
+    }
+
+    fn beta(&self) -> BetaSchedule {
+        BetaSchedule::Linear {
+            start: self.beta_start,
+            end: self.beta_end,
+            steps: self.beta_steps,
+        }
+    }
+}
+
+impl Validate for SacParams {
+    fn validate(&self) -> Result<(), ConfigError> {
+        super::validate_net_arch("net_arch", &self.net_arch)?;
+        super::validate_net_arch("critic_arch", &self.critic_arch)?;
+        super::parse_activation(&self.activation)?;
+        check_count("n_envs", self.n_envs)?;
+        check_positive("learning_rate", self.learning_rate)?;
+        check_positive("critic_learning_rate", self.critic_learning_rate)?;
+        check_positive("adam_eps", self.adam_eps)?;
+        check_range("gamma", self.gamma, 0.0, 1.0)?;
+        check(self.tau > 0.0 && self.tau <= 1.0, "tau", self.tau, "(0, 1]")?;
+        check_count("buffer_size", self.buffer_size)?;
+        check_count("batch_size", self.batch_size)?;
+        check(self.train_freq >= 1, "train_freq", self.train_freq, ">= 1")?;
+        check_count("gradient_steps", self.gradient_steps)?;
+        check_positive("alpha", self.alpha)?;
+        check(
+            self.target_entropy.is_finite(),
+            "target_entropy",
+            self.target_entropy,
+            "finite",
+        )?;
+        if self.hi {
+            check_count("n_concepts", self.n_concepts)?;
+            check(
+                self.concept_warmup >= self.n_concepts as u64,
+                "concept_warmup",
+                self.concept_warmup,
+                ">= n_concepts",
+            )?;
+            self.variance_fix()?;
+            self.beta()
+                .validate()
+                .map_err(|e| ConfigError::OutOfRange {
+                    field: "beta_start/beta_end/beta_steps",
+                    value: e.to_string(),
+                    allowed: "beta in [0, 1], beta_steps >= 1".into(),
+                })?;
+        }
+        Ok(())
+    }
+}
+
+/// The HI-SAC state: concepts and their Gaussian beliefs.
+struct HiSac {
+    concepts: WarmupConcepts,
+    belief: GaussianBelief,
+    labels: Vec<usize>,
+}
+
+impl HiSac {
+    /// Belief mean and variance rows `(n, d)` for the states `obs` (`N(0, 1)` before the fit).
+    fn rows(
+        &mut self,
+        obs: &[f32],
+        n: usize,
+        d: usize,
+    ) -> Result<(Vec<f32>, Vec<f32>), AgentError> {
+        let (mut mu, mut var) = (vec![0.0f32; n * d], vec![1.0f32; n * d]);
+        if self.concepts.assign(obs, &mut self.labels)? {
+            for (i, &k) in self.labels.iter().enumerate() {
+                self.belief
+                    .write_f32(k, &mut mu[i * d..(i + 1) * d], &mut var[i * d..(i + 1) * d]);
+            }
+        }
+        Ok((mu, var))
+    }
+}
+
+/// Eq. 12 on tapes: the fused mean and log-std from the actor's and the belief's moments.
+fn fuse<T: Tp>(mean: T2<T>, log_std: T2<T>, mu_b: T2, var_b: T2, beta: f32) -> (T2<T>, T2<T>) {
+    let var_pi = (log_std * 2.0).exp();
+    let var_fused = var_pi * (1.0 - beta) + var_b * beta;
+    let log_std_fused = var_fused.ln() * 0.5;
+    let mean_fused = mean * (1.0 - beta) + mu_b * beta;
+    (mean_fused, log_std_fused)
+}
+
+/// Scalar Adam for the log-temperature.
+struct ScalarAdam {
+    lr: f64,
+    m: f64,
+    v: f64,
+    t: i32,
+}
+
+impl ScalarAdam {
+    fn step(&mut self, x: &mut f64, grad: f64) {
+        self.t += 1;
+        self.m = 0.9 * self.m + 0.1 * grad;
+        self.v = 0.999 * self.v + 0.001 * grad * grad;
+        let m_hat = self.m / (1.0 - 0.9f64.powi(self.t));
+        let v_hat = self.v / (1.0 - 0.999f64.powi(self.t));
+        *x -= self.lr * m_hat / (v_hat.sqrt() + 1e-8);
+    }
+}
+
+const METRICS: &[&str] = &[
+    "critic_loss",
+    "actor_loss",
+    "alpha",
+    "entropy",
+    "q_mean",
+    "beta",
+    "belief_var",
+];
+
+/// A SAC / HI-SAC agent.
+pub struct Sac {
+    p: SacParams,
+    dev: Cpu,
+    obs_dim: usize,
+    scale: ActionScale,
+    actor: SquashedGaussianActor,
+    critic: TwinQ,
+    critic_target: TwinQ,
+    actor_opt: Adam,
+    critic_opt: Adam,
+    log_alpha: f64,
+    alpha_opt: ScalarAdam,
+    target_entropy: f64,
+    rng: ChaCha8Rng,
+    hi: Option<HiSac>,
+    updates: u64,
+    metrics: Metrics,
+}
+
+impl Sac {
+    /// Builds the agent for a `Box` action space.
+    pub fn new(
+        p: SacParams,
+        obs_dim: usize,
+        action_space: &Space,
+        seed: u64,
+    ) -> Result<Self, AgentError> {
+        p.validate().map_err(|e| AgentError::Other(e.to_string()))?;
+        let scale = ActionScale::from_space(action_space)?;
+        let d = scale.dim();
+        let dev = Cpu::seed_from_u64(seed);
+        let mut init = ChaCha8Rng::seed_from_u64(seed);
+        let act =
+            super::parse_activation(&p.activation).map_err(|e| AgentError::Other(e.to_string()))?;
+        let actor = SquashedGaussianActor::new(
+            &dev,
+            obs_dim,
+            d,
+            &NetSpec::new(p.net_arch.clone()).activation(act),
+            &mut init,
+        )?;
+        let critic = TwinQ::new(
+            &dev,
+            obs_dim,
+            d,
+            &NetSpec::new(p.critic_arch.clone()).activation(act),
+            &mut init,
+        )?;
+        let actor_opt = Adam::new(
+            AdamConfig::new(p.learning_rate as f32)?.eps(p.adam_eps as f32),
+            &actor,
+        );
+        let critic_opt = Adam::new(
+            AdamConfig::new(p.critic_learning_rate as f32)?.eps(p.adam_eps as f32),
+            &critic,
+        );
+        let hi = if p.hi {
+            let fix = p
+                .variance_fix()
+                .map_err(|e| AgentError::Other(e.to_string()))?;
+            Some(HiSac {
+                concepts: WarmupConcepts::new(
+                    p.n_concepts,
+                    p.concept_warmup,
+                    obs_dim,
+                    seed ^ super::KMEANS_STREAM,
+                ),
+                belief: GaussianBelief::new(p.n_concepts, d, fix)?,
+                labels: Vec::new(),
+            })
+        } else {
+            None
+        };
+        Ok(Self {
+            target_entropy: if p.target_entropy == 0.0 {
+                -(d as f64)
+            } else {
+                p.target_entropy
+            },
+            log_alpha: p.alpha.ln(),
+            alpha_opt: ScalarAdam {
+                lr: p.learning_rate,
+                m: 0.0,
+                v: 0.0,
+                t: 0,
+            },
+            critic_target: nn::target_copy(&critic),
+            dev,
+            obs_dim,
+            scale,
+            actor,
+            critic,
+            actor_opt,
+            critic_opt,
+            rng: ChaCha8Rng::seed_from_u64(seed.wrapping_add(super::EXPLORATION_STREAM)),
+            hi,
+            updates: 0,
+            metrics: Metrics::new(METRICS),
+            p,
+        })
+    }
+
+    fn beta(&self) -> f32 {
+        if self.hi.is_some() {
+            self.p.beta().value(self.updates) as f32
+        } else {
+            0.0
+        }
+    }
+
+    /// `(mean, log_std)` of the distribution used at `obs`: the actor's, or
+    /// the fused B when HI is on and `fused` (eq. 12).
+    fn dist<T: Tp>(
+        &mut self,
+        x: T2<T>,
+        obs: &[f32],
+        n: usize,
+        fused: bool,
+    ) -> Result<(T2<T>, T2<T>), AgentError> {
+        let (mean, log_std) = self.actor.mean_log_std(x)?;
+        let beta = self.beta();
+        match self.hi.as_mut() {
+            Some(hi) if fused => {
+                let d = self.scale.dim();
+                let (mu_b, var_b) = hi.rows(obs, n, d)?;
+                let mu_b = self.dev.tensor_from_vec(mu_b, (n, d));
+                let var_b = self.dev.tensor_from_vec(var_b, (n, d));
+                Ok(fuse(mean, log_std, mu_b, var_b, beta))
+            }
+            _ => Ok((mean, log_std)),
+        }
+    }
+}
+
+impl Policy for Sac {
+    fn act(
+        &mut self,
+        obs: &[f32],
+        n: usize,
+        explore: bool,
+        step: u64,
+    ) -> Result<Actions, AgentError> {
+        let d = self.scale.dim();
+        let mut a = if explore && step < self.p.learning_starts {
+            uniform(&mut self.rng, n * d)
+        } else {
+            let x = nn::tensor2(&self.dev, obs, n, self.obs_dim)?;
+            let fused = self.p.act_fused;
+            let (mean, log_std) = self.dist(x, obs, n, fused)?;
+            if explore {
+                let eps = self
+                    .dev
+                    .tensor_from_vec(normal(&mut self.rng, n * d), (n, d));
+                nn::squashed_gaussian(mean, log_std, &eps)?.0.as_vec()
+            } else {
+                mean.tanh().as_vec()
+            }
+        };
+        self.scale.to_env(&mut a);
+        Ok(Actions::Continuous(a))
+    }
+
+    fn metrics(&self) -> &Metrics {
+        &self.metrics
+    }
+}
+
+impl OffPolicyAgent for Sac {
+    fn schedule(&self) -> OffPolicySchedule {
+        OffPolicySchedule {
+            n_envs: self.p.n_envs,
+            buffer_size: self.p.buffer_size,
+            batch_size: self.p.batch_size,
+            learning_starts: self.p.learning_starts,
+            train_freq: self.p.train_freq,
+            gradient_steps: self.p.gradient_steps,
+        }
+    }
+
+    fn observe(&mut self, obs: &[f32], _actions: &Actions, _step: u64) -> Result<(), AgentError> {
+        if let Some(hi) = self.hi.as_mut() {
+            hi.concepts.observe(obs)?;
+        }
+        Ok(())
+    }
+
+    fn update(&mut self, b: &Batch, step: u64) -> Result<(), AgentError> {
+        let (n, d) = (b.len, self.scale.dim());
+        let gamma = self.p.gamma as f32;
+        let alpha = self.log_alpha.exp() as f32;
+        let beta = self.beta();
+        self.metrics.set("beta", f64::from(beta));
+        let mut actions = b.actions.clone();
+        self.scale.from_env(&mut actions);
+
+        // ---- critic: y = r + gamma (1 - d) (min Q_target(s', a') - alpha log B(a'|s')), a' ~ B(.|s') ----
+        let next_obs = nn::tensor2(&self.dev, &b.next_obs, n, self.obs_dim)?;
+        let (mean_n, log_std_n) = self.dist(next_obs.clone(), &b.next_obs, n, true)?;
+        let eps_n = self
+            .dev
+            .tensor_from_vec(normal(&mut self.rng, n * d), (n, d));
+        let (a_next, logp_next) = nn::squashed_gaussian(mean_n, log_std_n, &eps_n)?;
+        let (q1_t, q2_t) = self.critic_target.forward(next_obs, a_next)?;
+        let (q1_t, q2_t, logp_next) = (q1_t.as_vec(), q2_t.as_vec(), logp_next.as_vec());
+        let y: Vec<f32> = (0..n)
+            .map(|i| {
+                b.rewards[i]
+                    + gamma
+                        * (1.0 - b.terminated[i])
+                        * (q1_t[i].min(q2_t[i]) - alpha * logp_next[i])
+            })
+            .collect();
+        let obs = nn::tensor2(&self.dev, &b.obs, n, self.obs_dim)?;
+        let act_t = self.dev.tensor_from_vec(actions, (n, d));
+        let (q1, q2) = self
+            .critic
+            .forward(obs.clone().leaky_trace(), act_t.retaped())?;
+        let q_mean = q1.as_vec().iter().map(|&x| f64::from(x)).sum::<f64>() / n as f64;
+        let critic_loss = nn::mse_to_target(q1, &y)? + nn::mse_to_target(q2, &y)?;
+        let cl = ensure_finite(critic_loss.array(), "SAC critic loss", step)?;
+        let mut grads = critic_loss.backward();
+        self.critic_opt.step(&mut self.critic, &mut grads)?;
+
+        // ---- actor: alpha log B(a|s) - min Q(s, a), a ~ B(.|s) (reparameterised) ----
+        let (mean, log_std) = self.dist(obs.clone().leaky_trace(), &b.obs, n, true)?;
+        let eps = self
+            .dev
+            .tensor_from_vec(normal(&mut self.rng, n * d), (n, d));
+        let (a_pi, logp) = nn::squashed_gaussian(mean, log_std, &eps)?;
+        let logp_values = logp.as_vec();
+        let (q1_pi, q2_pi) = self.critic.forward(obs.clone().retaped(), a_pi)?;
+        let actor_loss = (logp * alpha - q1_pi.minimum(q2_pi)).mean();
+        let al = ensure_finite(actor_loss.array(), "SAC actor loss", step)?;
+        let mut grads = actor_loss.backward();
+        self.actor_opt.step(&mut self.actor, &mut grads)?;
+
+        // ---- temperature: minimise -log_alpha (log B + target_entropy) ----
+        let mean_logp = logp_values.iter().map(|&x| f64::from(x)).sum::<f64>() / n as f64;
+        if self.p.auto_alpha {
+            let grad = -(mean_logp + self.target_entropy);
+            self.alpha_opt.step(&mut self.log_alpha, grad);
+        }
+
+        nn::polyak_update(&mut self.critic_target, &self.critic, self.p.tau as f32)?;
+        self.updates += 1;
+
+        // ---- HI: eq. 11 with the updated actor's batch moments, per concept ----
+        if let Some(hi) = self.hi.as_mut() {
+            if hi.concepts.assign(&b.obs, &mut hi.labels)? {
+                let (mean, log_std) = self.actor.mean_log_std(obs)?;
+                let var: Vec<f32> = log_std.as_vec().iter().map(|&l| (2.0 * l).exp()).collect();
+                hi.belief
+                    .update_from_batch(&hi.labels, &mean.as_vec(), &var)?;
+            }
+            let k = hi.belief.n_concepts();
+            let mean_var = (0..k)
+                .map(|c| hi.belief.var(c).iter().sum::<f64>() / d as f64)
+                .sum::<f64>()
+                / k as f64;
+            self.metrics.set("belief_var", mean_var);
+        }
+        self.metrics.set("critic_loss", f64::from(cl));
+        self.metrics.set("actor_loss", f64::from(al));
+        self.metrics.set("alpha", self.log_alpha.exp());
+        self.metrics.set("entropy", -mean_logp);
+        self.metrics.set("q_mean", q_mean);
+        Ok(())
+    }
+}
