@@ -48,17 +48,49 @@ impl Linear {
 
     /// `x W + b` for a batch `x` of shape `(batch, in_dim)`.
     pub fn forward<T: Tp>(&self, x: T2<T>) -> Result<T2<T>> {
-        let (batch, cols) = *x.shape();
+        let cols = x.shape().1;
         if cols != self.in_dim() {
             return Err(NnError::shape("Linear input columns", self.in_dim(), cols));
         }
-        let out_dim = self.out_dim();
         let y = x.matmul(self.weight.retaped::<T>());
-        // Bias as the rank-1 product ones(batch, 1) . b(1, out): both the add
-        // and its backward then run on contiguous tensors (dfdx's broadcast
-        // path is several times slower), and grad_b is a gemm column sum.
-        let ones = y.device().ones_like(&(batch, 1)).retaped::<T>();
-        let b_row = self.bias.retaped::<T>().reshape_like(&(1, out_dim));
-        Ok(y + ones.matmul(b_row))
+        Ok(add_bias(y, &self.bias))
     }
+}
+
+/// `y + b` broadcast over rows, as one custom tape operation: forward and
+/// backward are contiguous row loops (dfdx's broadcast add and its backward
+/// go through a generic strided index path that cost more than a quarter of
+/// a small MLP's update time).
+fn add_bias<T: Tp>(y: T2<T>, bias: &T1) -> T2<T> {
+    let (y, mut tape) = y.split_tape();
+    let (rows, cols) = *y.shape();
+    let mut data = vec![0.0f32; rows * cols];
+    y.copy_into(&mut data);
+    let mut b = vec![0.0f32; cols];
+    bias.copy_into(&mut b);
+    for row in data.chunks_exact_mut(cols) {
+        for (v, &bj) in row.iter_mut().zip(&b) {
+            *v += bj;
+        }
+    }
+    let z = y.device().tensor_from_vec(data, (rows, cols));
+    if T::OWNS_TAPE {
+        let z_key = z.clone();
+        let bias = bias.clone();
+        tape.add_backward_op(move |grads| {
+            let gz: Vec<f32> = grads.get_or_alloc_mut(&z_key)?.to_vec();
+            let gy = grads.get_or_alloc_mut(&y)?;
+            for (a, &g) in gy.iter_mut().zip(&gz) {
+                *a += g;
+            }
+            let gb = grads.get_or_alloc_mut(&bias)?;
+            for row in gz.chunks_exact(cols) {
+                for (a, &g) in gb.iter_mut().zip(row) {
+                    *a += g;
+                }
+            }
+            Ok(())
+        });
+    }
+    z.put_tape(tape)
 }
