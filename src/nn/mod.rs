@@ -11,14 +11,17 @@
 //! dfdx's const-generic `Linear<I, O>` (option A) would need a registry of
 //! every (environment, algorithm) shape; each instantiated training step
 //! cost about 1 s of extra incremental compile time (2 shapes: 7.8 s, 25
-//! shapes: 28 s), while this runtime-sized design (option B) compiles
-//! once regardless of shapes and ran at the same speed as A (DQN update
-//! about 0.8-1.0 ms, [256, 256] critic update about 2.0 ms, roughly 50
-//! GFLOP/s). A hand-written ndarray/matrixmultiply forward/backward
-//! (option C) was 1.2-1.5x faster after the same subnormal fix, not enough to
-//! leave dfdx's autodiff. Two things mattered more than the design choice:
-//! adding the bias through a rank-1 matmul instead of dfdx's (strided,
-//! slow) broadcast add, and flushing subnormal Adam moments.
+//! shapes: 28 s), while this runtime-sized design (option B) compiles once
+//! regardless of shapes (the whole `nn` + `buffer` layer adds about 2.3 s to
+//! an incremental build of the library) and was not slower: CPU time per
+//! DQN update (4 -> [128, 128] -> 2) A 0.93-1.06 ms, B 0.72-0.82 ms; per
+//! [256, 256] critic update A 2.0-2.2 ms, B 1.8-2.2 ms (about 50 GFLOP/s).
+//! A hand-written ndarray/matrixmultiply forward/backward (option C) took
+//! 0.60-0.65 ms and 1.9-2.2 ms: faster only on the small network, not enough
+//! to leave dfdx's autodiff. Two details mattered more than the choice: the
+//! bias add is one custom tape op with contiguous loops (dfdx's broadcast
+//! add and its backward use a slow strided index path), and Adam flushes
+//! subnormal moments (they made Adam 20% of a DQN update).
 //!
 //! Training pattern (see `benches/nn.rs` and the tests). Import names
 //! explicitly: `Adam`, `AdamConfig` and `Linear` also exist in
