@@ -266,3 +266,31 @@ fn minibatches_cover_all_rows_and_normalise() {
     buf.reset();
     assert_eq!(buf.steps(), 0);
 }
+
+#[test]
+fn push_many_matches_single_pushes() {
+    let mut a = ReplayBuffer::new(8, 2, ActionKind::Continuous { dim: 1 }).unwrap();
+    let mut b = a.clone();
+    let obs = [1.0, 2.0, 3.0, 4.0];
+    let next = [5.0, 6.0, 7.0, 8.0];
+    a.push_many(&obs, &[0.5, -0.5], &[1.0, 2.0], &next, &[false, true])
+        .unwrap();
+    b.push(&obs[..2], &[0.5], 1.0, &next[..2], false).unwrap();
+    b.push(&obs[2..], &[-0.5], 2.0, &next[2..], true).unwrap();
+    let mut rng1 = ChaCha8Rng::seed_from_u64(1);
+    let mut rng2 = ChaCha8Rng::seed_from_u64(1);
+    assert_eq!(
+        a.sample(6, &mut rng1).unwrap(),
+        b.sample(6, &mut rng2).unwrap()
+    );
+    assert!(a
+        .push_many(&obs, &[0.5], &[1.0, 2.0], &next, &[false, true])
+        .is_err());
+    let mut d = ReplayBuffer::new(8, 2, ActionKind::Discrete).unwrap();
+    d.push_discrete_many(&obs, &[1, 0], &[1.0, 2.0], &next, &[false, false])
+        .unwrap();
+    assert_eq!(d.len(), 2);
+    assert!(d
+        .push_many(&obs, &[0.5, 0.5], &[1.0, 2.0], &next, &[false, true])
+        .is_err());
+}

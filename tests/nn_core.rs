@@ -611,3 +611,18 @@ fn target_copy_has_independent_gradients() {
         }
     }
 }
+
+#[test]
+fn adam_on_a_bare_vector_parameter() {
+    // SAC-style temperature: minimise (log_alpha - 0.3)^2.
+    let dev = dev();
+    let mut log_alpha = nn::tensor1(&dev, &[0.0]);
+    let mut opt = Adam::new(AdamConfig::new(0.05).unwrap(), &log_alpha);
+    let target = nn::tensor1(&dev, &[0.3]);
+    for _ in 0..500 {
+        let loss = (log_alpha.leaky_trace() - target.clone()).square().sum();
+        let mut g = loss.backward();
+        opt.step(&mut log_alpha, &mut g).unwrap();
+    }
+    assert!((log_alpha.as_vec()[0] - 0.3).abs() < 1e-2);
+}

@@ -186,6 +186,72 @@ impl ReplayBuffer {
         Ok(())
     }
 
+    /// Stores `n` transitions with continuous actions given as flat
+    /// row-major arrays (one row per parallel environment).
+    pub fn push_many(
+        &mut self,
+        obs: &[f32],
+        actions: &[f32],
+        rewards: &[f32],
+        next_obs: &[f32],
+        terminated: &[bool],
+    ) -> Result<()> {
+        let ActionKind::Continuous { dim } = self.kind else {
+            return Err(BufferError::ActionKind {
+                expected: "discrete",
+            });
+        };
+        let n = rewards.len();
+        let d = self.obs_dim;
+        check_len("obs", n * d, obs.len())?;
+        check_len("next_obs", n * d, next_obs.len())?;
+        check_len("actions", n * dim, actions.len())?;
+        check_len("terminated", n, terminated.len())?;
+        for i in 0..n {
+            self.push(
+                &obs[i * d..(i + 1) * d],
+                &actions[i * dim..(i + 1) * dim],
+                rewards[i],
+                &next_obs[i * d..(i + 1) * d],
+                terminated[i],
+            )?;
+        }
+        Ok(())
+    }
+
+    /// Stores `n` transitions with discrete actions (flat row-major arrays,
+    /// one row per parallel environment).
+    pub fn push_discrete_many(
+        &mut self,
+        obs: &[f32],
+        actions: &[usize],
+        rewards: &[f32],
+        next_obs: &[f32],
+        terminated: &[bool],
+    ) -> Result<()> {
+        if self.kind != ActionKind::Discrete {
+            return Err(BufferError::ActionKind {
+                expected: "continuous",
+            });
+        }
+        let n = rewards.len();
+        let d = self.obs_dim;
+        check_len("obs", n * d, obs.len())?;
+        check_len("next_obs", n * d, next_obs.len())?;
+        check_len("actions", n, actions.len())?;
+        check_len("terminated", n, terminated.len())?;
+        for i in 0..n {
+            self.push_discrete(
+                &obs[i * d..(i + 1) * d],
+                actions[i],
+                rewards[i],
+                &next_obs[i * d..(i + 1) * d],
+                terminated[i],
+            )?;
+        }
+        Ok(())
+    }
+
     /// Samples `batch_size >= 1` transitions uniformly with replacement from
     /// the filled slots into `out` (its vectors are resized, not reallocated
     /// once large enough).

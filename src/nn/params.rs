@@ -219,3 +219,14 @@ pub fn polyak_update<N: HasParams + ?Sized>(target: &mut N, source: &N, tau: f32
     }
     Ok(())
 }
+
+/// A bare vector is a parameter list of one tensor (for example SAC's
+/// `log_alpha`, optimised by its own [`super::Adam`]).
+impl HasParams for T1 {
+    fn params(&self) -> Vec<ParamRef<'_>> {
+        vec![ParamRef::Vector(self)]
+    }
+    fn params_mut(&mut self) -> Vec<ParamMut<'_>> {
+        vec![ParamMut::Vector(self)]
+    }
+}
