@@ -11,11 +11,13 @@ pub mod a2c;
 mod actor_critic;
 pub mod concepts;
 pub mod continuous;
+pub mod ddpg;
 pub mod dqn;
 pub mod hi_discrete;
 pub mod ppo;
 mod registry;
 pub mod sac;
+pub mod td3;
 
 pub use registry::{algorithms, build, check, AlgoInfo, AnyAgent, BuildError};
 

@@ -2,10 +2,12 @@
 //! hyperparameter structs, presets and the keys each one refuses.
 
 use super::a2c::{A2c, A2cParams};
+use super::ddpg::{ddpg, DdpgParams};
 use super::dqn::{Dqn, DqnParams};
 use super::hi_discrete::HI_KEYS;
 use super::ppo::{Ppo, PpoParams};
 use super::sac::{Sac, SacParams, HI_SAC_KEYS};
+use super::td3::{Td3, Td3Params, HI_TD3_KEYS};
 use super::{AgentError, OffPolicyAgent, OnPolicyAgent};
 use crate::env::{EnvSpec, Space};
 use crate::run::config::{allowed_table, resolve, ConfigError};
@@ -44,6 +46,8 @@ enum Family {
     Ppo,
     A2c,
     Sac,
+    Td3,
+    Ddpg,
 }
 
 impl Family {
@@ -52,7 +56,7 @@ impl Family {
         match self {
             Family::Dqn => (true, false),
             Family::Ppo | Family::A2c => (true, false),
-            Family::Sac => (false, true),
+            Family::Sac | Family::Td3 | Family::Ddpg => (false, true),
         }
     }
 }
@@ -114,6 +118,24 @@ const ENTRIES: &[Entry] = &[
         family: Family::Sac,
         presets: &[("hi", true)],
     },
+    Entry {
+        name: "td3",
+        summary: "TD3 (actor on Q_min as the paper writes it), XuanCe MuJoCo defaults",
+        family: Family::Td3,
+        presets: &[],
+    },
+    Entry {
+        name: "hi-td3",
+        summary: "HI-TD3: actor on the belief-blended action (paper appendix)",
+        family: Family::Td3,
+        presets: &[("hi", true)],
+    },
+    Entry {
+        name: "ddpg",
+        summary: "DDPG, XuanCe MuJoCo defaults",
+        family: Family::Ddpg,
+        presets: &[],
+    },
 ];
 
 fn entry(algo: &str) -> Result<&'static Entry, ConfigError> {
@@ -144,11 +166,14 @@ fn hidden(e: &Entry) -> Vec<&'static str> {
     let mut h: Vec<&str> = match e.family {
         Family::Dqn => DQN_FLAGS.to_vec(),
         Family::Ppo | Family::Sac => vec!["hi"],
-        Family::A2c => vec![],
+        Family::Td3 => vec!["hi", "twin_critic"],
+        Family::A2c | Family::Ddpg => vec![],
     };
     if !is_hi {
         h.extend_from_slice(match e.family {
             Family::Sac => HI_SAC_KEYS,
+            Family::Td3 => HI_TD3_KEYS,
+            Family::Ddpg | Family::A2c => &[],
             _ => HI_KEYS,
         });
     }
@@ -166,6 +191,8 @@ pub fn algorithms() -> Vec<AlgoInfo> {
                 Family::Ppo => allowed_table::<PpoParams>(&p, &h),
                 Family::A2c => allowed_table::<A2cParams>(&p, &h),
                 Family::Sac => allowed_table::<SacParams>(&p, &h),
+                Family::Td3 => allowed_table::<Td3Params>(&p, &h),
+                Family::Ddpg => allowed_table::<DdpgParams>(&p, &h),
             };
             let actions = match e.family.supports() {
                 (true, true) => "discrete and continuous",
@@ -224,6 +251,8 @@ pub fn check(
         Family::Ppo => resolve::<PpoParams>(algo, &p, overrides, &h).map(|_| ()),
         Family::A2c => resolve::<A2cParams>(algo, &p, overrides, &h).map(|_| ()),
         Family::Sac => resolve::<SacParams>(algo, &p, overrides, &h).map(|_| ()),
+        Family::Td3 => resolve::<Td3Params>(algo, &p, overrides, &h).map(|_| ()),
+        Family::Ddpg => resolve::<DdpgParams>(algo, &p, overrides, &h).map(|_| ()),
     }
 }
 
@@ -274,6 +303,16 @@ pub fn build(
                 &env.action_space,
                 seed,
             )?))
+        }
+        Family::Td3 => {
+            let params = resolve::<Td3Params>(algo, &p, overrides, &h)?;
+            let agent = Td3::new(params, obs_dim, &env.action_space, total_steps, seed)?;
+            AnyAgent::Off(Box::new(agent))
+        }
+        Family::Ddpg => {
+            let params = resolve::<DdpgParams>(algo, &p, overrides, &h)?;
+            let agent = ddpg(&params, obs_dim, &env.action_space, total_steps, seed)?;
+            AnyAgent::Off(Box::new(agent))
         }
     })
 }

@@ -1,0 +1,498 @@
+//! TD3 with the HI-RL option (HI-TD3); DDPG is this file's agent with its
+//! three tricks off (see `ddpg.rs`).
+//!
+//! Paper appendix "HI-TD3" and algorithm HI-TD3; DESIGN 3.8 and 3.10.
+//! Defaults are XuanCe's MuJoCo TD3; the HI defaults are the authors'
+//! (K = 40, eta = 0.05, c = 0.05).
+//!
+//! Critic (TD3, unchanged by HI): `a' = clip(pi_target(s') + clip(N(0, 0.2), -0.5, 0.5), -1, 1)`,
+//! `y = r + gamma (1 - terminated) min(Q1_target, Q2_target)(s', a')`.
+//!
+//! Actor, every `policy_delay` critic updates. The paper writes TD3's actor
+//! objective with `Q_min` (appendix eq. for TD3), so both TD3 and HI-TD3 use
+//! `Q_min` by default (`actor_q = "q1"` gives Fujimoto et al.'s choice).
+//! - TD3: minimise `-Q_min(s, pi(s))`.
+//! - HI-TD3: with `g = grad_a Q_min(s, pi(s))`, `g_hat = g / |g|` and `b`
+//!   the unit belief direction of `c(s)`: `beta = clamp(b . g_hat, 0, 1)`,
+//!   `B = c normalise((1 - beta) g_hat + beta b)`, and the actor minimises
+//!   `-Q_min(s, clamp(pi(s) + B, -1, 1))` with `B` held constant. Then each
+//!   concept's direction takes one EMA step towards the mean `g_hat` of its
+//!   batch states (the batch analogue of the per-sample EMA, as for HI-SAC).
+//!
+//! Targets are Polyak-updated only on actor steps (XuanCe).
+
+use super::concepts::WarmupConcepts;
+use super::continuous::{normal, uniform, ActionScale};
+use super::{
+    ensure_finite, Actions, AgentError, Metrics, OffPolicyAgent, OffPolicySchedule, Policy,
+};
+use crate::belief::DirectionalBelief;
+use crate::buffer::Batch;
+use crate::env::Space;
+use crate::fusion::directional::{directional_step, normalise_in_place};
+use crate::nn::{self, Adam, AdamConfig, DeterministicActor, NetSpec, TwinQ, T1};
+use crate::run::config::{check, check_count, check_positive, check_range, ConfigError, Validate};
+use dfdx::prelude::*;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+/// TD3 hyperparameters. Defaults: XuanCe's MuJoCo TD3.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Td3Params {
+    /// Hidden sizes of the actor.
+    pub net_arch: Vec<usize>,
+    /// Hidden sizes of each critic.
+    pub critic_arch: Vec<usize>,
+    /// Hidden activation.
+    pub activation: String,
+    /// Parallel environments.
+    pub n_envs: usize,
+    /// Actor learning rate.
+    pub learning_rate: f64,
+    /// Critic learning rate.
+    pub critic_learning_rate: f64,
+    /// Adam epsilon.
+    pub adam_eps: f64,
+    /// Discount.
+    pub gamma: f64,
+    /// Polyak coefficient of the targets.
+    pub tau: f64,
+    /// Replay capacity.
+    pub buffer_size: usize,
+    /// Minibatch size.
+    pub batch_size: usize,
+    /// Env steps of uniform random actions before learning starts.
+    pub learning_starts: u64,
+    /// Loop iterations between training phases.
+    pub train_freq: u64,
+    /// Gradient steps per training phase.
+    pub gradient_steps: usize,
+    /// Critic updates per actor (and target) update.
+    pub policy_delay: u64,
+    /// Std of the Gaussian exploration noise at the start (in [-1, 1] action units).
+    pub exploration_noise_start: f64,
+    /// Std of the exploration noise at the end of the run (linear decay over the run).
+    pub exploration_noise_end: f64,
+    /// Std of the target-policy smoothing noise (0: none).
+    pub target_policy_noise: f64,
+    /// Clip of the smoothing noise.
+    pub target_noise_clip: f64,
+    /// Two critics and the min in the target (false: one critic, DDPG).
+    pub twin_critic: bool,
+    /// Critic value in the actor loss: "min" (paper) or "q1" (Fujimoto et al.).
+    pub actor_q: String,
+    /// HI-TD3 (the HI keys below are only accepted by `hi-td3`).
+    pub hi: bool,
+    /// HI: number of concepts K.
+    pub n_concepts: usize,
+    /// HI: env steps before K-means is fitted.
+    pub concept_warmup: u64,
+    /// HI: EMA rate eta of the directional belief.
+    pub eta: f64,
+    /// HI: length c of the belief-informed action perturbation.
+    pub perturbation: f64,
+}
+
+impl Default for Td3Params {
+    fn default() -> Self {
+        Self {
+            net_arch: vec![400, 300],
+            critic_arch: vec![400, 300],
+            activation: "relu".into(),
+            n_envs: 4,
+            learning_rate: 1e-3,
+            critic_learning_rate: 1e-3,
+            adam_eps: 1e-5,
+            gamma: 0.99,
+            tau: 0.005,
+            buffer_size: 1_000_000,
+            batch_size: 256,
+            learning_starts: 25_000,
+            train_freq: 1,
+            gradient_steps: 1,
+            policy_delay: 2,
+            exploration_noise_start: 0.1,
+            exploration_noise_end: 0.1,
+            target_policy_noise: 0.2,
+            target_noise_clip: 0.5,
+            twin_critic: true,
+            actor_q: "min".into(),
+            hi: false,
+            n_concepts: 40,
+            concept_warmup: 25_000,
+            eta: 0.05,
+            perturbation: 0.05,
+        }
+    }
+}
+
+/// HI keys of TD3 (refused by plain `td3` and `ddpg`).
+pub const HI_TD3_KEYS: &[&str] = &["n_concepts", "concept_warmup", "eta", "perturbation"];
+
+impl Validate for Td3Params {
+    fn validate(&self) -> Result<(), ConfigError> {
+        super::validate_net_arch("net_arch", &self.net_arch)?;
+        super::validate_net_arch("critic_arch", &self.critic_arch)?;
+        super::parse_activation(&self.activation)?;
+        check_count("n_envs", self.n_envs)?;
+        check_positive("learning_rate", self.learning_rate)?;
+        check_positive("critic_learning_rate", self.critic_learning_rate)?;
+        check_positive("adam_eps", self.adam_eps)?;
+        check_range("gamma", self.gamma, 0.0, 1.0)?;
+        check(self.tau > 0.0 && self.tau <= 1.0, "tau", self.tau, "(0, 1]")?;
+        check_count("buffer_size", self.buffer_size)?;
+        check_count("batch_size", self.batch_size)?;
+        check(self.train_freq >= 1, "train_freq", self.train_freq, ">= 1")?;
+        check_count("gradient_steps", self.gradient_steps)?;
+        check(
+            self.policy_delay >= 1,
+            "policy_delay",
+            self.policy_delay,
+            ">= 1",
+        )?;
+        check(
+            self.exploration_noise_start >= 0.0,
+            "exploration_noise_start",
+            self.exploration_noise_start,
+            ">= 0",
+        )?;
+        check(
+            self.exploration_noise_end >= 0.0,
+            "exploration_noise_end",
+            self.exploration_noise_end,
+            ">= 0",
+        )?;
+        check(
+            self.target_policy_noise >= 0.0,
+            "target_policy_noise",
+            self.target_policy_noise,
+            ">= 0",
+        )?;
+        check(
+            self.target_noise_clip >= 0.0,
+            "target_noise_clip",
+            self.target_noise_clip,
+            ">= 0",
+        )?;
+        check(
+            matches!(self.actor_q.as_str(), "min" | "q1"),
+            "actor_q",
+            &self.actor_q,
+            "min, q1",
+        )?;
+        if self.hi {
+            check_count("n_concepts", self.n_concepts)?;
+            check(
+                self.concept_warmup >= self.n_concepts as u64,
+                "concept_warmup",
+                self.concept_warmup,
+                ">= n_concepts",
+            )?;
+            check(self.eta > 0.0 && self.eta <= 1.0, "eta", self.eta, "(0, 1]")?;
+            check(
+                self.perturbation >= 0.0,
+                "perturbation",
+                self.perturbation,
+                ">= 0",
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// The critic value the actor maximises.
+fn actor_value<T: nn::Tp>(use_min: bool, q1: T1<T>, q2: T1<T>) -> T1<T> {
+    if use_min {
+        q1.minimum(q2)
+    } else {
+        q1
+    }
+}
+
+/// HI-TD3 state: concepts and their unit directions.
+struct HiTd3 {
+    concepts: WarmupConcepts,
+    belief: DirectionalBelief,
+    labels: Vec<usize>,
+}
+
+const METRICS: &[&str] = &[
+    "critic_loss",
+    "actor_loss",
+    "q_mean",
+    "noise_std",
+    "beta_mean",
+    "updates",
+];
+
+/// A TD3 / HI-TD3 / DDPG agent.
+pub struct Td3 {
+    p: Td3Params,
+    total_steps: u64,
+    dev: Cpu,
+    obs_dim: usize,
+    scale: ActionScale,
+    actor: DeterministicActor,
+    actor_target: DeterministicActor,
+    critic: TwinQ,
+    critic_target: TwinQ,
+    actor_opt: Adam,
+    critic_opt: Adam,
+    rng: ChaCha8Rng,
+    hi: Option<HiTd3>,
+    updates: u64,
+    metrics: Metrics,
+}
+
+impl Td3 {
+    /// Builds the agent for a `Box` action space; `total_steps` sets the noise decay.
+    pub fn new(
+        p: Td3Params,
+        obs_dim: usize,
+        action_space: &Space,
+        total_steps: u64,
+        seed: u64,
+    ) -> Result<Self, AgentError> {
+        p.validate().map_err(|e| AgentError::Other(e.to_string()))?;
+        let scale = ActionScale::from_space(action_space)?;
+        let d = scale.dim();
+        let dev = Cpu::seed_from_u64(seed);
+        let mut init = ChaCha8Rng::seed_from_u64(seed);
+        let act =
+            super::parse_activation(&p.activation).map_err(|e| AgentError::Other(e.to_string()))?;
+        let actor = DeterministicActor::new(
+            &dev,
+            obs_dim,
+            d,
+            &NetSpec::new(p.net_arch.clone()).activation(act),
+            &mut init,
+        )?;
+        let critic = TwinQ::new(
+            &dev,
+            obs_dim,
+            d,
+            &NetSpec::new(p.critic_arch.clone()).activation(act),
+            &mut init,
+        )?;
+        let actor_opt = Adam::new(
+            AdamConfig::new(p.learning_rate as f32)?.eps(p.adam_eps as f32),
+            &actor,
+        );
+        let critic_opt = Adam::new(
+            AdamConfig::new(p.critic_learning_rate as f32)?.eps(p.adam_eps as f32),
+            &critic,
+        );
+        let hi = if p.hi {
+            Some(HiTd3 {
+                concepts: WarmupConcepts::new(
+                    p.n_concepts,
+                    p.concept_warmup,
+                    obs_dim,
+                    seed ^ super::KMEANS_STREAM,
+                ),
+                belief: DirectionalBelief::new(p.n_concepts, d, p.eta as f32)?,
+                labels: Vec::new(),
+            })
+        } else {
+            None
+        };
+        Ok(Self {
+            total_steps,
+            actor_target: nn::target_copy(&actor),
+            critic_target: nn::target_copy(&critic),
+            dev,
+            obs_dim,
+            scale,
+            actor,
+            critic,
+            actor_opt,
+            critic_opt,
+            rng: ChaCha8Rng::seed_from_u64(seed.wrapping_add(super::EXPLORATION_STREAM)),
+            hi,
+            updates: 0,
+            metrics: Metrics::new(METRICS),
+            p,
+        })
+    }
+
+    fn noise_std(&self, step: u64) -> f64 {
+        let frac = (step as f64 / self.total_steps.max(1) as f64).min(1.0);
+        self.p.exploration_noise_start
+            + frac * (self.p.exploration_noise_end - self.p.exploration_noise_start)
+    }
+
+    /// Whether the actor's critic value is `min(Q1, Q2)` (else `Q1`; always `Q1` with one critic).
+    fn actor_uses_min(&self) -> bool {
+        self.p.twin_critic && self.p.actor_q == "min"
+    }
+}
+
+impl Policy for Td3 {
+    fn act(
+        &mut self,
+        obs: &[f32],
+        n: usize,
+        explore: bool,
+        step: u64,
+    ) -> Result<Actions, AgentError> {
+        let d = self.scale.dim();
+        let mut a = if explore && step < self.p.learning_starts {
+            uniform(&mut self.rng, n * d)
+        } else {
+            let mut a = self
+                .actor
+                .forward(nn::tensor2(&self.dev, obs, n, self.obs_dim)?)?
+                .as_vec();
+            if explore {
+                let std = self.noise_std(step) as f32;
+                self.metrics.set("noise_std", f64::from(std));
+                for (x, e) in a.iter_mut().zip(normal(&mut self.rng, n * d)) {
+                    *x = (*x + std * e).clamp(-1.0, 1.0);
+                }
+            }
+            a
+        };
+        self.scale.to_env(&mut a);
+        Ok(Actions::Continuous(a))
+    }
+
+    fn metrics(&self) -> &Metrics {
+        &self.metrics
+    }
+}
+
+impl OffPolicyAgent for Td3 {
+    fn schedule(&self) -> OffPolicySchedule {
+        OffPolicySchedule {
+            n_envs: self.p.n_envs,
+            buffer_size: self.p.buffer_size,
+            batch_size: self.p.batch_size,
+            learning_starts: self.p.learning_starts,
+            train_freq: self.p.train_freq,
+            gradient_steps: self.p.gradient_steps,
+        }
+    }
+
+    fn observe(&mut self, obs: &[f32], _actions: &Actions, _step: u64) -> Result<(), AgentError> {
+        if let Some(hi) = self.hi.as_mut() {
+            hi.concepts.observe(obs)?;
+        }
+        Ok(())
+    }
+
+    fn update(&mut self, b: &Batch, step: u64) -> Result<(), AgentError> {
+        let (n, d) = (b.len, self.scale.dim());
+        let gamma = self.p.gamma as f32;
+        let mut actions = b.actions.clone();
+        self.scale.from_env(&mut actions);
+
+        // ---- critic: y = r + gamma (1 - d) min Q_target(s', smoothed pi_target(s')) ----
+        let next_obs = nn::tensor2(&self.dev, &b.next_obs, n, self.obs_dim)?;
+        let mut a_next = self.actor_target.forward(next_obs.clone())?.as_vec();
+        if self.p.target_policy_noise > 0.0 {
+            let (std, clip) = (
+                self.p.target_policy_noise as f32,
+                self.p.target_noise_clip as f32,
+            );
+            for (x, e) in a_next.iter_mut().zip(normal(&mut self.rng, n * d)) {
+                *x = (*x + (std * e).clamp(-clip, clip)).clamp(-1.0, 1.0);
+            }
+        }
+        let (q1_t, q2_t) = self
+            .critic_target
+            .forward(next_obs, self.dev.tensor_from_vec(a_next, (n, d)))?;
+        let (q1_t, q2_t) = (q1_t.as_vec(), q2_t.as_vec());
+        let y: Vec<f32> = (0..n)
+            .map(|i| {
+                let q = if self.p.twin_critic {
+                    q1_t[i].min(q2_t[i])
+                } else {
+                    q1_t[i]
+                };
+                b.rewards[i] + gamma * (1.0 - b.terminated[i]) * q
+            })
+            .collect();
+        let obs = nn::tensor2(&self.dev, &b.obs, n, self.obs_dim)?;
+        let act_t = self.dev.tensor_from_vec(actions, (n, d));
+        let (q1, q2) = self
+            .critic
+            .forward(obs.clone().leaky_trace(), act_t.retaped())?;
+        let q_mean = q1.as_vec().iter().map(|&x| f64::from(x)).sum::<f64>() / n as f64;
+        let critic_loss = if self.p.twin_critic {
+            nn::mse_to_target(q1, &y)? + nn::mse_to_target(q2, &y)?
+        } else {
+            nn::mse_to_target(q1, &y)?
+        };
+        let cl = ensure_finite(critic_loss.array(), "TD3 critic loss", step)?;
+        let mut grads = critic_loss.backward();
+        self.critic_opt.step(&mut self.critic, &mut grads)?;
+        self.updates += 1;
+        self.metrics.set("critic_loss", f64::from(cl));
+        self.metrics.set("q_mean", q_mean);
+        self.metrics.set("updates", self.updates as f64);
+        if !self.updates.is_multiple_of(self.p.policy_delay) {
+            return Ok(());
+        }
+
+        // ---- actor (HI: blend the action with the belief direction, eq. for HI-TD3) ----
+        let use_min = self.actor_uses_min();
+        let fitted = match self.hi.as_mut() {
+            Some(hi) => hi.concepts.assign(&b.obs, &mut hi.labels)?,
+            None => false,
+        };
+        let perturbation = match self.hi.as_mut() {
+            Some(hi) if fitted => {
+                // g = grad_a Q_min(s, a) at a = pi(s).
+                let a0 = self.actor.forward(obs.clone())?;
+                let a_leaf = a0.leaky_trace();
+                let (q1, q2) = self.critic.forward(obs.clone().retaped(), a_leaf)?;
+                let q_sum = actor_value(use_min, q1, q2).sum();
+                let grads = q_sum.backward();
+                let g = grads.get(&a0).as_vec();
+                let (mut step_b, mut betas) = (vec![0.0f32; n * d], 0.0f64);
+                let k = hi.belief.n_concepts();
+                let (mut g_sum, mut counts) = (vec![0.0f32; k * d], vec![0usize; k]);
+                for (i, &c) in hi.labels.iter().enumerate() {
+                    let gi = &g[i * d..(i + 1) * d];
+                    betas += f64::from(directional_step(
+                        gi,
+                        hi.belief.direction(c),
+                        self.p.perturbation as f32,
+                        &mut step_b[i * d..(i + 1) * d],
+                    ));
+                    let mut g_hat = gi.to_vec();
+                    normalise_in_place(&mut g_hat);
+                    g_sum[c * d..(c + 1) * d]
+                        .iter_mut()
+                        .zip(&g_hat)
+                        .for_each(|(s, x)| *s += x);
+                    counts[c] += 1;
+                }
+                // One EMA step per concept towards its batch-mean gradient direction.
+                for c in (0..k).filter(|&c| counts[c] > 0) {
+                    hi.belief.update(c, &g_sum[c * d..(c + 1) * d])?;
+                }
+                self.metrics.set("beta_mean", betas / n as f64);
+                Some(self.dev.tensor_from_vec(step_b, (n, d)))
+            }
+            _ => None,
+        };
+        let a = self.actor.forward(obs.clone().leaky_trace())?;
+        let a = match perturbation {
+            // a_blend = clamp(pi(s) + B, -1, 1), B held constant.
+            Some(bt) => (a + bt).clamp(-1.0, 1.0),
+            None => a,
+        };
+        let (q1_pi, q2_pi) = self.critic.forward(obs.retaped(), a)?;
+        let actor_loss = actor_value(use_min, q1_pi, q2_pi).mean().negate();
+        let al = ensure_finite(actor_loss.array(), "TD3 actor loss", step)?;
+        let mut grads = actor_loss.backward();
+        self.actor_opt.step(&mut self.actor, &mut grads)?;
+        nn::polyak_update(&mut self.actor_target, &self.actor, self.p.tau as f32)?;
+        nn::polyak_update(&mut self.critic_target, &self.critic, self.p.tau as f32)?;
+        self.metrics.set("actor_loss", f64::from(al));
+        Ok(())
+    }
+}
