@@ -8,12 +8,13 @@
 //!
 //! Loss: `-mean(log pi(a|s) A) + vf_coef mean((V - R)^2) - ent_coef mean(H[pi])`.
 
-use super::actor_critic::CategoricalPolicy;
+use super::actor_critic::PgPolicy;
 use super::{
     ensure_finite, Actions, AgentError, Metrics, Normalization, OnPolicyAgent, OnPolicySchedule,
     Policy, RolloutStep,
 };
 use crate::buffer::{AdvNorm, RolloutBatch, RolloutBuffer};
+use crate::env::Space;
 use crate::nn::{self, Adam, AdamConfig};
 use crate::run::config::{check, check_count, check_positive, check_range, ConfigError, Validate};
 use dfdx::prelude::*;
@@ -57,6 +58,8 @@ pub struct A2cParams {
     pub normalize_reward: bool,
     /// Clip of normalised observations and rewards.
     pub norm_clip: f64,
+    /// Initial log-std of the Gaussian policy (continuous actions).
+    pub init_log_std: f64,
 }
 
 impl Default for A2cParams {
@@ -79,6 +82,7 @@ impl Default for A2cParams {
             normalize_obs: true,
             normalize_reward: true,
             norm_clip: 5.0,
+            init_log_std: 0.0,
         }
     }
 }
@@ -111,7 +115,7 @@ const METRICS: &[&str] = &["policy_loss", "value_loss", "entropy"];
 /// An A2C agent.
 pub struct A2c {
     p: A2cParams,
-    policy: CategoricalPolicy,
+    policy: PgPolicy,
     opt: Adam,
     batch: RolloutBatch,
     metrics: Metrics,
@@ -122,17 +126,18 @@ impl A2c {
     pub fn new(
         p: A2cParams,
         obs_dim: usize,
-        n_actions: usize,
+        action_space: &Space,
         seed: u64,
     ) -> Result<Self, AgentError> {
         p.validate().map_err(|e| AgentError::Other(e.to_string()))?;
         let act =
             super::parse_activation(&p.activation).map_err(|e| AgentError::Other(e.to_string()))?;
-        let policy = CategoricalPolicy::new(
+        let policy = PgPolicy::new(
             obs_dim,
-            n_actions,
+            action_space,
             [&p.rep_arch, &p.net_arch, &p.critic_arch],
             act,
+            p.init_log_std as f32,
             seed,
         )?;
         let opt = Adam::new(
@@ -210,9 +215,8 @@ impl OnPolicyAgent for A2c {
         let n = b.len;
         let adv = self.policy.dev.tensor_from_vec(b.advantages.clone(), (n,));
         let obs = self.policy.obs_tensor(&b.obs, n)?;
-        let (logits, values) = self.policy.net.logits_and_value(obs.leaky_trace())?;
-        let entropy = nn::entropy(logits.with_empty_tape()).mean();
-        let logp = nn::gather(nn::log_softmax(logits), &b.actions_discrete)?;
+        let (logp, entropy, values) = self.policy.evaluate(obs.leaky_trace(), b)?;
+        let entropy = entropy.mean();
         let policy_loss = (logp * adv).mean().negate();
         let value_loss = nn::mse_to_target(values, &b.returns)?;
         let (pl, vl, ent) = (policy_loss.array(), value_loss.array(), entropy.array());

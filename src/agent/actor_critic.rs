@@ -1,13 +1,19 @@
-//! The categorical actor-critic that PPO, HI-PPO and A2C share: acting,
-//! rollout sampling with log-probabilities and values, and value estimates.
-//! The losses live in `ppo.rs` and `a2c.rs`.
+//! The actor-critic that PPO, HI-PPO and A2C share, for discrete actions
+//! (categorical over logits) and continuous ones (Gaussian with a
+//! state-independent log-std, XuanCe's and SB3's default): acting, rollout
+//! sampling with log-probabilities and values, value estimates, and the
+//! log-probability and entropy of stored actions. The losses live in
+//! `ppo.rs` and `a2c.rs`.
 //!
 //! The network is XuanCe's `Categorical_AC`: a representation MLP shared by
 //! actor and critic (`representation_hidden_size`, activation on its
 //! output), then an actor head (`actor_hidden_size` -> logits) and a critic
 //! head (`critic_hidden_size` -> V).
 
+use super::continuous::normal;
 use super::{Actions, AgentError, RolloutStep};
+use crate::buffer::RolloutBatch;
+use crate::env::Space;
 use crate::nn::{self, Activation, HasParams, Mlp, NetSpec, ParamMut, ParamRef, Tp, T1, T2};
 use dfdx::prelude::*;
 use rand::{Rng, SeedableRng};
@@ -22,6 +28,8 @@ pub struct SharedActorCritic {
     pub actor: Mlp,
     /// `representation -> V`.
     pub critic: Mlp,
+    /// Log-std of the Gaussian policy (continuous actions only), `(action_dim,)`.
+    pub log_std: Option<T1>,
 }
 
 impl SharedActorCritic {
@@ -59,6 +67,9 @@ impl HasParams for SharedActorCritic {
         let mut p = self.trunk.as_ref().map(|t| t.params()).unwrap_or_default();
         p.extend(self.actor.params());
         p.extend(self.critic.params());
+        if let Some(l) = &self.log_std {
+            p.push(ParamRef::Vector(l));
+        }
         p
     }
     fn params_mut(&mut self) -> Vec<ParamMut<'_>> {
@@ -69,70 +80,99 @@ impl HasParams for SharedActorCritic {
             .unwrap_or_default();
         p.extend(self.actor.params_mut());
         p.extend(self.critic.params_mut());
+        if let Some(l) = &mut self.log_std {
+            p.push(ParamMut::Vector(l));
+        }
         p
     }
 }
 
+/// The action head's kind.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Head {
+    /// Categorical over `n` actions.
+    Discrete { n: usize },
+    /// Gaussian over `low.len()` dimensions; sampled actions are clipped to
+    /// the bounds for the env, stored unclipped (SB3's convention).
+    Continuous { low: Vec<f32>, high: Vec<f32> },
+}
+
 /// Actor and critic networks plus the sampling RNG.
-pub struct CategoricalPolicy {
+pub struct PgPolicy {
     pub dev: Cpu,
     pub net: SharedActorCritic,
     pub obs_dim: usize,
-    pub n_actions: usize,
+    pub head: Head,
     rng: ChaCha8Rng,
 }
 
-impl CategoricalPolicy {
-    /// Builds representation `[obs -> rep_arch]`, actor `[-> actor_arch -> n_actions]`
-    /// and critic `[-> critic_arch -> 1]`.
+impl PgPolicy {
+    /// Builds representation `[obs -> rep_arch]`, actor `[-> actor_arch -> logits or mean]`
+    /// and critic `[-> critic_arch -> 1]`; `init_log_std` is the Gaussian's initial log-std.
     pub fn new(
         obs_dim: usize,
-        n_actions: usize,
+        action_space: &Space,
         arch: [&[usize]; 3],
         activation: Activation,
+        init_log_std: f32,
         seed: u64,
     ) -> Result<Self, AgentError> {
         let [rep_arch, actor_arch, critic_arch] = arch;
+        let head = match action_space {
+            Space::Discrete { n } => Head::Discrete { n: *n },
+            Space::Box { low, high } => Head::Continuous {
+                low: low.clone(),
+                high: high.clone(),
+            },
+        };
+        let out = match &head {
+            Head::Discrete { n } => *n,
+            Head::Continuous { low, .. } => low.len(),
+        };
         let dev = Cpu::seed_from_u64(seed);
         let mut init_rng = ChaCha8Rng::seed_from_u64(seed);
         let (trunk, feat) = match rep_arch.split_last() {
             None => (None, obs_dim),
-            Some((&out, hidden)) => {
+            Some((&width, hidden)) => {
                 let spec = NetSpec::new(hidden.to_vec()).activation(activation);
                 (
                     Some(Mlp::new(
                         &dev,
                         obs_dim,
-                        out,
+                        width,
                         &spec,
                         activation,
                         &mut init_rng,
                     )?),
-                    out,
+                    width,
                 )
             }
         };
         let actor = NetSpec::new(actor_arch.to_vec()).activation(activation);
         let critic = NetSpec::new(critic_arch.to_vec()).activation(activation);
+        let log_std = matches!(head, Head::Continuous { .. })
+            .then(|| dev.tensor_from_vec(vec![init_log_std; out], (out,)));
         let net = SharedActorCritic {
             trunk,
-            actor: Mlp::new(
-                &dev,
-                feat,
-                n_actions,
-                &actor,
-                Activation::Identity,
-                &mut init_rng,
-            )?,
+            actor: Mlp::new(&dev, feat, out, &actor, Activation::Identity, &mut init_rng)?,
             critic: Mlp::new(&dev, feat, 1, &critic, Activation::Identity, &mut init_rng)?,
+            log_std,
         };
         Ok(Self {
             dev,
             net,
             obs_dim,
-            n_actions,
+            head,
             rng: ChaCha8Rng::seed_from_u64(seed.wrapping_add(super::EXPLORATION_STREAM)),
         })
+    }
+
+    /// Number of discrete actions (None for continuous actions).
+    pub fn n_actions(&self) -> Option<usize> {
+        match self.head {
+            Head::Discrete { n } => Some(n),
+            Head::Continuous { .. } => None,
+        }
     }
 
     /// Observations as a `(n, obs_dim)` tensor.
@@ -140,49 +180,142 @@ impl CategoricalPolicy {
         Ok(nn::tensor2(&self.dev, obs, n, self.obs_dim)?)
     }
 
-    /// Action probabilities, row-major `(n, n_actions)`.
-    pub fn probs(&self, obs: &[f32], n: usize) -> Result<Vec<f32>, AgentError> {
-        let logits = self.net.logits(self.obs_tensor(obs, n)?)?;
-        Ok(nn::softmax(logits).as_vec())
+    fn std(&self) -> Vec<f32> {
+        self.net
+            .log_std
+            .as_ref()
+            .map(|l| l.as_vec().iter().map(|x| x.exp()).collect())
+            .unwrap_or_default()
     }
 
-    /// Greedy (explore = false) or sampled actions.
-    pub fn act(&mut self, obs: &[f32], n: usize, explore: bool) -> Result<Actions, AgentError> {
-        let probs = self.probs(obs, n)?;
-        if !explore {
-            return Ok(Actions::Discrete(nn::argmax_rows(&probs, self.n_actions)?));
+    /// Actions (and log-probabilities when sampled) from the actor head's output rows.
+    fn actions_from(&mut self, out: &[f32], explore: bool) -> (Actions, Option<Actions>, Vec<f32>) {
+        match &self.head {
+            Head::Discrete { n } => {
+                let n = *n;
+                let mut actions = Vec::with_capacity(out.len() / n);
+                let mut log_probs = Vec::with_capacity(out.len() / n);
+                let mut p = vec![0.0f32; n];
+                for row in out.chunks_exact(n) {
+                    // `row` holds log-probabilities.
+                    p.iter_mut().zip(row).for_each(|(pi, &lp)| *pi = lp.exp());
+                    let a = if explore {
+                        sample(&p, &mut self.rng)
+                    } else {
+                        crate::fusion::smoothing::argmax(row)
+                    };
+                    actions.push(a);
+                    log_probs.push(row[a]);
+                }
+                (Actions::Discrete(actions), None, log_probs)
+            }
+            Head::Continuous { low, high } => {
+                let d = low.len();
+                let std = self.std();
+                let mut a = out.to_vec();
+                let mut log_probs = vec![0.0f32; out.len() / d];
+                if explore {
+                    let eps = normal(&mut self.rng, out.len());
+                    let half_log_2pi = 0.5 * (2.0 * std::f32::consts::PI).ln();
+                    for (i, (x, e)) in a.iter_mut().zip(&eps).enumerate() {
+                        *x += std[i % d] * e;
+                        log_probs[i / d] += -0.5 * e * e - std[i % d].ln() - half_log_2pi;
+                    }
+                }
+                let clipped = a
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &x)| x.clamp(low[i % d], high[i % d]))
+                    .collect();
+                (
+                    Actions::Continuous(a),
+                    Some(Actions::Continuous(clipped)),
+                    log_probs,
+                )
+            }
         }
-        let actions = probs
-            .chunks_exact(self.n_actions)
-            .map(|p| sample(p, &mut self.rng))
-            .collect();
-        Ok(Actions::Discrete(actions))
+    }
+
+    /// The actor head's output for acting: log-probabilities (discrete) or the mean (continuous).
+    fn head_output(&self, x: nn::T2) -> Result<Vec<f32>, AgentError> {
+        let out = self.net.logits(x)?;
+        Ok(match self.head {
+            Head::Discrete { .. } => nn::log_softmax(out).as_vec(),
+            Head::Continuous { .. } => out.as_vec(),
+        })
+    }
+
+    /// Greedy / mean (explore = false) or sampled actions, as the env takes them.
+    pub fn act(&mut self, obs: &[f32], n: usize, explore: bool) -> Result<Actions, AgentError> {
+        let out = self.head_output(self.obs_tensor(obs, n)?)?;
+        let (actions, env_actions, _) = self.actions_from(&out, explore);
+        Ok(env_actions.unwrap_or(actions))
     }
 
     /// Sampled actions with `log pi(a|s)` and `V(s)`.
     pub fn act_rollout(&mut self, obs: &[f32], n: usize) -> Result<RolloutStep, AgentError> {
-        let (logits, values) = self.net.logits_and_value(self.obs_tensor(obs, n)?)?;
-        let log_probs_all = nn::log_softmax(logits).as_vec();
-        let values = values.as_vec();
-        let mut actions = Vec::with_capacity(n);
-        let mut log_probs = Vec::with_capacity(n);
-        let mut p = vec![0.0f32; self.n_actions];
-        for row in log_probs_all.chunks_exact(self.n_actions) {
-            p.iter_mut().zip(row).for_each(|(pi, &lp)| *pi = lp.exp());
-            let a = sample(&p, &mut self.rng);
-            actions.push(a);
-            log_probs.push(row[a]);
-        }
+        let (out, values) = self.net.logits_and_value(self.obs_tensor(obs, n)?)?;
+        let out = match self.head {
+            Head::Discrete { .. } => nn::log_softmax(out).as_vec(),
+            Head::Continuous { .. } => out.as_vec(),
+        };
+        let (actions, env_actions, log_probs) = self.actions_from(&out, true);
         Ok(RolloutStep {
-            actions: Actions::Discrete(actions),
+            actions,
+            env_actions,
             log_probs,
-            values,
+            values: values.as_vec(),
         })
     }
 
     /// `V(s)` for each row of `obs`.
     pub fn values(&self, obs: &[f32], n: usize) -> Result<Vec<f32>, AgentError> {
         Ok(self.net.value(self.obs_tensor(obs, n)?)?.as_vec())
+    }
+
+    /// `(log pi(a|s), H[pi(.|s)], V(s))` of a minibatch's stored actions, on a tape
+    /// (one pass through the shared representation).
+    pub fn evaluate(
+        &self,
+        obs: nn::T2<OwnedTape<f32, Cpu>>,
+        b: &RolloutBatch,
+    ) -> Result<
+        (
+            nn::T1<OwnedTape<f32, Cpu>>,
+            nn::T1<OwnedTape<f32, Cpu>>,
+            nn::T1<OwnedTape<f32, Cpu>>,
+        ),
+        AgentError,
+    > {
+        let (out, values) = self.net.logits_and_value(obs)?;
+        let (logp, entropy) = match &self.head {
+            Head::Discrete { .. } => {
+                let entropy = nn::entropy(out.with_empty_tape());
+                (
+                    nn::gather(nn::log_softmax(out), &b.actions_discrete)?,
+                    entropy,
+                )
+            }
+            Head::Continuous { low, .. } => {
+                let (n, d) = (b.len, low.len());
+                let log_std = self
+                    .net
+                    .log_std
+                    .as_ref()
+                    .expect("continuous head has a log-std")
+                    .retaped::<OwnedTape<f32, Cpu>>();
+                let log_std = log_std.broadcast_like::<_, Axis<0>>(&(n, d));
+                let half_log_2pi = 0.5 * (2.0 * std::f32::consts::PI).ln();
+                let actions = self.dev.tensor_from_vec(b.actions.clone(), (n, d));
+                let inv_std = log_std.with_empty_tape().negate().exp();
+                let z = (out.negate() + actions) * inv_std;
+                let logp = (z.square() * -0.5 - log_std.with_empty_tape() - half_log_2pi)
+                    .sum::<(usize,), Axis<1>>();
+                let entropy = (log_std + (0.5 + half_log_2pi)).sum::<(usize,), Axis<1>>();
+                (logp, entropy)
+            }
+        };
+        Ok((logp, entropy, values))
     }
 }
 

@@ -244,8 +244,10 @@ pub struct OnPolicySchedule {
 /// One step of a rollout as the agent computed it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RolloutStep {
-    /// The actions to take.
+    /// The actions sampled (stored in the rollout buffer).
     pub actions: Actions,
+    /// The actions as the env takes them, when they differ (clipped to the bounds).
+    pub env_actions: Option<Actions>,
     /// Log-probability of each env's action under the rollout policy.
     pub log_probs: Vec<f32>,
     /// Value estimate of each env's state.

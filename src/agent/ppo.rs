@@ -14,13 +14,14 @@
 //! `pi_old` disagree). With `beta = 0` the HI path is skipped and the update
 //! is PPO's, bit for bit.
 
-use super::actor_critic::CategoricalPolicy;
+use super::actor_critic::PgPolicy;
 use super::hi_discrete::{ConceptBelief, HiDiscreteParams};
 use super::{
     ensure_finite, Actions, AgentError, Metrics, OnPolicyAgent, OnPolicySchedule, Policy,
     RolloutStep,
 };
 use crate::buffer::{AdvNorm, RolloutBatch, RolloutBuffer};
+use crate::env::Space;
 use crate::fusion::BetaSchedule;
 use crate::nn::{self, Adam, AdamConfig};
 use crate::run::config::{check, check_count, check_positive, check_range, ConfigError, Validate};
@@ -76,6 +77,8 @@ pub struct PpoParams {
     pub normalize_reward: bool,
     /// Clip of normalised observations and rewards (XuanCe: 5).
     pub norm_clip: f64,
+    /// Initial log-std of the Gaussian policy (continuous actions).
+    pub init_log_std: f64,
     /// HI-PPO (the HI keys below are only accepted by `hi-ppo`).
     pub hi: bool,
     /// HI: number of concepts K.
@@ -118,6 +121,7 @@ impl Default for PpoParams {
             normalize_obs: true,
             normalize_reward: true,
             norm_clip: 5.0,
+            init_log_std: 0.0,
             hi: false,
             n_concepts: 10,
             concept_warmup: 2_560,
@@ -201,7 +205,7 @@ const METRICS: &[&str] = &[
 pub struct Ppo {
     p: PpoParams,
     total_steps: u64,
-    policy: CategoricalPolicy,
+    policy: PgPolicy,
     opt: Adam,
     shuffle_rng: ChaCha8Rng,
     hi: Option<ConceptBelief>,
@@ -215,20 +219,30 @@ impl Ppo {
     pub fn new(
         p: PpoParams,
         obs_dim: usize,
-        n_actions: usize,
+        action_space: &Space,
         total_steps: u64,
         seed: u64,
     ) -> Result<Self, AgentError> {
         p.validate().map_err(|e| AgentError::Other(e.to_string()))?;
         let act =
             super::parse_activation(&p.activation).map_err(|e| AgentError::Other(e.to_string()))?;
-        let policy = CategoricalPolicy::new(
+        let policy = PgPolicy::new(
             obs_dim,
-            n_actions,
+            action_space,
             [&p.rep_arch, &p.net_arch, &p.critic_arch],
             act,
+            p.init_log_std as f32,
             seed,
         )?;
+        let n_actions = match (policy.n_actions(), p.hi) {
+            (Some(n), _) => n,
+            (None, false) => 0,
+            (None, true) => {
+                return Err(AgentError::Other(
+                    "HI-PPO is defined for discrete actions (paper section 5.2)".into(),
+                ))
+            }
+        };
         let opt = Adam::new(
             AdamConfig::new(p.learning_rate as f32)?.eps(p.adam_eps as f32),
             &policy.net,
@@ -318,7 +332,6 @@ impl OnPolicyAgent for Ppo {
     }
 
     fn update(&mut self, rollout: &RolloutBuffer, step: u64) -> Result<(), AgentError> {
-        let na = self.policy.n_actions;
         let progress = if self.p.linear_decay {
             1.0 - (step as f64 / self.total_steps as f64).min(1.0)
         } else {
@@ -345,9 +358,10 @@ impl OnPolicyAgent for Ppo {
                 self.metrics.set("beta", f64::from(beta));
 
                 // ---- ratio and entropy: PPO, or HI-PPO with the fused B ----
-                let (logits, values) = self.policy.net.logits_and_value(obs.leaky_trace())?;
-                let (ratio, entropy) = if beta > 0.0 {
+                let (ratio, entropy, values) = if beta > 0.0 {
                     let hi = self.hi.as_mut().expect("beta > 0 only with HI");
+                    let na = self.policy.n_actions().expect("HI-PPO is discrete");
+                    let (logits, values) = self.policy.net.logits_and_value(obs.leaky_trace())?;
                     let mut belief = vec![0.0f32; n * na];
                     hi.belief_batch(&b.obs, &mut belief)?;
                     belief.iter_mut().for_each(|x| *x *= beta);
@@ -359,11 +373,10 @@ impl OnPolicyAgent for Ppo {
                         .sum::<(usize,), Axis<1>>()
                         .negate();
                     let b_a = nn::gather(fused, &b.actions_discrete)?;
-                    (b_a / old_logp.exp(), entropy)
+                    (b_a / old_logp.exp(), entropy, values)
                 } else {
-                    let entropy = nn::entropy(logits.with_empty_tape());
-                    let logp = nn::gather(nn::log_softmax(logits), &b.actions_discrete)?;
-                    ((logp - old_logp).exp(), entropy)
+                    let (logp, entropy, values) = self.policy.evaluate(obs.leaky_trace(), b)?;
+                    ((logp - old_logp).exp(), entropy, values)
                 };
                 // Diagnostics from the ratio before the gradient step.
                 let r = ratio.as_vec();

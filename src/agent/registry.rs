@@ -55,7 +55,7 @@ impl Family {
     fn supports(self) -> (bool, bool) {
         match self {
             Family::Dqn => (true, false),
-            Family::Ppo | Family::A2c => (true, false),
+            Family::Ppo | Family::A2c => (true, true),
             Family::Sac | Family::Td3 | Family::Ddpg => (false, true),
         }
     }
@@ -228,7 +228,10 @@ pub fn check(
     let e = entry(algo)?;
     let (p, h) = (presets(e), hidden(e));
     let (discrete, continuous) = e.family.supports();
+    // HI-PPO's belief is over discrete actions (paper section 5.2).
+    let hi_ppo = matches!(e.family, Family::Ppo) && e.presets.contains(&("hi", true));
     let space = match env.action_space {
+        Space::Box { .. } if hi_ppo => Some("continuous"),
         Space::Discrete { .. } if !discrete => Some("discrete"),
         Space::Box { .. } if !continuous => Some("continuous"),
         _ => None,
@@ -286,14 +289,19 @@ pub fn build(
             AnyAgent::On(Box::new(Ppo::new(
                 params,
                 obs_dim,
-                n_actions,
+                &env.action_space,
                 total_steps,
                 seed,
             )?))
         }
         Family::A2c => {
             let params = resolve::<A2cParams>(algo, &p, overrides, &h)?;
-            AnyAgent::On(Box::new(A2c::new(params, obs_dim, n_actions, seed)?))
+            AnyAgent::On(Box::new(A2c::new(
+                params,
+                obs_dim,
+                &env.action_space,
+                seed,
+            )?))
         }
         Family::Sac => {
             let params = resolve::<SacParams>(algo, &p, overrides, &h)?;

@@ -338,7 +338,7 @@ pub fn train_on_policy(
         rollout.reset();
         for _ in 0..s.n_steps {
             let rs = agent.act_rollout(&obs, s.n_envs, step)?;
-            let out = venv.step(vec_actions(&rs.actions))?;
+            let out = venv.step(vec_actions(rs.env_actions.as_ref().unwrap_or(&rs.actions)))?;
             // V(true final obs) of truncated episodes, for their bootstrap.
             let mut final_values = vec![0.0f32; s.n_envs];
             for (i, v) in final_values.iter_mut().enumerate() {
