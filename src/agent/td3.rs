@@ -30,7 +30,7 @@ use crate::belief::DirectionalBelief;
 use crate::buffer::Batch;
 use crate::env::Space;
 use crate::fusion::directional::{directional_step, normalise_in_place};
-use crate::nn::{self, Adam, AdamConfig, DeterministicActor, NetSpec, TwinQ, T1};
+use crate::nn::{self, Adam, AdamConfig, DeterministicActor, NetSpec, TwinQ, T1, T2};
 use crate::run::config::{check, check_count, check_positive, check_range, ConfigError, Validate};
 use dfdx::prelude::*;
 use rand::SeedableRng;
@@ -202,12 +202,21 @@ impl Validate for Td3Params {
     }
 }
 
-/// The critic value the actor maximises.
-fn actor_value<T: nn::Tp>(use_min: bool, q1: T1<T>, q2: T1<T>) -> T1<T> {
+/// The critic value the actor maximises, `min(Q1, Q2)` or `Q1`, on the
+/// action's tape. (CRUCIAL: `TwinQ::forward` puts the action's tape on Q2
+/// only, so `Q1` alone must come from `forward_q1` or the actor gets no
+/// gradient.)
+fn actor_value<T: nn::Tp>(
+    critic: &TwinQ,
+    use_min: bool,
+    obs: T2<T>,
+    act: T2<T>,
+) -> nn::Result<T1<T>> {
     if use_min {
-        q1.minimum(q2)
+        let (q1, q2) = critic.forward(obs, act)?;
+        Ok(q1.minimum(q2))
     } else {
-        q1
+        critic.forward_q1(obs, act)
     }
 }
 
@@ -447,8 +456,8 @@ impl OffPolicyAgent for Td3 {
                 // g = grad_a Q_min(s, a) at a = pi(s).
                 let a0 = self.actor.forward(obs.clone())?;
                 let a_leaf = a0.leaky_trace();
-                let (q1, q2) = self.critic.forward(obs.clone().retaped(), a_leaf)?;
-                let q_sum = actor_value(use_min, q1, q2).sum();
+                let q_sum =
+                    actor_value(&self.critic, use_min, obs.clone().retaped(), a_leaf)?.sum();
                 let grads = q_sum.backward();
                 let g = grads.get(&a0).as_vec();
                 let (mut step_b, mut betas) = (vec![0.0f32; n * d], 0.0f64);
@@ -485,8 +494,9 @@ impl OffPolicyAgent for Td3 {
             Some(bt) => (a + bt).clamp(-1.0, 1.0),
             None => a,
         };
-        let (q1_pi, q2_pi) = self.critic.forward(obs.retaped(), a)?;
-        let actor_loss = actor_value(use_min, q1_pi, q2_pi).mean().negate();
+        let actor_loss = actor_value(&self.critic, use_min, obs.retaped(), a)?
+            .mean()
+            .negate();
         let al = ensure_finite(actor_loss.array(), "TD3 actor loss", step)?;
         let mut grads = actor_loss.backward();
         self.actor_opt.step(&mut self.actor, &mut grads)?;

@@ -1,0 +1,182 @@
+//! Whole-run training throughput (env steps per second, evaluation time
+//! excluded) on the configurations the Python peers were measured with:
+//!
+//! | run | configuration | SB3 2.9.2 on this machine |
+//! | --- | --- | --- |
+//! | dqn / hi-dqn | CleanRL's DQN on CartPole-v1 | about 3,300 steps/s |
+//! | ppo / hi-ppo | rl-zoo's PPO on CartPole-v1 | about 3,900 steps/s |
+//! | sac / hi-sac | SB3's SAC defaults on Pendulum-v1 | about 65-80 steps/s |
+//! | td3 / hi-td3 | SB3's TD3 defaults on Pendulum-v1 | about 64-88 steps/s |
+//!
+//! `cargo bench --bench throughput` prints the median of `HIRL_BENCH_RUNS`
+//! (default 3) runs per variant, baseline and HI interleaved so both see the
+//! same machine load. Set `RAYON_NUM_THREADS` to choose the matmul threads.
+
+use hirl::agent::build;
+use hirl::env::spec;
+use hirl::run::config::parse_set;
+use hirl::run::{train, RunConfig};
+
+struct Case {
+    env: &'static str,
+    algos: [&'static str; 2],
+    steps: u64,
+    sets: &'static [&'static str],
+    hi_sets: &'static [&'static str],
+    /// Work per env step for the GFLOP/s estimate: (updates per step, FLOPs per update).
+    flops_per_step: Option<f64>,
+}
+
+/// FLOPs of one forward pass of an MLP on a batch: 2 * batch * sum(in * out).
+fn mlp_flops(batch: f64, sizes: &[f64]) -> f64 {
+    2.0 * batch * sizes.windows(2).map(|w| w[0] * w[1]).sum::<f64>()
+}
+
+fn main() {
+    let runs: usize = std::env::var("HIRL_BENCH_RUNS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(3);
+    // SAC update, obs 3, act 1, batch 256, [256, 256]: critic fwd+bwd (x3) on two
+    // critics, target critics fwd, actor fwd for s', actor fwd+bwd (x3) and
+    // critics fwd+bwd through the action (x3), belief-free.
+    let critic = mlp_flops(256.0, &[4.0, 256.0, 256.0, 1.0]);
+    let actor = mlp_flops(256.0, &[3.0, 256.0, 256.0, 2.0]);
+    let sac = 2.0 * critic * 3.0 + 2.0 * critic + actor + actor * 3.0 + 2.0 * critic * 3.0 + actor;
+    let td3_critic = mlp_flops(256.0, &[4.0, 400.0, 300.0, 1.0]);
+    let td3_actor = mlp_flops(256.0, &[3.0, 400.0, 300.0, 1.0]);
+    let td3 = 2.0 * td3_critic * 3.0
+        + 2.0 * td3_critic
+        + td3_actor
+        + 0.5 * (td3_actor * 3.0 + 2.0 * td3_critic * 3.0);
+    let cases = [
+        Case {
+            env: "CartPole-v1",
+            algos: ["dqn", "hi-dqn"],
+            steps: 60_000,
+            sets: &[
+                "n_envs=1",
+                "learning_rate=2.5e-4",
+                "adam_eps=1e-8",
+                "buffer_size=10000",
+                "batch_size=128",
+                "train_freq=10",
+                "target_update_interval=50",
+                "exploration_initial_eps=1.0",
+                "exploration_final_eps=0.05",
+                "exploration_fraction=0.5",
+                "learning_starts=10000",
+                "net_arch=[120, 84]",
+            ],
+            hi_sets: &["concept_warmup=10000"],
+            flops_per_step: None,
+        },
+        Case {
+            env: "CartPole-v1",
+            algos: ["ppo", "hi-ppo"],
+            steps: 60_000,
+            sets: &[
+                "n_envs=8",
+                "n_steps=32",
+                "batch_size=256",
+                "n_epochs=20",
+                "gae_lambda=0.8",
+                "gamma=0.98",
+                "learning_rate=1e-3",
+                "linear_decay=true",
+                "clip_range=0.2",
+                "ent_coef=0.0",
+                "vf_coef=0.5",
+                "rep_arch=[]",
+                "net_arch=[64, 64]",
+                "critic_arch=[64, 64]",
+                "activation=tanh",
+                "normalize_obs=false",
+                "normalize_reward=false",
+            ],
+            hi_sets: &["concept_warmup=256"],
+            flops_per_step: None,
+        },
+        Case {
+            env: "Pendulum-v1",
+            algos: ["sac", "hi-sac"],
+            steps: 2_000,
+            sets: &[
+                "n_envs=1",
+                "learning_rate=3e-4",
+                "critic_learning_rate=3e-4",
+                "adam_eps=1e-8",
+                "batch_size=256",
+                "learning_starts=100",
+                "tau=0.005",
+            ],
+            hi_sets: &["concept_warmup=100"],
+            flops_per_step: Some(sac),
+        },
+        Case {
+            env: "Pendulum-v1",
+            algos: ["td3", "hi-td3"],
+            steps: 2_000,
+            sets: &[
+                "n_envs=1",
+                "learning_rate=1e-3",
+                "critic_learning_rate=1e-3",
+                "adam_eps=1e-8",
+                "learning_starts=100",
+            ],
+            hi_sets: &["concept_warmup=100", "n_concepts=10"],
+            flops_per_step: Some(td3),
+        },
+    ];
+    println!(
+        "threads: RAYON_NUM_THREADS={}",
+        std::env::var("RAYON_NUM_THREADS").unwrap_or_else(|_| "unset".into())
+    );
+    println!(
+        "{:<14} {:<8} {:>10} {:>12} {:>10}  runs",
+        "env", "algo", "steps", "median sps", "GFLOP/s"
+    );
+    for case in &cases {
+        let mut sps: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
+        for _ in 0..runs {
+            for (v, algo) in case.algos.iter().enumerate() {
+                let mut sets: Vec<_> = case.sets.iter().map(|s| parse_set(s).unwrap()).collect();
+                if v == 1 {
+                    sets.extend(case.hi_sets.iter().map(|s| parse_set(s).unwrap()));
+                }
+                let env = spec(case.env).unwrap();
+                let agent = build(algo, &env, &sets, case.steps, 123).unwrap();
+                let cfg = RunConfig {
+                    experiment: "bench".into(),
+                    env: case.env.into(),
+                    algo: (*algo).into(),
+                    steps: case.steps,
+                    seed: 123,
+                    eval_every: case.steps * 10,
+                    eval_episodes: 1,
+                    out: None,
+                    progress: false,
+                };
+                sps[v].push(train(&cfg, agent).unwrap().sps);
+            }
+        }
+        for (v, algo) in case.algos.iter().enumerate() {
+            let mut s = sps[v].clone();
+            s.sort_by(|a, b| a.partial_cmp(b).unwrap());
+            let median = s[s.len() / 2];
+            let gflops = case
+                .flops_per_step
+                .map_or("-".to_string(), |f| format!("{:.1}", f * median / 1e9));
+            let all: Vec<String> = s.iter().map(|x| format!("{x:.0}")).collect();
+            println!(
+                "{:<14} {:<8} {:>10} {:>12.0} {:>10}  {}",
+                case.env,
+                algo,
+                case.steps,
+                median,
+                gflops,
+                all.join(" ")
+            );
+        }
+    }
+}

@@ -1,0 +1,103 @@
+//! Continuous-action learning tests on Pendulum-v1 with quick budgets and
+//! seed 123. The random policy scores about -1195 (SPEC section 10); SB3's
+//! SAC reaches about -120 at 10k steps with its defaults. To keep CI short
+//! the off-policy agents use [64, 64] networks, the same for HI and
+//! baseline; thresholds: -300 for SAC/TD3 and their HI versions (the issue's
+//! bar), "learning" (above -1000, clear of the random -1195) for DDPG, PPO, A2C.
+
+use hirl::agent::build;
+use hirl::env::spec;
+use hirl::run::config::parse_set;
+use hirl::run::{train, RunConfig, Summary};
+
+fn run(algo: &str, steps: u64, sets: &[&str]) -> Summary {
+    let overrides: Vec<_> = sets.iter().map(|s| parse_set(s).unwrap()).collect();
+    let env = spec("Pendulum-v1").unwrap();
+    let agent = build(algo, &env, &overrides, steps, 123).unwrap();
+    let cfg = RunConfig {
+        experiment: "test".into(),
+        env: "Pendulum-v1".into(),
+        algo: algo.into(),
+        steps,
+        seed: 123,
+        eval_every: steps,
+        eval_episodes: 10,
+        out: None,
+        progress: false,
+    };
+    let s = train(&cfg, agent).unwrap();
+    eprintln!("{}", s.final_line(&cfg));
+    s
+}
+
+/// Off-policy quick configuration shared by baseline and HI.
+const OFF: &[&str] = &[
+    "n_envs=1",
+    "net_arch=[64, 64]",
+    "critic_arch=[64, 64]",
+    "learning_starts=1000",
+    "batch_size=128",
+];
+const HI: &[&str] = &["concept_warmup=1000"];
+
+fn with(a: &[&'static str], b: &[&'static str]) -> Vec<&'static str> {
+    a.iter().chain(b).copied().collect()
+}
+
+#[test]
+fn sac_reaches_minus_300_on_pendulum() {
+    assert!(run("sac", 10_000, OFF).eval_return_mean >= -300.0);
+}
+
+#[test]
+fn hi_sac_reaches_minus_300_on_pendulum() {
+    assert!(run("hi-sac", 10_000, &with(OFF, HI)).eval_return_mean >= -300.0);
+}
+
+#[test]
+fn td3_reaches_minus_300_on_pendulum() {
+    assert!(run("td3", 10_000, OFF).eval_return_mean >= -300.0);
+}
+
+#[test]
+fn hi_td3_reaches_minus_300_on_pendulum() {
+    assert!(
+        run(
+            "hi-td3",
+            10_000,
+            &with(OFF, &["concept_warmup=1000", "n_concepts=10"])
+        )
+        .eval_return_mean
+            >= -300.0
+    );
+}
+
+#[test]
+fn ddpg_learns_on_pendulum() {
+    assert!(run("ddpg", 10_000, OFF).eval_return_mean >= -1000.0);
+}
+
+#[test]
+fn ppo_learns_on_pendulum() {
+    let sets = [
+        "n_envs=4",
+        "n_steps=512",
+        "batch_size=256",
+        "n_epochs=10",
+        "gamma=0.99",
+    ];
+    assert!(run("ppo", 60_000, &sets).eval_return_mean >= -1000.0);
+}
+
+#[test]
+fn a2c_learns_on_pendulum() {
+    let sets = [
+        "n_envs=4",
+        "n_steps=8",
+        "gamma=0.99",
+        "learning_rate=1e-3",
+        "ent_coef=0.0",
+        "max_grad_norm=0.5",
+    ];
+    assert!(run("a2c", 100_000, &sets).eval_return_mean >= -1000.0);
+}
