@@ -19,5 +19,6 @@ pub mod concept;
 pub mod env;
 pub mod fusion;
 pub mod nn;
+pub mod report;
 pub mod run;
 pub mod tabular;

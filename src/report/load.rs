@@ -1,0 +1,228 @@
+//! Reading evaluation CSVs written by [`crate::run::csv_log`].
+//!
+//! A file is `<env>__<algo>__<seed>.csv` inside `results/<experiment>/`. Its
+//! header starts with [`FIXED_COLUMNS`]; training-metric columns after those
+//! are read past and ignored. Empty fields are NaN. The env, algo and seed
+//! columns must agree with the file name and the steps must strictly
+//! increase; anything else is a [`ReportError::MalformedCsv`] naming the file
+//! and line. `*.csv.partial` files (runs still writing) are not read.
+
+use super::ReportError;
+use crate::run::csv_log::FIXED_COLUMNS;
+use std::path::{Path, PathBuf};
+
+/// One evaluation of one run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Point {
+    pub step: u64,
+    pub wall_s: f64,
+    pub eval_return_mean: f64,
+}
+
+/// One CSV file: a single (env, algo, seed) run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Run {
+    /// The experiment folder the file was found in.
+    pub experiment: String,
+    pub env: String,
+    pub algo: String,
+    pub seed: u64,
+    pub path: PathBuf,
+    /// Evaluations in increasing step order.
+    pub points: Vec<Point>,
+}
+
+/// `.csv` files directly inside `dir`, sorted by name.
+pub fn csv_files(dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
+    let mut files = Vec::new();
+    for entry in std::fs::read_dir(dir).map_err(|e| ReportError::io(dir, e))? {
+        let path = entry.map_err(|e| ReportError::io(dir, e))?.path();
+        if path.is_file() && path.extension().and_then(|e| e.to_str()) == Some("csv") {
+            files.push(path);
+        }
+    }
+    files.sort();
+    Ok(files)
+}
+
+/// Reads every CSV of one experiment folder.
+pub fn load_experiment(dir: &Path) -> Result<Vec<Run>, ReportError> {
+    let experiment = dir
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    csv_files(dir)?
+        .iter()
+        .map(|path| {
+            let text = std::fs::read_to_string(path).map_err(|e| ReportError::io(path, e))?;
+            parse_run(&experiment, path, &text)
+        })
+        .collect()
+}
+
+/// Splits `<env>__<algo>__<seed>.csv` into its parts.
+pub fn parse_file_name(path: &Path) -> Result<(String, String, u64), ReportError> {
+    let bad = |msg: String| ReportError::MalformedCsv {
+        path: path.to_path_buf(),
+        line: 0,
+        msg,
+    };
+    let stem = path
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .ok_or_else(|| bad("file name is not valid UTF-8".into()))?;
+    let parts: Vec<&str> = stem.rsplitn(3, "__").collect();
+    if parts.len() != 3 || parts.iter().any(|p| p.is_empty()) {
+        return Err(bad(format!(
+            "file name `{stem}.csv` is not of the form <env>__<algo>__<seed>.csv"
+        )));
+    }
+    let seed = parts[0].parse::<u64>().map_err(|_| {
+        bad(format!(
+            "seed `{}` in the file name is not an integer",
+            parts[0]
+        ))
+    })?;
+    Ok((parts[2].to_string(), parts[1].to_string(), seed))
+}
+
+fn parse_f64(field: &str) -> Option<f64> {
+    if field.is_empty() {
+        Some(f64::NAN)
+    } else {
+        field.parse::<f64>().ok()
+    }
+}
+
+/// Parses the text of one CSV file found at `path`.
+pub fn parse_run(experiment: &str, path: &Path, text: &str) -> Result<Run, ReportError> {
+    let (env, algo, seed) = parse_file_name(path)?;
+    let bad = |line: usize, msg: String| ReportError::MalformedCsv {
+        path: path.to_path_buf(),
+        line,
+        msg,
+    };
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l.trim_end_matches('\r')));
+    let (_, header) = lines
+        .next()
+        .ok_or_else(|| bad(1, "empty file: no header".into()))?;
+    let columns: Vec<&str> = header.split(',').collect();
+    if columns.len() < FIXED_COLUMNS.len() || columns[..FIXED_COLUMNS.len()] != FIXED_COLUMNS {
+        return Err(bad(
+            1,
+            format!(
+                "header must start with `{}`, found `{header}`",
+                FIXED_COLUMNS.join(",")
+            ),
+        ));
+    }
+    let mut points: Vec<Point> = Vec::new();
+    for (line, content) in lines {
+        if content.trim().is_empty() {
+            continue;
+        }
+        let fields: Vec<&str> = content.split(',').collect();
+        if fields.len() != columns.len() {
+            return Err(bad(
+                line,
+                format!(
+                    "{} fields, the header has {} columns",
+                    fields.len(),
+                    columns.len()
+                ),
+            ));
+        }
+        for (col, want) in [(1, env.as_str()), (2, algo.as_str())] {
+            if fields[col] != want {
+                return Err(bad(
+                    line,
+                    format!(
+                        "{} is `{}` but the file name says `{want}`",
+                        FIXED_COLUMNS[col], fields[col]
+                    ),
+                ));
+            }
+        }
+        if fields[3].parse::<u64>().ok() != Some(seed) {
+            return Err(bad(
+                line,
+                format!("seed is `{}` but the file name says `{seed}`", fields[3]),
+            ));
+        }
+        let step = fields[4]
+            .parse::<u64>()
+            .map_err(|_| bad(line, format!("step `{}` is not an integer", fields[4])))?;
+        if let Some(prev) = points.last() {
+            if step <= prev.step {
+                return Err(bad(
+                    line,
+                    format!(
+                        "step {step} does not increase (previous row: {})",
+                        prev.step
+                    ),
+                ));
+            }
+        }
+        let wall_s = parse_f64(fields[5])
+            .ok_or_else(|| bad(line, format!("wall_s `{}` is not a number", fields[5])))?;
+        let eval_return_mean = parse_f64(fields[6]).ok_or_else(|| {
+            bad(
+                line,
+                format!("eval_return_mean `{}` is not a number", fields[6]),
+            )
+        })?;
+        points.push(Point {
+            step,
+            wall_s,
+            eval_return_mean,
+        });
+    }
+    Ok(Run {
+        experiment: experiment.to_string(),
+        env,
+        algo,
+        seed,
+        path: path.to_path_buf(),
+        points,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const HEADER: &str =
+        "experiment,env,algo,seed,step,wall_s,eval_return_mean,eval_return_std,episodes,loss";
+
+    #[test]
+    fn parses_rows_and_empty_fields() {
+        let text = format!(
+            "{HEADER}\ne,CartPole-v1,dqn,1,10,0.5,9.5,0.5,3,\ne,CartPole-v1,dqn,1,20,1.0,,,4,0.1\n"
+        );
+        let run = parse_run("e", Path::new("r/CartPole-v1__dqn__1.csv"), &text).unwrap();
+        assert_eq!(run.points.len(), 2);
+        assert_eq!(run.points[0].eval_return_mean, 9.5);
+        assert!(run.points[1].eval_return_mean.is_nan());
+    }
+
+    #[test]
+    fn names_line_of_bad_field() {
+        let text = format!("{HEADER}\ne,CartPole-v1,dqn,1,10,0.5,abc,0.5,3,\n");
+        let err = parse_run("e", Path::new("CartPole-v1__dqn__1.csv"), &text).unwrap_err();
+        assert!(err.to_string().contains(":2:"), "{err}");
+    }
+
+    #[test]
+    fn rejects_bad_file_names() {
+        assert!(parse_file_name(Path::new("CartPole-v1__dqn.csv")).is_err());
+        assert!(parse_file_name(Path::new("CartPole-v1__dqn__x.csv")).is_err());
+        let (e, a, s) = parse_file_name(Path::new("Hopper-rapier__hi-td3__123.csv")).unwrap();
+        assert_eq!(
+            (e.as_str(), a.as_str(), s),
+            ("Hopper-rapier", "hi-td3", 123)
+        );
+    }
+}

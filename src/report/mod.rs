@@ -1,0 +1,196 @@
+//! Figures and result tables from the evaluation CSVs under `results/`.
+//!
+//! The pipeline, one module per step:
+//!
+//! - [`load`]: read `results/<experiment>/<env>__<algo>__<seed>.csv` files
+//!   (the format of [`crate::run::csv_log`]) into [`load::Run`]s.
+//! - [`aggregate`]: group runs by (env, algo), align them by step, mean and
+//!   std over seeds, final returns, normalised area under the curve,
+//!   wall-clock time.
+//! - [`verdict`]: the HI-vs-baseline decision rule.
+//! - [`paper_values`]: the paper's Tables 1 and 2, typed in.
+//! - [`markdown`]: writes `experiments/<experiment>/RESULTS.md`.
+//! - [`plot`]: learning curves and final-return bar charts (PNG and SVG).
+//!
+//! [`generate`] runs all of it for every experiment folder.
+
+pub mod aggregate;
+pub mod load;
+pub mod markdown;
+pub mod paper_values;
+pub mod plot;
+pub mod verdict;
+
+use std::path::{Path, PathBuf};
+
+/// Errors of the report pipeline.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    /// A CSV file does not follow the format of `run::csv_log`.
+    #[error("{path}:{line}: {msg}")]
+    MalformedCsv {
+        path: PathBuf,
+        /// 1-based line number (0 when the problem is the file name).
+        line: usize,
+        msg: String,
+    },
+    /// Reading or writing a file or folder failed.
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// plotters failed to draw or to encode a figure.
+    #[error("drawing {path}: {msg}")]
+    Plot { path: PathBuf, msg: String },
+}
+
+impl ReportError {
+    /// Whether the error is caused by the input data (exit status 2) rather
+    /// than by the machine (exit status 1).
+    pub fn is_bad_input(&self) -> bool {
+        matches!(self, ReportError::MalformedCsv { .. })
+    }
+
+    pub(crate) fn io(path: &Path, source: std::io::Error) -> Self {
+        ReportError::Io {
+            path: path.to_path_buf(),
+            source,
+        }
+    }
+}
+
+/// Where to read and write.
+#[derive(Debug, Clone)]
+pub struct Dirs {
+    /// Holds one folder of CSVs per experiment.
+    pub results: PathBuf,
+    /// Figures go to `<figures>/<experiment>/`.
+    pub figures: PathBuf,
+    /// Tables go to `<experiments>/<experiment>/RESULTS.md`.
+    pub experiments: PathBuf,
+}
+
+/// What [`generate`] did for one experiment.
+#[derive(Debug, Clone)]
+pub struct ExperimentReport {
+    pub experiment: String,
+    /// Number of CSV files read.
+    pub runs: usize,
+    /// Every figure file written (PNG and SVG).
+    pub figures: Vec<PathBuf>,
+    /// The RESULTS.md written.
+    pub results_md: PathBuf,
+}
+
+/// Experiment folder names under `results`, sorted; empty when `results`
+/// does not exist. Folders without any `.csv` file are skipped.
+pub fn experiment_folders(results: &Path) -> Result<Vec<String>, ReportError> {
+    if !results.is_dir() {
+        return Ok(Vec::new());
+    }
+    let mut names = Vec::new();
+    for entry in std::fs::read_dir(results).map_err(|e| ReportError::io(results, e))? {
+        let entry = entry.map_err(|e| ReportError::io(results, e))?;
+        let path = entry.path();
+        if !path.is_dir() {
+            continue;
+        }
+        if load::csv_files(&path)?.is_empty() {
+            continue;
+        }
+        if let Some(name) = path.file_name().and_then(|n| n.to_str()) {
+            names.push(name.to_string());
+        }
+    }
+    names.sort();
+    Ok(names)
+}
+
+/// Reads every experiment under `dirs.results` and writes its figures and
+/// RESULTS.md. Returns one report per experiment (empty when there are no
+/// results yet).
+pub fn generate(dirs: &Dirs) -> Result<Vec<ExperimentReport>, ReportError> {
+    plot::register_bundled_font()?;
+    let mut reports = Vec::new();
+    for experiment in experiment_folders(&dirs.results)? {
+        let source = dirs.results.join(&experiment);
+        let runs = load::load_experiment(&source)?;
+        let groups = aggregate::group_runs(&runs);
+        let fig_dir = dirs.figures.join(&experiment);
+        std::fs::create_dir_all(&fig_dir).map_err(|e| ReportError::io(&fig_dir, e))?;
+        let figures = plot::draw_experiment(&experiment, &groups, &fig_dir)?;
+        let md_dir = dirs.experiments.join(&experiment);
+        std::fs::create_dir_all(&md_dir).map_err(|e| ReportError::io(&md_dir, e))?;
+        let results_md = md_dir.join("RESULTS.md");
+        let text = markdown::render(
+            &experiment,
+            &format!("{}/", source.display()),
+            &groups,
+            &figure_links(&md_dir, &figures),
+        );
+        write_atomically(&results_md, text.as_bytes())?;
+        reports.push(ExperimentReport {
+            experiment,
+            runs: runs.len(),
+            figures,
+            results_md,
+        });
+    }
+    Ok(reports)
+}
+
+/// Links from RESULTS.md (in `md_dir`) to the PNG figures, relative when
+/// both folders resolve on disk.
+fn figure_links(md_dir: &Path, figures: &[PathBuf]) -> Vec<String> {
+    let base = std::fs::canonicalize(md_dir).ok();
+    figures
+        .iter()
+        .filter(|p| p.extension().and_then(|e| e.to_str()) == Some("png"))
+        .map(|p| {
+            let target = std::fs::canonicalize(p).ok();
+            match (&base, target) {
+                (Some(b), Some(t)) => relative_path(b, &t),
+                _ => p.display().to_string(),
+            }
+        })
+        .collect()
+}
+
+/// `target` relative to the folder `base` (both absolute), with `/`.
+fn relative_path(base: &Path, target: &Path) -> String {
+    let b: Vec<_> = base.components().collect();
+    let t: Vec<_> = target.components().collect();
+    let common = b.iter().zip(&t).take_while(|(x, y)| x == y).count();
+    let mut parts: Vec<String> = vec!["..".to_string(); b.len() - common];
+    parts.extend(
+        t[common..]
+            .iter()
+            .map(|c| c.as_os_str().to_string_lossy().into_owned()),
+    );
+    parts.join("/")
+}
+
+/// Writes `<path>.tmp` then renames it to `path`.
+fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), ReportError> {
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    let tmp = PathBuf::from(tmp);
+    std::fs::write(&tmp, bytes).map_err(|e| ReportError::io(&tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| ReportError::io(path, e))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn relative_path_climbs_and_descends() {
+        let r = relative_path(
+            Path::new("/repo/experiments/table1"),
+            Path::new("/repo/figures/table1/a.png"),
+        );
+        assert_eq!(r, "../../figures/table1/a.png");
+    }
+}

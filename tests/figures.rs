@@ -1,0 +1,374 @@
+//! Tests of the `figures` binary and the `report` module behind it:
+//! aggregation over seeds, the normalised AUC, the verdict rule, the paper's
+//! values, and end-to-end runs of the binary on temporary folders of
+//! synthetic CSVs.
+
+use hirl::report::aggregate::{group_runs, mean_std, normalised_auc};
+use hirl::report::load::{parse_run, Point, Run};
+use hirl::report::paper_values::{lookup, PAPER_CELLS};
+use hirl::report::verdict::{verdict, Verdict};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const HEADER: &str =
+    "experiment,env,algo,seed,step,wall_s,eval_return_mean,eval_return_std,episodes,loss,epsilon";
+
+fn run(env: &str, algo: &str, seed: u64, points: &[(u64, f64, f64)]) -> Run {
+    Run {
+        experiment: "e".into(),
+        env: env.into(),
+        algo: algo.into(),
+        seed,
+        path: PathBuf::from(format!("{env}__{algo}__{seed}.csv")),
+        points: points
+            .iter()
+            .map(|&(step, wall_s, eval_return_mean)| Point {
+                step,
+                wall_s,
+                eval_return_mean,
+            })
+            .collect(),
+    }
+}
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() < 1e-9
+}
+
+#[test]
+fn aggregation_over_seeds_aligns_by_step() {
+    let runs = vec![
+        run(
+            "CartPole-v1",
+            "dqn",
+            1,
+            &[(10, 1.0, 0.0), (20, 2.0, 10.0), (30, 3.0, 20.0)],
+        ),
+        run(
+            "CartPole-v1",
+            "dqn",
+            2,
+            &[(10, 1.0, 2.0), (20, 2.0, 14.0), (30, 5.0, 26.0)],
+        ),
+        // Incomplete: stopped after step 20.
+        run("CartPole-v1", "dqn", 3, &[(10, 1.0, 4.0), (20, 2.0, 18.0)]),
+        run("CartPole-v1", "hi-dqn", 1, &[(10, 1.0, 7.0)]),
+    ];
+    let groups = group_runs(&runs);
+    assert_eq!(groups.len(), 2);
+    // HI variant sorts before its baseline.
+    assert_eq!(groups[0].algo, "hi-dqn");
+    let g = &groups[1];
+    assert_eq!(g.algo, "dqn");
+    assert_eq!(g.curve.len(), 3);
+    // Step 10: values 0, 2, 4 -> mean 2, population std sqrt(8/3).
+    assert_eq!(g.curve[0].n, 3);
+    assert!(close(g.curve[0].mean, 2.0));
+    assert!(close(g.curve[0].std, (8.0f64 / 3.0).sqrt()));
+    // Step 30: only seeds 1 and 2 -> mean 23, std 3.
+    assert_eq!((g.curve[2].step, g.curve[2].n), (30, 2));
+    assert!(close(g.curve[2].mean, 23.0) && close(g.curve[2].std, 3.0));
+    // Final returns 20, 26, 18: mean 64/3.
+    assert_eq!(g.final_return.n, 3);
+    assert!(close(g.final_return.mean, 64.0 / 3.0));
+    // Wall: last rows 3, 5, 2.
+    assert!(close(g.wall_s.mean, 10.0 / 3.0));
+    let inc = g.incomplete();
+    assert_eq!(inc.len(), 1);
+    assert_eq!((inc[0].seed, inc[0].rows, g.max_rows()), (3, 2, 3));
+    // One seed: std 0.
+    assert_eq!(groups[0].final_return.std, 0.0);
+}
+
+#[test]
+fn nan_evaluations_are_skipped() {
+    let runs = vec![
+        run(
+            "Pendulum-v1",
+            "sac",
+            1,
+            &[(10, 1.0, f64::NAN), (20, 2.0, -300.0), (30, 3.0, f64::NAN)],
+        ),
+        run(
+            "Pendulum-v1",
+            "sac",
+            2,
+            &[(10, 1.0, -900.0), (20, 2.0, -100.0), (30, 3.0, -200.0)],
+        ),
+    ];
+    let g = &group_runs(&runs)[0];
+    assert_eq!(g.curve[0].n, 1);
+    assert!(close(g.curve[0].mean, -900.0));
+    // Seed 1's final return is its last finite value, -300.
+    assert!(close(g.final_return.mean, -250.0));
+    let ms = mean_std(&[f64::NAN]);
+    assert!(ms.mean.is_nan() && ms.n == 0);
+}
+
+#[test]
+fn auc_of_known_curves() {
+    // Ramp 0 -> 10 over [0, 10], then flat at 10 until 20: area 50 + 100.
+    let auc = normalised_auc(&[(0.0, 0.0), (10.0, 10.0), (20.0, 10.0)]);
+    assert!(close(auc, 150.0 / 20.0));
+    // Constant curve: its value, whatever the grid.
+    assert!(close(
+        normalised_auc(&[(5.0, -3.0), (6.0, -3.0), (100.0, -3.0)]),
+        -3.0
+    ));
+    // Uneven grid: trapezoids weighted by width.
+    let auc = normalised_auc(&[(0.0, 0.0), (1.0, 2.0), (4.0, 2.0)]);
+    assert!(close(auc, (1.0 + 6.0) / 4.0));
+    // One point gives its value, none gives NaN.
+    assert!(close(normalised_auc(&[(3.0, 7.0)]), 7.0));
+    assert!(normalised_auc(&[]).is_nan());
+}
+
+#[test]
+fn verdict_rule_on_constructed_numbers() {
+    // margin = max(1, 4) = 4; difference 5 > 4.
+    assert_eq!(verdict(10.0, 1.0, 5.0, 4.0), Verdict::HiBetter);
+    // difference equal to the margin is not enough.
+    assert_eq!(verdict(10.0, 5.0, 5.0, 1.0), Verdict::NoClearDifference);
+    // The HI agent's own std counts as well.
+    assert_eq!(verdict(10.0, 6.0, 5.0, 0.0), Verdict::NoClearDifference);
+    assert_eq!(verdict(-200.0, 10.0, -100.0, 20.0), Verdict::HiWorse);
+    assert_eq!(
+        verdict(-100.0, 10.0, -95.0, 20.0),
+        Verdict::NoClearDifference
+    );
+    assert_eq!(verdict(1.0, 0.0, f64::NAN, 0.0), Verdict::NoClearDifference);
+    assert_eq!(Verdict::HiBetter.to_string(), "HI better");
+    assert_eq!(Verdict::HiWorse.to_string(), "HI worse");
+    assert_eq!(
+        Verdict::NoClearDifference.to_string(),
+        "no clear difference"
+    );
+}
+
+#[test]
+fn paper_values_are_mapped_to_our_ids() {
+    let c = lookup("CartPole-v1", "hi-dqn").expect("Table 1 CartPole HI-DQN");
+    assert_eq!((c.mean, c.std, c.table), (499.78, 0.22, "Table 1"));
+    let c = lookup("LunarLander-v3", "dueling-dqn").expect("Table 1 LunarLander Duel_DQN");
+    assert_eq!((c.mean, c.std), (-58.97, 4.08));
+    let c = lookup("HalfCheetah-rapier", "hi-td3").expect("Table 2 HalfCheetah HI-TD3");
+    assert_eq!((c.mean, c.std, c.table), (13706.98, 399.64, "Table 2"));
+    let c = lookup("BipedalWalker-v3", "a2c").expect("Table 1 BipedalWalker A2C");
+    assert_eq!((c.mean, c.std), (-115.66, 1.95));
+    assert!(lookup("Pendulum-v1", "sac").is_none());
+    assert!(PAPER_CELLS
+        .iter()
+        .all(|c| !c.env.is_empty() && !c.algo.is_empty()));
+}
+
+#[test]
+fn malformed_csv_names_file_and_line() {
+    let text = format!(
+        "{HEADER}\ne,CartPole-v1,dqn,1,10,0.5,9.5,0.5,3,,\ne,CartPole-v1,dqn,1,5,0.5,9.5,0.5,3,,\n"
+    );
+    let err = parse_run("e", Path::new("x/CartPole-v1__dqn__1.csv"), &text).unwrap_err();
+    let msg = err.to_string();
+    assert!(msg.contains("CartPole-v1__dqn__1.csv:3:"), "{msg}");
+    assert!(err.is_bad_input());
+    let text = format!("{HEADER}\ne,CartPole-v1,ppo,1,10,0.5,9.5,0.5,3,,\n");
+    let err = parse_run("e", Path::new("CartPole-v1__dqn__1.csv"), &text).unwrap_err();
+    assert!(err.to_string().contains(":2:"), "{err}");
+    let err = parse_run("e", Path::new("CartPole-v1__dqn__1.csv"), "step,wall_s\n").unwrap_err();
+    assert!(err.to_string().contains(":1:"), "{err}");
+}
+
+// ---------- end to end ----------
+
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new(name: &str) -> Self {
+        let dir = std::env::temp_dir().join(format!("hirl-figures-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        TempDir(dir)
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// Writes a CSV whose return grows linearly to `final_return` over `rows`
+/// evaluations every 1000 steps, with wall_s = 2 * row index.
+fn write_csv(dir: &Path, env: &str, algo: &str, seed: u64, rows: usize, final_return: f64) {
+    let mut text = format!("{HEADER}\n");
+    for k in 1..=rows {
+        let ret = final_return * k as f64 / rows as f64;
+        text.push_str(&format!(
+            "exp,{env},{algo},{seed},{},{:.3},{ret},1.5,{k},0.25,\n",
+            k * 1000,
+            2.0 * k as f64
+        ));
+    }
+    std::fs::write(dir.join(format!("{env}__{algo}__{seed}.csv")), text).unwrap();
+}
+
+fn figures(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_figures"))
+        .args(args)
+        .output()
+        .expect("run figures")
+}
+
+fn dir_args(t: &TempDir) -> Vec<String> {
+    ["results", "figures", "experiments"]
+        .iter()
+        .flat_map(|d| [format!("--{d}"), t.0.join(d).display().to_string()])
+        .collect()
+}
+
+#[test]
+fn end_to_end_writes_figures_and_results_md() {
+    let t = TempDir::new("e2e");
+    let res = t.0.join("results").join("exp");
+    std::fs::create_dir_all(&res).unwrap();
+    // hi-dqn finals 100, 200, 300 -> 200.00 ± 81.65; dqn finals 100 x 3.
+    for (seed, fin) in [(123, 100.0), (321, 200.0), (666, 300.0)] {
+        write_csv(&res, "CartPole-v1", "hi-dqn", seed, 5, fin);
+        write_csv(&res, "CartPole-v1", "dqn", seed, 5, 100.0);
+    }
+    // One incomplete ppo seed.
+    write_csv(&res, "CartPole-v1", "ppo", 123, 5, 50.0);
+    write_csv(&res, "CartPole-v1", "ppo", 321, 3, 30.0);
+    // An environment with a single algorithm and seed.
+    write_csv(&res, "Pendulum-v1", "sac", 123, 4, -400.0);
+    // A run still writing is not read.
+    std::fs::write(res.join("CartPole-v1__dqn__7.csv.partial"), "garbage").unwrap();
+    // A hand-written notebook next to RESULTS.md must survive.
+    let exp_dir = t.0.join("experiments").join("exp");
+    std::fs::create_dir_all(&exp_dir).unwrap();
+    std::fs::write(exp_dir.join("notebook.md"), "my notes\n").unwrap();
+
+    let args = dir_args(&t);
+    let out = figures(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(
+        out.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+
+    let fig = t.0.join("figures").join("exp");
+    for env in ["CartPole-v1", "Pendulum-v1"] {
+        for kind in ["learning_curve", "final_return"] {
+            let png = std::fs::read(fig.join(format!("{env}__{kind}.png"))).unwrap();
+            assert!(
+                png.len() > 1000 && png.starts_with(b"\x89PNG"),
+                "{env} {kind}"
+            );
+            let svg = std::fs::read_to_string(fig.join(format!("{env}__{kind}.svg"))).unwrap();
+            assert!(svg.starts_with("<svg"), "{env} {kind}");
+            // The title and axis labels are in the SVG as text.
+            assert!(svg.contains(env) && svg.contains("(exp)"), "{env} {kind}");
+        }
+    }
+    let svg = std::fs::read_to_string(fig.join("CartPole-v1__learning_curve.svg")).unwrap();
+    assert!(svg.contains("env steps") && svg.contains("hi-dqn (3 seeds)"));
+
+    assert_eq!(
+        std::fs::read_to_string(exp_dir.join("notebook.md")).unwrap(),
+        "my notes\n"
+    );
+    let md = std::fs::read_to_string(exp_dir.join("RESULTS.md")).unwrap();
+    assert!(
+        md.lines().next().unwrap().starts_with("Generated file"),
+        "{md}"
+    );
+    let row = |env: &str, algo: &str| {
+        md.lines()
+            .find(|l| l.starts_with(&format!("| {env} | {algo} |")))
+            .unwrap_or_else(|| panic!("no row {env} {algo} in\n{md}"))
+            .to_string()
+    };
+    let hi = row("CartPole-v1", "hi-dqn");
+    assert!(hi.contains("| 200.00 ± 81.65 |"), "{hi}");
+    assert!(hi.contains("| 3 (123, 321, 666) |"), "{hi}");
+    assert!(hi.contains("499.78 ± 0.22 (Table 1"), "{hi}");
+    // AUC of a ramp from f/5 at step 1000 to f at 5000: mean of (f/5, f) = 0.6 f;
+    // 0.6 * 200 = 120, std 0.6 * 81.65 = 48.99. Wall: 10 s.
+    assert!(hi.contains("| 120.00 ± 48.99 | 10.00 |"), "{hi}");
+    let dqn = row("CartPole-v1", "dqn");
+    assert!(
+        dqn.contains("| 100.00 ± 0.00 |") && dqn.contains("478.44 ± 21.56"),
+        "{dqn}"
+    );
+    let ppo = row("CartPole-v1", "ppo");
+    // Finals 50 and 30 -> 40 ± 10; seed 321 incomplete.
+    assert!(ppo.contains("| 40.00 ± 10.00 |"), "{ppo}");
+    assert!(
+        ppo.contains("incomplete: seed 321 has 3/5 rows (last step 3000)"),
+        "{ppo}"
+    );
+    let sac = row("Pendulum-v1", "sac");
+    assert!(sac.contains("| -400.00 ± 0.00 | 1 (123) | — |"), "{sac}");
+    // dqn seed 7 was only a .partial file.
+    assert!(dqn.contains("| 3 (123, 321, 666) |"), "{dqn}");
+
+    let pair = md
+        .lines()
+        .find(|l| l.starts_with("| CartPole-v1 | hi-dqn | dqn |"))
+        .unwrap_or_else(|| panic!("no pair row in\n{md}"));
+    // 200 - 100 = 100 > max(81.65, 0): HI better; the paper claimed it too,
+    // but by our rule its own cells (499.78 ± 0.22 vs 478.44 ± 21.56) differ
+    // by 21.34 < 21.56.
+    assert!(pair.contains("| HI better |"), "{pair}");
+    assert!(pair.contains("| yes | no clear difference |"), "{pair}");
+    assert!(md.contains("## Figures") && md.contains("CartPole-v1__learning_curve.png"));
+    assert!(md.contains("larger of the two stds"));
+}
+
+#[test]
+fn no_results_folder_prints_no_results_yet() {
+    let t = TempDir::new("empty");
+    let args = dir_args(&t);
+    let out = figures(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(out.status.success());
+    assert!(String::from_utf8_lossy(&out.stdout).contains("no results yet"));
+    assert!(!t.0.join("figures").exists());
+}
+
+#[test]
+fn malformed_csv_exits_with_status_2() {
+    let t = TempDir::new("bad");
+    let res = t.0.join("results").join("exp");
+    std::fs::create_dir_all(&res).unwrap();
+    write_csv(&res, "CartPole-v1", "dqn", 1, 3, 10.0);
+    std::fs::write(
+        res.join("CartPole-v1__dqn__2.csv"),
+        format!("{HEADER}\nexp,CartPole-v1,dqn,2,1000,1.0,oops,1,1,,\n"),
+    )
+    .unwrap();
+    let args = dir_args(&t);
+    let out = figures(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("CartPole-v1__dqn__2.csv:2:") && err.contains("oops"),
+        "{err}"
+    );
+}
+
+#[test]
+fn help_explains_inputs_outputs_and_options() {
+    let out = figures(&["--help"]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    for needle in [
+        "--results",
+        "--figures",
+        "--experiments",
+        "RESULTS.md",
+        "learning_curve",
+        "no clear difference",
+        "EXIT STATUS",
+    ] {
+        assert!(text.contains(needle), "--help lacks {needle}:\n{text}");
+    }
+}
