@@ -325,6 +325,40 @@ fn end_to_end_writes_figures_and_results_md() {
 }
 
 #[test]
+fn reads_csvs_written_by_the_crates_logger() {
+    use hirl::run::csv_log::{CsvLog, Row, RunId};
+    let t = TempDir::new("logger");
+    let exp = t.0.join("results").join("exp");
+    for seed in [123u64, 321] {
+        let path = exp.join(format!("Acrobot-v1__hi-dqn__{seed}.csv"));
+        let id = RunId {
+            experiment: "exp".into(),
+            env: "Acrobot-v1".into(),
+            algo: "hi-dqn".into(),
+            seed,
+        };
+        let mut log = CsvLog::create(&path, id, vec!["loss".into(), "beta".into()]).unwrap();
+        for k in 1..=3u64 {
+            log.write(&Row {
+                step: 500 * k,
+                wall_s: k as f64,
+                eval_return_mean: -500.0 + 100.0 * k as f64 + seed as f64 / 1000.0,
+                eval_return_std: f64::NAN,
+                episodes: k,
+                metrics: vec![f64::NAN, 0.5],
+            })
+            .unwrap();
+        }
+        log.finish().unwrap();
+    }
+    let runs = hirl::report::load::load_experiment(&exp).unwrap();
+    assert_eq!(runs.len(), 2);
+    assert_eq!(runs[0].points.len(), 3);
+    let g = &group_runs(&runs)[0];
+    assert!(close(g.final_return.mean, -200.0 + 0.222));
+}
+
+#[test]
 fn no_results_folder_prints_no_results_yet() {
     let t = TempDir::new("empty");
     let args = dir_args(&t);

@@ -108,7 +108,9 @@ pub fn render(experiment: &str, source: &str, groups: &[Group], figure_links: &[
         s,
         "- **Paper**: the paper's Table 1/2 cell for the same environment and algorithm (mean ± \
          std over its three seeds, as printed). The paper's environments run on MuJoCo; ours named \
-         `*-rapier` run on rapier3d, so those returns are comparable only within this suite.\n"
+         `*-rapier` run on rapier3d, so those returns are comparable only within this suite. \
+         (The paper prints one negative std, MetaDrive-CYrXT PPO, -38.66; the rule uses its \
+         absolute value.)\n"
     );
 
     let _ = writeln!(s, "## Final returns\n");
