@@ -91,13 +91,14 @@ fn ppo_learns_on_pendulum() {
 
 #[test]
 fn a2c_learns_on_pendulum() {
+    // XuanCe's MuJoCo A2C horizon (16) and learning rate (7e-4), 16 envs.
     let sets = [
-        "n_envs=4",
-        "n_steps=8",
-        "gamma=0.99",
-        "learning_rate=1e-3",
-        "ent_coef=0.0",
-        "max_grad_norm=0.5",
+        "n_envs=16",
+        "n_steps=16",
+        "gamma=0.95",
+        "learning_rate=7e-4",
+        "ent_coef=0",
+        "init_log_std=-0.5",
     ];
-    assert!(run("a2c", 100_000, &sets).eval_return_mean >= -1000.0);
+    assert!(run("a2c", 300_000, &sets).eval_return_mean >= -1000.0);
 }
