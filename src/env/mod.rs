@@ -26,6 +26,7 @@
 //! assert_eq!(out.rewards.len(), 4);
 //! ```
 
+pub mod box2d;
 pub mod classic;
 mod error;
 mod normalize;

@@ -3,17 +3,23 @@
 //! `max_episode_steps`, `reward_threshold`) and `gym.make`, which wraps each
 //! env in its `TimeLimit`.
 
+use super::box2d::{BipedalWalker, LunarLander};
 use super::classic::{
     AcrobotEnv, CartPoleEnv, MountainCarContinuousEnv, MountainCarEnv, PendulumEnv,
 };
 use super::{Env, EnvError, Space, TimeLimit};
 
-const IDS: [&str; 5] = [
+const IDS: [&str; 8] = [
     "CartPole-v1",
     "Acrobot-v1",
     "MountainCar-v0",
     "MountainCarContinuous-v0",
     "Pendulum-v1",
+    // rapier2d versions of the Box2D tasks: Gymnasium's task definition,
+    // different physics engine (see `env::box2d`).
+    "LunarLander-v3",
+    "LunarLanderContinuous-v3",
+    "BipedalWalker-v3",
 ];
 
 /// What `hirl list` shows about a registered environment.
@@ -67,6 +73,8 @@ fn limits(id: &str) -> Option<(usize, Option<f64>)> {
         "MountainCar-v0" => (200, Some(-110.0)),
         "MountainCarContinuous-v0" => (999, Some(90.0)),
         "Pendulum-v1" => (200, None),
+        "LunarLander-v3" | "LunarLanderContinuous-v3" => (1000, Some(200.0)),
+        "BipedalWalker-v3" => (1600, Some(300.0)),
         _ => return None,
     })
 }
@@ -78,6 +86,9 @@ fn make_unlimited(id: &str) -> Result<Box<dyn Env>, EnvError> {
         "MountainCar-v0" => Box::new(MountainCarEnv::new()),
         "MountainCarContinuous-v0" => Box::new(MountainCarContinuousEnv::new()),
         "Pendulum-v1" => Box::new(PendulumEnv::new()),
+        "LunarLander-v3" => Box::new(LunarLander::new(false)),
+        "LunarLanderContinuous-v3" => Box::new(LunarLander::new(true)),
+        "BipedalWalker-v3" => Box::new(BipedalWalker::new()),
         _ => return Err(unknown(id)),
     })
 }
@@ -94,6 +105,9 @@ pub fn make(id: &str) -> Result<Box<dyn Env>, EnvError> {
             Box::new(TimeLimit::new(MountainCarContinuousEnv::new(), max_steps)?)
         }
         "Pendulum-v1" => Box::new(TimeLimit::new(PendulumEnv::new(), max_steps)?),
+        "LunarLander-v3" => Box::new(TimeLimit::new(LunarLander::new(false), max_steps)?),
+        "LunarLanderContinuous-v3" => Box::new(TimeLimit::new(LunarLander::new(true), max_steps)?),
+        "BipedalWalker-v3" => Box::new(TimeLimit::new(BipedalWalker::new(), max_steps)?),
         _ => return Err(unknown(id)),
     })
 }

@@ -1,0 +1,106 @@
+//! The Box2D tasks of Gymnasium 1.4.0 (`gymnasium/envs/box2d/`), rebuilt on
+//! rapier2d instead of Box2D 2.3:
+//!
+//! - [`LunarLander`]: `LunarLander-v3` (`Discrete(4)`) and
+//!   `LunarLanderContinuous-v3` (`Box(-1, 1, (2,))`), from `lunar_lander.py`;
+//! - [`BipedalWalker`]: `BipedalWalker-v3` (`Box(-1, 1, (4,))`, normal terrain),
+//!   from `bipedal_walker.py`.
+//!
+//! **The physics differs from Gymnasium's.** The world geometry, masses,
+//! joints, motors, engine impulses, random draws, observations, rewards,
+//! termination rules, action semantics and time limits are Gymnasium's, but the
+//! rigid-body solver is rapier2d's, so trajectories and returns are not the
+//! same number for number; returns are comparable within this suite (the
+//! random-policy returns agree with Gymnasium's within their spread, see
+//! `tests/env_box2d.rs`). The ids are still the Gymnasium ones, as DESIGN.md
+//! reserves the `-rapier` suffix for the MuJoCo tasks.
+//!
+//! Not reproduced: rendering (and the engine particles that only exist for
+//! it), LunarLander's optional wind and turbulence, and BipedalWalker's
+//! hardcore terrain.
+
+mod bipedal_walker;
+mod lunar_lander;
+mod terrain;
+mod world;
+
+pub use bipedal_walker::BipedalWalker;
+pub use lunar_lander::LunarLander;
+
+use super::{Action, EnvError, Space};
+
+/// Episode phase, for Gymnasium's order rules (see [`crate::env::Env`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Phase {
+    NeedsReset,
+    Running,
+    /// The last step terminated.
+    Ended,
+}
+
+/// Checks the reset/step order.
+pub(crate) fn check_phase(id: &str, phase: Phase) -> Result<(), EnvError> {
+    match phase {
+        Phase::NeedsReset => Err(EnvError::ResetNeeded {
+            env: id.to_string(),
+        }),
+        Phase::Ended => Err(EnvError::EpisodeEnded {
+            env: id.to_string(),
+            terminated: true,
+            truncated: false,
+        }),
+        Phase::Running => Ok(()),
+    }
+}
+
+/// Checks an action against its space, as the classic-control envs do:
+/// discrete in range, continuous of the right length and without NaN (the
+/// continuous values are clipped later, as Gymnasium does).
+pub(crate) fn check_action(id: &str, space: &Space, action: Action<'_>) -> Result<(), EnvError> {
+    match (space, action) {
+        (Space::Discrete { n }, Action::Discrete(a)) => {
+            if a < *n {
+                Ok(())
+            } else {
+                Err(EnvError::ActionOutOfRange {
+                    env: id.to_string(),
+                    action: a,
+                    n: *n,
+                })
+            }
+        }
+        (Space::Box { low, .. }, Action::Continuous(x)) => {
+            if x.len() != low.len() {
+                return Err(EnvError::ActionLength {
+                    env: id.to_string(),
+                    got: x.len(),
+                    expected: low.len(),
+                });
+            }
+            match x.iter().position(|v| v.is_nan()) {
+                Some(index) => Err(EnvError::NanAction {
+                    env: id.to_string(),
+                    index,
+                }),
+                None => Ok(()),
+            }
+        }
+        (space, a) => Err(EnvError::ActionKind {
+            env: id.to_string(),
+            expected: if space.is_discrete() {
+                "discrete"
+            } else {
+                "continuous"
+            },
+            got: a.kind(),
+        }),
+    }
+}
+
+/// `Box(low, high, dtype=float32)` from float64 bounds.
+pub(crate) fn f32_box(low: &[f64], high: &[f64]) -> Space {
+    Space::Box {
+        low: low.iter().map(|&v| v as f32).collect(),
+        high: high.iter().map(|&v| v as f32).collect(),
+    }
+}
