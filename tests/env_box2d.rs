@@ -614,3 +614,21 @@ fn walker_moving_forward_is_rewarded() {
     // The reset step's shaping uses the reset angle; allow for it.
     assert!((total - expected).abs() < 0.5, "{total} vs {expected}");
 }
+
+/// The 100-episode random-policy statistics of SPEC.md sections 7 and 8 (not
+/// asserted; run with `--ignored --nocapture` to compare by eye).
+#[test]
+#[ignore]
+fn random_policy_returns_100_episodes() {
+    for (id, gym_mean, gym_std) in [
+        ("LunarLander-v3", -180.08, 107.13),
+        ("LunarLanderContinuous-v3", -219.41, 129.80),
+        ("BipedalWalker-v3", -100.01, 12.38),
+    ] {
+        let rets = random_returns(id, 100);
+        let (m, s) = mean_std(&rets);
+        eprintln!(
+            "{id}: 100 random episodes, mean {m:.2} std {s:.2} (Gymnasium {gym_mean} +- {gym_std})"
+        );
+    }
+}
