@@ -65,7 +65,11 @@ fn run(env: &mut dyn Env, acts: &Actions, obs: &mut [f32], steps: u64) -> f64 {
 }
 
 fn box2d(c: &mut Criterion) {
-    for id in ["LunarLander-v3", "LunarLanderContinuous-v3", "BipedalWalker-v3"] {
+    for id in [
+        "LunarLander-v3",
+        "LunarLanderContinuous-v3",
+        "BipedalWalker-v3",
+    ] {
         let Ok(mut env) = make(id) else { continue };
         let acts = actions(env.action_space(), 1);
         let mut obs = env.reset(Some(0)).unwrap_or_default();

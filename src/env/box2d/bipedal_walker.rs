@@ -2,7 +2,7 @@
 //! `envs/box2d/bipedal_walker.py` (normal terrain; SPEC.md section 8).
 //!
 //! Same as Gymnasium: the constants below, the terrain and cloud draws
-//! ([`super::terrain::walker_terrain`]), the hull polygon (density 5, friction
+//! (`terrain::walker_terrain`), the hull polygon (density 5, friction
 //! 0.1), the legs (upper 8x34 px, lower 6.4x34 px, density 1) on revolute
 //! joints with limits hip [-0.8, 1.1] and knee [-1.6, -0.1], the motor rule
 //! (speed `SPEED * sign(a)`, maximum torque `80 * clip(|a|, 0, 1)`), the random
@@ -13,12 +13,17 @@
 //! `reset` performs one zero-action step and returns its observation.
 //!
 //! What differs:
-//! - the solver is rapier2d's (see [`super::world`]); trajectories differ;
+//! - the solver is rapier2d's (see `world.rs`); trajectories differ;
 //! - Box2D creates the legs 0.53 m above where their hip joints hold them and
 //!   with the knees straight (outside the knee limit) and lets the first step
 //!   snap them into place; here they start where the joints put them, with
 //!   the hips at `+-0.05` rad and the knees at their -0.1 limit;
 //! - the terrain is one polyline collider instead of 199 edge bodies;
+//! - the joints are rapier multibody joints and the initial push a force for
+//!   one step (see `world.rs`);
+//! - random-policy returns come out lower than Gymnasium's (about -120 over
+//!   20 episodes against -100 +- 10: the walker tips further before its hull
+//!   touches); `tests/env_box2d.rs` holds them within 2 Gymnasium stds;
 //! - no hardcore terrain (stumps, stairs, pits), no rendering.
 
 use rapier2d::prelude::*;

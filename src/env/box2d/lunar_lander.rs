@@ -2,7 +2,7 @@
 //! Gymnasium 1.4.0 `envs/box2d/lunar_lander.py` (SPEC.md section 7).
 //!
 //! Same as Gymnasium: the constants below, the terrain and its random draws
-//! ([`super::terrain::moon`]), the lander polygon (density 5, friction 0.1),
+//! (`terrain::moon`), the lander polygon (density 5, friction 0.1),
 //! the two legs (boxes 2x8 px half-extents, density 1) on revolute joints with
 //! Gymnasium's limits and a 40 N m motor at +-0.3 rad/s that holds them
 //! spread, the random initial force, the two dispersion draws per step, the
@@ -13,12 +13,15 @@
 //! no-op step and returns its observation, as Gymnasium does.
 //!
 //! What differs:
-//! - the solver is rapier2d's (see [`super::world`]); trajectories differ;
+//! - the solver is rapier2d's (see `world.rs`); trajectories differ;
 //! - Box2D creates each leg at angle `+-0.05` with its joint anchors 0.6 m
 //!   apart and lets the first step snap it into place; here each leg starts
 //!   where its joint puts it, at the limit its motor pushes against;
-//! - "asleep" is Box2D's rule evaluated by this crate on rapier's velocities
-//!   (all three bodies below 0.01 m/s and 2 deg/s for 0.5 s);
+//! - "asleep" is Box2D's rule (0.01 m/s, 2 deg/s, 0.5 s) evaluated by this
+//!   crate on the motion of the three bodies over a 0.5 s window (rapier's
+//!   resting legs keep a velocity jitter that goes nowhere);
+//! - the engine impulses are applied as forces during the step (same velocity
+//!   change); the legs hang on multibody joints (see `world.rs`);
 //! - no wind or turbulence (Gymnasium's default is off), no rendering.
 
 use rapier2d::prelude::*;

@@ -5,8 +5,26 @@
 //! Gymnasium 1.4.0 steps Box2D 2.3 with `world.Step(1/50, 6*30, 2*30)`
 //! (`box2d/lunar_lander.py`, `box2d/bipedal_walker.py`). rapier2d has a
 //! different solver (soft-constraint TGS with substeps), so the trajectories
-//! differ; the parameters below were chosen for stable resting contacts and
-//! stiff joints at the same 50 Hz step.
+//! differ. How Box2D maps onto rapier here:
+//!
+//! - one env step is one rapier step of dt = 1/50 s with
+//!   [`SOLVER_SUBSTEPS`] = 8 substeps, joints warm-started, contact recycling
+//!   off; CCD on for the robot bodies (Box2D runs time of impact for dynamic
+//!   versus static bodies);
+//! - Box2D revolute joints (anchors, limits, motor speed, max motor torque)
+//!   become rapier *multibody* revolute joints with the same anchors and
+//!   limits and a velocity motor (force-based, damping [`MOTOR_DAMPING`],
+//!   max force = max torque). Impulse joints came apart at touchdown (the
+//!   0.07 kg lander legs against the 4.8 kg body) and their motors slipped
+//!   under a load below their torque bound; the multibody motor holds;
+//! - Box2D's `ApplyLinearImpulse` / `ApplyForceToCenter` before a step become
+//!   a force for that step (`impulse * 50`), cleared after it: the same
+//!   velocity change, and forces are what drive a multibody root;
+//! - friction mixes as Box2D's `sqrt(f1 * f2)` (rapier `GeometricMean`),
+//!   restitution 0; collision filtering by the same category/mask pairs;
+//! - "touching" is a contact point within Box2D's 0.01 m polygon skin;
+//! - "asleep" is Box2D's sleep rule on the motion over a 0.5 s window
+//!   (see [`SleepTimer`]).
 
 use rapier2d::prelude::*;
 
