@@ -7,8 +7,13 @@ use rand::SeedableRng;
 #[test]
 fn specs_list_limits_thresholds_and_spaces() {
     let all = specs();
-    assert_eq!(all.len(), 5);
-    assert_eq!(ids().len(), 5);
+    assert_eq!(all.len(), ids().len());
+    for id in ["CartPole-v1", "Acrobot-v1", "MountainCar-v0", "MountainCarContinuous-v0", "Pendulum-v1"] {
+        assert!(ids().contains(&id), "{id} registered");
+    }
+    for (s, id) in all.iter().zip(ids()) {
+        assert_eq!(s.id, *id);
+    }
     let cp = spec("CartPole-v1").unwrap();
     assert_eq!(cp.max_episode_steps, Some(500));
     assert_eq!(cp.reward_threshold, Some(475.0));
