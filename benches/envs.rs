@@ -99,7 +99,14 @@ fn bench_static<E: Env>(c: &mut Criterion, mut env: E) {
 }
 
 fn envs(c: &mut Criterion) {
-    for id in hirl::env::ids() {
+    // Classic control only: the rapier tasks have their own benches.
+    for id in [
+        "CartPole-v1",
+        "Acrobot-v1",
+        "MountainCar-v0",
+        "MountainCarContinuous-v0",
+        "Pendulum-v1",
+    ] {
         let Ok(mut env) = make(id) else { continue };
         let acts = actions(env.action_space(), 1);
         let mut obs = env.reset(Some(0)).unwrap_or_default();

@@ -8,7 +8,13 @@ use rand::SeedableRng;
 fn specs_list_limits_thresholds_and_spaces() {
     let all = specs();
     assert_eq!(all.len(), ids().len());
-    for id in ["CartPole-v1", "Acrobot-v1", "MountainCar-v0", "MountainCarContinuous-v0", "Pendulum-v1"] {
+    for id in [
+        "CartPole-v1",
+        "Acrobot-v1",
+        "MountainCar-v0",
+        "MountainCarContinuous-v0",
+        "Pendulum-v1",
+    ] {
         assert!(ids().contains(&id), "{id} registered");
     }
     for (s, id) in all.iter().zip(ids()) {
