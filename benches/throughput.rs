@@ -155,7 +155,7 @@ fn main() {
                     eval_every: case.steps * 10,
                     eval_episodes: 1,
                     out: None,
-                    progress: false,
+                    progress: hirl::run::ProgressMode::Off,
                 };
                 sps[v].push(train(&cfg, agent).unwrap().sps);
             }

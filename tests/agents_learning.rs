@@ -21,7 +21,7 @@ fn run(algo: &str, steps: u64, sets: &[&str]) -> Summary {
         eval_every: steps,
         eval_episodes: 10,
         out: None,
-        progress: false,
+        progress: hirl::run::ProgressMode::Off,
     };
     let s = train(&cfg, agent).unwrap();
     eprintln!("{}", s.final_line(&cfg));

@@ -34,6 +34,36 @@ enum Command {
     },
     /// Train one agent on one environment and write its evaluation rows as CSV.
     Train(TrainArgs),
+    /// Reproduce a paper table or ablation: every (env, algo, seed) of experiments/<NAME>/spec.toml.
+    ///
+    /// Full budgets write to results/<NAME>/ (what `figures` reads); --quick budgets
+    /// write to scratch/results/<NAME>/ unless --out says otherwise. Complete runs are
+    /// skipped, so an interrupted reproduction continues where it stopped.
+    Reproduce(ReproduceArgs),
+}
+
+#[derive(clap::Args)]
+struct ReproduceArgs {
+    /// Experiment name, e.g. table1-discrete (see `hirl list`).
+    experiment: String,
+    /// Use the quick budgets (minutes on 2 cores) instead of the paper-scale ones.
+    #[arg(long)]
+    quick: bool,
+    /// Seeds to run, e.g. --seeds 123,321 (default: the spec's, 123,321,666).
+    #[arg(long)]
+    seeds: Option<String>,
+    /// Runs at a time (default: the number of cores).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Results root (default: results, or scratch/results with --quick).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Folder of experiment specs.
+    #[arg(long, default_value = "experiments")]
+    experiments: PathBuf,
+    /// No progress bars.
+    #[arg(long)]
+    quiet: bool,
 }
 
 #[derive(clap::Args)]
@@ -93,6 +123,14 @@ fn list(algo: Option<&str>) -> Result<(), ConfigError> {
     println!("Environments:");
     for spec in env::specs() {
         println!("  {spec}");
+    }
+    let experiments = hirl::run::experiment::list(std::path::Path::new("experiments"));
+    println!("\nExperiments (hirl reproduce NAME [--quick]):");
+    for name in &experiments {
+        let desc = hirl::run::experiment::load(std::path::Path::new("experiments"), name)
+            .map(|s| s.description)
+            .unwrap_or_else(|e| format!("(spec error: {e})"));
+        println!("  {name:<20} {desc}");
     }
     println!("\nAlgorithms (hirl list --algo NAME for all hyperparameters):");
     for a in &algos {
@@ -156,7 +194,11 @@ fn train_cmd(args: TrainArgs) -> Result<ExitCode, ConfigError> {
         eval_every: args.eval_every,
         eval_episodes: args.eval_episodes,
         out: args.out,
-        progress: !args.quiet,
+        progress: if args.quiet {
+            hirl::run::ProgressMode::Off
+        } else {
+            hirl::run::ProgressMode::Bar
+        },
     };
     match train(&cfg, agent) {
         Ok(summary) => {
@@ -173,11 +215,89 @@ fn train_cmd(args: TrainArgs) -> Result<ExitCode, ConfigError> {
     }
 }
 
+fn reproduce_cmd(args: ReproduceArgs) -> Result<ExitCode, ConfigError> {
+    use hirl::run::reproduce::{check, reproduce, Options};
+    let jobs = args
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let out = args.out.clone().unwrap_or_else(|| {
+        PathBuf::from(if args.quick {
+            "scratch/results"
+        } else {
+            "results"
+        })
+    });
+    let opts = Options {
+        experiment: args.experiment.clone(),
+        quick: args.quick,
+        seeds: args
+            .seeds
+            .as_deref()
+            .map(hirl::run::experiment::parse_seeds)
+            .transpose()?,
+        jobs,
+        out: out.clone(),
+        experiments_dir: args.experiments.clone(),
+        progress: !args.quiet,
+    };
+    let runs = check(&opts)?;
+    eprintln!(
+        "{}: {} runs ({} budgets), {} at a time, into {}",
+        opts.experiment,
+        runs.len(),
+        if opts.quick { "quick" } else { "full" },
+        jobs,
+        out.join(&opts.experiment).display()
+    );
+    let outcomes = reproduce(&opts)?;
+    let mut failed = 0;
+    println!(
+        "{:<26} {:<22} {:>5} {:>9} {:>20} {:>8}",
+        "env", "run", "seed", "steps", "final eval return", "sps"
+    );
+    for o in &outcomes {
+        let r = &o.run;
+        match &o.result {
+            Ok(Some(s)) => println!(
+                "{:<26} {:<22} {:>5} {:>9} {:>11.2} +- {:<6.2} {:>8.0}",
+                r.env, r.label, r.seed, s.steps, s.eval_return_mean, s.eval_return_std, s.sps
+            ),
+            Ok(None) => println!(
+                "{:<26} {:<22} {:>5} {:>9} {:>20} {:>8}",
+                r.env, r.label, r.seed, r.steps, "(complete, skipped)", "-"
+            ),
+            Err(e) => {
+                failed += 1;
+                println!("{:<26} {:<22} {:>5} FAILED: {e}", r.env, r.label, r.seed);
+            }
+        }
+    }
+    let figures = if opts.quick {
+        format!(
+            "cargo run --release --bin figures -- --results {} --figures scratch/figures --experiments scratch/experiments",
+            out.display()
+        )
+    } else {
+        "cargo run --release --bin figures".to_string()
+    };
+    println!("figures and RESULTS.md: {figures}");
+    Ok(if failed > 0 {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
 fn main() -> ExitCode {
+    // Several runs at once each use one matmul thread (as fast, and they share the cores).
+    if std::env::var_os("RAYON_NUM_THREADS").is_none() {
+        std::env::set_var("RAYON_NUM_THREADS", "1");
+    }
     let cli = Cli::parse();
     let result = match cli.command {
         Command::List { algo } => list(algo.as_deref()).map(|_| ExitCode::SUCCESS),
         Command::Train(args) => train_cmd(args),
+        Command::Reproduce(args) => reproduce_cmd(args),
     };
     match result {
         Ok(code) => code,

@@ -4,8 +4,11 @@
 pub mod config;
 pub mod csv_log;
 pub mod eval;
-mod progress;
+pub mod experiment;
+pub mod progress;
+pub mod reproduce;
 pub mod train;
 
 pub use config::{ConfigError, Validate};
+pub use progress::ProgressMode;
 pub use train::{train, RunConfig, RunError, Summary};

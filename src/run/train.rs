@@ -6,7 +6,7 @@
 
 use super::csv_log::{CsvLog, Row, RunId};
 use super::eval::{EvalError, Evaluator};
-use super::progress::Progress;
+use super::progress::{Progress, ProgressMode};
 use crate::agent::{
     Actions, AgentError, AnyAgent, Normalization, OffPolicyAgent, OnPolicyAgent, Policy,
 };
@@ -21,7 +21,7 @@ use std::time::Instant;
 const SAMPLING_STREAM: u64 = 0x2545_F491;
 
 /// What to run.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct RunConfig {
     /// Experiment name written in every CSV row.
     pub experiment: String,
@@ -39,8 +39,8 @@ pub struct RunConfig {
     pub eval_episodes: usize,
     /// CSV output (None: no file).
     pub out: Option<PathBuf>,
-    /// Show a progress bar (only on a terminal).
-    pub progress: bool,
+    /// Where progress goes.
+    pub progress: ProgressMode,
 }
 
 /// The result of a run.
@@ -142,7 +142,7 @@ impl<'a> Tracker<'a> {
             log,
             progress: Progress::new(
                 cfg.steps,
-                cfg.progress,
+                &cfg.progress,
                 &format!("{} {} seed {}", cfg.env, cfg.algo, cfg.seed),
             ),
             start: Instant::now(),

@@ -1,0 +1,291 @@
+//! Experiment specs (`experiments/<name>/spec.toml`) and the run plan they
+//! expand to: every (environment, run, seed), with its budget, evaluation
+//! interval and hyperparameter overrides, validated before anything runs.
+//!
+//! ```toml
+//! description = "Table 1 (discrete): HI-DQN vs DQN, DDQN, Dueling DQN, PPO"
+//! seeds = [123, 321, 666]
+//! eval_episodes = 10
+//!
+//! [[env]]
+//! id = "CartPole-v1"
+//! full = { default = 200000, ddqn = 300000 }   # env steps per run label
+//! quick = { default = 20000 }
+//! eval_every = { full = 10000, quick = 2000 }
+//! set = { }                                    # overrides for every run on this env
+//!
+//! [[run]]
+//! label = "hi-dqn-beta0"   # file name and CSV `algo` column; default: algo
+//! algo = "hi-dqn"
+//! set = { beta_end = 0.0 }
+//! ```
+
+use super::config::ConfigError;
+use crate::agent;
+use crate::env;
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// Budgets by run label, with a `default`.
+#[derive(Debug, Clone, Deserialize)]
+pub struct Budget(pub BTreeMap<String, u64>);
+
+impl Budget {
+    fn get(&self, label: &str) -> Option<u64> {
+        self.0.get(label).or_else(|| self.0.get("default")).copied()
+    }
+}
+
+/// Evaluation intervals of the two budgets.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EvalEvery {
+    pub full: u64,
+    pub quick: u64,
+}
+
+/// One environment of a spec.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EnvEntry {
+    pub id: String,
+    pub full: Budget,
+    pub quick: Budget,
+    pub eval_every: EvalEvery,
+    #[serde(default)]
+    pub set: toml::Table,
+    /// Run labels to leave out on this environment.
+    #[serde(default)]
+    pub skip: Vec<String>,
+}
+
+/// One algorithm configuration of a spec.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunEntry {
+    pub algo: String,
+    #[serde(default)]
+    pub label: Option<String>,
+    #[serde(default)]
+    pub set: toml::Table,
+}
+
+impl RunEntry {
+    /// The label (defaults to the algorithm name).
+    pub fn label(&self) -> &str {
+        self.label.as_deref().unwrap_or(&self.algo)
+    }
+}
+
+/// A parsed `spec.toml`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Spec {
+    pub description: String,
+    #[serde(default = "default_seeds")]
+    pub seeds: Vec<u64>,
+    #[serde(default = "default_episodes")]
+    pub eval_episodes: usize,
+    pub env: Vec<EnvEntry>,
+    pub run: Vec<RunEntry>,
+}
+
+fn default_seeds() -> Vec<u64> {
+    vec![123, 321, 666]
+}
+
+fn default_episodes() -> usize {
+    10
+}
+
+/// One planned run.
+#[derive(Debug, Clone)]
+pub struct PlannedRun {
+    pub env: String,
+    pub label: String,
+    pub algo: String,
+    pub seed: u64,
+    pub steps: u64,
+    pub eval_every: u64,
+    pub overrides: Vec<(String, toml::Value)>,
+}
+
+impl PlannedRun {
+    /// `<env>__<label>__<seed>.csv` under `dir`.
+    pub fn csv_path(&self, dir: &Path) -> PathBuf {
+        dir.join(format!(
+            "{}__{}__{}.csv",
+            self.env.replace('/', "_"),
+            self.label,
+            self.seed
+        ))
+    }
+}
+
+/// The experiments under `dir` (folders with a `spec.toml`), sorted.
+pub fn list(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter(|e| e.path().join("spec.toml").is_file())
+        .filter_map(|e| e.file_name().to_str().map(str::to_string))
+        .collect();
+    names.sort();
+    names
+}
+
+/// Reads and parses `dir/<name>/spec.toml`.
+pub fn load(dir: &Path, name: &str) -> Result<Spec, ConfigError> {
+    let path = dir.join(name).join("spec.toml");
+    if !path.is_file() {
+        return Err(ConfigError::Unknown {
+            what: "experiment",
+            value: name.to_string(),
+            known: list(dir).join(", "),
+        });
+    }
+    let text = std::fs::read_to_string(&path).map_err(|e| ConfigError::File {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })?;
+    toml::from_str(&text).map_err(|e| ConfigError::File {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })
+}
+
+fn table_overrides(t: &toml::Table) -> Vec<(String, toml::Value)> {
+    t.iter().map(|(k, v)| (k.clone(), v.clone())).collect()
+}
+
+/// Expands a spec into runs (env-major, then run, then seed) and validates
+/// each against its environment and algorithm; `seeds` replaces the spec's.
+pub fn plan(
+    spec: &Spec,
+    quick: bool,
+    seeds: Option<&[u64]>,
+) -> Result<Vec<PlannedRun>, ConfigError> {
+    let seeds = seeds.unwrap_or(&spec.seeds);
+    if seeds.is_empty() {
+        return Err(ConfigError::OutOfRange {
+            field: "seeds",
+            value: "[]".into(),
+            allowed: "at least one seed".into(),
+        });
+    }
+    let mut runs = Vec::new();
+    for e in &spec.env {
+        let env_spec = env::spec(&e.id).map_err(|_| ConfigError::Unknown {
+            what: "environment",
+            value: e.id.clone(),
+            known: env::ids().join(", "),
+        })?;
+        let eval_every = if quick {
+            e.eval_every.quick
+        } else {
+            e.eval_every.full
+        };
+        for r in spec
+            .run
+            .iter()
+            .filter(|r| !e.skip.iter().any(|s| s == r.label()))
+        {
+            let mut overrides = table_overrides(&e.set);
+            overrides.extend(table_overrides(&r.set));
+            agent::check(&r.algo, &env_spec, &overrides)?;
+            let budget = if quick { &e.quick } else { &e.full };
+            let steps = budget
+                .get(r.label())
+                .ok_or_else(|| ConfigError::OutOfRange {
+                    field: "budget",
+                    value: format!("none for `{}` on {}", r.label(), e.id),
+                    allowed: "a `default` entry or one per run label".into(),
+                })?;
+            if steps == 0 || eval_every == 0 {
+                return Err(ConfigError::OutOfRange {
+                    field: "budget/eval_every",
+                    value: "0".into(),
+                    allowed: ">= 1".into(),
+                });
+            }
+            for &seed in seeds {
+                runs.push(PlannedRun {
+                    env: e.id.clone(),
+                    label: r.label().to_string(),
+                    algo: r.algo.clone(),
+                    seed,
+                    steps,
+                    eval_every,
+                    overrides: overrides.clone(),
+                });
+            }
+        }
+    }
+    Ok(runs)
+}
+
+/// Parses `--seeds 1,2,3`.
+pub fn parse_seeds(s: &str) -> Result<Vec<u64>, ConfigError> {
+    s.split(',')
+        .map(|x| {
+            x.trim()
+                .parse::<u64>()
+                .map_err(|_| ConfigError::BadSet(format!("seeds={s}")))
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SPEC: &str = r#"
+description = "t"
+seeds = [1, 2]
+[[env]]
+id = "CartPole-v1"
+full = { default = 1000, ppo = 2000 }
+quick = { default = 100 }
+eval_every = { full = 500, quick = 50 }
+[[run]]
+algo = "dqn"
+[[run]]
+algo = "ppo"
+[[run]]
+algo = "hi-dqn"
+label = "hi-dqn-beta0"
+set = { beta_end = 0.0 }
+"#;
+
+    #[test]
+    fn expands_env_run_seed() {
+        let spec: Spec = toml::from_str(SPEC).unwrap();
+        let runs = plan(&spec, false, None).unwrap();
+        assert_eq!(runs.len(), 6);
+        assert_eq!(runs[2].label, "ppo");
+        assert_eq!(runs[2].steps, 2000);
+        assert_eq!(runs[5].label, "hi-dqn-beta0");
+        assert_eq!(runs[5].overrides.len(), 1);
+        let quick = plan(&spec, true, Some(&[7])).unwrap();
+        assert_eq!(quick.len(), 3);
+        assert!(quick
+            .iter()
+            .all(|r| r.steps == 100 && r.eval_every == 50 && r.seed == 7));
+    }
+
+    #[test]
+    fn invalid_specs_are_named_errors() {
+        let bad_algo = SPEC.replace("algo = \"ppo\"", "algo = \"ppoo\"");
+        let e = plan(&toml::from_str(&bad_algo).unwrap(), false, None).unwrap_err();
+        assert!(e.to_string().contains("ppoo"), "{e}");
+        let bad_env = SPEC.replace("CartPole-v1", "CartPole-v0");
+        let e = plan(&toml::from_str(&bad_env).unwrap(), false, None).unwrap_err();
+        assert!(e.to_string().contains("CartPole-v0"), "{e}");
+        let bad_key = SPEC.replace("beta_end = 0.0", "beta_ende = 0.0");
+        let e = plan(&toml::from_str(&bad_key).unwrap(), false, None).unwrap_err();
+        assert!(e.to_string().contains("beta_ende"), "{e}");
+        assert!(toml::from_str::<Spec>(&SPEC.replace("seeds", "sedes")).is_err());
+    }
+}

@@ -1,0 +1,133 @@
+//! `hirl reproduce`: runs every (env, run, seed) of an experiment spec,
+//! `jobs` at a time, into `<out>/<experiment>/<env>__<label>__<seed>.csv`.
+//!
+//! Each CSV is written to `<file>.partial` and renamed when its run
+//! completes, so a complete file is never half-written; runs whose CSV
+//! exists are skipped, and an interrupted run (a `.partial` file) is run
+//! again from its start (checkpoint-based resume is not implemented yet).
+
+use super::experiment::{load, plan, PlannedRun};
+use super::{train, ConfigError, ProgressMode, RunConfig, Summary};
+use crate::agent;
+use crate::env;
+use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
+use std::collections::VecDeque;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// What to reproduce.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// Experiment name (a folder of `experiments_dir` with a `spec.toml`).
+    pub experiment: String,
+    /// Use the quick budgets.
+    pub quick: bool,
+    /// Seeds replacing the spec's.
+    pub seeds: Option<Vec<u64>>,
+    /// Runs at a time.
+    pub jobs: usize,
+    /// Results root; CSVs go to `<out>/<experiment>/`.
+    pub out: PathBuf,
+    /// Where the specs are.
+    pub experiments_dir: PathBuf,
+    /// Progress bars (on a terminal).
+    pub progress: bool,
+}
+
+/// One finished (or failed, or skipped) run.
+#[derive(Debug)]
+pub struct Outcome {
+    pub run: PlannedRun,
+    pub result: Result<Option<Summary>, String>,
+}
+
+/// Validates the whole experiment (spec, environments, algorithms,
+/// hyperparameters) without running anything.
+pub fn check(opts: &Options) -> Result<Vec<PlannedRun>, ConfigError> {
+    let spec = load(&opts.experiments_dir, &opts.experiment)?;
+    if opts.jobs == 0 {
+        return Err(ConfigError::OutOfRange {
+            field: "jobs",
+            value: "0".into(),
+            allowed: ">= 1".into(),
+        });
+    }
+    plan(&spec, opts.quick, opts.seeds.as_deref())
+}
+
+fn run_one(
+    run: &PlannedRun,
+    experiment: &str,
+    dir: &Path,
+    episodes: usize,
+    mode: ProgressMode,
+) -> Result<Summary, String> {
+    let env_spec = env::spec(&run.env).map_err(|e| e.to_string())?;
+    let agent = agent::build(&run.algo, &env_spec, &run.overrides, run.steps, run.seed)
+        .map_err(|e| e.to_string())?;
+    let cfg = RunConfig {
+        experiment: experiment.to_string(),
+        env: run.env.clone(),
+        algo: run.label.clone(),
+        steps: run.steps,
+        seed: run.seed,
+        eval_every: run.eval_every,
+        eval_episodes: episodes,
+        out: Some(run.csv_path(dir)),
+        progress: mode,
+    };
+    train(&cfg, agent).map_err(|e| e.to_string())
+}
+
+/// Runs the experiment; returns one outcome per planned run.
+pub fn reproduce(opts: &Options) -> Result<Vec<Outcome>, ConfigError> {
+    let runs = check(opts)?;
+    let spec = load(&opts.experiments_dir, &opts.experiment)?;
+    let dir = opts.out.join(&opts.experiment);
+    let show = opts.progress && std::io::stderr().is_terminal();
+    let multi = MultiProgress::new();
+    let overall = if show {
+        multi.add(ProgressBar::new(runs.len() as u64))
+    } else {
+        ProgressBar::hidden()
+    };
+    overall.set_style(
+        ProgressStyle::with_template(
+            "{prefix:32} [{elapsed_precise}] {bar:30} {pos}/{len} runs {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    overall.set_prefix(opts.experiment.clone());
+    let queue: Mutex<VecDeque<PlannedRun>> = Mutex::new(runs.into_iter().collect());
+    let outcomes: Mutex<Vec<Outcome>> = Mutex::new(Vec::new());
+    std::thread::scope(|scope| {
+        for _ in 0..opts.jobs {
+            scope.spawn(|| loop {
+                let Some(run) = queue.lock().map(|mut q| q.pop_front()).unwrap_or(None) else {
+                    break;
+                };
+                let result = if run.csv_path(&dir).is_file() {
+                    Ok(None)
+                } else {
+                    let mode = if show {
+                        ProgressMode::Group(multi.clone())
+                    } else {
+                        ProgressMode::Off
+                    };
+                    run_one(&run, &opts.experiment, &dir, spec.eval_episodes, mode).map(Some)
+                };
+                overall.inc(1);
+                if let Ok(mut o) = outcomes.lock() {
+                    o.push(Outcome { run, result });
+                }
+            });
+        }
+    });
+    overall.finish_and_clear();
+    let mut outcomes = outcomes.into_inner().unwrap_or_default();
+    outcomes.sort_by(|a, b| {
+        (&a.run.env, &a.run.label, a.run.seed).cmp(&(&b.run.env, &b.run.label, b.run.seed))
+    });
+    Ok(outcomes)
+}
