@@ -197,6 +197,7 @@ const METRICS: &[&str] = &[
     "approx_kl",
     "clip_fraction",
     "ratio_mean",
+    "clip_fraction_old",
     "beta",
     "learning_rate",
 ];
@@ -388,6 +389,11 @@ impl OnPolicyAgent for Ppo {
                 let clipped =
                     r.iter().filter(|&&x| (x - 1.0).abs() > clip).count() as f64 / n as f64;
                 let ratio_mean = r.iter().map(|&x| f64::from(x)).sum::<f64>() / n as f64;
+                if count == 0 {
+                    // The first minibatch is evaluated at theta = theta_old: PPO's ratio is 1
+                    // there, HI-PPO's is (1 - beta) + beta b / pi_old (DESIGN 3.6).
+                    self.metrics.set("clip_fraction_old", clipped);
+                }
 
                 // ---- clipped surrogate + value loss - entropy bonus ----
                 let surr1 = ratio.with_empty_tape() * adv.clone();

@@ -366,11 +366,12 @@ pub fn train_on_policy(
             step += s.n_envs as u64;
             tracker.record_episodes(&out);
             obs = out.obs;
-            tracker.maybe_eval(step, agent, &venv, false)?;
         }
         let last_values = agent.values(&obs, s.n_envs)?;
         rollout.compute_gae(&last_values, s.gamma, s.gae_lambda, s.adv_norm)?;
         agent.update(&rollout, step)?;
+        // Evaluations fall on rollout boundaries, after the update.
+        tracker.maybe_eval(step, agent, &venv, false)?;
     }
     if tracker.last_eval_step != Some(step) {
         tracker.maybe_eval(step, agent, &venv, true)?;
