@@ -249,7 +249,7 @@ impl HiSac {
 }
 
 /// Eq. 12 on tapes: the fused mean and log-std from the actor's and the belief's moments.
-fn fuse<T: Tp>(mean: T2<T>, log_std: T2<T>, mu_b: T2, var_b: T2, beta: f32) -> (T2<T>, T2<T>) {
+pub fn fuse<T: Tp>(mean: T2<T>, log_std: T2<T>, mu_b: T2, var_b: T2, beta: f32) -> (T2<T>, T2<T>) {
     let var_pi = (log_std * 2.0).exp();
     let var_fused = var_pi * (1.0 - beta) + var_b * beta;
     let log_std_fused = var_fused.ln() * 0.5;
