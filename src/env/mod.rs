@@ -28,6 +28,7 @@
 
 pub mod classic;
 mod error;
+pub mod mujoco;
 mod normalize;
 mod registry;
 pub mod seeding;

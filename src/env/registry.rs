@@ -7,13 +7,24 @@ use super::classic::{
     AcrobotEnv, CartPoleEnv, MountainCarContinuousEnv, MountainCarEnv, PendulumEnv,
 };
 use super::{Env, EnvError, Space, TimeLimit};
+// MuJoCo-style tasks on rapier3d (src/env/mujoco)
+use super::mujoco;
 
-const IDS: [&str; 5] = [
+const IDS: [&str; 13] = [
     "CartPole-v1",
     "Acrobot-v1",
     "MountainCar-v0",
     "MountainCarContinuous-v0",
     "Pendulum-v1",
+    // MuJoCo-style tasks on rapier3d (src/env/mujoco)
+    mujoco::IDS[0],
+    mujoco::IDS[1],
+    mujoco::IDS[2],
+    mujoco::IDS[3],
+    mujoco::IDS[4],
+    mujoco::IDS[5],
+    mujoco::IDS[6],
+    mujoco::IDS[7],
 ];
 
 /// What `hirl list` shows about a registered environment.
@@ -67,6 +78,8 @@ fn limits(id: &str) -> Option<(usize, Option<f64>)> {
         "MountainCar-v0" => (200, Some(-110.0)),
         "MountainCarContinuous-v0" => (999, Some(90.0)),
         "Pendulum-v1" => (200, None),
+        // MuJoCo-style tasks on rapier3d (src/env/mujoco)
+        _ if mujoco::limits(id).is_some() => return mujoco::limits(id),
         _ => return None,
     })
 }
@@ -78,7 +91,8 @@ fn make_unlimited(id: &str) -> Result<Box<dyn Env>, EnvError> {
         "MountainCar-v0" => Box::new(MountainCarEnv::new()),
         "MountainCarContinuous-v0" => Box::new(MountainCarContinuousEnv::new()),
         "Pendulum-v1" => Box::new(PendulumEnv::new()),
-        _ => return Err(unknown(id)),
+        // MuJoCo-style tasks on rapier3d (src/env/mujoco)
+        _ => return mujoco::make_unlimited(id).ok_or_else(|| unknown(id)),
     })
 }
 
@@ -94,7 +108,8 @@ pub fn make(id: &str) -> Result<Box<dyn Env>, EnvError> {
             Box::new(TimeLimit::new(MountainCarContinuousEnv::new(), max_steps)?)
         }
         "Pendulum-v1" => Box::new(TimeLimit::new(PendulumEnv::new(), max_steps)?),
-        _ => return Err(unknown(id)),
+        // MuJoCo-style tasks on rapier3d (src/env/mujoco)
+        _ => return mujoco::make(id).unwrap_or_else(|| Err(unknown(id))),
     })
 }
 

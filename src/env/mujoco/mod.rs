@@ -1,0 +1,437 @@
+//! Gymnasium 1.4.0's MuJoCo tasks (`envs/mujoco/*_v5.py` with their
+//! `assets/*.xml` models) rebuilt on rapier3d.
+//!
+//! Each task keeps Gymnasium v5's morphology (body sizes, densities, joint
+//! axes and ranges, damping, armature, stiffness, actuator gears and control
+//! ranges), timestep and frame skip, observation vector, reward terms and
+//! weights, termination rule, reset noise and time limit. The physics engine
+//! differs (rapier's multibody solver and contact model instead of MuJoCo's
+//! soft constraints; see [`world`] for the mapping), so the tasks are
+//! registered as `<Name>-rapier` and their returns are comparable only within
+//! this suite.
+//!
+//! Registered ids (obs / action dims): `InvertedPendulum-rapier` (4/1),
+//! `InvertedDoublePendulum-rapier` (9/1), `Reacher-rapier` (10/2, 50-step
+//! limit as in Gymnasium), `Swimmer-rapier` (8/2), `Hopper-rapier` (11/3),
+//! `HalfCheetah-rapier` (17/6), `Walker2d-rapier` (17/6), `Ant-rapier`
+//! (105/8: v5's default includes the clipped `cfrc_ext` of bodies 1..14).
+//!
+//! Common semantics (Gymnasium `MujocoEnv`): actions must have the action
+//! space's length and no NaN (else [`EnvError`]); the physics uses them clipped
+//! to each actuator's `ctrlrange` (MuJoCo's `ctrllimited`), while the control
+//! cost uses the action as passed, as Gymnasium does. Reset noise is drawn
+//! from [`Pcg64`] (uniform via `uniform`, normal via `rand_distr`), so the
+//! draws are deterministic under a seed but not NumPy's. Observations are
+//! float32 (Gymnasium's are float64). [`MujocoEnv::reward_terms`] returns the
+//! last step's reward components, which add up to the reward.
+
+pub mod world;
+
+mod ant;
+mod half_cheetah;
+mod hopper;
+mod inverted_double_pendulum;
+mod inverted_pendulum;
+mod reacher;
+mod swimmer;
+mod walker2d;
+
+pub use ant::Ant;
+pub use half_cheetah::HalfCheetah;
+pub use hopper::Hopper;
+pub use inverted_double_pendulum::InvertedDoublePendulum;
+pub use inverted_pendulum::InvertedPendulum;
+pub use reacher::Reacher;
+pub use swimmer::Swimmer;
+pub use walker2d::Walker2d;
+
+use super::{check_buffer, seeding::Pcg64, Action, Env, EnvError, Space, StepOutcome, TimeLimit};
+use rand_distr::{Distribution, StandardNormal};
+use world::{ModelSpec, World};
+
+/// Env type of `Hopper-rapier` etc.
+pub type InvertedPendulumEnv = MujocoEnv<InvertedPendulum>;
+/// `InvertedDoublePendulum-rapier`.
+pub type InvertedDoublePendulumEnv = MujocoEnv<InvertedDoublePendulum>;
+/// `Reacher-rapier`.
+pub type ReacherEnv = MujocoEnv<Reacher>;
+/// `Swimmer-rapier`.
+pub type SwimmerEnv = MujocoEnv<Swimmer>;
+/// `Hopper-rapier`.
+pub type HopperEnv = MujocoEnv<Hopper>;
+/// `HalfCheetah-rapier`.
+pub type HalfCheetahEnv = MujocoEnv<HalfCheetah>;
+/// `Walker2d-rapier`.
+pub type Walker2dEnv = MujocoEnv<Walker2d>;
+/// `Ant-rapier`.
+pub type AntEnv = MujocoEnv<Ant>;
+
+/// The ids of this module, in registry order.
+pub const IDS: [&str; 8] = [
+    InvertedPendulum::ID,
+    InvertedDoublePendulum::ID,
+    Reacher::ID,
+    Swimmer::ID,
+    Hopper::ID,
+    HalfCheetah::ID,
+    Walker2d::ID,
+    Ant::ID,
+];
+
+/// `(max_episode_steps, reward_threshold)` of a registered id. Gymnasium's
+/// reward thresholds are kept only where they measure survival
+/// (InvertedPendulum 950, InvertedDoublePendulum 9100); the others depend on
+/// MuJoCo's physics and are left out.
+pub(crate) fn limits(id: &str) -> Option<(usize, Option<f64>)> {
+    Some(match id {
+        InvertedPendulum::ID => (1000, Some(950.0)),
+        InvertedDoublePendulum::ID => (1000, Some(9100.0)),
+        Reacher::ID => (50, None),
+        Swimmer::ID | Hopper::ID | HalfCheetah::ID | Walker2d::ID | Ant::ID => (1000, None),
+        _ => return None,
+    })
+}
+
+/// The unwrapped environment of `id`.
+pub(crate) fn make_unlimited(id: &str) -> Option<Box<dyn Env>> {
+    Some(match id {
+        InvertedPendulum::ID => Box::new(InvertedPendulumEnv::new()),
+        InvertedDoublePendulum::ID => Box::new(InvertedDoublePendulumEnv::new()),
+        Reacher::ID => Box::new(ReacherEnv::new()),
+        Swimmer::ID => Box::new(SwimmerEnv::new()),
+        Hopper::ID => Box::new(HopperEnv::new()),
+        HalfCheetah::ID => Box::new(HalfCheetahEnv::new()),
+        Walker2d::ID => Box::new(Walker2dEnv::new()),
+        Ant::ID => Box::new(AntEnv::new()),
+        _ => return None,
+    })
+}
+
+fn limited<T: Task>(max: usize) -> Result<Box<dyn Env>, EnvError> {
+    Ok(Box::new(TimeLimit::new(MujocoEnv::<T>::new(), max)?))
+}
+
+/// `id` wrapped in its registered [`TimeLimit`] (`None` for a foreign id).
+pub(crate) fn make(id: &str) -> Option<Result<Box<dyn Env>, EnvError>> {
+    let (max, _) = limits(id)?;
+    Some(match id {
+        InvertedPendulum::ID => limited::<InvertedPendulum>(max),
+        InvertedDoublePendulum::ID => limited::<InvertedDoublePendulum>(max),
+        Reacher::ID => limited::<Reacher>(max),
+        Swimmer::ID => limited::<Swimmer>(max),
+        Hopper::ID => limited::<Hopper>(max),
+        HalfCheetah::ID => limited::<HalfCheetah>(max),
+        Walker2d::ID => limited::<Walker2d>(max),
+        Ant::ID => limited::<Ant>(max),
+        _ => return None,
+    })
+}
+
+/// The reward components of one step (Gymnasium's `info["reward_*"]`, signed
+/// as added: costs are negative). Unused terms are 0; they add up to the
+/// reward ([`RewardTerms::total`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RewardTerms {
+    /// `reward_forward` (x velocity times its weight).
+    pub forward: f64,
+    /// `reward_ctrl` (minus the control cost).
+    pub ctrl: f64,
+    /// `reward_contact` (minus the contact cost, Ant).
+    pub contact: f64,
+    /// `reward_survive` (healthy / alive bonus).
+    pub survive: f64,
+    /// `reward_dist` (Reacher) or `distance_penalty` (InvertedDoublePendulum).
+    pub distance: f64,
+    /// `velocity_penalty` (InvertedDoublePendulum).
+    pub velocity: f64,
+}
+
+impl RewardTerms {
+    /// Sum of the terms, in a fixed order.
+    #[must_use]
+    pub fn total(&self) -> f64 {
+        self.forward + self.survive + self.distance + self.velocity + self.ctrl + self.contact
+    }
+}
+
+/// What a task adds to the shared MuJoCo env: model, reset noise, observation,
+/// reward and termination.
+pub trait Task: Send + Clone + Default + 'static {
+    /// Registry id (`<Name>-rapier`).
+    const ID: &'static str;
+    /// Observation length.
+    const OBS_DIM: usize;
+
+    /// The model (built once per env).
+    #[doc(hidden)]
+    fn model() -> ModelSpec;
+
+    /// Adds the reset noise to `qpos` / `qvel` (which hold `qpos0` and zeros).
+    #[doc(hidden)]
+    fn reset_noise(&mut self, rng: &mut Pcg64, qpos: &mut [f64], qvel: &mut [f64]);
+
+    /// Writes the observation of the current state.
+    #[doc(hidden)]
+    fn write_obs(&self, world: &World, obs: &mut [f32]);
+
+    /// Reward terms and `terminated` after a step; `qpos_before` is the state
+    /// before it, `action` the action as passed.
+    #[doc(hidden)]
+    fn evaluate(
+        &mut self,
+        world: &World,
+        qpos_before: &[f64],
+        action: &[f32],
+    ) -> (RewardTerms, bool);
+
+    /// Extra per-step bookkeeping before the physics (e.g. a body position).
+    #[doc(hidden)]
+    fn before_step(&mut self, _world: &World) {}
+}
+
+/// A MuJoCo-style task on rapier3d with Gymnasium `MujocoEnv` semantics.
+#[derive(Debug, Clone)]
+pub struct MujocoEnv<T: Task> {
+    task: T,
+    spec: ModelSpec,
+    world: World,
+    rng: Option<Pcg64>,
+    observation_space: Space,
+    action_space: Space,
+    started: bool,
+    ended: Option<bool>,
+    terms: RewardTerms,
+    qpos_before: Vec<f64>,
+}
+
+impl<T: Task> Default for MujocoEnv<T> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+fn unbounded_box(n: usize) -> Space {
+    Space::Box {
+        low: vec![f32::NEG_INFINITY; n],
+        high: vec![f32::INFINITY; n],
+    }
+}
+
+/// Gymnasium `np_random.uniform(low, high, size=n)` added to `x`.
+pub(crate) fn add_uniform(rng: &mut Pcg64, x: &mut [f64], scale: f64) {
+    for v in x {
+        *v += rng.uniform(-scale, scale);
+    }
+}
+
+/// `scale * np_random.standard_normal(n)` added to `x` (not NumPy's draws).
+pub(crate) fn add_normal(rng: &mut Pcg64, x: &mut [f64], scale: f64) {
+    for v in x {
+        let z: f64 = StandardNormal.sample(rng);
+        *v += scale * z;
+    }
+}
+
+/// Sum of squares of an action, Gymnasium's `np.sum(np.square(action))`.
+pub(crate) fn sum_sq(action: &[f32]) -> f64 {
+    action.iter().map(|a| f64::from(*a) * f64::from(*a)).sum()
+}
+
+impl<T: Task> MujocoEnv<T> {
+    /// A new env (call `reset` before `step`).
+    #[must_use]
+    pub fn new() -> Self {
+        let spec = T::model();
+        let world = World::new(spec.clone());
+        let action_space = Space::Box {
+            low: spec.motors.iter().map(|m| m.ctrlrange.0 as f32).collect(),
+            high: spec.motors.iter().map(|m| m.ctrlrange.1 as f32).collect(),
+        };
+        let nq = spec.nq();
+        Self {
+            task: T::default(),
+            world,
+            rng: None,
+            observation_space: unbounded_box(T::OBS_DIM),
+            action_space,
+            started: false,
+            ended: None,
+            terms: RewardTerms::default(),
+            qpos_before: vec![0.0; nq],
+            spec,
+        }
+    }
+
+    /// The reward components of the last step.
+    #[must_use]
+    pub fn reward_terms(&self) -> RewardTerms {
+        self.terms
+    }
+
+    /// MuJoCo `data.qpos` of the current state.
+    #[must_use]
+    pub fn qpos(&self) -> &[f64] {
+        self.world.qpos()
+    }
+
+    /// MuJoCo `data.qvel` of the current state.
+    #[must_use]
+    pub fn qvel(&self) -> &[f64] {
+        self.world.qvel()
+    }
+
+    /// Gymnasium's `dt` (`timestep * frame_skip`).
+    #[must_use]
+    pub fn dt(&self) -> f64 {
+        self.world.dt()
+    }
+
+    /// Total robot mass (kg) as built in rapier.
+    #[must_use]
+    pub fn total_mass(&self) -> f64 {
+        self.world.total_mass()
+    }
+
+    /// The task state (e.g. the Reacher goal).
+    #[must_use]
+    pub fn task(&self) -> &T {
+        &self.task
+    }
+
+    fn validate<'a>(&self, action: Action<'a>) -> Result<&'a [f32], EnvError> {
+        let a = match action {
+            Action::Continuous(a) => a,
+            Action::Discrete(_) => {
+                return Err(EnvError::ActionKind {
+                    env: T::ID.to_string(),
+                    expected: "continuous",
+                    got: "discrete",
+                })
+            }
+        };
+        let n = self.action_space.dim();
+        if a.len() != n {
+            return Err(EnvError::ActionLength {
+                env: T::ID.to_string(),
+                got: a.len(),
+                expected: n,
+            });
+        }
+        if let Some(index) = a.iter().position(|x| x.is_nan()) {
+            return Err(EnvError::NanAction {
+                env: T::ID.to_string(),
+                index,
+            });
+        }
+        Ok(a)
+    }
+
+    fn start_from(&mut self, qpos: &[f64], qvel: &[f64]) {
+        // a fresh rapier world per episode: no contact or solver history
+        // carries over, so an episode depends only on its initial state
+        self.world = World::new(self.spec.clone());
+        self.world.set_state(qpos, qvel);
+        self.started = true;
+        self.ended = None;
+        self.terms = RewardTerms::default();
+    }
+}
+
+impl<T: Task> Env for MujocoEnv<T> {
+    fn id(&self) -> &str {
+        T::ID
+    }
+
+    fn observation_space(&self) -> &Space {
+        &self.observation_space
+    }
+
+    fn action_space(&self) -> &Space {
+        &self.action_space
+    }
+
+    fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), EnvError> {
+        check_buffer(obs, T::OBS_DIM)?;
+        let rng = match (seed, self.rng.take()) {
+            (Some(s), _) => Pcg64::from_seed(s),
+            (None, Some(r)) => r,
+            (None, None) => Pcg64::from_seed(super::DEFAULT_SEED),
+        };
+        let rng = self.rng.insert(rng);
+        let mut qpos = self.spec.qpos0();
+        let mut qvel = vec![0.0; self.spec.nv()];
+        self.task.reset_noise(rng, &mut qpos, &mut qvel);
+        self.start_from(&qpos, &qvel);
+        self.task.write_obs(&self.world, obs);
+        Ok(())
+    }
+
+    fn step_into(&mut self, action: Action<'_>, obs: &mut [f32]) -> Result<StepOutcome, EnvError> {
+        if !self.started {
+            return Err(EnvError::ResetNeeded {
+                env: T::ID.to_string(),
+            });
+        }
+        if let Some(terminated) = self.ended {
+            return Err(EnvError::EpisodeEnded {
+                env: T::ID.to_string(),
+                terminated,
+                truncated: false,
+            });
+        }
+        let a = self.validate(action)?;
+        check_buffer(obs, T::OBS_DIM)?;
+        self.qpos_before.copy_from_slice(self.world.qpos());
+        self.task.before_step(&self.world);
+        self.world.set_ctrl(a);
+        self.world.do_simulation();
+        let (terms, mut terminated) = self.task.evaluate(&self.world, &self.qpos_before, a);
+        self.task.write_obs(&self.world, obs);
+        if obs.iter().any(|x| !x.is_finite()) {
+            // a diverged simulation ends the episode rather than emitting NaN
+            terminated = true;
+            for x in obs.iter_mut() {
+                if !x.is_finite() {
+                    *x = 0.0;
+                }
+            }
+        }
+        self.terms = terms;
+        if terminated {
+            self.ended = Some(true);
+        }
+        let reward = terms.total();
+        Ok(StepOutcome {
+            reward: if reward.is_finite() { reward } else { 0.0 },
+            terminated,
+            truncated: false,
+        })
+    }
+
+    /// `[qpos..., qvel...]` (MuJoCo's `state_vector()`).
+    fn state(&self) -> Option<Vec<f64>> {
+        let mut s = self.world.qpos().to_vec();
+        s.extend_from_slice(self.world.qvel());
+        Some(s)
+    }
+
+    fn set_state(&mut self, state: &[f64]) -> Result<Vec<f32>, EnvError> {
+        let (nq, nv) = (self.spec.nq(), self.spec.nv());
+        if state.len() != nq + nv {
+            return Err(EnvError::InvalidState {
+                env: T::ID.to_string(),
+                reason: format!("length {}, expected nq + nv = {}", state.len(), nq + nv),
+            });
+        }
+        if let Some(i) = state.iter().position(|x| !x.is_finite()) {
+            return Err(EnvError::InvalidState {
+                env: T::ID.to_string(),
+                reason: format!("state[{i}] is not finite"),
+            });
+        }
+        self.start_from(&state[..nq], &state[nq..]);
+        let mut obs = vec![0.0; T::OBS_DIM];
+        self.task.write_obs(&self.world, &mut obs);
+        Ok(obs)
+    }
+}

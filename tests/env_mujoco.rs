@@ -1,0 +1,466 @@
+//! MuJoCo-style tasks on rapier3d (`src/env/mujoco`): dimensions, morphology
+//! (masses against MuJoCo's compiled models), zero-action physics, reward
+//! terms, determinism, action handling and time limits.
+
+use hirl::env::mujoco::{
+    AntEnv, HalfCheetahEnv, HopperEnv, InvertedDoublePendulumEnv, InvertedPendulumEnv, MujocoEnv,
+    ReacherEnv, SwimmerEnv, Task, Walker2dEnv,
+};
+use hirl::env::{ids, make, specs, Action, Env, EnvError, Space};
+use rand::{rngs::StdRng, SeedableRng};
+
+/// (id, obs dim, action dim, max steps) as in Gymnasium 1.4.0's v5 tasks.
+const TASKS: [(&str, usize, usize, usize); 8] = [
+    ("InvertedPendulum-rapier", 4, 1, 1000),
+    ("InvertedDoublePendulum-rapier", 9, 1, 1000),
+    ("Reacher-rapier", 10, 2, 50),
+    ("Swimmer-rapier", 8, 2, 1000),
+    ("Hopper-rapier", 11, 3, 1000),
+    ("HalfCheetah-rapier", 17, 6, 1000),
+    ("Walker2d-rapier", 17, 6, 1000),
+    ("Ant-rapier", 105, 8, 1000),
+];
+
+fn zeros(env: &dyn Env) -> Vec<f32> {
+    vec![0.0; env.action_space().dim()]
+}
+
+#[test]
+fn dimensions_and_spaces_match_gymnasium_v5() {
+    for (id, obs, act, max) in TASKS {
+        let env = make(id).unwrap();
+        assert_eq!(env.observation_space().dim(), obs, "{id} obs");
+        assert_eq!(env.action_space().dim(), act, "{id} action");
+        assert_eq!(env.max_episode_steps(), Some(max), "{id} limit");
+        let Space::Box { low, high } = env.action_space() else {
+            panic!("{id}: continuous action space expected");
+        };
+        // ctrlrange of the XMLs: [-3, 3] for InvertedPendulum, [-1, 1] otherwise
+        let bound = if id == "InvertedPendulum-rapier" {
+            3.0
+        } else {
+            1.0
+        };
+        assert!(
+            low.iter().all(|l| *l == -bound) && high.iter().all(|h| *h == bound),
+            "{id}"
+        );
+        let o = make(id).unwrap().reset(Some(0)).unwrap();
+        assert_eq!(o.len(), obs);
+        assert!(o.iter().all(|x| x.is_finite()));
+    }
+}
+
+#[test]
+fn registry_lists_the_rapier_tasks() {
+    let all = ids();
+    let sp = specs();
+    for (id, ..) in TASKS {
+        assert!(all.contains(&id), "{id} in ids()");
+        assert!(sp.iter().any(|s| s.id == id), "{id} in specs()");
+    }
+    // classic ids are still there; Gymnasium's MuJoCo ids are not claimed
+    assert!(all.contains(&"CartPole-v1"));
+    assert!(matches!(make("Hopper-v5"), Err(EnvError::UnknownId { .. })));
+}
+
+/// Total robot masses from MuJoCo 3's compiled Gymnasium models
+/// (`sum(model.body_mass)`), which rapier must reproduce from the same geoms
+/// and densities.
+#[test]
+fn masses_match_mujoco_compiled_models() {
+    let cases: [(f64, f64); 8] = [
+        (
+            InvertedPendulumEnv::new().total_mass(),
+            10.471976 + 5.018592,
+        ),
+        (
+            InvertedDoublePendulumEnv::new().total_mass(),
+            10.471976 + 2.0 * 4.198739,
+        ),
+        (
+            ReacherEnv::new().total_mass(),
+            2.0 * 0.035605 + 0.004189 + 0.003054,
+        ),
+        (SwimmerEnv::new().total_mass(), 3.0 * 35.604717),
+        (
+            HopperEnv::new().total_mass(),
+            3.665191 + 4.057891 + 2.781357 + 5.315575,
+        ),
+        (HalfCheetahEnv::new().total_mass(), 14.0),
+        (
+            Walker2dEnv::new().total_mass(),
+            3.665191 + 2.0 * (4.057891 + 2.781357 + 3.166725),
+        ),
+        (
+            AntEnv::new().total_mass(),
+            0.327249 + 4.0 * (2.0 * 0.039158 + 0.067592),
+        ),
+    ];
+    for (i, (got, want)) in cases.iter().enumerate() {
+        assert!(
+            (got - want).abs() / want < 5e-3,
+            "case {i}: mass {got} vs MuJoCo {want}"
+        );
+    }
+}
+
+#[test]
+fn frame_skip_and_dt_match_gymnasium() {
+    assert!((InvertedPendulumEnv::new().dt() - 0.04).abs() < 1e-12);
+    assert!((InvertedDoublePendulumEnv::new().dt() - 0.05).abs() < 1e-12);
+    assert!((ReacherEnv::new().dt() - 0.02).abs() < 1e-12);
+    assert!((SwimmerEnv::new().dt() - 0.04).abs() < 1e-12);
+    assert!((HopperEnv::new().dt() - 0.008).abs() < 1e-12);
+    assert!((HalfCheetahEnv::new().dt() - 0.05).abs() < 1e-12);
+    assert!((Walker2dEnv::new().dt() - 0.008).abs() < 1e-12);
+    assert!((AntEnv::new().dt() - 0.05).abs() < 1e-12);
+}
+
+/// Runs zero actions until the episode ends; returns (steps, last terminated).
+fn run_zero(id: &str, seed: u64) -> (usize, bool, Vec<f32>) {
+    let mut env = make(id).unwrap();
+    env.reset(Some(seed)).unwrap();
+    let a = zeros(&*env);
+    for t in 1.. {
+        let s = env.step(Action::Continuous(&a)).unwrap();
+        if s.done() {
+            return (t, s.terminated, s.obs);
+        }
+    }
+    unreachable!()
+}
+
+#[test]
+fn pendulums_fall_and_terminate_under_zero_action() {
+    let (t, term, obs) = run_zero("InvertedPendulum-rapier", 0);
+    assert!(term && t < 200, "InvertedPendulum ended at {t}");
+    assert!(obs[1].abs() > 0.2);
+    let (t, term, _) = run_zero("InvertedDoublePendulum-rapier", 0);
+    assert!(term && t < 200, "InvertedDoublePendulum ended at {t}");
+}
+
+#[test]
+fn walkers_fall_and_become_unhealthy_under_zero_action() {
+    for id in ["Hopper-rapier", "Walker2d-rapier"] {
+        let (t, term, _) = run_zero(id, 1);
+        assert!(term && t < 1000, "{id} ended at {t} terminated={term}");
+    }
+    let mut env = HopperEnv::new();
+    env.reset(Some(1)).unwrap();
+    loop {
+        let s = env.step(Action::Continuous(&[0.0; 3])).unwrap();
+        if s.terminated {
+            assert_eq!(env.reward_terms().survive, 0.0);
+            assert!(!hirl::env::mujoco::Hopper::is_healthy(
+                env.qpos(),
+                env.qvel()
+            ));
+            break;
+        }
+        assert_eq!(env.reward_terms().survive, 1.0);
+    }
+}
+
+#[test]
+fn cheetah_stays_roughly_in_place_under_zero_action() {
+    let mut env = HalfCheetahEnv::new();
+    env.reset(Some(2)).unwrap();
+    let a = [0.0f32; 6];
+    for _ in 0..1000 {
+        let s = env.step(Action::Continuous(&a)).unwrap();
+        assert!(!s.terminated);
+        let q = env.qpos();
+        assert!(q[0].abs() < 0.5, "x drifted to {}", q[0]);
+        assert!(q[1] > -0.5 && q[1] < 0.3, "rootz {}", q[1]);
+    }
+    // at rest on the floor by then
+    assert!(
+        env.qvel().iter().all(|v| v.abs() < 0.05),
+        "{:?}",
+        env.qvel()
+    );
+}
+
+#[test]
+fn ant_stands_and_reports_contact_forces() {
+    let mut env = AntEnv::new();
+    env.reset(Some(3)).unwrap();
+    let a = [0.0f32; 8];
+    let mut last = Vec::new();
+    for _ in 0..100 {
+        let s = env.step(Action::Continuous(&a)).unwrap();
+        assert!(!s.terminated);
+        last = s.obs;
+    }
+    let z = env.qpos()[2];
+    assert!(z > 0.2 && z < 1.0, "torso z {z}");
+    let cf = &last[27..];
+    assert_eq!(cf.len(), 78);
+    assert!(cf.iter().all(|x| (-1.0..=1.0).contains(x)));
+    assert!(cf.iter().any(|x| *x != 0.0), "feet touch the floor");
+    assert!(env.reward_terms().contact < 0.0);
+}
+
+#[test]
+fn reacher_and_swimmer_do_not_terminate() {
+    let (t, term, _) = run_zero("Reacher-rapier", 0);
+    assert!(!term && t == 50);
+    let (t, term, _) = run_zero("Swimmer-rapier", 0);
+    assert!(!term && t == 1000);
+}
+
+fn check_terms<T: Task>(seed: u64, steps: usize) {
+    let mut env = MujocoEnv::<T>::new();
+    let mut rng = StdRng::seed_from_u64(seed);
+    env.reset(Some(seed)).unwrap();
+    for _ in 0..steps {
+        let a = env.action_space().sample(&mut rng);
+        let s = env.step(Action::Continuous(&a)).unwrap();
+        let terms = env.reward_terms();
+        assert_eq!(s.reward, terms.total(), "{}", T::ID);
+        let ctrl: f64 = a.iter().map(|x| f64::from(*x) * f64::from(*x)).sum();
+        assert!(
+            terms.ctrl <= 0.0 && (ctrl == 0.0 || terms.ctrl < 0.0) || T::ID.contains("Pendulum")
+        );
+        if s.done() {
+            env.reset(None).unwrap();
+        }
+    }
+}
+
+#[test]
+fn reward_terms_add_up_to_the_reward() {
+    check_terms::<hirl::env::mujoco::InvertedPendulum>(0, 200);
+    check_terms::<hirl::env::mujoco::InvertedDoublePendulum>(0, 200);
+    check_terms::<hirl::env::mujoco::Reacher>(0, 200);
+    check_terms::<hirl::env::mujoco::Swimmer>(0, 200);
+    check_terms::<hirl::env::mujoco::Hopper>(0, 200);
+    check_terms::<hirl::env::mujoco::HalfCheetah>(0, 200);
+    check_terms::<hirl::env::mujoco::Walker2d>(0, 200);
+    check_terms::<hirl::env::mujoco::Ant>(0, 200);
+}
+
+#[test]
+fn reward_weights_follow_gymnasium() {
+    // HalfCheetah: forward - 0.1 * |a|^2
+    let mut env = HalfCheetahEnv::new();
+    env.reset(Some(0)).unwrap();
+    let a = [0.5f32; 6];
+    env.step(Action::Continuous(&a)).unwrap();
+    assert!((env.reward_terms().ctrl + 0.1 * 6.0 * 0.25).abs() < 1e-9);
+    // Hopper: 1e-3, healthy 1
+    let mut env = HopperEnv::new();
+    env.reset(Some(0)).unwrap();
+    env.step(Action::Continuous(&[1.0, -1.0, 1.0])).unwrap();
+    assert!((env.reward_terms().ctrl + 3e-3).abs() < 1e-12);
+    assert_eq!(env.reward_terms().survive, 1.0);
+    // Ant: 0.5
+    let mut env = AntEnv::new();
+    env.reset(Some(0)).unwrap();
+    env.step(Action::Continuous(&[1.0; 8])).unwrap();
+    assert!((env.reward_terms().ctrl + 4.0).abs() < 1e-12);
+    // Reacher: distance is minus the fingertip-target distance
+    let mut env = ReacherEnv::new();
+    let obs = env.reset(Some(0)).unwrap();
+    assert!(obs[8].hypot(obs[9]) > 0.0);
+    env.step(Action::Continuous(&[0.0, 0.0])).unwrap();
+    assert!(env.reward_terms().distance < 0.0);
+    let g = env.task().goal;
+    assert!(g[0].hypot(g[1]) < 0.2);
+}
+
+fn trajectory(id: &str, seed: u64, steps: usize) -> Vec<(Vec<f32>, f64, bool)> {
+    let mut env = make(id).unwrap();
+    let mut rng = StdRng::seed_from_u64(seed + 100);
+    let mut out = vec![(env.reset(Some(seed)).unwrap(), 0.0, false)];
+    for _ in 0..steps {
+        let a = env.action_space().sample(&mut rng);
+        let s = env.step(Action::Continuous(&a)).unwrap();
+        let done = s.done();
+        out.push((s.obs, s.reward, done));
+        if done {
+            out.push((env.reset(None).unwrap(), 0.0, false));
+        }
+    }
+    out
+}
+
+#[test]
+fn deterministic_under_a_seed() {
+    for (id, ..) in TASKS {
+        let a = trajectory(id, 7, 120);
+        let b = trajectory(id, 7, 120);
+        assert_eq!(a, b, "{id}");
+        let c = trajectory(id, 8, 5);
+        assert_ne!(a[0].0, c[0].0, "{id}: seeds 7 and 8 give the same reset");
+    }
+}
+
+#[test]
+fn reset_does_not_depend_on_history() {
+    for (id, ..) in TASKS {
+        let mut env = make(id).unwrap();
+        let fresh = env.reset(Some(5)).unwrap();
+        let mut rng = StdRng::seed_from_u64(1);
+        for _ in 0..20 {
+            let a = env.action_space().sample(&mut rng);
+            if env.step(Action::Continuous(&a)).unwrap().done() {
+                break;
+            }
+        }
+        assert_eq!(env.reset(Some(5)).unwrap(), fresh, "{id}");
+        let a = zeros(&*env);
+        let s1 = env.step(Action::Continuous(&a)).unwrap();
+        let mut env2 = make(id).unwrap();
+        env2.reset(Some(5)).unwrap();
+        let s2 = env2.step(Action::Continuous(&a)).unwrap();
+        assert_eq!(s1, s2, "{id}: first step after reset");
+    }
+}
+
+#[test]
+fn out_of_range_actions_are_clipped_for_the_physics() {
+    let mut a = HopperEnv::new();
+    let mut b = HopperEnv::new();
+    a.reset(Some(0)).unwrap();
+    b.reset(Some(0)).unwrap();
+    let sa = a.step(Action::Continuous(&[5.0, -7.0, 1.0])).unwrap();
+    let sb = b.step(Action::Continuous(&[1.0, -1.0, 1.0])).unwrap();
+    assert_eq!(sa.obs, sb.obs);
+    // the control cost uses the action as passed, as Gymnasium's does
+    assert!((a.reward_terms().ctrl + 1e-3 * 75.0).abs() < 1e-12);
+    assert!((b.reward_terms().ctrl + 1e-3 * 3.0).abs() < 1e-12);
+}
+
+#[test]
+fn bad_actions_and_order_errors() {
+    for (id, ..) in TASKS {
+        let mut env = make(id).unwrap();
+        let a = zeros(&*env);
+        assert!(matches!(
+            env.step(Action::Continuous(&a)),
+            Err(EnvError::ResetNeeded { .. })
+        ));
+        env.reset(Some(0)).unwrap();
+        let long = vec![0.0; a.len() + 1];
+        assert!(matches!(
+            env.step(Action::Continuous(&long)),
+            Err(EnvError::ActionLength { .. })
+        ));
+        let mut nan = a.clone();
+        nan[0] = f32::NAN;
+        assert!(matches!(
+            env.step(Action::Continuous(&nan)),
+            Err(EnvError::NanAction { index: 0, .. })
+        ));
+        assert!(matches!(
+            env.step(Action::Discrete(0)),
+            Err(EnvError::ActionKind { .. })
+        ));
+        // the env still works after rejected actions
+        env.step(Action::Continuous(&a)).unwrap();
+        let mut buf = vec![0.0; 3];
+        assert!(matches!(
+            env.step_into(Action::Continuous(&a), &mut buf),
+            Err(EnvError::BufferLength { .. })
+        ));
+    }
+    // stepping after termination
+    let mut env = make("InvertedPendulum-rapier").unwrap();
+    env.reset(Some(0)).unwrap();
+    while !env.step(Action::Continuous(&[0.0])).unwrap().terminated {}
+    assert!(matches!(
+        env.step(Action::Continuous(&[0.0])),
+        Err(EnvError::EpisodeEnded { .. })
+    ));
+}
+
+#[test]
+fn time_limit_truncates_at_1000_steps() {
+    for id in ["HalfCheetah-rapier", "Swimmer-rapier"] {
+        let mut env = make(id).unwrap();
+        env.reset(Some(0)).unwrap();
+        let a = zeros(&*env);
+        for t in 1..=1000 {
+            let s = env.step(Action::Continuous(&a)).unwrap();
+            assert_eq!(s.truncated, t == 1000, "{id} step {t}");
+            assert!(!s.terminated);
+        }
+        assert!(matches!(
+            env.step(Action::Continuous(&a)),
+            Err(EnvError::EpisodeEnded { .. })
+        ));
+    }
+    let (t, term, _) = run_zero("Reacher-rapier", 0);
+    assert_eq!((t, term), (50, false));
+}
+
+#[test]
+fn state_round_trip() {
+    for (id, ..) in TASKS {
+        let mut env = make(id).unwrap();
+        env.reset(Some(4)).unwrap();
+        let a = zeros(&*env);
+        env.step(Action::Continuous(&a)).unwrap();
+        let s = env.state().unwrap();
+        let mut other = make(id).unwrap();
+        other.reset(Some(9)).unwrap();
+        other.set_state(&s).unwrap();
+        let back = other.state().unwrap();
+        for (x, y) in s.iter().zip(&back) {
+            assert!((x - y).abs() < 1e-4, "{id}: {s:?} vs {back:?}");
+        }
+        assert!(matches!(
+            other.set_state(&s[1..]),
+            Err(EnvError::InvalidState { .. })
+        ));
+    }
+}
+
+#[test]
+fn reset_noise_scales() {
+    // Hopper: qpos0 + U(-5e-3, 5e-3); HalfCheetah: qpos0 + U(-0.1, 0.1)
+    let mut h = HopperEnv::new();
+    h.reset(Some(11)).unwrap();
+    let q0 = [0.0, 1.25, 0.0, 0.0, 0.0, 0.0];
+    for (q, r) in h.qpos().iter().zip(q0) {
+        assert!((q - r).abs() <= 5.01e-3, "{q} vs {r}");
+    }
+    let mut c = HalfCheetahEnv::new();
+    c.reset(Some(11)).unwrap();
+    assert!(c.qpos().iter().all(|q| q.abs() <= 0.1001));
+    assert!(c.qpos().iter().any(|q| q.abs() > 5e-3));
+}
+
+/// A positive control accelerates its joint in the joint's positive direction
+/// (MuJoCo: `qfrc_actuator = gear * ctrl` along the joint axis).
+#[test]
+fn motors_drive_their_joint_positively() {
+    fn check<T: Task>(motor: usize, dof: usize) {
+        let mut env = MujocoEnv::<T>::new();
+        let n = env.action_space().dim();
+        let mut plus = vec![0.0f32; n];
+        plus[motor] = 1.0;
+        let mut minus = vec![0.0f32; n];
+        minus[motor] = -1.0;
+        env.reset(Some(0)).unwrap();
+        env.step(Action::Continuous(&plus)).unwrap();
+        let vp = env.qvel()[dof];
+        env.reset(Some(0)).unwrap();
+        env.step(Action::Continuous(&minus)).unwrap();
+        let vm = env.qvel()[dof];
+        assert!(vp > vm + 1e-3, "{} motor {motor}: {vp} vs {vm}", T::ID);
+    }
+    check::<hirl::env::mujoco::InvertedPendulum>(0, 0);
+    check::<hirl::env::mujoco::Reacher>(0, 0);
+    check::<hirl::env::mujoco::Reacher>(1, 1);
+    check::<hirl::env::mujoco::Swimmer>(0, 3);
+    check::<hirl::env::mujoco::Hopper>(0, 3);
+    check::<hirl::env::mujoco::Hopper>(2, 5);
+    check::<hirl::env::mujoco::HalfCheetah>(0, 3);
+    check::<hirl::env::mujoco::HalfCheetah>(5, 8);
+    check::<hirl::env::mujoco::Walker2d>(3, 6);
+    check::<hirl::env::mujoco::Ant>(0, 12);
+    check::<hirl::env::mujoco::Ant>(2, 6);
+}
