@@ -7,7 +7,7 @@ use hirl::env::{make, Action, Env};
 use rand::{rngs::StdRng, SeedableRng};
 use std::hint::black_box;
 
-const IDS: [&str; 8] = [
+const IDS: [&str; 9] = [
     "InvertedPendulum-rapier",
     "InvertedDoublePendulum-rapier",
     "Reacher-rapier",
@@ -16,6 +16,7 @@ const IDS: [&str; 8] = [
     "HalfCheetah-rapier",
     "Walker2d-rapier",
     "Ant-rapier",
+    "Pusher-rapier",
 ];
 
 fn bench_steps(c: &mut Criterion) {

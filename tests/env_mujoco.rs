@@ -4,13 +4,13 @@
 
 use hirl::env::mujoco::{
     AntEnv, HalfCheetahEnv, HopperEnv, InvertedDoublePendulumEnv, InvertedPendulumEnv, MujocoEnv,
-    ReacherEnv, SwimmerEnv, Task, Walker2dEnv,
+    PusherEnv, ReacherEnv, SwimmerEnv, Task, Walker2dEnv,
 };
 use hirl::env::{ids, make, specs, Action, Env, EnvError, Space};
 use rand::{rngs::StdRng, SeedableRng};
 
 /// (id, obs dim, action dim, max steps) as in Gymnasium 1.4.0's v5 tasks.
-const TASKS: [(&str, usize, usize, usize); 8] = [
+const TASKS: [(&str, usize, usize, usize); 9] = [
     ("InvertedPendulum-rapier", 4, 1, 1000),
     ("InvertedDoublePendulum-rapier", 9, 1, 1000),
     ("Reacher-rapier", 10, 2, 50),
@@ -19,6 +19,7 @@ const TASKS: [(&str, usize, usize, usize); 8] = [
     ("HalfCheetah-rapier", 17, 6, 1000),
     ("Walker2d-rapier", 17, 6, 1000),
     ("Ant-rapier", 105, 8, 1000),
+    ("Pusher-rapier", 23, 7, 100),
 ];
 
 fn zeros(env: &dyn Env) -> Vec<f32> {
@@ -35,11 +36,11 @@ fn dimensions_and_spaces_match_gymnasium_v5() {
         let Space::Box { low, high } = env.action_space() else {
             panic!("{id}: continuous action space expected");
         };
-        // ctrlrange of the XMLs: [-3, 3] for InvertedPendulum, [-1, 1] otherwise
-        let bound = if id == "InvertedPendulum-rapier" {
-            3.0
-        } else {
-            1.0
+        // ctrlrange of the XMLs: [-3, 3] InvertedPendulum, [-2, 2] Pusher, else [-1, 1]
+        let bound = match id {
+            "InvertedPendulum-rapier" => 3.0,
+            "Pusher-rapier" => 2.0,
+            _ => 1.0,
         };
         assert!(
             low.iter().all(|l| *l == -bound) && high.iter().all(|h| *h == bound),
@@ -69,7 +70,7 @@ fn registry_lists_the_rapier_tasks() {
 /// and densities.
 #[test]
 fn masses_match_mujoco_compiled_models() {
-    let cases: [(f64, f64); 8] = [
+    let cases: [(f64, f64); 9] = [
         (
             InvertedPendulumEnv::new().total_mass(),
             10.471976 + 5.018592,
@@ -96,6 +97,7 @@ fn masses_match_mujoco_compiled_models() {
             AntEnv::new().total_mass(),
             0.327249 + 4.0 * (2.0 * 0.039158 + 0.067592),
         ),
+        (PusherEnv::new().total_mass(), 13.673004),
     ];
     for (i, (got, want)) in cases.iter().enumerate() {
         assert!(
@@ -239,6 +241,7 @@ fn reward_terms_add_up_to_the_reward() {
     check_terms::<hirl::env::mujoco::HalfCheetah>(0, 200);
     check_terms::<hirl::env::mujoco::Walker2d>(0, 200);
     check_terms::<hirl::env::mujoco::Ant>(0, 200);
+    check_terms::<hirl::env::mujoco::Pusher>(0, 200);
 }
 
 #[test]
@@ -463,4 +466,42 @@ fn motors_drive_their_joint_positively() {
     check::<hirl::env::mujoco::Walker2d>(3, 6);
     check::<hirl::env::mujoco::Ant>(0, 12);
     check::<hirl::env::mujoco::Ant>(2, 6);
+    check::<hirl::env::mujoco::Pusher>(0, 0);
+    check::<hirl::env::mujoco::Pusher>(6, 6);
+}
+
+/// Pusher: the object starts where Gymnasium puts it, and the wrist capsules
+/// push it when they overlap it.
+#[test]
+fn pusher_reset_and_contact() {
+    let mut env = PusherEnv::new();
+    let obs = env.reset(Some(3)).unwrap();
+    let c = env.task().cylinder_pos;
+    assert!((-0.3..=0.0).contains(&c[0]) && (-0.2..=0.2).contains(&c[1]));
+    assert!(c[0].hypot(c[1]) > 0.17);
+    // object com = body pos (0.45, -0.05, -0.275) + (slidex, slidey)
+    assert!((f64::from(obs[17]) - (0.45 + c[1])).abs() < 1e-5);
+    assert!((f64::from(obs[18]) - (-0.05 + c[0])).abs() < 1e-5);
+    assert!((f64::from(obs[20]) - 0.45).abs() < 1e-5 && (f64::from(obs[22]) + 0.323).abs() < 1e-5);
+    // lower the wrist (shoulder lift 0.3915 rad) onto the object's height and
+    // put the object on the wrist's cross bar
+    let lift: f64 = 0.3915;
+    let wrist_x = 0.1 + 0.721 * lift.cos();
+    let mut state = vec![0.0; 22];
+    state[1] = lift;
+    state[7] = -0.6 + 0.05; // obj_slidey
+    state[8] = wrist_x - 0.45; // obj_slidex
+    env.set_state(&state).unwrap();
+    let before = env.qpos()[7..9].to_vec();
+    for _ in 0..3 {
+        env.step(Action::Continuous(&[0.0; 7])).unwrap();
+    }
+    let moved = (env.qpos()[7] - before[0]).hypot(env.qpos()[8] - before[1]);
+    assert!(moved > 1e-3, "object moved {moved}");
+    // and without the overlap it stays
+    state[8] += 0.5;
+    env.set_state(&state).unwrap();
+    let before = env.qpos()[7..9].to_vec();
+    env.step(Action::Continuous(&[0.0; 7])).unwrap();
+    assert!((env.qpos()[8] - before[1]).abs() < 1e-9);
 }

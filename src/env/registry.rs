@@ -10,7 +10,7 @@ use super::{Env, EnvError, Space, TimeLimit};
 // MuJoCo-style tasks on rapier3d (src/env/mujoco)
 use super::mujoco;
 
-const IDS: [&str; 13] = [
+const IDS: [&str; 14] = [
     "CartPole-v1",
     "Acrobot-v1",
     "MountainCar-v0",
@@ -25,6 +25,7 @@ const IDS: [&str; 13] = [
     mujoco::IDS[5],
     mujoco::IDS[6],
     mujoco::IDS[7],
+    mujoco::IDS[8],
 ];
 
 /// What `hirl list` shows about a registered environment.

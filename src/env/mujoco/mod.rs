@@ -14,7 +14,10 @@
 //! `InvertedDoublePendulum-rapier` (9/1), `Reacher-rapier` (10/2, 50-step
 //! limit as in Gymnasium), `Swimmer-rapier` (8/2), `Hopper-rapier` (11/3),
 //! `HalfCheetah-rapier` (17/6), `Walker2d-rapier` (17/6), `Ant-rapier`
-//! (105/8: v5's default includes the clipped `cfrc_ext` of bodies 1..14).
+//! (105/8: v5's default includes the clipped `cfrc_ext` of bodies 1..14),
+//! `Pusher-rapier` (23/7, 100-step limit). Humanoid and HumanoidStandup are
+//! not built yet (their bodies carry two or three hinges about non-coordinate
+//! axes, which this layer does not map onto rapier joints).
 //!
 //! Common semantics (Gymnasium `MujocoEnv`): actions must have the action
 //! space's length and no NaN (else [`EnvError`]); the physics uses them clipped
@@ -32,6 +35,7 @@ mod half_cheetah;
 mod hopper;
 mod inverted_double_pendulum;
 mod inverted_pendulum;
+mod pusher;
 mod reacher;
 mod swimmer;
 mod walker2d;
@@ -41,6 +45,7 @@ pub use half_cheetah::HalfCheetah;
 pub use hopper::Hopper;
 pub use inverted_double_pendulum::InvertedDoublePendulum;
 pub use inverted_pendulum::InvertedPendulum;
+pub use pusher::Pusher;
 pub use reacher::Reacher;
 pub use swimmer::Swimmer;
 pub use walker2d::Walker2d;
@@ -65,9 +70,11 @@ pub type HalfCheetahEnv = MujocoEnv<HalfCheetah>;
 pub type Walker2dEnv = MujocoEnv<Walker2d>;
 /// `Ant-rapier`.
 pub type AntEnv = MujocoEnv<Ant>;
+/// `Pusher-rapier`.
+pub type PusherEnv = MujocoEnv<Pusher>;
 
 /// The ids of this module, in registry order.
-pub const IDS: [&str; 8] = [
+pub const IDS: [&str; 9] = [
     InvertedPendulum::ID,
     InvertedDoublePendulum::ID,
     Reacher::ID,
@@ -76,6 +83,7 @@ pub const IDS: [&str; 8] = [
     HalfCheetah::ID,
     Walker2d::ID,
     Ant::ID,
+    Pusher::ID,
 ];
 
 /// `(max_episode_steps, reward_threshold)` of a registered id. Gymnasium's
@@ -87,6 +95,7 @@ pub(crate) fn limits(id: &str) -> Option<(usize, Option<f64>)> {
         InvertedPendulum::ID => (1000, Some(950.0)),
         InvertedDoublePendulum::ID => (1000, Some(9100.0)),
         Reacher::ID => (50, None),
+        Pusher::ID => (100, None),
         Swimmer::ID | Hopper::ID | HalfCheetah::ID | Walker2d::ID | Ant::ID => (1000, None),
         _ => return None,
     })
@@ -103,6 +112,7 @@ pub(crate) fn make_unlimited(id: &str) -> Option<Box<dyn Env>> {
         HalfCheetah::ID => Box::new(HalfCheetahEnv::new()),
         Walker2d::ID => Box::new(Walker2dEnv::new()),
         Ant::ID => Box::new(AntEnv::new()),
+        Pusher::ID => Box::new(PusherEnv::new()),
         _ => return None,
     })
 }
@@ -123,6 +133,7 @@ pub(crate) fn make(id: &str) -> Option<Result<Box<dyn Env>, EnvError>> {
         HalfCheetah::ID => limited::<HalfCheetah>(max),
         Walker2d::ID => limited::<Walker2d>(max),
         Ant::ID => limited::<Ant>(max),
+        Pusher::ID => limited::<Pusher>(max),
         _ => return None,
     })
 }
@@ -144,13 +155,21 @@ pub struct RewardTerms {
     pub distance: f64,
     /// `velocity_penalty` (InvertedDoublePendulum).
     pub velocity: f64,
+    /// `reward_near` (Pusher: minus the weighted tips-object distance).
+    pub near: f64,
 }
 
 impl RewardTerms {
     /// Sum of the terms, in a fixed order.
     #[must_use]
     pub fn total(&self) -> f64 {
-        self.forward + self.survive + self.distance + self.velocity + self.ctrl + self.contact
+        self.forward
+            + self.survive
+            + self.distance
+            + self.velocity
+            + self.near
+            + self.ctrl
+            + self.contact
     }
 }
 

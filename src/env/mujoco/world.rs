@@ -46,15 +46,31 @@ pub enum Shape {
     Capsule { a: [f64; 3], b: [f64; 3], r: f64 },
     /// Sphere with a centre and radius.
     Sphere { c: [f64; 3], r: f64 },
+    /// Cylinder along the body z axis: centre, radius, half-height.
+    Cylinder { c: [f64; 3], r: f64, h: f64 },
 }
 
-/// A geom: shape, density (kg/m^3), friction, and whether it touches the ground.
+/// Which contacts a geom takes part in (the models' `contype`/`conaffinity`
+/// pairs that matter).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Contact {
+    /// None (`contype="0"` and nothing to touch).
+    None,
+    /// With the ground plane.
+    Ground,
+    /// A pushing tool (Pusher's wrist capsules): touches [`Contact::Object`].
+    Tool,
+    /// A pushed object (Pusher's cylinder): touches [`Contact::Tool`].
+    Object,
+}
+
+/// A geom: shape, density (kg/m^3), friction, and what it touches.
 #[derive(Debug, Clone, Copy)]
 pub struct Geom {
     pub shape: Shape,
     pub density: f64,
     pub friction: f64,
-    pub collides: bool,
+    pub contact: Contact,
 }
 
 impl Geom {
@@ -64,7 +80,7 @@ impl Geom {
             shape: Shape::Capsule { a, b, r },
             density,
             friction,
-            collides: true,
+            contact: Contact::Ground,
         }
     }
 
@@ -116,13 +132,28 @@ impl Geom {
             shape: Shape::Sphere { c, r },
             density,
             friction,
-            collides: true,
+            contact: Contact::Ground,
         }
     }
 
-    /// The same geom without ground contact (MuJoCo `contype="0"`).
-    pub const fn no_contact(mut self) -> Self {
-        self.collides = false;
+    /// Cylinder along z (MuJoCo `type="cylinder" size="r h"`).
+    pub const fn cylinder(c: [f64; 3], r: f64, h: f64, density: f64, friction: f64) -> Self {
+        Geom {
+            shape: Shape::Cylinder { c, r, h },
+            density,
+            friction,
+            contact: Contact::Ground,
+        }
+    }
+
+    /// The same geom without contacts (MuJoCo `contype="0"`).
+    pub const fn no_contact(self) -> Self {
+        self.with_contact(Contact::None)
+    }
+
+    /// The same geom with another contact class.
+    pub const fn with_contact(mut self, contact: Contact) -> Self {
+        self.contact = contact;
         self
     }
 }
@@ -377,6 +408,19 @@ pub struct World {
     fluid_boxes: Vec<[f64; 3]>,
 }
 
+impl LinkMap {
+    /// Position of MuJoCo joint `k` of this link among the link's rapier DoFs
+    /// (rapier orders free axes as x, y, z, then rotations; MuJoCo keeps the
+    /// XML order, e.g. Pusher's `obj_slidey` before `obj_slidex`).
+    fn slot(&self, k: usize) -> usize {
+        if self.free {
+            return k;
+        }
+        let a = self.axes[k].0;
+        self.axes.iter().filter(|(b, _)| *b < a).count()
+    }
+}
+
 impl std::fmt::Debug for World {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("World")
@@ -417,6 +461,8 @@ pub const SOLVER_ITERATIONS: usize = 1;
 
 const ROBOT_GROUP: Group = Group::GROUP_2;
 const GROUND_GROUP: Group = Group::GROUP_3;
+const TOOL_GROUP: Group = Group::GROUP_4;
+const OBJECT_GROUP: Group = Group::GROUP_5;
 
 impl World {
     /// Builds the model in its XML pose (`qpos0`, zero velocity).
@@ -502,11 +548,15 @@ impl World {
                 .expect("multibody joint insertion");
             let nq: usize = body.joints.iter().map(Joint::nq).sum();
             let nv: usize = body.joints.iter().map(Joint::nv).sum();
-            for j in &body.joints {
-                for _ in 0..j.nv() {
-                    damping.push(j.damping);
-                    armature.push(j.armature);
+            damping.resize(qvel_at + nv, 0.0);
+            armature.resize(qvel_at + nv, 0.0);
+            for (k, j) in body.joints.iter().enumerate() {
+                if j.kind == JointKind::Free {
+                    continue; // MuJoCo's free joint here has no damping / armature
                 }
+                let slot = axes.iter().filter(|(b, _)| *b < axes[k].0).count();
+                damping[qvel_at + slot] = j.damping;
+                armature[qvel_at + slot] = j.armature;
             }
             for (k, j) in body.joints.iter().enumerate() {
                 if j.stiffness != 0.0 {
@@ -644,7 +694,8 @@ impl World {
                 disp[l.qvel_at + 5] = d.z;
             } else {
                 for (k, &(axis, reference)) in l.axes.iter().enumerate() {
-                    disp[l.qvel_at + k] = (qpos[l.qpos_at + k] - reference) as Real - c[axis];
+                    disp[l.qvel_at + l.slot(k)] =
+                        (qpos[l.qpos_at + k] - reference) as Real - c[axis];
                 }
             }
         }
@@ -672,7 +723,7 @@ impl World {
                     gv[l.qvel_at + 5] = ww.z;
                 } else {
                     for k in 0..l.axes.len() {
-                        gv[l.qvel_at + k] = qvel[l.qvel_at + k] as Real;
+                        gv[l.qvel_at + l.slot(k)] = qvel[l.qvel_at + k] as Real;
                     }
                 }
             }
@@ -720,7 +771,7 @@ impl World {
             } else {
                 for (k, &(axis, reference)) in l.axes.iter().enumerate() {
                     self.qpos[l.qpos_at + k] = f64::from(c[axis]) + reference;
-                    self.qvel[l.qvel_at + k] = f64::from(gv[l.qvel_at + k]);
+                    self.qvel[l.qvel_at + k] = f64::from(gv[l.qvel_at + l.slot(k)]);
                 }
             }
         }
@@ -927,6 +978,7 @@ fn shape_of(g: &Geom) -> SharedShape {
     match g.shape {
         Shape::Capsule { a, b, r } => SharedShape::capsule(v3(a), v3(b), r as Real),
         Shape::Sphere { r, .. } => SharedShape::ball(r as Real),
+        Shape::Cylinder { r, h, .. } => SharedShape::cylinder(h as Real, r as Real),
     }
 }
 
@@ -939,20 +991,33 @@ fn add_geoms(
     bi: usize,
 ) {
     for g in &body.geoms {
-        let (builder, at) = match g.shape {
+        let (builder, at, rot) = match g.shape {
             Shape::Capsule { a, b, r } => (
                 ColliderBuilder::capsule_from_endpoints(v3(a) + offset, v3(b) + offset, r as Real),
                 Vector::ZERO,
+                Rotation::IDENTITY,
             ),
-            Shape::Sphere { c, r } => (ColliderBuilder::ball(r as Real), v3(c) + offset),
+            Shape::Sphere { c, r } => (
+                ColliderBuilder::ball(r as Real),
+                v3(c) + offset,
+                Rotation::IDENTITY,
+            ),
+            // rapier's cylinder axis is y: turn it onto z
+            Shape::Cylinder { c, r, h } => (
+                ColliderBuilder::cylinder(h as Real, r as Real),
+                v3(c) + offset,
+                Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2),
+            ),
         };
-        let groups = if g.collides {
-            InteractionGroups::new(ROBOT_GROUP, GROUND_GROUP, InteractionTestMode::And)
-        } else {
-            InteractionGroups::none()
+        let mode = InteractionTestMode::And;
+        let groups = match g.contact {
+            Contact::None => InteractionGroups::none(),
+            Contact::Ground => InteractionGroups::new(ROBOT_GROUP, GROUND_GROUP, mode),
+            Contact::Tool => InteractionGroups::new(TOOL_GROUP, OBJECT_GROUP, mode),
+            Contact::Object => InteractionGroups::new(OBJECT_GROUP, TOOL_GROUP, mode),
         };
         let c = builder
-            .translation(at)
+            .position(Pose::from_parts(at, rot))
             .density((g.density * scale) as Real)
             .friction(g.friction as Real)
             .friction_combine_rule(CoefficientCombineRule::Max)
@@ -1008,7 +1073,6 @@ fn build_joint(body: &Body, offset: Vector) -> (GenericJoint, Vec<(usize, f64)>,
     // several coordinate-aligned joints at the body origin
     let mut free_mask = 0u8;
     let mut axes = Vec::new();
-    let mut last = 0;
     for j in js {
         let k = axis_index(j.axis).expect("multi-joint bodies use coordinate axes");
         let spatial = match j.kind {
@@ -1016,8 +1080,6 @@ fn build_joint(body: &Body, offset: Vector) -> (GenericJoint, Vec<(usize, f64)>,
             JointKind::Hinge => 3 + k,
             JointKind::Free => panic!("free joint with other joints"),
         };
-        assert!(spatial >= last, "joint order must match rapier's DoF order");
-        last = spatial;
         free_mask |= 1 << spatial;
         axes.push((spatial, j.reference));
     }
