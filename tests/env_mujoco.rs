@@ -505,3 +505,25 @@ fn pusher_reset_and_contact() {
     env.step(Action::Continuous(&[0.0; 7])).unwrap();
     assert!((env.qpos()[8] - before[1]).abs() < 1e-9);
 }
+
+/// Swimmer: MuJoCo's inertia-box fluid model gives thrust to a travelling
+/// wave (without the fluid the swimmer could not move its centre of mass).
+#[test]
+fn swimmer_swims_with_a_travelling_wave() {
+    let swim = |phase: f64| {
+        let mut env = SwimmerEnv::new();
+        env.reset(Some(0)).unwrap();
+        let x0 = env.qpos()[0];
+        for t in 0..300 {
+            let w = 2.0 * std::f64::consts::PI * f64::from(t) * env.dt() / 1.0;
+            let a = [w.sin() as f32, (w + phase).sin() as f32];
+            env.step(Action::Continuous(&a)).unwrap();
+        }
+        env.qpos()[0] - x0
+    };
+    // a wave running from head to tail pushes the swimmer forward (+x);
+    // the opposite wave does far less
+    let (forward, backward) = (swim(-1.2), swim(1.2));
+    assert!(forward > 0.5, "{forward}");
+    assert!(forward > backward + 0.5, "{forward} {backward}");
+}

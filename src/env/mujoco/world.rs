@@ -15,7 +15,11 @@
 //! - the joints of one body become one rapier generic joint: a single hinge or
 //!   slide (any axis: the joint frame's X axis is turned onto the MuJoCo axis),
 //!   several joints along coordinate axes (the planar roots `rootx, rootz,
-//!   rooty` and the swimmer's `slider1, slider2, free_body_rot`), or a free joint;
+//!   rooty`, the swimmer's `slider1, slider2, free_body_rot`, Pusher's object
+//!   slides; MuJoCo's joint order is mapped onto rapier's x, y, z order), or a
+//!   free joint (MuJoCo's `qvel` angular part is in the body frame, rapier's in
+//!   the world frame: converted both ways); several hinges on one body with
+//!   non-coordinate axes (Humanoid) are not supported yet;
 //! - joint `damping` and `armature` map onto rapier's per-DoF multibody damping
 //!   (implicit, as in MuJoCo) and armature; joint `stiffness` onto rapier's
 //!   implicit per-DoF joint spring (rest position = `qpos0`, MuJoCo's default
@@ -27,9 +31,10 @@
 //!   `inertiafromgeom`), scaled to a total mass where the XML says
 //!   `settotalmass`;
 //! - contacts: robot geoms collide with a ground box only (MuJoCo's
-//!   `contype/conaffinity` in these models allow little else), with friction
+//!   `contype/conaffinity` in these models allow little else; Pusher's wrist
+//!   and object form a second class, see [`Contact`]), with friction
 //!   combined by `max` as MuJoCo does; rapier's contact model is its own (no
-//!   `solref`/`solimp`, no `margin`);
+//!   `solref`/`solimp`, no `margin`), and robot self-collisions are off;
 //! - the integrator is rapier's (semi-implicit, with its solver substeps),
 //!   stepped once per MuJoCo timestep (`frame_skip` steps per env step), where
 //!   several XMLs ask MuJoCo for RK4;
