@@ -30,7 +30,7 @@
 //! - masses come from the geom volumes times density (MuJoCo's
 //!   `inertiafromgeom`), scaled to a total mass where the XML says
 //!   `settotalmass`;
-//! - contacts: robot geoms collide with a ground box only (MuJoCo's
+//! - contacts: robot geoms collide with a ground half-space only (MuJoCo's
 //!   `contype/conaffinity` in these models allow little else; Pusher's wrist
 //!   and object form a second class, see [`Contact`]), with friction
 //!   combined by `max` as MuJoCo does; rapier's contact model is its own (no
@@ -497,8 +497,8 @@ impl World {
             .insert(RigidBodyBuilder::fixed().can_sleep(false).build());
         let ground = spec.ground_friction.map(|mu| {
             let h = phys.bodies.insert(RigidBodyBuilder::fixed().build());
-            let c = ColliderBuilder::cuboid(1.0e4, 1.0e4, 1.0)
-                .translation(Vector::new(0.0, 0.0, -1.0))
+            // MuJoCo's floor plane: a half-space z <= 0
+            let c = ColliderBuilder::new(SharedShape::halfspace(Vector::Z))
                 .friction(mu as Real)
                 .friction_combine_rule(CoefficientCombineRule::Max)
                 .collision_groups(InteractionGroups::new(
