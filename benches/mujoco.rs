@@ -7,7 +7,7 @@ use hirl::env::{make, Action, Env};
 use rand::{rngs::StdRng, SeedableRng};
 use std::hint::black_box;
 
-const IDS: [&str; 9] = [
+const IDS: [&str; 10] = [
     "InvertedPendulum-rapier",
     "InvertedDoublePendulum-rapier",
     "Reacher-rapier",
@@ -17,6 +17,7 @@ const IDS: [&str; 9] = [
     "Walker2d-rapier",
     "Ant-rapier",
     "Pusher-rapier",
+    "Humanoid-rapier",
 ];
 
 fn bench_steps(c: &mut Criterion) {

@@ -3,14 +3,14 @@
 //! terms, determinism, action handling and time limits.
 
 use hirl::env::mujoco::{
-    AntEnv, HalfCheetahEnv, HopperEnv, InvertedDoublePendulumEnv, InvertedPendulumEnv, MujocoEnv,
-    PusherEnv, ReacherEnv, SwimmerEnv, Task, Walker2dEnv,
+    AntEnv, HalfCheetahEnv, HopperEnv, HumanoidEnv, InvertedDoublePendulumEnv, InvertedPendulumEnv,
+    MujocoEnv, PusherEnv, ReacherEnv, SwimmerEnv, Task, Walker2dEnv,
 };
 use hirl::env::{ids, make, specs, Action, Env, EnvError, Space};
 use rand::{rngs::StdRng, SeedableRng};
 
 /// (id, obs dim, action dim, max steps) as in Gymnasium 1.4.0's v5 tasks.
-const TASKS: [(&str, usize, usize, usize); 9] = [
+const TASKS: [(&str, usize, usize, usize); 10] = [
     ("InvertedPendulum-rapier", 4, 1, 1000),
     ("InvertedDoublePendulum-rapier", 9, 1, 1000),
     ("Reacher-rapier", 10, 2, 50),
@@ -20,6 +20,7 @@ const TASKS: [(&str, usize, usize, usize); 9] = [
     ("Walker2d-rapier", 17, 6, 1000),
     ("Ant-rapier", 105, 8, 1000),
     ("Pusher-rapier", 23, 7, 100),
+    ("Humanoid-rapier", 348, 17, 1000),
 ];
 
 fn zeros(env: &dyn Env) -> Vec<f32> {
@@ -40,6 +41,7 @@ fn dimensions_and_spaces_match_gymnasium_v5() {
         let bound = match id {
             "InvertedPendulum-rapier" => 3.0,
             "Pusher-rapier" => 2.0,
+            "Humanoid-rapier" => 0.4,
             _ => 1.0,
         };
         assert!(
@@ -70,7 +72,7 @@ fn registry_lists_the_rapier_tasks() {
 /// and densities.
 #[test]
 fn masses_match_mujoco_compiled_models() {
-    let cases: [(f64, f64); 9] = [
+    let cases: [(f64, f64); 10] = [
         (
             InvertedPendulumEnv::new().total_mass(),
             10.471976 + 5.018592,
@@ -98,6 +100,7 @@ fn masses_match_mujoco_compiled_models() {
             0.327249 + 4.0 * (2.0 * 0.039158 + 0.067592),
         ),
         (PusherEnv::new().total_mass(), 13.673004),
+        (HumanoidEnv::new().total_mass(), 42.11603),
     ];
     for (i, (got, want)) in cases.iter().enumerate() {
         assert!(
@@ -242,6 +245,7 @@ fn reward_terms_add_up_to_the_reward() {
     check_terms::<hirl::env::mujoco::Walker2d>(0, 200);
     check_terms::<hirl::env::mujoco::Ant>(0, 200);
     check_terms::<hirl::env::mujoco::Pusher>(0, 200);
+    check_terms::<hirl::env::mujoco::Humanoid>(0, 200);
 }
 
 #[test]
@@ -468,6 +472,9 @@ fn motors_drive_their_joint_positively() {
     check::<hirl::env::mujoco::Ant>(2, 6);
     check::<hirl::env::mujoco::Pusher>(0, 0);
     check::<hirl::env::mujoco::Pusher>(6, 6);
+    check::<hirl::env::mujoco::Humanoid>(0, 7);
+    check::<hirl::env::mujoco::Humanoid>(6, 12);
+    check::<hirl::env::mujoco::Humanoid>(16, 22);
 }
 
 /// Pusher: the object starts where Gymnasium puts it, and the wrist capsules
@@ -526,4 +533,49 @@ fn swimmer_swims_with_a_travelling_wave() {
     let (forward, backward) = (swim(-1.2), swim(1.2));
     assert!(forward > 0.5, "{forward}");
     assert!(forward > backward + 0.5, "{forward} {backward}");
+}
+
+/// Humanoid: MuJoCo's `cinert` of the torso at `qpos0` (from MuJoCo 3's
+/// `mj_forward` on Gymnasium's humanoid.xml), the 348-long observation, and a
+/// fall under zero action.
+#[test]
+fn humanoid_com_inertia_and_fall() {
+    let mut env = HumanoidEnv::new();
+    env.reset(Some(0)).unwrap();
+    let mut state = vec![0.0; 24 + 23];
+    state[2] = 1.4;
+    state[3] = 1.0;
+    let obs = env.set_state(&state).unwrap();
+    let mujoco = [
+        2.30293663,
+        2.28652457,
+        0.04393848,
+        0.0,
+        0.07270624,
+        0.0,
+        -0.15584402,
+        0.0,
+        4.35557169,
+        8.90746237,
+    ];
+    let ours = &obs[45..55];
+    for (k, (a, b)) in ours.iter().zip(mujoco).enumerate() {
+        assert!(
+            (f64::from(*a) - b).abs() < 0.02 * b.abs().max(1.0),
+            "cinert[{k}] {a} vs {b}"
+        );
+    }
+    env.reset(Some(0)).unwrap();
+    let a = [0.0f32; 17];
+    let mut t = 0;
+    loop {
+        t += 1;
+        let s = env.step(Action::Continuous(&a)).unwrap();
+        assert!(s.obs.iter().all(|x| x.is_finite()));
+        if s.terminated {
+            break;
+        }
+        assert!(t < 1000, "humanoid did not fall");
+    }
+    assert!(env.qpos()[2] <= 1.0);
 }

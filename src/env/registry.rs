@@ -10,7 +10,7 @@ use super::{Env, EnvError, Space, TimeLimit};
 // MuJoCo-style tasks on rapier3d (src/env/mujoco)
 use super::mujoco;
 
-const IDS: [&str; 14] = [
+const IDS: [&str; 15] = [
     "CartPole-v1",
     "Acrobot-v1",
     "MountainCar-v0",
@@ -26,6 +26,7 @@ const IDS: [&str; 14] = [
     mujoco::IDS[6],
     mujoco::IDS[7],
     mujoco::IDS[8],
+    mujoco::IDS[9],
 ];
 
 /// What `hirl list` shows about a registered environment.

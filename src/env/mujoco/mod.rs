@@ -15,9 +15,9 @@
 //! limit as in Gymnasium), `Swimmer-rapier` (8/2), `Hopper-rapier` (11/3),
 //! `HalfCheetah-rapier` (17/6), `Walker2d-rapier` (17/6), `Ant-rapier`
 //! (105/8: v5's default includes the clipped `cfrc_ext` of bodies 1..14),
-//! `Pusher-rapier` (23/7, 100-step limit). Humanoid and HumanoidStandup are
-//! not built yet (their bodies carry two or three hinges about non-coordinate
-//! axes, which this layer does not map onto rapier joints).
+//! `Pusher-rapier` (23/7, 100-step limit), `Humanoid-rapier` (348/17, v5's
+//! default observation with `cinert`, `cvel`, `qfrc_actuator`, `cfrc_ext`).
+//! HumanoidStandup is not built yet.
 //!
 //! Common semantics (Gymnasium `MujocoEnv`): actions must have the action
 //! space's length and no NaN (else [`EnvError`]); the physics uses them clipped
@@ -33,6 +33,7 @@ pub mod world;
 mod ant;
 mod half_cheetah;
 mod hopper;
+mod humanoid;
 mod inverted_double_pendulum;
 mod inverted_pendulum;
 mod pusher;
@@ -43,6 +44,7 @@ mod walker2d;
 pub use ant::Ant;
 pub use half_cheetah::HalfCheetah;
 pub use hopper::Hopper;
+pub use humanoid::Humanoid;
 pub use inverted_double_pendulum::InvertedDoublePendulum;
 pub use inverted_pendulum::InvertedPendulum;
 pub use pusher::Pusher;
@@ -72,9 +74,11 @@ pub type Walker2dEnv = MujocoEnv<Walker2d>;
 pub type AntEnv = MujocoEnv<Ant>;
 /// `Pusher-rapier`.
 pub type PusherEnv = MujocoEnv<Pusher>;
+/// `Humanoid-rapier`.
+pub type HumanoidEnv = MujocoEnv<Humanoid>;
 
 /// The ids of this module, in registry order.
-pub const IDS: [&str; 9] = [
+pub const IDS: [&str; 10] = [
     InvertedPendulum::ID,
     InvertedDoublePendulum::ID,
     Reacher::ID,
@@ -84,6 +88,7 @@ pub const IDS: [&str; 9] = [
     Walker2d::ID,
     Ant::ID,
     Pusher::ID,
+    Humanoid::ID,
 ];
 
 /// `(max_episode_steps, reward_threshold)` of a registered id. Gymnasium's
@@ -96,7 +101,9 @@ pub(crate) fn limits(id: &str) -> Option<(usize, Option<f64>)> {
         InvertedDoublePendulum::ID => (1000, Some(9100.0)),
         Reacher::ID => (50, None),
         Pusher::ID => (100, None),
-        Swimmer::ID | Hopper::ID | HalfCheetah::ID | Walker2d::ID | Ant::ID => (1000, None),
+        Swimmer::ID | Hopper::ID | HalfCheetah::ID | Walker2d::ID | Ant::ID | Humanoid::ID => {
+            (1000, None)
+        }
         _ => return None,
     })
 }
@@ -113,6 +120,7 @@ pub(crate) fn make_unlimited(id: &str) -> Option<Box<dyn Env>> {
         Walker2d::ID => Box::new(Walker2dEnv::new()),
         Ant::ID => Box::new(AntEnv::new()),
         Pusher::ID => Box::new(PusherEnv::new()),
+        Humanoid::ID => Box::new(HumanoidEnv::new()),
         _ => return None,
     })
 }
@@ -134,6 +142,7 @@ pub(crate) fn make(id: &str) -> Option<Result<Box<dyn Env>, EnvError>> {
         Walker2d::ID => limited::<Walker2d>(max),
         Ant::ID => limited::<Ant>(max),
         Pusher::ID => limited::<Pusher>(max),
+        Humanoid::ID => limited::<Humanoid>(max),
         _ => return None,
     })
 }

@@ -18,8 +18,10 @@
 //!   rooty`, the swimmer's `slider1, slider2, free_body_rot`, Pusher's object
 //!   slides; MuJoCo's joint order is mapped onto rapier's x, y, z order), or a
 //!   free joint (MuJoCo's `qvel` angular part is in the body frame, rapier's in
-//!   the world frame: converted both ways); several hinges on one body with
-//!   non-coordinate axes (Humanoid) are not supported yet;
+//!   the world frame: converted both ways); a body with several hinges
+//!   (Humanoid) becomes a chain of one-hinge links at the body frame, the
+//!   intermediate ones with a tiny mass (1e-6 kg), as MuJoCo composes a
+//!   body's joints in order;
 //! - joint `damping` and `armature` map onto rapier's per-DoF multibody damping
 //!   (implicit, as in MuJoCo) and armature; joint `stiffness` onto rapier's
 //!   implicit per-DoF joint spring (rest position = `qpos0`, MuJoCo's default
@@ -394,6 +396,8 @@ struct LinkMap {
     free: bool,
     /// Joint frame rotation in the parent link (to turn DoF axes into world).
     frame1_rot: Rotation,
+    /// An intermediate link of a multi-hinge body (no geoms, tiny mass).
+    virtual_link: bool,
 }
 
 /// A built model: the rapier world plus the MuJoCo state layout.
@@ -411,6 +415,8 @@ pub struct World {
     ctrl: Vec<f64>,
     /// Equivalent inertia boxes per link (fluid model).
     fluid_boxes: Vec<[f64; 3]>,
+    /// Mass properties of each MuJoCo body's own geoms, in its link's frame.
+    body_mprops: Vec<MassProperties>,
 }
 
 impl LinkMap {
@@ -518,6 +524,7 @@ impl World {
         let mut damping = Vec::new();
         let mut armature = Vec::new();
         let mut springs: Vec<(usize, usize, f64)> = Vec::new(); // (link, axis, k)
+        let mut body_mprops = vec![MassProperties::default(); spec.bodies.len()];
 
         for (bi, body) in spec.bodies.iter().enumerate() {
             let (parent_link, parent_off) = match body.parent {
@@ -529,7 +536,8 @@ impl World {
                 // welded onto the parent link (or the world)
                 body_link.push((parent_link, offset));
                 if let Some(l) = parent_link {
-                    add_geoms(&mut phys, link_handles[l], body, offset, scale, bi);
+                    body_mprops[bi] =
+                        add_geoms(&mut phys, link_handles[l], body, offset, scale, bi);
                 }
                 continue;
             }
@@ -537,51 +545,80 @@ impl World {
                 None => offset,
                 Some(l) => phys.bodies[link_handles[l]].position().translation + offset,
             };
-            let h = phys.bodies.insert(
-                RigidBodyBuilder::dynamic()
+            // one rapier joint for the body, or a chain of one-hinge links when
+            // the body carries several hinges (Humanoid): MuJoCo composes a
+            // body's joints in order, as a chain does; the links before the
+            // last have only a tiny mass and sit at the body's frame
+            let segments: Vec<Vec<Joint>> = if needs_chain(&body.joints) {
+                body.joints.iter().map(|j| vec![*j]).collect()
+            } else {
+                vec![body.joints.clone()]
+            };
+            let nseg = segments.len();
+            let mut parent_seg = parent_link;
+            for (si, seg_joints) in segments.into_iter().enumerate() {
+                let last = si + 1 == nseg;
+                let mut rb = RigidBodyBuilder::dynamic()
                     .translation(world_pos)
-                    .can_sleep(false)
-                    .build(),
-            );
-            add_geoms(&mut phys, h, body, Vector::ZERO, scale, bi);
-
-            // the generic joint
-            let (joint, axes, free, frame1_rot) = build_joint(body, offset);
-            let parent_handle = parent_link.map_or(anchor, |l| link_handles[l]);
-            phys.multibody_joints
-                .insert(parent_handle, h, joint, true)
-                .expect("multibody joint insertion");
-            let nq: usize = body.joints.iter().map(Joint::nq).sum();
-            let nv: usize = body.joints.iter().map(Joint::nv).sum();
-            damping.resize(qvel_at + nv, 0.0);
-            armature.resize(qvel_at + nv, 0.0);
-            for (k, j) in body.joints.iter().enumerate() {
-                if j.kind == JointKind::Free {
-                    continue; // MuJoCo's free joint here has no damping / armature
+                    .can_sleep(false);
+                if !last {
+                    rb = rb.additional_mass_properties(MassProperties::new(
+                        Vector::ZERO,
+                        VIRTUAL_MASS,
+                        Vector::splat(VIRTUAL_INERTIA),
+                    ));
                 }
-                let slot = axes.iter().filter(|(b, _)| *b < axes[k].0).count();
-                damping[qvel_at + slot] = j.damping;
-                armature[qvel_at + slot] = j.armature;
-            }
-            for (k, j) in body.joints.iter().enumerate() {
-                if j.stiffness != 0.0 {
-                    springs.push((links.len(), axes[k].0, j.stiffness));
+                let h = phys.bodies.insert(rb.build());
+                if last {
+                    body_mprops[bi] = add_geoms(&mut phys, h, body, Vector::ZERO, scale, bi);
                 }
+                let seg = Body {
+                    name: body.name,
+                    parent: body.parent,
+                    pos: body.pos,
+                    joints: seg_joints,
+                    geoms: Vec::new(),
+                };
+                let seg_offset = if si == 0 { offset } else { Vector::ZERO };
+                let (joint, axes, free, frame1_rot) = build_joint(&seg, seg_offset);
+                let parent_handle = parent_seg.map_or(anchor, |l| link_handles[l]);
+                phys.multibody_joints
+                    .insert(parent_handle, h, joint, true)
+                    .expect("multibody joint insertion");
+                let nq: usize = seg.joints.iter().map(Joint::nq).sum();
+                let nv: usize = seg.joints.iter().map(Joint::nv).sum();
+                damping.resize(qvel_at + nv, 0.0);
+                armature.resize(qvel_at + nv, 0.0);
+                for (k, j) in seg.joints.iter().enumerate() {
+                    if j.kind == JointKind::Free {
+                        continue; // MuJoCo's free joint here has no damping / armature
+                    }
+                    let slot = axes.iter().filter(|(b, _)| *b < axes[k].0).count();
+                    damping[qvel_at + slot] = j.damping;
+                    armature[qvel_at + slot] = j.armature;
+                }
+                for (k, j) in seg.joints.iter().enumerate() {
+                    if j.stiffness != 0.0 {
+                        springs.push((links.len(), axes[k].0, j.stiffness));
+                    }
+                }
+                links.push(LinkMap {
+                    handle: h,
+                    link_id: 0,
+                    parent: parent_seg,
+                    qpos_at,
+                    qvel_at,
+                    axes,
+                    free,
+                    frame1_rot,
+                    virtual_link: !last,
+                });
+                link_handles.push(h);
+                parent_seg = Some(links.len() - 1);
+                qpos_at += nq;
+                qvel_at += nv;
             }
-            links.push(LinkMap {
-                handle: h,
-                link_id: 0,
-                parent: parent_link,
-                qpos_at,
-                qvel_at,
-                axes,
-                free,
-                frame1_rot,
-            });
-            link_handles.push(h);
-            body_link.push((Some(links.len() - 1), Vector::ZERO));
-            qpos_at += nq;
-            qvel_at += nv;
+            body_link.push((parent_seg, Vector::ZERO));
         }
 
         let mb = phys
@@ -644,6 +681,7 @@ impl World {
             qvel: vec![0.0; nv],
             ctrl: vec![0.0; nu],
             fluid_boxes,
+            body_mprops,
             spec,
         };
         let q0 = w.spec.qpos0();
@@ -897,11 +935,54 @@ impl World {
         [f64::from(w.x), f64::from(w.y), f64::from(w.z)]
     }
 
+    /// MuJoCo's `cinert` of a body: its inertia about the point `c` (MuJoCo
+    /// uses the root subtree's centre of mass) in world axes, as `[xx, yy, zz,
+    /// xy, xz, yz, m dx, m dy, m dz, m]` with `d` = body centre of mass - `c`.
+    pub fn body_cinert(&self, body: usize, c: Vector) -> [f64; 10] {
+        let mp = &self.body_mprops[body];
+        let Some(l) = self.body_link[body].0 else {
+            return [0.0; 10];
+        };
+        let pose = self.phys.bodies[self.links[l].handle].position();
+        let m = f64::from(mp.mass());
+        let com = pose.transform_point(mp.local_com);
+        let rot = Matrix::from_quat(pose.rotation * mp.principal_inertia_local_frame);
+        let pi = mp.principal_inertia();
+        let inertia = rot * Matrix::from_diagonal(pi) * rot.transpose();
+        let d = com - c;
+        let (dx, dy, dz) = (f64::from(d.x), f64::from(d.y), f64::from(d.z));
+        let e = |i: usize, j: usize| f64::from(inertia.col(j)[i]);
+        [
+            e(0, 0) + m * (dy * dy + dz * dz),
+            e(1, 1) + m * (dx * dx + dz * dz),
+            e(2, 2) + m * (dx * dx + dy * dy),
+            e(0, 1) - m * dx * dy,
+            e(0, 2) - m * dx * dz,
+            e(1, 2) - m * dy * dz,
+            m * dx,
+            m * dy,
+            m * dz,
+            m,
+        ]
+    }
+
+    /// MuJoCo's `cvel` of a body: `[angular, linear]` velocity in world axes,
+    /// the linear part of the body-fixed point at `c`.
+    pub fn body_cvel(&self, body: usize, c: Vector) -> [f64; 6] {
+        let Some(l) = self.body_link[body].0 else {
+            return [0.0; 6];
+        };
+        let rb = &self.phys.bodies[self.links[l].handle];
+        let w = rb.angvel();
+        let v = rb.linvel() + w.cross(c - rb.center_of_mass());
+        [w.x, w.y, w.z, v.x, v.y, v.z].map(f64::from)
+    }
+
     /// Centre of mass of the whole robot.
     pub fn robot_com(&self) -> Vector {
         let mut m = 0.0;
         let mut c = Vector::ZERO;
-        for l in &self.links {
+        for l in self.links.iter().filter(|l| !l.virtual_link) {
             let rb = &self.phys.bodies[l.handle];
             m += rb.mass();
             c += rb.center_of_mass() * rb.mass();
@@ -917,6 +998,7 @@ impl World {
     pub fn total_mass(&self) -> f64 {
         self.links
             .iter()
+            .filter(|l| !l.virtual_link)
             .map(|l| f64::from(self.phys.bodies[l.handle].mass()))
             .sum()
     }
@@ -994,7 +1076,8 @@ fn add_geoms(
     offset: Vector,
     scale: f64,
     bi: usize,
-) {
+) -> MassProperties {
+    let mut total = MassProperties::default();
     for g in &body.geoms {
         let (builder, at, rot) = match g.shape {
             Shape::Capsule { a, b, r } => (
@@ -1029,8 +1112,32 @@ fn add_geoms(
             .collision_groups(groups)
             .user_data(bi as u128)
             .build();
+        total += c.mass_properties().transform_by(&Pose::from_parts(at, rot));
         phys.colliders.insert_with_parent(c, h, &mut phys.bodies);
     }
+    total
+}
+
+/// Tiny mass and inertia of the intermediate links of a multi-hinge body
+/// (the DoFs keep their armature, so the mass matrix stays well posed).
+const VIRTUAL_MASS: Real = 1e-6;
+const VIRTUAL_INERTIA: Real = 1e-9;
+
+/// Whether a body's joints need a chain of one-joint links: rapier's generic
+/// joint takes several coordinate-aligned translations plus at most one
+/// rotation at the body origin (the planar roots); anything else with more
+/// than one joint is chained.
+fn needs_chain(js: &[Joint]) -> bool {
+    if js.len() < 2 {
+        return false;
+    }
+    let hinges = js.iter().filter(|j| j.kind == JointKind::Hinge).count();
+    let aligned = js.iter().all(|j| {
+        j.kind != JointKind::Free
+            && axis_index(j.axis).is_some()
+            && (j.kind == JointKind::Slide || j.pos == [0.0; 3])
+    });
+    hinges > 1 || !aligned
 }
 
 /// Builds the rapier generic joint of one body; returns it with, for each
