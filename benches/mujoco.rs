@@ -7,7 +7,7 @@ use hirl::env::{make, Action, Env};
 use rand::{rngs::StdRng, SeedableRng};
 use std::hint::black_box;
 
-const IDS: [&str; 10] = [
+const IDS: [&str; 11] = [
     "InvertedPendulum-rapier",
     "InvertedDoublePendulum-rapier",
     "Reacher-rapier",
@@ -18,6 +18,7 @@ const IDS: [&str; 10] = [
     "Ant-rapier",
     "Pusher-rapier",
     "Humanoid-rapier",
+    "HumanoidStandup-rapier",
 ];
 
 fn bench_steps(c: &mut Criterion) {

@@ -3,14 +3,14 @@
 //! terms, determinism, action handling and time limits.
 
 use hirl::env::mujoco::{
-    AntEnv, HalfCheetahEnv, HopperEnv, HumanoidEnv, InvertedDoublePendulumEnv, InvertedPendulumEnv,
-    MujocoEnv, PusherEnv, ReacherEnv, SwimmerEnv, Task, Walker2dEnv,
+    AntEnv, HalfCheetahEnv, HopperEnv, HumanoidEnv, HumanoidStandupEnv, InvertedDoublePendulumEnv,
+    InvertedPendulumEnv, MujocoEnv, PusherEnv, ReacherEnv, SwimmerEnv, Task, Walker2dEnv,
 };
 use hirl::env::{ids, make, specs, Action, Env, EnvError, Space};
 use rand::{rngs::StdRng, SeedableRng};
 
 /// (id, obs dim, action dim, max steps) as in Gymnasium 1.4.0's v5 tasks.
-const TASKS: [(&str, usize, usize, usize); 10] = [
+const TASKS: [(&str, usize, usize, usize); 11] = [
     ("InvertedPendulum-rapier", 4, 1, 1000),
     ("InvertedDoublePendulum-rapier", 9, 1, 1000),
     ("Reacher-rapier", 10, 2, 50),
@@ -21,6 +21,7 @@ const TASKS: [(&str, usize, usize, usize); 10] = [
     ("Ant-rapier", 105, 8, 1000),
     ("Pusher-rapier", 23, 7, 100),
     ("Humanoid-rapier", 348, 17, 1000),
+    ("HumanoidStandup-rapier", 348, 17, 1000),
 ];
 
 fn zeros(env: &dyn Env) -> Vec<f32> {
@@ -41,7 +42,7 @@ fn dimensions_and_spaces_match_gymnasium_v5() {
         let bound = match id {
             "InvertedPendulum-rapier" => 3.0,
             "Pusher-rapier" => 2.0,
-            "Humanoid-rapier" => 0.4,
+            "Humanoid-rapier" | "HumanoidStandup-rapier" => 0.4,
             _ => 1.0,
         };
         assert!(
@@ -72,7 +73,7 @@ fn registry_lists_the_rapier_tasks() {
 /// and densities.
 #[test]
 fn masses_match_mujoco_compiled_models() {
-    let cases: [(f64, f64); 10] = [
+    let cases: [(f64, f64); 11] = [
         (
             InvertedPendulumEnv::new().total_mass(),
             10.471976 + 5.018592,
@@ -101,6 +102,7 @@ fn masses_match_mujoco_compiled_models() {
         ),
         (PusherEnv::new().total_mass(), 13.673004),
         (HumanoidEnv::new().total_mass(), 42.11603),
+        (HumanoidStandupEnv::new().total_mass(), 42.11603),
     ];
     for (i, (got, want)) in cases.iter().enumerate() {
         assert!(
@@ -246,6 +248,7 @@ fn reward_terms_add_up_to_the_reward() {
     check_terms::<hirl::env::mujoco::Ant>(0, 200);
     check_terms::<hirl::env::mujoco::Pusher>(0, 200);
     check_terms::<hirl::env::mujoco::Humanoid>(0, 200);
+    check_terms::<hirl::env::mujoco::HumanoidStandup>(0, 200);
 }
 
 #[test]
@@ -578,4 +581,22 @@ fn humanoid_com_inertia_and_fall() {
         assert!(t < 1000, "humanoid did not fall");
     }
     assert!(env.qpos()[2] <= 1.0);
+}
+
+/// HumanoidStandup: lying on the floor, zero action keeps it down (never
+/// terminated), and the reward is the height over the MuJoCo timestep plus 1.
+#[test]
+fn humanoid_standup_lies_and_is_rewarded_for_height() {
+    let mut env = HumanoidStandupEnv::new();
+    env.reset(Some(0)).unwrap();
+    let a = [0.0f32; 17];
+    for _ in 0..200 {
+        let s = env.step(Action::Continuous(&a)).unwrap();
+        assert!(!s.terminated);
+        assert!(s.obs.iter().all(|x| x.is_finite()));
+    }
+    let z = env.qpos()[2];
+    assert!(z > 0.0 && z < 0.4, "torso z {z}");
+    let t = env.reward_terms();
+    assert!((t.forward - z / 0.003).abs() < 1e-9 && t.survive == 1.0);
 }

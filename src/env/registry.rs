@@ -10,7 +10,7 @@ use super::{Env, EnvError, Space, TimeLimit};
 // MuJoCo-style tasks on rapier3d (src/env/mujoco)
 use super::mujoco;
 
-const IDS: [&str; 15] = [
+const IDS: [&str; 16] = [
     "CartPole-v1",
     "Acrobot-v1",
     "MountainCar-v0",
@@ -27,6 +27,7 @@ const IDS: [&str; 15] = [
     mujoco::IDS[7],
     mujoco::IDS[8],
     mujoco::IDS[9],
+    mujoco::IDS[10],
 ];
 
 /// What `hirl list` shows about a registered environment.

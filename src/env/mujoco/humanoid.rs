@@ -71,8 +71,11 @@ fn ball(c: [f64; 3], r: f64) -> Geom {
     Geom::sphere(c, r, DENSITY, FRICTION)
 }
 
-/// The `humanoid.xml` body tree (MuJoCo's body order 1..14).
-pub(crate) fn bodies(torso_z: f64) -> Vec<Body> {
+/// The `humanoid.xml` body tree (MuJoCo's body order 1..14); `standup`
+/// gives `humanoidstandup.xml`'s, the same model laid along +x with the
+/// torso at z = 0.105 (joint axes unchanged, `left_hip_y` range -120..20).
+pub(crate) fn bodies(standup: bool) -> Vec<Body> {
+    let lying = |stand: [f64; 3], lie: [f64; 3]| if standup { lie } else { stand };
     let b = |name, parent: usize, pos, joints, geoms| Body {
         name,
         parent: Some(parent),
@@ -91,20 +94,28 @@ pub(crate) fn bodies(torso_z: f64) -> Vec<Body> {
                     "left_thigh"
                 },
                 2,
-                [0.0, 0.1 * side, -0.04],
+                lying([0.0, 0.1 * side, -0.04], [0.0, 0.1 * side, 0.0]),
                 vec![
                     hinge([s, 0.0, 0.0], [0.0; 3], (-25.0, 5.0), 5.0, 0.01, 10.0),
                     hinge([0.0, 0.0, s], [0.0; 3], (-60.0, 35.0), 5.0, 0.01, 10.0),
                     hinge(
                         [0.0, 1.0, 0.0],
                         [0.0; 3],
-                        (-110.0, 20.0),
+                        if standup && side > 0.0 {
+                            (-120.0, 20.0)
+                        } else {
+                            (-110.0, 20.0)
+                        },
                         5.0,
                         if side < 0.0 { 0.008 } else { 0.01 },
                         20.0,
                     ),
                 ],
-                vec![cap([0.0; 3], [0.0, -0.01 * side, -0.34], 0.06)],
+                vec![cap(
+                    [0.0; 3],
+                    lying([0.0, -0.01 * side, -0.34], [0.34, -0.01 * side, 0.0]),
+                    0.06,
+                )],
             ),
             b(
                 if side < 0.0 {
@@ -113,7 +124,7 @@ pub(crate) fn bodies(torso_z: f64) -> Vec<Body> {
                     "left_shin"
                 },
                 thigh,
-                [0.0, -0.01 * side, -0.403],
+                lying([0.0, -0.01 * side, -0.403], [0.403, -0.01 * side, 0.0]),
                 vec![hinge(
                     [0.0, -1.0, 0.0],
                     [0.0, 0.0, 0.02],
@@ -122,7 +133,11 @@ pub(crate) fn bodies(torso_z: f64) -> Vec<Body> {
                     0.006,
                     if side < 0.0 { 0.0 } else { 1.0 },
                 )],
-                vec![cap([0.0; 3], [0.0, 0.0, -0.3], 0.049)],
+                vec![cap(
+                    [0.0; 3],
+                    lying([0.0, 0.0, -0.3], [0.3, 0.0, 0.0]),
+                    0.049,
+                )],
             ),
             b(
                 if side < 0.0 {
@@ -131,7 +146,7 @@ pub(crate) fn bodies(torso_z: f64) -> Vec<Body> {
                     "left_foot"
                 },
                 thigh + 1,
-                [0.0, 0.0, -0.45],
+                lying([0.0, 0.0, -0.45], [0.35, 0.0, -0.1]),
                 vec![],
                 vec![ball([0.0, 0.0, 0.1], 0.075)],
             ),
@@ -188,18 +203,22 @@ pub(crate) fn bodies(torso_z: f64) -> Vec<Body> {
         Body {
             name: "torso",
             parent: None,
-            pos: [0.0, 0.0, torso_z],
+            pos: lying([0.0, 0.0, 1.4], [0.0, 0.0, 0.105]),
             joints: vec![Joint::free()],
             geoms: vec![
                 cap([0.0, -0.07, 0.0], [0.0, 0.07, 0.0], 0.07),
-                ball([0.0, 0.0, 0.19], 0.09),
-                cap([-0.01, -0.06, -0.12], [-0.01, 0.06, -0.12], 0.06),
+                ball(lying([0.0, 0.0, 0.19], [-0.15, 0.0, 0.0]), 0.09),
+                cap(
+                    lying([-0.01, -0.06, -0.12], [0.11, -0.06, 0.0]),
+                    lying([-0.01, 0.06, -0.12], [0.11, 0.06, 0.0]),
+                    0.06,
+                ),
             ],
         },
         b(
             "lwaist",
             0,
-            [-0.01, 0.0, -0.26],
+            lying([-0.01, 0.0, -0.26], [0.21, 0.0, 0.0]),
             vec![
                 hinge(
                     [0.0, 0.0, 1.0],
@@ -223,7 +242,7 @@ pub(crate) fn bodies(torso_z: f64) -> Vec<Body> {
         b(
             "pelvis",
             1,
-            [0.0, 0.0, -0.165],
+            lying([0.0, 0.0, -0.165], [0.165, 0.0, 0.0]),
             vec![hinge(
                 [1.0, 0.0, 0.0],
                 [0.0, 0.0, 0.1],
@@ -268,12 +287,12 @@ pub(crate) const MOTORS: [(usize, f64); 17] = [
     (22, 25.0),
 ];
 
-pub(crate) fn model(torso_z: f64) -> ModelSpec {
+pub(crate) fn model(standup: bool) -> ModelSpec {
     ModelSpec {
         timestep: TIMESTEP,
         frame_skip: FRAME_SKIP,
         gravity: [0.0, 0.0, -9.81],
-        bodies: bodies(torso_z),
+        bodies: bodies(standup),
         motors: MOTORS
             .iter()
             .map(|&(dof, gear)| Motor {
@@ -338,7 +357,7 @@ impl Task for Humanoid {
     const OBS_DIM: usize = 348;
 
     fn model() -> ModelSpec {
-        model(1.4)
+        model(false)
     }
 
     fn reset_noise(&mut self, rng: &mut Pcg64, qpos: &mut [f64], qvel: &mut [f64]) {
@@ -373,5 +392,52 @@ impl Task for Humanoid {
             ..RewardTerms::default()
         };
         (terms, !healthy)
+    }
+}
+
+/// `HumanoidStandup-rapier`: Gymnasium 1.4.0 `humanoidstandup_v5.py` with
+/// `assets/humanoidstandup.xml` (the humanoid above, lying along +x).
+///
+/// Observation as `Humanoid-rapier` (348). Reward `qpos[2] / timestep - 0.1 *
+/// sum(ctrl^2) - min(0.5e-6 * sum(cfrc_ext^2), 10) + 1` (Gymnasium divides the
+/// torso height by the MuJoCo timestep 0.003, not by `dt`); never terminated.
+/// Reset noise uniform +-0.01. Differs as `Humanoid-rapier`.
+#[derive(Debug, Clone, Default)]
+pub struct HumanoidStandup {
+    forces: [[f64; 6]; NBODY],
+}
+
+/// `uph_cost_weight=1`, `ctrl_cost_weight=0.1`, `impact_cost_weight=0.5e-6`,
+/// `impact_cost_range=(-inf, 10)`.
+pub const STANDUP_IMPACT_WEIGHT: f64 = 0.5e-6;
+
+impl Task for HumanoidStandup {
+    const ID: &'static str = "HumanoidStandup-rapier";
+    const OBS_DIM: usize = 348;
+
+    fn model() -> ModelSpec {
+        model(true)
+    }
+
+    fn reset_noise(&mut self, rng: &mut Pcg64, qpos: &mut [f64], qvel: &mut [f64]) {
+        Humanoid::default().reset_noise(rng, qpos, qvel);
+        self.forces = [[0.0; 6]; NBODY];
+    }
+
+    fn write_obs(&self, world: &World, obs: &mut [f32]) {
+        write_humanoid_obs(world, &self.forces, obs);
+    }
+
+    fn evaluate(&mut self, world: &World, _before: &[f64], action: &[f32]) -> (RewardTerms, bool) {
+        world.contact_wrenches(&mut self.forces);
+        let impact: f64 = self.forces.iter().flatten().map(|x| x * x).sum();
+        let terms = RewardTerms {
+            forward: world.qpos()[2] / TIMESTEP,
+            survive: 1.0,
+            ctrl: -CTRL_COST_WEIGHT * sum_sq(action),
+            contact: -(STANDUP_IMPACT_WEIGHT * impact).min(CONTACT_COST_MAX),
+            ..RewardTerms::default()
+        };
+        (terms, false)
     }
 }

@@ -16,8 +16,8 @@
 //! `HalfCheetah-rapier` (17/6), `Walker2d-rapier` (17/6), `Ant-rapier`
 //! (105/8: v5's default includes the clipped `cfrc_ext` of bodies 1..14),
 //! `Pusher-rapier` (23/7, 100-step limit), `Humanoid-rapier` (348/17, v5's
-//! default observation with `cinert`, `cvel`, `qfrc_actuator`, `cfrc_ext`).
-//! HumanoidStandup is not built yet.
+//! default observation with `cinert`, `cvel`, `qfrc_actuator`, `cfrc_ext`),
+//! `HumanoidStandup-rapier` (348/17).
 //!
 //! Common semantics (Gymnasium `MujocoEnv`): actions must have the action
 //! space's length and no NaN (else [`EnvError`]); the physics uses them clipped
@@ -44,7 +44,7 @@ mod walker2d;
 pub use ant::Ant;
 pub use half_cheetah::HalfCheetah;
 pub use hopper::Hopper;
-pub use humanoid::Humanoid;
+pub use humanoid::{Humanoid, HumanoidStandup};
 pub use inverted_double_pendulum::InvertedDoublePendulum;
 pub use inverted_pendulum::InvertedPendulum;
 pub use pusher::Pusher;
@@ -76,9 +76,11 @@ pub type AntEnv = MujocoEnv<Ant>;
 pub type PusherEnv = MujocoEnv<Pusher>;
 /// `Humanoid-rapier`.
 pub type HumanoidEnv = MujocoEnv<Humanoid>;
+/// `HumanoidStandup-rapier`.
+pub type HumanoidStandupEnv = MujocoEnv<HumanoidStandup>;
 
 /// The ids of this module, in registry order.
-pub const IDS: [&str; 10] = [
+pub const IDS: [&str; 11] = [
     InvertedPendulum::ID,
     InvertedDoublePendulum::ID,
     Reacher::ID,
@@ -89,6 +91,7 @@ pub const IDS: [&str; 10] = [
     Ant::ID,
     Pusher::ID,
     Humanoid::ID,
+    HumanoidStandup::ID,
 ];
 
 /// `(max_episode_steps, reward_threshold)` of a registered id. Gymnasium's
@@ -101,9 +104,13 @@ pub(crate) fn limits(id: &str) -> Option<(usize, Option<f64>)> {
         InvertedDoublePendulum::ID => (1000, Some(9100.0)),
         Reacher::ID => (50, None),
         Pusher::ID => (100, None),
-        Swimmer::ID | Hopper::ID | HalfCheetah::ID | Walker2d::ID | Ant::ID | Humanoid::ID => {
-            (1000, None)
-        }
+        Swimmer::ID
+        | Hopper::ID
+        | HalfCheetah::ID
+        | Walker2d::ID
+        | Ant::ID
+        | Humanoid::ID
+        | HumanoidStandup::ID => (1000, None),
         _ => return None,
     })
 }
@@ -121,6 +128,7 @@ pub(crate) fn make_unlimited(id: &str) -> Option<Box<dyn Env>> {
         Ant::ID => Box::new(AntEnv::new()),
         Pusher::ID => Box::new(PusherEnv::new()),
         Humanoid::ID => Box::new(HumanoidEnv::new()),
+        HumanoidStandup::ID => Box::new(HumanoidStandupEnv::new()),
         _ => return None,
     })
 }
@@ -143,6 +151,7 @@ pub(crate) fn make(id: &str) -> Option<Result<Box<dyn Env>, EnvError>> {
         Ant::ID => limited::<Ant>(max),
         Pusher::ID => limited::<Pusher>(max),
         Humanoid::ID => limited::<Humanoid>(max),
+        HumanoidStandup::ID => limited::<HumanoidStandup>(max),
         _ => return None,
     })
 }
