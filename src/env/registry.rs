@@ -8,8 +8,10 @@ use super::classic::{
     AcrobotEnv, CartPoleEnv, MountainCarContinuousEnv, MountainCarEnv, PendulumEnv,
 };
 use super::{Env, EnvError, Space, TimeLimit};
+// MuJoCo-style tasks on rapier3d (src/env/mujoco)
+use super::mujoco;
 
-const IDS: [&str; 8] = [
+const IDS: [&str; 19] = [
     "CartPole-v1",
     "Acrobot-v1",
     "MountainCar-v0",
@@ -20,6 +22,18 @@ const IDS: [&str; 8] = [
     "LunarLander-v3",
     "LunarLanderContinuous-v3",
     "BipedalWalker-v3",
+    // MuJoCo-style tasks on rapier3d (src/env/mujoco)
+    mujoco::IDS[0],
+    mujoco::IDS[1],
+    mujoco::IDS[2],
+    mujoco::IDS[3],
+    mujoco::IDS[4],
+    mujoco::IDS[5],
+    mujoco::IDS[6],
+    mujoco::IDS[7],
+    mujoco::IDS[8],
+    mujoco::IDS[9],
+    mujoco::IDS[10],
 ];
 
 /// What `hirl list` shows about a registered environment.
@@ -75,6 +89,8 @@ fn limits(id: &str) -> Option<(usize, Option<f64>)> {
         "Pendulum-v1" => (200, None),
         "LunarLander-v3" | "LunarLanderContinuous-v3" => (1000, Some(200.0)),
         "BipedalWalker-v3" => (1600, Some(300.0)),
+        // MuJoCo-style tasks on rapier3d (src/env/mujoco)
+        _ if mujoco::limits(id).is_some() => return mujoco::limits(id),
         _ => return None,
     })
 }
@@ -89,7 +105,8 @@ fn make_unlimited(id: &str) -> Result<Box<dyn Env>, EnvError> {
         "LunarLander-v3" => Box::new(LunarLander::new(false)),
         "LunarLanderContinuous-v3" => Box::new(LunarLander::new(true)),
         "BipedalWalker-v3" => Box::new(BipedalWalker::new()),
-        _ => return Err(unknown(id)),
+        // MuJoCo-style tasks on rapier3d (src/env/mujoco)
+        _ => return mujoco::make_unlimited(id).ok_or_else(|| unknown(id)),
     })
 }
 
@@ -108,7 +125,8 @@ pub fn make(id: &str) -> Result<Box<dyn Env>, EnvError> {
         "LunarLander-v3" => Box::new(TimeLimit::new(LunarLander::new(false), max_steps)?),
         "LunarLanderContinuous-v3" => Box::new(TimeLimit::new(LunarLander::new(true), max_steps)?),
         "BipedalWalker-v3" => Box::new(TimeLimit::new(BipedalWalker::new(), max_steps)?),
-        _ => return Err(unknown(id)),
+        // MuJoCo-style tasks on rapier3d (src/env/mujoco)
+        _ => return mujoco::make(id).unwrap_or_else(|| Err(unknown(id))),
     })
 }
 
