@@ -87,6 +87,9 @@ impl HasParams for SharedActorCritic {
     }
 }
 
+/// A taped vector (one value per minibatch row).
+pub type Taped1 = nn::T1<OwnedTape<f32, Cpu>>;
+
 /// The action head's kind.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Head {
@@ -279,14 +282,7 @@ impl PgPolicy {
         &self,
         obs: nn::T2<OwnedTape<f32, Cpu>>,
         b: &RolloutBatch,
-    ) -> Result<
-        (
-            nn::T1<OwnedTape<f32, Cpu>>,
-            nn::T1<OwnedTape<f32, Cpu>>,
-            nn::T1<OwnedTape<f32, Cpu>>,
-        ),
-        AgentError,
-    > {
+    ) -> Result<(Taped1, Taped1, Taped1), AgentError> {
         let (out, values) = self.net.logits_and_value(obs)?;
         let (logp, entropy) = match &self.head {
             Head::Discrete { .. } => {

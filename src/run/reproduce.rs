@@ -103,23 +103,22 @@ pub fn reproduce(opts: &Options) -> Result<Vec<Outcome>, ConfigError> {
     let outcomes: Mutex<Vec<Outcome>> = Mutex::new(Vec::new());
     std::thread::scope(|scope| {
         for _ in 0..opts.jobs {
-            scope.spawn(|| loop {
-                let Some(run) = queue.lock().map(|mut q| q.pop_front()).unwrap_or(None) else {
-                    break;
-                };
-                let result = if run.csv_path(&dir).is_file() {
-                    Ok(None)
-                } else {
-                    let mode = if show {
-                        ProgressMode::Group(multi.clone())
+            scope.spawn(|| {
+                while let Some(run) = queue.lock().map(|mut q| q.pop_front()).unwrap_or(None) {
+                    let result = if run.csv_path(&dir).is_file() {
+                        Ok(None)
                     } else {
-                        ProgressMode::Off
+                        let mode = if show {
+                            ProgressMode::Group(multi.clone())
+                        } else {
+                            ProgressMode::Off
+                        };
+                        run_one(&run, &opts.experiment, &dir, spec.eval_episodes, mode).map(Some)
                     };
-                    run_one(&run, &opts.experiment, &dir, spec.eval_episodes, mode).map(Some)
-                };
-                overall.inc(1);
-                if let Ok(mut o) = outcomes.lock() {
-                    o.push(Outcome { run, result });
+                    overall.inc(1);
+                    if let Ok(mut o) = outcomes.lock() {
+                        o.push(Outcome { run, result });
+                    }
                 }
             });
         }
