@@ -10,7 +10,31 @@
 //! - [`env`]: environments with Gymnasium semantics.
 //! - [`nn`], [`buffer`]: dfdx networks, replay and rollout buffers.
 //! - [`agent`]: DQN, PPO, SAC, TD3 and their HI-RL variants.
-//! - [`run`]: configs, the training loops, evaluation, CSV logging.
+//! - [`run`]: configs, the training loops, evaluation, CSV logging,
+//!   experiment specs and `reproduce`.
+//! - [`report`]: CSV aggregation, AUC, verdicts and figures.
+//!
+//! The HI-RL layer on its own, with an agent written elsewhere:
+//!
+//! ```
+//! use hirl::belief::DiscreteBelief;
+//! use hirl::concept::{ConceptMap, KMeansConceptParams};
+//! use hirl::fusion::{fuse, smoothing};
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! // 100 states of dimension 4 from the agent's own warm-up behaviour.
+//! let states: Vec<f32> = (0..400).map(|i| (i as f32 * 0.37).sin()).collect();
+//! let concepts = KMeansConceptParams::new(10).seed(123).fit(&states, 4)?;
+//! let mut belief = DiscreteBelief::new(10, 2)?;
+//! let k = concepts.assign(&states[0..4])?;
+//! belief.update(k, 1)?; // eq. 3: count the action taken in concept k
+//! let mut q = [0.0f32; 2];
+//! smoothing::top_k_softmax(&[1.0f32, 2.0], 2, 0.5, &mut q)?; // eq. 6
+//! let b = [belief.prob(k, 0) as f32, belief.prob(k, 1) as f32];
+//! let fused = fuse(&q, &b, 0.25)?; // eq. 2
+//! assert!((fused.iter().sum::<f32>() - 1.0).abs() < 1e-6);
+//! # Ok(())
+//! # }
+//! ```
 
 pub mod agent;
 pub mod belief;
