@@ -18,7 +18,12 @@ use std::process::ExitCode;
 ///   hirl train --env CartPole-v1 --algo hi-dqn --steps 50000 --seed 123 --out runs/hi-dqn.csv
 ///   hirl train --env CartPole-v1 --algo ppo --set n_envs=8 --set net_arch=[64,64] --set activation=tanh
 #[derive(Parser)]
-#[command(name = "hirl", version, about, long_about = None, verbatim_doc_comment)]
+#[command(
+    name = "hirl",
+    version,
+    about = "Research-reproduction suite for Conceptual Belief-Informed RL (HI-RL)",
+    after_help = "Examples:\n  hirl list\n  hirl list --algo hi-dqn\n  hirl train --env CartPole-v1 --algo hi-dqn --steps 50000 --seed 123 --out runs/hi-dqn.csv\n  hirl train --env Pendulum-v1 --algo hi-sac --set n_envs=1 --set learning_starts=1000\n  hirl reproduce table1-discrete --quick\n\nExit status: 0 success, 2 bad command line or configuration (before any training), 1 a run failed."
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
