@@ -48,10 +48,11 @@ impl WarmupConcepts {
     }
 
     /// Adds states to the warm-up sample and fits when it is complete.
-    /// Returns true on the call that fitted.
-    pub fn observe(&mut self, obs: &[f32]) -> Result<bool, AgentError> {
+    /// Returns the fitting sample on the call that fitted (so a belief can
+    /// count the warm-up steps), `None` otherwise.
+    pub fn observe(&mut self, obs: &[f32]) -> Result<Option<Vec<f32>>, AgentError> {
         if self.map.is_some() {
-            return Ok(false);
+            return Ok(None);
         }
         self.sample.extend_from_slice(obs);
         if (self.sample.len() / self.obs_dim) as u64 >= self.warmup {
@@ -59,10 +60,9 @@ impl WarmupConcepts {
                 .seed(self.seed)
                 .fit(&self.sample, self.obs_dim)?;
             self.map = Some(map);
-            self.sample = Vec::new();
-            return Ok(true);
+            return Ok(Some(std::mem::take(&mut self.sample)));
         }
-        Ok(false)
+        Ok(None)
     }
 
     /// Concepts of a batch of states into `out`; false (and `out` untouched) before the fit.

@@ -453,10 +453,12 @@ impl OffPolicyAgent for Dqn {
             self.metrics.set("beta", f64::from(beta));
             let mut belief = vec![0.0f32; n * na];
             hi.belief_batch(&batch.next_obs, &mut belief)?;
-            let q_smooth = if self.p.double {
-                self.q_values(&self.q, &batch.next_obs, n)?
+            let q_online;
+            let q_smooth: &[f32] = if self.p.double {
+                q_online = self.q_values(&self.q, &batch.next_obs, n)?;
+                &q_online
             } else {
-                q_next_target.clone()
+                &q_next_target
             };
             let (mut z, mut fused) = (vec![0.0f32; na], vec![0.0f32; na]);
             for (i, v) in next_value.iter_mut().enumerate() {

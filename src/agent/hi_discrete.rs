@@ -78,7 +78,6 @@ pub struct ConceptBelief {
     concepts: WarmupConcepts,
     n_actions: usize,
     warmup_actions: Vec<usize>,
-    warmup_obs: Vec<f32>,
     belief: DiscreteBelief,
     labels: Vec<usize>,
     row: Vec<f64>,
@@ -100,7 +99,6 @@ impl ConceptBelief {
             concepts: WarmupConcepts::new(params.n_concepts, params.concept_warmup, obs_dim, seed),
             n_actions,
             warmup_actions: Vec::new(),
-            warmup_obs: Vec::new(),
             belief,
             labels: Vec::new(),
             row: vec![0.0; n_actions],
@@ -121,13 +119,9 @@ impl ConceptBelief {
     /// fit the pairs are kept, and counted all at once when K-means is fitted.
     pub fn observe(&mut self, obs: &[f32], actions: &[usize]) -> Result<(), AgentError> {
         if !self.concepts.fitted() {
-            self.warmup_obs.extend_from_slice(obs);
             self.warmup_actions.extend_from_slice(actions);
-            if self.concepts.observe(obs)? {
-                let (obs, actions) = (
-                    std::mem::take(&mut self.warmup_obs),
-                    std::mem::take(&mut self.warmup_actions),
-                );
+            if let Some(obs) = self.concepts.observe(obs)? {
+                let actions = std::mem::take(&mut self.warmup_actions);
                 self.concepts.assign(&obs, &mut self.labels)?;
                 self.belief.update_batch(&self.labels, &actions)?;
             }
