@@ -146,17 +146,8 @@ fn main() {
                 }
                 let env = spec(case.env).unwrap();
                 let agent = build(algo, &env, &sets, case.steps, 123).unwrap();
-                let cfg = RunConfig {
-                    experiment: "bench".into(),
-                    env: case.env.into(),
-                    algo: (*algo).into(),
-                    steps: case.steps,
-                    seed: 123,
-                    eval_every: case.steps * 10,
-                    eval_episodes: 1,
-                    out: None,
-                    progress: hirl::run::ProgressMode::Off,
-                };
+                let mut cfg = RunConfig::new(case.env, algo, case.steps, 123, case.steps * 10);
+                cfg.eval_episodes = 1;
                 sps[v].push(train(&cfg, agent).unwrap().sps);
             }
         }

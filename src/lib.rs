@@ -39,6 +39,7 @@
 pub mod agent;
 pub mod belief;
 pub mod buffer;
+pub mod checkpoint;
 pub mod concept;
 pub mod env;
 pub mod fusion;

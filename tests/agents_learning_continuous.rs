@@ -14,17 +14,7 @@ fn run(algo: &str, steps: u64, sets: &[&str]) -> Summary {
     let overrides: Vec<_> = sets.iter().map(|s| parse_set(s).unwrap()).collect();
     let env = spec("Pendulum-v1").unwrap();
     let agent = build(algo, &env, &overrides, steps, 123).unwrap();
-    let cfg = RunConfig {
-        experiment: "test".into(),
-        env: "Pendulum-v1".into(),
-        algo: algo.into(),
-        steps,
-        seed: 123,
-        eval_every: steps,
-        eval_episodes: 10,
-        out: None,
-        progress: hirl::run::ProgressMode::Off,
-    };
+    let cfg = RunConfig::new("Pendulum-v1", algo, steps, 123, steps);
     let s = train(&cfg, agent).unwrap();
     eprintln!("{}", s.final_line(&cfg));
     s

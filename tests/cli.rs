@@ -177,3 +177,93 @@ fn list_shows_environments_algorithms_and_defaults() {
         assert!(s.contains(needle), "missing {needle}");
     }
 }
+
+/// `hirl train` killed (SIGKILL) after its first checkpoint and started again
+/// with `--resume` ends with the CSV of an uninterrupted run, timing aside.
+#[test]
+fn killed_train_resumes_to_the_same_csv() {
+    let dir = std::env::temp_dir().join(format!("hirl-cli-kill-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let (full, killed) = (dir.join("full.csv"), dir.join("killed.csv"));
+    let args = |out: &std::path::Path| -> Vec<String> {
+        [
+            "train",
+            "--env",
+            "CartPole-v1",
+            "--algo",
+            "hi-dqn",
+            "--steps",
+            "30000",
+            "--eval-every",
+            "5000",
+            "--eval-episodes",
+            "3",
+            "--quiet",
+            "--checkpoint-every",
+            "2000",
+            "--resume",
+            "--out",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .chain([out.display().to_string()])
+        .collect()
+    };
+    let status = Command::new(env!("CARGO_BIN_EXE_hirl"))
+        .args(args(&full))
+        .env("RAYON_NUM_THREADS", "1")
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let mut child = Command::new(env!("CARGO_BIN_EXE_hirl"))
+        .args(args(&killed))
+        .env("RAYON_NUM_THREADS", "1")
+        .spawn()
+        .unwrap();
+    let ckpt = dir.join("killed.csv.ckpt");
+    while !ckpt.exists() {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "finished before its first checkpoint"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    child.kill().unwrap();
+    let status = child.wait().unwrap();
+    assert!(
+        !status.success(),
+        "the run was to be killed part-way, it finished"
+    );
+    assert!(!killed.exists() && ckpt.exists());
+    let out = Command::new(env!("CARGO_BIN_EXE_hirl"))
+        .args(args(&killed))
+        .env("RAYON_NUM_THREADS", "1")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let strip = |p: &std::path::Path| -> Vec<String> {
+        // drop wall_s (column 6) and sps (the last column)
+        std::fs::read_to_string(p)
+            .unwrap()
+            .lines()
+            .map(|l| {
+                let mut f: Vec<&str> = l.split(',').collect();
+                f.pop();
+                f.remove(5);
+                f.join(",")
+            })
+            .collect()
+    };
+    assert_eq!(strip(&full), strip(&killed));
+    assert!(
+        !ckpt.exists(),
+        "the checkpoint of a complete run is deleted"
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}

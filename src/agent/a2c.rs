@@ -234,3 +234,21 @@ impl OnPolicyAgent for A2c {
         Ok(())
     }
 }
+
+impl super::Learner for A2c {
+    fn persist_networks(
+        &mut self,
+        ar: &mut crate::checkpoint::Archive,
+    ) -> Result<(), crate::checkpoint::CheckpointError> {
+        crate::checkpoint::params(ar, "net", &mut self.policy.net)
+    }
+
+    fn persist_state(
+        &mut self,
+        ar: &mut crate::checkpoint::Archive,
+    ) -> Result<(), crate::checkpoint::CheckpointError> {
+        ar.section("policy", &mut self.policy)?;
+        ar.section("opt", &mut self.opt)?;
+        ar.section("metrics", &mut self.metrics)
+    }
+}

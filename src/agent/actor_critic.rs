@@ -327,3 +327,14 @@ fn sample<R: Rng>(p: &[f32], rng: &mut R) -> usize {
     }
     p.iter().rposition(|&x| x > 0.0).unwrap_or(0)
 }
+
+impl crate::checkpoint::Persist for PgPolicy {
+    /// The shared network and the sampling RNG.
+    fn persist(
+        &mut self,
+        ar: &mut crate::checkpoint::Archive,
+    ) -> Result<(), crate::checkpoint::CheckpointError> {
+        crate::checkpoint::params(ar, "net", &mut self.net)?;
+        ar.section("rng", &mut self.rng)
+    }
+}

@@ -65,6 +65,17 @@ impl WarmupConcepts {
         Ok(None)
     }
 
+    /// Fits K-means on `states` now (concepts from another source, e.g.
+    /// expert rollouts); the warm-up sample is dropped.
+    pub fn fit_now(&mut self, states: &[f32]) -> Result<(), AgentError> {
+        let map = KMeansConceptParams::new(self.n_concepts)
+            .seed(self.seed)
+            .fit(states, self.obs_dim)?;
+        self.map = Some(map);
+        self.sample = Vec::new();
+        Ok(())
+    }
+
     /// Concepts of a batch of states into `out`; false (and `out` untouched) before the fit.
     pub fn assign(&self, obs: &[f32], out: &mut Vec<usize>) -> Result<bool, AgentError> {
         match &self.map {
@@ -75,5 +86,18 @@ impl WarmupConcepts {
                 Ok(true)
             }
         }
+    }
+}
+
+impl crate::checkpoint::Persist for WarmupConcepts {
+    fn persist(
+        &mut self,
+        ar: &mut crate::checkpoint::Archive,
+    ) -> Result<(), crate::checkpoint::CheckpointError> {
+        let (k, dim) = (self.n_concepts, self.obs_dim);
+        ar.vec("sample", &mut self.sample)?;
+        ar.option("map", &mut self.map, || {
+            Ok(KMeansConcepts::placeholder(k, dim))
+        })
     }
 }

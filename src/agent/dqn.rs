@@ -506,3 +506,34 @@ impl OffPolicyAgent for Dqn {
         Ok(())
     }
 }
+
+impl super::Learner for Dqn {
+    fn persist_networks(
+        &mut self,
+        ar: &mut crate::checkpoint::Archive,
+    ) -> Result<(), crate::checkpoint::CheckpointError> {
+        crate::checkpoint::params(ar, "q", &mut self.q)?;
+        crate::checkpoint::params(ar, "q_target", &mut self.q_target)
+    }
+
+    fn persist_state(
+        &mut self,
+        ar: &mut crate::checkpoint::Archive,
+    ) -> Result<(), crate::checkpoint::CheckpointError> {
+        self.persist_networks(ar)?;
+        ar.section("opt", &mut self.opt)?;
+        ar.section("rng", &mut self.rng)?;
+        ar.part("hi", &mut self.hi)?;
+        ar.val("updates", &mut self.updates)?;
+        ar.section("metrics", &mut self.metrics)
+    }
+
+    fn fit_concepts(&mut self, states: &[f32]) -> Result<(), AgentError> {
+        match self.hi.as_mut() {
+            Some(hi) => hi.fit_now(states),
+            None => Err(AgentError::Other(
+                "DQN without HI has no concepts to fit".into(),
+            )),
+        }
+    }
+}

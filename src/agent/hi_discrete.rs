@@ -115,6 +115,14 @@ impl ConceptBelief {
         &self.belief
     }
 
+    /// Fits the concepts on `states` now (see [`WarmupConcepts::fit_now`]);
+    /// the beliefs then count the agent's own actions from the next step on.
+    pub fn fit_now(&mut self, states: &[f32]) -> Result<(), AgentError> {
+        self.concepts.fit_now(states)?;
+        self.warmup_actions.clear();
+        Ok(())
+    }
+
     /// Counts the taken actions in the concepts of `obs` (eq. 3). Before the
     /// fit the pairs are kept, and counted all at once when K-means is fitted.
     pub fn observe(&mut self, obs: &[f32], actions: &[usize]) -> Result<(), AgentError> {
@@ -150,5 +158,16 @@ impl ConceptBelief {
             }
         }
         Ok(())
+    }
+}
+
+impl crate::checkpoint::Persist for ConceptBelief {
+    fn persist(
+        &mut self,
+        ar: &mut crate::checkpoint::Archive,
+    ) -> Result<(), crate::checkpoint::CheckpointError> {
+        ar.section("concepts", &mut self.concepts)?;
+        ar.vec("warmup_actions", &mut self.warmup_actions)?;
+        ar.section("belief", &mut self.belief)
     }
 }

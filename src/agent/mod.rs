@@ -22,6 +22,7 @@ pub mod td3;
 pub use registry::{algorithms, build, check, AlgoInfo, AnyAgent, BuildError};
 
 use crate::buffer::{AdvNorm, Batch as ReplayBatch, RolloutBuffer};
+use crate::checkpoint::{Archive, CheckpointError};
 use crate::nn::Activation;
 use crate::run::config::ConfigError;
 
@@ -192,6 +193,29 @@ pub trait Policy {
     }
 }
 
+/// What training needs of an agent beyond acting: checkpoints and warm starts.
+pub trait Learner {
+    /// The networks only (online and target, in a fixed order): what a warm
+    /// start copies from a pretrained agent. Networks of another shape are a
+    /// named mismatch.
+    fn persist_networks(&mut self, ar: &mut Archive) -> Result<(), CheckpointError>;
+
+    /// Everything that evolves during training, for an exact resume:
+    /// networks, optimiser states, RNG streams, the HI layer (warm-up sample,
+    /// concepts, beliefs), counters and the latest metrics.
+    fn persist_state(&mut self, ar: &mut Archive) -> Result<(), CheckpointError>;
+
+    /// Fits the HI concepts now on `states` (`n * obs_dim`) instead of the
+    /// agent's own warm-up states (`concept_source = "expert"`). Agents
+    /// without a concept layer return an error.
+    fn fit_concepts(&mut self, states: &[f32]) -> Result<(), AgentError> {
+        let _ = states;
+        Err(AgentError::Other(
+            "this algorithm has no concept layer to fit".into(),
+        ))
+    }
+}
+
 /// How an off-policy agent wants to be driven (XuanCe semantics, DESIGN 3.10).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OffPolicySchedule {
@@ -212,7 +236,7 @@ pub struct OffPolicySchedule {
 /// An off-policy agent: the loop owns the replay buffer and calls
 /// [`observe`](Self::observe) after every vector step and
 /// [`update`](Self::update) on the schedule.
-pub trait OffPolicyAgent: Policy {
+pub trait OffPolicyAgent: Policy + Learner {
     /// The driving schedule.
     fn schedule(&self) -> OffPolicySchedule;
 
@@ -255,7 +279,7 @@ pub struct RolloutStep {
 }
 
 /// An on-policy agent: the loop owns the rollout buffer.
-pub trait OnPolicyAgent: Policy {
+pub trait OnPolicyAgent: Policy + Learner {
     /// The driving schedule.
     fn schedule(&self) -> OnPolicySchedule;
 

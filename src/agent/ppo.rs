@@ -439,3 +439,33 @@ impl OnPolicyAgent for Ppo {
         Ok(())
     }
 }
+
+impl super::Learner for Ppo {
+    fn persist_networks(
+        &mut self,
+        ar: &mut crate::checkpoint::Archive,
+    ) -> Result<(), crate::checkpoint::CheckpointError> {
+        crate::checkpoint::params(ar, "net", &mut self.policy.net)
+    }
+
+    fn persist_state(
+        &mut self,
+        ar: &mut crate::checkpoint::Archive,
+    ) -> Result<(), crate::checkpoint::CheckpointError> {
+        ar.section("policy", &mut self.policy)?;
+        ar.section("opt", &mut self.opt)?;
+        ar.section("shuffle_rng", &mut self.shuffle_rng)?;
+        ar.part("hi", &mut self.hi)?;
+        ar.val("minibatch_updates", &mut self.minibatch_updates)?;
+        ar.section("metrics", &mut self.metrics)
+    }
+
+    fn fit_concepts(&mut self, states: &[f32]) -> Result<(), AgentError> {
+        match self.hi.as_mut() {
+            Some(hi) => hi.fit_now(states),
+            None => Err(AgentError::Other(
+                "PPO without HI has no concepts to fit".into(),
+            )),
+        }
+    }
+}

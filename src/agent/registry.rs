@@ -20,6 +20,24 @@ pub enum AnyAgent {
     On(Box<dyn OnPolicyAgent>),
 }
 
+impl AnyAgent {
+    /// The agent as a policy (acting, evaluation).
+    pub fn policy_mut(&mut self) -> &mut dyn super::Policy {
+        match self {
+            AnyAgent::Off(a) => a.as_mut(),
+            AnyAgent::On(a) => a.as_mut(),
+        }
+    }
+
+    /// The agent as a learner (checkpoints, warm starts).
+    pub fn learner_mut(&mut self) -> &mut dyn super::Learner {
+        match self {
+            AnyAgent::Off(a) => a.as_mut(),
+            AnyAgent::On(a) => a.as_mut(),
+        }
+    }
+}
+
 /// What `hirl list` shows of an algorithm.
 #[derive(Debug, Clone)]
 pub struct AlgoInfo {

@@ -556,3 +556,59 @@ impl OffPolicyAgent for Sac {
         Ok(())
     }
 }
+
+impl crate::checkpoint::Persist for HiSac {
+    fn persist(
+        &mut self,
+        ar: &mut crate::checkpoint::Archive,
+    ) -> Result<(), crate::checkpoint::CheckpointError> {
+        ar.section("concepts", &mut self.concepts)?;
+        ar.section("belief", &mut self.belief)
+    }
+}
+
+impl crate::checkpoint::Persist for ScalarAdam {
+    fn persist(
+        &mut self,
+        ar: &mut crate::checkpoint::Archive,
+    ) -> Result<(), crate::checkpoint::CheckpointError> {
+        ar.val("m", &mut self.m)?;
+        ar.val("v", &mut self.v)?;
+        ar.val("t", &mut self.t)
+    }
+}
+
+impl super::Learner for Sac {
+    fn persist_networks(
+        &mut self,
+        ar: &mut crate::checkpoint::Archive,
+    ) -> Result<(), crate::checkpoint::CheckpointError> {
+        crate::checkpoint::params(ar, "actor", &mut self.actor)?;
+        crate::checkpoint::params(ar, "critic", &mut self.critic)?;
+        crate::checkpoint::params(ar, "critic_target", &mut self.critic_target)
+    }
+
+    fn persist_state(
+        &mut self,
+        ar: &mut crate::checkpoint::Archive,
+    ) -> Result<(), crate::checkpoint::CheckpointError> {
+        self.persist_networks(ar)?;
+        ar.section("actor_opt", &mut self.actor_opt)?;
+        ar.section("critic_opt", &mut self.critic_opt)?;
+        ar.val("log_alpha", &mut self.log_alpha)?;
+        ar.section("alpha_opt", &mut self.alpha_opt)?;
+        ar.section("rng", &mut self.rng)?;
+        ar.part("hi", &mut self.hi)?;
+        ar.val("updates", &mut self.updates)?;
+        ar.section("metrics", &mut self.metrics)
+    }
+
+    fn fit_concepts(&mut self, states: &[f32]) -> Result<(), AgentError> {
+        match self.hi.as_mut() {
+            Some(hi) => hi.concepts.fit_now(states),
+            None => Err(AgentError::Other(
+                "SAC without HI has no concepts to fit".into(),
+            )),
+        }
+    }
+}

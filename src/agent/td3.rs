@@ -506,3 +506,47 @@ impl OffPolicyAgent for Td3 {
         Ok(())
     }
 }
+
+impl crate::checkpoint::Persist for HiTd3 {
+    fn persist(
+        &mut self,
+        ar: &mut crate::checkpoint::Archive,
+    ) -> Result<(), crate::checkpoint::CheckpointError> {
+        ar.section("concepts", &mut self.concepts)?;
+        ar.section("belief", &mut self.belief)
+    }
+}
+
+impl super::Learner for Td3 {
+    fn persist_networks(
+        &mut self,
+        ar: &mut crate::checkpoint::Archive,
+    ) -> Result<(), crate::checkpoint::CheckpointError> {
+        crate::checkpoint::params(ar, "actor", &mut self.actor)?;
+        crate::checkpoint::params(ar, "actor_target", &mut self.actor_target)?;
+        crate::checkpoint::params(ar, "critic", &mut self.critic)?;
+        crate::checkpoint::params(ar, "critic_target", &mut self.critic_target)
+    }
+
+    fn persist_state(
+        &mut self,
+        ar: &mut crate::checkpoint::Archive,
+    ) -> Result<(), crate::checkpoint::CheckpointError> {
+        self.persist_networks(ar)?;
+        ar.section("actor_opt", &mut self.actor_opt)?;
+        ar.section("critic_opt", &mut self.critic_opt)?;
+        ar.section("rng", &mut self.rng)?;
+        ar.part("hi", &mut self.hi)?;
+        ar.val("updates", &mut self.updates)?;
+        ar.section("metrics", &mut self.metrics)
+    }
+
+    fn fit_concepts(&mut self, states: &[f32]) -> Result<(), AgentError> {
+        match self.hi.as_mut() {
+            Some(hi) => hi.concepts.fit_now(states),
+            None => Err(AgentError::Other(
+                "TD3 without HI has no concepts to fit".into(),
+            )),
+        }
+    }
+}

@@ -116,6 +116,15 @@ impl DirectionalBelief {
     }
 }
 
+impl crate::checkpoint::Persist for DirectionalBelief {
+    fn persist(
+        &mut self,
+        ar: &mut crate::checkpoint::Archive,
+    ) -> Result<(), crate::checkpoint::CheckpointError> {
+        ar.slice("dirs", &mut self.dirs)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -196,6 +196,16 @@ impl DiscreteBelief {
     }
 }
 
+impl crate::checkpoint::Persist for DiscreteBelief {
+    fn persist(
+        &mut self,
+        ar: &mut crate::checkpoint::Archive,
+    ) -> Result<(), crate::checkpoint::CheckpointError> {
+        ar.slice("counts", &mut self.counts)?;
+        ar.slice("totals", &mut self.totals)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

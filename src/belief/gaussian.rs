@@ -199,6 +199,16 @@ impl GaussianBelief {
     }
 }
 
+impl crate::checkpoint::Persist for GaussianBelief {
+    fn persist(
+        &mut self,
+        ar: &mut crate::checkpoint::Archive,
+    ) -> Result<(), crate::checkpoint::CheckpointError> {
+        ar.slice("mean", &mut self.mean)?;
+        ar.slice("var", &mut self.var)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

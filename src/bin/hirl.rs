@@ -7,7 +7,8 @@ use clap::{Parser, Subcommand};
 use hirl::agent;
 use hirl::env;
 use hirl::run::config::{parse_set, read_table, show_value, ConfigError};
-use hirl::run::{train, RunConfig};
+use hirl::run::resume::{expert_states, fingerprint};
+use hirl::run::{train, CheckpointOptions, RunConfig, WarmStart};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -38,7 +39,7 @@ enum Command {
         algo: Option<String>,
     },
     /// Train one agent on one environment and write its evaluation rows as CSV.
-    Train(TrainArgs),
+    Train(Box<TrainArgs>),
     /// Reproduce a paper table or ablation: every (env, algo, seed) of experiments/<NAME>/spec.toml.
     ///
     /// Full budgets write to results/<NAME>/ (what `figures` reads); --quick budgets
@@ -106,6 +107,38 @@ struct TrainArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Write a checkpoint every N env steps (to --checkpoint, default <out>.ckpt).
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    checkpoint_every: u64,
+    /// Checkpoint file (default: the CSV path with .ckpt appended).
+    #[arg(long, value_name = "FILE")]
+    checkpoint: Option<PathBuf>,
+    /// Resume from the checkpoint if it exists (else start afresh). The
+    /// resumed run writes the same CSV as an uninterrupted one (wall_s and sps aside).
+    #[arg(long)]
+    resume: bool,
+    /// Keep the checkpoint after the run completes (default: delete it).
+    #[arg(long)]
+    keep_checkpoint: bool,
+    /// Stop after N env steps with a checkpoint; continue later with --resume.
+    #[arg(long, value_name = "N")]
+    stop_at: Option<u64>,
+    /// Warm start: load the networks another run saved with --save-networks.
+    #[arg(long, value_name = "FILE")]
+    init_from: Option<PathBuf>,
+    /// Save the final networks (online and target) to FILE.
+    #[arg(long, value_name = "FILE")]
+    save_networks: Option<PathBuf>,
+    /// HI agents: fit the concepts on states of the deterministic policy in
+    /// FILE (saved with --save-networks) instead of the agent's own warm-up.
+    #[arg(long, value_name = "FILE")]
+    concepts_from: Option<PathBuf>,
+    /// Algorithm whose networks --concepts-from holds (default: --algo).
+    #[arg(long, value_name = "ALGO")]
+    concepts_algo: Option<String>,
+    /// Number of expert states for --concepts-from (the authors used 10,000).
+    #[arg(long, value_name = "N", default_value_t = 10_000)]
+    expert_states: usize,
 }
 
 fn list(algo: Option<&str>) -> Result<(), ConfigError> {
@@ -182,7 +215,45 @@ fn train_cmd(args: TrainArgs) -> Result<ExitCode, ConfigError> {
         });
     }
     agent::check(&args.algo, &spec, &overrides)?;
-    let agent = match agent::build(&args.algo, &spec, &overrides, args.steps, args.seed) {
+    let checkpoint = CheckpointOptions {
+        every: args.checkpoint_every,
+        path: args.checkpoint.clone(),
+        resume: args.resume,
+        keep: args.keep_checkpoint,
+        stop_at: args.stop_at,
+        fingerprint: fingerprint(&overrides),
+    };
+    if (checkpoint.every > 0 || checkpoint.resume || checkpoint.stop_at.is_some())
+        && checkpoint.file(args.out.as_deref()).is_none()
+    {
+        return Err(ConfigError::OutOfRange {
+            field: "checkpoint",
+            value: "no file".into(),
+            allowed: "--checkpoint FILE or --out FILE (the checkpoint goes to FILE.ckpt)".into(),
+        });
+    }
+    for (flag, file) in [
+        ("init-from", &args.init_from),
+        ("concepts-from", &args.concepts_from),
+    ] {
+        if let Some(f) = file.as_ref().filter(|f| !f.is_file()) {
+            return Err(ConfigError::File {
+                path: f.display().to_string(),
+                message: format!("--{flag}: no such file"),
+            });
+        }
+    }
+    let concepts_algo = args
+        .concepts_algo
+        .clone()
+        .unwrap_or_else(|| args.algo.clone());
+    if args.concepts_from.is_some() {
+        agent::check(&concepts_algo, &spec, &[])?;
+    }
+    let built = |algo: &str, o: &[(String, toml::Value)]| {
+        agent::build(algo, &spec, o, args.steps, args.seed)
+    };
+    let agent = match built(&args.algo, &overrides) {
         Ok(a) => a,
         Err(agent::BuildError::Config(e)) => return Err(e),
         Err(agent::BuildError::Agent(e)) => {
@@ -190,6 +261,21 @@ fn train_cmd(args: TrainArgs) -> Result<ExitCode, ConfigError> {
             return Ok(ExitCode::from(1));
         }
     };
+    let mut warm_start = WarmStart {
+        init_from: args.init_from.clone(),
+        concept_states: None,
+        save_networks: args.save_networks.clone(),
+    };
+    if let Some(file) = &args.concepts_from {
+        let expert = built(&concepts_algo, &[]).map_err(|e| ConfigError::BadSet(e.to_string()))?;
+        match expert_states(expert, &args.env, file, args.expert_states, args.seed) {
+            Ok(states) => warm_start.concept_states = Some(states),
+            Err(e) => {
+                eprintln!("error: expert states: {e}");
+                return Ok(ExitCode::from(1));
+            }
+        }
+    }
     let cfg = RunConfig {
         experiment: args.experiment,
         env: args.env,
@@ -204,6 +290,8 @@ fn train_cmd(args: TrainArgs) -> Result<ExitCode, ConfigError> {
         } else {
             hirl::run::ProgressMode::Bar
         },
+        checkpoint,
+        warm_start,
     };
     match train(&cfg, agent) {
         Ok(summary) => {
@@ -211,6 +299,13 @@ fn train_cmd(args: TrainArgs) -> Result<ExitCode, ConfigError> {
                 eprintln!("wrote {}", csv.display());
             }
             println!("{}", summary.final_line(&cfg));
+            Ok(ExitCode::SUCCESS)
+        }
+        Err(hirl::run::RunError::Paused { step, checkpoint }) => {
+            eprintln!(
+                "paused at env step {step}: checkpoint {}; continue with the same command and --resume",
+                checkpoint.display()
+            );
             Ok(ExitCode::SUCCESS)
         }
         Err(e) => {
@@ -301,7 +396,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::List { algo } => list(algo.as_deref()).map(|_| ExitCode::SUCCESS),
-        Command::Train(args) => train_cmd(args),
+        Command::Train(args) => train_cmd(*args),
         Command::Reproduce(args) => reproduce_cmd(args),
     };
     match result {

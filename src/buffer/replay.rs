@@ -324,3 +324,41 @@ impl ReplayBuffer {
         Ok(self.rewards[i])
     }
 }
+
+impl crate::checkpoint::Persist for ReplayBuffer {
+    /// The filled part of the storage plus the write position; capacity,
+    /// dimensions and action kind come from the configuration and are checked.
+    fn persist(
+        &mut self,
+        ar: &mut crate::checkpoint::Archive,
+    ) -> std::result::Result<(), crate::checkpoint::CheckpointError> {
+        ar.expect(
+            "layout",
+            &format!("{} x {} {:?}", self.capacity, self.obs_dim, self.kind),
+        )?;
+        ar.val("pos", &mut self.pos)?;
+        ar.val("len", &mut self.len)?;
+        if self.len > self.capacity || self.pos >= self.capacity {
+            return Err(crate::checkpoint::CheckpointError::invalid(
+                "replay",
+                format!(
+                    "pos {} / len {} beyond capacity {}",
+                    self.pos, self.len, self.capacity
+                ),
+            ));
+        }
+        let (n, d) = (self.len, self.obs_dim);
+        let a = self.actions.len() / self.capacity;
+        ar.prefix("obs", &mut self.obs, n * d)?;
+        ar.prefix("next_obs", &mut self.next_obs, n * d)?;
+        ar.prefix("actions", &mut self.actions, n * a)?;
+        let nd = if self.actions_discrete.is_empty() {
+            0
+        } else {
+            n
+        };
+        ar.prefix("actions_discrete", &mut self.actions_discrete, nd)?;
+        ar.prefix("rewards", &mut self.rewards, n)?;
+        ar.prefix("terminated", &mut self.terminated, n)
+    }
+}

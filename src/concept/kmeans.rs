@@ -216,6 +216,18 @@ pub struct KMeansConcepts {
 }
 
 impl KMeansConcepts {
+    /// A map of the right shape with zero centroids and unit weights, to be
+    /// overwritten by a checkpoint.
+    pub(crate) fn placeholder(n_concepts: usize, dim: usize) -> Self {
+        Self {
+            dim,
+            n_concepts,
+            centroids: vec![0.0; n_concepts * dim],
+            weights: vec![1.0; dim],
+            inertia: 0.0,
+        }
+    }
+
     /// Centroid of concept `k` in raw state coordinates.
     pub fn centroid(&self, k: usize) -> &[f32] {
         &self.centroids[k * self.dim..(k + 1) * self.dim]
@@ -316,6 +328,17 @@ impl ConceptMap for KMeansConcepts {
             *o = k;
         }
         Ok(())
+    }
+}
+
+impl crate::checkpoint::Persist for KMeansConcepts {
+    fn persist(
+        &mut self,
+        ar: &mut crate::checkpoint::Archive,
+    ) -> Result<(), crate::checkpoint::CheckpointError> {
+        ar.slice("centroids", &mut self.centroids)?;
+        ar.slice("weights", &mut self.weights)?;
+        ar.val("inertia", &mut self.inertia)
     }
 }
 

@@ -184,6 +184,27 @@ pub trait Env: Send {
     fn max_episode_steps(&self) -> Option<usize> {
         None
     }
+
+    /// The RNG for checkpoints: `Ok(None)` on an env never reset. An env's
+    /// state is its RNG before the episode's reset plus the episode's
+    /// actions, which [`VecEnv`] records and replays; envs that cannot be
+    /// restored that way keep this default error.
+    fn rng_state(&self) -> Result<Option<Pcg64>, EnvError> {
+        Err(EnvError::Unsupported {
+            env: self.id().to_string(),
+            what: "checkpoints",
+        })
+    }
+
+    /// Replaces the RNG (see [`Env::rng_state`]); the next `reset(None)`
+    /// continues from it.
+    fn set_rng_state(&mut self, rng: Option<Pcg64>) -> Result<(), EnvError> {
+        let _ = rng;
+        Err(EnvError::Unsupported {
+            env: self.id().to_string(),
+            what: "checkpoints",
+        })
+    }
 }
 
 impl std::fmt::Debug for dyn Env + '_ {
@@ -222,6 +243,12 @@ impl<E: Env + ?Sized> Env for Box<E> {
     }
     fn max_episode_steps(&self) -> Option<usize> {
         (**self).max_episode_steps()
+    }
+    fn rng_state(&self) -> Result<Option<Pcg64>, EnvError> {
+        (**self).rng_state()
+    }
+    fn set_rng_state(&mut self, rng: Option<Pcg64>) -> Result<(), EnvError> {
+        (**self).set_rng_state(rng)
     }
 }
 

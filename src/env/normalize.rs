@@ -455,3 +455,31 @@ impl VecNormalize {
         Ok(out)
     }
 }
+
+impl crate::checkpoint::Persist for RunningMeanStd {
+    fn persist(
+        &mut self,
+        ar: &mut crate::checkpoint::Archive,
+    ) -> Result<(), crate::checkpoint::CheckpointError> {
+        ar.slice("mean", &mut self.mean)?;
+        ar.slice("var", &mut self.var)?;
+        ar.val("count", &mut self.count)
+    }
+}
+
+impl crate::checkpoint::Persist for VecNormalize {
+    /// The running statistics, the discounted returns of the reward scaling
+    /// and the last raw step, then the wrapped [`VecEnv`].
+    fn persist(
+        &mut self,
+        ar: &mut crate::checkpoint::Archive,
+    ) -> Result<(), crate::checkpoint::CheckpointError> {
+        ar.section("obs_rms", &mut self.obs_rms)?;
+        ar.section("ret_rms", &mut self.ret_rms)?;
+        ar.slice("returns", &mut self.returns)?;
+        ar.val("training", &mut self.training)?;
+        ar.vec("raw_obs", &mut self.raw_obs)?;
+        ar.vec("raw_rewards", &mut self.raw_rewards)?;
+        ar.section("venv", &mut self.venv)
+    }
+}

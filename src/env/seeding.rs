@@ -218,3 +218,14 @@ impl RngCore for Pcg64 {
         Ok(())
     }
 }
+
+impl crate::checkpoint::Persist for Pcg64 {
+    fn persist(
+        &mut self,
+        ar: &mut crate::checkpoint::Archive,
+    ) -> Result<(), crate::checkpoint::CheckpointError> {
+        ar.val("state", &mut self.state)?;
+        ar.val("inc", &mut self.inc)?;
+        ar.opt_val("buffered_u32", &mut self.buffered_u32)
+    }
+}

@@ -106,4 +106,12 @@ impl<E: Env> Env for TimeLimit<E> {
     fn max_episode_steps(&self) -> Option<usize> {
         Some(self.max_episode_steps)
     }
+
+    fn rng_state(&self) -> Result<Option<super::Pcg64>, EnvError> {
+        self.inner.rng_state()
+    }
+
+    fn set_rng_state(&mut self, rng: Option<super::Pcg64>) -> Result<(), EnvError> {
+        self.inner.set_rng_state(rng)
+    }
 }

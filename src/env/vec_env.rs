@@ -9,7 +9,8 @@
 //! `i` with `seed + i`; autoresets call `reset(None)`, which continues each
 //! copy's own RNG stream.
 
-use super::{make, Action, Env, EnvError, Space, DEFAULT_SEED};
+use super::{make, Action, Env, EnvError, Pcg64, Space, DEFAULT_SEED};
+use crate::checkpoint::{Archive, CheckpointError, Persist};
 
 /// Actions for all copies of a [`VecEnv`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -86,6 +87,98 @@ pub struct VecEnv {
     ep_returns: Vec<f64>,
     ep_lengths: Vec<usize>,
     episodes_done: usize,
+    tapes: Vec<Tape>,
+}
+
+/// What rebuilds one copy's state for a checkpoint: its RNG before the
+/// episode's reset, the reset's seed, and the episode's actions so far.
+/// Restoring replays them on a fresh copy, which is exact because every
+/// registered env is a deterministic function of that history and builds its
+/// simulation anew at each reset.
+#[derive(Debug, Clone, Default)]
+struct Tape {
+    rng: Option<Pcg64>,
+    /// The env could not report its RNG (see [`Env::rng_state`]).
+    unsupported: bool,
+    seed: Option<u64>,
+    discrete: Vec<usize>,
+    continuous: Vec<f32>,
+}
+
+impl Tape {
+    /// Starts a new episode's tape, just before `env.reset(seed)`.
+    fn begin(&mut self, env: &dyn Env, seed: Option<u64>) {
+        match env.rng_state() {
+            Ok(rng) => {
+                self.rng = rng;
+                self.unsupported = false;
+            }
+            Err(_) => {
+                self.rng = None;
+                self.unsupported = true;
+            }
+        }
+        self.seed = seed;
+        self.discrete.clear();
+        self.continuous.clear();
+    }
+
+    /// Replays the tape on `env` (a fresh copy); `obs` receives the current observation.
+    fn replay(&self, env: &mut dyn Env, obs: &mut [f32], act_dim: usize) -> Result<(), EnvError> {
+        env.set_rng_state(self.rng.clone())?;
+        env.reset_into(self.seed, obs)?;
+        let n = if self.discrete.is_empty() {
+            self.continuous.len() / act_dim.max(1)
+        } else {
+            self.discrete.len()
+        };
+        for t in 0..n {
+            let a = if self.discrete.is_empty() {
+                Action::Continuous(&self.continuous[t * act_dim..(t + 1) * act_dim])
+            } else {
+                Action::Discrete(self.discrete[t])
+            };
+            env.step_into(a, obs)?;
+        }
+        Ok(())
+    }
+}
+
+impl Persist for Tape {
+    fn persist(&mut self, ar: &mut Archive) -> Result<(), CheckpointError> {
+        ar.option("rng", &mut self.rng, || Ok(Pcg64::new(0, 0)))?;
+        ar.opt_val("seed", &mut self.seed)?;
+        ar.vec("discrete", &mut self.discrete)?;
+        ar.vec("continuous", &mut self.continuous)
+    }
+}
+
+impl Persist for VecEnv {
+    /// Saves the episode bookkeeping and each copy's tape; loading replays
+    /// the tapes, so the copies are exactly where they were.
+    fn persist(&mut self, ar: &mut Archive) -> Result<(), CheckpointError> {
+        if self.tapes.iter().any(|t| t.unsupported) {
+            return Err(CheckpointError::Unsupported(format!(
+                "environment {}",
+                self.id()
+            )));
+        }
+        let id = self.id().to_string();
+        ar.expect("id", &id)?;
+        ar.val("seeded", &mut self.seeded)?;
+        ar.slice("ep_returns", &mut self.ep_returns)?;
+        ar.slice("ep_lengths", &mut self.ep_lengths)?;
+        ar.val("episodes_done", &mut self.episodes_done)?;
+        ar.each("tapes", &mut self.tapes)?;
+        if ar.is_loading() {
+            let mut obs = vec![0.0; self.obs_dim];
+            for (i, (env, tape)) in self.envs.iter_mut().zip(&self.tapes).enumerate() {
+                tape.replay(env.as_mut(), &mut obs, self.act_dim)
+                    .map_err(|e| CheckpointError::invalid(&format!("tapes/{i}"), e))?;
+            }
+        }
+        Ok(())
+    }
 }
 
 impl std::fmt::Debug for VecEnv {
@@ -138,6 +231,7 @@ impl VecEnv {
             ep_returns: vec![0.0; n],
             ep_lengths: vec![0; n],
             episodes_done: 0,
+            tapes: vec![Tape::default(); n],
         })
     }
 
@@ -212,7 +306,9 @@ impl VecEnv {
             .zip(obs.chunks_exact_mut(self.obs_dim))
             .enumerate()
         {
-            env.reset_into(base.map(|b| b + i as u64), row)?;
+            let seed = base.map(|b| b + i as u64);
+            self.tapes[i].begin(env.as_ref(), seed);
+            env.reset_into(seed, row)?;
         }
         self.seeded = true;
         self.ep_returns.iter_mut().for_each(|r| *r = 0.0);
@@ -257,6 +353,11 @@ impl VecEnv {
                 }
             };
             let o = env.step_into(action, row)?;
+            let tape = &mut self.tapes[i];
+            match action {
+                Action::Discrete(a) => tape.discrete.push(a),
+                Action::Continuous(a) => tape.continuous.extend_from_slice(a),
+            }
             out.rewards[i] = o.reward;
             out.terminated[i] = o.terminated;
             out.truncated[i] = o.truncated;
@@ -273,6 +374,7 @@ impl VecEnv {
                 self.episodes_done += 1;
                 self.ep_returns[i] = 0.0;
                 self.ep_lengths[i] = 0;
+                self.tapes[i].begin(env.as_ref(), None);
                 env.reset_into(None, row)?;
             }
         }

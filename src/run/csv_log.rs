@@ -7,7 +7,7 @@
 //! never half-written.
 
 use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::{BufWriter, Seek, Write};
 use std::path::{Path, PathBuf};
 
 /// The fixed leading columns.
@@ -94,6 +94,49 @@ impl CsvLog {
         Ok(log)
     }
 
+    /// Reopens `<path>.partial` of an interrupted run and cuts it to its
+    /// first `len` bytes (its length at the checkpoint), dropping any rows
+    /// written after it; new rows are appended.
+    pub fn resume(
+        path: &Path,
+        id: RunId,
+        metric_names: Vec<String>,
+        len: u64,
+    ) -> std::io::Result<Self> {
+        let partial = partial_path(path);
+        let file = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .open(&partial)
+            .map_err(|e| io_err(&partial, e))?;
+        let found = file.metadata()?.len();
+        if found < len {
+            return Err(io_err(
+                &partial,
+                std::io::Error::new(
+                    std::io::ErrorKind::UnexpectedEof,
+                    format!("{found} bytes, the checkpoint expects at least {len}"),
+                ),
+            ));
+        }
+        file.set_len(len)?;
+        let mut out = BufWriter::new(file);
+        out.seek(std::io::SeekFrom::End(0))?;
+        Ok(Self {
+            id,
+            metric_names,
+            partial,
+            path: path.to_path_buf(),
+            out,
+        })
+    }
+
+    /// Bytes written so far (everything is flushed after each row).
+    pub fn bytes_written(&mut self) -> std::io::Result<u64> {
+        self.out.flush()?;
+        self.out.get_mut().stream_position()
+    }
+
     /// Appends one row and flushes it.
     pub fn write(&mut self, row: &Row) -> std::io::Result<()> {
         let mut fields = vec![
@@ -159,6 +202,46 @@ mod tests {
             text,
             "experiment,env,algo,seed,step,wall_s,eval_return_mean,eval_return_std,episodes,loss\n\
              e,CartPole-v1,dqn,1,10,0.500,9.5,0.5,3,\n"
+        );
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
+    fn resume_cuts_rows_after_the_checkpoint() {
+        let dir = std::env::temp_dir().join(format!("hirl-csv-resume-{}", std::process::id()));
+        let path = dir.join("run.csv");
+        let id = RunId {
+            experiment: "e".into(),
+            env: "CartPole-v1".into(),
+            algo: "dqn".into(),
+            seed: 1,
+        };
+        let row = |step| Row {
+            step,
+            wall_s: 0.0,
+            eval_return_mean: 1.0,
+            eval_return_std: 0.0,
+            episodes: 0,
+            metrics: vec![],
+        };
+        let mut log = CsvLog::create(&path, id.clone(), vec![]).unwrap();
+        log.write(&row(1)).unwrap();
+        let at = log.bytes_written().unwrap();
+        log.write(&row(2)).unwrap();
+        drop(log);
+        let mut log = CsvLog::resume(&path, id.clone(), vec![], at).unwrap();
+        log.write(&row(3)).unwrap();
+        log.finish().unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        let steps: Vec<&str> = text
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(4).unwrap())
+            .collect();
+        assert_eq!(steps, ["1", "3"]);
+        assert!(
+            CsvLog::resume(&path, id, vec![], 1).is_err(),
+            "no partial file left"
         );
         std::fs::remove_dir_all(dir).unwrap();
     }

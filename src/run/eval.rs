@@ -82,3 +82,26 @@ pub fn mean_std(x: &[f64]) -> (f64, f64) {
     let var = x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n;
     (mean, var.sqrt())
 }
+
+impl crate::checkpoint::Persist for Evaluator {
+    /// The pending first seed and the env's RNG (evaluations end between
+    /// episodes, so nothing else carries over).
+    fn persist(
+        &mut self,
+        ar: &mut crate::checkpoint::Archive,
+    ) -> Result<(), crate::checkpoint::CheckpointError> {
+        use crate::checkpoint::CheckpointError;
+        ar.opt_val("seed", &mut self.seed)?;
+        let mut rng = self
+            .env
+            .rng_state()
+            .map_err(|e| CheckpointError::Unsupported(e.to_string()))?;
+        ar.option("rng", &mut rng, || Ok(crate::env::Pcg64::new(0, 0)))?;
+        if ar.is_loading() {
+            self.env
+                .set_rng_state(rng)
+                .map_err(|e| CheckpointError::invalid("rng", e))?;
+        }
+        Ok(())
+    }
+}

@@ -7,8 +7,11 @@ pub mod eval;
 pub mod experiment;
 pub mod progress;
 pub mod reproduce;
+pub mod resume;
+mod tracker;
 pub mod train;
 
 pub use config::{ConfigError, Validate};
 pub use progress::ProgressMode;
+pub use resume::{CheckpointOptions, WarmStart};
 pub use train::{train, RunConfig, RunError, Summary};

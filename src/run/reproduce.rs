@@ -76,6 +76,8 @@ fn run_one(
         eval_episodes: episodes,
         out: Some(run.csv_path(dir)),
         progress: mode,
+        checkpoint: Default::default(),
+        warm_start: Default::default(),
     };
     train(&cfg, agent).map_err(|e| e.to_string())
 }

@@ -4,18 +4,19 @@
 //! environments). Both evaluate every `eval_every` env steps, write one CSV
 //! row per evaluation, show a progress bar, and end with a [`Summary`].
 
-use super::csv_log::{CsvLog, Row, RunId};
-use super::eval::{EvalError, Evaluator};
-use super::progress::{Progress, ProgressMode};
+use super::eval::EvalError;
+use super::progress::ProgressMode;
+use super::resume::{CheckpointOptions, Checkpointer, LoopState, Networks, WarmStart};
+use super::tracker::Tracker;
 use crate::agent::{
-    Actions, AgentError, AnyAgent, Normalization, OffPolicyAgent, OnPolicyAgent, Policy,
+    Actions, AgentError, AnyAgent, Learner, Normalization, OffPolicyAgent, OnPolicyAgent,
 };
 use crate::buffer::{ActionKind, BufferError, ReplayBuffer, RolloutBuffer, StepData};
-use crate::env::{EnvError, NormalizeConfig, Space, VecActions, VecEnv, VecNormalize, VecStep};
+use crate::checkpoint::{Archive, CheckpointError};
+use crate::env::{EnvError, NormalizeConfig, Space, VecActions, VecEnv, VecNormalize};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::path::PathBuf;
-use std::time::Instant;
 
 /// Seed offset of the replay-sampling stream.
 const SAMPLING_STREAM: u64 = 0x2545_F491;
@@ -41,6 +42,46 @@ pub struct RunConfig {
     pub out: Option<PathBuf>,
     /// Where progress goes.
     pub progress: ProgressMode,
+    /// Checkpoints and resume (default: none).
+    pub checkpoint: CheckpointOptions,
+    /// Warm start from another run (default: from scratch).
+    pub warm_start: WarmStart,
+}
+
+impl RunConfig {
+    /// A run of `algo` on `env` for `steps` env steps with `seed`, evaluated
+    /// every `eval_every` steps over 10 episodes, no CSV, no progress bar,
+    /// no checkpoints.
+    #[must_use]
+    pub fn new(env: &str, algo: &str, steps: u64, seed: u64, eval_every: u64) -> Self {
+        Self {
+            experiment: "train".into(),
+            env: env.into(),
+            algo: algo.into(),
+            steps,
+            seed,
+            eval_every,
+            eval_episodes: 10,
+            out: None,
+            progress: ProgressMode::Off,
+            checkpoint: CheckpointOptions::default(),
+            warm_start: WarmStart::default(),
+        }
+    }
+
+    /// What a checkpoint of this run must match.
+    fn header(&self, kind: &str) -> String {
+        format!(
+            "{kind} env={} algo={} seed={} steps={} eval_every={} eval_episodes={} {}",
+            self.env,
+            self.algo,
+            self.seed,
+            self.steps,
+            self.eval_every,
+            self.eval_episodes,
+            self.checkpoint.fingerprint
+        )
+    }
 }
 
 /// The result of a run.
@@ -90,6 +131,11 @@ pub enum RunError {
     Eval(#[from] EvalError),
     #[error("writing results: {0}")]
     Io(#[from] std::io::Error),
+    #[error("{0}")]
+    Checkpoint(#[from] CheckpointError),
+    /// The run reached `stop_at` and left a checkpoint to resume from.
+    #[error("paused at env step {step}; resume from {}", checkpoint.display())]
+    Paused { step: u64, checkpoint: PathBuf },
 }
 
 /// Trains `agent` as `cfg` says.
@@ -97,141 +143,6 @@ pub fn train(cfg: &RunConfig, agent: AnyAgent) -> Result<Summary, RunError> {
     match agent {
         AnyAgent::Off(mut a) => train_off_policy(cfg, a.as_mut()),
         AnyAgent::On(mut a) => train_on_policy(cfg, a.as_mut()),
-    }
-}
-
-/// Shared bookkeeping of both loops: evaluation schedule, CSV, progress, timing.
-struct Tracker<'a> {
-    cfg: &'a RunConfig,
-    eval: Evaluator,
-    log: Option<CsvLog>,
-    progress: Progress,
-    start: Instant,
-    eval_time: f64,
-    next_eval: u64,
-    episodes: u64,
-    recent_returns: Vec<f64>,
-    last: (f64, f64),
-    last_eval_step: Option<u64>,
-}
-
-/// Loop metrics appended after the agent's.
-const LOOP_METRICS: [&str; 2] = ["train_return", "sps"];
-
-impl<'a> Tracker<'a> {
-    fn new(cfg: &'a RunConfig, metric_names: &[&str]) -> Result<Self, RunError> {
-        let log = match &cfg.out {
-            Some(path) => {
-                let id = RunId {
-                    experiment: cfg.experiment.clone(),
-                    env: cfg.env.clone(),
-                    algo: cfg.algo.clone(),
-                    seed: cfg.seed,
-                };
-                let names = metric_names
-                    .iter()
-                    .chain(LOOP_METRICS.iter())
-                    .map(|s| s.to_string())
-                    .collect();
-                Some(CsvLog::create(path, id, names)?)
-            }
-            None => None,
-        };
-        Ok(Self {
-            eval: Evaluator::new(&cfg.env, cfg.seed)?,
-            log,
-            progress: Progress::new(
-                cfg.steps,
-                &cfg.progress,
-                &format!("{} {} seed {}", cfg.env, cfg.algo, cfg.seed),
-            ),
-            start: Instant::now(),
-            eval_time: 0.0,
-            next_eval: 0,
-            episodes: 0,
-            recent_returns: Vec::new(),
-            last: (f64::NAN, f64::NAN),
-            last_eval_step: None,
-            cfg,
-        })
-    }
-
-    fn record_episodes(&mut self, out: &VecStep) {
-        for e in &out.episodes {
-            self.episodes += 1;
-            self.recent_returns.push(e.ret);
-            if self.recent_returns.len() > 20 {
-                self.recent_returns.remove(0);
-            }
-        }
-    }
-
-    fn sps(&self, step: u64) -> f64 {
-        let train_time = self.start.elapsed().as_secs_f64() - self.eval_time;
-        step as f64 / train_time.max(1e-9)
-    }
-
-    /// Evaluates and logs if `step` has reached the next evaluation point (or `force`).
-    fn maybe_eval(
-        &mut self,
-        step: u64,
-        policy: &mut dyn Policy,
-        norm: &VecNormalize,
-        force: bool,
-    ) -> Result<(), RunError> {
-        self.progress
-            .set(step.min(self.cfg.steps), self.episodes, self.last.0);
-        if step < self.next_eval && !force {
-            return Ok(());
-        }
-        while self.next_eval <= step {
-            self.next_eval += self.cfg.eval_every;
-        }
-        let t0 = Instant::now();
-        self.last = self
-            .eval
-            .evaluate(policy, norm, self.cfg.eval_episodes, step)?;
-        self.last_eval_step = Some(step);
-        self.eval_time += t0.elapsed().as_secs_f64();
-        let sps = self.sps(step);
-        if let Some(log) = self.log.as_mut() {
-            let train_return = if self.recent_returns.is_empty() {
-                f64::NAN
-            } else {
-                self.recent_returns.iter().sum::<f64>() / self.recent_returns.len() as f64
-            };
-            let mut metrics = policy.metrics().values().to_vec();
-            metrics.push(train_return);
-            metrics.push(sps);
-            log.write(&Row {
-                step,
-                wall_s: self.start.elapsed().as_secs_f64(),
-                eval_return_mean: self.last.0,
-                eval_return_std: self.last.1,
-                episodes: self.episodes,
-                metrics,
-            })?;
-        }
-        Ok(())
-    }
-
-    fn finish(self, step: u64) -> Result<Summary, RunError> {
-        let sps = self.sps(step);
-        let wall_s = self.start.elapsed().as_secs_f64();
-        self.progress.finish();
-        let csv = match self.log {
-            Some(log) => Some(log.finish()?),
-            None => None,
-        };
-        Ok(Summary {
-            steps: step,
-            eval_return_mean: self.last.0,
-            eval_return_std: self.last.1,
-            episodes: self.episodes,
-            sps,
-            wall_s,
-            csv,
-        })
     }
 }
 
@@ -269,10 +180,26 @@ pub fn train_off_policy(
     let obs_dim = venv.observation_space().dim();
     let mut buffer = ReplayBuffer::new(s.buffer_size, obs_dim, action_kind(venv.action_space()))?;
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed.wrapping_add(SAMPLING_STREAM));
-    let mut tracker = Tracker::new(cfg, agent.metrics().names())?;
-    let mut obs = venv.reset(Some(cfg.seed))?;
-    let (mut step, mut iteration) = (0u64, 0u64);
-    tracker.maybe_eval(step, agent, &venv, true)?;
+    let mut ckpt = Checkpointer::new(&cfg.checkpoint, cfg.out.as_deref());
+    let resuming = ckpt.resume_file().is_some();
+    let mut tracker = Tracker::new(cfg, agent.metrics().names(), resuming)?;
+    let (mut obs, mut step, mut iteration) = (Vec::new(), 0u64, 0u64);
+    if resuming {
+        ckpt.load(&mut LoopState {
+            header: cfg.header("off-policy"),
+            agent: &mut *agent,
+            venv: &mut venv,
+            replay: Some((&mut buffer, &mut rng)),
+            tracker: &mut tracker,
+            obs: &mut obs,
+            step: &mut step,
+            iteration: &mut iteration,
+        })?;
+    } else {
+        warm_start(cfg, &mut *agent)?;
+        obs = venv.reset(Some(cfg.seed))?;
+        tracker.maybe_eval(step, agent, &venv, true)?;
+    }
     while step < cfg.steps {
         let actions = agent.act(&obs, s.n_envs, true, step)?;
         let out = venv.step(vec_actions(&actions))?;
@@ -309,11 +236,21 @@ pub fn train_off_policy(
             }
         }
         tracker.maybe_eval(step, agent, &venv, false)?;
+        ckpt.maybe_save(&mut LoopState {
+            header: cfg.header("off-policy"),
+            agent: &mut *agent,
+            venv: &mut venv,
+            replay: Some((&mut buffer, &mut rng)),
+            tracker: &mut tracker,
+            obs: &mut obs,
+            step: &mut step,
+            iteration: &mut iteration,
+        })?;
     }
     if tracker.last_eval_step != Some(step) {
         tracker.maybe_eval(step, agent, &venv, true)?;
     }
-    tracker.finish(step)
+    finish(cfg, agent, tracker, &ckpt, step)
 }
 
 /// The on-policy loop (PPO, HI-PPO, A2C).
@@ -330,10 +267,26 @@ pub fn train_on_policy(
         obs_dim,
         action_kind(venv.action_space()),
     )?;
-    let mut tracker = Tracker::new(cfg, agent.metrics().names())?;
-    let mut obs = venv.reset(Some(cfg.seed))?;
-    let mut step = 0u64;
-    tracker.maybe_eval(step, agent, &venv, true)?;
+    let mut ckpt = Checkpointer::new(&cfg.checkpoint, cfg.out.as_deref());
+    let resuming = ckpt.resume_file().is_some();
+    let mut tracker = Tracker::new(cfg, agent.metrics().names(), resuming)?;
+    let (mut obs, mut step, mut rollouts) = (Vec::new(), 0u64, 0u64);
+    if resuming {
+        ckpt.load(&mut LoopState {
+            header: cfg.header("on-policy"),
+            agent: &mut *agent,
+            venv: &mut venv,
+            replay: None,
+            tracker: &mut tracker,
+            obs: &mut obs,
+            step: &mut step,
+            iteration: &mut rollouts,
+        })?;
+    } else {
+        warm_start(cfg, &mut *agent)?;
+        obs = venv.reset(Some(cfg.seed))?;
+        tracker.maybe_eval(step, agent, &venv, true)?;
+    }
     while step < cfg.steps {
         rollout.reset();
         for _ in 0..s.n_steps {
@@ -370,11 +323,49 @@ pub fn train_on_policy(
         let last_values = agent.values(&obs, s.n_envs)?;
         rollout.compute_gae(&last_values, s.gamma, s.gae_lambda, s.adv_norm)?;
         agent.update(&rollout, step)?;
-        // Evaluations fall on rollout boundaries, after the update.
+        rollouts += 1;
+        // Evaluations and checkpoints fall on rollout boundaries, after the update.
         tracker.maybe_eval(step, agent, &venv, false)?;
+        ckpt.maybe_save(&mut LoopState {
+            header: cfg.header("on-policy"),
+            agent: &mut *agent,
+            venv: &mut venv,
+            replay: None,
+            tracker: &mut tracker,
+            obs: &mut obs,
+            step: &mut step,
+            iteration: &mut rollouts,
+        })?;
     }
     if tracker.last_eval_step != Some(step) {
         tracker.maybe_eval(step, agent, &venv, true)?;
     }
-    tracker.finish(step)
+    finish(cfg, agent, tracker, &ckpt, step)
+}
+
+/// Applies the warm start of a fresh (not resumed) run.
+fn warm_start(cfg: &RunConfig, agent: &mut dyn Learner) -> Result<(), RunError> {
+    if let Some(path) = &cfg.warm_start.init_from {
+        Archive::load_file(&mut Networks(agent), path)?;
+    }
+    if let Some(states) = &cfg.warm_start.concept_states {
+        agent.fit_concepts(states)?;
+    }
+    Ok(())
+}
+
+/// Saves the final networks if asked, completes the CSV and drops the checkpoint.
+fn finish(
+    cfg: &RunConfig,
+    agent: &mut dyn Learner,
+    tracker: Tracker,
+    ckpt: &Checkpointer,
+    step: u64,
+) -> Result<Summary, RunError> {
+    if let Some(path) = &cfg.warm_start.save_networks {
+        Archive::save_file(&mut Networks(agent), path)?;
+    }
+    let summary = tracker.finish(step)?;
+    ckpt.finish()?;
+    Ok(summary)
 }

@@ -416,4 +416,13 @@ impl Env for BipedalWalker {
             f64::from(b.angvel()),
         ])
     }
+
+    fn rng_state(&self) -> Result<Option<Pcg64>, EnvError> {
+        Ok(self.rng.clone())
+    }
+
+    fn set_rng_state(&mut self, rng: Option<Pcg64>) -> Result<(), EnvError> {
+        self.rng = rng;
+        Ok(())
+    }
 }

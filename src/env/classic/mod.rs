@@ -265,6 +265,15 @@ impl<D: Dynamics> Env for Classic<D> {
         self.dynamics.write_obs(&mut obs);
         Ok(obs)
     }
+
+    fn rng_state(&self) -> Result<Option<Pcg64>, EnvError> {
+        Ok(self.rng.clone())
+    }
+
+    fn set_rng_state(&mut self, rng: Option<Pcg64>) -> Result<(), EnvError> {
+        self.rng = rng;
+        Ok(())
+    }
 }
 
 /// `Box(low, high, dtype=float32)`: float64 bounds rounded to float32.

@@ -471,4 +471,13 @@ impl<T: Task> Env for MujocoEnv<T> {
         self.task.write_obs(&self.world, &mut obs);
         Ok(obs)
     }
+
+    fn rng_state(&self) -> Result<Option<Pcg64>, EnvError> {
+        Ok(self.rng.clone())
+    }
+
+    fn set_rng_state(&mut self, rng: Option<Pcg64>) -> Result<(), EnvError> {
+        self.rng = rng;
+        Ok(())
+    }
 }

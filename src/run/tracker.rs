@@ -1,0 +1,203 @@
+//! The bookkeeping both training loops share: the evaluation schedule, the
+//! CSV log, the progress bar, timing and the recent training returns. It is
+//! part of a checkpoint, so a resumed run continues its CSV and schedule.
+
+use super::csv_log::{CsvLog, Row, RunId};
+use super::eval::Evaluator;
+use super::progress::Progress;
+use super::train::{RunConfig, RunError, Summary};
+use crate::agent::Policy;
+use crate::checkpoint::{Archive, CheckpointError, Persist};
+use crate::env::{VecNormalize, VecStep};
+use std::time::Instant;
+
+/// Loop metrics appended after the agent's.
+const LOOP_METRICS: [&str; 2] = ["train_return", "sps"];
+
+/// Training returns averaged into the `train_return` column.
+const RECENT_EPISODES: usize = 20;
+
+pub(super) struct Tracker<'a> {
+    cfg: &'a RunConfig,
+    eval: Evaluator,
+    log: Option<CsvLog>,
+    metric_names: Vec<String>,
+    progress: Progress,
+    start: Instant,
+    /// Seconds of earlier sessions of a resumed run.
+    time_offset: f64,
+    eval_time: f64,
+    next_eval: u64,
+    episodes: u64,
+    recent_returns: Vec<f64>,
+    last: (f64, f64),
+    pub(super) last_eval_step: Option<u64>,
+}
+
+impl<'a> Tracker<'a> {
+    /// A tracker with a new CSV, or none yet when `resuming` (loading a
+    /// checkpoint reopens the interrupted run's CSV).
+    pub(super) fn new(
+        cfg: &'a RunConfig,
+        metric_names: &[&str],
+        resuming: bool,
+    ) -> Result<Self, RunError> {
+        let metric_names: Vec<String> = metric_names
+            .iter()
+            .chain(LOOP_METRICS.iter())
+            .map(|s| s.to_string())
+            .collect();
+        let log = match &cfg.out {
+            Some(path) if !resuming => {
+                Some(CsvLog::create(path, run_id(cfg), metric_names.clone())?)
+            }
+            _ => None,
+        };
+        Ok(Self {
+            eval: Evaluator::new(&cfg.env, cfg.seed)?,
+            log,
+            metric_names,
+            progress: Progress::new(
+                cfg.steps,
+                &cfg.progress,
+                &format!("{} {} seed {}", cfg.env, cfg.algo, cfg.seed),
+            ),
+            start: Instant::now(),
+            time_offset: 0.0,
+            eval_time: 0.0,
+            next_eval: 0,
+            episodes: 0,
+            recent_returns: Vec::new(),
+            last: (f64::NAN, f64::NAN),
+            last_eval_step: None,
+            cfg,
+        })
+    }
+
+    pub(super) fn record_episodes(&mut self, out: &VecStep) {
+        for e in &out.episodes {
+            self.episodes += 1;
+            self.recent_returns.push(e.ret);
+            if self.recent_returns.len() > RECENT_EPISODES {
+                self.recent_returns.remove(0);
+            }
+        }
+    }
+
+    fn elapsed(&self) -> f64 {
+        self.time_offset + self.start.elapsed().as_secs_f64()
+    }
+
+    fn sps(&self, step: u64) -> f64 {
+        let train_time = self.elapsed() - self.eval_time;
+        step as f64 / train_time.max(1e-9)
+    }
+
+    /// Evaluates and logs if `step` has reached the next evaluation point (or `force`).
+    pub(super) fn maybe_eval(
+        &mut self,
+        step: u64,
+        policy: &mut dyn Policy,
+        norm: &VecNormalize,
+        force: bool,
+    ) -> Result<(), RunError> {
+        self.progress
+            .set(step.min(self.cfg.steps), self.episodes, self.last.0);
+        if step < self.next_eval && !force {
+            return Ok(());
+        }
+        while self.next_eval <= step {
+            self.next_eval += self.cfg.eval_every;
+        }
+        let t0 = Instant::now();
+        self.last = self
+            .eval
+            .evaluate(policy, norm, self.cfg.eval_episodes, step)?;
+        self.last_eval_step = Some(step);
+        self.eval_time += t0.elapsed().as_secs_f64();
+        let sps = self.sps(step);
+        let wall_s = self.elapsed();
+        if let Some(log) = self.log.as_mut() {
+            let train_return = if self.recent_returns.is_empty() {
+                f64::NAN
+            } else {
+                self.recent_returns.iter().sum::<f64>() / self.recent_returns.len() as f64
+            };
+            let mut metrics = policy.metrics().values().to_vec();
+            metrics.push(train_return);
+            metrics.push(sps);
+            log.write(&Row {
+                step,
+                wall_s,
+                eval_return_mean: self.last.0,
+                eval_return_std: self.last.1,
+                episodes: self.episodes,
+                metrics,
+            })?;
+        }
+        Ok(())
+    }
+
+    pub(super) fn finish(self, step: u64) -> Result<Summary, RunError> {
+        let sps = self.sps(step);
+        let wall_s = self.elapsed();
+        self.progress.finish();
+        let csv = match self.log {
+            Some(log) => Some(log.finish()?),
+            None => None,
+        };
+        Ok(Summary {
+            steps: step,
+            eval_return_mean: self.last.0,
+            eval_return_std: self.last.1,
+            episodes: self.episodes,
+            sps,
+            wall_s,
+            csv,
+        })
+    }
+}
+
+fn run_id(cfg: &RunConfig) -> RunId {
+    RunId {
+        experiment: cfg.experiment.clone(),
+        env: cfg.env.clone(),
+        algo: cfg.algo.clone(),
+        seed: cfg.seed,
+    }
+}
+
+impl Persist for Tracker<'_> {
+    /// The schedule, counters, timing, evaluator RNG and the CSV's length at
+    /// the checkpoint. Loading reopens the CSV cut to that length.
+    fn persist(&mut self, ar: &mut Archive) -> Result<(), CheckpointError> {
+        ar.val("next_eval", &mut self.next_eval)?;
+        ar.val("episodes", &mut self.episodes)?;
+        ar.vec("recent_returns", &mut self.recent_returns)?;
+        ar.val("last_mean", &mut self.last.0)?;
+        ar.val("last_std", &mut self.last.1)?;
+        ar.opt_val("last_eval_step", &mut self.last_eval_step)?;
+        ar.val("eval_time", &mut self.eval_time)?;
+        let mut elapsed = self.elapsed();
+        ar.val("elapsed", &mut elapsed)?;
+        ar.section("evaluator", &mut self.eval)?;
+        let mut csv_len = match self.log.as_mut() {
+            Some(log) => log
+                .bytes_written()
+                .map_err(|e| CheckpointError::invalid("csv", e))?,
+            None => 0,
+        };
+        ar.val("csv_len", &mut csv_len)?;
+        if ar.is_loading() {
+            self.time_offset = elapsed;
+            self.start = Instant::now();
+            if let Some(path) = &self.cfg.out {
+                self.log = Some(
+                    CsvLog::resume(path, run_id(self.cfg), self.metric_names.clone(), csv_len)
+                        .map_err(|e| CheckpointError::invalid("csv", e))?,
+                );
+            }
+        }
+        Ok(())
+    }
+}
