@@ -1,6 +1,8 @@
 //! The CLI: `train` works as documented, and bad input fails before any
 //! training with a message naming what is wrong and exit status 2.
 
+mod interrupt;
+
 use std::process::{Command, Output};
 
 fn hirl(args: &[&str]) -> Output {
@@ -216,26 +218,10 @@ fn killed_train_resumes_to_the_same_csv() {
         .status()
         .unwrap();
     assert!(status.success());
-    let mut child = Command::new(env!("CARGO_BIN_EXE_hirl"))
-        .args(args(&killed))
-        .env("RAYON_NUM_THREADS", "1")
-        .spawn()
-        .unwrap();
     let ckpt = dir.join("killed.csv.ckpt");
-    while !ckpt.exists() {
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "finished before its first checkpoint"
-        );
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
-    std::thread::sleep(std::time::Duration::from_millis(300));
-    child.kill().unwrap();
-    let status = child.wait().unwrap();
-    assert!(
-        !status.success(),
-        "the run was to be killed part-way, it finished"
-    );
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_hirl"));
+    cmd.args(args(&killed)).env("RAYON_NUM_THREADS", "1");
+    interrupt::kill_after_checkpoint(cmd, &ckpt);
     assert!(!killed.exists() && ckpt.exists());
     let out = Command::new(env!("CARGO_BIN_EXE_hirl"))
         .args(args(&killed))
@@ -266,4 +252,35 @@ fn killed_train_resumes_to_the_same_csv() {
         "the checkpoint of a complete run is deleted"
     );
     std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// Bad checkpoint and warm-start options stop before training with status 2.
+#[test]
+fn bad_checkpoint_and_warm_start_options() {
+    assert_config_error(
+        &with(&["--algo", "dqn", "--checkpoint-every", "100"]),
+        "--checkpoint FILE or --out FILE",
+    );
+    assert_config_error(
+        &with(&["--algo", "dqn", "--init-from", "/nonexistent/dqn.networks"]),
+        "no such file",
+    );
+    let nets = std::env::temp_dir().join(format!("hirl-cli-nets-{}.networks", std::process::id()));
+    // `with` takes 'static strings; one small leak in a test is fine.
+    let n: &'static str = Box::leak(nets.display().to_string().into_boxed_str());
+    let out = hirl(&with(&["--algo", "dqn", "--save-networks", n]));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_config_error(
+        &with(&["--algo", "dueling-dqn", "--init-from", n]),
+        "layout mismatch",
+    );
+    assert_config_error(
+        &with(&["--algo", "dqn", "--concepts-from", n]),
+        "an HI algorithm",
+    );
+    std::fs::remove_file(nets).unwrap();
 }

@@ -3,6 +3,8 @@
 //! second invocation skips the complete runs.
 
 use std::path::{Path, PathBuf};
+mod interrupt;
+
 use std::process::{Command, Output};
 
 fn hirl(args: &[&str]) -> Output {
@@ -175,5 +177,239 @@ fn runs_every_env_run_seed_and_skips_complete_ones() {
             .count(),
         4
     );
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+const WARM: &str = r#"
+description = "warm starts"
+seeds = [5]
+eval_episodes = 3
+expert_states = 500
+compare = [["dqn-from-pretrain", "dqn"]]
+[[env]]
+id = "CartPole-v1"
+full = { default = 3000 }
+quick = { default = 3000, pretrain = 8000 }
+eval_every = { full = 1000, quick = 1000 }
+set = { learning_starts = 200, net_arch = [32, 32] }
+[[run]]
+label = "pretrain"
+algo = "dqn"
+[[run]]
+algo = "dqn"
+[[run]]
+label = "dqn-from-pretrain"
+algo = "dqn"
+init_from = "pretrain"
+[[run]]
+label = "hi-dqn-expert"
+algo = "hi-dqn"
+concepts_from = "pretrain"
+set = { concept_warmup = 300, n_concepts = 4 }
+[[run]]
+label = "hi-dqn-own"
+algo = "hi-dqn"
+set = { concept_warmup = 300, n_concepts = 4 }
+"#;
+
+#[test]
+fn bad_warm_starts_fail_before_running() {
+    let dir = temp("badwarm");
+    let d = dir.to_str().unwrap();
+    let out = dir.join("out");
+    let o = out.to_str().unwrap();
+    let args = |name: &'static str| -> Vec<String> {
+        ["reproduce", name, "--quick", "--experiments", d, "--out", o]
+            .iter()
+            .map(|s| s.to_string())
+            .collect()
+    };
+    let check = |name: &'static str, text: String, needle: &str| {
+        write_spec(&dir, name, &text);
+        let a = args(name);
+        let a: Vec<&str> = a.iter().map(String::as_str).collect();
+        assert_status_2(&a, needle);
+    };
+    check(
+        "nosource",
+        WARM.replace("init_from = \"pretrain\"", "init_from = \"pretrained\""),
+        "pretrained",
+    );
+    check(
+        "shapes",
+        WARM.replace(
+            "label = \"dqn-from-pretrain\"\nalgo = \"dqn\"",
+            "label = \"dqn-from-pretrain\"\nalgo = \"dueling-dqn\"",
+        ),
+        "same layers and shapes",
+    );
+    check(
+        "nothi",
+        WARM.replace(
+            "label = \"hi-dqn-expert\"\nalgo = \"hi-dqn\"\nconcepts_from = \"pretrain\"\nset = { concept_warmup = 300, n_concepts = 4 }",
+            "label = \"hi-dqn-expert\"\nalgo = \"dqn\"\nconcepts_from = \"pretrain\"",
+        ),
+        "concepts_from",
+    );
+    check(
+        "chain",
+        WARM.replace(
+            "label = \"hi-dqn-expert\"\nalgo = \"hi-dqn\"\nconcepts_from = \"pretrain\"",
+            "label = \"hi-dqn-expert\"\nalgo = \"hi-dqn\"\nconcepts_from = \"dqn-from-pretrain\"",
+        ),
+        "starts from scratch",
+    );
+    check(
+        "compare",
+        WARM.replace(
+            "[[\"dqn-from-pretrain\", \"dqn\"]]",
+            "[[\"dqn-from-pretrain\", \"dqm\"]]",
+        ),
+        "dqm",
+    );
+    assert!(!out.exists(), "nothing may run for a bad experiment");
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+fn column(csv: &Path, name: &str) -> Vec<String> {
+    let text = std::fs::read_to_string(csv).unwrap();
+    let mut lines = text.lines();
+    let i = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .position(|c| c == name)
+        .unwrap();
+    lines
+        .map(|l| l.split(',').nth(i).unwrap().to_string())
+        .collect()
+}
+
+/// Sources run first and save their networks; a warm-started run really
+/// starts from them (its first evaluation differs from the identical run from
+/// scratch, which it would equal bit for bit if nothing were loaded), and
+/// expert concepts change the HI run.
+#[test]
+fn warm_starts_run_after_their_source() {
+    let dir = temp("warm");
+    let d = dir.to_str().unwrap();
+    let out = dir.join("out");
+    write_spec(&dir, "warm", WARM);
+    let run = hirl(&[
+        "reproduce",
+        "warm",
+        "--quick",
+        "--experiments",
+        d,
+        "--out",
+        out.to_str().unwrap(),
+        "--jobs",
+        "2",
+        "--quiet",
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let r = out.join("warm");
+    assert!(r.join("CartPole-v1__pretrain__5.networks").is_file());
+    let scratch = column(&r.join("CartPole-v1__dqn__5.csv"), "eval_return_mean");
+    let warm = column(
+        &r.join("CartPole-v1__dqn-from-pretrain__5.csv"),
+        "eval_return_mean",
+    );
+    assert_ne!(
+        scratch[0], warm[0],
+        "step-0 evaluation of the warm start: {warm:?}"
+    );
+    let expert = column(&r.join("CartPole-v1__hi-dqn-expert__5.csv"), "loss");
+    let own = column(&r.join("CartPole-v1__hi-dqn-own__5.csv"), "loss");
+    assert_ne!(
+        expert, own,
+        "the concepts differ, so the fused targets and losses differ"
+    );
+    let leftovers: Vec<_> = std::fs::read_dir(&r)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter(|f| f.ends_with(".ckpt") || f.ends_with(".partial"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+const ONE_RUN: &str = r#"
+description = "one run"
+seeds = [9]
+eval_episodes = 3
+[[env]]
+id = "CartPole-v1"
+full = { default = 30000 }
+quick = { default = 30000 }
+eval_every = { full = 5000, quick = 5000 }
+checkpoint_every = { full = 2000, quick = 2000 }
+[[run]]
+algo = "hi-dqn"
+"#;
+
+/// `hirl reproduce` killed part-way resumes the interrupted run from its
+/// checkpoint and ends with the CSV of an uninterrupted reproduction.
+#[test]
+fn killed_reproduce_resumes_from_the_checkpoint() {
+    let dir = temp("kill");
+    let d = dir.to_str().unwrap();
+    write_spec(&dir, "one", ONE_RUN);
+    let args = |out: &Path| -> Vec<String> {
+        [
+            "reproduce",
+            "one",
+            "--quick",
+            "--jobs",
+            "1",
+            "--quiet",
+            "--experiments",
+            d,
+            "--out",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .chain([out.display().to_string()])
+        .collect()
+    };
+    let (full, killed) = (dir.join("full"), dir.join("killed"));
+    let status = Command::new(env!("CARGO_BIN_EXE_hirl"))
+        .args(args(&full))
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let ckpt = killed.join("one/CartPole-v1__hi-dqn__9.csv.ckpt");
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_hirl"));
+    cmd.args(args(&killed));
+    interrupt::kill_after_checkpoint(cmd, &ckpt);
+    let csv = |root: &Path| root.join("one/CartPole-v1__hi-dqn__9.csv");
+    assert!(!csv(&killed).exists());
+    let out = Command::new(env!("CARGO_BIN_EXE_hirl"))
+        .args(args(&killed))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for col in [
+        "step",
+        "eval_return_mean",
+        "eval_return_std",
+        "episodes",
+        "loss",
+        "train_return",
+    ] {
+        assert_eq!(
+            column(&csv(&full), col),
+            column(&csv(&killed), col),
+            "column {col}"
+        );
+    }
     std::fs::remove_dir_all(dir).unwrap();
 }

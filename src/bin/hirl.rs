@@ -5,9 +5,10 @@
 
 use clap::{Parser, Subcommand};
 use hirl::agent;
+use hirl::checkpoint::Archive;
 use hirl::env;
 use hirl::run::config::{parse_set, read_table, show_value, ConfigError};
-use hirl::run::resume::{expert_states, fingerprint};
+use hirl::run::resume::{expert_states, fingerprint, Networks};
 use hirl::run::{train, CheckpointOptions, RunConfig, WarmStart};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -44,7 +45,10 @@ enum Command {
     ///
     /// Full budgets write to results/<NAME>/ (what `figures` reads); --quick budgets
     /// write to scratch/results/<NAME>/ unless --out says otherwise. Complete runs are
-    /// skipped, so an interrupted reproduction continues where it stopped.
+    /// skipped and every run checkpoints (default: every tenth of its budget), so an
+    /// interrupted reproduction continues where it stopped: an interrupted run resumes
+    /// from its last checkpoint and writes the CSV it would have written anyway.
+    /// Runs that others warm-start from (`init_from`, `concepts_from`) run first.
     Reproduce(ReproduceArgs),
 }
 
@@ -248,12 +252,19 @@ fn train_cmd(args: TrainArgs) -> Result<ExitCode, ConfigError> {
         .clone()
         .unwrap_or_else(|| args.algo.clone());
     if args.concepts_from.is_some() {
+        if !args.algo.starts_with("hi-") {
+            return Err(ConfigError::OutOfRange {
+                field: "concepts-from",
+                value: format!("with --algo {}", args.algo),
+                allowed: "an HI algorithm (it fits the concepts)".into(),
+            });
+        }
         agent::check(&concepts_algo, &spec, &[])?;
     }
     let built = |algo: &str, o: &[(String, toml::Value)]| {
         agent::build(algo, &spec, o, args.steps, args.seed)
     };
-    let agent = match built(&args.algo, &overrides) {
+    let mut agent = match built(&args.algo, &overrides) {
         Ok(a) => a,
         Err(agent::BuildError::Config(e)) => return Err(e),
         Err(agent::BuildError::Agent(e)) => {
@@ -261,6 +272,15 @@ fn train_cmd(args: TrainArgs) -> Result<ExitCode, ConfigError> {
             return Ok(ExitCode::from(1));
         }
     };
+    if let Some(file) = &args.init_from {
+        // Networks of another shape are a configuration error: check now.
+        Archive::load_file(&mut Networks(agent.learner_mut()), file).map_err(|e| {
+            ConfigError::File {
+                path: file.display().to_string(),
+                message: format!("--init-from into `{}`: {e}", args.algo),
+            }
+        })?;
+    }
     let mut warm_start = WarmStart {
         init_from: args.init_from.clone(),
         concept_states: None,
@@ -351,24 +371,30 @@ fn reproduce_cmd(args: ReproduceArgs) -> Result<ExitCode, ConfigError> {
     );
     let outcomes = reproduce(&opts)?;
     let mut failed = 0;
+    let w = outcomes
+        .iter()
+        .map(|o| o.run.label.len())
+        .max()
+        .unwrap_or(0)
+        .max(22);
     println!(
-        "{:<26} {:<22} {:>5} {:>9} {:>20} {:>8}",
+        "{:<26} {:<w$} {:>5} {:>9} {:>20} {:>8}",
         "env", "run", "seed", "steps", "final eval return", "sps"
     );
     for o in &outcomes {
         let r = &o.run;
         match &o.result {
             Ok(Some(s)) => println!(
-                "{:<26} {:<22} {:>5} {:>9} {:>11.2} +- {:<6.2} {:>8.0}",
+                "{:<26} {:<w$} {:>5} {:>9} {:>11.2} +- {:<6.2} {:>8.0}",
                 r.env, r.label, r.seed, s.steps, s.eval_return_mean, s.eval_return_std, s.sps
             ),
             Ok(None) => println!(
-                "{:<26} {:<22} {:>5} {:>9} {:>20} {:>8}",
+                "{:<26} {:<w$} {:>5} {:>9} {:>20} {:>8}",
                 r.env, r.label, r.seed, r.steps, "(complete, skipped)", "-"
             ),
             Err(e) => {
                 failed += 1;
-                println!("{:<26} {:<22} {:>5} FAILED: {e}", r.env, r.label, r.seed);
+                println!("{:<26} {:<w$} {:>5} FAILED: {e}", r.env, r.label, r.seed);
             }
         }
     }

@@ -70,7 +70,13 @@ fn notes(g: &Group) -> String {
 /// The whole RESULTS.md text. `source` is the folder the CSVs were read
 /// from, as shown to the reader; `figure_links` are paths (relative to the
 /// file where possible) of the PNG figures.
-pub fn render(experiment: &str, source: &str, groups: &[Group], figure_links: &[String]) -> String {
+pub fn render(
+    experiment: &str,
+    source: &str,
+    groups: &[Group],
+    compare: &[[String; 2]],
+    figure_links: &[String],
+) -> String {
     let mut s = String::new();
     let runs: usize = groups.iter().map(|g| g.runs.len()).sum();
     // Writing to a String cannot fail; the results are ignored below.
@@ -200,6 +206,10 @@ pub fn render(experiment: &str, source: &str, groups: &[Group], figure_links: &[
         );
     }
 
+    if !compare.is_empty() {
+        comparisons(&mut s, groups, compare);
+    }
+
     let _ = writeln!(s, "\n## Figures\n");
     if figure_links.is_empty() {
         let _ = writeln!(s, "(none)");
@@ -208,4 +218,46 @@ pub fn render(experiment: &str, source: &str, groups: &[Group], figure_links: &[
         let _ = writeln!(s, "![{link}]({link})");
     }
     s
+}
+
+/// The spec's `compare` pairs: the verdict rule applied to any two run
+/// labels (first against second), on final return and on AUC.
+fn comparisons(s: &mut String, groups: &[Group], compare: &[[String; 2]]) {
+    let _ = writeln!(s, "\n## Comparisons named in the spec\n");
+    let _ = writeln!(
+        s,
+        "The verdict rule above with the first run in the role of \"HI\" and the second in the \
+         role of the baseline (\"HI better\" reads \"first better\"), applied to final returns \
+         and to AUCs.\n"
+    );
+    let _ = writeln!(
+        s,
+        "| env | first | second | first final | second final | final-return verdict | first AUC | second AUC | AUC verdict |"
+    );
+    let _ = writeln!(s, "| --- | --- | --- | --- | --- | --- | --- | --- | --- |");
+    let mut envs: Vec<&str> = groups.iter().map(|g| g.env.as_str()).collect();
+    envs.dedup();
+    let word = |v: super::verdict::Verdict| match v {
+        super::verdict::Verdict::HiBetter => "first better",
+        super::verdict::Verdict::HiWorse => "first worse",
+        super::verdict::Verdict::NoClearDifference => "no clear difference",
+    };
+    for env in envs {
+        let find = |label: &str| groups.iter().find(|g| g.env == env && g.algo == label);
+        for [a, b] in compare {
+            let (Some(ga), Some(gb)) = (find(a), find(b)) else {
+                continue;
+            };
+            let _ = writeln!(
+                s,
+                "| {env} | {a} | {b} | {} | {} | {} | {} | {} | {} |",
+                pm(&ga.final_return),
+                pm(&gb.final_return),
+                word(verdict_of(&ga.final_return, &gb.final_return)),
+                pm(&ga.auc),
+                pm(&gb.auc),
+                word(verdict_of(&ga.auc, &gb.auc)),
+            );
+        }
+    }
 }

@@ -124,10 +124,19 @@ pub fn generate(dirs: &Dirs) -> Result<Vec<ExperimentReport>, ReportError> {
         let md_dir = dirs.experiments.join(&experiment);
         std::fs::create_dir_all(&md_dir).map_err(|e| ReportError::io(&md_dir, e))?;
         let results_md = md_dir.join("RESULTS.md");
+        // Pairs to compare come from the experiment's spec, when there is
+        // one: next to RESULTS.md, else in `experiments/` (quick runs write
+        // their RESULTS.md to a scratch folder without specs).
+        let compare = [dirs.experiments.as_path(), Path::new("experiments")]
+            .iter()
+            .find_map(|d| crate::run::experiment::load(d, &experiment).ok())
+            .map(|spec| spec.compare)
+            .unwrap_or_default();
         let text = markdown::render(
             &experiment,
             &format!("{}/", source.display()),
             &groups,
+            &compare,
             &figure_links(&md_dir, &figures),
         );
         write_atomically(&results_md, text.as_bytes())?;

@@ -18,7 +18,18 @@
 //! label = "hi-dqn-beta0"   # file name and CSV `algo` column; default: algo
 //! algo = "hi-dqn"
 //! set = { beta_end = 0.0 }
+//!
+//! [[run]]                  # warm starts (ablation-warmstart)
+//! label = "hi-dqn-from-pretrained"
+//! algo = "hi-dqn"
+//! init_from = "pretrain"       # networks of run `pretrain` (same env and seed) at its end
+//! concepts_from = "pretrain"   # K-means on `expert_states` states of its greedy policy
 //! ```
+//!
+//! Runs that others start from are run first and save their final networks
+//! next to their CSV (`<env>__<label>__<seed>.networks`). Every run writes a
+//! checkpoint every `checkpoint_every` env steps (default: a tenth of its
+//! budget) and `hirl reproduce` resumes interrupted runs from it.
 
 use super::config::ConfigError;
 use crate::agent;
@@ -58,6 +69,9 @@ pub struct EnvEntry {
     /// Run labels to leave out on this environment.
     #[serde(default)]
     pub skip: Vec<String>,
+    /// Checkpoint intervals (default: a tenth of each run's budget).
+    #[serde(default)]
+    pub checkpoint_every: Option<EvalEvery>,
 }
 
 /// One algorithm configuration of a spec.
@@ -69,6 +83,12 @@ pub struct RunEntry {
     pub label: Option<String>,
     #[serde(default)]
     pub set: toml::Table,
+    /// Start from the final networks of this run label (same env and seed).
+    #[serde(default)]
+    pub init_from: Option<String>,
+    /// Fit the HI concepts on states of this run label's final greedy policy.
+    #[serde(default)]
+    pub concepts_from: Option<String>,
 }
 
 impl RunEntry {
@@ -87,8 +107,15 @@ pub struct Spec {
     pub seeds: Vec<u64>,
     #[serde(default = "default_episodes")]
     pub eval_episodes: usize,
+    /// States of the expert policy for `concepts_from` (the authors used 10,000).
+    #[serde(default = "default_expert_states")]
+    pub expert_states: usize,
     pub env: Vec<EnvEntry>,
     pub run: Vec<RunEntry>,
+    /// Pairs `[first, second]` of run labels that RESULTS.md compares with
+    /// the verdict rule (first in the role of HI), beyond the fixed HI pairs.
+    #[serde(default)]
+    pub compare: Vec<[String; 2]>,
 }
 
 fn default_seeds() -> Vec<u64> {
@@ -97,6 +124,18 @@ fn default_seeds() -> Vec<u64> {
 
 fn default_episodes() -> usize {
     10
+}
+
+fn default_expert_states() -> usize {
+    10_000
+}
+
+/// A run another run starts from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Source {
+    pub label: String,
+    pub algo: String,
+    pub overrides: Vec<(String, toml::Value)>,
 }
 
 /// One planned run.
@@ -108,10 +147,41 @@ pub struct PlannedRun {
     pub seed: u64,
     pub steps: u64,
     pub eval_every: u64,
+    pub checkpoint_every: u64,
     pub overrides: Vec<(String, toml::Value)>,
+    /// Networks to start from.
+    pub init_from: Option<Source>,
+    /// Policy whose states the concepts are fitted on.
+    pub concepts_from: Option<Source>,
+    /// Other runs start from this one: save its final networks.
+    pub save_networks: bool,
 }
 
 impl PlannedRun {
+    /// `<env>__<label>__<seed>.networks` under `dir`: the final networks of
+    /// a run that others start from.
+    pub fn networks_path(&self, dir: &Path) -> PathBuf {
+        self.csv_path(dir).with_extension("networks")
+    }
+
+    /// The networks file of `source` for this run's env and seed.
+    pub fn source_networks(&self, source: &Source, dir: &Path) -> PathBuf {
+        PlannedRun {
+            label: source.label.clone(),
+            ..self.clone()
+        }
+        .networks_path(dir)
+    }
+
+    /// True when the run starts from another run's networks or policy.
+    pub fn depends(&self) -> bool {
+        self.init_from.is_some() || self.concepts_from.is_some()
+    }
+
+    /// Complete: its CSV exists (and its networks, if others need them).
+    pub fn complete(&self, dir: &Path) -> bool {
+        self.csv_path(dir).is_file() && (!self.save_networks || self.networks_path(dir).is_file())
+    }
     /// `<env>__<label>__<seed>.csv` under `dir`.
     pub fn csv_path(&self, dir: &Path) -> PathBuf {
         dir.join(format!(
@@ -175,8 +245,27 @@ pub fn plan(
             allowed: "at least one seed".into(),
         });
     }
+    for label in spec.compare.iter().flatten() {
+        if !spec.run.iter().any(|r| r.label() == label) {
+            return Err(ConfigError::Unknown {
+                what: "run label in `compare`",
+                value: label.clone(),
+                known: spec
+                    .run
+                    .iter()
+                    .map(RunEntry::label)
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            });
+        }
+    }
     let mut runs = Vec::new();
     for e in &spec.env {
+        let on_env: Vec<&RunEntry> = spec
+            .run
+            .iter()
+            .filter(|r| !e.skip.iter().any(|s| s == r.label()))
+            .collect();
         let env_spec = env::spec(&e.id).map_err(|_| ConfigError::Unknown {
             what: "environment",
             value: e.id.clone(),
@@ -187,14 +276,31 @@ pub fn plan(
         } else {
             e.eval_every.full
         };
-        for r in spec
-            .run
-            .iter()
-            .filter(|r| !e.skip.iter().any(|s| s == r.label()))
-        {
-            let mut overrides = table_overrides(&e.set);
-            overrides.extend(table_overrides(&r.set));
+        for r in &on_env {
+            let overrides = run_overrides(e, r);
             agent::check(&r.algo, &env_spec, &overrides)?;
+            let source = |field: &'static str, label: &Option<String>| {
+                label
+                    .as_ref()
+                    .map(|l| find_source(field, l, r, &on_env, e))
+                    .transpose()
+            };
+            let init_from = source("init_from", &r.init_from)?;
+            let concepts_from = source("concepts_from", &r.concepts_from)?;
+            if let Some(src) = &init_from {
+                check_networks_match(src, r, &overrides, &env_spec)?;
+            }
+            if concepts_from.is_some() && !r.algo.starts_with("hi-") {
+                return Err(ConfigError::OutOfRange {
+                    field: "concepts_from",
+                    value: format!("on `{}` ({})", r.label(), r.algo),
+                    allowed: "an HI algorithm (it fits the concepts)".into(),
+                });
+            }
+            let save_networks = on_env.iter().any(|o| {
+                o.init_from.as_deref() == Some(r.label())
+                    || o.concepts_from.as_deref() == Some(r.label())
+            });
             let budget = if quick { &e.quick } else { &e.full };
             let steps = budget
                 .get(r.label())
@@ -210,6 +316,11 @@ pub fn plan(
                     allowed: ">= 1".into(),
                 });
             }
+            let checkpoint_every = match &e.checkpoint_every {
+                Some(c) if quick => c.quick,
+                Some(c) => c.full,
+                None => steps.div_ceil(10),
+            };
             for &seed in seeds {
                 runs.push(PlannedRun {
                     env: e.id.clone(),
@@ -218,12 +329,89 @@ pub fn plan(
                     seed,
                     steps,
                     eval_every,
+                    checkpoint_every,
                     overrides: overrides.clone(),
+                    init_from: init_from.clone(),
+                    concepts_from: concepts_from.clone(),
+                    save_networks,
                 });
             }
         }
     }
     Ok(runs)
+}
+
+fn run_overrides(e: &EnvEntry, r: &RunEntry) -> Vec<(String, toml::Value)> {
+    let mut overrides = table_overrides(&e.set);
+    overrides.extend(table_overrides(&r.set));
+    overrides
+}
+
+/// The run labelled `label` on env `e`, as a source of `r`: it must exist
+/// there and start from scratch itself (warm starts are one level deep).
+fn find_source(
+    field: &'static str,
+    label: &str,
+    r: &RunEntry,
+    on_env: &[&RunEntry],
+    e: &EnvEntry,
+) -> Result<Source, ConfigError> {
+    let src = on_env
+        .iter()
+        .find(|o| o.label() == label)
+        .ok_or_else(|| ConfigError::Unknown {
+            what: field,
+            value: format!("{label} (in run `{}` on {})", r.label(), e.id),
+            known: on_env
+                .iter()
+                .map(|o| o.label())
+                .collect::<Vec<_>>()
+                .join(", "),
+        })?;
+    if src.init_from.is_some() || src.concepts_from.is_some() || src.label() == r.label() {
+        return Err(ConfigError::OutOfRange {
+            field,
+            value: format!("`{label}` for `{}`", r.label()),
+            allowed: "another run that starts from scratch".into(),
+        });
+    }
+    Ok(Source {
+        label: label.to_string(),
+        algo: src.algo.clone(),
+        overrides: run_overrides(e, src),
+    })
+}
+
+/// The networks of `src` must load into `r`'s agent (same layers and shapes):
+/// both are built and one's networks are copied into the other.
+fn check_networks_match(
+    src: &Source,
+    r: &RunEntry,
+    overrides: &[(String, toml::Value)],
+    env: &env::EnvSpec,
+) -> Result<(), ConfigError> {
+    use crate::checkpoint::Archive;
+    use crate::run::resume::Networks;
+    let build = |algo: &str, o: &[(String, toml::Value)]| {
+        agent::build(algo, env, o, 1, 0).map_err(|e| ConfigError::BadSet(e.to_string()))
+    };
+    let (mut a, mut b) = (
+        build(&src.algo, &src.overrides)?,
+        build(&r.algo, overrides)?,
+    );
+    Archive::save(&mut Networks(a.learner_mut()))
+        .and_then(|bytes| Archive::load(&mut Networks(b.learner_mut()), &bytes))
+        .map_err(|e| ConfigError::OutOfRange {
+            field: "init_from",
+            value: format!(
+                "`{}` ({}) into `{}` ({})",
+                src.label,
+                src.algo,
+                r.label(),
+                r.algo
+            ),
+            allowed: format!("networks of the same layers and shapes ({e})"),
+        })
 }
 
 /// Parses `--seeds 1,2,3`.

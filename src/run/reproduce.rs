@@ -3,10 +3,13 @@
 //!
 //! Each CSV is written to `<file>.partial` and renamed when its run
 //! completes, so a complete file is never half-written; runs whose CSV
-//! exists are skipped, and an interrupted run (a `.partial` file) is run
-//! again from its start (checkpoint-based resume is not implemented yet).
+//! exists are skipped, and an interrupted run resumes from its last
+//! checkpoint (`<file>.ckpt`, written every `checkpoint_every` env steps and
+//! deleted when the run completes) with the CSV it would have written anyway.
+//! Runs that other runs start from (`init_from`, `concepts_from`) go first.
 
 use super::experiment::{load, plan, PlannedRun};
+use super::resume::{expert_states, fingerprint, CheckpointOptions, WarmStart};
 use super::{train, ConfigError, ProgressMode, RunConfig, Summary};
 use crate::agent;
 use crate::env;
@@ -61,11 +64,46 @@ fn run_one(
     experiment: &str,
     dir: &Path,
     episodes: usize,
+    expert: usize,
     mode: ProgressMode,
 ) -> Result<Summary, String> {
     let env_spec = env::spec(&run.env).map_err(|e| e.to_string())?;
-    let agent = agent::build(&run.algo, &env_spec, &run.overrides, run.steps, run.seed)
-        .map_err(|e| e.to_string())?;
+    let build = |algo: &str, overrides: &[(String, toml::Value)]| {
+        agent::build(algo, &env_spec, overrides, run.steps, run.seed).map_err(|e| e.to_string())
+    };
+    let agent = build(&run.algo, &run.overrides)?;
+    let source_networks = |src: &super::experiment::Source| {
+        let path = run.source_networks(src, dir);
+        if path.is_file() {
+            Ok(path)
+        } else {
+            Err(format!(
+                "{} has no networks of run `{}` (did it fail?)",
+                path.display(),
+                src.label
+            ))
+        }
+    };
+    let mut warm_start = WarmStart {
+        init_from: run.init_from.as_ref().map(source_networks).transpose()?,
+        concept_states: None,
+        save_networks: run.save_networks.then(|| run.networks_path(dir)),
+    };
+    let checkpoint = CheckpointOptions {
+        every: run.checkpoint_every,
+        resume: true,
+        fingerprint: fingerprint(&run.overrides),
+        ..CheckpointOptions::default()
+    };
+    let resuming = checkpoint
+        .file(Some(&run.csv_path(dir)))
+        .is_some_and(|f| f.is_file());
+    if let (Some(src), false) = (&run.concepts_from, resuming) {
+        let teacher = build(&src.algo, &src.overrides)?;
+        let states = expert_states(teacher, &run.env, &source_networks(src)?, expert, run.seed)
+            .map_err(|e| format!("expert states: {e}"))?;
+        warm_start.concept_states = Some(states);
+    }
     let cfg = RunConfig {
         experiment: experiment.to_string(),
         env: run.env.clone(),
@@ -76,8 +114,8 @@ fn run_one(
         eval_episodes: episodes,
         out: Some(run.csv_path(dir)),
         progress: mode,
-        checkpoint: Default::default(),
-        warm_start: Default::default(),
+        checkpoint,
+        warm_start,
     };
     train(&cfg, agent).map_err(|e| e.to_string())
 }
@@ -101,30 +139,36 @@ pub fn reproduce(opts: &Options) -> Result<Vec<Outcome>, ConfigError> {
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     overall.set_prefix(opts.experiment.clone());
-    let queue: Mutex<VecDeque<PlannedRun>> = Mutex::new(runs.into_iter().collect());
     let outcomes: Mutex<Vec<Outcome>> = Mutex::new(Vec::new());
-    std::thread::scope(|scope| {
-        for _ in 0..opts.jobs {
-            scope.spawn(|| {
-                while let Some(run) = queue.lock().map(|mut q| q.pop_front()).unwrap_or(None) {
-                    let result = if run.csv_path(&dir).is_file() {
-                        Ok(None)
-                    } else {
-                        let mode = if show {
-                            ProgressMode::Group(multi.clone())
+    // Phase 1: runs from scratch; phase 2: runs that start from them.
+    let (first, second): (Vec<PlannedRun>, Vec<PlannedRun>) =
+        runs.into_iter().partition(|r| !r.depends());
+    for phase in [first, second] {
+        let queue: Mutex<VecDeque<PlannedRun>> = Mutex::new(phase.into_iter().collect());
+        std::thread::scope(|scope| {
+            for _ in 0..opts.jobs {
+                scope.spawn(|| {
+                    while let Some(run) = queue.lock().map(|mut q| q.pop_front()).unwrap_or(None) {
+                        let result = if run.complete(&dir) {
+                            Ok(None)
                         } else {
-                            ProgressMode::Off
+                            let mode = if show {
+                                ProgressMode::Group(multi.clone())
+                            } else {
+                                ProgressMode::Off
+                            };
+                            let (episodes, expert) = (spec.eval_episodes, spec.expert_states);
+                            run_one(&run, &opts.experiment, &dir, episodes, expert, mode).map(Some)
                         };
-                        run_one(&run, &opts.experiment, &dir, spec.eval_episodes, mode).map(Some)
-                    };
-                    overall.inc(1);
-                    if let Ok(mut o) = outcomes.lock() {
-                        o.push(Outcome { run, result });
+                        overall.inc(1);
+                        if let Ok(mut o) = outcomes.lock() {
+                            o.push(Outcome { run, result });
+                        }
                     }
-                }
-            });
-        }
-    });
+                });
+            }
+        });
+    }
     overall.finish_and_clear();
     let mut outcomes = outcomes.into_inner().unwrap_or_default();
     outcomes.sort_by(|a, b| {
