@@ -406,3 +406,27 @@ fn help_explains_inputs_outputs_and_options() {
         assert!(text.contains(needle), "--help lacks {needle}:\n{text}");
     }
 }
+
+/// Lines of one figure never share a colour, also for spec labels that are
+/// not algorithm names (ablation variants), and known algorithms keep theirs.
+#[test]
+fn every_line_of_a_figure_has_its_own_colour() {
+    use hirl::report::plot::{algo_color, figure_colors};
+    let algos = [
+        "hi-dqn",
+        "dqn",
+        "pretrain",
+        "dqn-from-pretrain",
+        "hi-dqn-from-pretrain",
+        "hi-dqn-from-pretrain-expert",
+        "hi-dqn-expert",
+        "dueling-dqn",
+    ];
+    let colors = figure_colors(&algos);
+    for i in 0..colors.len() {
+        for j in i + 1..colors.len() {
+            assert_ne!(colors[i], colors[j], "{} and {}", algos[i], algos[j]);
+        }
+    }
+    assert_eq!(colors[1], algo_color("dqn"));
+}

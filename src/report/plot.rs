@@ -54,19 +54,50 @@ pub fn algo_color(algo: &str) -> RGBColor {
         RGBColor(148, 103, 189), // td3: purple
         RGBColor(0, 128, 128),   // ddpg: teal
     ];
-    const OTHERS: [RGBColor; 4] = [
+    let (rank, _) = algo_rank(algo);
+    COLORS.get(rank).copied().unwrap_or(RGBColor(80, 80, 80))
+}
+
+/// Colours of one figure's lines, in the order of `algos`: each known
+/// algorithm keeps its fixed colour ([`algo_color`]); other labels (spec
+/// variants such as `dqn-from-pretrain`) take, in order, colours of a second
+/// palette that no line of the figure uses yet, so no two lines share one.
+pub fn figure_colors(algos: &[&str]) -> Vec<RGBColor> {
+    const OTHERS: [RGBColor; 10] = [
         RGBColor(80, 80, 80),
         RGBColor(128, 0, 0),
         RGBColor(0, 100, 0),
         RGBColor(75, 0, 130),
+        RGBColor(230, 171, 2),
+        RGBColor(102, 194, 165),
+        RGBColor(166, 86, 40),
+        RGBColor(231, 41, 138),
+        RGBColor(0, 0, 0),
+        RGBColor(117, 112, 179),
     ];
-    let (rank, _) = algo_rank(algo);
-    COLORS.get(rank).copied().unwrap_or_else(|| {
-        let h = algo
-            .bytes()
-            .fold(0usize, |a, b| a.wrapping_mul(31) + b as usize);
-        OTHERS[h % OTHERS.len()]
-    })
+    let known = |a: &str| algo_rank(a).0 < 12;
+    let mut used: Vec<RGBColor> = algos
+        .iter()
+        .filter(|a| known(a))
+        .map(|a| algo_color(a))
+        .collect();
+    let mut next = OTHERS.iter().cycle();
+    algos
+        .iter()
+        .map(|a| {
+            if known(a) {
+                return algo_color(a);
+            }
+            let c = next
+                .by_ref()
+                .take(OTHERS.len())
+                .find(|c| !used.contains(c))
+                .copied()
+                .unwrap_or(RGBColor(80, 80, 80));
+            used.push(c);
+            c
+        })
+        .collect()
 }
 
 /// A file-name-safe version of an env id.
@@ -191,8 +222,8 @@ fn draw_curves<DB: DrawingBackend>(
         .axis_desc_style((FONT, 16))
         .x_label_formatter(&|x| format_steps(*x))
         .draw()?;
-    for g in groups {
-        let color = algo_color(&g.algo);
+    let colors = figure_colors(&groups.iter().map(|g| g.algo.as_str()).collect::<Vec<_>>());
+    for (g, &color) in groups.iter().zip(&colors) {
         let upper = g.curve.iter().map(|p| (p.step as f64, p.mean + p.std));
         let lower = g
             .curve
@@ -280,12 +311,13 @@ fn draw_bars<DB: DrawingBackend>(
             SegmentValue::Last => String::new(),
         })
         .draw()?;
+    let colors = figure_colors(&groups.iter().map(|g| g.algo.as_str()).collect::<Vec<_>>());
     for (i, g) in groups.iter().enumerate() {
         let (m, s) = (g.final_return.mean, g.final_return.std);
         if !m.is_finite() {
             continue;
         }
-        let color = algo_color(&g.algo);
+        let color = colors[i];
         // The bar spans its segment: from its left edge to the next
         // segment's left edge (or the axis end), less a 12-pixel margin.
         let right = names
