@@ -112,6 +112,19 @@ fn bad_experiments_fail_before_running() {
         ],
         "seeds",
     );
+    assert_status_2(
+        &[
+            "reproduce",
+            "tiny",
+            "--experiments",
+            d,
+            "--out",
+            o,
+            "--envs",
+            "Acrobot-v1",
+        ],
+        "environment of this experiment `Acrobot-v1`",
+    );
     assert!(!out.exists(), "nothing may run for a bad experiment");
     std::fs::remove_dir_all(dir).unwrap();
 }

@@ -62,6 +62,9 @@ struct ReproduceArgs {
     /// Seeds to run, e.g. --seeds 123,321 (default: the spec's, 123,321,666).
     #[arg(long)]
     seeds: Option<String>,
+    /// Only these environments of the spec, e.g. --envs Pendulum-v1,CartPole-v1.
+    #[arg(long, value_delimiter = ',')]
+    envs: Option<Vec<String>>,
     /// Runs at a time (default: the number of cores).
     #[arg(long)]
     jobs: Option<usize>,
@@ -355,6 +358,7 @@ fn reproduce_cmd(args: ReproduceArgs) -> Result<ExitCode, ConfigError> {
             .as_deref()
             .map(hirl::run::experiment::parse_seeds)
             .transpose()?,
+        envs: args.envs.clone(),
         jobs,
         out: out.clone(),
         experiments_dir: args.experiments.clone(),

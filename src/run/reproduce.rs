@@ -28,6 +28,8 @@ pub struct Options {
     pub quick: bool,
     /// Seeds replacing the spec's.
     pub seeds: Option<Vec<u64>>,
+    /// Only these environments of the spec (None: all).
+    pub envs: Option<Vec<String>>,
     /// Runs at a time.
     pub jobs: usize,
     /// Results root; CSVs go to `<out>/<experiment>/`.
@@ -56,7 +58,26 @@ pub fn check(opts: &Options) -> Result<Vec<PlannedRun>, ConfigError> {
             allowed: ">= 1".into(),
         });
     }
-    plan(&spec, opts.quick, opts.seeds.as_deref())
+    let runs = plan(&spec, opts.quick, opts.seeds.as_deref())?;
+    let Some(envs) = &opts.envs else {
+        return Ok(runs);
+    };
+    for env in envs {
+        if !spec.env.iter().any(|e| &e.id == env) {
+            return Err(ConfigError::Unknown {
+                what: "environment of this experiment",
+                value: env.clone(),
+                known: spec
+                    .env
+                    .iter()
+                    .map(|e| e.id.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            });
+        }
+    }
+    // Warm starts stay within one env, so a subset of envs is self-contained.
+    Ok(runs.into_iter().filter(|r| envs.contains(&r.env)).collect())
 }
 
 fn run_one(
