@@ -181,12 +181,17 @@ impl Archive {
     /// Loads `value` from bytes written by [`Archive::save`] of the same type
     /// and configuration; every byte must be consumed.
     pub fn load<P: Persist + ?Sized>(value: &mut P, bytes: &[u8]) -> Result<()> {
+        Self::load_owned(value, bytes.to_vec())
+    }
+
+    /// [`Archive::load`] taking the bytes (no copy of a large checkpoint).
+    fn load_owned<P: Persist + ?Sized>(value: &mut P, bytes: Vec<u8>) -> Result<()> {
         if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
             return Err(CheckpointError::Format);
         }
         let mut ar = Archive {
             loading: true,
-            buf: bytes.to_vec(),
+            buf: bytes,
             pos: MAGIC.len(),
             path: Vec::new(),
         };
@@ -220,7 +225,7 @@ impl Archive {
             path: path.display().to_string(),
             message: e.to_string(),
         })?;
-        Self::load(value, &bytes)
+        Self::load_owned(value, bytes)
     }
 
     /// True when restoring, false when saving.
