@@ -94,7 +94,7 @@ impl Persist for AgentState<'_> {
 /// Everything a loop owns, borrowed for one save or load.
 pub(super) struct LoopState<'s, 't> {
     /// Identifies the run: a checkpoint of another run is refused.
-    pub header: String,
+    pub header: &'s str,
     pub agent: &'s mut dyn Learner,
     pub venv: &'s mut VecNormalize,
     /// The replay buffer and its sampling RNG (off-policy loops).
@@ -107,7 +107,7 @@ pub(super) struct LoopState<'s, 't> {
 
 impl Persist for LoopState<'_, '_> {
     fn persist(&mut self, ar: &mut Archive) -> Result<(), CheckpointError> {
-        ar.expect("run", &self.header)?;
+        ar.expect("run", self.header)?;
         ar.val("step", self.step)?;
         ar.val("iteration", self.iteration)?;
         ar.vec("obs", self.obs)?;

@@ -181,12 +181,13 @@ pub fn train_off_policy(
     let mut buffer = ReplayBuffer::new(s.buffer_size, obs_dim, action_kind(venv.action_space()))?;
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed.wrapping_add(SAMPLING_STREAM));
     let mut ckpt = Checkpointer::new(&cfg.checkpoint, cfg.out.as_deref());
+    let header = cfg.header("off-policy");
     let resuming = ckpt.resume_file().is_some();
     let mut tracker = Tracker::new(cfg, agent.metrics().names(), resuming)?;
     let (mut obs, mut step, mut iteration) = (Vec::new(), 0u64, 0u64);
     if resuming {
         ckpt.load(&mut LoopState {
-            header: cfg.header("off-policy"),
+            header: &header,
             agent: &mut *agent,
             venv: &mut venv,
             replay: Some((&mut buffer, &mut rng)),
@@ -237,7 +238,7 @@ pub fn train_off_policy(
         }
         tracker.maybe_eval(step, agent, &venv, false)?;
         ckpt.maybe_save(&mut LoopState {
-            header: cfg.header("off-policy"),
+            header: &header,
             agent: &mut *agent,
             venv: &mut venv,
             replay: Some((&mut buffer, &mut rng)),
@@ -268,12 +269,13 @@ pub fn train_on_policy(
         action_kind(venv.action_space()),
     )?;
     let mut ckpt = Checkpointer::new(&cfg.checkpoint, cfg.out.as_deref());
+    let header = cfg.header("on-policy");
     let resuming = ckpt.resume_file().is_some();
     let mut tracker = Tracker::new(cfg, agent.metrics().names(), resuming)?;
     let (mut obs, mut step, mut rollouts) = (Vec::new(), 0u64, 0u64);
     if resuming {
         ckpt.load(&mut LoopState {
-            header: cfg.header("on-policy"),
+            header: &header,
             agent: &mut *agent,
             venv: &mut venv,
             replay: None,
@@ -327,7 +329,7 @@ pub fn train_on_policy(
         // Evaluations and checkpoints fall on rollout boundaries, after the update.
         tracker.maybe_eval(step, agent, &venv, false)?;
         ckpt.maybe_save(&mut LoopState {
-            header: cfg.header("on-policy"),
+            header: &header,
             agent: &mut *agent,
             venv: &mut venv,
             replay: None,
