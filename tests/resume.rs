@@ -307,3 +307,60 @@ fn a_checkpoint_of_another_run_is_refused() {
     assert!(e.to_string().contains("algo=hi-dqn"), "{e}");
     std::fs::remove_dir_all(d).unwrap();
 }
+
+/// A warm-started run (networks from another run, concepts fitted on expert
+/// states) paused and resumed equals the uninterrupted one: the resume takes
+/// the concepts from the checkpoint and does not apply the warm start again.
+#[test]
+fn warm_started_runs_resume_exactly() {
+    use hirl::run::resume::expert_states;
+    use hirl::run::WarmStart;
+    let d = dir("warm");
+    let sets: &[&str] = &["learning_starts=300", "net_arch=[32,32]", "batch_size=32"];
+    let source = Case {
+        env: "CartPole-v1",
+        algo: "dqn",
+        sets,
+        steps: 3000,
+        eval_every: 1000,
+    };
+    let networks = d.join("source.networks");
+    let mut cfg = source.config(&d.join("source.csv"), 0, None);
+    cfg.warm_start.save_networks = Some(networks.clone());
+    source.run(&cfg).unwrap();
+    let overrides: Vec<_> = sets.iter().map(|s| parse_set(s).unwrap()).collect();
+    let teacher = build("dqn", &spec("CartPole-v1").unwrap(), &overrides, 1, 123).unwrap();
+    let states = expert_states(teacher, "CartPole-v1", &networks, 400, 123).unwrap();
+    assert_eq!(states.len(), 400 * 4);
+    let hi = Case {
+        algo: "hi-dqn",
+        sets: &[
+            "learning_starts=300",
+            "net_arch=[32,32]",
+            "batch_size=32",
+            "n_concepts=4",
+        ],
+        ..source
+    };
+    let warm = WarmStart {
+        init_from: Some(networks.clone()),
+        concept_states: Some(states),
+        save_networks: None,
+    };
+    let (full, pieces) = (d.join("full.csv"), d.join("pieces.csv"));
+    let mut cfg = hi.config(&full, 0, None);
+    cfg.warm_start = warm.clone();
+    hi.run(&cfg).unwrap();
+    let mut cfg = hi.config(&pieces, 1000, Some(1500));
+    cfg.warm_start = warm.clone();
+    assert!(matches!(hi.run(&cfg), Err(RunError::Paused { .. })));
+    let mut cfg = hi.config(&pieces, 1000, None);
+    cfg.warm_start = WarmStart {
+        // A resume must not need (or apply) the warm start again.
+        init_from: Some(d.join("does-not-exist.networks")),
+        ..warm
+    };
+    hi.run(&cfg).unwrap();
+    assert_eq!(comparable(&full), comparable(&pieces));
+    std::fs::remove_dir_all(d).unwrap();
+}
