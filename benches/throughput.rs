@@ -10,7 +10,8 @@
 //!
 //! `cargo bench --bench throughput` prints the median of `HIRL_BENCH_RUNS`
 //! (default 3) runs per variant, baseline and HI interleaved so both see the
-//! same machine load. Set `RAYON_NUM_THREADS` to choose the matmul threads.
+//! same machine load. Set `RAYON_NUM_THREADS` to choose the matmul threads
+//! and `HIRL_BENCH_ONLY=ppo` (any algorithm name) to run one case.
 
 use hirl::agent::build;
 use hirl::env::spec;
@@ -136,7 +137,11 @@ fn main() {
         "{:<14} {:<8} {:>10} {:>12} {:>10}  runs",
         "env", "algo", "steps", "median sps", "GFLOP/s"
     );
-    for case in &cases {
+    let only = std::env::var("HIRL_BENCH_ONLY").ok();
+    for case in cases
+        .iter()
+        .filter(|c| only.as_deref().is_none_or(|o| c.algos.contains(&o)))
+    {
         let mut sps: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
         for _ in 0..runs {
             for (v, algo) in case.algos.iter().enumerate() {

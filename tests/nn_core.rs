@@ -626,3 +626,33 @@ fn adam_on_a_bare_vector_parameter() {
     }
     assert!((log_alpha.as_vec()[0] - 0.3).abs() < 1e-2);
 }
+
+/// `Activation::Tanh` runs as `2 sigmoid(2x) - 1` (fast path): it must agree
+/// with `f32::tanh`, in value and in gradient `1 - tanh^2`, across the range,
+/// saturation included.
+#[test]
+fn tanh_activation_matches_f32_tanh() {
+    let dev = dev();
+    let xs: Vec<f32> = (-2000..=2000).map(|i| i as f32 * 0.01).collect();
+    let n = xs.len();
+    let x = nn::tensor2(&dev, &xs, n, 1).unwrap();
+    let y = Activation::Tanh.apply(x.leaky_trace());
+    let values = y.as_vec();
+    let grads = dfdx::tensor_ops::Backward::backward(y.sum());
+    let dy = grads.get(&x).as_vec();
+    for (i, &xi) in xs.iter().enumerate() {
+        let t = xi.tanh();
+        assert!(
+            (values[i] - t).abs() <= 2.5e-7,
+            "tanh({xi}) = {} vs {t}",
+            values[i]
+        );
+        assert!(
+            (dy[i] - (1.0 - t * t)).abs() <= 1e-6,
+            "tanh'({xi}) = {} vs {}",
+            dy[i],
+            1.0 - t * t
+        );
+        assert_eq!(Activation::Tanh.apply_scalar(xi), t);
+    }
+}

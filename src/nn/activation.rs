@@ -37,7 +37,11 @@ impl Activation {
         match *self {
             Activation::Identity => x,
             Activation::ReLU => x.relu(),
-            Activation::Tanh => x.tanh(),
+            // tanh(x) = 2 sigmoid(2x) - 1: dfdx's tanh calls libm's tanhf per
+            // element, which profiled at over half of a small-MLP PPO run;
+            // the sigmoid path (one expf) is several times cheaper, and
+            // agrees with tanh to within 2.5e-7 (tests/nn_core.rs).
+            Activation::Tanh => ((x * 2.0).sigmoid() * 2.0) - 1.0,
             Activation::LeakyReLU(s) => leakyrelu(x, s),
             Activation::Sigmoid => x.sigmoid(),
         }
