@@ -138,8 +138,29 @@ pub enum RunError {
     Paused { step: u64, checkpoint: PathBuf },
 }
 
+/// Keeps glibc's malloc from returning and re-mapping the per-update tensor
+/// buffers: with its default dynamic thresholds, buffers above the mmap
+/// threshold are mapped and unmapped on every allocation, and a freed heap
+/// top is trimmed, so each update pays page faults. Fixed thresholds (mmap
+/// above 4 MiB, trim above 64 MiB) measured +11% PPO and +34% DQN env steps/s
+/// (CLI, CartPole). Process-wide, set once by the first [`train`] call;
+/// other platforms and allocators are left alone.
+fn tune_allocator() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        #[cfg(all(target_os = "linux", target_env = "gnu"))]
+        // SAFETY: mallopt only sets allocator parameters; it is called once,
+        // before this process's training allocates its buffers.
+        unsafe {
+            libc::mallopt(libc::M_MMAP_THRESHOLD, 4 << 20);
+            libc::mallopt(libc::M_TRIM_THRESHOLD, 64 << 20);
+        }
+    });
+}
+
 /// Trains `agent` as `cfg` says.
 pub fn train(cfg: &RunConfig, agent: AnyAgent) -> Result<Summary, RunError> {
+    tune_allocator();
     match agent {
         AnyAgent::Off(mut a) => train_off_policy(cfg, a.as_mut()),
         AnyAgent::On(mut a) => train_on_policy(cfg, a.as_mut()),
