@@ -214,7 +214,7 @@ pub const EXPERT_SEED_OFFSET: u64 = 20_000;
 /// Errors if the agent normalises observations (the saved networks do not
 /// carry the statistics their inputs were normalised with).
 pub fn expert_states(
-    agent: crate::agent::AnyAgent,
+    mut agent: crate::agent::AnyAgent,
     env: &str,
     networks: &Path,
     n: usize,
@@ -222,7 +222,6 @@ pub fn expert_states(
 ) -> Result<Vec<f32>, super::RunError> {
     use crate::agent::Actions;
     use crate::env::Action;
-    let mut agent = agent;
     if agent.policy_mut().normalization().obs {
         return Err(CheckpointError::Unsupported(
             "expert concepts for an agent that normalises observations".into(),

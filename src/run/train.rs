@@ -206,17 +206,23 @@ pub fn train_off_policy(
     let resuming = ckpt.resume_file().is_some();
     let mut tracker = Tracker::new(cfg, agent.metrics().names(), resuming)?;
     let (mut obs, mut step, mut iteration) = (Vec::new(), 0u64, 0u64);
+    // Everything the loop owns, borrowed for one checkpoint save or load.
+    macro_rules! state {
+        () => {
+            LoopState {
+                header: &header,
+                agent: &mut *agent,
+                venv: &mut venv,
+                replay: Some((&mut buffer, &mut rng)),
+                tracker: &mut tracker,
+                obs: &mut obs,
+                step: &mut step,
+                iteration: &mut iteration,
+            }
+        };
+    }
     if resuming {
-        ckpt.load(&mut LoopState {
-            header: &header,
-            agent: &mut *agent,
-            venv: &mut venv,
-            replay: Some((&mut buffer, &mut rng)),
-            tracker: &mut tracker,
-            obs: &mut obs,
-            step: &mut step,
-            iteration: &mut iteration,
-        })?;
+        ckpt.load(&mut state!())?;
     } else {
         warm_start(cfg, &mut *agent)?;
         obs = venv.reset(Some(cfg.seed))?;
@@ -258,16 +264,7 @@ pub fn train_off_policy(
             }
         }
         tracker.maybe_eval(step, agent, &venv, false)?;
-        ckpt.maybe_save(&mut LoopState {
-            header: &header,
-            agent: &mut *agent,
-            venv: &mut venv,
-            replay: Some((&mut buffer, &mut rng)),
-            tracker: &mut tracker,
-            obs: &mut obs,
-            step: &mut step,
-            iteration: &mut iteration,
-        })?;
+        ckpt.maybe_save(&mut state!())?;
     }
     if tracker.last_eval_step != Some(step) {
         tracker.maybe_eval(step, agent, &venv, true)?;
@@ -294,17 +291,23 @@ pub fn train_on_policy(
     let resuming = ckpt.resume_file().is_some();
     let mut tracker = Tracker::new(cfg, agent.metrics().names(), resuming)?;
     let (mut obs, mut step, mut rollouts) = (Vec::new(), 0u64, 0u64);
+    // Everything the loop owns, borrowed for one checkpoint save or load.
+    macro_rules! state {
+        () => {
+            LoopState {
+                header: &header,
+                agent: &mut *agent,
+                venv: &mut venv,
+                replay: None,
+                tracker: &mut tracker,
+                obs: &mut obs,
+                step: &mut step,
+                iteration: &mut rollouts,
+            }
+        };
+    }
     if resuming {
-        ckpt.load(&mut LoopState {
-            header: &header,
-            agent: &mut *agent,
-            venv: &mut venv,
-            replay: None,
-            tracker: &mut tracker,
-            obs: &mut obs,
-            step: &mut step,
-            iteration: &mut rollouts,
-        })?;
+        ckpt.load(&mut state!())?;
     } else {
         warm_start(cfg, &mut *agent)?;
         obs = venv.reset(Some(cfg.seed))?;
@@ -349,16 +352,7 @@ pub fn train_on_policy(
         rollouts += 1;
         // Evaluations and checkpoints fall on rollout boundaries, after the update.
         tracker.maybe_eval(step, agent, &venv, false)?;
-        ckpt.maybe_save(&mut LoopState {
-            header: &header,
-            agent: &mut *agent,
-            venv: &mut venv,
-            replay: None,
-            tracker: &mut tracker,
-            obs: &mut obs,
-            step: &mut step,
-            iteration: &mut rollouts,
-        })?;
+        ckpt.maybe_save(&mut state!())?;
     }
     if tracker.last_eval_step != Some(step) {
         tracker.maybe_eval(step, agent, &venv, true)?;
