@@ -14,8 +14,8 @@
 //! and `HIRL_BENCH_ONLY=ppo` (any algorithm name) to run one case.
 
 use hirl::agent::build;
+use hirl::config::parse_set;
 use hirl::env::spec;
-use hirl::run::config::parse_set;
 use hirl::run::{train, RunConfig};
 
 struct Case {
@@ -34,6 +34,8 @@ fn mlp_flops(batch: f64, sizes: &[f64]) -> f64 {
 }
 
 fn main() {
+    // As the `hirl` binary does (process-wide malloc thresholds).
+    hirl::run::allocator::tune_allocator();
     let runs: usize = std::env::var("HIRL_BENCH_RUNS")
         .ok()
         .and_then(|s| s.parse().ok())

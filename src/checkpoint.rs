@@ -75,7 +75,8 @@ impl CheckpointError {
     }
 }
 
-type Result<T> = std::result::Result<T, CheckpointError>;
+/// The result of checkpoint operations.
+pub type Result<T> = std::result::Result<T, CheckpointError>;
 
 /// A value type stored as fixed-size little-endian bits.
 pub trait Pod: Copy {
@@ -467,53 +468,6 @@ impl Persist for ChaCha8Rng {
             *self = rand::SeedableRng::from_seed(seed);
             self.set_stream(stream);
             self.set_word_pos(pos);
-        }
-        Ok(())
-    }
-}
-
-impl Persist for crate::agent::Metrics {
-    fn persist(&mut self, ar: &mut Archive) -> Result<()> {
-        let mut v = self.values().to_vec();
-        ar.slice("values", &mut v)?;
-        if ar.is_loading() {
-            for (name, x) in self.names().iter().zip(v) {
-                self.set(name, x);
-            }
-        }
-        Ok(())
-    }
-}
-
-/// A network's parameters in an archive (`nn::io` format inside).
-pub fn params<N: crate::nn::HasParams + ?Sized>(
-    ar: &mut Archive,
-    name: &str,
-    net: &mut N,
-) -> Result<()> {
-    let mut b = Vec::new();
-    if !ar.is_loading() {
-        crate::nn::write_params(net, &mut b).map_err(|e| CheckpointError::invalid(name, e))?;
-    }
-    ar.bytes(name, &mut b)?;
-    if ar.is_loading() {
-        crate::nn::read_params(net, &mut b.as_slice())
-            .map_err(|e| CheckpointError::invalid(name, e))?;
-    }
-    Ok(())
-}
-
-impl Persist for crate::nn::Adam {
-    fn persist(&mut self, ar: &mut Archive) -> Result<()> {
-        let mut b = Vec::new();
-        if !ar.is_loading() {
-            self.write_state(&mut b)
-                .map_err(|e| CheckpointError::invalid("adam", e))?;
-        }
-        ar.bytes("adam", &mut b)?;
-        if ar.is_loading() {
-            self.read_state(&mut b.as_slice())
-                .map_err(|e| CheckpointError::invalid("adam", e))?;
         }
         Ok(())
     }

@@ -41,6 +41,7 @@ pub mod belief;
 pub mod buffer;
 pub mod checkpoint;
 pub mod concept;
+pub mod config;
 pub mod env;
 pub mod fusion;
 pub mod nn;

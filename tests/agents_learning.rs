@@ -4,8 +4,8 @@
 //! HI agents use exactly their baseline's configuration.
 
 use hirl::agent::build;
+use hirl::config::parse_set;
 use hirl::env::spec;
-use hirl::run::config::parse_set;
 use hirl::run::{train, RunConfig, Summary};
 
 fn run(algo: &str, steps: u64, sets: &[&str]) -> Summary {

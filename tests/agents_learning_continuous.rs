@@ -6,8 +6,8 @@
 //! bar), "learning" (above -1000, clear of the random -1195) for DDPG, PPO, A2C.
 
 use hirl::agent::build;
+use hirl::config::parse_set;
 use hirl::env::spec;
-use hirl::run::config::parse_set;
 use hirl::run::{train, RunConfig, Summary};
 
 fn run(algo: &str, steps: u64, sets: &[&str]) -> Summary {

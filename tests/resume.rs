@@ -6,8 +6,8 @@
 //! layer paused both before and after its K-means fit.
 
 use hirl::agent::build;
+use hirl::config::parse_set;
 use hirl::env::spec;
-use hirl::run::config::parse_set;
 use hirl::run::csv_log::TIMING_COLUMNS;
 use hirl::run::{train, CheckpointOptions, RunConfig, RunError};
 use std::path::{Path, PathBuf};
@@ -107,7 +107,7 @@ fn check(case: &Case, stops: &[u64]) {
         case.algo
     );
     assert!(
-        !hirl::run::resume::checkpoint_path(&pieces).exists(),
+        !hirl::run::setup::checkpoint_path(&pieces).exists(),
         "the checkpoint of a complete run is deleted"
     );
     std::fs::remove_dir_all(d).unwrap();

@@ -14,9 +14,9 @@ use super::{
     Policy, RolloutStep,
 };
 use crate::buffer::{AdvNorm, RolloutBatch, RolloutBuffer};
+use crate::config::{check, check_count, check_positive, check_range, ConfigError, Validate};
 use crate::env::Space;
 use crate::nn::{self, Adam, AdamConfig};
-use crate::run::config::{check, check_count, check_positive, check_range, ConfigError, Validate};
 use dfdx::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -240,7 +240,7 @@ impl super::Learner for A2c {
         &mut self,
         ar: &mut crate::checkpoint::Archive,
     ) -> Result<(), crate::checkpoint::CheckpointError> {
-        crate::checkpoint::params(ar, "net", &mut self.policy.net)
+        crate::nn::persist_params(ar, "net", &mut self.policy.net)
     }
 
     fn persist_state(

@@ -334,7 +334,7 @@ impl crate::checkpoint::Persist for PgPolicy {
         &mut self,
         ar: &mut crate::checkpoint::Archive,
     ) -> Result<(), crate::checkpoint::CheckpointError> {
-        crate::checkpoint::params(ar, "net", &mut self.net)?;
+        crate::nn::persist_params(ar, "net", &mut self.net)?;
         ar.section("rng", &mut self.rng)
     }
 }

@@ -8,8 +8,8 @@
 
 use super::td3::{Td3, Td3Params};
 use super::AgentError;
+use crate::config::{ConfigError, Validate};
 use crate::env::Space;
-use crate::run::config::{ConfigError, Validate};
 use serde::{Deserialize, Serialize};
 
 /// DDPG hyperparameters. Defaults: XuanCe's MuJoCo DDPG.

@@ -22,12 +22,12 @@ use super::{
     ensure_finite, Actions, AgentError, Metrics, OffPolicyAgent, OffPolicySchedule, Policy,
 };
 use crate::buffer::Batch;
+use crate::config::{check, check_count, check_positive, check_range, ConfigError, Validate};
 use crate::fusion::{fuse_into, BetaSchedule, Smoothing};
 use crate::nn::{
     self, Adam, AdamConfig, DuelingQNetwork, HasParams, NetSpec, ParamMut, ParamRef, QNetwork, Tp,
     T2,
 };
-use crate::run::config::{check, check_count, check_positive, check_range, ConfigError, Validate};
 use dfdx::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -512,8 +512,8 @@ impl super::Learner for Dqn {
         &mut self,
         ar: &mut crate::checkpoint::Archive,
     ) -> Result<(), crate::checkpoint::CheckpointError> {
-        crate::checkpoint::params(ar, "q", &mut self.q)?;
-        crate::checkpoint::params(ar, "q_target", &mut self.q_target)
+        crate::nn::persist_params(ar, "q", &mut self.q)?;
+        crate::nn::persist_params(ar, "q_target", &mut self.q_target)
     }
 
     fn persist_state(

@@ -14,7 +14,7 @@
 
 use super::concepts::WarmupConcepts;
 use crate::belief::{DiscreteBelief, DiscreteBeliefParams};
-use crate::run::config::{check, check_count, ConfigError};
+use crate::config::{check, check_count, ConfigError};
 
 use super::AgentError;
 

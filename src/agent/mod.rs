@@ -23,8 +23,8 @@ pub use registry::{algorithms, build, check, AlgoInfo, AnyAgent, BuildError};
 
 use crate::buffer::{AdvNorm, Batch as ReplayBatch, RolloutBuffer};
 use crate::checkpoint::{Archive, CheckpointError};
+use crate::config::ConfigError;
 use crate::nn::Activation;
-use crate::run::config::ConfigError;
 
 /// Seed offsets of the independent random streams derived from a run seed,
 /// so that adding the HI layer (K-means) never shifts the baseline's streams.
@@ -50,7 +50,7 @@ pub fn parse_activation(name: &str) -> Result<Activation, ConfigError> {
 
 /// A hidden-layer list: at least one layer, every size >= 1.
 pub fn validate_net_arch(field: &'static str, arch: &[usize]) -> Result<(), ConfigError> {
-    crate::run::config::check(
+    crate::config::check(
         !arch.is_empty() && arch.iter().all(|&h| h >= 1),
         field,
         format!("{arch:?}"),
@@ -296,4 +296,17 @@ pub trait OnPolicyAgent: Policy + Learner {
 
     /// Learns from a full rollout whose advantages and returns are computed.
     fn update(&mut self, rollout: &RolloutBuffer, step: u64) -> Result<(), AgentError>;
+}
+
+impl crate::checkpoint::Persist for Metrics {
+    fn persist(&mut self, ar: &mut crate::checkpoint::Archive) -> crate::checkpoint::Result<()> {
+        let mut v = self.values().to_vec();
+        ar.slice("values", &mut v)?;
+        if ar.is_loading() {
+            for (name, x) in self.names().iter().zip(v) {
+                self.set(name, x);
+            }
+        }
+        Ok(())
+    }
 }

@@ -21,10 +21,10 @@ use super::{
     RolloutStep,
 };
 use crate::buffer::{AdvNorm, RolloutBatch, RolloutBuffer};
+use crate::config::{check, check_count, check_positive, check_range, ConfigError, Validate};
 use crate::env::Space;
 use crate::fusion::BetaSchedule;
 use crate::nn::{self, Adam, AdamConfig};
-use crate::run::config::{check, check_count, check_positive, check_range, ConfigError, Validate};
 use dfdx::prelude::*;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -445,7 +445,7 @@ impl super::Learner for Ppo {
         &mut self,
         ar: &mut crate::checkpoint::Archive,
     ) -> Result<(), crate::checkpoint::CheckpointError> {
-        crate::checkpoint::params(ar, "net", &mut self.policy.net)
+        crate::nn::persist_params(ar, "net", &mut self.policy.net)
     }
 
     fn persist_state(

@@ -9,8 +9,8 @@ use super::ppo::{Ppo, PpoParams};
 use super::sac::{Sac, SacParams, HI_SAC_KEYS};
 use super::td3::{Td3, Td3Params, HI_TD3_KEYS};
 use super::{AgentError, OffPolicyAgent, OnPolicyAgent};
+use crate::config::{allowed_table, resolve, ConfigError};
 use crate::env::{EnvSpec, Space};
-use crate::run::config::{allowed_table, resolve, ConfigError};
 
 /// An agent ready for its training loop.
 pub enum AnyAgent {

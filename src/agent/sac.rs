@@ -29,10 +29,10 @@ use super::{
 };
 use crate::belief::{GaussianBelief, VarianceFix};
 use crate::buffer::Batch;
+use crate::config::{check, check_count, check_positive, check_range, ConfigError, Validate};
 use crate::env::Space;
 use crate::fusion::BetaSchedule;
 use crate::nn::{self, Adam, AdamConfig, NetSpec, SquashedGaussianActor, Tp, TwinQ, T2};
-use crate::run::config::{check, check_count, check_positive, check_range, ConfigError, Validate};
 use dfdx::prelude::*;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -583,9 +583,9 @@ impl super::Learner for Sac {
         &mut self,
         ar: &mut crate::checkpoint::Archive,
     ) -> Result<(), crate::checkpoint::CheckpointError> {
-        crate::checkpoint::params(ar, "actor", &mut self.actor)?;
-        crate::checkpoint::params(ar, "critic", &mut self.critic)?;
-        crate::checkpoint::params(ar, "critic_target", &mut self.critic_target)
+        crate::nn::persist_params(ar, "actor", &mut self.actor)?;
+        crate::nn::persist_params(ar, "critic", &mut self.critic)?;
+        crate::nn::persist_params(ar, "critic_target", &mut self.critic_target)
     }
 
     fn persist_state(

@@ -28,10 +28,10 @@ use super::{
 };
 use crate::belief::DirectionalBelief;
 use crate::buffer::Batch;
+use crate::config::{check, check_count, check_positive, check_range, ConfigError, Validate};
 use crate::env::Space;
 use crate::fusion::directional::{directional_step, normalise_in_place};
 use crate::nn::{self, Adam, AdamConfig, DeterministicActor, NetSpec, TwinQ, T1, T2};
-use crate::run::config::{check, check_count, check_positive, check_range, ConfigError, Validate};
 use dfdx::prelude::*;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -522,10 +522,10 @@ impl super::Learner for Td3 {
         &mut self,
         ar: &mut crate::checkpoint::Archive,
     ) -> Result<(), crate::checkpoint::CheckpointError> {
-        crate::checkpoint::params(ar, "actor", &mut self.actor)?;
-        crate::checkpoint::params(ar, "actor_target", &mut self.actor_target)?;
-        crate::checkpoint::params(ar, "critic", &mut self.critic)?;
-        crate::checkpoint::params(ar, "critic_target", &mut self.critic_target)
+        crate::nn::persist_params(ar, "actor", &mut self.actor)?;
+        crate::nn::persist_params(ar, "actor_target", &mut self.actor_target)?;
+        crate::nn::persist_params(ar, "critic", &mut self.critic)?;
+        crate::nn::persist_params(ar, "critic_target", &mut self.critic_target)
     }
 
     fn persist_state(

@@ -6,9 +6,10 @@
 use clap::{Parser, Subcommand};
 use hirl::agent;
 use hirl::checkpoint::Archive;
+use hirl::config::{parse_set, read_table, show_value, ConfigError};
 use hirl::env;
-use hirl::run::config::{parse_set, read_table, show_value, ConfigError};
-use hirl::run::resume::{expert_states, fingerprint, Networks};
+use hirl::run::resume::{expert_states, Networks};
+use hirl::run::setup::fingerprint;
 use hirl::run::{train, CheckpointOptions, RunConfig, WarmStart};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -423,6 +424,7 @@ fn main() -> ExitCode {
     if std::env::var_os("RAYON_NUM_THREADS").is_none() {
         std::env::set_var("RAYON_NUM_THREADS", "1");
     }
+    hirl::run::allocator::tune_allocator();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::List { algo } => list(algo.as_deref()).map(|_| ExitCode::SUCCESS),

@@ -203,3 +203,20 @@ impl Adam {
         Ok(())
     }
 }
+
+impl crate::checkpoint::Persist for Adam {
+    fn persist(&mut self, ar: &mut crate::checkpoint::Archive) -> crate::checkpoint::Result<()> {
+        use crate::checkpoint::CheckpointError;
+        let mut b = Vec::new();
+        if !ar.is_loading() {
+            self.write_state(&mut b)
+                .map_err(|e| CheckpointError::invalid("adam", e))?;
+        }
+        ar.bytes("adam", &mut b)?;
+        if ar.is_loading() {
+            self.read_state(&mut b.as_slice())
+                .map_err(|e| CheckpointError::invalid("adam", e))?;
+        }
+        Ok(())
+    }
+}

@@ -224,3 +224,22 @@ impl Adam {
         self.set_state(state)
     }
 }
+
+/// A network's parameters as one named record of a checkpoint archive
+/// (this module's array format inside).
+pub fn persist_params<N: HasParams + ?Sized>(
+    ar: &mut crate::checkpoint::Archive,
+    name: &str,
+    net: &mut N,
+) -> crate::checkpoint::Result<()> {
+    use crate::checkpoint::CheckpointError;
+    let mut b = Vec::new();
+    if !ar.is_loading() {
+        write_params(net, &mut b).map_err(|e| CheckpointError::invalid(name, e))?;
+    }
+    ar.bytes(name, &mut b)?;
+    if ar.is_loading() {
+        read_params(net, &mut b.as_slice()).map_err(|e| CheckpointError::invalid(name, e))?;
+    }
+    Ok(())
+}

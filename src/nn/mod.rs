@@ -65,7 +65,8 @@ pub use heads::{
 };
 pub use init::{orthogonal, Init};
 pub use io::{
-    load_params, read_arrays, read_params, save_params, write_arrays, write_params, NamedArray,
+    load_params, persist_params, read_arrays, read_params, save_params, write_arrays, write_params,
+    NamedArray,
 };
 pub use linear::Linear;
 pub use mlp::{Mlp, NetSpec};

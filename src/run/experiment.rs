@@ -31,8 +31,8 @@
 //! checkpoint every `checkpoint_every` env steps (default: a tenth of its
 //! budget) and `hirl reproduce` resumes interrupted runs from it.
 
-use super::config::ConfigError;
 use crate::agent;
+use crate::config::ConfigError;
 use crate::env;
 use serde::Deserialize;
 use std::collections::BTreeMap;

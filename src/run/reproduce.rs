@@ -9,7 +9,8 @@
 //! Runs that other runs start from (`init_from`, `concepts_from`) go first.
 
 use super::experiment::{load, plan, PlannedRun};
-use super::resume::{expert_states, fingerprint, CheckpointOptions, WarmStart};
+use super::resume::expert_states;
+use super::setup::{fingerprint, CheckpointOptions, WarmStart};
 use super::{train, ConfigError, ProgressMode, RunConfig, Summary};
 use crate::agent;
 use crate::env;

@@ -10,6 +10,7 @@
 //! on load), the normalisation statistics, the replay-sampling RNG, the step
 //! counters, the evaluator's RNG, the evaluation schedule and the CSV's length.
 
+use super::setup::CheckpointOptions;
 use super::tracker::Tracker;
 use crate::agent::Learner;
 use crate::buffer::ReplayBuffer;
@@ -17,61 +18,6 @@ use crate::checkpoint::{Archive, CheckpointError, Persist};
 use crate::env::VecNormalize;
 use rand_chacha::ChaCha8Rng;
 use std::path::{Path, PathBuf};
-
-/// When and where a run checkpoints.
-#[derive(Debug, Clone, Default)]
-pub struct CheckpointOptions {
-    /// Save every this many env steps (0: never).
-    pub every: u64,
-    /// The checkpoint file; `None`: `<csv>.ckpt` next to the CSV.
-    pub path: Option<PathBuf>,
-    /// Resume from the checkpoint file if it exists (otherwise start afresh).
-    pub resume: bool,
-    /// Keep the checkpoint once the run is complete (default: delete it).
-    pub keep: bool,
-    /// Stop once this many env steps are done, leaving a checkpoint to
-    /// resume from (a budget in pieces, e.g. under a cluster's time limit);
-    /// the run returns [`RunError::Paused`](super::RunError::Paused).
-    pub stop_at: Option<u64>,
-    /// Anything else that must match for a resume (e.g. the hyperparameter
-    /// overrides); checked with the env, algorithm, seed and budget.
-    pub fingerprint: String,
-}
-
-impl CheckpointOptions {
-    /// The checkpoint file for a run whose CSV goes to `out`.
-    pub fn file(&self, out: Option<&Path>) -> Option<PathBuf> {
-        self.path.clone().or_else(|| out.map(checkpoint_path))
-    }
-}
-
-/// The overrides of a run as one `key=value` string (in order), for
-/// [`CheckpointOptions::fingerprint`].
-pub fn fingerprint(overrides: &[(String, toml::Value)]) -> String {
-    let kv: Vec<String> = overrides.iter().map(|(k, v)| format!("{k}={v}")).collect();
-    kv.join(" ")
-}
-
-/// `<csv>.ckpt`.
-pub fn checkpoint_path(csv: &Path) -> PathBuf {
-    let mut s = csv.as_os_str().to_owned();
-    s.push(".ckpt");
-    PathBuf::from(s)
-}
-
-/// How a run starts when it does not start from scratch.
-#[derive(Debug, Clone, Default)]
-pub struct WarmStart {
-    /// Load the networks (online and target) saved by another run's
-    /// `save_networks` before training; the optimiser, buffers, schedules and
-    /// HI layer start fresh, as in the authors' `load_model`.
-    pub init_from: Option<PathBuf>,
-    /// Fit the HI concepts on these states (`n * obs_dim`) before the first
-    /// step instead of on the agent's own warm-up (`concept_source = "expert"`).
-    pub concept_states: Option<Vec<f32>>,
-    /// Save the final networks here (for other runs' `init_from`).
-    pub save_networks: Option<PathBuf>,
-}
 
 /// An agent's networks as a [`Persist`] value (warm starts).
 pub struct Networks<'a>(pub &'a mut dyn Learner);

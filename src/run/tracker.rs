@@ -5,7 +5,7 @@
 use super::csv_log::{CsvLog, Row, RunId};
 use super::eval::Evaluator;
 use super::progress::Progress;
-use super::train::{RunConfig, RunError, Summary};
+use super::setup::{RunConfig, RunError, Summary};
 use crate::agent::Policy;
 use crate::checkpoint::{Archive, CheckpointError, Persist};
 use crate::env::{VecNormalize, VecStep};

@@ -4,163 +4,21 @@
 //! environments). Both evaluate every `eval_every` env steps, write one CSV
 //! row per evaluation, show a progress bar, and end with a [`Summary`].
 
-use super::eval::EvalError;
-use super::progress::ProgressMode;
-use super::resume::{CheckpointOptions, Checkpointer, LoopState, Networks, WarmStart};
+use super::resume::{Checkpointer, LoopState, Networks};
+use super::setup::{RunConfig, RunError, Summary};
 use super::tracker::Tracker;
-use crate::agent::{
-    Actions, AgentError, AnyAgent, Learner, Normalization, OffPolicyAgent, OnPolicyAgent,
-};
-use crate::buffer::{ActionKind, BufferError, ReplayBuffer, RolloutBuffer, StepData};
-use crate::checkpoint::{Archive, CheckpointError};
+use crate::agent::{Actions, AnyAgent, Learner, Normalization, OffPolicyAgent, OnPolicyAgent};
+use crate::buffer::{ActionKind, ReplayBuffer, RolloutBuffer, StepData};
+use crate::checkpoint::Archive;
 use crate::env::{EnvError, NormalizeConfig, Space, VecActions, VecEnv, VecNormalize};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use std::path::PathBuf;
 
 /// Seed offset of the replay-sampling stream.
 const SAMPLING_STREAM: u64 = 0x2545_F491;
 
-/// What to run.
-#[derive(Debug, Clone)]
-pub struct RunConfig {
-    /// Experiment name written in every CSV row.
-    pub experiment: String,
-    /// Gymnasium id.
-    pub env: String,
-    /// Algorithm name (as in `hirl list`).
-    pub algo: String,
-    /// Env-step budget over all environments.
-    pub steps: u64,
-    /// The one seed that decides everything.
-    pub seed: u64,
-    /// Evaluate every this many env steps (and at step 0 and at the end).
-    pub eval_every: u64,
-    /// Episodes per evaluation.
-    pub eval_episodes: usize,
-    /// CSV output (None: no file).
-    pub out: Option<PathBuf>,
-    /// Where progress goes.
-    pub progress: ProgressMode,
-    /// Checkpoints and resume (default: none).
-    pub checkpoint: CheckpointOptions,
-    /// Warm start from another run (default: from scratch).
-    pub warm_start: WarmStart,
-}
-
-impl RunConfig {
-    /// A run of `algo` on `env` for `steps` env steps with `seed`, evaluated
-    /// every `eval_every` steps over 10 episodes, no CSV, no progress bar,
-    /// no checkpoints.
-    #[must_use]
-    pub fn new(env: &str, algo: &str, steps: u64, seed: u64, eval_every: u64) -> Self {
-        Self {
-            experiment: "train".into(),
-            env: env.into(),
-            algo: algo.into(),
-            steps,
-            seed,
-            eval_every,
-            eval_episodes: 10,
-            out: None,
-            progress: ProgressMode::Off,
-            checkpoint: CheckpointOptions::default(),
-            warm_start: WarmStart::default(),
-        }
-    }
-
-    /// What a checkpoint of this run must match.
-    fn header(&self, kind: &str) -> String {
-        format!(
-            "{kind} env={} algo={} seed={} steps={} eval_every={} eval_episodes={} {}",
-            self.env,
-            self.algo,
-            self.seed,
-            self.steps,
-            self.eval_every,
-            self.eval_episodes,
-            self.checkpoint.fingerprint
-        )
-    }
-}
-
-/// The result of a run.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Summary {
-    /// Env steps done.
-    pub steps: u64,
-    /// Final evaluation.
-    pub eval_return_mean: f64,
-    pub eval_return_std: f64,
-    /// Training episodes finished.
-    pub episodes: u64,
-    /// Env steps per second of training (evaluation time excluded).
-    pub sps: f64,
-    /// Wall-clock seconds, evaluation included.
-    pub wall_s: f64,
-    /// Where the CSV went.
-    pub csv: Option<PathBuf>,
-}
-
-impl Summary {
-    /// The CLI's last line.
-    pub fn final_line(&self, cfg: &RunConfig) -> String {
-        format!(
-            "final: env={} algo={} seed={} steps={} eval_return={:.2} +- {:.2} sps={:.0}",
-            cfg.env,
-            cfg.algo,
-            cfg.seed,
-            self.steps,
-            self.eval_return_mean,
-            self.eval_return_std,
-            self.sps
-        )
-    }
-}
-
-/// Errors that stop a run.
-#[derive(Debug, thiserror::Error)]
-pub enum RunError {
-    #[error("environment: {0}")]
-    Env(#[from] EnvError),
-    #[error("agent: {0}")]
-    Agent(#[from] AgentError),
-    #[error("buffer: {0}")]
-    Buffer(#[from] BufferError),
-    #[error("{0}")]
-    Eval(#[from] EvalError),
-    #[error("writing results: {0}")]
-    Io(#[from] std::io::Error),
-    #[error("{0}")]
-    Checkpoint(#[from] CheckpointError),
-    /// The run reached `stop_at` and left a checkpoint to resume from.
-    #[error("paused at env step {step}; resume from {}", checkpoint.display())]
-    Paused { step: u64, checkpoint: PathBuf },
-}
-
-/// Keeps glibc's malloc from returning and re-mapping the per-update tensor
-/// buffers: with its default dynamic thresholds, buffers above the mmap
-/// threshold are mapped and unmapped on every allocation, and a freed heap
-/// top is trimmed, so each update pays page faults. Fixed thresholds (mmap
-/// above 4 MiB, trim above 64 MiB) measured +11% PPO and +34% DQN env steps/s
-/// (CLI, CartPole). Process-wide, set once by the first [`train`] call;
-/// other platforms and allocators are left alone.
-fn tune_allocator() {
-    static ONCE: std::sync::Once = std::sync::Once::new();
-    ONCE.call_once(|| {
-        #[cfg(all(target_os = "linux", target_env = "gnu"))]
-        // SAFETY: mallopt only sets allocator parameters; it is called once,
-        // before this process's training allocates its buffers.
-        unsafe {
-            libc::mallopt(libc::M_MMAP_THRESHOLD, 4 << 20);
-            libc::mallopt(libc::M_TRIM_THRESHOLD, 64 << 20);
-        }
-    });
-}
-
 /// Trains `agent` as `cfg` says.
 pub fn train(cfg: &RunConfig, agent: AnyAgent) -> Result<Summary, RunError> {
-    tune_allocator();
     match agent {
         AnyAgent::Off(mut a) => train_off_policy(cfg, a.as_mut()),
         AnyAgent::On(mut a) => train_on_policy(cfg, a.as_mut()),

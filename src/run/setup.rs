@@ -1,0 +1,184 @@
+//! What a run is: its configuration ([`RunConfig`] with [`CheckpointOptions`]
+//! and [`WarmStart`]), its result ([`Summary`]) and what stops it
+//! ([`RunError`]). The training loops, the tracker, checkpoints and
+//! `reproduce` all import these from here.
+
+use super::eval::EvalError;
+use super::progress::ProgressMode;
+use crate::agent::AgentError;
+use crate::buffer::BufferError;
+use crate::checkpoint::CheckpointError;
+use crate::env::EnvError;
+use std::path::{Path, PathBuf};
+
+/// What to run.
+#[derive(Debug, Clone)]
+pub struct RunConfig {
+    /// Experiment name written in every CSV row.
+    pub experiment: String,
+    /// Gymnasium id.
+    pub env: String,
+    /// Algorithm name (as in `hirl list`).
+    pub algo: String,
+    /// Env-step budget over all environments.
+    pub steps: u64,
+    /// The one seed that decides everything.
+    pub seed: u64,
+    /// Evaluate every this many env steps (and at step 0 and at the end).
+    pub eval_every: u64,
+    /// Episodes per evaluation.
+    pub eval_episodes: usize,
+    /// CSV output (None: no file).
+    pub out: Option<PathBuf>,
+    /// Where progress goes.
+    pub progress: ProgressMode,
+    /// Checkpoints and resume (default: none).
+    pub checkpoint: CheckpointOptions,
+    /// Warm start from another run (default: from scratch).
+    pub warm_start: WarmStart,
+}
+
+impl RunConfig {
+    /// A run of `algo` on `env` for `steps` env steps with `seed`, evaluated
+    /// every `eval_every` steps over 10 episodes, no CSV, no progress bar,
+    /// no checkpoints.
+    #[must_use]
+    pub fn new(env: &str, algo: &str, steps: u64, seed: u64, eval_every: u64) -> Self {
+        Self {
+            experiment: "train".into(),
+            env: env.into(),
+            algo: algo.into(),
+            steps,
+            seed,
+            eval_every,
+            eval_episodes: 10,
+            out: None,
+            progress: ProgressMode::Off,
+            checkpoint: CheckpointOptions::default(),
+            warm_start: WarmStart::default(),
+        }
+    }
+
+    /// What a checkpoint of this run must match.
+    pub(super) fn header(&self, kind: &str) -> String {
+        format!(
+            "{kind} env={} algo={} seed={} steps={} eval_every={} eval_episodes={} {}",
+            self.env,
+            self.algo,
+            self.seed,
+            self.steps,
+            self.eval_every,
+            self.eval_episodes,
+            self.checkpoint.fingerprint
+        )
+    }
+}
+
+/// The result of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Summary {
+    /// Env steps done.
+    pub steps: u64,
+    /// Final evaluation.
+    pub eval_return_mean: f64,
+    pub eval_return_std: f64,
+    /// Training episodes finished.
+    pub episodes: u64,
+    /// Env steps per second of training (evaluation time excluded).
+    pub sps: f64,
+    /// Wall-clock seconds, evaluation included.
+    pub wall_s: f64,
+    /// Where the CSV went.
+    pub csv: Option<PathBuf>,
+}
+
+impl Summary {
+    /// The CLI's last line.
+    pub fn final_line(&self, cfg: &RunConfig) -> String {
+        format!(
+            "final: env={} algo={} seed={} steps={} eval_return={:.2} +- {:.2} sps={:.0}",
+            cfg.env,
+            cfg.algo,
+            cfg.seed,
+            self.steps,
+            self.eval_return_mean,
+            self.eval_return_std,
+            self.sps
+        )
+    }
+}
+
+/// Errors that stop a run.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error("environment: {0}")]
+    Env(#[from] EnvError),
+    #[error("agent: {0}")]
+    Agent(#[from] AgentError),
+    #[error("buffer: {0}")]
+    Buffer(#[from] BufferError),
+    #[error("{0}")]
+    Eval(#[from] EvalError),
+    #[error("writing results: {0}")]
+    Io(#[from] std::io::Error),
+    #[error("{0}")]
+    Checkpoint(#[from] CheckpointError),
+    /// The run reached `stop_at` and left a checkpoint to resume from.
+    #[error("paused at env step {step}; resume from {}", checkpoint.display())]
+    Paused { step: u64, checkpoint: PathBuf },
+}
+
+/// When and where a run checkpoints.
+#[derive(Debug, Clone, Default)]
+pub struct CheckpointOptions {
+    /// Save every this many env steps (0: never).
+    pub every: u64,
+    /// The checkpoint file; `None`: `<csv>.ckpt` next to the CSV.
+    pub path: Option<PathBuf>,
+    /// Resume from the checkpoint file if it exists (otherwise start afresh).
+    pub resume: bool,
+    /// Keep the checkpoint once the run is complete (default: delete it).
+    pub keep: bool,
+    /// Stop once this many env steps are done, leaving a checkpoint to
+    /// resume from (a budget in pieces, e.g. under a cluster's time limit);
+    /// the run returns [`RunError::Paused`](super::RunError::Paused).
+    pub stop_at: Option<u64>,
+    /// Anything else that must match for a resume (e.g. the hyperparameter
+    /// overrides); checked with the env, algorithm, seed and budget.
+    pub fingerprint: String,
+}
+
+impl CheckpointOptions {
+    /// The checkpoint file for a run whose CSV goes to `out`.
+    pub fn file(&self, out: Option<&Path>) -> Option<PathBuf> {
+        self.path.clone().or_else(|| out.map(checkpoint_path))
+    }
+}
+
+/// The overrides of a run as one `key=value` string (in order), for
+/// [`CheckpointOptions::fingerprint`].
+pub fn fingerprint(overrides: &[(String, toml::Value)]) -> String {
+    let kv: Vec<String> = overrides.iter().map(|(k, v)| format!("{k}={v}")).collect();
+    kv.join(" ")
+}
+
+/// `<csv>.ckpt`.
+pub fn checkpoint_path(csv: &Path) -> PathBuf {
+    let mut s = csv.as_os_str().to_owned();
+    s.push(".ckpt");
+    PathBuf::from(s)
+}
+
+/// How a run starts when it does not start from scratch.
+#[derive(Debug, Clone, Default)]
+pub struct WarmStart {
+    /// Load the networks (online and target) saved by another run's
+    /// `save_networks` before training; the optimiser, buffers, schedules and
+    /// HI layer start fresh, as in the authors' `load_model`.
+    pub init_from: Option<PathBuf>,
+    /// Fit the HI concepts on these states (`n * obs_dim`) before the first
+    /// step instead of on the agent's own warm-up (`concept_source = "expert"`).
+    pub concept_states: Option<Vec<f32>>,
+    /// Save the final networks here (for other runs' `init_from`).
+    pub save_networks: Option<PathBuf>,
+}
