@@ -37,6 +37,16 @@ pub enum ConfigError {
         value: String,
         allowed: String,
     },
+    /// A command-line value that does not parse (e.g. `--seeds 1,x`).
+    #[error("`{flag} {value}`: expected {expected}")]
+    BadArgument {
+        flag: &'static str,
+        value: String,
+        expected: &'static str,
+    },
+    /// Checked settings with which an agent still could not be built.
+    #[error("algorithm `{algo}` cannot be built with these settings: {message}")]
+    Build { algo: String, message: String },
     /// A `--set` argument without `=`.
     #[error("`--set {0}` is not of the form key=value")]
     BadSet(String),

@@ -9,6 +9,7 @@
 //! Loss: `-mean(log pi(a|s) A) + vf_coef mean((V - R)^2) - ent_coef mean(H[pi])`.
 
 use super::actor_critic::PgPolicy;
+use super::family::{no_env_check, AnyAgent, Family};
 use super::{
     ensure_finite, Actions, AgentError, Metrics, Normalization, OnPolicyAgent, OnPolicySchedule,
     Policy, RolloutStep,
@@ -16,6 +17,7 @@ use super::{
 use crate::buffer::{AdvNorm, RolloutBatch, RolloutBuffer};
 use crate::config::{check, check_count, check_positive, check_range, ConfigError, Validate};
 use crate::env::Space;
+use crate::nn::ActivationName;
 use crate::nn::{self, Adam, AdamConfig};
 use dfdx::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -31,7 +33,7 @@ pub struct A2cParams {
     /// Hidden sizes of the critic head.
     pub critic_arch: Vec<usize>,
     /// Hidden activation.
-    pub activation: String,
+    pub activation: ActivationName,
     /// Parallel environments.
     pub n_envs: usize,
     /// Steps per environment per rollout.
@@ -68,7 +70,7 @@ impl Default for A2cParams {
             rep_arch: vec![256],
             net_arch: vec![256],
             critic_arch: vec![256],
-            activation: "leaky_relu".into(),
+            activation: ActivationName::LeakyRelu,
             n_envs: 10,
             n_steps: 128,
             learning_rate: 4e-4,
@@ -89,9 +91,9 @@ impl Default for A2cParams {
 
 impl Validate for A2cParams {
     fn validate(&self) -> Result<(), ConfigError> {
+        super::validate_layer_sizes("rep_arch", &self.rep_arch)?;
         super::validate_net_arch("net_arch", &self.net_arch)?;
         super::validate_net_arch("critic_arch", &self.critic_arch)?;
-        super::parse_activation(&self.activation)?;
         check_count("n_envs", self.n_envs)?;
         check_count("n_steps", self.n_steps)?;
         check_positive("learning_rate", self.learning_rate)?;
@@ -109,6 +111,22 @@ impl Validate for A2cParams {
         check_positive("norm_clip", self.norm_clip)
     }
 }
+
+/// The A2C family in the registry: `a2c`.
+pub(super) const FAMILY: Family<A2cParams> = Family {
+    flags: &[],
+    hi_keys: &[],
+    check_env: no_env_check,
+    build: |p, env, _total_steps, seed| {
+        let obs = env.observation_space.dim();
+        Ok(AnyAgent::On(Box::new(A2c::new(
+            p,
+            obs,
+            &env.action_space,
+            seed,
+        )?)))
+    },
+};
 
 const METRICS: &[&str] = &["policy_loss", "value_loss", "entropy"];
 
@@ -129,9 +147,8 @@ impl A2c {
         action_space: &Space,
         seed: u64,
     ) -> Result<Self, AgentError> {
-        p.validate().map_err(|e| AgentError::Other(e.to_string()))?;
-        let act =
-            super::parse_activation(&p.activation).map_err(|e| AgentError::Other(e.to_string()))?;
+        p.validate()?;
+        let act = crate::nn::Activation::from(p.activation);
         let policy = PgPolicy::new(
             obs_dim,
             action_space,

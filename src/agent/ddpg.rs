@@ -6,10 +6,12 @@
 //! exploration noise 0.5 -> 0.1, learning starts 10k) and runs the update of
 //! `td3.rs` with those additions switched off.
 
+use super::family::{no_env_check, AnyAgent, Family};
 use super::td3::{Td3, Td3Params};
 use super::AgentError;
 use crate::config::{ConfigError, Validate};
 use crate::env::Space;
+use crate::nn::ActivationName;
 use serde::{Deserialize, Serialize};
 
 /// DDPG hyperparameters. Defaults: XuanCe's MuJoCo DDPG.
@@ -21,7 +23,7 @@ pub struct DdpgParams {
     /// Hidden sizes of the critic.
     pub critic_arch: Vec<usize>,
     /// Hidden activation.
-    pub activation: String,
+    pub activation: ActivationName,
     /// Parallel environments.
     pub n_envs: usize,
     /// Actor learning rate.
@@ -49,7 +51,7 @@ impl Default for DdpgParams {
         Self {
             net_arch: vec![400, 300],
             critic_arch: vec![400, 300],
-            activation: "relu".into(),
+            activation: ActivationName::Relu,
             n_envs: 4,
             learning_rate: 1e-3,
             critic_learning_rate: 1e-3,
@@ -70,7 +72,7 @@ impl DdpgParams {
         Td3Params {
             net_arch: self.net_arch.clone(),
             critic_arch: self.critic_arch.clone(),
-            activation: self.activation.clone(),
+            activation: self.activation,
             n_envs: self.n_envs,
             learning_rate: self.learning_rate,
             critic_learning_rate: self.critic_learning_rate,
@@ -84,7 +86,7 @@ impl DdpgParams {
             policy_delay: 1,
             target_policy_noise: 0.0,
             twin_critic: false,
-            actor_q: "q1".into(),
+            actor_q: super::td3::ActorQ::Q1,
             hi: false,
             ..Td3Params::default()
         }
@@ -96,6 +98,18 @@ impl Validate for DdpgParams {
         self.to_td3().validate()
     }
 }
+
+/// The DDPG family in the registry: `ddpg`.
+pub(super) const FAMILY: Family<DdpgParams> = Family {
+    flags: &[],
+    hi_keys: &[],
+    check_env: no_env_check,
+    build: |p, env, total_steps, seed| {
+        let obs = env.observation_space.dim();
+        let agent = ddpg(&p, obs, &env.action_space, total_steps, seed)?;
+        Ok(AnyAgent::Off(Box::new(agent)))
+    },
+};
 
 /// Builds a DDPG agent.
 pub fn ddpg(

@@ -17,6 +17,7 @@
 //! Truncated transitions are stored as not terminated with their true final
 //! observation, so they bootstrap.
 
+use super::family::{AnyAgent, Family};
 use super::hi_discrete::{ConceptBelief, HiDiscreteParams};
 use super::{
     ensure_finite, Actions, AgentError, Metrics, OffPolicyAgent, OffPolicySchedule, Policy,
@@ -24,6 +25,7 @@ use super::{
 use crate::buffer::Batch;
 use crate::config::{check, check_count, check_positive, check_range, ConfigError, Validate};
 use crate::fusion::{fuse_into, BetaSchedule, Smoothing};
+use crate::nn::ActivationName;
 use crate::nn::{
     self, Adam, AdamConfig, DuelingQNetwork, HasParams, NetSpec, ParamMut, ParamRef, QNetwork, Tp,
     T2,
@@ -40,7 +42,7 @@ pub struct DqnParams {
     /// Hidden layer sizes of the Q network.
     pub net_arch: Vec<usize>,
     /// Hidden activation: relu, tanh, leaky_relu, sigmoid.
-    pub activation: String,
+    pub activation: ActivationName,
     /// Parallel environments (one loop iteration steps each once).
     pub n_envs: usize,
     /// Adam learning rate.
@@ -85,7 +87,7 @@ pub struct DqnParams {
     /// HI: per-visit forgetting of the belief (1: none).
     pub forgetting: f64,
     /// HI: smoothing of Q(s', .): greedy, softmax, top_k, clipped_max.
-    pub smoothing: String,
+    pub smoothing: SmoothingName,
     /// HI: k of the top-k softmax.
     pub top_k: usize,
     /// HI: inverse temperature at update 0.
@@ -106,7 +108,7 @@ impl Default for DqnParams {
     fn default() -> Self {
         Self {
             net_arch: vec![128, 128],
-            activation: "relu".into(),
+            activation: ActivationName::Relu,
             n_envs: 10,
             learning_rate: 1e-3,
             adam_eps: 1e-5,
@@ -128,7 +130,7 @@ impl Default for DqnParams {
             concept_warmup: 1_000,
             pseudo_count: 0.0,
             forgetting: 1.0,
-            smoothing: "top_k".into(),
+            smoothing: SmoothingName::TopK,
             top_k: 2,
             inv_temp_start: 0.1,
             inv_temp_slope: 1e-4,
@@ -140,19 +142,29 @@ impl Default for DqnParams {
     }
 }
 
+/// The smoothing operator of HI-DQN's target, by name (paper eq. 6 and the
+/// appendix table; `top_k` takes its k from `top_k`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SmoothingName {
+    /// argmax (plain DQN's target).
+    Greedy,
+    /// softmax over all actions.
+    Softmax,
+    /// softmax over the `top_k` largest values (the authors' setting).
+    TopK,
+    /// 1 - tau on the argmax, tau / (A - 1) elsewhere.
+    ClippedMax,
+}
+
 impl DqnParams {
     fn smoothing_op(&self) -> Result<Smoothing, ConfigError> {
-        match self.smoothing.as_str() {
-            "greedy" => Ok(Smoothing::Greedy),
-            "softmax" => Ok(Smoothing::Softmax),
-            "top_k" => Ok(Smoothing::TopKSoftmax { k: self.top_k }),
-            "clipped_max" => Ok(Smoothing::ClippedMax),
-            other => Err(ConfigError::OutOfRange {
-                field: "smoothing",
-                value: other.into(),
-                allowed: "greedy, softmax, top_k, clipped_max".into(),
-            }),
-        }
+        Ok(match self.smoothing {
+            SmoothingName::Greedy => Smoothing::Greedy,
+            SmoothingName::Softmax => Smoothing::Softmax,
+            SmoothingName::TopK => Smoothing::TopKSoftmax { k: self.top_k },
+            SmoothingName::ClippedMax => Smoothing::ClippedMax,
+        })
     }
 
     fn beta(&self) -> BetaSchedule {
@@ -167,7 +179,6 @@ impl DqnParams {
 impl Validate for DqnParams {
     fn validate(&self) -> Result<(), ConfigError> {
         super::validate_net_arch("net_arch", &self.net_arch)?;
-        super::parse_activation(&self.activation)?;
         check_count("n_envs", self.n_envs)?;
         check_positive("learning_rate", self.learning_rate)?;
         check_positive("adam_eps", self.adam_eps)?;
@@ -234,6 +245,52 @@ impl Validate for DqnParams {
         Ok(())
     }
 }
+
+/// HI-DQN's keys: the shared concept and belief keys
+/// ([`HI_KEYS`](super::hi_discrete::HI_KEYS)) and the smoothing of the target.
+pub const HI_DQN_KEYS: &[&str] = &[
+    "n_concepts",
+    "concept_warmup",
+    "pseudo_count",
+    "forgetting",
+    "beta_start",
+    "beta_end",
+    "beta_steps",
+    "top_k",
+    "inv_temp_start",
+    "inv_temp_slope",
+    "inv_temp_max",
+    "smoothing",
+];
+
+/// The DQN family in the registry: `dqn`, `ddqn`, `dueling-dqn`, `hi-dqn`
+/// (and any combination of the three flags).
+pub(super) const FAMILY: Family<DqnParams> = Family {
+    flags: &["hi", "double", "dueling"],
+    hi_keys: HI_DQN_KEYS,
+    check_env: |p, env| {
+        let n = env.action_space.n().unwrap_or(0);
+        check(
+            !p.hi || p.top_k <= n,
+            "top_k",
+            p.top_k,
+            &format!("1..={n} (the number of actions)"),
+        )
+    },
+    build: |p, env, total_steps, seed| {
+        let (obs, n) = (
+            env.observation_space.dim(),
+            env.action_space.n().unwrap_or(0),
+        );
+        Ok(AnyAgent::Off(Box::new(Dqn::new(
+            p,
+            obs,
+            n,
+            total_steps,
+            seed,
+        )?)))
+    },
+};
 
 impl DqnParams {
     fn hi_params(&self) -> HiDiscreteParams {
@@ -307,12 +364,11 @@ impl Dqn {
         total_steps: u64,
         seed: u64,
     ) -> Result<Self, AgentError> {
-        p.validate().map_err(|e| AgentError::Other(e.to_string()))?;
+        p.validate()?;
         let dev = Cpu::seed_from_u64(seed);
         let mut init_rng = ChaCha8Rng::seed_from_u64(seed);
-        let spec = NetSpec::new(p.net_arch.clone()).activation(
-            super::parse_activation(&p.activation).map_err(|e| AgentError::Other(e.to_string()))?,
-        );
+        let spec =
+            NetSpec::new(p.net_arch.clone()).activation(crate::nn::Activation::from(p.activation));
         let q = if p.dueling {
             QNet::Dueling(DuelingQNetwork::new(
                 &dev,
@@ -345,8 +401,7 @@ impl Dqn {
             None
         };
         let smoothing = if p.hi {
-            p.smoothing_op()
-                .map_err(|e| AgentError::Other(e.to_string()))?
+            p.smoothing_op()?
         } else {
             Smoothing::Greedy
         };

@@ -18,7 +18,8 @@ use crate::config::{check, check_count, ConfigError};
 
 use super::AgentError;
 
-/// Keys of the HI hyperparameters (refused for the baseline algorithms).
+/// Keys of the concept and belief hyperparameters shared by HI-DQN and
+/// HI-PPO (refused by DQN and PPO).
 pub const HI_KEYS: &[&str] = &[
     "n_concepts",
     "concept_warmup",
@@ -27,11 +28,6 @@ pub const HI_KEYS: &[&str] = &[
     "beta_start",
     "beta_end",
     "beta_steps",
-    "top_k",
-    "inv_temp_start",
-    "inv_temp_slope",
-    "inv_temp_max",
-    "smoothing",
 ];
 
 /// Concept and belief settings of a discrete HI agent.

@@ -13,18 +13,19 @@ pub mod concepts;
 pub mod continuous;
 pub mod ddpg;
 pub mod dqn;
+mod family;
 pub mod hi_discrete;
 pub mod ppo;
 mod registry;
 pub mod sac;
 pub mod td3;
 
-pub use registry::{algorithms, build, check, AlgoInfo, AnyAgent, BuildError};
+pub use family::{no_env_check, AnyAgent, BuildError, Family, FamilyOps};
+pub use registry::{algorithm, algorithms, build, check, hi_pairs, ActionSupport, Algorithm};
 
 use crate::buffer::{AdvNorm, Batch as ReplayBatch, RolloutBuffer};
 use crate::checkpoint::{Archive, CheckpointError};
 use crate::config::ConfigError;
-use crate::nn::Activation;
 
 /// Seed offsets of the independent random streams derived from a run seed,
 /// so that adding the HI layer (K-means) never shifts the baseline's streams.
@@ -32,20 +33,14 @@ pub(crate) const EXPLORATION_STREAM: u64 = 0x9E37_79B9;
 pub(crate) const SHUFFLE_STREAM: u64 = 0x7F4A_7C15;
 pub(crate) const KMEANS_STREAM: u64 = 0x5851_F42D_4C95_7F2D;
 
-/// Parses an activation name: relu, tanh, leaky_relu, sigmoid, identity.
-pub fn parse_activation(name: &str) -> Result<Activation, ConfigError> {
-    match name {
-        "relu" => Ok(Activation::ReLU),
-        "tanh" => Ok(Activation::Tanh),
-        "leaky_relu" => Ok(Activation::LEAKY_RELU),
-        "sigmoid" => Ok(Activation::Sigmoid),
-        "identity" => Ok(Activation::Identity),
-        other => Err(ConfigError::OutOfRange {
-            field: "activation",
-            value: other.to_string(),
-            allowed: "relu, tanh, leaky_relu, sigmoid, identity".into(),
-        }),
-    }
+/// A list of layer sizes that may be empty (no layers), every size >= 1.
+pub fn validate_layer_sizes(field: &'static str, arch: &[usize]) -> Result<(), ConfigError> {
+    crate::config::check(
+        arch.iter().all(|&h| h >= 1),
+        field,
+        format!("{arch:?}"),
+        "a list of sizes >= 1 (empty: none)",
+    )
 }
 
 /// A hidden-layer list: at least one layer, every size >= 1.
@@ -79,6 +74,10 @@ pub enum AgentError {
     /// A loss or value became NaN or infinite: the run stops here.
     #[error("{what} is not finite at env step {step}")]
     Diverged { what: &'static str, step: u64 },
+    /// The hyperparameters are invalid (normally caught before a run by
+    /// [`check`]; building an agent directly checks them again).
+    #[error("configuration: {0}")]
+    Config(#[from] ConfigError),
     /// Anything else, with a message.
     #[error("{0}")]
     Other(String),

@@ -15,6 +15,8 @@
 //! is PPO's, bit for bit.
 
 use super::actor_critic::PgPolicy;
+use super::family::{no_env_check, AnyAgent, Family};
+use super::hi_discrete::HI_KEYS;
 use super::hi_discrete::{ConceptBelief, HiDiscreteParams};
 use super::{
     ensure_finite, Actions, AgentError, Metrics, OnPolicyAgent, OnPolicySchedule, Policy,
@@ -24,6 +26,7 @@ use crate::buffer::{AdvNorm, RolloutBatch, RolloutBuffer};
 use crate::config::{check, check_count, check_positive, check_range, ConfigError, Validate};
 use crate::env::Space;
 use crate::fusion::BetaSchedule;
+use crate::nn::ActivationName;
 use crate::nn::{self, Adam, AdamConfig};
 use dfdx::prelude::*;
 use rand::SeedableRng;
@@ -42,7 +45,7 @@ pub struct PpoParams {
     /// Hidden sizes of the critic.
     pub critic_arch: Vec<usize>,
     /// Hidden activation: relu, tanh, leaky_relu, sigmoid.
-    pub activation: String,
+    pub activation: ActivationName,
     /// Parallel environments.
     pub n_envs: usize,
     /// Steps per environment per rollout (XuanCe's horizon).
@@ -103,7 +106,7 @@ impl Default for PpoParams {
             rep_arch: vec![128],
             net_arch: vec![128],
             critic_arch: vec![128],
-            activation: "leaky_relu".into(),
+            activation: ActivationName::LeakyRelu,
             n_envs: 10,
             n_steps: 256,
             n_epochs: 8,
@@ -155,9 +158,9 @@ impl PpoParams {
 
 impl Validate for PpoParams {
     fn validate(&self) -> Result<(), ConfigError> {
+        super::validate_layer_sizes("rep_arch", &self.rep_arch)?;
         super::validate_net_arch("net_arch", &self.net_arch)?;
         super::validate_net_arch("critic_arch", &self.critic_arch)?;
-        super::parse_activation(&self.activation)?;
         check_count("n_envs", self.n_envs)?;
         check_positive("norm_clip", self.norm_clip)?;
         check_count("n_steps", self.n_steps)?;
@@ -189,6 +192,18 @@ impl Validate for PpoParams {
         Ok(())
     }
 }
+
+/// The PPO family in the registry: `ppo`, `hi-ppo`.
+pub(super) const FAMILY: Family<PpoParams> = Family {
+    flags: &["hi"],
+    hi_keys: HI_KEYS,
+    check_env: no_env_check,
+    build: |p, env, total_steps, seed| {
+        let obs = env.observation_space.dim();
+        let agent = Ppo::new(p, obs, &env.action_space, total_steps, seed)?;
+        Ok(AnyAgent::On(Box::new(agent)))
+    },
+};
 
 const METRICS: &[&str] = &[
     "policy_loss",
@@ -224,9 +239,8 @@ impl Ppo {
         total_steps: u64,
         seed: u64,
     ) -> Result<Self, AgentError> {
-        p.validate().map_err(|e| AgentError::Other(e.to_string()))?;
-        let act =
-            super::parse_activation(&p.activation).map_err(|e| AgentError::Other(e.to_string()))?;
+        p.validate()?;
+        let act = crate::nn::Activation::from(p.activation);
         let policy = PgPolicy::new(
             obs_dim,
             action_space,

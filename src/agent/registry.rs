@@ -1,284 +1,281 @@
-//! The algorithms the CLI and experiments can name, with their
-//! hyperparameter structs, presets and the keys each one refuses.
+//! The algorithms the CLI and experiments can name: one row per algorithm
+//! (name, summary, family, the flags its name fixes, its action spaces, and
+//! for an HI algorithm the baseline it is compared with). Each family's
+//! hyperparameter struct and build function are in its own file
+//! ([`Family`](super::family::Family) values named `FAMILY`).
+//!
+//! Adding an algorithm family: its file (params struct, `Validate`,
+//! `FAMILY`) and its rows here. The row order is the order of `hirl list`,
+//! of result tables and of figures.
 
-use super::a2c::{A2c, A2cParams};
-use super::ddpg::{ddpg, DdpgParams};
-use super::dqn::{Dqn, DqnParams};
-use super::hi_discrete::HI_KEYS;
-use super::ppo::{Ppo, PpoParams};
-use super::sac::{Sac, SacParams, HI_SAC_KEYS};
-use super::td3::{Td3, Td3Params, HI_TD3_KEYS};
-use super::{AgentError, OffPolicyAgent, OnPolicyAgent};
-use crate::config::{allowed_table, resolve, ConfigError};
+use super::family::{AnyAgent, BuildError, FamilyOps};
+use super::{a2c, ddpg, dqn, ppo, sac, td3};
+use crate::config::ConfigError;
 use crate::env::{EnvSpec, Space};
 
-/// An agent ready for its training loop.
-pub enum AnyAgent {
-    /// Driven by the off-policy loop.
-    Off(Box<dyn OffPolicyAgent>),
-    /// Driven by the on-policy loop.
-    On(Box<dyn OnPolicyAgent>),
+/// Which action spaces an algorithm acts in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ActionSupport {
+    /// `Discrete` only.
+    Discrete,
+    /// `Box` only.
+    Continuous,
+    /// Either (a categorical or a Gaussian head).
+    Both,
 }
 
-impl AnyAgent {
-    /// The agent as a policy (acting, evaluation).
-    pub fn policy_mut(&mut self) -> &mut dyn super::Policy {
+impl ActionSupport {
+    /// `"discrete"`, `"continuous"` or `"discrete and continuous"`.
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
         match self {
-            AnyAgent::Off(a) => a.as_mut(),
-            AnyAgent::On(a) => a.as_mut(),
+            ActionSupport::Discrete => "discrete",
+            ActionSupport::Continuous => "continuous",
+            ActionSupport::Both => "discrete and continuous",
         }
     }
 
-    /// The agent as a learner (checkpoints, warm starts).
-    pub fn learner_mut(&mut self) -> &mut dyn super::Learner {
-        match self {
-            AnyAgent::Off(a) => a.as_mut(),
-            AnyAgent::On(a) => a.as_mut(),
+    fn refuses(self, space: &Space) -> Option<&'static str> {
+        match (self, space) {
+            (ActionSupport::Continuous, Space::Discrete { .. }) => Some("discrete"),
+            (ActionSupport::Discrete, Space::Box { .. }) => Some("continuous"),
+            _ => None,
         }
     }
 }
 
-/// What `hirl list` shows of an algorithm.
-#[derive(Debug, Clone)]
-pub struct AlgoInfo {
+/// One registered algorithm.
+pub struct Algorithm {
     /// CLI name.
     pub name: &'static str,
     /// One line.
     pub summary: &'static str,
-    /// Action spaces it supports.
-    pub actions: &'static str,
-    /// Keys it takes, with their defaults.
-    pub defaults: toml::Table,
-}
-
-struct Entry {
-    name: &'static str,
-    summary: &'static str,
-    family: Family,
+    family: &'static dyn FamilyOps,
+    /// Values of the family's flags this name fixes (the others are false).
     presets: &'static [(&'static str, bool)],
+    /// Action spaces it acts in.
+    pub actions: ActionSupport,
+    /// For an HI algorithm, the baseline it is compared with (same family,
+    /// same hyperparameters but the HI keys).
+    pub baseline: Option<&'static str>,
 }
 
-#[derive(Clone, Copy)]
-enum Family {
-    Dqn,
-    Ppo,
-    A2c,
-    Sac,
-    Td3,
-    Ddpg,
-}
-
-impl Family {
-    /// (discrete, continuous) support.
-    fn supports(self) -> (bool, bool) {
-        match self {
-            Family::Dqn => (true, false),
-            Family::Ppo | Family::A2c => (true, true),
-            Family::Sac | Family::Td3 | Family::Ddpg => (false, true),
-        }
-    }
-}
-
-const DQN_FLAGS: &[&str] = &["hi", "double", "dueling"];
-
-const ENTRIES: &[Entry] = &[
-    Entry {
-        name: "dqn",
-        summary: "DQN (Mnih et al. 2015), XuanCe defaults",
-        family: Family::Dqn,
-        presets: &[],
-    },
-    Entry {
-        name: "ddqn",
-        summary: "Double DQN",
-        family: Family::Dqn,
-        presets: &[("double", true)],
-    },
-    Entry {
-        name: "dueling-dqn",
-        summary: "Dueling DQN",
-        family: Family::Dqn,
-        presets: &[("dueling", true)],
-    },
-    Entry {
+/// Every algorithm, in display order (each HI algorithm before its family).
+static ALGORITHMS: &[Algorithm] = &[
+    Algorithm {
         name: "hi-dqn",
         summary: "HI-Q: DQN with the concept-belief fused target (paper eq. 4-7)",
-        family: Family::Dqn,
+        family: &dqn::FAMILY,
         presets: &[("hi", true)],
+        actions: ActionSupport::Discrete,
+        baseline: Some("dqn"),
     },
-    Entry {
-        name: "ppo",
-        summary: "PPO-Clip, XuanCe defaults",
-        family: Family::Ppo,
+    Algorithm {
+        name: "dqn",
+        summary: "DQN (Mnih et al. 2015), XuanCe defaults",
+        family: &dqn::FAMILY,
         presets: &[],
+        actions: ActionSupport::Discrete,
+        baseline: None,
     },
-    Entry {
+    Algorithm {
+        name: "ddqn",
+        summary: "Double DQN",
+        family: &dqn::FAMILY,
+        presets: &[("double", true)],
+        actions: ActionSupport::Discrete,
+        baseline: None,
+    },
+    Algorithm {
+        name: "dueling-dqn",
+        summary: "Dueling DQN",
+        family: &dqn::FAMILY,
+        presets: &[("dueling", true)],
+        actions: ActionSupport::Discrete,
+        baseline: None,
+    },
+    Algorithm {
         name: "hi-ppo",
         summary: "HI-PPO: PPO with the fused policy in the ratio (paper eq. 8-10)",
-        family: Family::Ppo,
+        family: &ppo::FAMILY,
         presets: &[("hi", true)],
+        // The belief is over discrete actions (paper section 5.2).
+        actions: ActionSupport::Discrete,
+        baseline: Some("ppo"),
     },
-    Entry {
+    Algorithm {
+        name: "ppo",
+        summary: "PPO-Clip, XuanCe defaults",
+        family: &ppo::FAMILY,
+        presets: &[],
+        actions: ActionSupport::Both,
+        baseline: None,
+    },
+    Algorithm {
         name: "a2c",
         summary: "A2C, XuanCe defaults",
-        family: Family::A2c,
+        family: &a2c::FAMILY,
         presets: &[],
+        actions: ActionSupport::Both,
+        baseline: None,
     },
-    Entry {
-        name: "sac",
-        summary: "SAC with automatic entropy tuning, XuanCe MuJoCo defaults",
-        family: Family::Sac,
-        presets: &[],
-    },
-    Entry {
+    Algorithm {
         name: "hi-sac",
         summary: "HI-SAC: fused Gaussian belief in actor and critic (paper eq. 11-14)",
-        family: Family::Sac,
+        family: &sac::FAMILY,
         presets: &[("hi", true)],
+        actions: ActionSupport::Continuous,
+        baseline: Some("sac"),
     },
-    Entry {
-        name: "td3",
-        summary: "TD3 (actor on Q_min as the paper writes it), XuanCe MuJoCo defaults",
-        family: Family::Td3,
+    Algorithm {
+        name: "sac",
+        summary: "SAC with automatic entropy tuning, XuanCe MuJoCo defaults",
+        family: &sac::FAMILY,
         presets: &[],
+        actions: ActionSupport::Continuous,
+        baseline: None,
     },
-    Entry {
+    Algorithm {
         name: "hi-td3",
         summary: "HI-TD3: actor on the belief-blended action (paper appendix)",
-        family: Family::Td3,
+        family: &td3::FAMILY,
         presets: &[("hi", true)],
+        actions: ActionSupport::Continuous,
+        baseline: Some("td3"),
     },
-    Entry {
+    Algorithm {
+        name: "td3",
+        summary: "TD3 (actor on Q_min as the paper writes it), XuanCe MuJoCo defaults",
+        family: &td3::FAMILY,
+        presets: &[],
+        actions: ActionSupport::Continuous,
+        baseline: None,
+    },
+    Algorithm {
         name: "ddpg",
         summary: "DDPG, XuanCe MuJoCo defaults",
-        family: Family::Ddpg,
+        family: &ddpg::FAMILY,
         presets: &[],
+        actions: ActionSupport::Continuous,
+        baseline: None,
     },
 ];
 
-fn entry(algo: &str) -> Result<&'static Entry, ConfigError> {
-    ENTRIES
+impl Algorithm {
+    /// True for an HI-RL algorithm (one with a baseline).
+    #[must_use]
+    pub fn is_hi(&self) -> bool {
+        self.baseline.is_some()
+    }
+
+    /// The keys only this family's HI variant takes.
+    #[must_use]
+    pub fn hi_keys(&self) -> &'static [&'static str] {
+        self.family.hi_keys()
+    }
+
+    fn presets(&self) -> Vec<(&'static str, toml::Value)> {
+        self.presets
+            .iter()
+            .map(|&(k, v)| (k, toml::Value::Boolean(v)))
+            .collect()
+    }
+
+    /// Keys this algorithm refuses: its family's flags (its name fixes
+    /// them), and the HI keys unless it is the HI variant.
+    fn hidden(&self) -> Vec<&'static str> {
+        let mut h = self.family.flags().to_vec();
+        if !self.is_hi() {
+            h.extend_from_slice(self.family.hi_keys());
+        }
+        h
+    }
+
+    /// The keys it takes, with their defaults.
+    #[must_use]
+    pub fn defaults(&self) -> toml::Table {
+        self.family.defaults(&self.presets(), &self.hidden())
+    }
+
+    /// Checks `overrides` against this algorithm and `env` without building
+    /// networks.
+    pub fn check(
+        &self,
+        env: &EnvSpec,
+        overrides: &[(String, toml::Value)],
+    ) -> Result<(), ConfigError> {
+        if let Some(space) = self.actions.refuses(&env.action_space) {
+            return Err(ConfigError::Incompatible {
+                algo: self.name.into(),
+                env: env.id.to_string(),
+                space,
+            });
+        }
+        self.family
+            .check(self.name, &self.presets(), overrides, &self.hidden(), env)
+    }
+
+    /// Builds the agent for `env` with `overrides`; `total_steps` is the run
+    /// budget (epsilon and learning-rate schedules), `seed` decides everything.
+    pub fn build(
+        &self,
+        env: &EnvSpec,
+        overrides: &[(String, toml::Value)],
+        total_steps: u64,
+        seed: u64,
+    ) -> Result<AnyAgent, BuildError> {
+        self.check(env, overrides)?;
+        self.family.build(
+            self.name,
+            &self.presets(),
+            overrides,
+            &self.hidden(),
+            env,
+            total_steps,
+            seed,
+        )
+    }
+}
+
+/// Every registered algorithm, in display order.
+#[must_use]
+pub fn algorithms() -> &'static [Algorithm] {
+    ALGORITHMS
+}
+
+/// The algorithm named `name`.
+pub fn algorithm(name: &str) -> Result<&'static Algorithm, ConfigError> {
+    ALGORITHMS
         .iter()
-        .find(|e| e.name == algo)
+        .find(|a| a.name == name)
         .ok_or_else(|| ConfigError::Unknown {
             what: "algorithm",
-            value: algo.to_string(),
-            known: ENTRIES
+            value: name.to_string(),
+            known: ALGORITHMS
                 .iter()
-                .map(|e| e.name)
+                .map(|a| a.name)
                 .collect::<Vec<_>>()
                 .join(", "),
         })
 }
 
-fn presets(e: &Entry) -> Vec<(&'static str, toml::Value)> {
-    e.presets
+/// `(hi, baseline)` name pairs, in display order.
+pub fn hi_pairs() -> impl Iterator<Item = (&'static str, &'static str)> {
+    ALGORITHMS
         .iter()
-        .map(|&(k, v)| (k, toml::Value::Boolean(v)))
-        .collect()
+        .filter_map(|a| a.baseline.map(|b| (a.name, b)))
 }
 
-/// Keys an algorithm refuses: the flags its name fixes, and the HI keys for a baseline.
-fn hidden(e: &Entry) -> Vec<&'static str> {
-    let is_hi = e.presets.iter().any(|&(k, v)| k == "hi" && v);
-    let mut h: Vec<&str> = match e.family {
-        Family::Dqn => DQN_FLAGS.to_vec(),
-        Family::Ppo | Family::Sac => vec!["hi"],
-        Family::Td3 => vec!["hi", "twin_critic"],
-        Family::A2c | Family::Ddpg => vec![],
-    };
-    if !is_hi {
-        h.extend_from_slice(match e.family {
-            Family::Sac => HI_SAC_KEYS,
-            Family::Td3 => HI_TD3_KEYS,
-            Family::Ddpg | Family::A2c => &[],
-            _ => HI_KEYS,
-        });
-    }
-    h
-}
-
-/// Every algorithm with its keys and defaults.
-pub fn algorithms() -> Vec<AlgoInfo> {
-    ENTRIES
-        .iter()
-        .map(|e| {
-            let (p, h) = (presets(e), hidden(e));
-            let defaults = match e.family {
-                Family::Dqn => allowed_table::<DqnParams>(&p, &h),
-                Family::Ppo => allowed_table::<PpoParams>(&p, &h),
-                Family::A2c => allowed_table::<A2cParams>(&p, &h),
-                Family::Sac => allowed_table::<SacParams>(&p, &h),
-                Family::Td3 => allowed_table::<Td3Params>(&p, &h),
-                Family::Ddpg => allowed_table::<DdpgParams>(&p, &h),
-            };
-            let actions = match e.family.supports() {
-                (true, true) => "discrete and continuous",
-                (true, false) => "discrete",
-                _ => "continuous",
-            };
-            AlgoInfo {
-                name: e.name,
-                summary: e.summary,
-                actions,
-                defaults,
-            }
-        })
-        .collect()
-}
-
-/// Errors of [`build`]: a configuration error (exit status 2) or an agent that failed to build.
-#[derive(Debug, thiserror::Error)]
-pub enum BuildError {
-    #[error(transparent)]
-    Config(#[from] ConfigError),
-    #[error(transparent)]
-    Agent(#[from] AgentError),
-}
-
-/// Checks an algorithm name and its overrides against an environment
-/// without building networks (the CLI's up-front validation).
+/// [`Algorithm::check`] of the algorithm named `algo`.
 pub fn check(
     algo: &str,
     env: &EnvSpec,
     overrides: &[(String, toml::Value)],
 ) -> Result<(), ConfigError> {
-    let e = entry(algo)?;
-    let (p, h) = (presets(e), hidden(e));
-    let (discrete, continuous) = e.family.supports();
-    // HI-PPO's belief is over discrete actions (paper section 5.2).
-    let hi_ppo = matches!(e.family, Family::Ppo) && e.presets.contains(&("hi", true));
-    let space = match env.action_space {
-        Space::Box { .. } if hi_ppo => Some("continuous"),
-        Space::Discrete { .. } if !discrete => Some("discrete"),
-        Space::Box { .. } if !continuous => Some("continuous"),
-        _ => None,
-    };
-    if let Some(space) = space {
-        return Err(ConfigError::Incompatible {
-            algo: algo.into(),
-            env: env.id.into(),
-            space,
-        });
-    }
-    match e.family {
-        Family::Dqn => {
-            let params = resolve::<DqnParams>(algo, &p, overrides, &h)?;
-            check_top_k(
-                params.hi.then_some(params.top_k),
-                env.action_space.n().unwrap_or(0),
-            )
-        }
-        Family::Ppo => resolve::<PpoParams>(algo, &p, overrides, &h).map(|_| ()),
-        Family::A2c => resolve::<A2cParams>(algo, &p, overrides, &h).map(|_| ()),
-        Family::Sac => resolve::<SacParams>(algo, &p, overrides, &h).map(|_| ()),
-        Family::Td3 => resolve::<Td3Params>(algo, &p, overrides, &h).map(|_| ()),
-        Family::Ddpg => resolve::<DdpgParams>(algo, &p, overrides, &h).map(|_| ()),
-    }
+    algorithm(algo)?.check(env, overrides)
 }
 
-/// Builds algorithm `algo` for `env` with `overrides`; `total_steps` is the
-/// run budget (epsilon and learning-rate schedules), `seed` decides everything.
+/// [`Algorithm::build`] of the algorithm named `algo`.
 pub fn build(
     algo: &str,
     env: &EnvSpec,
@@ -286,70 +283,5 @@ pub fn build(
     total_steps: u64,
     seed: u64,
 ) -> Result<AnyAgent, BuildError> {
-    check(algo, env, overrides)?;
-    let e = entry(algo)?;
-    let (p, h) = (presets(e), hidden(e));
-    let obs_dim = env.observation_space.dim();
-    let n_actions = env.action_space.n().unwrap_or(0);
-    Ok(match e.family {
-        Family::Dqn => {
-            let params = resolve::<DqnParams>(algo, &p, overrides, &h)?;
-            AnyAgent::Off(Box::new(Dqn::new(
-                params,
-                obs_dim,
-                n_actions,
-                total_steps,
-                seed,
-            )?))
-        }
-        Family::Ppo => {
-            let params = resolve::<PpoParams>(algo, &p, overrides, &h)?;
-            AnyAgent::On(Box::new(Ppo::new(
-                params,
-                obs_dim,
-                &env.action_space,
-                total_steps,
-                seed,
-            )?))
-        }
-        Family::A2c => {
-            let params = resolve::<A2cParams>(algo, &p, overrides, &h)?;
-            AnyAgent::On(Box::new(A2c::new(
-                params,
-                obs_dim,
-                &env.action_space,
-                seed,
-            )?))
-        }
-        Family::Sac => {
-            let params = resolve::<SacParams>(algo, &p, overrides, &h)?;
-            AnyAgent::Off(Box::new(Sac::new(
-                params,
-                obs_dim,
-                &env.action_space,
-                seed,
-            )?))
-        }
-        Family::Td3 => {
-            let params = resolve::<Td3Params>(algo, &p, overrides, &h)?;
-            let agent = Td3::new(params, obs_dim, &env.action_space, total_steps, seed)?;
-            AnyAgent::Off(Box::new(agent))
-        }
-        Family::Ddpg => {
-            let params = resolve::<DdpgParams>(algo, &p, overrides, &h)?;
-            let agent = ddpg(&params, obs_dim, &env.action_space, total_steps, seed)?;
-            AnyAgent::Off(Box::new(agent))
-        }
-    })
-}
-
-fn check_top_k(top_k: Option<usize>, n_actions: usize) -> Result<(), ConfigError> {
-    match top_k {
-        Some(k) if k > n_actions => Err(ConfigError::OutOfRange {
-            field: "top_k",
-            value: k.to_string(),
-            allowed: format!("1..={n_actions} (the number of actions)"),
-        }),
-        _ => Ok(()),
-    }
+    algorithm(algo)?.build(env, overrides, total_steps, seed)
 }

@@ -24,6 +24,7 @@
 
 use super::concepts::WarmupConcepts;
 use super::continuous::{normal, uniform, ActionScale};
+use super::family::{no_env_check, AnyAgent, Family};
 use super::{
     ensure_finite, Actions, AgentError, Metrics, OffPolicyAgent, OffPolicySchedule, Policy,
 };
@@ -32,6 +33,7 @@ use crate::buffer::Batch;
 use crate::config::{check, check_count, check_positive, check_range, ConfigError, Validate};
 use crate::env::Space;
 use crate::fusion::BetaSchedule;
+use crate::nn::ActivationName;
 use crate::nn::{self, Adam, AdamConfig, NetSpec, SquashedGaussianActor, Tp, TwinQ, T2};
 use dfdx::prelude::*;
 use rand::SeedableRng;
@@ -47,7 +49,7 @@ pub struct SacParams {
     /// Hidden sizes of each critic.
     pub critic_arch: Vec<usize>,
     /// Hidden activation.
-    pub activation: String,
+    pub activation: ActivationName,
     /// Parallel environments.
     pub n_envs: usize,
     /// Actor learning rate.
@@ -89,7 +91,7 @@ pub struct SacParams {
     /// HI: updates of the linear beta ramp (authors: 1e6).
     pub beta_steps: u64,
     /// HI: eq. 11 as written ("none"), "precision_decay" or "floor".
-    pub variance_fix: String,
+    pub variance_fix: VarianceFixName,
     /// HI: rho of the precision decay, or the floor of the variance.
     pub variance_fix_value: f64,
     /// HI: act with the fused distribution instead of the actor's.
@@ -101,7 +103,7 @@ impl Default for SacParams {
         Self {
             net_arch: vec![256, 256],
             critic_arch: vec![256, 256],
-            activation: "relu".into(),
+            activation: ActivationName::Relu,
             n_envs: 4,
             learning_rate: 1e-3,
             critic_learning_rate: 1e-3,
@@ -122,7 +124,7 @@ impl Default for SacParams {
             beta_start: 0.5,
             beta_end: 1.0,
             beta_steps: 1_000_000,
-            variance_fix: "none".into(),
+            variance_fix: VarianceFixName::None,
             variance_fix_value: 0.99,
             act_fused: false,
         }
@@ -141,11 +143,23 @@ pub const HI_SAC_KEYS: &[&str] = &[
     "act_fused",
 ];
 
+/// How HI-SAC's Gaussian belief avoids eq. 11's variance collapse, by name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum VarianceFixName {
+    /// eq. 11 as written (precision only grows).
+    None,
+    /// Precisions decay by `variance_fix_value` before each update.
+    PrecisionDecay,
+    /// Variances never fall below `variance_fix_value`.
+    Floor,
+}
+
 impl SacParams {
     fn variance_fix(&self) -> Result<VarianceFix, ConfigError> {
-        match self.variance_fix.as_str() {
-            "none" => Ok(VarianceFix::None),
-            "precision_decay" => {
+        match self.variance_fix {
+            VarianceFixName::None => Ok(VarianceFix::None),
+            VarianceFixName::PrecisionDecay => {
                 check(
                     self.variance_fix_value > 0.0 && self.variance_fix_value < 1.0,
                     "variance_fix_value",
@@ -156,17 +170,12 @@ impl SacParams {
                     rho: self.variance_fix_value,
                 })
             }
-            "floor" => {
+            VarianceFixName::Floor => {
                 check_positive("variance_fix_value", self.variance_fix_value)?;
                 Ok(VarianceFix::Floor {
                     min_var: self.variance_fix_value,
                 })
             }
-            other => Err(ConfigError::OutOfRange {
-                field: "variance_fix",
-                value: other.into(),
-                allowed: "none, precision_decay, floor".into(),
-            }),
         }
     }
 
@@ -183,7 +192,6 @@ impl Validate for SacParams {
     fn validate(&self) -> Result<(), ConfigError> {
         super::validate_net_arch("net_arch", &self.net_arch)?;
         super::validate_net_arch("critic_arch", &self.critic_arch)?;
-        super::parse_activation(&self.activation)?;
         check_count("n_envs", self.n_envs)?;
         check_positive("learning_rate", self.learning_rate)?;
         check_positive("critic_learning_rate", self.critic_learning_rate)?;
@@ -221,6 +229,22 @@ impl Validate for SacParams {
         Ok(())
     }
 }
+
+/// The SAC family in the registry: `sac`, `hi-sac`.
+pub(super) const FAMILY: Family<SacParams> = Family {
+    flags: &["hi"],
+    hi_keys: HI_SAC_KEYS,
+    check_env: no_env_check,
+    build: |p, env, _total_steps, seed| {
+        let obs = env.observation_space.dim();
+        Ok(AnyAgent::Off(Box::new(Sac::new(
+            p,
+            obs,
+            &env.action_space,
+            seed,
+        )?)))
+    },
+};
 
 /// The HI-SAC state: concepts and their Gaussian beliefs.
 struct HiSac {
@@ -314,13 +338,12 @@ impl Sac {
         action_space: &Space,
         seed: u64,
     ) -> Result<Self, AgentError> {
-        p.validate().map_err(|e| AgentError::Other(e.to_string()))?;
+        p.validate()?;
         let scale = ActionScale::from_space(action_space)?;
         let d = scale.dim();
         let dev = Cpu::seed_from_u64(seed);
         let mut init = ChaCha8Rng::seed_from_u64(seed);
-        let act =
-            super::parse_activation(&p.activation).map_err(|e| AgentError::Other(e.to_string()))?;
+        let act = crate::nn::Activation::from(p.activation);
         let actor = SquashedGaussianActor::new(
             &dev,
             obs_dim,

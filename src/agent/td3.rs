@@ -23,6 +23,7 @@
 
 use super::concepts::WarmupConcepts;
 use super::continuous::{normal, uniform, ActionScale};
+use super::family::{no_env_check, AnyAgent, Family};
 use super::{
     ensure_finite, Actions, AgentError, Metrics, OffPolicyAgent, OffPolicySchedule, Policy,
 };
@@ -31,6 +32,7 @@ use crate::buffer::Batch;
 use crate::config::{check, check_count, check_positive, check_range, ConfigError, Validate};
 use crate::env::Space;
 use crate::fusion::directional::{directional_step, normalise_in_place};
+use crate::nn::ActivationName;
 use crate::nn::{self, Adam, AdamConfig, DeterministicActor, NetSpec, TwinQ, T1, T2};
 use dfdx::prelude::*;
 use rand::SeedableRng;
@@ -46,7 +48,7 @@ pub struct Td3Params {
     /// Hidden sizes of each critic.
     pub critic_arch: Vec<usize>,
     /// Hidden activation.
-    pub activation: String,
+    pub activation: ActivationName,
     /// Parallel environments.
     pub n_envs: usize,
     /// Actor learning rate.
@@ -82,7 +84,7 @@ pub struct Td3Params {
     /// Two critics and the min in the target (false: one critic, DDPG).
     pub twin_critic: bool,
     /// Critic value in the actor loss: "min" (paper) or "q1" (Fujimoto et al.).
-    pub actor_q: String,
+    pub actor_q: ActorQ,
     /// HI-TD3 (the HI keys below are only accepted by `hi-td3`).
     pub hi: bool,
     /// HI: number of concepts K.
@@ -95,12 +97,22 @@ pub struct Td3Params {
     pub perturbation: f64,
 }
 
+/// The critic value the actor maximises, by name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ActorQ {
+    /// min(Q1, Q2), as the paper writes it.
+    Min,
+    /// Q1, Fujimoto et al.'s choice.
+    Q1,
+}
+
 impl Default for Td3Params {
     fn default() -> Self {
         Self {
             net_arch: vec![400, 300],
             critic_arch: vec![400, 300],
-            activation: "relu".into(),
+            activation: ActivationName::Relu,
             n_envs: 4,
             learning_rate: 1e-3,
             critic_learning_rate: 1e-3,
@@ -118,7 +130,7 @@ impl Default for Td3Params {
             target_policy_noise: 0.2,
             target_noise_clip: 0.5,
             twin_critic: true,
-            actor_q: "min".into(),
+            actor_q: ActorQ::Min,
             hi: false,
             n_concepts: 40,
             concept_warmup: 25_000,
@@ -135,7 +147,6 @@ impl Validate for Td3Params {
     fn validate(&self) -> Result<(), ConfigError> {
         super::validate_net_arch("net_arch", &self.net_arch)?;
         super::validate_net_arch("critic_arch", &self.critic_arch)?;
-        super::parse_activation(&self.activation)?;
         check_count("n_envs", self.n_envs)?;
         check_positive("learning_rate", self.learning_rate)?;
         check_positive("critic_learning_rate", self.critic_learning_rate)?;
@@ -176,12 +187,6 @@ impl Validate for Td3Params {
             self.target_noise_clip,
             ">= 0",
         )?;
-        check(
-            matches!(self.actor_q.as_str(), "min" | "q1"),
-            "actor_q",
-            &self.actor_q,
-            "min, q1",
-        )?;
         if self.hi {
             check_count("n_concepts", self.n_concepts)?;
             check(
@@ -201,6 +206,18 @@ impl Validate for Td3Params {
         Ok(())
     }
 }
+
+/// The TD3 family in the registry: `td3`, `hi-td3`.
+pub(super) const FAMILY: Family<Td3Params> = Family {
+    flags: &["hi", "twin_critic"],
+    hi_keys: HI_TD3_KEYS,
+    check_env: no_env_check,
+    build: |p, env, total_steps, seed| {
+        let obs = env.observation_space.dim();
+        let agent = Td3::new(p, obs, &env.action_space, total_steps, seed)?;
+        Ok(AnyAgent::Off(Box::new(agent)))
+    },
+};
 
 /// The critic value the actor maximises, `min(Q1, Q2)` or `Q1`, on the
 /// action's tape. (CRUCIAL: `TwinQ::forward` puts the action's tape on Q2
@@ -264,13 +281,12 @@ impl Td3 {
         total_steps: u64,
         seed: u64,
     ) -> Result<Self, AgentError> {
-        p.validate().map_err(|e| AgentError::Other(e.to_string()))?;
+        p.validate()?;
         let scale = ActionScale::from_space(action_space)?;
         let d = scale.dim();
         let dev = Cpu::seed_from_u64(seed);
         let mut init = ChaCha8Rng::seed_from_u64(seed);
-        let act =
-            super::parse_activation(&p.activation).map_err(|e| AgentError::Other(e.to_string()))?;
+        let act = crate::nn::Activation::from(p.activation);
         let actor = DeterministicActor::new(
             &dev,
             obs_dim,
@@ -334,7 +350,7 @@ impl Td3 {
 
     /// Whether the actor's critic value is `min(Q1, Q2)` (else `Q1`; always `Q1` with one critic).
     fn actor_uses_min(&self) -> bool {
-        self.p.twin_critic && self.p.actor_q == "min"
+        self.p.twin_critic && self.p.actor_q == ActorQ::Min
     }
 }
 

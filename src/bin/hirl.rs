@@ -5,13 +5,12 @@
 
 use clap::{Parser, Subcommand};
 use hirl::agent;
-use hirl::checkpoint::Archive;
 use hirl::config::{parse_set, read_table, show_value, ConfigError};
 use hirl::env;
-use hirl::run::resume::{expert_states, Networks};
-use hirl::run::setup::fingerprint;
-use hirl::run::{train, CheckpointOptions, RunConfig, WarmStart};
-use std::path::PathBuf;
+use hirl::run::experiment;
+use hirl::run::launch::{prepare, ConceptsFrom, LaunchError, RunRequest};
+use hirl::run::{CheckpointOptions, ProgressMode, RunError};
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 /// Research-reproduction suite for Conceptual Belief-Informed RL (HI-RL).
@@ -39,6 +38,9 @@ enum Command {
         /// Show only this algorithm's hyperparameters.
         #[arg(long)]
         algo: Option<String>,
+        /// Folder of experiment specs.
+        #[arg(long, default_value = "experiments")]
+        experiments: PathBuf,
     },
     /// Train one agent on one environment and write its evaluation rows as CSV.
     Train(Box<TrainArgs>),
@@ -149,19 +151,12 @@ struct TrainArgs {
     expert_states: usize,
 }
 
-fn list(algo: Option<&str>) -> Result<(), ConfigError> {
+fn list(algo: Option<&str>, experiments: &Path) -> Result<(), ConfigError> {
     let algos = agent::algorithms();
     if let Some(name) = algo {
-        let a = algos
-            .iter()
-            .find(|a| a.name == name)
-            .ok_or_else(|| ConfigError::Unknown {
-                what: "algorithm",
-                value: name.to_string(),
-                known: algos.iter().map(|a| a.name).collect::<Vec<_>>().join(", "),
-            })?;
-        println!("{} ({} actions): {}", a.name, a.actions, a.summary);
-        for (k, v) in &a.defaults {
+        let a = agent::algorithm(name)?;
+        println!("{} ({} actions): {}", a.name, a.actions.as_str(), a.summary);
+        for (k, v) in &a.defaults() {
             println!("  {k} = {}", show_value(v));
         }
         return Ok(());
@@ -170,22 +165,33 @@ fn list(algo: Option<&str>) -> Result<(), ConfigError> {
     for spec in env::specs() {
         println!("  {spec}");
     }
-    let experiments = hirl::run::experiment::list(std::path::Path::new("experiments"));
-    println!("\nExperiments (hirl reproduce NAME [--quick]):");
-    for name in &experiments {
-        let desc = hirl::run::experiment::load(std::path::Path::new("experiments"), name)
+    println!(
+        "\nExperiments (hirl reproduce NAME [--quick]), from {}:",
+        experiments.display()
+    );
+    for name in &experiment::list(experiments) {
+        let desc = experiment::load(experiments, name)
             .map(|s| s.description)
             .unwrap_or_else(|e| format!("(spec error: {e})"));
         println!("  {name:<20} {desc}");
     }
     println!("\nAlgorithms (hirl list --algo NAME for all hyperparameters):");
-    for a in &algos {
-        println!("  {:<12} {} actions; {}", a.name, a.actions, a.summary);
+    for a in algos {
+        let vs = a
+            .baseline
+            .map(|b| format!(" (HI; baseline {b})"))
+            .unwrap_or_default();
+        println!(
+            "  {:<12} {} actions; {}{vs}",
+            a.name,
+            a.actions.as_str(),
+            a.summary
+        );
     }
-    for a in &algos {
+    for a in algos {
         println!("\n[{}]", a.name);
         let keys: Vec<String> = a
-            .defaults
+            .defaults()
             .iter()
             .map(|(k, v)| format!("{k}={}", show_value(v)))
             .collect();
@@ -196,11 +202,6 @@ fn list(algo: Option<&str>) -> Result<(), ConfigError> {
 
 fn train_cmd(args: TrainArgs) -> Result<ExitCode, ConfigError> {
     // ---- everything is validated before any training starts ----
-    let spec = env::spec(&args.env).map_err(|_| ConfigError::Unknown {
-        what: "environment",
-        value: args.env.clone(),
-        known: env::ids().join(", "),
-    })?;
     let mut overrides = Vec::new();
     if let Some(path) = &args.config {
         overrides.extend(read_table(path)?);
@@ -208,116 +209,49 @@ fn train_cmd(args: TrainArgs) -> Result<ExitCode, ConfigError> {
     for s in &args.sets {
         overrides.push(parse_set(s)?);
     }
-    if args.steps == 0 {
-        return Err(ConfigError::OutOfRange {
-            field: "steps",
-            value: "0".into(),
-            allowed: ">= 1".into(),
-        });
-    }
-    if args.eval_every == 0 || args.eval_episodes == 0 {
-        return Err(ConfigError::OutOfRange {
-            field: "eval_every/eval_episodes",
-            value: format!("{}/{}", args.eval_every, args.eval_episodes),
-            allowed: ">= 1".into(),
-        });
-    }
-    agent::check(&args.algo, &spec, &overrides)?;
-    let checkpoint = CheckpointOptions {
-        every: args.checkpoint_every,
-        path: args.checkpoint.clone(),
-        resume: args.resume,
-        keep: args.keep_checkpoint,
-        stop_at: args.stop_at,
-        fingerprint: fingerprint(&overrides),
-    };
-    if (checkpoint.every > 0 || checkpoint.resume || checkpoint.stop_at.is_some())
-        && checkpoint.file(args.out.as_deref()).is_none()
-    {
-        return Err(ConfigError::OutOfRange {
-            field: "checkpoint",
-            value: "no file".into(),
-            allowed: "--checkpoint FILE or --out FILE (the checkpoint goes to FILE.ckpt)".into(),
-        });
-    }
-    for (flag, file) in [
-        ("init-from", &args.init_from),
-        ("concepts-from", &args.concepts_from),
-    ] {
-        if let Some(f) = file.as_ref().filter(|f| !f.is_file()) {
-            return Err(ConfigError::File {
-                path: f.display().to_string(),
-                message: format!("--{flag}: no such file"),
-            });
-        }
-    }
-    let concepts_algo = args
-        .concepts_algo
-        .clone()
-        .unwrap_or_else(|| args.algo.clone());
-    if args.concepts_from.is_some() {
-        if !args.algo.starts_with("hi-") {
-            return Err(ConfigError::OutOfRange {
-                field: "concepts-from",
-                value: format!("with --algo {}", args.algo),
-                allowed: "an HI algorithm (it fits the concepts)".into(),
-            });
-        }
-        agent::check(&concepts_algo, &spec, &[])?;
-    }
-    let built = |algo: &str, o: &[(String, toml::Value)]| {
-        agent::build(algo, &spec, o, args.steps, args.seed)
-    };
-    let mut agent = match built(&args.algo, &overrides) {
-        Ok(a) => a,
-        Err(agent::BuildError::Config(e)) => return Err(e),
-        Err(agent::BuildError::Agent(e)) => {
-            eprintln!("error: {e}");
-            return Ok(ExitCode::from(1));
-        }
-    };
-    if let Some(file) = &args.init_from {
-        // Networks of another shape are a configuration error: check now.
-        Archive::load_file(&mut Networks(agent.learner_mut()), file).map_err(|e| {
-            ConfigError::File {
-                path: file.display().to_string(),
-                message: format!("--init-from into `{}`: {e}", args.algo),
-            }
-        })?;
-    }
-    let mut warm_start = WarmStart {
-        init_from: args.init_from.clone(),
-        concept_states: None,
-        save_networks: args.save_networks.clone(),
-    };
-    if let Some(file) = &args.concepts_from {
-        let expert = built(&concepts_algo, &[]).map_err(|e| ConfigError::BadSet(e.to_string()))?;
-        match expert_states(expert, &args.env, file, args.expert_states, args.seed) {
-            Ok(states) => warm_start.concept_states = Some(states),
-            Err(e) => {
-                eprintln!("error: expert states: {e}");
-                return Ok(ExitCode::from(1));
-            }
-        }
-    }
-    let cfg = RunConfig {
+    let request = RunRequest {
         experiment: args.experiment,
         env: args.env,
-        algo: args.algo,
+        algo: args.algo.clone(),
+        label: None,
+        overrides,
         steps: args.steps,
         seed: args.seed,
         eval_every: args.eval_every,
         eval_episodes: args.eval_episodes,
         out: args.out,
         progress: if args.quiet {
-            hirl::run::ProgressMode::Off
+            ProgressMode::Off
         } else {
-            hirl::run::ProgressMode::Bar
+            ProgressMode::Bar
         },
-        checkpoint,
-        warm_start,
+        checkpoint: CheckpointOptions {
+            every: args.checkpoint_every,
+            path: args.checkpoint,
+            resume: args.resume,
+            keep: args.keep_checkpoint,
+            stop_at: args.stop_at,
+            fingerprint: String::new(),
+        },
+        init_from: args.init_from,
+        save_networks: args.save_networks,
+        concepts_from: args.concepts_from.map(|networks| ConceptsFrom {
+            networks,
+            algo: args.concepts_algo.unwrap_or(args.algo),
+            overrides: Vec::new(),
+            states: args.expert_states,
+        }),
     };
-    match train(&cfg, agent) {
+    let run = match prepare(request) {
+        Ok(run) => run,
+        Err(LaunchError::Config(e)) => return Err(e),
+        Err(LaunchError::Run(e)) => {
+            eprintln!("error: {e}");
+            return Ok(ExitCode::from(1));
+        }
+    };
+    let cfg = run.config.clone();
+    match run.train() {
         Ok(summary) => {
             if let Some(csv) = &summary.csv {
                 eprintln!("wrote {}", csv.display());
@@ -325,7 +259,7 @@ fn train_cmd(args: TrainArgs) -> Result<ExitCode, ConfigError> {
             println!("{}", summary.final_line(&cfg));
             Ok(ExitCode::SUCCESS)
         }
-        Err(hirl::run::RunError::Paused { step, checkpoint }) => {
+        Err(RunError::Paused { step, checkpoint }) => {
             eprintln!(
                 "paused at env step {step}: checkpoint {}; continue with the same command and --resume",
                 checkpoint.display()
@@ -357,7 +291,7 @@ fn reproduce_cmd(args: ReproduceArgs) -> Result<ExitCode, ConfigError> {
         seeds: args
             .seeds
             .as_deref()
-            .map(hirl::run::experiment::parse_seeds)
+            .map(experiment::parse_seeds)
             .transpose()?,
         envs: args.envs.clone(),
         jobs,
@@ -365,16 +299,16 @@ fn reproduce_cmd(args: ReproduceArgs) -> Result<ExitCode, ConfigError> {
         experiments_dir: args.experiments.clone(),
         progress: !args.quiet,
     };
-    let runs = check(&opts)?;
+    let plan = check(&opts)?;
     eprintln!(
         "{}: {} runs ({} budgets), {} at a time, into {}",
         opts.experiment,
-        runs.len(),
+        plan.runs.len(),
         if opts.quick { "quick" } else { "full" },
         jobs,
         out.join(&opts.experiment).display()
     );
-    let outcomes = reproduce(&opts)?;
+    let outcomes = reproduce(&opts, plan);
     let mut failed = 0;
     let w = outcomes
         .iter()
@@ -427,7 +361,9 @@ fn main() -> ExitCode {
     hirl::run::allocator::tune_allocator();
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::List { algo } => list(algo.as_deref()).map(|_| ExitCode::SUCCESS),
+        Command::List { algo, experiments } => {
+            list(algo.as_deref(), &experiments).map(|_| ExitCode::SUCCESS)
+        }
         Command::Train(args) => train_cmd(*args),
         Command::Reproduce(args) => reproduce_cmd(args),
     };

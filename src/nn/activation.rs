@@ -2,6 +2,37 @@
 
 use super::{NnError, Result, Tp, T2};
 use dfdx::tensor_ops::leakyrelu;
+use serde::{Deserialize, Serialize};
+
+/// An activation as a hyperparameter struct names it (`activation = "relu"`);
+/// a name outside this list is a configuration error that lists the allowed
+/// ones. `leaky_relu` is PyTorch's default slope 0.01.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ActivationName {
+    /// [`Activation::ReLU`].
+    Relu,
+    /// [`Activation::Tanh`].
+    Tanh,
+    /// [`Activation::LEAKY_RELU`].
+    LeakyRelu,
+    /// [`Activation::Sigmoid`].
+    Sigmoid,
+    /// [`Activation::Identity`].
+    Identity,
+}
+
+impl From<ActivationName> for Activation {
+    fn from(name: ActivationName) -> Self {
+        match name {
+            ActivationName::Relu => Activation::ReLU,
+            ActivationName::Tanh => Activation::Tanh,
+            ActivationName::LeakyRelu => Activation::LEAKY_RELU,
+            ActivationName::Sigmoid => Activation::Sigmoid,
+            ActivationName::Identity => Activation::Identity,
+        }
+    }
+}
 
 /// Activation applied after a layer.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -56,7 +56,7 @@ mod mlp;
 mod ops;
 mod params;
 
-pub use activation::Activation;
+pub use activation::{Activation, ActivationName};
 pub use adam::{Adam, AdamConfig, AdamState};
 pub use error::{NnError, Result};
 pub use heads::{

@@ -125,24 +125,15 @@ impl Group {
     }
 }
 
-/// Where an algorithm goes in tables and legends: each HI variant right
-/// before its baseline, known algorithms first, the rest alphabetically.
+/// Where an algorithm goes in tables and legends: registered algorithms in
+/// the registry's order (each HI variant right before its baseline), the
+/// rest alphabetically.
 pub fn algo_rank(algo: &str) -> (usize, String) {
-    const ORDER: [&str; 12] = [
-        "hi-dqn",
-        "dqn",
-        "ddqn",
-        "dueling-dqn",
-        "hi-ppo",
-        "ppo",
-        "a2c",
-        "hi-sac",
-        "sac",
-        "hi-td3",
-        "td3",
-        "ddpg",
-    ];
-    let i = ORDER.iter().position(|&a| a == algo).unwrap_or(ORDER.len());
+    let order = crate::agent::algorithms();
+    let i = order
+        .iter()
+        .position(|a| a.name == algo)
+        .unwrap_or(order.len());
     (i, algo.to_string())
 }
 

@@ -8,7 +8,7 @@
 
 use super::aggregate::{Group, MeanStd};
 use super::paper_values::{lookup, PaperCell};
-use super::verdict::{verdict, verdict_of, PAIRS, RULE};
+use super::verdict::{verdict, verdict_of, RULE};
 use std::fmt::Write;
 
 /// A number with two decimals, or `n/a` when not finite.
@@ -164,7 +164,7 @@ pub fn render(
     let mut any_pair = false;
     for env in envs {
         let find = |algo: &str| groups.iter().find(|g| g.env == env && g.algo == algo);
-        for (hi, base) in PAIRS {
+        for (hi, base) in crate::agent::hi_pairs() {
             let (gh, gb) = (find(hi), find(base));
             if gh.is_none() && gb.is_none() {
                 continue;

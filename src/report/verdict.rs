@@ -18,14 +18,6 @@ baseline's by more than the larger of the two stds over seeds, \"HI worse\" when
 by more than that, otherwise \"no clear difference\" (also when either side has no finite \
 number). A rule of thumb for a few seeds, not a significance test.";
 
-/// The HI agents and the baseline each is compared with.
-pub const PAIRS: [(&str, &str); 4] = [
-    ("hi-dqn", "dqn"),
-    ("hi-ppo", "ppo"),
-    ("hi-sac", "sac"),
-    ("hi-td3", "td3"),
-];
-
 /// Outcome of the rule.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Verdict {

@@ -290,7 +290,7 @@ pub fn plan(
             if let Some(src) = &init_from {
                 check_networks_match(src, r, &overrides, &env_spec)?;
             }
-            if concepts_from.is_some() && !r.algo.starts_with("hi-") {
+            if concepts_from.is_some() && !agent::algorithm(&r.algo)?.is_hi() {
                 return Err(ConfigError::OutOfRange {
                     field: "concepts_from",
                     value: format!("on `{}` ({})", r.label(), r.algo),
@@ -393,7 +393,13 @@ fn check_networks_match(
     use crate::checkpoint::Archive;
     use crate::run::resume::Networks;
     let build = |algo: &str, o: &[(String, toml::Value)]| {
-        agent::build(algo, env, o, 1, 0).map_err(|e| ConfigError::BadSet(e.to_string()))
+        agent::build(algo, env, o, 1, 0).map_err(|e| match e {
+            agent::BuildError::Config(e) => e,
+            agent::BuildError::Agent(e) => ConfigError::Build {
+                algo: algo.to_string(),
+                message: e.to_string(),
+            },
+        })
     };
     let (mut a, mut b) = (
         build(&src.algo, &src.overrides)?,
@@ -420,7 +426,11 @@ pub fn parse_seeds(s: &str) -> Result<Vec<u64>, ConfigError> {
         .map(|x| {
             x.trim()
                 .parse::<u64>()
-                .map_err(|_| ConfigError::BadSet(format!("seeds={s}")))
+                .map_err(|_| ConfigError::BadArgument {
+                    flag: "--seeds",
+                    value: s.to_string(),
+                    expected: "comma-separated whole numbers, e.g. 123,321,666",
+                })
         })
         .collect()
 }

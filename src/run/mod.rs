@@ -5,6 +5,7 @@ pub mod allocator;
 pub mod csv_log;
 pub mod eval;
 pub mod experiment;
+pub mod launch;
 pub mod progress;
 pub mod reproduce;
 pub mod resume;

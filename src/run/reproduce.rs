@@ -8,12 +8,10 @@
 //! deleted when the run completes) with the CSV it would have written anyway.
 //! Runs that other runs start from (`init_from`, `concepts_from`) go first.
 
-use super::experiment::{load, plan, PlannedRun};
-use super::resume::expert_states;
-use super::setup::{fingerprint, CheckpointOptions, WarmStart};
-use super::{train, ConfigError, ProgressMode, RunConfig, Summary};
-use crate::agent;
-use crate::env;
+use super::experiment::{load, plan, PlannedRun, Source, Spec};
+use super::launch::{prepare, ConceptsFrom, RunRequest};
+use super::setup::{CheckpointOptions, Summary};
+use super::{ConfigError, ProgressMode};
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
 use std::collections::VecDeque;
 use std::io::IsTerminal;
@@ -48,9 +46,18 @@ pub struct Outcome {
     pub result: Result<Option<Summary>, String>,
 }
 
+/// A checked experiment: its spec and the runs it expands to.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    /// The parsed spec.
+    pub spec: Spec,
+    /// Every run, in the spec's order (subset by `--envs`).
+    pub runs: Vec<PlannedRun>,
+}
+
 /// Validates the whole experiment (spec, environments, algorithms,
 /// hyperparameters) without running anything.
-pub fn check(opts: &Options) -> Result<Vec<PlannedRun>, ConfigError> {
+pub fn check(opts: &Options) -> Result<Plan, ConfigError> {
     let spec = load(&opts.experiments_dir, &opts.experiment)?;
     if opts.jobs == 0 {
         return Err(ConfigError::OutOfRange {
@@ -61,7 +68,7 @@ pub fn check(opts: &Options) -> Result<Vec<PlannedRun>, ConfigError> {
     }
     let runs = plan(&spec, opts.quick, opts.seeds.as_deref())?;
     let Some(envs) = &opts.envs else {
-        return Ok(runs);
+        return Ok(Plan { spec, runs });
     };
     for env in envs {
         if !spec.env.iter().any(|e| &e.id == env) {
@@ -78,7 +85,8 @@ pub fn check(opts: &Options) -> Result<Vec<PlannedRun>, ConfigError> {
         }
     }
     // Warm starts stay within one env, so a subset of envs is self-contained.
-    Ok(runs.into_iter().filter(|r| envs.contains(&r.env)).collect())
+    let runs = runs.into_iter().filter(|r| envs.contains(&r.env)).collect();
+    Ok(Plan { spec, runs })
 }
 
 fn run_one(
@@ -89,12 +97,7 @@ fn run_one(
     expert: usize,
     mode: ProgressMode,
 ) -> Result<Summary, String> {
-    let env_spec = env::spec(&run.env).map_err(|e| e.to_string())?;
-    let build = |algo: &str, overrides: &[(String, toml::Value)]| {
-        agent::build(algo, &env_spec, overrides, run.steps, run.seed).map_err(|e| e.to_string())
-    };
-    let agent = build(&run.algo, &run.overrides)?;
-    let source_networks = |src: &super::experiment::Source| {
+    let source_networks = |src: &Source| {
         let path = run.source_networks(src, dir);
         if path.is_file() {
             Ok(path)
@@ -106,46 +109,43 @@ fn run_one(
             ))
         }
     };
-    let mut warm_start = WarmStart {
-        init_from: run.init_from.as_ref().map(source_networks).transpose()?,
-        concept_states: None,
-        save_networks: run.save_networks.then(|| run.networks_path(dir)),
+    let concepts_from = match &run.concepts_from {
+        Some(src) => Some(ConceptsFrom {
+            networks: source_networks(src)?,
+            algo: src.algo.clone(),
+            overrides: src.overrides.clone(),
+            states: expert,
+        }),
+        None => None,
     };
-    let checkpoint = CheckpointOptions {
-        every: run.checkpoint_every,
-        resume: true,
-        fingerprint: fingerprint(&run.overrides),
-        ..CheckpointOptions::default()
-    };
-    let resuming = checkpoint
-        .file(Some(&run.csv_path(dir)))
-        .is_some_and(|f| f.is_file());
-    if let (Some(src), false) = (&run.concepts_from, resuming) {
-        let teacher = build(&src.algo, &src.overrides)?;
-        let states = expert_states(teacher, &run.env, &source_networks(src)?, expert, run.seed)
-            .map_err(|e| format!("expert states: {e}"))?;
-        warm_start.concept_states = Some(states);
-    }
-    let cfg = RunConfig {
+    let request = RunRequest {
         experiment: experiment.to_string(),
         env: run.env.clone(),
-        algo: run.label.clone(),
+        algo: run.algo.clone(),
+        label: Some(run.label.clone()),
+        overrides: run.overrides.clone(),
         steps: run.steps,
         seed: run.seed,
         eval_every: run.eval_every,
         eval_episodes: episodes,
         out: Some(run.csv_path(dir)),
         progress: mode,
-        checkpoint,
-        warm_start,
+        checkpoint: CheckpointOptions {
+            every: run.checkpoint_every,
+            resume: true,
+            ..CheckpointOptions::default()
+        },
+        init_from: run.init_from.as_ref().map(source_networks).transpose()?,
+        save_networks: run.save_networks.then(|| run.networks_path(dir)),
+        concepts_from,
     };
-    train(&cfg, agent).map_err(|e| e.to_string())
+    let prepared = prepare(request).map_err(|e| e.to_string())?;
+    prepared.train().map_err(|e| e.to_string())
 }
 
-/// Runs the experiment; returns one outcome per planned run.
-pub fn reproduce(opts: &Options) -> Result<Vec<Outcome>, ConfigError> {
-    let runs = check(opts)?;
-    let spec = load(&opts.experiments_dir, &opts.experiment)?;
+/// Runs a checked experiment ([`check`]); returns one outcome per planned run.
+pub fn reproduce(opts: &Options, plan: Plan) -> Vec<Outcome> {
+    let Plan { spec, runs } = plan;
     let dir = opts.out.join(&opts.experiment);
     let show = opts.progress && std::io::stderr().is_terminal();
     let multi = MultiProgress::new();
@@ -196,5 +196,5 @@ pub fn reproduce(opts: &Options) -> Result<Vec<Outcome>, ConfigError> {
     outcomes.sort_by(|a, b| {
         (&a.run.env, &a.run.label, a.run.seed).cmp(&(&b.run.env, &b.run.label, b.run.seed))
     });
-    Ok(outcomes)
+    outcomes
 }

@@ -18,8 +18,10 @@ pub struct RunConfig {
     pub experiment: String,
     /// Gymnasium id.
     pub env: String,
-    /// Algorithm name (as in `hirl list`).
-    pub algo: String,
+    /// The run's label: the algorithm name (as in `hirl list`) for `hirl
+    /// train`, a spec's run label for `reproduce`. Written as the CSV's
+    /// `algo` column.
+    pub label: String,
     /// Env-step budget over all environments.
     pub steps: u64,
     /// The one seed that decides everything.
@@ -47,7 +49,7 @@ impl RunConfig {
         Self {
             experiment: "train".into(),
             env: env.into(),
-            algo: algo.into(),
+            label: algo.into(),
             steps,
             seed,
             eval_every,
@@ -64,7 +66,7 @@ impl RunConfig {
         format!(
             "{kind} env={} algo={} seed={} steps={} eval_every={} eval_episodes={} {}",
             self.env,
-            self.algo,
+            self.label,
             self.seed,
             self.steps,
             self.eval_every,
@@ -98,7 +100,7 @@ impl Summary {
         format!(
             "final: env={} algo={} seed={} steps={} eval_return={:.2} +- {:.2} sps={:.0}",
             cfg.env,
-            cfg.algo,
+            cfg.label,
             cfg.seed,
             self.steps,
             self.eval_return_mean,

@@ -60,7 +60,7 @@ impl<'a> Tracker<'a> {
             progress: Progress::new(
                 cfg.steps,
                 &cfg.progress,
-                &format!("{} {} seed {}", cfg.env, cfg.algo, cfg.seed),
+                &format!("{} {} seed {}", cfg.env, cfg.label, cfg.seed),
             ),
             start: Instant::now(),
             time_offset: 0.0,
@@ -162,7 +162,7 @@ fn run_id(cfg: &RunConfig) -> RunId {
     RunId {
         experiment: cfg.experiment.clone(),
         env: cfg.env.clone(),
-        algo: cfg.algo.clone(),
+        algo: cfg.label.clone(),
         seed: cfg.seed,
     }
 }

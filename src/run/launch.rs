@@ -1,0 +1,225 @@
+//! One library path from a run request to a checked run, used by `hirl
+//! train` and by every run of `hirl reproduce`: the environment, algorithm,
+//! overrides, budget, evaluation and checkpoint settings are checked, warm
+//! starts are loaded (a network of another shape is a configuration error)
+//! and expert states collected, all before the first training step.
+//!
+//! ```no_run
+//! use hirl::run::launch::{prepare, RunRequest};
+//! let run = prepare(RunRequest::new("CartPole-v1", "hi-dqn", 50_000, 123)).unwrap();
+//! let summary = run.train().unwrap();
+//! println!("{}", summary.eval_return_mean);
+//! ```
+
+use super::progress::ProgressMode;
+use super::resume::{expert_states, Networks};
+use super::setup::{fingerprint, CheckpointOptions, RunConfig, RunError, Summary, WarmStart};
+use super::train::train;
+use crate::agent::{self, AgentError, AnyAgent, BuildError};
+use crate::checkpoint::Archive;
+use crate::config::ConfigError;
+use crate::env;
+use std::path::PathBuf;
+
+/// HI concepts fitted on another policy's states (`concept_source = "expert"`).
+#[derive(Debug, Clone)]
+pub struct ConceptsFrom {
+    /// Networks saved by the source run (`save_networks`).
+    pub networks: PathBuf,
+    /// The source run's algorithm (builds the policy the networks load into).
+    pub algo: String,
+    /// The source run's overrides (its network shapes).
+    pub overrides: Vec<(String, toml::Value)>,
+    /// States to collect (the authors used 10,000).
+    pub states: usize,
+}
+
+/// Everything a single run is asked to do.
+#[derive(Debug, Clone)]
+pub struct RunRequest {
+    /// Experiment name written in every CSV row.
+    pub experiment: String,
+    /// Environment id.
+    pub env: String,
+    /// Algorithm name (`hirl list`).
+    pub algo: String,
+    /// The run's label in results (default: the algorithm name).
+    pub label: Option<String>,
+    /// Hyperparameter overrides, applied in order.
+    pub overrides: Vec<(String, toml::Value)>,
+    /// Env-step budget over all environments.
+    pub steps: u64,
+    /// The one seed.
+    pub seed: u64,
+    /// Evaluate every this many env steps.
+    pub eval_every: u64,
+    /// Episodes per evaluation.
+    pub eval_episodes: usize,
+    /// CSV output.
+    pub out: Option<PathBuf>,
+    /// Where progress goes.
+    pub progress: ProgressMode,
+    /// Checkpoints (the fingerprint is set from the overrides).
+    pub checkpoint: CheckpointOptions,
+    /// Start from these networks (another run's `save_networks`).
+    pub init_from: Option<PathBuf>,
+    /// Save the final networks here.
+    pub save_networks: Option<PathBuf>,
+    /// Fit HI concepts on another policy's states.
+    pub concepts_from: Option<ConceptsFrom>,
+}
+
+impl RunRequest {
+    /// `algo` on `env` for `steps` env steps with `seed`: evaluation every
+    /// 5,000 steps over 10 episodes, no CSV, no progress bar, no
+    /// checkpoints, from scratch (the CLI's defaults).
+    #[must_use]
+    pub fn new(env: &str, algo: &str, steps: u64, seed: u64) -> Self {
+        Self {
+            experiment: "train".into(),
+            env: env.into(),
+            algo: algo.into(),
+            label: None,
+            overrides: Vec::new(),
+            steps,
+            seed,
+            eval_every: 5_000,
+            eval_episodes: 10,
+            out: None,
+            progress: ProgressMode::Off,
+            checkpoint: CheckpointOptions::default(),
+            init_from: None,
+            save_networks: None,
+            concepts_from: None,
+        }
+    }
+}
+
+/// Why a request did not become a run.
+#[derive(Debug, thiserror::Error)]
+pub enum LaunchError {
+    /// A bad request (the CLI exits with status 2): nothing ran.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// A failure while preparing (e.g. collecting expert states; status 1).
+    #[error(transparent)]
+    Run(#[from] RunError),
+}
+
+impl From<BuildError> for LaunchError {
+    fn from(e: BuildError) -> Self {
+        match e {
+            BuildError::Config(e) | BuildError::Agent(AgentError::Config(e)) => Self::Config(e),
+            BuildError::Agent(e) => Self::Run(RunError::Agent(e)),
+        }
+    }
+}
+
+/// A checked run, ready to train.
+pub struct PreparedRun {
+    /// What the loop runs.
+    pub config: RunConfig,
+    /// The agent, warm-started if the request said so.
+    pub agent: AnyAgent,
+}
+
+impl PreparedRun {
+    /// Trains to the end (or to `stop_at`).
+    pub fn train(self) -> Result<Summary, RunError> {
+        train(&self.config, self.agent)
+    }
+}
+
+fn at_least_one(field: &'static str, value: u64) -> Result<(), ConfigError> {
+    crate::config::check(value >= 1, field, value, ">= 1")
+}
+
+/// Checks `req` and builds its agent; nothing trains yet.
+pub fn prepare(req: RunRequest) -> Result<PreparedRun, LaunchError> {
+    let spec = env::spec(&req.env).map_err(|_| ConfigError::Unknown {
+        what: "environment",
+        value: req.env.clone(),
+        known: env::ids().join(", "),
+    })?;
+    at_least_one("steps", req.steps)?;
+    at_least_one("eval_every", req.eval_every)?;
+    at_least_one("eval_episodes", req.eval_episodes as u64)?;
+    let algo = agent::algorithm(&req.algo)?;
+    algo.check(&spec, &req.overrides)?;
+    let checkpoint = CheckpointOptions {
+        fingerprint: fingerprint(&req.overrides),
+        ..req.checkpoint.clone()
+    };
+    let ckpt_file = checkpoint.file(req.out.as_deref());
+    if (checkpoint.every > 0 || checkpoint.resume || checkpoint.stop_at.is_some())
+        && ckpt_file.is_none()
+    {
+        return Err(ConfigError::OutOfRange {
+            field: "checkpoint",
+            value: "no file".into(),
+            allowed: "a checkpoint file, or a CSV output (the checkpoint goes to <csv>.ckpt)"
+                .into(),
+        }
+        .into());
+    }
+    let concept_file = req.concepts_from.as_ref().map(|c| &c.networks);
+    for (what, file) in [
+        ("init_from", &req.init_from),
+        ("concepts_from", &concept_file.cloned()),
+    ] {
+        if let Some(f) = file.as_ref().filter(|f| !f.is_file()) {
+            return Err(ConfigError::File {
+                path: f.display().to_string(),
+                message: format!("{what}: no such file"),
+            }
+            .into());
+        }
+    }
+    if let Some(c) = &req.concepts_from {
+        if !algo.is_hi() {
+            return Err(ConfigError::OutOfRange {
+                field: "concepts_from",
+                value: format!("with algorithm {}", algo.name),
+                allowed: "an HI algorithm (it fits the concepts)".into(),
+            }
+            .into());
+        }
+        agent::check(&c.algo, &spec, &c.overrides)?;
+    }
+    let mut agent = algo.build(&spec, &req.overrides, req.steps, req.seed)?;
+    if let Some(file) = &req.init_from {
+        // Networks of another shape are a configuration error: check now.
+        Archive::load_file(&mut Networks(agent.learner_mut()), file).map_err(|e| {
+            ConfigError::File {
+                path: file.display().to_string(),
+                message: format!("init_from into `{}`: {e}", algo.name),
+            }
+        })?;
+    }
+    let mut warm_start = WarmStart {
+        init_from: req.init_from.clone(),
+        concept_states: None,
+        save_networks: req.save_networks.clone(),
+    };
+    // A resumed run has its concepts in the checkpoint already.
+    let resuming = checkpoint.resume && ckpt_file.is_some_and(|f| f.is_file());
+    if let (Some(c), false) = (&req.concepts_from, resuming) {
+        let teacher = agent::build(&c.algo, &spec, &c.overrides, req.steps, req.seed)?;
+        let states = expert_states(teacher, &req.env, &c.networks, c.states, req.seed)?;
+        warm_start.concept_states = Some(states);
+    }
+    let config = RunConfig {
+        experiment: req.experiment,
+        env: req.env,
+        label: req.label.unwrap_or_else(|| algo.name.to_string()),
+        steps: req.steps,
+        seed: req.seed,
+        eval_every: req.eval_every,
+        eval_episodes: req.eval_episodes,
+        out: req.out,
+        progress: req.progress,
+        checkpoint,
+        warm_start,
+    };
+    Ok(PreparedRun { config, agent })
+}
