@@ -66,9 +66,9 @@ fn run(env: &mut dyn Env, acts: &Actions, obs: &mut [f32], steps: u64) -> f64 {
 
 fn box2d(c: &mut Criterion) {
     for id in [
-        "LunarLander-v3",
-        "LunarLanderContinuous-v3",
-        "BipedalWalker-v3",
+        "LunarLander-rapier",
+        "LunarLanderContinuous-rapier",
+        "BipedalWalker-rapier",
     ] {
         let Ok(mut env) = make(id) else { continue };
         let acts = actions(env.action_space(), 1);

@@ -29,7 +29,7 @@ fn rows(d: usize) -> impl Strategy<Value = Vec<(f32, f32, f32, f32, f32)>> {
 proptest! {
     /// Eq. 12-13: log B(a|s) of the tape computation equals the direct one and is finite.
     #[test]
-    fn fused_log_prob_is_finite_and_matches_direct(r in (1usize..=6).prop_flat_map(rows), beta in 0.0..=1.0f32) {
+    fn claim7_eq12_fused_log_prob_is_finite_and_matches_direct(r in (1usize..=6).prop_flat_map(rows), beta in 0.0..=1.0f32) {
         let d = r.len();
         let dev = Cpu::default();
         let col = |f: fn(&(f32, f32, f32, f32, f32)) -> f32| dev.tensor_from_vec(r.iter().map(f).collect::<Vec<f32>>(), (1usize, d));
@@ -52,7 +52,7 @@ proptest! {
 
     /// a_blend = clamp(pi(s) + B, -1, 1) is in [-1, 1] for a real actor's output.
     #[test]
-    fn hi_td3_blended_action_in_bounds(
+    fn claim8_hi_td3_blended_action_in_bounds(
         obs in proptest::collection::vec(-10.0..10.0f32, 3),
         g in proptest::collection::vec(-1e3..1e3f32, 2),
         b in proptest::collection::vec(-1.0..1.0f32, 2),

@@ -1,18 +1,27 @@
 //! `hirl`: a research-reproduction suite for Conceptual Belief-Informed
 //! Reinforcement Learning (HI-RL).
 //!
-//! Layers, bottom to top (a layer uses only those above it in this list):
+//! Layers, bottom to top (a module uses only modules earlier in this list;
+//! `tests/layering.rs` checks it on the sources, and that no two modules
+//! import each other):
 //!
-//! - [`concept`], [`belief`], [`fusion`]: the HI-RL layer. Plain `&[f32]` /
+//! - [`checkpoint`]: the `Archive`/`Persist` checkpoint format (each type's
+//!   `impl Persist` lives beside the type).
+//! - [`fusion`], [`concept`], [`belief`]: the HI-RL layer. Plain `&[f32]` /
 //!   `&[f64]` slices in, distributions out; no networks, no environments.
 //! - [`tabular`]: finite MDPs and (smoothed) Bellman operators, used to check
 //!   the paper's claims.
-//! - [`env`]: environments with Gymnasium semantics.
+//! - [`env`]: environments with Gymnasium semantics and their registry.
 //! - [`nn`], [`buffer`]: dfdx networks, replay and rollout buffers.
-//! - [`agent`]: DQN, PPO, SAC, TD3 and their HI-RL variants.
-//! - [`run`]: configs, the training loops, evaluation, CSV logging,
-//!   experiment specs and `reproduce`.
+//! - [`config`]: hyperparameter resolution and validation.
+//! - [`agent`]: DQN, PPO, A2C, SAC, TD3, DDPG and their HI-RL variants, and
+//!   the algorithm registry.
+//! - [`run`]: the run set-up, the training loops, evaluation, CSV logging,
+//!   checkpoints, experiment specs and `reproduce`.
 //! - [`report`]: CSV aggregation, AUC, verdicts and figures.
+//!
+//! The design notes (the HI-RL equations and every decision where the paper
+//! is ambiguous, environment fidelity, evaluation) are in `docs/`.
 //!
 //! The HI-RL layer on its own, with an agent written elsewhere:
 //!

@@ -284,3 +284,47 @@ fn bad_checkpoint_and_warm_start_options() {
     );
     std::fs::remove_file(nets).unwrap();
 }
+
+#[test]
+fn configuration_errors_are_named_for_what_they_are() {
+    // `--seeds` is not a `--set`.
+    let out = hirl(&["reproduce", "table1-discrete", "--quick", "--seeds", "1,x"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("`--seeds 1,x`"), "{stderr}");
+    assert!(!stderr.contains("--set"), "{stderr}");
+    // A layer of width 0 in the shared representation is refused up front.
+    for algo in ["ppo", "a2c"] {
+        assert_config_error(
+            &[
+                "train",
+                "--env",
+                "CartPole-v1",
+                "--steps",
+                "100",
+                "--quiet",
+                "--algo",
+                algo,
+                "--set",
+                "rep_arch=[0]",
+            ],
+            "rep_arch",
+        );
+    }
+    // A typed option lists the allowed values.
+    assert_config_error(
+        &[
+            "train",
+            "--env",
+            "CartPole-v1",
+            "--steps",
+            "100",
+            "--quiet",
+            "--algo",
+            "hi-dqn",
+            "--set",
+            "smoothing=argmax",
+        ],
+        "top_k",
+    );
+}

@@ -124,18 +124,18 @@ fn lander_pd_discrete(o: &[f32]) -> (Option<usize>, Vec<f32>) {
 }
 
 fn ll() -> Box<dyn Env> {
-    make("LunarLander-v3").unwrap()
+    make("LunarLander-rapier").unwrap()
 }
 fn llc() -> Box<dyn Env> {
-    make("LunarLanderContinuous-v3").unwrap()
+    make("LunarLanderContinuous-rapier").unwrap()
 }
 fn bw() -> Box<dyn Env> {
-    make("BipedalWalker-v3").unwrap()
+    make("BipedalWalker-rapier").unwrap()
 }
 
 #[test]
 fn registry_spaces_limits_and_thresholds() {
-    let s = spec("LunarLander-v3").unwrap();
+    let s = spec("LunarLander-rapier").unwrap();
     assert_eq!(s.action_space, Space::Discrete { n: 4 });
     assert_eq!(s.observation_space.dim(), 8);
     assert_eq!(s.max_episode_steps, Some(1000));
@@ -149,7 +149,7 @@ fn registry_spaces_limits_and_thresholds() {
     );
     assert_eq!(low[0], -2.5);
     assert_eq!(low[6], 0.0);
-    let s = spec("LunarLanderContinuous-v3").unwrap();
+    let s = spec("LunarLanderContinuous-rapier").unwrap();
     assert_eq!(
         s.action_space,
         Space::Box {
@@ -158,7 +158,7 @@ fn registry_spaces_limits_and_thresholds() {
         }
     );
     assert_eq!(s.max_episode_steps, Some(1000));
-    let s = spec("BipedalWalker-v3").unwrap();
+    let s = spec("BipedalWalker-rapier").unwrap();
     assert_eq!(
         s.action_space,
         Space::Box {
@@ -178,8 +178,8 @@ fn registry_spaces_limits_and_thresholds() {
     assert_eq!(&high[14..], &[1.0; 10]);
     assert_eq!(ll().max_episode_steps(), Some(1000));
     assert_eq!(bw().max_episode_steps(), Some(1600));
-    assert_eq!(bw().id(), "BipedalWalker-v3");
-    assert_eq!(llc().id(), "LunarLanderContinuous-v3");
+    assert_eq!(bw().id(), "BipedalWalker-rapier");
+    assert_eq!(llc().id(), "LunarLanderContinuous-rapier");
 }
 
 #[test]
@@ -222,9 +222,9 @@ fn walker_initial_observation_layout() {
 #[test]
 fn observations_stay_in_layout_under_random_actions() {
     for (id, n) in [
-        ("LunarLander-v3", 8usize),
-        ("LunarLanderContinuous-v3", 8),
-        ("BipedalWalker-v3", 24),
+        ("LunarLander-rapier", 8usize),
+        ("LunarLanderContinuous-rapier", 8),
+        ("BipedalWalker-rapier", 24),
     ] {
         let mut env = make(id).unwrap();
         let space = env.action_space().clone();
@@ -271,9 +271,9 @@ fn observations_stay_in_layout_under_random_actions() {
 #[test]
 fn same_seed_and_actions_give_the_same_trajectory() {
     for id in [
-        "LunarLander-v3",
-        "LunarLanderContinuous-v3",
-        "BipedalWalker-v3",
+        "LunarLander-rapier",
+        "LunarLanderContinuous-rapier",
+        "BipedalWalker-rapier",
     ] {
         let trajectory = |seed: u64| {
             let mut env = make(id).unwrap();
@@ -510,9 +510,9 @@ fn random_returns(id: &str, episodes: u64) -> Vec<f64> {
 fn random_policy_returns_near_gymnasium() {
     // SPEC.md section 10: mean and ddof-0 std of Gymnasium's 20 episodes.
     for (id, gym_mean, gym_std) in [
-        ("LunarLander-v3", -185.50, 117.99),
-        ("LunarLanderContinuous-v3", -244.43, 143.08),
-        ("BipedalWalker-v3", -99.72, 10.31),
+        ("LunarLander-rapier", -185.50, 117.99),
+        ("LunarLanderContinuous-rapier", -244.43, 143.08),
+        ("BipedalWalker-rapier", -99.72, 10.31),
     ] {
         let rets = random_returns(id, 20);
         let (m, s) = mean_std(&rets);
@@ -621,9 +621,9 @@ fn walker_moving_forward_is_rewarded() {
 #[ignore]
 fn random_policy_returns_100_episodes() {
     for (id, gym_mean, gym_std) in [
-        ("LunarLander-v3", -180.08, 107.13),
-        ("LunarLanderContinuous-v3", -219.41, 129.80),
-        ("BipedalWalker-v3", -100.01, 12.38),
+        ("LunarLander-rapier", -180.08, 107.13),
+        ("LunarLanderContinuous-rapier", -219.41, 129.80),
+        ("BipedalWalker-rapier", -100.01, 12.38),
     ] {
         let rets = random_returns(id, 100);
         let (m, s) = mean_std(&rets);

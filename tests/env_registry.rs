@@ -18,7 +18,7 @@ fn specs_list_limits_thresholds_and_spaces() {
         assert!(ids().contains(&id), "{id} registered");
     }
     for (s, id) in all.iter().zip(ids()) {
-        assert_eq!(s.id, *id);
+        assert_eq!(s.id, id);
     }
     let cp = spec("CartPole-v1").unwrap();
     assert_eq!(cp.max_episode_steps, Some(500));
@@ -141,4 +141,28 @@ fn pendulum_clips_torque_in_reward_and_physics() {
     let sa = a.step(Action::Continuous(&[5.0])).unwrap();
     let sb = b.step(Action::Continuous(&[2.0])).unwrap();
     assert_eq!(sa, sb);
+}
+
+#[test]
+fn every_registration_makes_its_own_id_with_its_time_limit() {
+    let regs = hirl::env::registrations();
+    let unique: std::collections::BTreeSet<&str> = regs.iter().map(|r| r.id).collect();
+    assert_eq!(unique.len(), regs.len(), "duplicate ids");
+    for r in regs {
+        let raw = (r.make)().unwrap();
+        assert_eq!(raw.id(), r.id, "constructor of {} makes {}", r.id, raw.id());
+        let env = make(r.id).unwrap();
+        assert_eq!(
+            env.max_episode_steps(),
+            Some(r.max_episode_steps),
+            "{}",
+            r.id
+        );
+    }
+    // Substitute physics is named in the id, never under a Gymnasium id.
+    for r in regs {
+        if r.physics != hirl::env::Physics::Native {
+            assert!(r.id.ends_with("-rapier"), "{} is not native", r.id);
+        }
+    }
 }

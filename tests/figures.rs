@@ -151,7 +151,7 @@ fn paper_values_are_mapped_to_our_ids() {
     assert_eq!((c.mean, c.std, c.table), (499.78, 0.22, "Table 1"));
     let c = lookup("LunarLander-v3", "dueling-dqn").expect("Table 1 LunarLander Duel_DQN");
     assert_eq!((c.mean, c.std), (-58.97, 4.08));
-    let c = lookup("HalfCheetah-rapier", "hi-td3").expect("Table 2 HalfCheetah HI-TD3");
+    let c = lookup("HalfCheetah-v5", "hi-td3").expect("Table 2 HalfCheetah HI-TD3");
     assert_eq!((c.mean, c.std, c.table), (13706.98, 399.64, "Table 2"));
     let c = lookup("BipedalWalker-v3", "a2c").expect("Table 1 BipedalWalker A2C");
     assert_eq!((c.mean, c.std), (-115.66, 1.95));

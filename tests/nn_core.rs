@@ -504,58 +504,6 @@ fn every_parameter_of_the_heads_receives_gradient() {
         let n: f32 = p.grad(&mut g).unwrap().iter().map(|v| v.abs()).sum();
         assert!(n > 0.0, "dueling parameter {i} has zero gradient");
     }
-    // actor-critic: PPO-style joint loss reaches actor and critic
-    let ac =
-        nn::CategoricalActorCritic::new(&dev, 5, 3, &spec, &spec, &mut nn::seeded_rng(2)).unwrap();
-    let logp = nn::log_softmax(ac.logits(x.leaky_trace()).unwrap());
-    let lp_a = nn::gather(logp, &[0; 9]).unwrap();
-    let v = ac.value(x.leaky_trace()).unwrap();
-    let ent = nn::entropy(ac.logits(x.leaky_trace()).unwrap());
-    let loss = lp_a.mean().negate() + nn::mse_to_target(v, &[1.0; 9]).unwrap() - ent.mean() * 0.01;
-    let mut g = loss.backward();
-    for (i, p) in ac.params().iter().enumerate() {
-        let n: f32 = p.grad(&mut g).unwrap().iter().map(|v| v.abs()).sum();
-        assert!(n > 0.0, "actor-critic parameter {i} has zero gradient");
-    }
-    let mut opt = Adam::new(AdamConfig::new(1e-3).unwrap(), &ac);
-    let mut ac2 = ac.clone();
-    opt.step(&mut ac2, &mut g).unwrap();
-    assert_ne!(params_flat(&ac2), params_flat(&ac));
-    assert_eq!(ac.params().len(), 12);
-}
-
-#[test]
-fn gaussian_actor_log_prob_and_entropy() {
-    let dev = dev();
-    let actor = nn::GaussianActor::new(
-        &dev,
-        3,
-        2,
-        &NetSpec::new(vec![8]),
-        -0.5,
-        &mut nn::seeded_rng(3),
-    )
-    .unwrap();
-    let obs: T2 = dev.sample_normal_like(&(4, 3));
-    let acts: T2 = dev.sample_normal_like(&(4, 2));
-    let mean = actor.mean.forward(obs.clone()).unwrap().as_vec();
-    let (lp, ent) = actor.log_prob_entropy(obs.clone(), &acts).unwrap();
-    let (lp, ent, a) = (lp.as_vec(), ent.as_vec(), acts.as_vec());
-    let c = 0.5 * (2.0 * std::f64::consts::PI).ln();
-    for r in 0..4 {
-        let mut want = 0.0;
-        for j in 0..2 {
-            let z = (f64::from(a[r * 2 + j]) - f64::from(mean[r * 2 + j])) / (-0.5f64).exp();
-            want += -0.5 * z * z + 0.5 - c;
-        }
-        assert!((want - f64::from(lp[r])).abs() < 1e-4);
-        assert!((f64::from(ent[r]) - 2.0 * (0.5 + c - 0.5)).abs() < 1e-5);
-    }
-    let (lp, ent) = actor.log_prob_entropy(obs.leaky_trace(), &acts).unwrap();
-    let mut g = (lp.mean() + ent.mean()).backward();
-    let p = actor.params();
-    let ls_grad = p.last().unwrap().grad(&mut g).unwrap().to_vec();
-    assert!(ls_grad.iter().all(|v| v.abs() > 0.0));
 }
 
 #[test]

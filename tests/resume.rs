@@ -248,7 +248,7 @@ fn continuous_off_policy_agents_resume_exactly() {
 fn box2d_and_rapier_envs_resume_exactly() {
     check(
         &Case {
-            env: "LunarLander-v3",
+            env: "LunarLander-rapier",
             algo: "dqn",
             sets: &[
                 "learning_starts=300",

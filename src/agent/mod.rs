@@ -1,4 +1,5 @@
-//! Agents: DQN (+ double, dueling, HI), PPO (+ HI), A2C.
+//! Agents: DQN (+ double, dueling, HI), PPO (+ HI), A2C, SAC (+ HI), TD3
+//! (+ HI) and DDPG, and the registry that names them ([`algorithms`]).
 //!
 //! Each agent file reads top to bottom like a CleanRL script: one documented
 //! hyperparameter struct with defaults (XuanCe's, the paper's code base), the

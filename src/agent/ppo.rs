@@ -1,4 +1,5 @@
-//! PPO (clipped surrogate) with the HI-RL option (HI-PPO), discrete actions.
+//! PPO (clipped surrogate) for discrete and continuous actions, with the
+//! HI-RL option (HI-PPO, discrete actions only).
 //!
 //! Paper eq. 8-10 and appendix algorithm HI-PPO; DESIGN 3.6. Defaults are
 //! XuanCe's PPO for CartPole-v1; the HI defaults are the authors' (K = 10,

@@ -43,7 +43,9 @@ pub use classic::{
 };
 pub use error::EnvError;
 pub use normalize::{NormalizeConfig, NormalizeStats, RunningMeanStd, VecNormalize};
-pub use registry::{ids, make, spec, specs, EnvSpec};
+pub use registry::{
+    ids, make, registration, registrations, spec, specs, EnvSpec, Physics, Registration,
+};
 pub use seeding::{Pcg64, SeedSequence};
 pub use space::Space;
 pub use time_limit::TimeLimit;

@@ -60,8 +60,8 @@ pub use activation::{Activation, ActivationName};
 pub use adam::{Adam, AdamConfig, AdamState};
 pub use error::{NnError, Result};
 pub use heads::{
-    squashed_gaussian, CategoricalActorCritic, DeterministicActor, DuelingQNetwork, GaussianActor,
-    QNetwork, SquashedGaussianActor, TwinQ, LOG_STD_MAX, LOG_STD_MIN,
+    squashed_gaussian, DeterministicActor, DuelingQNetwork, QNetwork, SquashedGaussianActor, TwinQ,
+    LOG_STD_MAX, LOG_STD_MIN,
 };
 pub use init::{orthogonal, Init};
 pub use io::{

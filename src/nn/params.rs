@@ -220,8 +220,8 @@ pub fn polyak_update<N: HasParams + ?Sized>(target: &mut N, source: &N, tau: f32
     Ok(())
 }
 
-/// A bare vector is a parameter list of one tensor (for example SAC's
-/// `log_alpha`, optimised by its own [`super::Adam`]).
+/// A bare vector is a parameter list of one tensor (for example a
+/// state-independent log-std).
 impl HasParams for T1 {
     fn params(&self) -> Vec<ParamRef<'_>> {
         vec![ParamRef::Vector(self)]

@@ -157,8 +157,7 @@ pub fn prepare(req: RunRequest) -> Result<PreparedRun, LaunchError> {
         return Err(ConfigError::OutOfRange {
             field: "checkpoint",
             value: "no file".into(),
-            allowed: "a checkpoint file, or a CSV output (the checkpoint goes to <csv>.ckpt)"
-                .into(),
+            allowed: "--checkpoint FILE or --out FILE (the checkpoint goes to FILE.ckpt)".into(),
         }
         .into());
     }

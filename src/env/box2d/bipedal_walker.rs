@@ -1,4 +1,4 @@
-//! BipedalWalker-v3 on rapier2d, mirroring Gymnasium 1.4.0
+//! `BipedalWalker-rapier`: Gymnasium's BipedalWalker-v3 on rapier2d, mirroring Gymnasium 1.4.0
 //! `envs/box2d/bipedal_walker.py` (normal terrain; SPEC.md section 8).
 //!
 //! Same as Gymnasium: the constants below, the terrain and cloud draws
@@ -91,7 +91,7 @@ struct Sim {
 
 /// BipedalWalker on rapier2d, without time limit (see the module doc for what
 /// differs from Gymnasium). Use [`crate::env::make`] with
-/// `"BipedalWalker-v3"` for the registered version with its 1600-step limit.
+/// `"BipedalWalker-rapier"` for the registered version with its 1600-step limit.
 pub struct BipedalWalker {
     observation_space: Space,
     action_space: Space,
@@ -116,7 +116,7 @@ impl Default for BipedalWalker {
 
 impl BipedalWalker {
     /// Gymnasium id.
-    pub const ID: &'static str = "BipedalWalker-v3";
+    pub const ID: &'static str = "BipedalWalker-rapier";
 
     /// The normal (not hardcore) task.
     #[must_use]

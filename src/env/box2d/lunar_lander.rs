@@ -1,3 +1,4 @@
+//! `LunarLander-rapier` and `LunarLanderContinuous-rapier`: Gymnasium's
 //! LunarLander-v3 and LunarLanderContinuous-v3 on rapier2d, mirroring
 //! Gymnasium 1.4.0 `envs/box2d/lunar_lander.py` (SPEC.md section 7).
 //!
@@ -97,8 +98,8 @@ struct Sim {
 }
 
 /// LunarLander on rapier2d, without time limit (see the module doc for what
-/// differs from Gymnasium). Use [`crate::env::make`] with `"LunarLander-v3"`
-/// or `"LunarLanderContinuous-v3"` for the registered version with its
+/// differs from Gymnasium). Use [`crate::env::make`] with `"LunarLander-rapier"`
+/// or `"LunarLanderContinuous-rapier"` for the registered version with its
 /// 1000-step limit.
 pub struct LunarLander {
     continuous: bool,
@@ -129,9 +130,9 @@ struct Engines {
 
 impl LunarLander {
     /// Gymnasium id of the discrete version.
-    pub const ID_DISCRETE: &'static str = "LunarLander-v3";
+    pub const ID_DISCRETE: &'static str = "LunarLander-rapier";
     /// Gymnasium id of the continuous version.
-    pub const ID_CONTINUOUS: &'static str = "LunarLanderContinuous-v3";
+    pub const ID_CONTINUOUS: &'static str = "LunarLanderContinuous-rapier";
 
     /// The discrete (`continuous = false`) or continuous task with default
     /// gravity.

@@ -1,9 +1,9 @@
 //! The Box2D tasks of Gymnasium 1.4.0 (`gymnasium/envs/box2d/`), rebuilt on
 //! rapier2d instead of Box2D 2.3:
 //!
-//! - [`LunarLander`]: `LunarLander-v3` (`Discrete(4)`) and
-//!   `LunarLanderContinuous-v3` (`Box(-1, 1, (2,))`), from `lunar_lander.py`;
-//! - [`BipedalWalker`]: `BipedalWalker-v3` (`Box(-1, 1, (4,))`, normal terrain),
+//! - [`LunarLander`]: `LunarLander-rapier` (`Discrete(4)`) and
+//!   `LunarLanderContinuous-rapier` (`Box(-1, 1, (2,))`), from `lunar_lander.py`;
+//! - [`BipedalWalker`]: `BipedalWalker-rapier` (`Box(-1, 1, (4,))`, normal terrain),
 //!   from `bipedal_walker.py`.
 //!
 //! **The physics differs from Gymnasium's.** The world geometry, masses,
