@@ -123,4 +123,70 @@ pub enum EnvError {
     /// Normalisation statistics could not be (de)serialised.
     #[error("normalisation statistics: {0}")]
     Serde(String),
+    /// The bridge's Python is missing or cannot start.
+    #[error(
+        "Python for the Gymnasium bridge not usable ({python}): {reason}; \
+         run scripts/setup-python-envs.sh (or set HIRL_PYTHON)"
+    )]
+    PythonNotFound {
+        /// The interpreter path tried.
+        python: String,
+        /// Why it cannot be used.
+        reason: String,
+    },
+    /// The bridge's Python lacks a package the environment needs.
+    #[error(
+        "{env}: Python package {package:?} is missing in {python}; \
+         run scripts/setup-python-envs.sh"
+    )]
+    PythonPackageMissing {
+        /// Environment id.
+        env: String,
+        /// The module Python could not import.
+        package: String,
+        /// The interpreter path.
+        python: String,
+    },
+    /// A Gymnasium id the worker's Gymnasium does not know.
+    #[error("gym:{id}: unknown Gymnasium id: {message}")]
+    GymUnknownId {
+        /// The id asked for.
+        id: String,
+        /// Gymnasium's message.
+        message: String,
+    },
+    /// `gym.make` rejected the keyword arguments.
+    #[error("{env}: invalid environment kwargs {kwargs}: {message}")]
+    GymInvalidKwargs {
+        /// Environment id.
+        env: String,
+        /// The kwargs as JSON.
+        kwargs: String,
+        /// What Python said.
+        message: String,
+    },
+    /// The environment raised a Python exception.
+    #[error("{env}: Python raised {exception} during {phase}: {message}")]
+    GymPython {
+        /// Environment id.
+        env: String,
+        /// Exception class name.
+        exception: String,
+        /// `str(exception)`.
+        message: String,
+        /// `init`, `reset`, `step` or `rng`.
+        phase: String,
+        /// The Python traceback (last frames).
+        traceback: String,
+    },
+    /// The worker process died or broke the protocol.
+    #[error("{env}: Gymnasium worker process failed ({detail}); last stderr lines:\n{stderr}")]
+    GymWorkerDied {
+        /// Environment id.
+        env: String,
+        /// Exit status or I/O error.
+        detail: String,
+        /// The worker's last stderr lines.
+        stderr: String,
+    },
 }

@@ -29,6 +29,7 @@
 pub mod box2d;
 pub mod classic;
 mod error;
+pub mod gym;
 pub mod mujoco;
 mod normalize;
 mod registry;

@@ -8,7 +8,13 @@
 //! Seeding follows Gymnasium's vector envs: `reset(Some(seed))` seeds copy
 //! `i` with `seed + i`; autoresets call `reset(None)`, which continues each
 //! copy's own RNG stream.
+//!
+//! Two backends share this API: native copies (`Box<dyn Env>`, stepped one
+//! by one here) and bridged copies living in Python workers
+//! ([`crate::env::gym`]), stepped with one message per step per worker, the
+//! autoreset done worker-side with the same semantics.
 
+use super::gym::{check_action, GymBatch, ReplayTape};
 use super::{make, Action, Env, EnvError, Pcg64, Space, DEFAULT_SEED};
 use crate::checkpoint::{Archive, CheckpointError, Persist};
 
@@ -76,9 +82,19 @@ impl VecStep {
     }
 }
 
+/// Where the copies live.
+enum Backend {
+    /// In-process copies.
+    Native(Vec<Box<dyn Env>>),
+    /// Copies in Python workers (the Gymnasium bridge).
+    Gym(Box<GymBatch>),
+}
+
 /// N copies of one environment, stepped in lockstep.
 pub struct VecEnv {
-    envs: Vec<Box<dyn Env>>,
+    backend: Backend,
+    id: String,
+    num_envs: usize,
     observation_space: Space,
     action_space: Space,
     obs_dim: usize,
@@ -106,9 +122,10 @@ struct Tape {
 }
 
 impl Tape {
-    /// Starts a new episode's tape, just before `env.reset(seed)`.
-    fn begin(&mut self, env: &dyn Env, seed: Option<u64>) {
-        match env.rng_state() {
+    /// Starts a new episode's tape, just before `env.reset(seed)`, from
+    /// the env's `rng_state()`.
+    fn begin(&mut self, rng: Result<Option<Pcg64>, EnvError>, seed: Option<u64>) {
+        match rng {
             Ok(rng) => {
                 self.rng = rng;
                 self.unsupported = false;
@@ -171,10 +188,30 @@ impl Persist for VecEnv {
         ar.val("episodes_done", &mut self.episodes_done)?;
         ar.each("tapes", &mut self.tapes)?;
         if ar.is_loading() {
-            let mut obs = vec![0.0; self.obs_dim];
-            for (i, (env, tape)) in self.envs.iter_mut().zip(&self.tapes).enumerate() {
-                tape.replay(env.as_mut(), &mut obs, self.act_dim)
-                    .map_err(|e| CheckpointError::invalid(&format!("tapes/{i}"), e))?;
+            match &mut self.backend {
+                Backend::Native(envs) => {
+                    let mut obs = vec![0.0; self.obs_dim];
+                    for (i, (env, tape)) in envs.iter_mut().zip(&self.tapes).enumerate() {
+                        tape.replay(env.as_mut(), &mut obs, self.act_dim)
+                            .map_err(|e| CheckpointError::invalid(&format!("tapes/{i}"), e))?;
+                    }
+                }
+                Backend::Gym(batch) => {
+                    let tapes: Vec<ReplayTape<'_>> = self
+                        .tapes
+                        .iter()
+                        .map(|t| ReplayTape {
+                            rng: t.rng.as_ref(),
+                            seed: t.seed,
+                            discrete: &t.discrete,
+                            continuous: &t.continuous,
+                        })
+                        .collect();
+                    let mut obs = vec![0.0; self.num_envs * self.obs_dim];
+                    batch
+                        .replay(&tapes, &mut obs)
+                        .map_err(|e| CheckpointError::invalid("tapes", e))?;
+                }
             }
         }
         Ok(())
@@ -185,7 +222,7 @@ impl std::fmt::Debug for VecEnv {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("VecEnv")
             .field("id", &self.id())
-            .field("num_envs", &self.envs.len())
+            .field("num_envs", &self.num_envs)
             .field("episodes_done", &self.episodes_done)
             .finish()
     }
@@ -226,7 +263,30 @@ impl VecEnv {
             act_dim: action_space.dim(),
             observation_space,
             action_space,
-            envs,
+            backend: Backend::Native(envs),
+            id,
+            num_envs: n,
+            seeded: false,
+            ep_returns: vec![0.0; n],
+            ep_lengths: vec![0; n],
+            episodes_done: 0,
+            tapes: vec![Tape::default(); n],
+        })
+    }
+
+    /// Builds on bridged copies (see [`crate::env::gym::GymConfig::make_vec`]).
+    pub(crate) fn from_gym(batch: GymBatch) -> Result<Self, EnvError> {
+        let n = batch.num_envs();
+        let observation_space = batch.observation_space().clone();
+        let action_space = batch.action_space().clone();
+        Ok(Self {
+            obs_dim: observation_space.dim(),
+            act_dim: action_space.dim(),
+            observation_space,
+            action_space,
+            id: batch.name().to_string(),
+            num_envs: n,
+            backend: Backend::Gym(Box::new(batch)),
             seeded: false,
             ep_returns: vec![0.0; n],
             ep_lengths: vec![0; n],
@@ -238,13 +298,54 @@ impl VecEnv {
     /// Number of copies.
     #[must_use]
     pub fn num_envs(&self) -> usize {
-        self.envs.len()
+        self.num_envs
     }
 
     /// Gymnasium id of the copies.
     #[must_use]
     pub fn id(&self) -> &str {
-        self.envs[0].id()
+        &self.id
+    }
+
+    /// Shape of one observation as the environment defines it (`[obs_dim]`
+    /// for native envs; e.g. `[4, 84, 84]` for a bridged Atari game).
+    /// Observations are that array flattened in C order.
+    #[must_use]
+    pub fn observation_shape(&self) -> Vec<usize> {
+        match &self.backend {
+            Backend::Native(_) => vec![self.obs_dim],
+            Backend::Gym(b) => b.obs_shape().to_vec(),
+        }
+    }
+
+    /// Whether observations are uint8 images (values 0..=255 as f32).
+    #[must_use]
+    pub fn observation_is_u8(&self) -> bool {
+        matches!(&self.backend, Backend::Gym(b) if b.obs_is_u8())
+    }
+
+    /// Whether the copies run in Python workers (the Gymnasium bridge).
+    #[must_use]
+    pub fn is_bridged(&self) -> bool {
+        matches!(self.backend, Backend::Gym(_))
+    }
+
+    /// Time limit of the copies, if any.
+    #[must_use]
+    pub fn max_episode_steps(&self) -> Option<usize> {
+        match &self.backend {
+            Backend::Native(envs) => envs[0].max_episode_steps(),
+            Backend::Gym(b) => b.max_episode_steps(),
+        }
+    }
+
+    /// OS process ids of the bridge's workers (empty for native copies).
+    #[must_use]
+    pub fn worker_pids(&self) -> Vec<u32> {
+        match &self.backend {
+            Backend::Native(_) => Vec::new(),
+            Backend::Gym(b) => b.worker_pids(),
+        }
     }
 
     /// Observation space of one copy.
@@ -271,10 +372,13 @@ impl VecEnv {
         self.episodes_done
     }
 
-    /// The copies.
+    /// The copies (empty for bridged copies, which live in Python workers).
     #[must_use]
     pub fn envs(&self) -> &[Box<dyn Env>] {
-        &self.envs
+        match &self.backend {
+            Backend::Native(envs) => envs,
+            Backend::Gym(_) => &[],
+        }
     }
 
     /// Resets every copy; returns `num_envs * obs_dim` observations.
@@ -289,7 +393,7 @@ impl VecEnv {
             (None, false) => Some(DEFAULT_SEED),
             (None, true) => None,
         };
-        let n = self.envs.len();
+        let n = self.num_envs;
         if let Some(b) = base {
             if b.checked_add(n as u64 - 1).is_none() {
                 return Err(EnvError::InvalidConfig {
@@ -300,15 +404,39 @@ impl VecEnv {
             }
         }
         let mut obs = vec![0.0; n * self.obs_dim];
-        for (i, (env, row)) in self
-            .envs
-            .iter_mut()
-            .zip(obs.chunks_exact_mut(self.obs_dim))
-            .enumerate()
-        {
-            let seed = base.map(|b| b + i as u64);
-            self.tapes[i].begin(env.as_ref(), seed);
-            env.reset_into(seed, row)?;
+        match &mut self.backend {
+            Backend::Native(envs) => {
+                for (i, (env, row)) in envs
+                    .iter_mut()
+                    .zip(obs.chunks_exact_mut(self.obs_dim))
+                    .enumerate()
+                {
+                    let seed = base.map(|b| b + i as u64);
+                    self.tapes[i].begin(env.rng_state(), seed);
+                    env.reset_into(seed, row)?;
+                }
+            }
+            Backend::Gym(batch) => {
+                let seeds: Vec<Option<u64>> = (0..n).map(|i| base.map(|b| b + i as u64)).collect();
+                if batch.checkpoints() {
+                    for ((tape, rng), seed) in
+                        self.tapes.iter_mut().zip(batch.rng_states()?).zip(&seeds)
+                    {
+                        tape.begin(rng, *seed);
+                    }
+                } else {
+                    for (tape, seed) in self.tapes.iter_mut().zip(&seeds) {
+                        tape.begin(
+                            Err(EnvError::Unsupported {
+                                env: self.id.clone(),
+                                what: "checkpoints",
+                            }),
+                            *seed,
+                        );
+                    }
+                }
+                batch.reset(&seeds, &mut obs)?;
+            }
         }
         self.seeded = true;
         self.ep_returns.iter_mut().for_each(|r| *r = 0.0);
@@ -319,7 +447,7 @@ impl VecEnv {
     /// Steps every copy; copies whose episode ends are reset at once (see
     /// the module doc).
     pub fn step(&mut self, actions: VecActions<'_>) -> Result<VecStep, EnvError> {
-        let n = self.envs.len();
+        let n = self.num_envs;
         let (got, expected) = match actions {
             VecActions::Discrete(a) => (a.len(), n),
             VecActions::Continuous(a) => (a.len(), n * self.act_dim),
@@ -340,8 +468,14 @@ impl VecEnv {
             final_obs: vec![None; n],
             episodes: Vec::new(),
         };
-        for (i, (env, row)) in self
-            .envs
+        let envs = match &mut self.backend {
+            Backend::Native(envs) => envs,
+            Backend::Gym(_) => {
+                self.step_gym(actions, &mut out)?;
+                return Ok(out);
+            }
+        };
+        for (i, (env, row)) in envs
             .iter_mut()
             .zip(out.obs.chunks_exact_mut(self.obs_dim))
             .enumerate()
@@ -374,10 +508,55 @@ impl VecEnv {
                 self.episodes_done += 1;
                 self.ep_returns[i] = 0.0;
                 self.ep_lengths[i] = 0;
-                self.tapes[i].begin(env.as_ref(), None);
+                self.tapes[i].begin(env.rng_state(), None);
                 env.reset_into(None, row)?;
             }
         }
         Ok(out)
+    }
+
+    /// [`VecEnv::step`] on bridged copies: one message per worker, the
+    /// autoreset done worker-side (same semantics as the native loop above).
+    fn step_gym(&mut self, actions: VecActions<'_>, out: &mut VecStep) -> Result<(), EnvError> {
+        let Backend::Gym(batch) = &mut self.backend else {
+            unreachable!("step_gym on a native VecEnv")
+        };
+        let ad = self.act_dim;
+        for i in 0..self.num_envs {
+            let a = match actions {
+                VecActions::Discrete(a) => Action::Discrete(a[i]),
+                VecActions::Continuous(a) => Action::Continuous(&a[i * ad..(i + 1) * ad]),
+            };
+            check_action(&self.action_space, &self.id, a)?;
+        }
+        let step = batch.step(actions, true, &mut out.obs)?;
+        for i in 0..self.num_envs {
+            let tape = &mut self.tapes[i];
+            match actions {
+                VecActions::Discrete(a) => tape.discrete.push(a[i]),
+                VecActions::Continuous(a) => {
+                    tape.continuous.extend_from_slice(&a[i * ad..(i + 1) * ad])
+                }
+            }
+            self.ep_returns[i] += step.rewards[i];
+            self.ep_lengths[i] += 1;
+        }
+        out.rewards = step.rewards;
+        out.terminated = step.terminated;
+        out.truncated = step.truncated;
+        for (i, fin, rng) in step.ended {
+            out.final_obs[i] = Some(fin);
+            out.episodes.push(EpisodeRecord {
+                env: i,
+                ret: self.ep_returns[i],
+                len: self.ep_lengths[i],
+                terminated: out.terminated[i],
+            });
+            self.episodes_done += 1;
+            self.ep_returns[i] = 0.0;
+            self.ep_lengths[i] = 0;
+            self.tapes[i].begin(rng, None);
+        }
+        Ok(())
     }
 }
