@@ -165,7 +165,7 @@ impl GymBatch {
         if !n.is_multiple_of(per) {
             counts.push(n % per);
         }
-        let core = cfg.pinning_value().core();
+        let core = cfg.pinning_value().core(counts.len());
         if let Some(core) = core {
             super::pin::pin(0, core);
         }

@@ -12,17 +12,24 @@ pub enum Pinning {
     CurrentCore,
     /// Pin the calling thread and the workers to this core.
     Core(usize),
+    /// [`Pinning::CurrentCore`] when all copies live in one worker (the
+    /// parent and that worker then alternate on one core), else
+    /// [`Pinning::Off`] (several workers, e.g. MetaDrive's one per copy,
+    /// step in parallel on free cores).
+    Auto,
 }
 
 impl Pinning {
     /// From `HIRL_GYM_PIN`: `0`/`off` -> [`Pinning::Off`], `1`/`on` ->
-    /// [`Pinning::CurrentCore`], a number `k` prefixed by `core` (e.g. `core1`)
-    /// -> [`Pinning::Core`]; unset or unreadable -> `default`.
+    /// [`Pinning::CurrentCore`], `auto` -> [`Pinning::Auto`], a number `k`
+    /// prefixed by `core` (e.g. `core1`) -> [`Pinning::Core`]; unset or
+    /// unreadable -> `default`.
     #[must_use]
     pub fn from_env(default: Pinning) -> Pinning {
         match std::env::var("HIRL_GYM_PIN").as_deref() {
             Ok("0") | Ok("off") => Pinning::Off,
             Ok("1") | Ok("on") => Pinning::CurrentCore,
+            Ok("auto") => Pinning::Auto,
             Ok(s) => s
                 .strip_prefix("core")
                 .and_then(|k| k.parse().ok())
@@ -31,10 +38,12 @@ impl Pinning {
         }
     }
 
-    /// The core to use, if any.
-    pub(crate) fn core(self) -> Option<usize> {
+    /// The core to use, if any, for a bridge of `workers` processes.
+    pub(crate) fn core(self, workers: usize) -> Option<usize> {
         match self {
             Pinning::Off => None,
+            Pinning::Auto if workers > 1 => None,
+            Pinning::Auto => Pinning::CurrentCore.core(1),
             // SAFETY: sched_getcpu has no preconditions.
             Pinning::CurrentCore => usize::try_from(unsafe { libc::sched_getcpu() }).ok(),
             Pinning::Core(k) => Some(k),
