@@ -361,3 +361,20 @@ fn missing_python_names_the_setup_script() {
         "{e}"
     );
 }
+
+#[test]
+fn dropping_the_env_ends_its_worker() {
+    if !need_python("drop") {
+        return;
+    }
+    let mut v = GymConfig::new("CartPole-v1", None)
+        .unwrap()
+        .make_vec(2)
+        .unwrap();
+    v.reset(Some(0)).unwrap();
+    let pid = v.worker_pids()[0] as i32;
+    drop(v);
+    // SAFETY: signal 0 only probes whether the process exists.
+    let alive = unsafe { libc::kill(pid, 0) } == 0;
+    assert!(!alive, "worker {pid} still running after drop");
+}

@@ -221,3 +221,26 @@ fn metadata_table_lists_every_paper_id() {
     }
     assert!(paper_config("MetaDrive-Nope").is_err());
 }
+
+#[test]
+fn metadrive_checkpoint_restores_exactly() {
+    use hirl::checkpoint::Archive;
+    if !need_python("metadrive checkpoint") {
+        return;
+    }
+    let cfg = paper_config("MetaDrive-TOrSX").unwrap();
+    let mut a = cfg.make_vec(1).unwrap();
+    a.reset(Some(2)).unwrap();
+    for t in 0..40usize {
+        a.step(VecActions::Discrete(&[(t * 11) % 25])).unwrap();
+    }
+    let blob = Archive::save(&mut a).expect("save");
+    let mut b = cfg.make_vec(1).unwrap();
+    Archive::load(&mut b, &blob).expect("load");
+    for t in 0..40usize {
+        let acts = [(t * 5 + 3) % 25];
+        let x = a.step(VecActions::Discrete(&acts)).unwrap();
+        let y = b.step(VecActions::Discrete(&acts)).unwrap();
+        assert_eq!(x, y, "step {t} after restore");
+    }
+}

@@ -12,8 +12,14 @@
 # Library output must never reach the protocol stream: fd 1 is pointed at
 # stderr before anything is imported, and fd 0 at /dev/null.
 import os
+import signal
 import struct
 import sys
+
+# Ctrl-C goes to the whole process group: the Rust parent decides what an
+# interrupt means (e.g. checkpoint at the next step); the worker keeps
+# serving and exits when its stdin closes.
+signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 _IN = os.fdopen(os.dup(0), "rb")
 _OUT = os.fdopen(os.dup(1), "wb")
