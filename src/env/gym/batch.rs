@@ -82,6 +82,14 @@ pub(crate) struct GymBatch {
     payload: Vec<u8>,
 }
 
+impl Drop for GymBatch {
+    fn drop(&mut self) {
+        for w in &mut self.workers {
+            w.begin_quit();
+        }
+    }
+}
+
 fn f32s(b: &[u8]) -> impl Iterator<Item = f32> + '_ {
     b.chunks_exact(4)
         .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))

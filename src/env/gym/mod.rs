@@ -42,7 +42,7 @@ use crate::env::{EnvError, VecEnv};
 
 /// Pinning used when neither [`GymConfig::pinning`] nor `HIRL_GYM_PIN` says
 /// otherwise (chosen from the measurements in docs/bridge.md).
-pub const DEFAULT_PINNING: Pinning = Pinning::CurrentCore;
+pub const DEFAULT_PINNING: Pinning = Pinning::Auto;
 
 /// Which worker-side environment to build.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

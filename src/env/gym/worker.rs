@@ -230,12 +230,20 @@ impl Worker {
     }
 }
 
-impl Drop for Worker {
-    /// Asks the worker to close its envs and exit; kills it after 3 s.
-    fn drop(&mut self) {
+impl Worker {
+    /// Asks the worker to close its envs and exit, without waiting (so that
+    /// several workers shut down in parallel before their drops wait).
+    pub(crate) fn begin_quit(&mut self) {
         if let Some(mut w) = self.stdin.take() {
             let _ = write_frame(&mut w, OP_QUIT, &[]);
         }
+    }
+}
+
+impl Drop for Worker {
+    /// Asks the worker to close its envs and exit; kills it after 3 s.
+    fn drop(&mut self) {
+        self.begin_quit();
         let deadline = Instant::now() + Duration::from_secs(3);
         loop {
             match self.child.try_wait() {
