@@ -5,7 +5,9 @@
 //! batched `VecEnv`s (8 CartPole copies in one worker, 4 MetaDrive copies in
 //! four). Prints the median of 3 runs each.
 //!
-//! `HIRL_BENCH_ONLY=<substring>` runs only the matching envs. Needs the venv
+//! `HIRL_BENCH_ONLY=<substring>` runs only the matching envs;
+//! `HIRL_BENCH_MAPS=1` instead times every paper MetaDrive map (one copy,
+//! default pinning, 500 random steps). Needs the venv
 //! of `scripts/setup-python-envs.sh` (or `HIRL_PYTHON`).
 
 use std::time::Instant;
@@ -84,8 +86,11 @@ impl Lcg {
 /// Steps/s of one bridged copy; run on a fresh thread so pinning does not
 /// leak into the next measurement.
 fn bridge_sps(case: &Case, pin: Pinning) -> f64 {
-    let cfg = (case.config)().pinning(pin);
-    let steps = case.steps;
+    bridge_sps_cfg((case.config)().pinning(pin), case.steps)
+}
+
+/// [`bridge_sps`] for a given config.
+fn bridge_sps_cfg(cfg: GymConfig, steps: usize) -> f64 {
     std::thread::spawn(move || {
         let mut env = cfg.make().expect("make");
         let mut rng = Lcg(7);
@@ -189,6 +194,15 @@ fn main() {
             "bridge bench skipped: no Python at {} (run scripts/setup-python-envs.sh)",
             python_path().display()
         );
+        return;
+    }
+    if std::env::var("HIRL_BENCH_MAPS").as_deref() == Ok("1") {
+        for (map, _) in hirl::env::gym::paper::METADRIVE_MAPS {
+            let id = format!("MetaDrive-{map}");
+            let cfg = paper_config(&id).expect("config");
+            let sps = bridge_sps_cfg(cfg, 500);
+            println!("{id:<22} {sps:>8.0} steps/s");
+        }
         return;
     }
     let only = std::env::var("HIRL_BENCH_ONLY").ok();
