@@ -378,3 +378,22 @@ fn dropping_the_env_ends_its_worker() {
     let alive = unsafe { libc::kill(pid, 0) } == 0;
     assert!(!alive, "worker {pid} still running after drop");
 }
+
+#[test]
+fn discrete_observations_cross_as_one_value() {
+    if !need_python("discrete obs") {
+        return;
+    }
+    let mut env = GymEnv::new("FrozenLake-v1", Some(&json!({"is_slippery": false}))).unwrap();
+    assert_eq!(
+        env.observation_space(),
+        &hirl::env::Space::Discrete { n: 16 }
+    );
+    assert_eq!(env.reset(Some(0)).unwrap(), vec![0.0]);
+    // Right, right, down: state 0 -> 1 -> 2 -> 6.
+    let mut last = Vec::new();
+    for a in [2, 2, 1] {
+        last = env.step(Action::Discrete(a)).unwrap().obs;
+    }
+    assert_eq!(last, vec![6.0]);
+}

@@ -244,3 +244,31 @@ fn metadrive_checkpoint_restores_exactly() {
         assert_eq!(x, y, "step {t} after restore");
     }
 }
+
+#[test]
+fn bipedal_walker_equals_direct_python_replay() {
+    if !need_python("bipedal walker replay") {
+        return;
+    }
+    let cont: Vec<[f32; 4]> = (0..250)
+        .map(|t| {
+            let f = |k: usize| (((t * (k + 3)) % 11) as f32 - 5.0) / 5.0;
+            [f(0), f(1), f(2), f(3)]
+        })
+        .collect();
+    let py: Vec<Vec<f64>> = cont
+        .iter()
+        .map(|a| a.iter().map(|&v| f64::from(v)).collect())
+        .collect();
+    let want = python_replay(
+        "gym.make('BipedalWalker-v3')",
+        21,
+        &format!("{py:?}"),
+        false,
+    );
+    let mut env = paper_config("BipedalWalker-v3").unwrap().make().unwrap();
+    assert_eq!(env.observation_space().dim(), 24);
+    assert_eq!(env.max_episode_steps(), Some(1600));
+    let a: Vec<Action<'_>> = cont.iter().map(|a| Action::Continuous(a)).collect();
+    compare(&mut env, 21, &a, &want, false);
+}
