@@ -397,3 +397,27 @@ fn discrete_observations_cross_as_one_value() {
     }
     assert_eq!(last, vec![6.0]);
 }
+
+#[test]
+fn registry_ids_resolve_to_bridge_configs() {
+    // No Python needed: resolution only builds configs.
+    let c = GymConfig::for_id("gym:Hopper-v5", Some(&json!({"reset_noise_scale": 0.0})))
+        .unwrap()
+        .expect("gym id");
+    assert_eq!((c.gym_id(), c.name()), ("Hopper-v5", "gym:Hopper-v5"));
+    assert_eq!(c.kwargs()["reset_noise_scale"], json!(0.0));
+    let c = GymConfig::for_id(
+        "LunarLanderContinuous-v3",
+        Some(&json!({"enable_wind": true})),
+    )
+    .unwrap()
+    .expect("paper id");
+    assert_eq!(c.gym_id(), "LunarLander-v3");
+    assert_eq!(c.kwargs()["continuous"], json!(true));
+    assert_eq!(c.kwargs()["enable_wind"], json!(true));
+    assert!(GymConfig::for_id("CartPole-v1", None).unwrap().is_none());
+    assert!(matches!(
+        GymConfig::for_id("MetaDrive-XTSC", Some(&json!("x"))),
+        Err(EnvError::GymInvalidKwargs { .. })
+    ));
+}

@@ -107,6 +107,23 @@ impl GymConfig {
         })
     }
 
+    /// The bridge config of a registry id: a paper id from [`paper_envs`]
+    /// (its preset, `kwargs` added on top: `gym.make` keywords, or MetaDrive
+    /// config keys) or `gym:<gymnasium id>`; `Ok(None)` for any other id
+    /// (a native env). Bad kwargs are [`EnvError::GymInvalidKwargs`].
+    pub fn for_id(id: &str, kwargs: Option<&Value>) -> Result<Option<Self>, EnvError> {
+        if let Some(gym_id) = id.strip_prefix("gym:") {
+            return Self::new(gym_id, kwargs).map(Some);
+        }
+        if !paper_envs().iter().any(|e| e.id == id) {
+            return Ok(None);
+        }
+        let extra = Self::new(id, kwargs)?.kwargs;
+        let mut cfg = paper_config(id)?;
+        cfg.kwargs.extend(extra);
+        Ok(Some(cfg))
+    }
+
     /// Parses `kwargs` from a JSON string (the CLI's `--env-kwargs`).
     pub fn with_kwargs_str(id: &str, kwargs: &str) -> Result<Self, EnvError> {
         let v: Value = serde_json::from_str(kwargs).map_err(|e| EnvError::GymInvalidKwargs {
