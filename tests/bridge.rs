@@ -421,3 +421,16 @@ fn registry_ids_resolve_to_bridge_configs() {
         Err(EnvError::GymInvalidKwargs { .. })
     ));
 }
+
+#[test]
+fn vec_env_make_routes_gym_ids_to_the_bridge() {
+    if !need_python("VecEnv::make gym:") {
+        return;
+    }
+    let mut v = VecEnv::make("gym:CartPole-v1", 2).unwrap();
+    assert!(v.is_bridged());
+    assert_eq!(v.id(), "gym:CartPole-v1");
+    let mut n = VecEnv::make("CartPole-v1", 2).unwrap();
+    assert!(!n.is_bridged());
+    assert_eq!(v.reset(Some(4)).unwrap(), n.reset(Some(4)).unwrap());
+}

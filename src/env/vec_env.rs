@@ -229,8 +229,18 @@ impl std::fmt::Debug for VecEnv {
 }
 
 impl VecEnv {
-    /// `n` copies of `make(id)` (each with its time limit).
+    /// `n` copies of `make(id)` (each with its time limit); an id
+    /// `gym:<gymnasium id>` runs on the Gymnasium bridge instead (no kwargs;
+    /// see [`crate::env::gym::GymConfig`] for those and the paper presets).
     pub fn make(id: &str, n: usize) -> Result<Self, EnvError> {
+        if let Some(cfg) = id
+            .starts_with("gym:")
+            .then(|| super::gym::GymConfig::for_id(id, None))
+            .transpose()?
+            .flatten()
+        {
+            return cfg.make_vec(n);
+        }
         let envs = (0..n).map(|_| make(id)).collect::<Result<Vec<_>, _>>()?;
         Self::from_envs(envs)
     }
