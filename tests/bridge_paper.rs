@@ -272,3 +272,27 @@ fn bipedal_walker_equals_direct_python_replay() {
     let a: Vec<Action<'_>> = cont.iter().map(|a| Action::Continuous(a)).collect();
     compare(&mut env, 21, &a, &want, false);
 }
+
+#[test]
+fn one_killed_metadrive_worker_fails_the_batch_cleanly() {
+    use hirl::env::EnvError;
+    if !need_python("metadrive kill") {
+        return;
+    }
+    let mut v = paper_config("MetaDrive-XTOC").unwrap().make_vec(2).unwrap();
+    v.reset(Some(0)).unwrap();
+    let pids = v.worker_pids();
+    // SAFETY: kill(2) on our own child process.
+    unsafe {
+        libc::kill(pids[1] as i32, libc::SIGKILL);
+    }
+    let e = v.step(VecActions::Discrete(&[0, 0])).unwrap_err();
+    assert!(matches!(e, EnvError::GymWorkerDied { .. }), "{e}");
+    // The surviving worker's reply was read: the next call reports the dead
+    // worker again, not a protocol error on the live one.
+    let e = v.reset(Some(0)).unwrap_err();
+    assert!(
+        matches!(&e, EnvError::GymWorkerDied { detail, .. } if !detail.contains("protocol")),
+        "{e}"
+    );
+}

@@ -308,14 +308,22 @@ impl GymBatch {
         payloads: &[std::ops::Range<usize>],
         mut take: impl FnMut(&Self, usize, usize, &[u8]) -> Result<(), String>,
     ) -> Result<(), EnvError> {
-        let result = (|| {
-            for (k, r) in payloads.iter().enumerate() {
-                let body = &self.payload[r.clone()];
-                self.workers[k].send(op, body)?;
+        // Every worker that got the request must be read from, even after an
+        // error elsewhere, or its reply would answer the next request.
+        let mut err = None;
+        let mut sent = vec![false; self.workers.len()];
+        for (k, r) in payloads.iter().enumerate() {
+            let body = &self.payload[r.clone()];
+            match self.workers[k].send(op, body) {
+                Ok(()) => sent[k] = true,
+                Err(e) => {
+                    err.get_or_insert(e);
+                }
             }
-            let mut first = 0;
-            let mut err = None;
-            for k in 0..self.workers.len() {
+        }
+        let mut first = 0;
+        for (k, &was_sent) in sent.iter().enumerate() {
+            if was_sent {
                 match self.workers[k].recv() {
                     Ok(()) => {
                         if err.is_none() {
@@ -325,15 +333,13 @@ impl GymBatch {
                         }
                     }
                     Err(e) => {
-                        if err.is_none() {
-                            err = Some(e);
-                        }
+                        err.get_or_insert(e);
                     }
                 }
-                first += self.counts[k];
             }
-            err.map_or(Ok(()), Err)
-        })();
+            first += self.counts[k];
+        }
+        let result = err.map_or(Ok(()), Err);
         if result.is_err() {
             self.needs_reset = true;
         }
