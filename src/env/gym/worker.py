@@ -163,7 +163,13 @@ class AtariCopy(GymCopy):
         return np.stack(self.frames, axis=0)
 
     def reset(self, seed):
-        if self.real_done or seed is not None:
+        obs = None
+        if not (self.real_done or seed is not None):
+            # after a life loss (training variant): one NOOP in the same game
+            obs, _, term, trunc, _ = self.env.step(0)
+            if term or trunc:  # that NOOP ended the game: start a real one
+                obs = None
+        if obs is None:
             obs, _ = self.env.reset(seed=seed)
             rng = self.env.unwrapped.np_random
             n = int(rng.integers(0, self.noop_max)) if self.noop_max > 0 else 0
@@ -175,8 +181,6 @@ class AtariCopy(GymCopy):
                 obs, _, term, trunc, _ = self.env.step(1)
                 if term or trunc:
                     obs, _ = self.env.reset()
-        else:
-            obs, _, term, trunc, _ = self.env.step(0)
         f = self.frame(obs)
         self.frames = [f] * self.stack
         self.lives = self.env.unwrapped.ale.lives()
