@@ -123,4 +123,21 @@ pub enum EnvError {
     /// Normalisation statistics could not be (de)serialised.
     #[error("normalisation statistics: {0}")]
     Serde(String),
+    /// The MuJoCo library (for the `*-v5` tasks) could not be loaded.
+    #[error(
+        "MuJoCo 3.17.0 is not available ({reason}); run scripts/setup-mujoco.sh \
+         (or point HIRL_MUJOCO_DIR at a folder holding lib/libmujoco.so.3.17.0)"
+    )]
+    MujocoUnavailable {
+        /// What failed (path tried, loader message, version found).
+        reason: String,
+    },
+    /// MuJoCo rejected a model or a model lacks a body/site a task needs.
+    #[error("{env}: MuJoCo model: {reason}")]
+    MujocoModel {
+        /// Environment id.
+        env: String,
+        /// The compiler's message or the missing name.
+        reason: String,
+    },
 }

@@ -36,6 +36,7 @@ pub mod seeding;
 mod space;
 mod time_limit;
 mod vec_env;
+pub mod ziggurat;
 
 pub use classic::{
     Acrobot, AcrobotEnv, CartPole, CartPoleEnv, Classic, Dynamics, MountainCar,
@@ -48,6 +49,7 @@ pub use seeding::{Pcg64, SeedSequence};
 pub use space::Space;
 pub use time_limit::TimeLimit;
 pub use vec_env::{EpisodeRecord, VecActions, VecEnv, VecStep};
+pub use ziggurat::standard_normal;
 
 /// Seed used by `reset(None)` on an environment that was never seeded.
 ///

@@ -28,6 +28,9 @@
 //! float32 (Gymnasium's are float64). [`MujocoEnv::reward_terms`] returns the
 //! last step's reward components, which add up to the reward.
 
+pub mod native;
+pub mod rules;
+pub mod v5;
 pub mod world;
 
 mod ant;
@@ -114,6 +117,52 @@ pub(crate) fn limits(id: &str) -> Option<(usize, Option<f64>)> {
         _ => return None,
     })
 }
+
+/// What a registry row needs for one id: Gymnasium's `max_episode_steps`
+/// and `reward_threshold`, and a constructor of the unwrapped env.
+#[derive(Debug, Clone, Copy)]
+pub struct Registration {
+    /// The id (the env type's own constant).
+    pub id: &'static str,
+    /// The time limit of the registration.
+    pub max_episode_steps: usize,
+    /// Gymnasium's `reward_threshold`, if any.
+    pub reward_threshold: Option<f64>,
+    /// Builds the env without a time limit (fails for `-v5` ids when the
+    /// MuJoCo library is missing).
+    pub make: fn() -> Result<Box<dyn Env>, EnvError>,
+}
+
+fn unlimited<T: Task>() -> Result<Box<dyn Env>, EnvError> {
+    Ok(Box::new(MujocoEnv::<T>::new()))
+}
+
+const fn rapier<T: Task>(max_episode_steps: usize, reward_threshold: Option<f64>) -> Registration {
+    Registration {
+        id: T::ID,
+        max_episode_steps,
+        reward_threshold,
+        make: unlimited::<T>,
+    }
+}
+
+/// The eleven `-rapier` ids (same limits as [`limits`]), in registry order.
+pub const RAPIER_REGISTRATIONS: [Registration; 11] = [
+    rapier::<InvertedPendulum>(1000, Some(950.0)),
+    rapier::<InvertedDoublePendulum>(1000, Some(9100.0)),
+    rapier::<Reacher>(50, None),
+    rapier::<Swimmer>(1000, None),
+    rapier::<Hopper>(1000, None),
+    rapier::<HalfCheetah>(1000, None),
+    rapier::<Walker2d>(1000, None),
+    rapier::<Ant>(1000, None),
+    rapier::<Pusher>(100, None),
+    rapier::<Humanoid>(1000, None),
+    rapier::<HumanoidStandup>(1000, None),
+];
+
+/// The eleven `-v5` ids on the MuJoCo library ([`v5::REGISTRATIONS`]).
+pub const V5_REGISTRATIONS: [Registration; 11] = v5::REGISTRATIONS;
 
 /// The unwrapped environment of `id`.
 pub(crate) fn make_unlimited(id: &str) -> Option<Box<dyn Env>> {

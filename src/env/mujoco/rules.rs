@@ -1,0 +1,67 @@
+//! The physics-independent rules of the MuJoCo tasks (Gymnasium 1.4.0
+//! `*_v5.py`): health / termination tests and the forward velocity, written
+//! once over `qpos` / `qvel` slices and used by both the rapier tasks
+//! (`<Name>-rapier`) and the MuJoCo ones (`<Name>-v5`, [`super::v5`]).
+//! The weights, ranges and noise scales are the constants of the task files
+//! (`super::hopper::HEALTHY_Z`, ...), shared the same way.
+
+use super::{ant, hopper, humanoid, inverted_pendulum, walker2d};
+
+/// `(x_after - x_before) / dt`, Gymnasium's `x_velocity`.
+#[must_use]
+pub fn velocity(before: f64, after: f64, dt: f64) -> f64 {
+    (after - before) / dt
+}
+
+/// `hopper_v5.py::is_healthy`: `state_vector()[2:]` within
+/// `healthy_state_range`, z within `healthy_z_range`, the torso angle within
+/// `healthy_angle_range` (all open intervals).
+#[must_use]
+pub fn hopper_healthy(qpos: &[f64], qvel: &[f64]) -> bool {
+    let (lo, hi) = hopper::HEALTHY_STATE;
+    let (z, angle) = (qpos[1], qpos[2]);
+    let state_ok = qpos[2..].iter().chain(qvel).all(|s| lo < *s && *s < hi);
+    state_ok
+        && hopper::HEALTHY_Z.0 < z
+        && z < hopper::HEALTHY_Z.1
+        && hopper::HEALTHY_ANGLE.0 < angle
+        && angle < hopper::HEALTHY_ANGLE.1
+}
+
+/// `walker2d_v5.py::is_healthy`: z and the torso angle within their ranges.
+#[must_use]
+pub fn walker_healthy(qpos: &[f64]) -> bool {
+    let (z, angle) = (qpos[1], qpos[2]);
+    walker2d::HEALTHY_Z.0 < z
+        && z < walker2d::HEALTHY_Z.1
+        && walker2d::HEALTHY_ANGLE.0 < angle
+        && angle < walker2d::HEALTHY_ANGLE.1
+}
+
+/// `ant_v5.py::is_healthy`: the state is finite and `min_z <= z <= max_z`.
+#[must_use]
+pub fn ant_healthy(qpos: &[f64], qvel: &[f64]) -> bool {
+    let finite = qpos.iter().chain(qvel).all(|x| x.is_finite());
+    finite && ant::HEALTHY_Z.0 <= qpos[2] && qpos[2] <= ant::HEALTHY_Z.1
+}
+
+/// `humanoid_v5.py::is_healthy`: `min_z < qpos[2] < max_z`.
+#[must_use]
+pub fn humanoid_healthy(qpos: &[f64]) -> bool {
+    humanoid::HEALTHY_Z.0 < qpos[2] && qpos[2] < humanoid::HEALTHY_Z.1
+}
+
+/// `inverted_pendulum_v5.py::step`: terminated when the observation
+/// `[qpos, qvel]` is not finite or `|qpos[1]| > 0.2`.
+#[must_use]
+pub fn pendulum_terminated(qpos: &[f64], qvel: &[f64]) -> bool {
+    let finite = qpos.iter().chain(qvel).all(|x| x.is_finite());
+    !finite || qpos[1].abs() > inverted_pendulum::MAX_ANGLE
+}
+
+/// `inverted_double_pendulum_v5.py::step`: terminated when the tip height
+/// `y <= 1`.
+#[must_use]
+pub fn double_pendulum_terminated(tip_y: f64) -> bool {
+    tip_y <= 1.0
+}
