@@ -63,7 +63,7 @@ impl V5Task for Reacher {
         qvel[nv - 2..].fill(0.0);
     }
 
-    fn write_obs(&self, sim: &Sim, obs: &mut [f32]) {
+    fn write_obs(&self, sim: &Sim, obs: &mut [f64]) {
         let q = sim.qpos();
         let mut k = put(obs, 0, q[..2].iter().map(|x| x.cos()));
         k = put(obs, k, q[..2].iter().map(|x| x.sin()));
@@ -126,7 +126,7 @@ impl V5Task for Pusher {
         qvel[nv - 4..].fill(0.0);
     }
 
-    fn write_obs(&self, sim: &Sim, obs: &mut [f32]) {
+    fn write_obs(&self, sim: &Sim, obs: &mut [f64]) {
         let mut k = put(obs, 0, sim.qpos()[..7].iter().copied());
         k = put(obs, k, sim.qvel()[..7].iter().copied());
         k = put(obs, k, sim.body_xpos(self.tips_arm));

@@ -19,7 +19,7 @@ fn add_uniform(rng: &mut Pcg64, x: &mut [f64], scale: f64) {
     }
 }
 
-fn humanoid_obs(sim: &Sim, obs: &mut [f32]) {
+fn humanoid_obs(sim: &Sim, obs: &mut [f64]) {
     let mut k = put(obs, 0, sim.qpos()[2..].iter().copied());
     k = put(obs, k, sim.qvel().iter().copied());
     k = put(obs, k, sim.cinert()[10..].iter().copied());
@@ -65,7 +65,7 @@ impl V5Task for Humanoid {
         add_uniform(rng, qvel, humanoid::RESET_NOISE);
     }
 
-    fn write_obs(&self, sim: &Sim, obs: &mut [f32]) {
+    fn write_obs(&self, sim: &Sim, obs: &mut [f64]) {
         humanoid_obs(sim, obs);
     }
 
@@ -121,7 +121,7 @@ impl V5Task for HumanoidStandup {
         add_uniform(rng, qvel, humanoid::RESET_NOISE);
     }
 
-    fn write_obs(&self, sim: &Sim, obs: &mut [f32]) {
+    fn write_obs(&self, sim: &Sim, obs: &mut [f64]) {
         humanoid_obs(sim, obs);
     }
 

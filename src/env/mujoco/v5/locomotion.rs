@@ -30,7 +30,7 @@ fn ctrl_cost(weight: f64, action: &[f32]) -> f32 {
 }
 
 /// `[qpos[skip:], maybe clip(qvel, -10, 10)]`.
-fn planar_obs(sim: &Sim, obs: &mut [f32], skip: usize, clip_qvel: bool) -> usize {
+fn planar_obs(sim: &Sim, obs: &mut [f64], skip: usize, clip_qvel: bool) -> usize {
     let k = put(obs, 0, sim.qpos()[skip..].iter().copied());
     put(
         obs,
@@ -83,7 +83,7 @@ impl V5Task for Hopper {
         add_uniform(rng, qvel, hopper::RESET_NOISE);
     }
 
-    fn write_obs(&self, sim: &Sim, obs: &mut [f32]) {
+    fn write_obs(&self, sim: &Sim, obs: &mut [f64]) {
         planar_obs(sim, obs, 1, true);
     }
 
@@ -116,7 +116,7 @@ impl V5Task for Walker2d {
         add_uniform(rng, qvel, walker2d::RESET_NOISE);
     }
 
-    fn write_obs(&self, sim: &Sim, obs: &mut [f32]) {
+    fn write_obs(&self, sim: &Sim, obs: &mut [f64]) {
         planar_obs(sim, obs, 1, true);
     }
 
@@ -155,7 +155,7 @@ impl V5Task for HalfCheetah {
         add_normal(rng, qvel, half_cheetah::RESET_NOISE);
     }
 
-    fn write_obs(&self, sim: &Sim, obs: &mut [f32]) {
+    fn write_obs(&self, sim: &Sim, obs: &mut [f64]) {
         planar_obs(sim, obs, 1, false);
     }
 
@@ -195,7 +195,7 @@ impl V5Task for Swimmer {
         add_uniform(rng, qvel, swimmer::RESET_NOISE);
     }
 
-    fn write_obs(&self, sim: &Sim, obs: &mut [f32]) {
+    fn write_obs(&self, sim: &Sim, obs: &mut [f64]) {
         planar_obs(sim, obs, 2, false);
     }
 
@@ -254,7 +254,7 @@ impl V5Task for Ant {
         add_normal(rng, qvel, ant::RESET_NOISE);
     }
 
-    fn write_obs(&self, sim: &Sim, obs: &mut [f32]) {
+    fn write_obs(&self, sim: &Sim, obs: &mut [f64]) {
         let k = planar_obs(sim, obs, 2, false);
         let (lo, hi) = ant::CONTACT_FORCE_RANGE;
         put(obs, k, sim.cfrc_ext()[6..].iter().map(|x| clip(*x, lo, hi)));

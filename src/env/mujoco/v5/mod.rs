@@ -102,8 +102,8 @@ pub trait V5Task: Send + Default + 'static {
     /// `init_qpos` / `init_qvel` on entry.
     fn reset_model(&mut self, rng: &mut Pcg64, qpos: &mut [f64], qvel: &mut [f64]);
 
-    /// `_get_obs`, cast to float32.
-    fn write_obs(&self, sim: &Sim, obs: &mut [f32]);
+    /// `_get_obs` (float64, as Gymnasium returns it).
+    fn write_obs(&self, sim: &Sim, obs: &mut [f64]);
 
     /// Records what the step needs from the state before the physics.
     fn before_step(&mut self, _sim: &Sim) {}
@@ -139,6 +139,7 @@ pub struct V5Env<T: V5Task> {
     started: bool,
     ended: Option<bool>,
     info: Info,
+    obs64: Vec<f64>,
     scratch_q: Vec<f64>,
     scratch_v: Vec<f64>,
 }
@@ -152,6 +153,8 @@ pub trait MujocoState: Env {
     fn qvel(&self) -> &[f64];
     /// The info of the last step.
     fn info(&self) -> &Info;
+    /// The last observation in float64 ([`V5Env::obs_f64`]).
+    fn obs_f64(&self) -> &[f64];
 }
 
 impl<T: V5Task> V5Env<T> {
@@ -183,6 +186,7 @@ impl<T: V5Task> V5Env<T> {
             started: false,
             ended: None,
             info: Info::default(),
+            obs64: vec![0.0; T::OBS_DIM],
             scratch_q: init_qpos.clone(),
             scratch_v: init_qvel.clone(),
             init_qpos,
@@ -213,6 +217,20 @@ impl<T: V5Task> V5Env<T> {
     #[must_use]
     pub fn info(&self) -> &Info {
         &self.info
+    }
+
+    /// The last observation as Gymnasium's float64 values (the float32
+    /// observation is their cast).
+    #[must_use]
+    pub fn obs_f64(&self) -> &[f64] {
+        &self.obs64
+    }
+
+    fn observe(&mut self, obs: &mut [f32]) {
+        self.task.write_obs(&self.sim, &mut self.obs64);
+        for (o, x) in obs.iter_mut().zip(&self.obs64) {
+            *o = *x as f32;
+        }
     }
 
     /// The simulation (read-only).
@@ -293,7 +311,7 @@ impl<T: V5Task> Env for V5Env<T> {
         self.task
             .reset_model(rng, &mut self.scratch_q, &mut self.scratch_v);
         self.write_state();
-        self.task.write_obs(&self.sim, obs);
+        self.observe(obs);
         Ok(())
     }
 
@@ -320,7 +338,7 @@ impl<T: V5Task> Env for V5Env<T> {
             self.sim.step();
         }
         self.sim.rne_post_constraint();
-        self.task.write_obs(&self.sim, obs);
+        self.observe(obs);
         self.info.clear();
         let ctx = StepContext {
             sim: &self.sim,
@@ -367,7 +385,7 @@ impl<T: V5Task> Env for V5Env<T> {
         self.scratch_v.copy_from_slice(&state[nq..]);
         self.write_state();
         let mut obs = vec![0.0; T::OBS_DIM];
-        self.task.write_obs(&self.sim, &mut obs);
+        self.observe(&mut obs);
         Ok(obs)
     }
 
@@ -390,6 +408,9 @@ impl<T: V5Task> MujocoState for V5Env<T> {
     }
     fn info(&self) -> &Info {
         &self.info
+    }
+    fn obs_f64(&self) -> &[f64] {
+        &self.obs64
     }
 }
 
@@ -455,11 +476,11 @@ pub(crate) fn body(model: &Model, env: &str, name: &str) -> Result<usize, EnvErr
         })
 }
 
-/// Writes `x as f32` for each value into `obs` from `at`, returning the next index.
-pub(crate) fn put(obs: &mut [f32], at: usize, xs: impl IntoIterator<Item = f64>) -> usize {
+/// Writes the values into `obs` from `at`, returning the next index.
+pub(crate) fn put(obs: &mut [f64], at: usize, xs: impl IntoIterator<Item = f64>) -> usize {
     let mut k = at;
     for x in xs {
-        obs[k] = x as f32;
+        obs[k] = x;
         k += 1;
     }
     k

@@ -26,7 +26,7 @@ impl V5Task for InvertedPendulum {
         }
     }
 
-    fn write_obs(&self, sim: &Sim, obs: &mut [f32]) {
+    fn write_obs(&self, sim: &Sim, obs: &mut [f64]) {
         let k = put(obs, 0, sim.qpos().iter().copied());
         put(obs, k, sim.qvel().iter().copied());
     }
@@ -62,7 +62,7 @@ impl V5Task for InvertedDoublePendulum {
         }
     }
 
-    fn write_obs(&self, sim: &Sim, obs: &mut [f32]) {
+    fn write_obs(&self, sim: &Sim, obs: &mut [f64]) {
         let q = sim.qpos();
         let mut k = put(obs, 0, [q[0]]);
         k = put(obs, k, q[1..].iter().map(|x| x.sin()));
