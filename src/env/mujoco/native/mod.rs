@@ -82,6 +82,12 @@ fn load() -> Result<Api, String> {
                 layout::VERSION
             ));
         }
+        // MuJoCo's default warning handler appends to MUJOCO_LOG.TXT in the
+        // working directory; route warnings to stderr instead
+        let hook: *mut Option<unsafe extern "C" fn(*const c_char)> = *lib
+            .get(b"mju_user_warning\0")
+            .map_err(|e| format!("{}: symbol mju_user_warning: {e}", path.display()))?;
+        hook.write(Some(warning_to_stderr));
         Ok(Api {
             parse_xml_string: sym!("mj_parseXMLString"),
             compile: sym!("mj_compile"),
@@ -97,6 +103,24 @@ fn load() -> Result<Api, String> {
             name2id: sym!("mj_name2id"),
             _lib: lib,
         })
+    }
+}
+
+/// `mju_user_warning` handler: each distinct message once, on stderr.
+unsafe extern "C" fn warning_to_stderr(msg: *const c_char) {
+    static SEEN: std::sync::Mutex<Vec<String>> = std::sync::Mutex::new(Vec::new());
+    if msg.is_null() {
+        return;
+    }
+    // SAFETY: MuJoCo passes a NUL-terminated message.
+    let text = unsafe { CStr::from_ptr(msg) }
+        .to_string_lossy()
+        .into_owned();
+    if let Ok(mut seen) = SEEN.lock() {
+        if !seen.contains(&text) {
+            eprintln!("MuJoCo warning: {text}");
+            seen.push(text);
+        }
     }
 }
 
