@@ -196,10 +196,9 @@ impl Task for Ant {
             }
         }
         let (q, v) = (world.qpos(), world.qvel());
-        let finite = q.iter().chain(v).all(|x| x.is_finite());
-        let healthy = finite && HEALTHY_Z.0 <= q[2] && q[2] <= HEALTHY_Z.1;
+        let healthy = super::rules::ant_healthy(q, v);
         let terms = RewardTerms {
-            forward: (q[0] - before[0]) / world.dt(),
+            forward: super::rules::velocity(before[0], q[0], world.dt()),
             survive: if healthy { HEALTHY_REWARD } else { 0.0 },
             ctrl: -CTRL_COST_WEIGHT * sum_sq(action),
             contact: -CONTACT_COST_WEIGHT * contact,

@@ -177,7 +177,7 @@ impl Task for HalfCheetah {
 
     fn evaluate(&mut self, world: &World, before: &[f64], action: &[f32]) -> (RewardTerms, bool) {
         let terms = RewardTerms {
-            forward: (world.qpos()[0] - before[0]) / world.dt(),
+            forward: super::rules::velocity(before[0], world.qpos()[0], world.dt()),
             ctrl: -CTRL_COST_WEIGHT * sum_sq(action),
             ..RewardTerms::default()
         };

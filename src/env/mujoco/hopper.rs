@@ -162,16 +162,7 @@ impl Hopper {
     /// Gymnasium's `is_healthy` on a `[qpos, qvel]` state.
     #[must_use]
     pub fn is_healthy(qpos: &[f64], qvel: &[f64]) -> bool {
-        let (z, angle) = (qpos[1], qpos[2]);
-        let state_ok = qpos[2..]
-            .iter()
-            .chain(qvel)
-            .all(|s| HEALTHY_STATE.0 < *s && *s < HEALTHY_STATE.1);
-        state_ok
-            && HEALTHY_Z.0 < z
-            && z < HEALTHY_Z.1
-            && HEALTHY_ANGLE.0 < angle
-            && angle < HEALTHY_ANGLE.1
+        super::rules::hopper_healthy(qpos, qvel)
     }
 }
 
@@ -206,7 +197,7 @@ impl Task for Hopper {
     fn evaluate(&mut self, world: &World, before: &[f64], action: &[f32]) -> (RewardTerms, bool) {
         let healthy = Self::is_healthy(world.qpos(), world.qvel());
         let terms = RewardTerms {
-            forward: (world.qpos()[0] - before[0]) / world.dt(),
+            forward: super::rules::velocity(before[0], world.qpos()[0], world.dt()),
             survive: if healthy { HEALTHY_REWARD } else { 0.0 },
             ctrl: -CTRL_COST_WEIGHT * sum_sq(action),
             ..RewardTerms::default()

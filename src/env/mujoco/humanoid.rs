@@ -381,8 +381,7 @@ impl Task for Humanoid {
     fn evaluate(&mut self, world: &World, _before: &[f64], action: &[f32]) -> (RewardTerms, bool) {
         world.contact_wrenches(&mut self.forces);
         let contact: f64 = self.forces.iter().flatten().map(|x| x * x).sum();
-        let z = world.qpos()[2];
-        let healthy = HEALTHY_Z.0 < z && z < HEALTHY_Z.1;
+        let healthy = super::rules::humanoid_healthy(world.qpos());
         let vx = (f64::from(world.robot_com().x) - self.com_before) / world.dt();
         let terms = RewardTerms {
             forward: FORWARD_WEIGHT * vx,

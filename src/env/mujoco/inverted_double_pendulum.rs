@@ -102,7 +102,7 @@ impl Task for InvertedDoublePendulum {
 
     fn evaluate(&mut self, world: &World, _before: &[f64], _action: &[f32]) -> (RewardTerms, bool) {
         let [x, _, y] = world.body_point(POLE2, TIP);
-        let terminated = y <= 1.0;
+        let terminated = super::rules::double_pendulum_terminated(y);
         let v = world.qvel();
         let terms = RewardTerms {
             survive: if terminated { 0.0 } else { HEALTHY_REWARD },

@@ -87,12 +87,7 @@ impl Task for InvertedPendulum {
     }
 
     fn evaluate(&mut self, world: &World, _before: &[f64], _action: &[f32]) -> (RewardTerms, bool) {
-        let finite = world
-            .qpos()
-            .iter()
-            .chain(world.qvel())
-            .all(|x| x.is_finite());
-        let terminated = !finite || world.qpos()[1].abs() > MAX_ANGLE;
+        let terminated = super::rules::pendulum_terminated(world.qpos(), world.qvel());
         let terms = RewardTerms {
             survive: if terminated { 0.0 } else { 1.0 },
             ..RewardTerms::default()

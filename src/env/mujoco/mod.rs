@@ -28,6 +28,7 @@
 //! float32 (Gymnasium's are float64). [`MujocoEnv::reward_terms`] returns the
 //! last step's reward components, which add up to the reward.
 
+pub mod model;
 pub mod native;
 pub mod rules;
 pub mod v5;

@@ -113,7 +113,7 @@ impl Task for Swimmer {
     }
 
     fn evaluate(&mut self, world: &World, before: &[f64], action: &[f32]) -> (RewardTerms, bool) {
-        let vx = (world.qpos()[0] - before[0]) / world.dt();
+        let vx = super::rules::velocity(before[0], world.qpos()[0], world.dt());
         let terms = RewardTerms {
             forward: vx,
             ctrl: -CTRL_COST_WEIGHT * sum_sq(action),

@@ -70,13 +70,9 @@ impl Task for Walker2d {
     }
 
     fn evaluate(&mut self, world: &World, before: &[f64], action: &[f32]) -> (RewardTerms, bool) {
-        let (z, angle) = (world.qpos()[1], world.qpos()[2]);
-        let healthy = HEALTHY_Z.0 < z
-            && z < HEALTHY_Z.1
-            && HEALTHY_ANGLE.0 < angle
-            && angle < HEALTHY_ANGLE.1;
+        let healthy = super::rules::walker_healthy(world.qpos());
         let terms = RewardTerms {
-            forward: (world.qpos()[0] - before[0]) / world.dt(),
+            forward: super::rules::velocity(before[0], world.qpos()[0], world.dt()),
             survive: if healthy { HEALTHY_REWARD } else { 0.0 },
             ctrl: -CTRL_COST_WEIGHT * sum_sq(action),
             ..RewardTerms::default()

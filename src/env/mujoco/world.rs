@@ -46,337 +46,7 @@
 
 use rapier3d::prelude::*;
 
-/// Shape of one geom, in the body frame (MuJoCo's `fromto` / `pos` + `size`).
-#[derive(Debug, Clone, Copy)]
-pub enum Shape {
-    /// Capsule between two points with a radius.
-    Capsule { a: [f64; 3], b: [f64; 3], r: f64 },
-    /// Sphere with a centre and radius.
-    Sphere { c: [f64; 3], r: f64 },
-    /// Cylinder along the body z axis: centre, radius, half-height.
-    Cylinder { c: [f64; 3], r: f64, h: f64 },
-}
-
-/// Which contacts a geom takes part in (the models' `contype`/`conaffinity`
-/// pairs that matter).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Contact {
-    /// None (`contype="0"` and nothing to touch).
-    None,
-    /// With the ground plane.
-    Ground,
-    /// A pushing tool (Pusher's wrist capsules): touches [`Contact::Object`].
-    Tool,
-    /// A pushed object (Pusher's cylinder): touches [`Contact::Tool`].
-    Object,
-}
-
-/// A geom: shape, density (kg/m^3), friction, and what it touches.
-#[derive(Debug, Clone, Copy)]
-pub struct Geom {
-    pub shape: Shape,
-    pub density: f64,
-    pub friction: f64,
-    pub contact: Contact,
-}
-
-impl Geom {
-    /// Capsule from `fromto` (MuJoCo `fromto="a b"`, `size="r"`).
-    pub const fn fromto(a: [f64; 3], b: [f64; 3], r: f64, density: f64, friction: f64) -> Self {
-        Geom {
-            shape: Shape::Capsule { a, b, r },
-            density,
-            friction,
-            contact: Contact::Ground,
-        }
-    }
-
-    /// Capsule centred at `pos`, half-length `h` along the unit `dir`
-    /// (MuJoCo's capsule along the geom's z axis after `quat`/`axisangle`).
-    pub fn along(
-        pos: [f64; 3],
-        dir: [f64; 3],
-        h: f64,
-        r: f64,
-        density: f64,
-        friction: f64,
-    ) -> Self {
-        let a = [
-            pos[0] - h * dir[0],
-            pos[1] - h * dir[1],
-            pos[2] - h * dir[2],
-        ];
-        let b = [
-            pos[0] + h * dir[0],
-            pos[1] + h * dir[1],
-            pos[2] + h * dir[2],
-        ];
-        Geom::fromto(a, b, r, density, friction)
-    }
-
-    /// Capsule along the y-rotated z axis (MuJoCo `axisangle="0 1 0 theta"`).
-    pub fn axisangle_y(
-        pos: [f64; 3],
-        theta: f64,
-        h: f64,
-        r: f64,
-        density: f64,
-        friction: f64,
-    ) -> Self {
-        Geom::along(
-            pos,
-            [theta.sin(), 0.0, theta.cos()],
-            h,
-            r,
-            density,
-            friction,
-        )
-    }
-
-    /// Sphere.
-    pub const fn sphere(c: [f64; 3], r: f64, density: f64, friction: f64) -> Self {
-        Geom {
-            shape: Shape::Sphere { c, r },
-            density,
-            friction,
-            contact: Contact::Ground,
-        }
-    }
-
-    /// Cylinder along z (MuJoCo `type="cylinder" size="r h"`).
-    pub const fn cylinder(c: [f64; 3], r: f64, h: f64, density: f64, friction: f64) -> Self {
-        Geom {
-            shape: Shape::Cylinder { c, r, h },
-            density,
-            friction,
-            contact: Contact::Ground,
-        }
-    }
-
-    /// The same geom without contacts (MuJoCo `contype="0"`).
-    pub const fn no_contact(self) -> Self {
-        self.with_contact(Contact::None)
-    }
-
-    /// The same geom with another contact class.
-    pub const fn with_contact(mut self, contact: Contact) -> Self {
-        self.contact = contact;
-        self
-    }
-}
-
-/// Joint kinds of the models (MuJoCo `type="hinge" | "slide" | "free"`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum JointKind {
-    Hinge,
-    Slide,
-    Free,
-}
-
-/// One MuJoCo joint.
-#[derive(Debug, Clone, Copy)]
-pub struct Joint {
-    pub kind: JointKind,
-    /// Axis in the body frame (unit length; unused for `Free`).
-    pub axis: [f64; 3],
-    /// Anchor in the body frame (hinges only; slides ignore it like MuJoCo).
-    pub pos: [f64; 3],
-    /// `range` in qpos units (radians / metres), `None` = unlimited.
-    pub range: Option<(f64, f64)>,
-    pub damping: f64,
-    pub armature: f64,
-    pub stiffness: f64,
-    /// `ref` (the qpos of the XML pose; slides only here).
-    pub reference: f64,
-}
-
-impl Joint {
-    /// A hinge with the given axis, anchor, range (radians), damping, armature.
-    pub const fn hinge(
-        axis: [f64; 3],
-        pos: [f64; 3],
-        range: Option<(f64, f64)>,
-        damping: f64,
-        armature: f64,
-    ) -> Self {
-        Joint {
-            kind: JointKind::Hinge,
-            axis,
-            pos,
-            range,
-            damping,
-            armature,
-            stiffness: 0.0,
-            reference: 0.0,
-        }
-    }
-
-    /// A slide with the given axis and range.
-    pub const fn slide(
-        axis: [f64; 3],
-        range: Option<(f64, f64)>,
-        damping: f64,
-        armature: f64,
-    ) -> Self {
-        Joint {
-            kind: JointKind::Slide,
-            axis,
-            pos: [0.0; 3],
-            range,
-            damping,
-            armature,
-            stiffness: 0.0,
-            reference: 0.0,
-        }
-    }
-
-    /// A free joint (3 translations, 3 rotations).
-    pub const fn free() -> Self {
-        Joint {
-            kind: JointKind::Free,
-            axis: [0.0; 3],
-            pos: [0.0; 3],
-            range: None,
-            damping: 0.0,
-            armature: 0.0,
-            stiffness: 0.0,
-            reference: 0.0,
-        }
-    }
-
-    /// Sets the joint stiffness (spring towards qpos0).
-    pub const fn with_stiffness(mut self, k: f64) -> Self {
-        self.stiffness = k;
-        self
-    }
-
-    /// Sets the joint `ref`.
-    pub const fn with_ref(mut self, r: f64) -> Self {
-        self.reference = r;
-        self
-    }
-
-    fn nq(&self) -> usize {
-        if self.kind == JointKind::Free {
-            7
-        } else {
-            1
-        }
-    }
-
-    fn nv(&self) -> usize {
-        if self.kind == JointKind::Free {
-            6
-        } else {
-            1
-        }
-    }
-}
-
-/// One MuJoCo body (no body rotations occur in these models).
-#[derive(Debug, Clone)]
-pub struct Body {
-    pub name: &'static str,
-    /// Index of the parent in [`ModelSpec::bodies`]; `None` = world.
-    pub parent: Option<usize>,
-    /// Position in the parent frame.
-    pub pos: [f64; 3],
-    pub joints: Vec<Joint>,
-    pub geoms: Vec<Geom>,
-}
-
-/// A motor on one joint (MuJoCo `<motor joint=... gear=... ctrlrange=...>`).
-#[derive(Debug, Clone, Copy)]
-pub struct Motor {
-    /// Index of the joint's first DoF in `qvel`.
-    pub dof: usize,
-    pub gear: f64,
-    pub ctrlrange: (f64, f64),
-}
-
-/// MuJoCo's fluid medium (`<option density=... viscosity=...>`).
-#[derive(Debug, Clone, Copy)]
-pub struct Fluid {
-    pub density: f64,
-    pub viscosity: f64,
-}
-
-/// A whole model.
-#[derive(Debug, Clone)]
-pub struct ModelSpec {
-    /// MuJoCo `<option timestep>`.
-    pub timestep: f64,
-    /// Gymnasium's `frame_skip`.
-    pub frame_skip: usize,
-    pub gravity: [f64; 3],
-    /// Bodies in MuJoCo's depth-first order (parents before children).
-    pub bodies: Vec<Body>,
-    pub motors: Vec<Motor>,
-    /// Friction of the ground geom (`None` = no ground).
-    pub ground_friction: Option<f64>,
-    /// MuJoCo `settotalmass`.
-    pub total_mass: Option<f64>,
-    pub fluid: Option<Fluid>,
-}
-
-impl ModelSpec {
-    /// Number of generalized coordinates (MuJoCo `nq`).
-    pub fn nq(&self) -> usize {
-        self.bodies
-            .iter()
-            .flat_map(|b| b.joints.iter())
-            .map(Joint::nq)
-            .sum()
-    }
-
-    /// Number of DoFs (MuJoCo `nv`).
-    pub fn nv(&self) -> usize {
-        self.bodies
-            .iter()
-            .flat_map(|b| b.joints.iter())
-            .map(Joint::nv)
-            .sum()
-    }
-
-    /// MuJoCo's `qpos0`: joint `ref`s, identity quaternions.
-    pub fn qpos0(&self) -> Vec<f64> {
-        let mut q = Vec::with_capacity(self.nq());
-        for j in self.bodies.iter().flat_map(|b| b.joints.iter()) {
-            match j.kind {
-                JointKind::Free => {
-                    // position of the body in the world, identity rotation
-                    q.extend_from_slice(&[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]);
-                }
-                _ => q.push(j.reference),
-            }
-        }
-        // the free joint's position is the body's world position
-        let mut qi = 0;
-        for (bi, b) in self.bodies.iter().enumerate() {
-            for j in &b.joints {
-                if j.kind == JointKind::Free {
-                    let p = self.world_pos(bi);
-                    q[qi..qi + 3].copy_from_slice(&p);
-                }
-                qi += j.nq();
-            }
-        }
-        q
-    }
-
-    /// World position of a body's frame in the XML pose.
-    pub fn world_pos(&self, body: usize) -> [f64; 3] {
-        let mut p = [0.0; 3];
-        let mut cur = Some(body);
-        while let Some(b) = cur {
-            for (pk, bk) in p.iter_mut().zip(self.bodies[b].pos) {
-                *pk += bk;
-            }
-            cur = self.bodies[b].parent;
-        }
-        p
-    }
-}
+pub use super::model::{Body, Contact, Fluid, Geom, Joint, JointKind, ModelSpec, Motor, Shape};
 
 /// How one link's rapier generic joint maps onto MuJoCo's joints.
 #[derive(Debug, Clone)]
@@ -481,207 +151,33 @@ impl World {
     /// # Panics
     /// On a malformed spec (the specs are constants of this crate).
     pub fn new(spec: ModelSpec) -> Self {
-        let mut phys = PhysicsWorld::new();
-        phys.gravity = v3(spec.gravity);
-        phys.integration_parameters.dt = spec.timestep as Real;
-        phys.integration_parameters.num_solver_iterations = SOLVER_ITERATIONS;
-
-        // mass scale for settotalmass
-        let mut scale = 1.0;
-        if let Some(total) = spec.total_mass {
-            let raw: f64 = spec
-                .bodies
-                .iter()
-                .flat_map(|b| b.geoms.iter())
-                .map(|g| f64::from(shape_of(g).mass_properties(g.density as Real).mass()))
-                .sum();
-            scale = total / raw;
-        }
-
+        let mut phys = physics_world(&spec);
+        let scale = mass_scale(&spec);
         let anchor = phys
             .bodies
             .insert(RigidBodyBuilder::fixed().can_sleep(false).build());
-        let ground = spec.ground_friction.map(|mu| {
-            let h = phys.bodies.insert(RigidBodyBuilder::fixed().build());
-            // MuJoCo's floor plane: a half-space z <= 0
-            let c = ColliderBuilder::new(SharedShape::halfspace(Vector::Z))
-                .friction(mu as Real)
-                .friction_combine_rule(CoefficientCombineRule::Max)
-                .collision_groups(InteractionGroups::new(
-                    GROUND_GROUP,
-                    ROBOT_GROUP,
-                    InteractionTestMode::And,
-                ))
-                .build();
-            phys.colliders.insert_with_parent(c, h, &mut phys.bodies)
-        });
-
-        let mut links: Vec<LinkMap> = Vec::new();
-        let mut body_link: Vec<(Option<usize>, Vector)> = Vec::new();
-        let mut link_handles: Vec<RigidBodyHandle> = Vec::new();
-        let mut qpos_at = 0;
-        let mut qvel_at = 0;
-        let mut damping = Vec::new();
-        let mut armature = Vec::new();
-        let mut springs: Vec<(usize, usize, f64)> = Vec::new(); // (link, axis, k)
-        let mut body_mprops = vec![MassProperties::default(); spec.bodies.len()];
-
+        let ground = add_ground(&mut phys, &spec);
+        let mut asm = Assembly::new(spec.bodies.len());
         for (bi, body) in spec.bodies.iter().enumerate() {
-            let (parent_link, parent_off) = match body.parent {
-                None => (None, Vector::ZERO),
-                Some(p) => body_link[p],
-            };
-            let offset = parent_off + v3(body.pos);
-            if body.joints.is_empty() {
-                // welded onto the parent link (or the world)
-                body_link.push((parent_link, offset));
-                if let Some(l) = parent_link {
-                    body_mprops[bi] =
-                        add_geoms(&mut phys, link_handles[l], body, offset, scale, bi);
-                }
-                continue;
-            }
-            let world_pos = match parent_link {
-                None => offset,
-                Some(l) => phys.bodies[link_handles[l]].position().translation + offset,
-            };
-            // one rapier joint for the body, or a chain of one-hinge links when
-            // the body carries several hinges (Humanoid): MuJoCo composes a
-            // body's joints in order, as a chain does; the links before the
-            // last have only a tiny mass and sit at the body's frame
-            let segments: Vec<Vec<Joint>> = if needs_chain(&body.joints) {
-                body.joints.iter().map(|j| vec![*j]).collect()
-            } else {
-                vec![body.joints.clone()]
-            };
-            let nseg = segments.len();
-            let mut parent_seg = parent_link;
-            for (si, seg_joints) in segments.into_iter().enumerate() {
-                let last = si + 1 == nseg;
-                let mut rb = RigidBodyBuilder::dynamic()
-                    .translation(world_pos)
-                    .can_sleep(false);
-                if !last {
-                    rb = rb.additional_mass_properties(MassProperties::new(
-                        Vector::ZERO,
-                        VIRTUAL_MASS,
-                        Vector::splat(VIRTUAL_INERTIA),
-                    ));
-                }
-                let h = phys.bodies.insert(rb.build());
-                if last {
-                    body_mprops[bi] = add_geoms(&mut phys, h, body, Vector::ZERO, scale, bi);
-                }
-                let seg = Body {
-                    name: body.name,
-                    parent: body.parent,
-                    pos: body.pos,
-                    joints: seg_joints,
-                    geoms: Vec::new(),
-                };
-                let seg_offset = if si == 0 { offset } else { Vector::ZERO };
-                let (joint, axes, free, frame1_rot) = build_joint(&seg, seg_offset);
-                let parent_handle = parent_seg.map_or(anchor, |l| link_handles[l]);
-                phys.multibody_joints
-                    .insert(parent_handle, h, joint, true)
-                    .expect("multibody joint insertion");
-                let nq: usize = seg.joints.iter().map(Joint::nq).sum();
-                let nv: usize = seg.joints.iter().map(Joint::nv).sum();
-                damping.resize(qvel_at + nv, 0.0);
-                armature.resize(qvel_at + nv, 0.0);
-                for (k, j) in seg.joints.iter().enumerate() {
-                    if j.kind == JointKind::Free {
-                        continue; // MuJoCo's free joint here has no damping / armature
-                    }
-                    let slot = axes.iter().filter(|(b, _)| *b < axes[k].0).count();
-                    damping[qvel_at + slot] = j.damping;
-                    armature[qvel_at + slot] = j.armature;
-                }
-                for (k, j) in seg.joints.iter().enumerate() {
-                    if j.stiffness != 0.0 {
-                        springs.push((links.len(), axes[k].0, j.stiffness));
-                    }
-                }
-                links.push(LinkMap {
-                    handle: h,
-                    link_id: 0,
-                    parent: parent_seg,
-                    qpos_at,
-                    qvel_at,
-                    axes,
-                    free,
-                    frame1_rot,
-                    virtual_link: !last,
-                });
-                link_handles.push(h);
-                parent_seg = Some(links.len() - 1);
-                qpos_at += nq;
-                qvel_at += nv;
-            }
-            body_link.push((parent_seg, Vector::ZERO));
+            asm.add_body(&mut phys, anchor, body, bi, scale);
         }
-
-        let mb = phys
-            .multibody_joints
-            .rigid_body_link(link_handles[0])
-            .expect("first link is in a multibody")
-            .multibody;
-        for l in &mut links {
-            l.link_id = phys
-                .multibody_joints
-                .rigid_body_link(l.handle)
-                .expect("link in multibody")
-                .id;
-        }
-        {
-            let m = phys
-                .multibody_joints
-                .get_multibody_mut(mb)
-                .expect("multibody exists");
-            // the fixed anchor root only loses its 6 DoFs here
-            m.forward_kinematics(&phys.bodies, true);
-            // assembly ids follow insertion order; check our DoF layout agrees
-            for l in &links {
-                let link = m.link(l.link_id).expect("link");
-                assert_eq!(link.assembly_id(), l.qvel_at, "DoF layout");
-            }
-            for (i, (d, a)) in damping.iter().zip(&armature).enumerate() {
-                m.damping_mut()[i] = *d as Real;
-                m.armature_mut()[i] = *a as Real;
-            }
-            for &(li, axis, k) in &springs {
-                if let Some(link) = m.link_mut(links[li].link_id) {
-                    link.joint.set_spring(axis, k as Real, 0.0);
-                }
-            }
-        }
-
-        let fluid_boxes = links
-            .iter()
-            .map(|l| {
-                let mp = phys.bodies[l.handle].mass_properties().local_mprops;
-                let m = f64::from(mp.mass()).max(1e-12);
-                let i = mp.principal_inertia();
-                let (i0, i1, i2) = (f64::from(i.x), f64::from(i.y), f64::from(i.z));
-                let side = |a: f64, b: f64, c: f64| ((b + c - a).max(1e-15) / m * 6.0).sqrt();
-                [side(i0, i1, i2), side(i1, i2, i0), side(i2, i0, i1)]
-            })
-            .collect();
+        let mb = asm.configure_multibody(&mut phys);
+        let fluid_boxes = fluid_boxes(&phys, &asm.links);
 
         let nq = spec.nq();
         let nv = spec.nv();
         let nu = spec.motors.len();
         let mut w = World {
             phys,
-            links,
-            body_link,
+            links: asm.links,
+            body_link: asm.body_link,
             ground,
             mb,
             qpos: vec![0.0; nq],
             qvel: vec![0.0; nv],
             ctrl: vec![0.0; nu],
             fluid_boxes,
-            body_mprops,
+            body_mprops: asm.body_mprops,
             spec,
         };
         let q0 = w.spec.qpos0();
@@ -1058,6 +554,252 @@ impl World {
                 w[3 + k] += f64::from(f[k]);
             }
         }
+    }
+}
+
+/// The rapier world of a spec: gravity, timestep, solver iterations.
+fn physics_world(spec: &ModelSpec) -> PhysicsWorld {
+    let mut phys = PhysicsWorld::new();
+    phys.gravity = v3(spec.gravity);
+    phys.integration_parameters.dt = spec.timestep as Real;
+    phys.integration_parameters.num_solver_iterations = SOLVER_ITERATIONS;
+    phys
+}
+
+/// The mass scale of `settotalmass` (1 when the XML does not set it).
+fn mass_scale(spec: &ModelSpec) -> f64 {
+    match spec.total_mass {
+        Some(total) => {
+            let raw: f64 = spec
+                .bodies
+                .iter()
+                .flat_map(|b| b.geoms.iter())
+                .map(|g| f64::from(shape_of(g).mass_properties(g.density as Real).mass()))
+                .sum();
+            total / raw
+        }
+        None => 1.0,
+    }
+}
+
+/// MuJoCo's floor plane as a fixed half-space z <= 0, if the model has one.
+fn add_ground(phys: &mut PhysicsWorld, spec: &ModelSpec) -> Option<ColliderHandle> {
+    spec.ground_friction.map(|mu| {
+        let h = phys.bodies.insert(RigidBodyBuilder::fixed().build());
+        let c = ColliderBuilder::new(SharedShape::halfspace(Vector::Z))
+            .friction(mu as Real)
+            .friction_combine_rule(CoefficientCombineRule::Max)
+            .collision_groups(InteractionGroups::new(
+                GROUND_GROUP,
+                ROBOT_GROUP,
+                InteractionTestMode::And,
+            ))
+            .build();
+        phys.colliders.insert_with_parent(c, h, &mut phys.bodies)
+    })
+}
+
+/// Equivalent inertia boxes of the links (the fluid model's sizes).
+fn fluid_boxes(phys: &PhysicsWorld, links: &[LinkMap]) -> Vec<[f64; 3]> {
+    links
+        .iter()
+        .map(|l| {
+            let mp = phys.bodies[l.handle].mass_properties().local_mprops;
+            let m = f64::from(mp.mass()).max(1e-12);
+            let i = mp.principal_inertia();
+            let (i0, i1, i2) = (f64::from(i.x), f64::from(i.y), f64::from(i.z));
+            let side = |a: f64, b: f64, c: f64| ((b + c - a).max(1e-15) / m * 6.0).sqrt();
+            [side(i0, i1, i2), side(i1, i2, i0), side(i2, i0, i1)]
+        })
+        .collect()
+}
+
+/// The links of a model while it is being built, with the per-DoF joint
+/// properties that are set on the multibody once it is complete.
+struct Assembly {
+    links: Vec<LinkMap>,
+    /// For each MuJoCo body: (link index or `None` for world, offset in link frame).
+    body_link: Vec<(Option<usize>, Vector)>,
+    link_handles: Vec<RigidBodyHandle>,
+    qpos_at: usize,
+    qvel_at: usize,
+    damping: Vec<f64>,
+    armature: Vec<f64>,
+    /// (link, axis, stiffness).
+    springs: Vec<(usize, usize, f64)>,
+    body_mprops: Vec<MassProperties>,
+}
+
+impl Assembly {
+    fn new(nbody: usize) -> Self {
+        Self {
+            links: Vec::new(),
+            body_link: Vec::new(),
+            link_handles: Vec::new(),
+            qpos_at: 0,
+            qvel_at: 0,
+            damping: Vec::new(),
+            armature: Vec::new(),
+            springs: Vec::new(),
+            body_mprops: vec![MassProperties::default(); nbody],
+        }
+    }
+
+    /// Adds MuJoCo body `bi`: welded onto its parent link when it has no
+    /// joints, else as one link, or as a chain of one-hinge links when the
+    /// body carries several hinges (Humanoid): MuJoCo composes a body's
+    /// joints in order, as a chain does; the links before the last have only
+    /// a tiny mass and sit at the body's frame.
+    fn add_body(
+        &mut self,
+        phys: &mut PhysicsWorld,
+        anchor: RigidBodyHandle,
+        body: &Body,
+        bi: usize,
+        scale: f64,
+    ) {
+        let (parent_link, parent_off) = match body.parent {
+            None => (None, Vector::ZERO),
+            Some(p) => self.body_link[p],
+        };
+        let offset = parent_off + v3(body.pos);
+        if body.joints.is_empty() {
+            self.body_link.push((parent_link, offset));
+            if let Some(l) = parent_link {
+                self.body_mprops[bi] =
+                    add_geoms(phys, self.link_handles[l], body, offset, scale, bi);
+            }
+            return;
+        }
+        let world_pos = match parent_link {
+            None => offset,
+            Some(l) => phys.bodies[self.link_handles[l]].position().translation + offset,
+        };
+        let segments: Vec<Vec<Joint>> = if needs_chain(&body.joints) {
+            body.joints.iter().map(|j| vec![*j]).collect()
+        } else {
+            vec![body.joints.clone()]
+        };
+        let nseg = segments.len();
+        let mut parent_seg = parent_link;
+        for (si, seg_joints) in segments.into_iter().enumerate() {
+            let last = si + 1 == nseg;
+            let mut rb = RigidBodyBuilder::dynamic()
+                .translation(world_pos)
+                .can_sleep(false);
+            if !last {
+                rb = rb.additional_mass_properties(MassProperties::new(
+                    Vector::ZERO,
+                    VIRTUAL_MASS,
+                    Vector::splat(VIRTUAL_INERTIA),
+                ));
+            }
+            let h = phys.bodies.insert(rb.build());
+            if last {
+                self.body_mprops[bi] = add_geoms(phys, h, body, Vector::ZERO, scale, bi);
+            }
+            let seg = Body {
+                name: body.name,
+                parent: body.parent,
+                pos: body.pos,
+                joints: seg_joints,
+                geoms: Vec::new(),
+            };
+            let seg_offset = if si == 0 { offset } else { Vector::ZERO };
+            let parent_handle = parent_seg.map_or(anchor, |l| self.link_handles[l]);
+            self.add_link(phys, parent_handle, parent_seg, h, &seg, seg_offset, !last);
+            parent_seg = Some(self.links.len() - 1);
+        }
+        self.body_link.push((parent_seg, Vector::ZERO));
+    }
+
+    /// Joins link `h` to its parent with the joint of `seg` and records its
+    /// DoF layout, damping, armature and springs.
+    #[allow(clippy::too_many_arguments)]
+    fn add_link(
+        &mut self,
+        phys: &mut PhysicsWorld,
+        parent_handle: RigidBodyHandle,
+        parent: Option<usize>,
+        h: RigidBodyHandle,
+        seg: &Body,
+        offset: Vector,
+        virtual_link: bool,
+    ) {
+        let (joint, axes, free, frame1_rot) = build_joint(seg, offset);
+        phys.multibody_joints
+            .insert(parent_handle, h, joint, true)
+            .expect("multibody joint insertion");
+        let nq: usize = seg.joints.iter().map(Joint::nq).sum();
+        let nv: usize = seg.joints.iter().map(Joint::nv).sum();
+        self.damping.resize(self.qvel_at + nv, 0.0);
+        self.armature.resize(self.qvel_at + nv, 0.0);
+        for (k, j) in seg.joints.iter().enumerate() {
+            if j.kind == JointKind::Free {
+                continue; // MuJoCo's free joint here has no damping / armature
+            }
+            let slot = axes.iter().filter(|(b, _)| *b < axes[k].0).count();
+            self.damping[self.qvel_at + slot] = j.damping;
+            self.armature[self.qvel_at + slot] = j.armature;
+        }
+        for (k, j) in seg.joints.iter().enumerate() {
+            if j.stiffness != 0.0 {
+                self.springs
+                    .push((self.links.len(), axes[k].0, j.stiffness));
+            }
+        }
+        self.links.push(LinkMap {
+            handle: h,
+            link_id: 0,
+            parent,
+            qpos_at: self.qpos_at,
+            qvel_at: self.qvel_at,
+            axes,
+            free,
+            frame1_rot,
+            virtual_link,
+        });
+        self.link_handles.push(h);
+        self.qpos_at += nq;
+        self.qvel_at += nv;
+    }
+
+    /// Resolves the multibody link ids, checks the DoF layout, and sets the
+    /// per-DoF damping, armature and springs.
+    fn configure_multibody(&mut self, phys: &mut PhysicsWorld) -> MultibodyIndex {
+        let mb = phys
+            .multibody_joints
+            .rigid_body_link(self.link_handles[0])
+            .expect("first link is in a multibody")
+            .multibody;
+        for l in &mut self.links {
+            l.link_id = phys
+                .multibody_joints
+                .rigid_body_link(l.handle)
+                .expect("link in multibody")
+                .id;
+        }
+        let m = phys
+            .multibody_joints
+            .get_multibody_mut(mb)
+            .expect("multibody exists");
+        // the fixed anchor root only loses its 6 DoFs here
+        m.forward_kinematics(&phys.bodies, true);
+        // assembly ids follow insertion order; check our DoF layout agrees
+        for l in &self.links {
+            let link = m.link(l.link_id).expect("link");
+            assert_eq!(link.assembly_id(), l.qvel_at, "DoF layout");
+        }
+        for (i, (d, a)) in self.damping.iter().zip(&self.armature).enumerate() {
+            m.damping_mut()[i] = *d as Real;
+            m.armature_mut()[i] = *a as Real;
+        }
+        for &(li, axis, k) in &self.springs {
+            if let Some(link) = m.link_mut(self.links[li].link_id) {
+                link.joint.set_spring(axis, k as Real, 0.0);
+            }
+        }
+        mb
     }
 }
 
