@@ -1,52 +1,54 @@
-//! Step throughput of the MuJoCo-style tasks on rapier3d with uniform random
-//! actions (pre-drawn), resetting when an episode ends. One iteration = one
-//! env step; criterion reports the time per step (steps/s = 1 / time).
+//! Step throughput of the MuJoCo tasks with uniform random actions
+//! (pre-drawn), resetting when an episode ends (time limits included): the
+//! eleven `-rapier` tasks (rapier3d) and the eleven `-v5` tasks (the MuJoCo
+//! 3.17.0 library; skipped with a message when `scripts/setup-mujoco.sh` has
+//! not been run). One iteration = one env step; criterion reports the time
+//! per step (steps/s = 1 / time). Gymnasium's own figures for the v5 tasks:
+//! `python benches/gymnasium_mujoco_speed.py` in the golden venv.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use hirl::env::{make, Action, Env};
+use hirl::env::mujoco::{native, Registration, RAPIER_REGISTRATIONS, V5_REGISTRATIONS};
+use hirl::env::{Action, Env, TimeLimit};
 use rand::{rngs::StdRng, SeedableRng};
 use std::hint::black_box;
 
-const IDS: [&str; 11] = [
-    "InvertedPendulum-rapier",
-    "InvertedDoublePendulum-rapier",
-    "Reacher-rapier",
-    "Swimmer-rapier",
-    "Hopper-rapier",
-    "HalfCheetah-rapier",
-    "Walker2d-rapier",
-    "Ant-rapier",
-    "Pusher-rapier",
-    "Humanoid-rapier",
-    "HumanoidStandup-rapier",
-];
+fn bench_one(c: &mut Criterion, group: &str, r: &Registration) {
+    let inner = (r.make)().expect("constructor");
+    let mut env = TimeLimit::new(inner, r.max_episode_steps).expect("time limit");
+    let mut rng = StdRng::seed_from_u64(0);
+    let actions: Vec<Vec<f32>> = (0..4096)
+        .map(|_| env.action_space().sample(&mut rng))
+        .collect();
+    let mut obs = vec![0.0f32; env.observation_space().dim()];
+    env.reset_into(Some(0), &mut obs).expect("reset");
+    let mut i = 0usize;
+    c.benchmark_group(group).bench_function(r.id, |b| {
+        b.iter(|| {
+            let a = &actions[i % actions.len()];
+            i += 1;
+            let out = env
+                .step_into(Action::Continuous(a), &mut obs)
+                .expect("valid action");
+            if out.done() {
+                env.reset_into(None, &mut obs).expect("reset");
+            }
+            black_box(out.reward)
+        });
+    });
+}
 
 fn bench_steps(c: &mut Criterion) {
-    let mut group = c.benchmark_group("mujoco_step");
-    for id in IDS {
-        let mut env = make(id).expect("registered id");
-        let mut rng = StdRng::seed_from_u64(0);
-        let actions: Vec<Vec<f32>> = (0..4096)
-            .map(|_| env.action_space().sample(&mut rng))
-            .collect();
-        let mut obs = vec![0.0f32; env.observation_space().dim()];
-        env.reset_into(Some(0), &mut obs).expect("reset");
-        let mut i = 0usize;
-        group.bench_function(id, |b| {
-            b.iter(|| {
-                let a = &actions[i % actions.len()];
-                i += 1;
-                let out = env
-                    .step_into(Action::Continuous(a), &mut obs)
-                    .expect("valid action");
-                if out.done() {
-                    env.reset_into(None, &mut obs).expect("reset");
-                }
-                black_box(out.reward)
-            });
-        });
+    for r in &RAPIER_REGISTRATIONS {
+        bench_one(c, "mujoco_step", r);
     }
-    group.finish();
+    match native::available() {
+        Ok(()) => {
+            for r in &V5_REGISTRATIONS {
+                bench_one(c, "mujoco_v5_step", r);
+            }
+        }
+        Err(e) => eprintln!("v5 tasks skipped: {e}"),
+    }
 }
 
 criterion_group! {

@@ -563,7 +563,7 @@ fn golden_detects_a_corrupted_value_in_every_file() {
         assert_ne!(bad, first);
         let out = tmp.join(path.file_name().expect("name"));
         std::fs::write(&out, format!("{bad}\n")).expect("write");
-        let t = check_files(&[out.clone()]);
+        let t = check_files(std::slice::from_ref(&out));
         let want = key.trim_start_matches("reward_");
         assert!(
             t.failures.len() == 1 && t.failures[0].contains(want),
@@ -585,7 +585,7 @@ fn golden_unknown_env_is_a_failure() {
         "{\"env\": \"NoSuchEnv-v9\", \"seed\": 0, \"steps\": []}\n",
     )
     .expect("write");
-    let t = check_files(&[tmp.clone()]);
+    let t = check_files(std::slice::from_ref(&tmp));
     std::fs::remove_file(&tmp).ok();
     assert_eq!(t.failures.len(), 1, "{:?}", t.failures);
     assert!(t.failures[0].contains("NoSuchEnv-v9"), "{:?}", t.failures);

@@ -10,7 +10,7 @@ use super::seeding::Pcg64;
 use std::sync::OnceLock;
 
 /// `ziggurat_nor_r`: the right edge of the base strip.
-const NOR_R: f64 = 3.654_152_885_361_008_8;
+const NOR_R: f64 = 3.654_152_885_361_009;
 /// `ziggurat_nor_inv_r = 1 / r`.
 const NOR_INV_R: f64 = 0.273_661_237_329_758_3;
 

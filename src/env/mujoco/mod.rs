@@ -19,7 +19,16 @@
 //! default observation with `cinert`, `cvel`, `qfrc_actuator`, `cfrc_ext`),
 //! `HumanoidStandup-rapier` (348/17).
 //!
-//! Common semantics (Gymnasium `MujocoEnv`): actions must have the action
+//! The same eleven tasks on the real MuJoCo library are in [`v5`]
+//! (`<Name>-v5`, bit for bit with Gymnasium; the library is loaded at run
+//! time by [`native`] after `scripts/setup-mujoco.sh`). The rules both
+//! physics share (health and termination tests, forward velocity) are in
+//! [`rules`], the task constants in the task files; [`RAPIER_REGISTRATIONS`]
+//! and [`V5_REGISTRATIONS`] give each id's time limit, reward threshold and
+//! constructor. The rapier model data are in [`model`], their rapier build in
+//! [`world`].
+//!
+//! Common semantics of the rapier tasks (Gymnasium `MujocoEnv`): actions must have the action
 //! space's length and no NaN (else [`EnvError`]); the physics uses them clipped
 //! to each actuator's `ctrlrange` (MuJoCo's `ctrllimited`), while the control
 //! cost uses the action as passed, as Gymnasium does. Reset noise is drawn
