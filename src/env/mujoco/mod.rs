@@ -197,7 +197,14 @@ fn limited<T: Task>(max: usize) -> Result<Box<dyn Env>, EnvError> {
 }
 
 /// `id` wrapped in its registered [`TimeLimit`] (`None` for a foreign id).
+/// Also builds the `-v5` ids ([`V5_REGISTRATIONS`]) until the registry
+/// lists them itself.
 pub(crate) fn make(id: &str) -> Option<Result<Box<dyn Env>, EnvError>> {
+    if let Some(r) = V5_REGISTRATIONS.iter().find(|r| r.id == id) {
+        return Some(
+            (r.make)().and_then(|e| Ok(Box::new(TimeLimit::new(e, r.max_episode_steps)?) as _)),
+        );
+    }
     let (max, _) = limits(id)?;
     Some(match id {
         InvertedPendulum::ID => limited::<InvertedPendulum>(max),
