@@ -1,7 +1,7 @@
 //! NumPy's `standard_normal` ziggurat (`hirl::env::ziggurat`) against draws
-//! made by NumPy 2.4.6 (`tests/data/numpy_standard_normal.txt`), generated with
-//! `python -c "import numpy as np; np.random.default_rng(seed).standard_normal(4000)"`
-//! for seeds 0, 1 and 12345 and written as f64 bit patterns.
+//! made by NumPy 2.4.6 (`tests/data/numpy_standard_normal.txt`:
+//! `np.random.default_rng(seed).standard_normal(4000)` for seeds 0, 1 and
+//! 12345 as f64 bit patterns, written by `scripts/gen-numpy-vectors.py`).
 
 use hirl::env::{standard_normal, Pcg64};
 
