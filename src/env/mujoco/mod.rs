@@ -156,7 +156,7 @@ const fn rapier<T: Task>(max_episode_steps: usize, reward_threshold: Option<f64>
     }
 }
 
-/// The eleven `-rapier` ids (same limits as [`limits`]), in registry order.
+/// The eleven `-rapier` ids with their time limits and thresholds, in registry order.
 pub const RAPIER_REGISTRATIONS: [Registration; 11] = [
     rapier::<InvertedPendulum>(1000, Some(950.0)),
     rapier::<InvertedDoublePendulum>(1000, Some(9100.0)),
