@@ -172,12 +172,7 @@ impl Task for Ant {
     }
 
     fn write_obs(&self, world: &World, obs: &mut [f32]) {
-        let (q, v) = (world.qpos(), world.qvel());
-        let mut i = 0;
-        for x in q[2..].iter().chain(v) {
-            obs[i] = *x as f32;
-            i += 1;
-        }
+        let mut i = super::rules::state_obs(world.qpos(), world.qvel(), 2, None, obs);
         for w in &self.forces {
             for x in w {
                 obs[i] = *x as f32;

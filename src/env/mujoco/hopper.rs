@@ -134,14 +134,7 @@ pub(crate) fn torso() -> Body {
 
 /// Writes `[qpos[1:], clip(qvel, -10, 10)]`.
 pub(crate) fn planar_obs(world: &World, obs: &mut [f32], clip: bool) {
-    let (q, v) = (world.qpos(), world.qvel());
-    let n = q.len() - 1;
-    for (o, x) in obs.iter_mut().zip(&q[1..]) {
-        *o = *x as f32;
-    }
-    for (o, x) in obs[n..].iter_mut().zip(v) {
-        *o = if clip { x.clamp(-10.0, 10.0) } else { *x } as f32;
-    }
+    super::rules::state_obs(world.qpos(), world.qvel(), 1, clip.then_some(10.0), obs);
 }
 
 pub(crate) fn planar_motors(n: usize, gear: f64) -> Vec<Motor> {

@@ -65,3 +65,45 @@ pub fn pendulum_terminated(qpos: &[f64], qvel: &[f64]) -> bool {
 pub fn double_pendulum_terminated(tip_y: f64) -> bool {
     tip_y <= 1.0
 }
+
+/// An observation element: float32 for the rapier tasks, float64 for the
+/// v5 tasks (cast to float32 afterwards, which gives the same values).
+pub trait ObsValue: Copy {
+    /// The element for a float64 quantity.
+    fn from_f64(x: f64) -> Self;
+}
+
+impl ObsValue for f32 {
+    fn from_f64(x: f64) -> Self {
+        x as f32
+    }
+}
+
+impl ObsValue for f64 {
+    fn from_f64(x: f64) -> Self {
+        x
+    }
+}
+
+/// The `_get_obs` head of the locomotion tasks: `qpos[skip:]` (the root
+/// position coordinates excluded), then `qvel`, clipped to `[-c, c]` when
+/// `clip_qvel` is `Some(c)` (Hopper, Walker2d). Returns the next index.
+pub fn state_obs<T: ObsValue>(
+    qpos: &[f64],
+    qvel: &[f64],
+    skip: usize,
+    clip_qvel: Option<f64>,
+    obs: &mut [T],
+) -> usize {
+    let mut k = 0;
+    for x in &qpos[skip..] {
+        obs[k] = T::from_f64(*x);
+        k += 1;
+    }
+    for x in qvel {
+        let v = clip_qvel.map_or(*x, |c| x.clamp(-c, c));
+        obs[k] = T::from_f64(v);
+        k += 1;
+    }
+    k
+}

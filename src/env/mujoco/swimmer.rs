@@ -106,10 +106,7 @@ impl Task for Swimmer {
     }
 
     fn write_obs(&self, world: &World, obs: &mut [f32]) {
-        let (q, v) = (world.qpos(), world.qvel());
-        for (o, x) in obs.iter_mut().zip(q[2..].iter().chain(v)) {
-            *o = *x as f32;
-        }
+        super::rules::state_obs(world.qpos(), world.qvel(), 2, None, obs);
     }
 
     fn evaluate(&mut self, world: &World, before: &[f64], action: &[f32]) -> (RewardTerms, bool) {

@@ -29,16 +29,9 @@ fn ctrl_cost(weight: f64, action: &[f32]) -> f32 {
     weight as f32 * sum_sq_f32(action)
 }
 
-/// `[qpos[skip:], maybe clip(qvel, -10, 10)]`.
+/// `[qpos[skip:], maybe clip(qvel, -10, 10)]` (the rule the rapier tasks use).
 fn planar_obs(sim: &Sim, obs: &mut [f64], skip: usize, clip_qvel: bool) -> usize {
-    let k = put(obs, 0, sim.qpos()[skip..].iter().copied());
-    put(
-        obs,
-        k,
-        sim.qvel()
-            .iter()
-            .map(|v| if clip_qvel { clip(*v, -10.0, 10.0) } else { *v }),
-    )
+    rules::state_obs(sim.qpos(), sim.qvel(), skip, clip_qvel.then_some(10.0), obs)
 }
 
 /// The hopper / walker step: forward + healthy - ctrl.
