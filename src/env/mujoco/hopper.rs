@@ -134,14 +134,7 @@ pub(crate) fn torso() -> Body {
 
 /// Writes `[qpos[1:], clip(qvel, -10, 10)]`.
 pub(crate) fn planar_obs(world: &World, obs: &mut [f32], clip: bool) {
-    let (q, v) = (world.qpos(), world.qvel());
-    let n = q.len() - 1;
-    for (o, x) in obs.iter_mut().zip(&q[1..]) {
-        *o = *x as f32;
-    }
-    for (o, x) in obs[n..].iter_mut().zip(v) {
-        *o = if clip { x.clamp(-10.0, 10.0) } else { *x } as f32;
-    }
+    super::rules::state_obs(world.qpos(), world.qvel(), 1, clip.then_some(10.0), obs);
 }
 
 pub(crate) fn planar_motors(n: usize, gear: f64) -> Vec<Motor> {
@@ -162,16 +155,7 @@ impl Hopper {
     /// Gymnasium's `is_healthy` on a `[qpos, qvel]` state.
     #[must_use]
     pub fn is_healthy(qpos: &[f64], qvel: &[f64]) -> bool {
-        let (z, angle) = (qpos[1], qpos[2]);
-        let state_ok = qpos[2..]
-            .iter()
-            .chain(qvel)
-            .all(|s| HEALTHY_STATE.0 < *s && *s < HEALTHY_STATE.1);
-        state_ok
-            && HEALTHY_Z.0 < z
-            && z < HEALTHY_Z.1
-            && HEALTHY_ANGLE.0 < angle
-            && angle < HEALTHY_ANGLE.1
+        super::rules::hopper_healthy(qpos, qvel)
     }
 }
 
@@ -206,7 +190,7 @@ impl Task for Hopper {
     fn evaluate(&mut self, world: &World, before: &[f64], action: &[f32]) -> (RewardTerms, bool) {
         let healthy = Self::is_healthy(world.qpos(), world.qvel());
         let terms = RewardTerms {
-            forward: (world.qpos()[0] - before[0]) / world.dt(),
+            forward: super::rules::velocity(before[0], world.qpos()[0], world.dt()),
             survive: if healthy { HEALTHY_REWARD } else { 0.0 },
             ctrl: -CTRL_COST_WEIGHT * sum_sq(action),
             ..RewardTerms::default()

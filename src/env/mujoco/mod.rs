@@ -19,7 +19,16 @@
 //! default observation with `cinert`, `cvel`, `qfrc_actuator`, `cfrc_ext`),
 //! `HumanoidStandup-rapier` (348/17).
 //!
-//! Common semantics (Gymnasium `MujocoEnv`): actions must have the action
+//! The same eleven tasks on the real MuJoCo library are in [`v5`]
+//! (`<Name>-v5`, bit for bit with Gymnasium; the library is loaded at run
+//! time by [`native`] after `scripts/setup-mujoco.sh`). The rules both
+//! physics share (health and termination tests, forward velocity) are in
+//! [`rules`], the task constants in the task files; [`RAPIER_REGISTRATIONS`]
+//! and [`V5_REGISTRATIONS`] give each id's time limit, reward threshold and
+//! constructor. The rapier model data are in [`model`], their rapier build in
+//! [`world`].
+//!
+//! Common semantics of the rapier tasks (Gymnasium `MujocoEnv`): actions must have the action
 //! space's length and no NaN (else [`EnvError`]); the physics uses them clipped
 //! to each actuator's `ctrlrange` (MuJoCo's `ctrllimited`), while the control
 //! cost uses the action as passed, as Gymnasium does. Reset noise is drawn
@@ -28,6 +37,10 @@
 //! float32 (Gymnasium's are float64). [`MujocoEnv::reward_terms`] returns the
 //! last step's reward components, which add up to the reward.
 
+pub mod model;
+pub mod native;
+pub mod rules;
+pub mod v5;
 pub mod world;
 
 mod ant;
@@ -115,6 +128,52 @@ pub(crate) fn limits(id: &str) -> Option<(usize, Option<f64>)> {
     })
 }
 
+/// What a registry row needs for one id: Gymnasium's `max_episode_steps`
+/// and `reward_threshold`, and a constructor of the unwrapped env.
+#[derive(Debug, Clone, Copy)]
+pub struct Registration {
+    /// The id (the env type's own constant).
+    pub id: &'static str,
+    /// The time limit of the registration.
+    pub max_episode_steps: usize,
+    /// Gymnasium's `reward_threshold`, if any.
+    pub reward_threshold: Option<f64>,
+    /// Builds the env without a time limit (fails for `-v5` ids when the
+    /// MuJoCo library is missing).
+    pub make: fn() -> Result<Box<dyn Env>, EnvError>,
+}
+
+fn unlimited<T: Task>() -> Result<Box<dyn Env>, EnvError> {
+    Ok(Box::new(MujocoEnv::<T>::new()))
+}
+
+const fn rapier<T: Task>(max_episode_steps: usize, reward_threshold: Option<f64>) -> Registration {
+    Registration {
+        id: T::ID,
+        max_episode_steps,
+        reward_threshold,
+        make: unlimited::<T>,
+    }
+}
+
+/// The eleven `-rapier` ids with their time limits and thresholds, in registry order.
+pub const RAPIER_REGISTRATIONS: [Registration; 11] = [
+    rapier::<InvertedPendulum>(1000, Some(950.0)),
+    rapier::<InvertedDoublePendulum>(1000, Some(9100.0)),
+    rapier::<Reacher>(50, None),
+    rapier::<Swimmer>(1000, None),
+    rapier::<Hopper>(1000, None),
+    rapier::<HalfCheetah>(1000, None),
+    rapier::<Walker2d>(1000, None),
+    rapier::<Ant>(1000, None),
+    rapier::<Pusher>(100, None),
+    rapier::<Humanoid>(1000, None),
+    rapier::<HumanoidStandup>(1000, None),
+];
+
+/// The eleven `-v5` ids on the MuJoCo library ([`v5::REGISTRATIONS`]).
+pub const V5_REGISTRATIONS: [Registration; 11] = v5::REGISTRATIONS;
+
 /// The unwrapped environment of `id`.
 pub(crate) fn make_unlimited(id: &str) -> Option<Box<dyn Env>> {
     Some(match id {
@@ -138,7 +197,14 @@ fn limited<T: Task>(max: usize) -> Result<Box<dyn Env>, EnvError> {
 }
 
 /// `id` wrapped in its registered [`TimeLimit`] (`None` for a foreign id).
+/// Also builds the `-v5` ids ([`V5_REGISTRATIONS`]) until the registry
+/// lists them itself.
 pub(crate) fn make(id: &str) -> Option<Result<Box<dyn Env>, EnvError>> {
+    if let Some(r) = V5_REGISTRATIONS.iter().find(|r| r.id == id) {
+        return Some(
+            (r.make)().and_then(|e| Ok(Box::new(TimeLimit::new(e, r.max_episode_steps)?) as _)),
+        );
+    }
     let (max, _) = limits(id)?;
     Some(match id {
         InvertedPendulum::ID => limited::<InvertedPendulum>(max),
