@@ -7,14 +7,14 @@
 //! `python benches/gymnasium_mujoco_speed.py` in the golden venv.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use hirl::env::mujoco::{native, Registration, RAPIER_REGISTRATIONS, V5_REGISTRATIONS};
-use hirl::env::{Action, Env, TimeLimit};
+use hirl::env::mujoco::{native, RAPIER_REGISTRATIONS, V5_REGISTRATIONS};
+use hirl::env::Registration;
+use hirl::env::{Action, Env};
 use rand::{rngs::StdRng, SeedableRng};
 use std::hint::black_box;
 
 fn bench_one(c: &mut Criterion, group: &str, r: &Registration) {
-    let inner = (r.make)().expect("constructor");
-    let mut env = TimeLimit::new(inner, r.max_episode_steps).expect("time limit");
+    let mut env = hirl::env::make(r.id).expect("registered env");
     let mut rng = StdRng::seed_from_u64(0);
     let actions: Vec<Vec<f32>> = (0..4096)
         .map(|_| env.action_space().sample(&mut rng))

@@ -47,6 +47,9 @@ pub enum ConfigError {
     /// Checked settings with which an agent still could not be built.
     #[error("algorithm `{algo}` cannot be built with these settings: {message}")]
     Build { algo: String, message: String },
+    /// The environment refuses its options (e.g. bad `--env-kwargs`).
+    #[error("environment: {0}")]
+    Env(String),
     /// A `--set` argument without `=`.
     #[error("`--set {0}` is not of the form key=value")]
     BadSet(String),

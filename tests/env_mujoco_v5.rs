@@ -23,7 +23,7 @@ fn ready() -> bool {
 
 fn make(id: &str) -> Box<dyn Env> {
     let r = V5_REGISTRATIONS.iter().find(|r| r.id == id).expect("v5 id");
-    (r.make)().expect("make")
+    r.make_unlimited().expect("make")
 }
 
 /// A deterministic action in the box.
@@ -52,7 +52,7 @@ fn registrations_are_gymnasiums() {
     for (r, w) in V5_REGISTRATIONS.iter().zip(&want) {
         assert_eq!(
             (r.id, r.max_episode_steps, r.reward_threshold),
-            (w.0, w.1, w.2)
+            (w.0, Some(w.1), w.2)
         );
     }
     if !ready() {
@@ -129,8 +129,8 @@ fn set_state_reproduces_a_state_and_its_future() {
         return;
     }
     for r in &V5_REGISTRATIONS {
-        let mut a = (r.make)().expect("make");
-        let mut b = (r.make)().expect("make");
+        let mut a = r.make_unlimited().expect("make");
+        let mut b = r.make_unlimited().expect("make");
         let obs0 = a.reset(Some(5)).expect("reset");
         let state = a.state().expect("state");
         assert_eq!(b.set_state(&state).expect("set_state"), obs0, "{}", r.id);

@@ -7,7 +7,13 @@ use rand::SeedableRng;
 #[test]
 fn specs_list_limits_thresholds_and_spaces() {
     let all = specs();
-    assert_eq!(all.len(), ids().len());
+    // Every Rust-built env (the MuJoCo v5 ones when the library is set up).
+    let rust_rows = hirl::env::registrations()
+        .iter()
+        .filter(|r| matches!(r.make, hirl::env::Maker::Rust(_)))
+        .filter(|r| r.physics != hirl::env::Physics::Mujoco || r.make_unlimited().is_ok())
+        .count();
+    assert_eq!(all.len(), rust_rows);
     for id in [
         "CartPole-v1",
         "Acrobot-v1",
@@ -17,8 +23,9 @@ fn specs_list_limits_thresholds_and_spaces() {
     ] {
         assert!(ids().contains(&id), "{id} registered");
     }
-    for (s, id) in all.iter().zip(ids()) {
-        assert_eq!(s.id, id);
+    let listed: Vec<&str> = ids();
+    for s in &all {
+        assert!(listed.contains(&s.id.as_str()), "{} not in ids()", s.id);
     }
     let cp = spec("CartPole-v1").unwrap();
     assert_eq!(cp.max_episode_steps, Some(500));
@@ -50,7 +57,7 @@ fn specs_list_limits_thresholds_and_spaces() {
         Some(-110.0)
     );
     for s in &all {
-        let env = make(s.id).unwrap();
+        let env = make(&s.id).unwrap();
         assert_eq!(env.id(), s.id);
         assert_eq!(env.observation_space(), &s.observation_space);
     }
@@ -145,24 +152,36 @@ fn pendulum_clips_torque_in_reward_and_physics() {
 
 #[test]
 fn every_registration_makes_its_own_id_with_its_time_limit() {
+    use hirl::env::{Maker, Physics};
     let regs = hirl::env::registrations();
     let unique: std::collections::BTreeSet<&str> = regs.iter().map(|r| r.id).collect();
     assert_eq!(unique.len(), regs.len(), "duplicate ids");
-    for r in regs {
-        let raw = (r.make)().unwrap();
+    // Rust-built rows (MuJoCo v5 only where the library is set up; the
+    // bridged rows are checked in tests/bridge_paper.rs).
+    for r in regs.iter().filter(|r| matches!(r.make, Maker::Rust(_))) {
+        let Ok(raw) = r.make_unlimited() else {
+            assert_eq!(r.physics, Physics::Mujoco, "{} cannot be made", r.id);
+            continue;
+        };
         assert_eq!(raw.id(), r.id, "constructor of {} makes {}", r.id, raw.id());
         let env = make(r.id).unwrap();
-        assert_eq!(
-            env.max_episode_steps(),
-            Some(r.max_episode_steps),
-            "{}",
-            r.id
-        );
+        assert_eq!(env.max_episode_steps(), r.max_episode_steps, "{}", r.id);
     }
     // Substitute physics is named in the id, never under a Gymnasium id.
     for r in regs {
-        if r.physics != hirl::env::Physics::Native {
-            assert!(r.id.ends_with("-rapier"), "{} is not native", r.id);
-        }
+        assert_eq!(
+            r.id.ends_with("-rapier"),
+            !r.physics.is_paper_simulator(),
+            "{}: {:?}",
+            r.id,
+            r.physics
+        );
     }
+    // Every paper environment has a row: 5 classic control, 4 Box2D,
+    // 11 MuJoCo, 7 MetaDrive maps, 8 Atari games.
+    let paper = regs
+        .iter()
+        .filter(|r| r.physics.is_paper_simulator())
+        .count();
+    assert_eq!(paper, 35, "rows on the paper's own simulators");
 }

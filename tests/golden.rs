@@ -244,7 +244,7 @@ fn check_v5_episode(ep: &Json, id: &str) -> Result<usize, String> {
     let max = V5_REGISTRATIONS
         .iter()
         .find(|r| r.id == id)
-        .map(|r| r.max_episode_steps)
+        .and_then(|r| r.max_episode_steps)
         .ok_or("not a v5 id")?;
     let inner = make_with_state(id)
         .ok_or("not a v5 id")?

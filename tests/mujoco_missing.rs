@@ -11,7 +11,7 @@ fn v5_without_the_library_names_the_setup_script() {
     std::fs::create_dir_all(&empty).expect("temp dir");
     std::env::set_var("HIRL_MUJOCO_DIR", &empty);
     for r in V5_REGISTRATIONS {
-        match (r.make)() {
+        match r.make_unlimited() {
             Err(e @ EnvError::MujocoUnavailable { .. }) => {
                 let msg = e.to_string();
                 assert!(msg.contains("scripts/setup-mujoco.sh"), "{msg}");

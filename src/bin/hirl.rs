@@ -84,9 +84,14 @@ struct ReproduceArgs {
 
 #[derive(clap::Args)]
 struct TrainArgs {
-    /// Gymnasium id, e.g. CartPole-v1 (see `hirl list`).
+    /// Environment id, e.g. CartPole-v1, Hopper-v5, LunarLander-v3, MetaDrive-XTSC
+    /// (see `hirl list`), or gym:<any installed Gymnasium id>, e.g. gym:Hopper-v5.
     #[arg(long)]
     env: String,
+    /// Keyword arguments for gym.make of a bridged environment, as a JSON object,
+    /// e.g. --env-kwargs '{"continuous": true}'.
+    #[arg(long, value_name = "JSON")]
+    env_kwargs: Option<String>,
     /// Algorithm, e.g. dqn, ddqn, dueling-dqn, hi-dqn, ppo, hi-ppo, a2c.
     #[arg(long)]
     algo: String,
@@ -161,9 +166,25 @@ fn list(algo: Option<&str>, experiments: &Path) -> Result<(), ConfigError> {
         }
         return Ok(());
     }
-    println!("Environments:");
-    for spec in env::specs() {
-        println!("  {spec}");
+    println!("Environments (--env ID; also gym:<any installed Gymnasium id>):");
+    for r in env::registrations() {
+        let setup = match r.physics {
+            env::Physics::Mujoco => "scripts/setup-mujoco.sh",
+            _ => "scripts/setup-python-envs.sh",
+        };
+        match r.make {
+            env::Maker::Rust(_) => match env::spec(r.id) {
+                Ok(spec) => println!("  {spec}"),
+                Err(_) => println!("  {}  [{}; needs {setup}]", r.id, r.physics.describe()),
+            },
+            env::Maker::Bridge => println!(
+                "  {}  max_episode_steps {}  [{}; needs {setup}]",
+                r.id,
+                r.max_episode_steps
+                    .map_or("simulator's own".into(), |n| n.to_string()),
+                r.physics.describe()
+            ),
+        }
     }
     println!(
         "\nExperiments (hirl reproduce NAME [--quick]), from {}:",
@@ -209,7 +230,18 @@ fn train_cmd(args: TrainArgs) -> Result<ExitCode, ConfigError> {
     for s in &args.sets {
         overrides.push(parse_set(s)?);
     }
+    let env_kwargs = args
+        .env_kwargs
+        .as_deref()
+        .map(serde_json::from_str::<serde_json::Value>)
+        .transpose()
+        .map_err(|e| ConfigError::BadArgument {
+            flag: "--env-kwargs",
+            value: format!("{} ({e})", args.env_kwargs.clone().unwrap_or_default()),
+            expected: "a JSON object, e.g. '{\"continuous\": true}'",
+        })?;
     let request = RunRequest {
+        env_kwargs,
         experiment: args.experiment,
         env: args.env,
         algo: args.algo.clone(),

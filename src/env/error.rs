@@ -188,6 +188,7 @@ pub enum EnvError {
         detail: String,
         /// The worker's last stderr lines.
         stderr: String,
+    },
     /// The MuJoCo library (for the `*-v5` tasks) could not be loaded.
     #[error(
         "MuJoCo 3.17.0 is not available ({reason}); run scripts/setup-mujoco.sh \

@@ -32,6 +32,7 @@ mod error;
 pub mod gym;
 pub mod mujoco;
 mod normalize;
+mod registration;
 mod registry;
 pub mod seeding;
 mod space;
@@ -45,8 +46,10 @@ pub use classic::{
 };
 pub use error::EnvError;
 pub use normalize::{NormalizeConfig, NormalizeStats, RunningMeanStd, VecNormalize};
+pub use registration::{Maker, Physics, Registration};
 pub use registry::{
-    ids, make, registration, registrations, spec, specs, EnvSpec, Physics, Registration,
+    check as check_env, ids, make, make_vec, make_with, registration, registrations, spec,
+    spec_with, specs, EnvOptions, EnvSpec,
 };
 pub use seeding::{Pcg64, SeedSequence};
 pub use space::Space;
@@ -138,6 +141,13 @@ pub trait Env: Send {
     /// Action space.
     fn action_space(&self) -> &Space;
 
+    /// Gymnasium's shape of one observation (default: a flat vector;
+    /// images such as `[96, 96, 3]` from bridged envs), row-major in the
+    /// observation buffer.
+    fn observation_shape(&self) -> Vec<usize> {
+        vec![self.observation_space().dim()]
+    }
+
     /// Starts an episode and writes the initial observation into `obs`
     /// (length `observation_space().dim()`).
     ///
@@ -227,6 +237,9 @@ impl<E: Env + ?Sized> Env for Box<E> {
     }
     fn action_space(&self) -> &Space {
         (**self).action_space()
+    }
+    fn observation_shape(&self) -> Vec<usize> {
+        (**self).observation_shape()
     }
     fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), EnvError> {
         (**self).reset_into(seed, obs)

@@ -1,211 +1,146 @@
-//! The registry of environments by id: one table row per environment (id,
-//! time limit, reward threshold, the physics behind it, constructor),
-//! mirroring Gymnasium 1.4.0's `register(...)` calls; [`make`] is
-//! `gym.make`: the unwrapped env in its registered [`TimeLimit`].
+//! The registry of environments by id, mirroring Gymnasium 1.4.0's
+//! `register(...)` calls: one [`Registration`] row per environment (id,
+//! time limit, reward threshold, the physics behind it, constructor).
+//! [`make`] is `gym.make`: the unwrapped env in its registered
+//! [`TimeLimit`] (a bridged env has Gymnasium's own, in the worker).
 //!
-//! Adding an environment: its file, and one row in [`REGISTRY`].
+//! Rows: classic control and the rapier2d Box2D tasks here; the MuJoCo v5
+//! and rapier3d tasks in `mujoco` ([`V5_REGISTRATIONS`],
+//! [`RAPIER_REGISTRATIONS`]); the bridged paper environments from the
+//! bridge's table ([`paper_envs`]). Any other installed Gymnasium id runs as
+//! `gym:<id>`. Adding an environment: its file and one row.
 
 use super::box2d::{BipedalWalker, LunarLander};
 use super::classic::{
     Acrobot, AcrobotEnv, CartPole, CartPoleEnv, Dynamics, MountainCar, MountainCarContinuous,
     MountainCarContinuousEnv, MountainCarEnv, Pendulum, PendulumEnv,
 };
-use super::mujoco::{self as rapier3d, Task};
-use super::{Env, EnvError, Space, TimeLimit};
-
-/// What simulates a registered environment, and so what its returns can be
-/// compared with.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Physics {
-    /// Gymnasium's own equations in Rust, bit for bit (classic control).
-    Native,
-    /// Gymnasium's task on rapier2d instead of Box2D: comparable only within
-    /// this suite.
-    Rapier2d,
-    /// Gymnasium's MuJoCo task on rapier3d instead of MuJoCo: comparable
-    /// only within this suite.
-    Rapier3d,
-}
-
-impl Physics {
-    /// A short name for listings.
-    #[must_use]
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Physics::Native => "native (bit-exact with Gymnasium)",
-            Physics::Rapier2d => "rapier2d (not Box2D: suite-internal)",
-            Physics::Rapier3d => "rapier3d (not MuJoCo: suite-internal)",
-        }
-    }
-}
-
-/// One registered environment.
-pub struct Registration {
-    /// The id (`--env`).
-    pub id: &'static str,
-    /// The [`TimeLimit`] [`make`] applies.
-    pub max_episode_steps: usize,
-    /// Average return at which the task counts as solved (Gymnasium's).
-    pub reward_threshold: Option<f64>,
-    /// What simulates it.
-    pub physics: Physics,
-    /// The unwrapped environment.
-    pub make: fn() -> Result<Box<dyn Env>, EnvError>,
-}
+use super::gym::{paper_envs, GymConfig};
+use super::mujoco::{RAPIER_REGISTRATIONS, V5_REGISTRATIONS};
+use super::registration::{Maker, Physics, Registration};
+use super::{Env, EnvError, Space, TimeLimit, VecEnv};
+use std::sync::LazyLock;
 
 fn boxed<E: Env + 'static>(env: E) -> Result<Box<dyn Env>, EnvError> {
     Ok(Box::new(env))
 }
 
-/// Every environment, in listing order.
-static REGISTRY: &[Registration] = &[
-    Registration {
-        id: CartPole::ID,
-        max_episode_steps: 500,
-        reward_threshold: Some(475.0),
-        physics: Physics::Native,
-        make: || boxed(CartPoleEnv::new()),
-    },
-    Registration {
-        id: Acrobot::ID,
-        max_episode_steps: 500,
-        reward_threshold: Some(-100.0),
-        physics: Physics::Native,
-        make: || boxed(AcrobotEnv::new()),
-    },
-    Registration {
-        id: MountainCar::ID,
-        max_episode_steps: 200,
-        reward_threshold: Some(-110.0),
-        physics: Physics::Native,
-        make: || boxed(MountainCarEnv::new()),
-    },
-    Registration {
-        id: MountainCarContinuous::ID,
-        max_episode_steps: 999,
-        reward_threshold: Some(90.0),
-        physics: Physics::Native,
-        make: || boxed(MountainCarContinuousEnv::new()),
-    },
-    Registration {
-        id: Pendulum::ID,
-        max_episode_steps: 200,
-        reward_threshold: None,
-        physics: Physics::Native,
-        make: || boxed(PendulumEnv::new()),
-    },
-    Registration {
-        id: LunarLander::ID_DISCRETE,
-        max_episode_steps: 1000,
-        reward_threshold: Some(200.0),
-        physics: Physics::Rapier2d,
-        make: || boxed(LunarLander::new(false)),
-    },
-    Registration {
-        id: LunarLander::ID_CONTINUOUS,
-        max_episode_steps: 1000,
-        reward_threshold: Some(200.0),
-        physics: Physics::Rapier2d,
-        make: || boxed(LunarLander::new(true)),
-    },
-    Registration {
-        id: BipedalWalker::ID,
-        max_episode_steps: 1600,
-        reward_threshold: Some(300.0),
-        physics: Physics::Rapier2d,
-        make: || boxed(BipedalWalker::new()),
-    },
-    // Gymnasium keeps reward thresholds for the MuJoCo tasks only where they
-    // measure survival; the others depend on MuJoCo's physics.
-    Registration {
-        id: rapier3d::InvertedPendulum::ID,
-        max_episode_steps: 1000,
-        reward_threshold: Some(950.0),
-        physics: Physics::Rapier3d,
-        make: || boxed(rapier3d::InvertedPendulumEnv::new()),
-    },
-    Registration {
-        id: rapier3d::InvertedDoublePendulum::ID,
-        max_episode_steps: 1000,
-        reward_threshold: Some(9100.0),
-        physics: Physics::Rapier3d,
-        make: || boxed(rapier3d::InvertedDoublePendulumEnv::new()),
-    },
-    Registration {
-        id: rapier3d::Reacher::ID,
-        max_episode_steps: 50,
-        reward_threshold: None,
-        physics: Physics::Rapier3d,
-        make: || boxed(rapier3d::ReacherEnv::new()),
-    },
-    Registration {
-        id: rapier3d::Swimmer::ID,
-        max_episode_steps: 1000,
-        reward_threshold: None,
-        physics: Physics::Rapier3d,
-        make: || boxed(rapier3d::SwimmerEnv::new()),
-    },
-    Registration {
-        id: rapier3d::Hopper::ID,
-        max_episode_steps: 1000,
-        reward_threshold: None,
-        physics: Physics::Rapier3d,
-        make: || boxed(rapier3d::HopperEnv::new()),
-    },
-    Registration {
-        id: rapier3d::HalfCheetah::ID,
-        max_episode_steps: 1000,
-        reward_threshold: None,
-        physics: Physics::Rapier3d,
-        make: || boxed(rapier3d::HalfCheetahEnv::new()),
-    },
-    Registration {
-        id: rapier3d::Walker2d::ID,
-        max_episode_steps: 1000,
-        reward_threshold: None,
-        physics: Physics::Rapier3d,
-        make: || boxed(rapier3d::Walker2dEnv::new()),
-    },
-    Registration {
-        id: rapier3d::Ant::ID,
-        max_episode_steps: 1000,
-        reward_threshold: None,
-        physics: Physics::Rapier3d,
-        make: || boxed(rapier3d::AntEnv::new()),
-    },
-    Registration {
-        id: rapier3d::Pusher::ID,
-        max_episode_steps: 100,
-        reward_threshold: None,
-        physics: Physics::Rapier3d,
-        make: || boxed(rapier3d::PusherEnv::new()),
-    },
-    Registration {
-        id: rapier3d::Humanoid::ID,
-        max_episode_steps: 1000,
-        reward_threshold: None,
-        physics: Physics::Rapier3d,
-        make: || boxed(rapier3d::HumanoidEnv::new()),
-    },
-    Registration {
-        id: rapier3d::HumanoidStandup::ID,
-        max_episode_steps: 1000,
-        reward_threshold: None,
-        physics: Physics::Rapier3d,
-        make: || boxed(rapier3d::HumanoidStandupEnv::new()),
-    },
+/// Classic control (bit-exact) and the Box2D tasks on rapier2d.
+const RUST_ROWS: [Registration; 8] = [
+    Registration::rust(CartPole::ID, 500, Some(475.0), Physics::Native, || {
+        boxed(CartPoleEnv::new())
+    }),
+    Registration::rust(Acrobot::ID, 500, Some(-100.0), Physics::Native, || {
+        boxed(AcrobotEnv::new())
+    }),
+    Registration::rust(MountainCar::ID, 200, Some(-110.0), Physics::Native, || {
+        boxed(MountainCarEnv::new())
+    }),
+    Registration::rust(
+        MountainCarContinuous::ID,
+        999,
+        Some(90.0),
+        Physics::Native,
+        || boxed(MountainCarContinuousEnv::new()),
+    ),
+    Registration::rust(Pendulum::ID, 200, None, Physics::Native, || {
+        boxed(PendulumEnv::new())
+    }),
+    Registration::rust(
+        LunarLander::ID_DISCRETE,
+        1000,
+        Some(200.0),
+        Physics::Rapier2d,
+        || boxed(LunarLander::new(false)),
+    ),
+    Registration::rust(
+        LunarLander::ID_CONTINUOUS,
+        1000,
+        Some(200.0),
+        Physics::Rapier2d,
+        || boxed(LunarLander::new(true)),
+    ),
+    Registration::rust(
+        BipedalWalker::ID,
+        1600,
+        Some(300.0),
+        Physics::Rapier2d,
+        || boxed(BipedalWalker::new()),
+    ),
 ];
 
-/// What `hirl list` shows about a registered environment.
+/// Every row, in listing order: classic control, the paper's bridged
+/// environments, MuJoCo v5, then the substitute-physics tasks.
+static REGISTRY: LazyLock<Vec<Registration>> = LazyLock::new(|| {
+    let native = RUST_ROWS.iter().filter(|r| r.physics == Physics::Native);
+    let bridged = paper_envs().iter().map(|p| Registration {
+        id: p.id,
+        max_episode_steps: p.max_episode_steps,
+        reward_threshold: p.reward_threshold,
+        physics: Physics::Gymnasium(p.family),
+        make: Maker::Bridge,
+    });
+    let rapier2d = RUST_ROWS.iter().filter(|r| r.physics != Physics::Native);
+    native
+        .copied()
+        .chain(bridged)
+        .chain(V5_REGISTRATIONS)
+        .chain(rapier2d.copied())
+        .chain(RAPIER_REGISTRATIONS)
+        .collect()
+});
+
+/// How to make an environment beyond its id.
+#[derive(Debug, Clone, Default, PartialEq)]
+#[must_use]
+pub struct EnvOptions {
+    /// Keyword arguments for `gym.make` (bridged environments only): a JSON
+    /// object, added on top of a paper preset's own.
+    pub kwargs: Option<serde_json::Value>,
+    /// The evaluation variant (Atari: whole games and raw scores instead of
+    /// episodic life and clipped rewards; the same env elsewhere).
+    pub evaluation: bool,
+}
+
+impl EnvOptions {
+    /// The evaluation variant of these options.
+    pub fn evaluation(mut self, evaluation: bool) -> Self {
+        self.evaluation = evaluation;
+        self
+    }
+}
+
+/// The bridge config of `id` (a bridged row or `gym:<id>`), `None` for a
+/// Rust environment (where kwargs are an error).
+fn bridge(id: &str, opts: &EnvOptions) -> Result<Option<GymConfig>, EnvError> {
+    let bridged =
+        id.starts_with("gym:") || registration(id).is_ok_and(|r| matches!(r.make, Maker::Bridge));
+    if !bridged {
+        if opts.kwargs.is_some() {
+            return Err(EnvError::InvalidConfig {
+                field: "env kwargs",
+                value: id.to_string(),
+                allowed: "kwargs only for Gymnasium-bridged environments (gym:<id> and the bridged paper ids)",
+            });
+        }
+        return Ok(None);
+    }
+    let cfg = GymConfig::for_id(id, opts.kwargs.as_ref())?.ok_or_else(|| unknown(id))?;
+    Ok(Some(cfg.evaluation(opts.evaluation)))
+}
+
+/// What an environment is: its id, spaces, limits and physics.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EnvSpec {
     /// The id.
-    pub id: &'static str,
+    pub id: String,
     /// Observation space.
     pub observation_space: Space,
+    /// Gymnasium's shape of one observation (`[dim]` for vectors).
+    pub observation_shape: Vec<usize>,
     /// Action space.
     pub action_space: Space,
-    /// Time limit applied by [`make`].
+    /// Time limit.
     pub max_episode_steps: Option<usize>,
     /// Average return at which the task counts as solved.
     pub reward_threshold: Option<f64>,
@@ -217,7 +152,7 @@ impl std::fmt::Display for EnvSpec {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "{}  obs {}  action {}  max_episode_steps {}  reward_threshold {}  physics {}",
+            "{}  obs {}  action {}  max_episode_steps {}  reward_threshold {}  [{}]",
             self.id,
             self.observation_space,
             self.action_space,
@@ -225,7 +160,7 @@ impl std::fmt::Display for EnvSpec {
                 .map_or("none".to_string(), |n| n.to_string()),
             self.reward_threshold
                 .map_or("none".to_string(), |r| r.to_string()),
-            self.physics.as_str(),
+            self.physics.describe(),
         )
     }
 }
@@ -233,7 +168,7 @@ impl std::fmt::Display for EnvSpec {
 /// Every registration, in listing order.
 #[must_use]
 pub fn registrations() -> &'static [Registration] {
-    REGISTRY
+    &REGISTRY
 }
 
 /// The registered ids, in listing order.
@@ -242,40 +177,101 @@ pub fn ids() -> Vec<&'static str> {
     REGISTRY.iter().map(|r| r.id).collect()
 }
 
+fn unknown(id: &str) -> EnvError {
+    EnvError::UnknownId {
+        id: id.to_string(),
+        known: format!("{}, or gym:<any Gymnasium id>", ids().join(", ")),
+    }
+}
+
 /// The registration of `id`.
 pub fn registration(id: &str) -> Result<&'static Registration, EnvError> {
     REGISTRY
         .iter()
         .find(|r| r.id == id)
-        .ok_or_else(|| EnvError::UnknownId {
-            id: id.to_string(),
-            known: ids().join(", "),
-        })
+        .ok_or_else(|| unknown(id))
 }
 
 /// `gym.make(id)`: the environment wrapped in its registered [`TimeLimit`].
 /// Call `reset` before the first `step`.
 pub fn make(id: &str) -> Result<Box<dyn Env>, EnvError> {
-    let r = registration(id)?;
-    Ok(Box::new(TimeLimit::new((r.make)()?, r.max_episode_steps)?))
+    make_with(id, &EnvOptions::default())
 }
 
-/// The registered spec of `id`.
-pub fn spec(id: &str) -> Result<EnvSpec, EnvError> {
+/// [`make`] with `gym.make` kwargs and the evaluation variant.
+pub fn make_with(id: &str, opts: &EnvOptions) -> Result<Box<dyn Env>, EnvError> {
+    if let Some(cfg) = bridge(id, opts)? {
+        return Ok(Box::new(cfg.make()?));
+    }
     let r = registration(id)?;
-    let env = (r.make)()?;
-    Ok(EnvSpec {
-        id: r.id,
-        observation_space: env.observation_space().clone(),
-        action_space: env.action_space().clone(),
-        max_episode_steps: Some(r.max_episode_steps),
-        reward_threshold: r.reward_threshold,
-        physics: r.physics,
+    let env = r.make_unlimited()?;
+    Ok(match r.max_episode_steps {
+        Some(max) => Box::new(TimeLimit::new(env, max)?),
+        None => env,
     })
 }
 
-/// Specs of every registered environment, in the order of [`ids`].
+/// `n` copies of [`make_with`] as one vector env (bridged copies are
+/// stepped with one message per step).
+pub fn make_vec(id: &str, n: usize, opts: &EnvOptions) -> Result<VecEnv, EnvError> {
+    if let Some(cfg) = bridge(id, opts)? {
+        return cfg.make_vec(n);
+    }
+    let envs = (0..n)
+        .map(|_| make_with(id, opts))
+        .collect::<Result<Vec<_>, _>>()?;
+    VecEnv::from_envs(envs)
+}
+
+impl VecEnv {
+    /// `n` copies of [`make(id)`](make) (each with its time limit); bridged
+    /// ids (`gym:<id>`, the paper's Box2D, MetaDrive and Atari ids) run on
+    /// the Gymnasium bridge. See [`make_vec`] for kwargs.
+    pub fn make(id: &str, n: usize) -> Result<Self, EnvError> {
+        make_vec(id, n, &EnvOptions::default())
+    }
+}
+
+/// Checks `id` and `opts` without starting a simulator where it can: a
+/// bridged env's kwargs are checked by its worker.
+pub fn check(id: &str, opts: &EnvOptions) -> Result<(), EnvError> {
+    match bridge(id, opts)? {
+        Some(cfg) => cfg.check(),
+        None => registration(id).map(|_| ()),
+    }
+}
+
+/// The spec of `id` (a bridged env is started to read its spaces).
+pub fn spec(id: &str) -> Result<EnvSpec, EnvError> {
+    spec_with(id, &EnvOptions::default())
+}
+
+/// [`spec`] with options (kwargs may change a bridged env's spaces).
+pub fn spec_with(id: &str, opts: &EnvOptions) -> Result<EnvSpec, EnvError> {
+    let env = make_with(id, opts)?;
+    let (max_episode_steps, reward_threshold, physics) = match registration(id) {
+        Ok(r) => (r.max_episode_steps, r.reward_threshold, r.physics),
+        Err(_) => (env.max_episode_steps(), None, Physics::Gymnasium("gym")),
+    };
+    Ok(EnvSpec {
+        id: id.to_string(),
+        observation_space: env.observation_space().clone(),
+        observation_shape: env.observation_shape(),
+        action_space: env.action_space().clone(),
+        max_episode_steps,
+        reward_threshold,
+        physics,
+    })
+}
+
+/// Specs of the Rust-built environments that can be made here (MuJoCo v5
+/// needs `scripts/setup-mujoco.sh`), in the order of [`ids`]. Bridged
+/// environments are left out: reading their spaces starts Python.
 #[must_use]
 pub fn specs() -> Vec<EnvSpec> {
-    REGISTRY.iter().filter_map(|r| spec(r.id).ok()).collect()
+    REGISTRY
+        .iter()
+        .filter(|r| matches!(r.make, Maker::Rust(_)))
+        .filter_map(|r| spec(r.id).ok())
+        .collect()
 }

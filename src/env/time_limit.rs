@@ -62,6 +62,10 @@ impl<E: Env> Env for TimeLimit<E> {
         self.inner.observation_space()
     }
 
+    fn observation_shape(&self) -> Vec<usize> {
+        self.inner.observation_shape()
+    }
+
     fn action_space(&self) -> &Space {
         self.inner.action_space()
     }

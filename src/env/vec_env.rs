@@ -15,7 +15,7 @@
 //! autoreset done worker-side with the same semantics.
 
 use super::gym::{check_action, GymBatch, ReplayTape};
-use super::{make, Action, Env, EnvError, Pcg64, Space, DEFAULT_SEED};
+use super::{Action, Env, EnvError, Pcg64, Space, DEFAULT_SEED};
 use crate::checkpoint::{Archive, CheckpointError, Persist};
 
 /// Actions for all copies of a [`VecEnv`].
@@ -229,22 +229,6 @@ impl std::fmt::Debug for VecEnv {
 }
 
 impl VecEnv {
-    /// `n` copies of `make(id)` (each with its time limit); an id
-    /// `gym:<gymnasium id>` runs on the Gymnasium bridge instead (no kwargs;
-    /// see [`crate::env::gym::GymConfig`] for those and the paper presets).
-    pub fn make(id: &str, n: usize) -> Result<Self, EnvError> {
-        if let Some(cfg) = id
-            .starts_with("gym:")
-            .then(|| super::gym::GymConfig::for_id(id, None))
-            .transpose()?
-            .flatten()
-        {
-            return cfg.make_vec(n);
-        }
-        let envs = (0..n).map(|_| make(id)).collect::<Result<Vec<_>, _>>()?;
-        Self::from_envs(envs)
-    }
-
     /// Builds from given copies; they must be at least one and share id and
     /// spaces.
     pub fn from_envs(envs: Vec<Box<dyn Env>>) -> Result<Self, EnvError> {

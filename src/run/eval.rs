@@ -4,7 +4,7 @@
 //! (frozen: evaluation never updates them).
 
 use crate::agent::{Actions, AgentError, Policy};
-use crate::env::{make, Action, Env, EnvError, VecNormalize};
+use crate::env::{make_with, Action, Env, EnvError, EnvOptions, VecNormalize};
 
 /// Offset of the evaluation env's seed from the run seed.
 pub const EVAL_SEED_OFFSET: u64 = 10_000;
@@ -26,9 +26,11 @@ pub enum EvalError {
 }
 
 impl Evaluator {
-    /// An evaluation instance of `env_id`; its first reset uses `run_seed + EVAL_SEED_OFFSET`.
-    pub fn new(env_id: &str, run_seed: u64) -> Result<Self, EnvError> {
-        let env = make(env_id)?;
+    /// An evaluation instance of `env_id` (its evaluation variant: Atari
+    /// plays whole games with raw scores); its first reset uses
+    /// `run_seed + EVAL_SEED_OFFSET`.
+    pub fn new(env_id: &str, opts: &EnvOptions, run_seed: u64) -> Result<Self, EnvError> {
+        let env = make_with(env_id, &opts.clone().evaluation(true))?;
         let dim = env.observation_space().dim();
         Ok(Self {
             env,

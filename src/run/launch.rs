@@ -18,7 +18,7 @@ use super::train::train;
 use crate::agent::{self, AgentError, AnyAgent, BuildError};
 use crate::checkpoint::Archive;
 use crate::config::ConfigError;
-use crate::env;
+use crate::env::{self, EnvError, EnvOptions};
 use std::path::PathBuf;
 
 /// HI concepts fitted on another policy's states (`concept_source = "expert"`).
@@ -47,6 +47,8 @@ pub struct RunRequest {
     pub label: Option<String>,
     /// Hyperparameter overrides, applied in order.
     pub overrides: Vec<(String, toml::Value)>,
+    /// `gym.make` kwargs of a bridged environment (a JSON object).
+    pub env_kwargs: Option<serde_json::Value>,
     /// Env-step budget over all environments.
     pub steps: u64,
     /// The one seed.
@@ -81,6 +83,7 @@ impl RunRequest {
             algo: algo.into(),
             label: None,
             overrides: Vec::new(),
+            env_kwargs: None,
             steps,
             seed,
             eval_every: 5_000,
@@ -130,22 +133,54 @@ impl PreparedRun {
     }
 }
 
+/// The environment's spec; an unknown id or bad kwargs is a configuration
+/// error, a simulator that cannot start (set-up missing, worker crash) a
+/// run error.
+fn env_spec(id: &str, opts: &EnvOptions) -> Result<env::EnvSpec, LaunchError> {
+    match env::spec_with(id, opts) {
+        Ok(spec) => Ok(spec),
+        Err(EnvError::UnknownId { .. } | EnvError::GymUnknownId { .. }) => {
+            Err(ConfigError::Unknown {
+                what: "environment",
+                value: id.to_string(),
+                known: format!(
+                    "{}, or gym:<any installed Gymnasium id>",
+                    env::ids().join(", ")
+                ),
+            }
+            .into())
+        }
+        Err(e @ (EnvError::GymInvalidKwargs { .. } | EnvError::InvalidConfig { .. })) => {
+            Err(ConfigError::Env(e.to_string()).into())
+        }
+        Err(e) => Err(RunError::Env(e).into()),
+    }
+}
+
 fn at_least_one(field: &'static str, value: u64) -> Result<(), ConfigError> {
     crate::config::check(value >= 1, field, value, ">= 1")
 }
 
 /// Checks `req` and builds its agent; nothing trains yet.
 pub fn prepare(req: RunRequest) -> Result<PreparedRun, LaunchError> {
-    let spec = env::spec(&req.env).map_err(|_| ConfigError::Unknown {
-        what: "environment",
-        value: req.env.clone(),
-        known: env::ids().join(", "),
-    })?;
+    let env_options = EnvOptions {
+        kwargs: req.env_kwargs.clone(),
+        evaluation: false,
+    };
+    let spec = env_spec(&req.env, &env_options)?;
     at_least_one("steps", req.steps)?;
     at_least_one("eval_every", req.eval_every)?;
     at_least_one("eval_episodes", req.eval_episodes as u64)?;
     let algo = agent::algorithm(&req.algo)?;
     algo.check(&spec, &req.overrides)?;
+    if spec.observation_shape.len() > 1 {
+        return Err(ConfigError::Incompatible {
+            algo: algo.name.into(),
+            env: format!("{}, observations {:?}", spec.id, spec.observation_shape),
+            space: "image observation",
+        }
+        .into());
+    }
     let checkpoint = CheckpointOptions {
         fingerprint: fingerprint(&req.overrides),
         ..req.checkpoint.clone()
@@ -210,6 +245,7 @@ pub fn prepare(req: RunRequest) -> Result<PreparedRun, LaunchError> {
     let config = RunConfig {
         experiment: req.experiment,
         env: req.env,
+        env_options,
         label: req.label.unwrap_or_else(|| algo.name.to_string()),
         steps: req.steps,
         seed: req.seed,

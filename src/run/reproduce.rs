@@ -124,6 +124,7 @@ fn run_one(
         algo: run.algo.clone(),
         label: Some(run.label.clone()),
         overrides: run.overrides.clone(),
+        env_kwargs: None,
         steps: run.steps,
         seed: run.seed,
         eval_every: run.eval_every,

@@ -8,7 +8,7 @@ use super::progress::ProgressMode;
 use crate::agent::AgentError;
 use crate::buffer::BufferError;
 use crate::checkpoint::CheckpointError;
-use crate::env::EnvError;
+use crate::env::{EnvError, EnvOptions};
 use std::path::{Path, PathBuf};
 
 /// What to run.
@@ -22,6 +22,8 @@ pub struct RunConfig {
     /// train`, a spec's run label for `reproduce`. Written as the CSV's
     /// `algo` column.
     pub label: String,
+    /// How the environments are made (`gym.make` kwargs of a bridged env).
+    pub env_options: EnvOptions,
     /// Env-step budget over all environments.
     pub steps: u64,
     /// The one seed that decides everything.
@@ -50,6 +52,7 @@ impl RunConfig {
             experiment: "train".into(),
             env: env.into(),
             label: algo.into(),
+            env_options: EnvOptions::default(),
             steps,
             seed,
             eval_every,

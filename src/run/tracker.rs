@@ -54,7 +54,7 @@ impl<'a> Tracker<'a> {
             _ => None,
         };
         Ok(Self {
-            eval: Evaluator::new(&cfg.env, cfg.seed)?,
+            eval: Evaluator::new(&cfg.env, &cfg.env_options, cfg.seed)?,
             log,
             metric_names,
             progress: Progress::new(

@@ -10,7 +10,7 @@ use super::tracker::Tracker;
 use crate::agent::{Actions, AnyAgent, Learner, Normalization, OffPolicyAgent, OnPolicyAgent};
 use crate::buffer::{ActionKind, ReplayBuffer, RolloutBuffer, StepData};
 use crate::checkpoint::Archive;
-use crate::env::{EnvError, NormalizeConfig, Space, VecActions, VecEnv, VecNormalize};
+use crate::env::{make_vec, EnvError, NormalizeConfig, Space, VecActions, VecNormalize};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -25,14 +25,18 @@ pub fn train(cfg: &RunConfig, agent: AnyAgent) -> Result<Summary, RunError> {
     }
 }
 
-fn make_venv(env: &str, n_envs: usize, norm: Normalization) -> Result<VecNormalize, EnvError> {
+fn make_venv(
+    cfg: &RunConfig,
+    n_envs: usize,
+    norm: Normalization,
+) -> Result<VecNormalize, EnvError> {
     let config = NormalizeConfig::default()
         .norm_obs(norm.obs)
         .norm_reward(norm.reward)
         .clip_obs(norm.clip)
         .clip_reward(norm.clip)
         .gamma(norm.gamma);
-    VecNormalize::new(VecEnv::make(env, n_envs)?, config)
+    VecNormalize::new(make_vec(&cfg.env, n_envs, &cfg.env_options)?, config)
 }
 
 fn action_kind(space: &Space) -> ActionKind {
@@ -55,7 +59,7 @@ pub fn train_off_policy(
     agent: &mut dyn OffPolicyAgent,
 ) -> Result<Summary, RunError> {
     let s = agent.schedule();
-    let mut venv = make_venv(&cfg.env, s.n_envs, agent.normalization())?;
+    let mut venv = make_venv(cfg, s.n_envs, agent.normalization())?;
     let obs_dim = venv.observation_space().dim();
     let mut buffer = ReplayBuffer::new(s.buffer_size, obs_dim, action_kind(venv.action_space()))?;
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed.wrapping_add(SAMPLING_STREAM));
@@ -136,7 +140,7 @@ pub fn train_on_policy(
     agent: &mut dyn OnPolicyAgent,
 ) -> Result<Summary, RunError> {
     let s = agent.schedule();
-    let mut venv = make_venv(&cfg.env, s.n_envs, agent.normalization())?;
+    let mut venv = make_venv(cfg, s.n_envs, agent.normalization())?;
     let obs_dim = venv.observation_space().dim();
     let mut rollout = RolloutBuffer::new(
         s.n_steps,

@@ -92,6 +92,10 @@ impl Env for GymEnv {
         &self.action_space
     }
 
+    fn observation_shape(&self) -> Vec<usize> {
+        GymEnv::observation_shape(self)
+    }
+
     fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), EnvError> {
         check_buffer(obs, self.observation_space.dim())?;
         let seed = match (seed, self.seeded) {

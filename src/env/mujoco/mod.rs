@@ -65,7 +65,9 @@ pub use reacher::Reacher;
 pub use swimmer::Swimmer;
 pub use walker2d::Walker2d;
 
-use super::{check_buffer, seeding::Pcg64, Action, Env, EnvError, Space, StepOutcome, TimeLimit};
+use super::{
+    check_buffer, seeding::Pcg64, Action, Env, EnvError, Physics, Registration, Space, StepOutcome,
+};
 use rand_distr::{Distribution, StandardNormal};
 use world::{ModelSpec, World};
 
@@ -107,53 +109,18 @@ pub const IDS: [&str; 11] = [
     HumanoidStandup::ID,
 ];
 
-/// `(max_episode_steps, reward_threshold)` of a registered id. Gymnasium's
-/// reward thresholds are kept only where they measure survival
-/// (InvertedPendulum 950, InvertedDoublePendulum 9100); the others depend on
-/// MuJoCo's physics and are left out.
-pub(crate) fn limits(id: &str) -> Option<(usize, Option<f64>)> {
-    Some(match id {
-        InvertedPendulum::ID => (1000, Some(950.0)),
-        InvertedDoublePendulum::ID => (1000, Some(9100.0)),
-        Reacher::ID => (50, None),
-        Pusher::ID => (100, None),
-        Swimmer::ID
-        | Hopper::ID
-        | HalfCheetah::ID
-        | Walker2d::ID
-        | Ant::ID
-        | Humanoid::ID
-        | HumanoidStandup::ID => (1000, None),
-        _ => return None,
-    })
-}
-
-/// What a registry row needs for one id: Gymnasium's `max_episode_steps`
-/// and `reward_threshold`, and a constructor of the unwrapped env.
-#[derive(Debug, Clone, Copy)]
-pub struct Registration {
-    /// The id (the env type's own constant).
-    pub id: &'static str,
-    /// The time limit of the registration.
-    pub max_episode_steps: usize,
-    /// Gymnasium's `reward_threshold`, if any.
-    pub reward_threshold: Option<f64>,
-    /// Builds the env without a time limit (fails for `-v5` ids when the
-    /// MuJoCo library is missing).
-    pub make: fn() -> Result<Box<dyn Env>, EnvError>,
-}
-
 fn unlimited<T: Task>() -> Result<Box<dyn Env>, EnvError> {
     Ok(Box::new(MujocoEnv::<T>::new()))
 }
 
 const fn rapier<T: Task>(max_episode_steps: usize, reward_threshold: Option<f64>) -> Registration {
-    Registration {
-        id: T::ID,
+    Registration::rust(
+        T::ID,
         max_episode_steps,
         reward_threshold,
-        make: unlimited::<T>,
-    }
+        Physics::Rapier3d,
+        unlimited::<T>,
+    )
 }
 
 /// The eleven `-rapier` ids with their time limits and thresholds, in registry order.
@@ -173,54 +140,6 @@ pub const RAPIER_REGISTRATIONS: [Registration; 11] = [
 
 /// The eleven `-v5` ids on the MuJoCo library ([`v5::REGISTRATIONS`]).
 pub const V5_REGISTRATIONS: [Registration; 11] = v5::REGISTRATIONS;
-
-/// The unwrapped environment of `id`.
-pub(crate) fn make_unlimited(id: &str) -> Option<Box<dyn Env>> {
-    Some(match id {
-        InvertedPendulum::ID => Box::new(InvertedPendulumEnv::new()),
-        InvertedDoublePendulum::ID => Box::new(InvertedDoublePendulumEnv::new()),
-        Reacher::ID => Box::new(ReacherEnv::new()),
-        Swimmer::ID => Box::new(SwimmerEnv::new()),
-        Hopper::ID => Box::new(HopperEnv::new()),
-        HalfCheetah::ID => Box::new(HalfCheetahEnv::new()),
-        Walker2d::ID => Box::new(Walker2dEnv::new()),
-        Ant::ID => Box::new(AntEnv::new()),
-        Pusher::ID => Box::new(PusherEnv::new()),
-        Humanoid::ID => Box::new(HumanoidEnv::new()),
-        HumanoidStandup::ID => Box::new(HumanoidStandupEnv::new()),
-        _ => return None,
-    })
-}
-
-fn limited<T: Task>(max: usize) -> Result<Box<dyn Env>, EnvError> {
-    Ok(Box::new(TimeLimit::new(MujocoEnv::<T>::new(), max)?))
-}
-
-/// `id` wrapped in its registered [`TimeLimit`] (`None` for a foreign id).
-/// Also builds the `-v5` ids ([`V5_REGISTRATIONS`]) until the registry
-/// lists them itself.
-pub(crate) fn make(id: &str) -> Option<Result<Box<dyn Env>, EnvError>> {
-    if let Some(r) = V5_REGISTRATIONS.iter().find(|r| r.id == id) {
-        return Some(
-            (r.make)().and_then(|e| Ok(Box::new(TimeLimit::new(e, r.max_episode_steps)?) as _)),
-        );
-    }
-    let (max, _) = limits(id)?;
-    Some(match id {
-        InvertedPendulum::ID => limited::<InvertedPendulum>(max),
-        InvertedDoublePendulum::ID => limited::<InvertedDoublePendulum>(max),
-        Reacher::ID => limited::<Reacher>(max),
-        Swimmer::ID => limited::<Swimmer>(max),
-        Hopper::ID => limited::<Hopper>(max),
-        HalfCheetah::ID => limited::<HalfCheetah>(max),
-        Walker2d::ID => limited::<Walker2d>(max),
-        Ant::ID => limited::<Ant>(max),
-        Pusher::ID => limited::<Pusher>(max),
-        Humanoid::ID => limited::<Humanoid>(max),
-        HumanoidStandup::ID => limited::<HumanoidStandup>(max),
-        _ => return None,
-    })
-}
 
 /// The reward components of one step (Gymnasium's `info["reward_*"]`, signed
 /// as added: costs are negative). Unused terms are 0; they add up to the

@@ -30,8 +30,8 @@ pub use locomotion::{Ant, HalfCheetah, Hopper, Swimmer, Walker2d};
 pub use pendulums::{InvertedDoublePendulum, InvertedPendulum};
 
 use super::native::{Model, Sim};
-use super::Registration;
 use crate::env::{check_buffer, seeding::Pcg64, Action, Env, EnvError, Space, StepOutcome};
+use crate::env::{Physics, Registration};
 
 /// Gymnasium's `info` dict of the last step: numeric terms by name, in the
 /// order Gymnasium builds it (arrays such as `tendon_length` have several
@@ -423,12 +423,13 @@ fn boxed_state<T: V5Task>() -> Result<Box<dyn MujocoState>, EnvError> {
 }
 
 const fn registration<T: V5Task>() -> Registration {
-    Registration {
-        id: T::ID,
-        max_episode_steps: T::MAX_EPISODE_STEPS,
-        reward_threshold: T::REWARD_THRESHOLD,
-        make: boxed::<T>,
-    }
+    Registration::rust(
+        T::ID,
+        T::MAX_EPISODE_STEPS,
+        T::REWARD_THRESHOLD,
+        Physics::Mujoco,
+        boxed::<T>,
+    )
 }
 
 /// The eleven v5 ids with Gymnasium's `max_episode_steps` and
