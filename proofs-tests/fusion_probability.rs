@@ -65,7 +65,7 @@ proptest! {
         prop_assert!(out.iter().enumerate().all(|(i, &x)| i % 2 == 0 || x == 0.0));
     }
 
-    /// The HI-DQN target distribution (DESIGN 3.5): top-k softmax of Q fused
+    /// The HI-DQN target distribution (docs/method.md §3.5): top-k softmax of Q fused
     /// with a belief is a probability vector supported on top-k and supp(b).
     #[test]
     fn claim1_hi_dqn_target_distribution(

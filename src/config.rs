@@ -47,6 +47,16 @@ pub enum ConfigError {
     /// Checked settings with which an agent still could not be built.
     #[error("algorithm `{algo}` cannot be built with these settings: {message}")]
     Build { algo: String, message: String },
+    /// An MLP agent given image observations.
+    #[error(
+        "algorithm `{algo}` has MLP networks and cannot take the image observations of \
+         `{env}` (shape {shape:?}); convolutional agents are not implemented yet"
+    )]
+    ImageObservations {
+        algo: String,
+        env: String,
+        shape: Vec<usize>,
+    },
     /// The environment refuses its options (e.g. bad `--env-kwargs`).
     #[error("environment: {0}")]
     Env(String),

@@ -1,5 +1,5 @@
 //! Same seed, same build: byte-identical CSVs apart from the timing columns
-//! (DESIGN section 7; SB3's `test_deterministic.py`).
+//! (docs/evaluation.md §6; SB3's `test_deterministic.py`).
 
 use std::path::Path;
 use std::process::Command;

@@ -1,7 +1,7 @@
-//! The rapier2d LunarLander-v3, LunarLanderContinuous-v3 and
-//! BipedalWalker-v3 held to Gymnasium 1.4.0's task definitions
-//! (`box2d/lunar_lander.py`, `box2d/bipedal_walker.py`; SPEC.md sections 7,
-//! 8 and 10): observation layout and bounds, action checks, determinism,
+//! The rapier2d LunarLander-rapier, LunarLanderContinuous-rapier and
+//! BipedalWalker-rapier held to Gymnasium 1.4.0's task definitions
+//! (`box2d/lunar_lander.py`, `box2d/bipedal_walker.py`; docs/environments.md
+//! §9, §10 and §12): observation layout and bounds, action checks, determinism,
 //! terminations with their rewards, time limits, and random-policy returns
 //! close to Gymnasium's.
 
@@ -489,7 +489,7 @@ fn mean_std(v: &[f64]) -> (f64, f64) {
 }
 
 /// Random-policy returns of 20 episodes (reset seeds 0..19, action stream
-/// 555000 + seed as in SPEC.md section 10, though our action RNG differs).
+/// 555000 + seed as in docs/environments.md §12, though our action RNG differs).
 fn random_returns(id: &str, episodes: u64) -> Vec<f64> {
     let mut env = make(id).unwrap();
     let space = env.action_space().clone();
@@ -508,7 +508,7 @@ fn random_returns(id: &str, episodes: u64) -> Vec<f64> {
 
 #[test]
 fn random_policy_returns_near_gymnasium() {
-    // SPEC.md section 10: mean and ddof-0 std of Gymnasium's 20 episodes.
+    // docs/environments.md §12: mean and ddof-0 std of Gymnasium's 20 episodes.
     for (id, gym_mean, gym_std) in [
         ("LunarLander-rapier", -185.50, 117.99),
         ("LunarLanderContinuous-rapier", -244.43, 143.08),
@@ -615,7 +615,7 @@ fn walker_moving_forward_is_rewarded() {
     assert!((total - expected).abs() < 0.5, "{total} vs {expected}");
 }
 
-/// The 100-episode random-policy statistics of SPEC.md sections 7 and 8 (not
+/// The 100-episode random-policy statistics of docs/environments.md §9 and §10 (not
 /// asserted; run with `--ignored --nocapture` to compare by eye).
 #[test]
 #[ignore]

@@ -63,9 +63,11 @@ fn registry_lists_the_rapier_tasks() {
         assert!(all.contains(&id), "{id} in ids()");
         assert!(sp.iter().any(|s| s.id == id), "{id} in specs()");
     }
-    // classic ids are still there; Gymnasium's MuJoCo ids are not claimed
+    // classic ids are still there; Gymnasium's MuJoCo ids run on MuJoCo itself
     assert!(all.contains(&"CartPole-v1"));
-    assert!(matches!(make("Hopper-v5"), Err(EnvError::UnknownId { .. })));
+    let v5 = hirl::env::registration("Hopper-v5").unwrap();
+    assert_eq!(v5.physics, hirl::env::Physics::Mujoco);
+    assert!(matches!(make("Hopper-v6"), Err(EnvError::UnknownId { .. })));
 }
 
 /// Total robot masses from MuJoCo 3's compiled Gymnasium models

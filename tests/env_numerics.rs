@@ -1,4 +1,4 @@
-//! The numeric building blocks that bit-exactness depends on (SPEC.md 1.4):
+//! The numeric building blocks that bit-exactness depends on (docs/environments.md §3.3):
 //! `pow2`/`powf2` must call libm `pow`/`powf` (which differ from `x*x` for a
 //! small fraction of inputs on glibc) instead of being rewritten to `x*x`.
 

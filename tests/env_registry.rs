@@ -1,5 +1,5 @@
 //! Registry, spaces and random-policy behaviour against the Gymnasium
-//! random-policy statistics of SPEC.md section 10.
+//! random-policy statistics of docs/environments.md §12.
 
 use hirl::env::{ids, make, spec, specs, Action, Env, Space};
 use rand::SeedableRng;
@@ -108,7 +108,7 @@ fn random_mean_return(id: &str, n: u64) -> (f64, f64) {
 
 #[test]
 fn random_policy_returns_match_gymnasium_statistics() {
-    // SPEC.md section 10 (100 episodes): CartPole 22.16 (std 9.4),
+    // docs/environments.md §12 (100 episodes): CartPole 22.16 (std 9.4),
     // Acrobot -497.4, MountainCar -200, MountainCarContinuous -33.36 (std
     // 0.92), Pendulum -1194.6 (std 278.5). Our action RNG differs from
     // NumPy's, so the bands allow a few standard errors.

@@ -1,4 +1,4 @@
-//! DESIGN 3.6: at theta = theta_old the HI-PPO ratio is
+//! docs/method.md §3.6: at theta = theta_old the HI-PPO ratio is
 //! `(1 - beta) + beta b(a|c(s)) / pi_old(a|s)`, not 1, so the clip acts from
 //! the first minibatch on; PPO's ratio is exactly 1 there.
 

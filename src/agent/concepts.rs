@@ -1,4 +1,4 @@
-//! Concept formation inside an agent (DESIGN 3.1): collect the states of the
+//! Concept formation inside an agent (docs/method.md §3.1): collect the states of the
 //! agent's own first `warmup` env steps, fit K-means on them once, then
 //! assign. Shared by every HI agent; the beliefs live beside it.
 //!

@@ -1,6 +1,6 @@
 //! Pieces the continuous-action agents share: mapping between the networks'
 //! `[-1, 1]` actions and the environment's bounds (XuanCe does not rescale;
-//! we do, see DESIGN 3.10), Gaussian noise from the agent's RNG, and the
+//! we do, see docs/method.md §3.10), Gaussian noise from the agent's RNG, and the
 //! uniform warm-up actions before `learning_starts`.
 
 use super::AgentError;

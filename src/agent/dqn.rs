@@ -1,7 +1,7 @@
 //! DQN with the Double, Dueling and HI-RL (HI-Q) options.
 //!
 //! Paper eq. 1 (DQN target), eq. 4-7 (HI-Q) and appendix algorithm HI-Q;
-//! DESIGN 3.5 and 3.10. Defaults are XuanCe's CartPole/Acrobot DQN
+//! docs/method.md §3.5 and §3.10. Defaults are XuanCe's CartPole/Acrobot DQN
 //! configuration; the HI defaults are the authors' (K = 10, top-2 softmax with
 //! inverse temperature `min(0.1 + 1e-4 t, 10)`, `beta = min(t / 199000, 0.25)`,
 //! `t` counted in learner updates).

@@ -1,6 +1,6 @@
 //! The HI-RL pieces shared by HI-DQN and HI-PPO: K-means concepts fitted on
-//! the agent's own warm-up states (DESIGN 3.1) and the discrete belief of
-//! paper eq. 3, counted on every environment step (DESIGN 3.5, 3.6).
+//! the agent's own warm-up states (docs/method.md §3.1) and the discrete belief of
+//! paper eq. 3, counted on every environment step (docs/method.md §3.5, 3.6).
 //!
 //! Until `concept_warmup` env steps have been seen, (state, action) pairs
 //! are kept; then K-means is fitted on those states and all kept pairs are

@@ -216,7 +216,7 @@ pub trait Learner {
     }
 }
 
-/// How an off-policy agent wants to be driven (XuanCe semantics, DESIGN 3.10).
+/// How an off-policy agent wants to be driven (XuanCe semantics, docs/method.md §3.10).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OffPolicySchedule {
     /// Parallel environments; one loop iteration steps each once.

@@ -1,7 +1,7 @@
 //! PPO (clipped surrogate) for discrete and continuous actions, with the
 //! HI-RL option (HI-PPO, discrete actions only).
 //!
-//! Paper eq. 8-10 and appendix algorithm HI-PPO; DESIGN 3.6. Defaults are
+//! Paper eq. 8-10 and appendix algorithm HI-PPO; docs/method.md §3.6. Defaults are
 //! XuanCe's PPO for CartPole-v1; the HI defaults are the authors' (K = 10,
 //! `beta = min(t / 49000, 0.05)`, `t` in minibatch updates).
 //!
@@ -406,7 +406,7 @@ impl OnPolicyAgent for Ppo {
                 let ratio_mean = r.iter().map(|&x| f64::from(x)).sum::<f64>() / n as f64;
                 if count == 0 {
                     // The first minibatch is evaluated at theta = theta_old: PPO's ratio is 1
-                    // there, HI-PPO's is (1 - beta) + beta b / pi_old (DESIGN 3.6).
+                    // there, HI-PPO's is (1 - beta) + beta b / pi_old (docs/method.md §3.6).
                     self.metrics.set("clip_fraction_old", clipped);
                 }
 

@@ -1,6 +1,6 @@
 //! SAC with automatic entropy tuning, and the HI-RL option (HI-SAC).
 //!
-//! Paper eq. 11-14 and appendix algorithm HI-SAC; DESIGN 3.7. Defaults are
+//! Paper eq. 11-14 and appendix algorithm HI-SAC; docs/method.md §3.7. Defaults are
 //! XuanCe's MuJoCo SAC; the HI defaults are the authors' (K = 10,
 //! `beta = min(0.5 + 0.5e-6 t, 1)`, `t` in gradient updates).
 //!

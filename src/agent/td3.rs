@@ -1,7 +1,7 @@
 //! TD3 with the HI-RL option (HI-TD3); DDPG is this file's agent with its
 //! three tricks off (see `ddpg.rs`).
 //!
-//! Paper appendix "HI-TD3" and algorithm HI-TD3; DESIGN 3.8 and 3.10.
+//! Paper appendix "HI-TD3" and algorithm HI-TD3; docs/method.md §3.8 and §3.10.
 //! Defaults are XuanCe's MuJoCo TD3; the HI defaults are the authors'
 //! (K = 40, eta = 0.05, c = 0.05).
 //!

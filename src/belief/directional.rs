@@ -1,6 +1,6 @@
 //! Directional concept belief of HI-TD3 (appendix, HI-TD3 EMA equation):
 //! `b_k <- normalise((1 - eta) b_k + eta g_hat)`, with `g_hat` the normalised
-//! action-gradient `grad_a min(Q1, Q2)` (DESIGN 3.8 normalises `g`; the paper's
+//! action-gradient `grad_a min(Q1, Q2)` (docs/method.md §3.8 normalises `g`; the paper's
 //! equation uses the raw gradient, available with `normalise_gradient = false`).
 //!
 //! `b_k` starts at 0; the first update sets it to `g_hat`. A zero gradient

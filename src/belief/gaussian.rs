@@ -5,7 +5,7 @@
 //! `mu <- (var_c mu_e + var_e mu_c) / (var_c + var_e)`,
 //! `var <- 1 / (1/var_c + 1/var_e)`.
 //!
-//! Initial belief: `N(0, 1)` in every dimension (DESIGN 3.7).
+//! Initial belief: `N(0, 1)` in every dimension (docs/method.md §3.7).
 //!
 //! Known defect of eq. 11 as written: precision only grows, so `var -> 0` and
 //! the belief freezes at a weighted average of early actor means
@@ -131,7 +131,7 @@ impl GaussianBelief {
 
     /// For each concept present in the batch, averages the actor's mean and
     /// variance over the batch states of that concept and applies eq. 11 once
-    /// (DESIGN 3.7). `mu` and `var` are row-major `[batch, dim]`.
+    /// (docs/method.md §3.7). `mu` and `var` are row-major `[batch, dim]`.
     pub fn update_from_batch(
         &mut self,
         concepts: &[usize],

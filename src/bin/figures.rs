@@ -1,5 +1,5 @@
 //! `figures`: regenerates every figure and results table from the CSVs under
-//! `results/` (DESIGN section 1). See `--help`, and [`hirl::report`] for the
+//! `results/` (docs/README.md §1). See `--help`, and [`hirl::report`] for the
 //! definitions it applies.
 
 use clap::Parser;

@@ -1,4 +1,4 @@
-//! K-means concepts (DESIGN 3.1): linfa-clustering K-means (k-means++ init)
+//! K-means concepts (docs/method.md §3.1): linfa-clustering K-means (k-means++ init)
 //! on standardised features, nearest centroid in L2 on the same features.
 //!
 //! Standardisation uses the mean and standard deviation of the fitting sample
@@ -31,7 +31,7 @@ pub struct KMeansConceptParams {
     /// Independent k-means++ restarts, best inertia kept (>= 1; default 1,
     /// scikit-learn's `n_init="auto"` for k-means++).
     pub n_runs: usize,
-    /// Standardise features before clustering (default true; DESIGN 3.1).
+    /// Standardise features before clustering (default true; docs/method.md §3.1).
     pub standardise: bool,
 }
 

@@ -3,7 +3,7 @@
 //!
 //! [`ConceptMap`] is the interface agents use; [`KMeansConcepts`] is the
 //! paper's choice, K-means (linfa-clustering) on standardised features
-//! (DESIGN 3.1), assigning each state to its nearest centroid in L2.
+//! (docs/method.md §3.1), assigning each state to its nearest centroid in L2.
 
 mod kmeans;
 

@@ -8,7 +8,7 @@
 //!   registered [`TimeLimit`].
 //! - [`classic`]: CartPole-v1, Acrobot-v1, MountainCar-v0,
 //!   MountainCarContinuous-v0 and Pendulum-v1, matching Gymnasium step for step
-//!   (see `shared/golden/SPEC.md`).
+//!   (see `docs/environments.md`).
 //! - [`VecEnv`]: N synchronous copies with same-step autoreset; [`VecNormalize`]:
 //!   SB3-style observation and reward normalisation on top of it.
 //! - [`seeding`]: NumPy `SeedSequence` + `PCG64`, so `reset(Some(s))` gives the
@@ -60,7 +60,7 @@ pub use ziggurat::standard_normal;
 /// Seed used by `reset(None)` on an environment that was never seeded.
 ///
 /// Gymnasium seeds from OS entropy in that case; this crate chooses a fixed
-/// seed instead so that every run is reproducible (DESIGN.md section 7: one
+/// seed instead so that every run is reproducible (docs/evaluation.md §6: one
 /// seed decides everything). Pass `Some(seed)` to choose the stream.
 pub const DEFAULT_SEED: u64 = 0;
 

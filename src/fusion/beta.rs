@@ -3,7 +3,7 @@
 //! The paper asks for `beta_t in [0, 1]`, monotone in `t`, with a limit
 //! `beta_star`. It says beta "increases gradually" (HI-PPO) but also that
 //! HI-PPO "exploits priors early", which needs a decreasing beta; both
-//! directions are supported (DESIGN 3.3). The authors' code uses linear ramps,
+//! directions are supported (docs/method.md §3.3). The authors' code uses linear ramps,
 //! e.g. HI-DQN `min(t / 199000, 0.25)`, which is
 //! `BetaSchedule::Linear { start: 0.0, end: 0.25, steps: 49_750 }`.
 

@@ -1,4 +1,4 @@
-//! Directional fusion of HI-TD3 (appendix, HI-TD3 equations; DESIGN 3.8).
+//! Directional fusion of HI-TD3 (appendix, HI-TD3 equations; docs/method.md §3.8).
 //!
 //! With `g_hat` the normalised action-gradient `grad_a min(Q1, Q2)` at
 //! `(s, pi(s))` and `b` the unit belief direction of the concept of `s`:
@@ -8,8 +8,8 @@
 //! - `a_blend = clamp(pi(s) + B, -1, 1)` ([`blend_action`]), with `B` held
 //!   constant in the actor loss `-Q_min(s, a_blend)`.
 //!
-//! The paper's eq. for beta sums `b_t(k) . grad` over k; we read it, as DESIGN
-//! does, as the belief of the state's own concept. A zero vector normalises to
+//! The paper's eq. for beta sums `b_t(k) . grad` over k; we read it (docs/method.md §5.18)
+//! as the belief of the state's own concept. A zero vector normalises to
 //! zero, so a zero gradient with a zero belief gives a zero step.
 
 /// Euclidean norm.

@@ -1,4 +1,4 @@
-//! Evaluation rows as CSV (DESIGN section 6): one row per evaluation, columns
+//! Evaluation rows as CSV (docs/evaluation.md): one row per evaluation, columns
 //! `experiment,env,algo,seed,step,wall_s,eval_return_mean,eval_return_std,episodes`
 //! first, then the training metrics by name.
 //!

@@ -1,4 +1,4 @@
-//! Evaluation (DESIGN section 6): mean undiscounted return of N episodes of
+//! Evaluation (docs/evaluation.md): mean undiscounted return of N episodes of
 //! the deterministic policy on a separate environment instance, seeded from
 //! the run seed, with observations normalised by the training statistics
 //! (frozen: evaluation never updates them).

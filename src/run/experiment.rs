@@ -72,6 +72,10 @@ pub struct EnvEntry {
     /// Checkpoint intervals (default: a tenth of each run's budget).
     #[serde(default)]
     pub checkpoint_every: Option<EvalEvery>,
+    /// Overrides for one run label on this environment, applied after the
+    /// run's own `set` (e.g. XuanCe's MuJoCo settings on the MuJoCo rows).
+    #[serde(default)]
+    pub run_set: BTreeMap<String, toml::Table>,
 }
 
 /// One algorithm configuration of a spec.
@@ -266,10 +270,30 @@ pub fn plan(
             .iter()
             .filter(|r| !e.skip.iter().any(|s| s == r.label()))
             .collect();
-        let env_spec = env::spec(&e.id).map_err(|_| ConfigError::Unknown {
-            what: "environment",
-            value: e.id.clone(),
-            known: env::ids().join(", "),
+        if let Some(label) = e
+            .run_set
+            .keys()
+            .find(|l| !on_env.iter().any(|r| r.label() == *l))
+        {
+            return Err(ConfigError::Unknown {
+                what: "run label in run_set",
+                value: format!("{label} (env {})", e.id),
+                known: on_env
+                    .iter()
+                    .map(|r| r.label())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            });
+        }
+        // An unknown id, or a simulator whose set-up is missing (the error
+        // names the set-up script): either way nothing runs.
+        let env_spec = env::spec(&e.id).map_err(|err| match err {
+            env::EnvError::UnknownId { .. } => ConfigError::Unknown {
+                what: "environment",
+                value: e.id.clone(),
+                known: env::ids().join(", "),
+            },
+            other => ConfigError::Env(other.to_string()),
         })?;
         let eval_every = if quick {
             e.eval_every.quick
@@ -344,6 +368,9 @@ pub fn plan(
 fn run_overrides(e: &EnvEntry, r: &RunEntry) -> Vec<(String, toml::Value)> {
     let mut overrides = table_overrides(&e.set);
     overrides.extend(table_overrides(&r.set));
+    if let Some(t) = e.run_set.get(r.label()) {
+        overrides.extend(table_overrides(t));
+    }
     overrides
 }
 

@@ -174,10 +174,10 @@ pub fn prepare(req: RunRequest) -> Result<PreparedRun, LaunchError> {
     let algo = agent::algorithm(&req.algo)?;
     algo.check(&spec, &req.overrides)?;
     if spec.observation_shape.len() > 1 {
-        return Err(ConfigError::Incompatible {
+        return Err(ConfigError::ImageObservations {
             algo: algo.name.into(),
-            env: format!("{}, observations {:?}", spec.id, spec.observation_shape),
-            space: "image observation",
+            env: spec.id.clone(),
+            shape: spec.observation_shape.clone(),
         }
         .into());
     }

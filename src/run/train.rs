@@ -1,5 +1,5 @@
 //! The two training loops: one for every off-policy agent, one for every
-//! on-policy agent (XuanCe's counting, DESIGN 3.10: one loop iteration steps
+//! on-policy agent (XuanCe's counting, docs/method.md §3.10: one loop iteration steps
 //! each of the `n_envs` environments once; `steps` count env steps over all
 //! environments). Both evaluate every `eval_every` env steps, write one CSV
 //! row per evaluation, show a progress bar, and end with a [`Summary`].

@@ -1,6 +1,6 @@
 //! Test helpers: a small JSON reader that keeps numbers as their source text,
 //! so floats are parsed with the correctly rounded `str::parse::<f64>` (the
-//! golden files store floats as Python `repr`, SPEC.md section 9).
+//! golden files store floats as Python `repr`, docs/environments.md §11).
 
 #![allow(dead_code)]
 

@@ -1,5 +1,5 @@
 //! `BipedalWalker-rapier`: Gymnasium's BipedalWalker-v3 on rapier2d, mirroring Gymnasium 1.4.0
-//! `envs/box2d/bipedal_walker.py` (normal terrain; SPEC.md section 8).
+//! `envs/box2d/bipedal_walker.py` (normal terrain; docs/environments.md §10).
 //!
 //! Same as Gymnasium: the constants below, the terrain and cloud draws
 //! (`terrain::walker_terrain`), the hull polygon (density 5, friction

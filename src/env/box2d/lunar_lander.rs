@@ -1,6 +1,6 @@
 //! `LunarLander-rapier` and `LunarLanderContinuous-rapier`: Gymnasium's
 //! LunarLander-v3 and LunarLanderContinuous-v3 on rapier2d, mirroring
-//! Gymnasium 1.4.0 `envs/box2d/lunar_lander.py` (SPEC.md section 7).
+//! Gymnasium 1.4.0 `envs/box2d/lunar_lander.py` (docs/environments.md §9).
 //!
 //! Same as Gymnasium: the constants below, the terrain and its random draws
 //! (`terrain::moon`), the lander polygon (density 5, friction 0.1),

@@ -12,8 +12,8 @@
 //! rigid-body solver is rapier2d's, so trajectories and returns are not the
 //! same number for number; returns are comparable within this suite (the
 //! random-policy returns agree with Gymnasium's within their spread, see
-//! `tests/env_box2d.rs`). The ids are still the Gymnasium ones, as DESIGN.md
-//! reserves the `-rapier` suffix for the MuJoCo tasks.
+//! `tests/env_box2d.rs`). Their ids end in `-rapier` (docs/environments.md
+//! §1): the Gymnasium ids run Box2D itself through the Gymnasium bridge.
 //!
 //! Not reproduced: rendering (and the engine particles that only exist for
 //! it), LunarLander's optional wind and turbulence, and BipedalWalker's

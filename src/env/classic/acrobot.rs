@@ -1,5 +1,5 @@
 //! Acrobot-v1, mirroring Gymnasium 1.4.0 `envs/classic_control/acrobot.py`
-//! (SPEC.md section 3): one RK4 step of 0.2 s, "book" dynamics, angles
+//! (docs/environments.md §5): one RK4 step of 0.2 s, "book" dynamics, angles
 //! wrapped into [-pi, pi], float32-rounded initial state.
 
 use super::{f32_box, pow2, Dynamics};

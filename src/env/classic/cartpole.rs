@@ -1,5 +1,5 @@
 //! CartPole-v1, mirroring Gymnasium 1.4.0 `envs/classic_control/cartpole.py`
-//! (SPEC.md section 2): explicit Euler by default, float64 state, float32 obs.
+//! (docs/environments.md §4): explicit Euler by default, float64 state, float32 obs.
 
 use super::{f32_box, Dynamics};
 use crate::env::{seeding::Pcg64, Action, Space};

@@ -3,7 +3,7 @@
 //! implements [`Dynamics`] and the generic [`Classic`] env that adds seeding,
 //! action checks and the reset/step order rules.
 //!
-//! The arithmetic follows `shared/golden/SPEC.md` to the bit: the same
+//! The arithmetic follows `docs/environments.md` to the bit: the same
 //! grouping of operations, libm `pow(x, 2.0)` where NumPy calls `pow`
 //! ([`pow2`]), float32 where NumPy 2 computes in float32, and no fused
 //! multiply-add.

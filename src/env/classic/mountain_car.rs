@@ -1,5 +1,5 @@
 //! MountainCar-v0, mirroring Gymnasium 1.4.0
-//! `envs/classic_control/mountain_car.py` (SPEC.md section 4): float64 state,
+//! `envs/classic_control/mountain_car.py` (docs/environments.md §6): float64 state,
 //! semi-implicit update, inelastic left wall.
 
 use super::{f32_box, Dynamics};

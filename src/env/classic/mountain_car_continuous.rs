@@ -1,5 +1,5 @@
 //! MountainCarContinuous-v0, mirroring Gymnasium 1.4.0
-//! `envs/classic_control/continuous_mountain_car.py` (SPEC.md section 5).
+//! `envs/classic_control/continuous_mountain_car.py` (docs/environments.md §7).
 //!
 //! The Gymnasium env stores its state as a float32 array after every step,
 //! so the first step after `reset` runs in float64 and every later step mostly

@@ -1,5 +1,5 @@
 //! Pendulum-v1, mirroring Gymnasium 1.4.0 `envs/classic_control/pendulum.py`
-//! (SPEC.md section 6): reward from the pre-step state, torque terms in
+//! (docs/environments.md §8): reward from the pre-step state, torque terms in
 //! float32, semi-implicit Euler, theta never wrapped.
 
 use super::{f32_box, pow2, powf2, Dynamics};

@@ -18,8 +18,6 @@ pub const TIMESTEP: f64 = 0.02;
 pub const FRAME_SKIP: usize = 2;
 /// `reset_noise_scale=0.01`.
 pub const RESET_NOISE: f64 = 0.01;
-/// Termination band on the pole angle (`np.abs(observation[1]) > 0.2`).
-pub const MAX_ANGLE: f64 = 0.2;
 const DENSITY: f64 = 1000.0; // MuJoCo's default geom density
 
 /// Task state of `InvertedPendulum-rapier`.

@@ -2,10 +2,44 @@
 //! `*_v5.py`): health / termination tests and the forward velocity, written
 //! once over `qpos` / `qvel` slices and used by both the rapier tasks
 //! (`<Name>-rapier`) and the MuJoCo ones (`<Name>-v5`, [`super::v5`]).
-//! The weights, ranges and noise scales are the constants of the task files
-//! (`super::hopper::HEALTHY_Z`, ...), shared the same way.
+//! The health ranges are here too (`rules::hopper::HEALTHY_Z`, ...); the
+//! weights and noise scales are the constants of the task files.
 
-use super::{ant, hopper, humanoid, inverted_pendulum, walker2d};
+/// The health and termination constants of `ant` (Gymnasium v5 defaults).
+pub mod ant {
+    /// `healthy_z_range=(0.2, 1.0)`.
+    pub const HEALTHY_Z: (f64, f64) = (0.2, 1.0);
+}
+
+/// The health and termination constants of `hopper` (Gymnasium v5 defaults).
+pub mod hopper {
+    /// `healthy_state_range=(-100, 100)`.
+    pub const HEALTHY_STATE: (f64, f64) = (-100.0, 100.0);
+    /// `healthy_z_range=(0.7, inf)`.
+    pub const HEALTHY_Z: (f64, f64) = (0.7, f64::INFINITY);
+    /// `healthy_angle_range=(-0.2, 0.2)`.
+    pub const HEALTHY_ANGLE: (f64, f64) = (-0.2, 0.2);
+}
+
+/// The health and termination constants of `humanoid` (Gymnasium v5 defaults).
+pub mod humanoid {
+    /// `healthy_z_range=(1.0, 2.0)`.
+    pub const HEALTHY_Z: (f64, f64) = (1.0, 2.0);
+}
+
+/// The health and termination constants of `inverted_pendulum` (Gymnasium v5 defaults).
+pub mod inverted_pendulum {
+    /// Termination band on the pole angle (`np.abs(observation[1]) > 0.2`).
+    pub const MAX_ANGLE: f64 = 0.2;
+}
+
+/// The health and termination constants of `walker2d` (Gymnasium v5 defaults).
+pub mod walker2d {
+    /// `healthy_z_range=(0.8, 2.0)`.
+    pub const HEALTHY_Z: (f64, f64) = (0.8, 2.0);
+    /// `healthy_angle_range=(-1, 1)`.
+    pub const HEALTHY_ANGLE: (f64, f64) = (-1.0, 1.0);
+}
 
 /// `(x_after - x_before) / dt`, Gymnasium's `x_velocity`.
 #[must_use]

@@ -21,10 +21,6 @@ pub const FRAME_SKIP: usize = 4;
 pub const CTRL_COST_WEIGHT: f64 = 1e-3;
 /// `healthy_reward=1.0`.
 pub const HEALTHY_REWARD: f64 = 1.0;
-/// `healthy_z_range=(0.8, 2.0)`.
-pub const HEALTHY_Z: (f64, f64) = (0.8, 2.0);
-/// `healthy_angle_range=(-1, 1)`.
-pub const HEALTHY_ANGLE: (f64, f64) = (-1.0, 1.0);
 /// `reset_noise_scale=5e-3`.
 pub const RESET_NOISE: f64 = 5e-3;
 
