@@ -48,8 +48,8 @@ pub use error::EnvError;
 pub use normalize::{NormalizeConfig, NormalizeStats, RunningMeanStd, VecNormalize};
 pub use registration::{Maker, Physics, Registration};
 pub use registry::{
-    check as check_env, ids, make, make_vec, make_with, registration, registrations, spec,
-    spec_with, specs, EnvOptions, EnvSpec,
+    check as check_env, ids, make, make_vec, make_with, missing_setup, registration, registrations,
+    spec, spec_with, specs, EnvOptions, EnvSpec,
 };
 pub use seeding::{Pcg64, SeedSequence};
 pub use space::Space;

@@ -232,6 +232,21 @@ impl VecEnv {
     }
 }
 
+/// The set-up script a registered environment needs and this machine
+/// lacks (`None`: it can run here, or the id is not registered).
+#[must_use]
+pub fn missing_setup(id: &str) -> Option<&'static str> {
+    match registration(id).ok()?.physics {
+        Physics::Gymnasium(_) if !super::gym::python::python_available() => {
+            Some("scripts/setup-python-envs.sh")
+        }
+        Physics::Mujoco if super::mujoco::native::available().is_err() => {
+            Some("scripts/setup-mujoco.sh")
+        }
+        _ => None,
+    }
+}
+
 /// Checks `id` and `opts` without starting a simulator where it can: a
 /// bridged env's kwargs are checked by its worker.
 pub fn check(id: &str, opts: &EnvOptions) -> Result<(), EnvError> {

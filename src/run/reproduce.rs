@@ -66,6 +66,19 @@ pub fn check(opts: &Options) -> Result<Plan, ConfigError> {
             allowed: ">= 1".into(),
         });
     }
+    let mut spec = spec;
+    if opts.envs.is_none() {
+        // Environments whose simulator is not set up here are left out (the
+        // rest of the table still runs); naming one in `--envs` makes its
+        // missing set-up an error instead.
+        spec.env.retain(|e| match crate::env::missing_setup(&e.id) {
+            Some(script) => {
+                eprintln!("{}: skipped (run {script} to include it)", e.id);
+                false
+            }
+            None => true,
+        });
+    }
     let runs = plan(&spec, opts.quick, opts.seeds.as_deref())?;
     let Some(envs) = &opts.envs else {
         return Ok(Plan { spec, runs });
