@@ -23,6 +23,51 @@ pub enum Space {
 }
 
 impl Space {
+    /// Checks `action` against this space, with Gymnasium's `Env` rules made
+    /// strict: a discrete index in range; a continuous vector of the right
+    /// length without NaN (its values are clipped later, as Gymnasium does);
+    /// the right kind. `env` names the environment in the error.
+    pub fn check_action(
+        &self,
+        env: &str,
+        action: super::Action<'_>,
+    ) -> Result<(), super::EnvError> {
+        use super::{Action, EnvError};
+        match (self, action) {
+            (Space::Discrete { n }, Action::Discrete(a)) if a >= *n => {
+                Err(EnvError::ActionOutOfRange {
+                    env: env.to_string(),
+                    action: a,
+                    n: *n,
+                })
+            }
+            (Space::Box { low, .. }, Action::Continuous(x)) if x.len() != low.len() => {
+                Err(EnvError::ActionLength {
+                    env: env.to_string(),
+                    got: x.len(),
+                    expected: low.len(),
+                })
+            }
+            (Space::Box { .. }, Action::Continuous(x)) => match x.iter().position(|v| v.is_nan()) {
+                Some(index) => Err(EnvError::NanAction {
+                    env: env.to_string(),
+                    index,
+                }),
+                None => Ok(()),
+            },
+            (Space::Discrete { .. }, Action::Discrete(_)) => Ok(()),
+            (space, a) => Err(EnvError::ActionKind {
+                env: env.to_string(),
+                expected: if space.is_discrete() {
+                    "discrete"
+                } else {
+                    "continuous"
+                },
+                got: a.kind(),
+            }),
+        }
+    }
+
     /// Length of an element: 1 for `Discrete` (one integer), the number of
     /// components for `Box`.
     #[must_use]

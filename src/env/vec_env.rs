@@ -14,7 +14,7 @@
 //! ([`crate::env::gym`]), stepped with one message per step per worker, the
 //! autoreset done worker-side with the same semantics.
 
-use super::gym::{check_action, GymBatch, ReplayTape};
+use super::gym::{GymBatch, ReplayTape};
 use super::{Action, Env, EnvError, Pcg64, Space, DEFAULT_SEED};
 use crate::checkpoint::{Archive, CheckpointError, Persist};
 
@@ -521,7 +521,7 @@ impl VecEnv {
                 VecActions::Discrete(a) => Action::Discrete(a[i]),
                 VecActions::Continuous(a) => Action::Continuous(&a[i * ad..(i + 1) * ad]),
             };
-            check_action(&self.action_space, &self.id, a)?;
+            self.action_space.check_action(&self.id, a)?;
         }
         let step = batch.step(actions, true, &mut out.obs)?;
         for i in 0..self.num_envs {

@@ -153,7 +153,7 @@ fn env_spec(id: &str, opts: &EnvOptions) -> Result<env::EnvSpec, LaunchError> {
         Err(e @ (EnvError::GymInvalidKwargs { .. } | EnvError::InvalidConfig { .. })) => {
             Err(ConfigError::Env(e.to_string()).into())
         }
-        Err(e) => Err(RunError::Env(e).into()),
+        Err(e) => Err(RunError::from(e).into()),
     }
 }
 

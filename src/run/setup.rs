@@ -116,8 +116,9 @@ impl Summary {
 /// Errors that stop a run.
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
+    /// The environment failed (boxed: its Python-side variants are large).
     #[error("environment: {0}")]
-    Env(#[from] EnvError),
+    Env(Box<EnvError>),
     #[error("agent: {0}")]
     Agent(#[from] AgentError),
     #[error("buffer: {0}")]
@@ -131,6 +132,12 @@ pub enum RunError {
     /// The run reached `stop_at` and left a checkpoint to resume from.
     #[error("paused at env step {step}; resume from {}", checkpoint.display())]
     Paused { step: u64, checkpoint: PathBuf },
+}
+
+impl From<EnvError> for RunError {
+    fn from(e: EnvError) -> Self {
+        RunError::Env(Box::new(e))
+    }
 }
 
 /// When and where a run checkpoints.

@@ -36,7 +36,7 @@ use super::world::{
     dynamic_body, ground_collider, insert_joint, joint_angle_speed, new_world, polygon_px,
     revolute, robot_collider, set_motor, touching, UnwrappedAngle, FPS, GROUND_GROUP, SCALE,
 };
-use super::{check_action, check_phase, f32_box, Phase};
+use super::{check_phase, f32_box, Phase};
 use crate::env::seeding::Pcg64;
 use crate::env::{check_buffer, Action, Env, EnvError, Space, StepOutcome, DEFAULT_SEED};
 
@@ -386,7 +386,7 @@ impl Env for BipedalWalker {
     fn step_into(&mut self, action: Action<'_>, obs: &mut [f32]) -> Result<StepOutcome, EnvError> {
         check_phase(Self::ID, self.phase)?;
         check_buffer(obs, self.observation_space.dim())?;
-        check_action(Self::ID, &self.action_space, action)?;
+        self.action_space.check_action(Self::ID, action)?;
         let Action::Continuous(a) = action else {
             return Err(EnvError::ActionKind {
                 env: Self::ID.to_string(),

@@ -32,7 +32,7 @@ use super::world::{
     dynamic_body, ground_collider, insert_joint, new_world, polygon_px, revolute, robot_collider,
     touching, SleepTimer, UnwrappedAngle, FPS, SCALE,
 };
-use super::{check_action, check_phase, f32_box, Phase};
+use super::{check_phase, f32_box, Phase};
 use crate::env::seeding::Pcg64;
 use crate::env::{check_buffer, Action, Env, EnvError, Space, StepOutcome, DEFAULT_SEED};
 
@@ -493,7 +493,7 @@ impl Env for LunarLander {
     fn step_into(&mut self, action: Action<'_>, obs: &mut [f32]) -> Result<StepOutcome, EnvError> {
         check_phase(self.id(), self.phase)?;
         check_buffer(obs, self.observation_space.dim())?;
-        check_action(self.id(), &self.action_space, action)?;
+        self.action_space.check_action(self.id(), action)?;
         let out = self.advance(action, obs);
         if out.terminated {
             self.phase = Phase::Ended;

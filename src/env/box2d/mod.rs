@@ -27,7 +27,7 @@ mod world;
 pub use bipedal_walker::BipedalWalker;
 pub use lunar_lander::LunarLander;
 
-use super::{Action, EnvError, Space};
+use super::{EnvError, Space};
 
 /// Episode phase, for Gymnasium's order rules (see [`crate::env::Env`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -50,50 +50,6 @@ pub(crate) fn check_phase(id: &str, phase: Phase) -> Result<(), EnvError> {
             truncated: false,
         }),
         Phase::Running => Ok(()),
-    }
-}
-
-/// Checks an action against its space, as the classic-control envs do:
-/// discrete in range, continuous of the right length and without NaN (the
-/// continuous values are clipped later, as Gymnasium does).
-pub(crate) fn check_action(id: &str, space: &Space, action: Action<'_>) -> Result<(), EnvError> {
-    match (space, action) {
-        (Space::Discrete { n }, Action::Discrete(a)) => {
-            if a < *n {
-                Ok(())
-            } else {
-                Err(EnvError::ActionOutOfRange {
-                    env: id.to_string(),
-                    action: a,
-                    n: *n,
-                })
-            }
-        }
-        (Space::Box { low, .. }, Action::Continuous(x)) => {
-            if x.len() != low.len() {
-                return Err(EnvError::ActionLength {
-                    env: id.to_string(),
-                    got: x.len(),
-                    expected: low.len(),
-                });
-            }
-            match x.iter().position(|v| v.is_nan()) {
-                Some(index) => Err(EnvError::NanAction {
-                    env: id.to_string(),
-                    index,
-                }),
-                None => Ok(()),
-            }
-        }
-        (space, a) => Err(EnvError::ActionKind {
-            env: id.to_string(),
-            expected: if space.is_discrete() {
-                "discrete"
-            } else {
-                "continuous"
-            },
-            got: a.kind(),
-        }),
     }
 }
 

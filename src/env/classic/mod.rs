@@ -144,44 +144,7 @@ impl<D: Dynamics> Classic<D> {
     }
 
     fn check_action(&self, action: Action<'_>) -> Result<(), EnvError> {
-        match (&self.action_space, action) {
-            (Space::Discrete { n }, Action::Discrete(a)) => {
-                if a < *n {
-                    Ok(())
-                } else {
-                    Err(EnvError::ActionOutOfRange {
-                        env: D::ID.to_string(),
-                        action: a,
-                        n: *n,
-                    })
-                }
-            }
-            (Space::Box { low, .. }, Action::Continuous(x)) => {
-                if x.len() != low.len() {
-                    return Err(EnvError::ActionLength {
-                        env: D::ID.to_string(),
-                        got: x.len(),
-                        expected: low.len(),
-                    });
-                }
-                match x.iter().position(|v| v.is_nan()) {
-                    Some(index) => Err(EnvError::NanAction {
-                        env: D::ID.to_string(),
-                        index,
-                    }),
-                    None => Ok(()),
-                }
-            }
-            (space, a) => Err(EnvError::ActionKind {
-                env: D::ID.to_string(),
-                expected: if space.is_discrete() {
-                    "discrete"
-                } else {
-                    "continuous"
-                },
-                got: a.kind(),
-            }),
-        }
+        self.action_space.check_action(D::ID, action)
     }
 }
 

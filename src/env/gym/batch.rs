@@ -14,7 +14,7 @@ use super::wire::{
 };
 use super::worker::Worker;
 use super::GymConfig;
-use crate::env::{Action, EnvError, Pcg64, Space, VecActions};
+use crate::env::{EnvError, Pcg64, Space, VecActions};
 
 /// A space as the worker describes it.
 #[derive(Debug, Deserialize)]
@@ -112,48 +112,6 @@ fn size_of(d: &SpaceDesc) -> usize {
         1
     } else {
         d.shape.iter().product()
-    }
-}
-
-/// Checks an action against the action space (the crate's `Env` rules).
-pub(crate) fn check_action(space: &Space, env: &str, action: Action<'_>) -> Result<(), EnvError> {
-    match (space, action) {
-        (Space::Discrete { n }, Action::Discrete(a)) => {
-            if a < *n {
-                Ok(())
-            } else {
-                Err(EnvError::ActionOutOfRange {
-                    env: env.to_string(),
-                    action: a,
-                    n: *n,
-                })
-            }
-        }
-        (Space::Box { low, .. }, Action::Continuous(a)) => {
-            if a.len() != low.len() {
-                return Err(EnvError::ActionLength {
-                    env: env.to_string(),
-                    got: a.len(),
-                    expected: low.len(),
-                });
-            }
-            match a.iter().position(|v| v.is_nan()) {
-                Some(index) => Err(EnvError::NanAction {
-                    env: env.to_string(),
-                    index,
-                }),
-                None => Ok(()),
-            }
-        }
-        (s, a) => Err(EnvError::ActionKind {
-            env: env.to_string(),
-            expected: if s.is_discrete() {
-                "discrete"
-            } else {
-                "continuous"
-            },
-            got: a.kind(),
-        }),
     }
 }
 

@@ -4,7 +4,7 @@
 
 use std::cell::RefCell;
 
-use super::{check_action, GymBatch, GymConfig};
+use super::{GymBatch, GymConfig};
 use crate::env::{
     check_buffer, Action, Env, EnvError, Pcg64, Space, StepOutcome, VecActions, DEFAULT_SEED,
 };
@@ -124,7 +124,7 @@ impl Env for GymEnv {
                 truncated,
             });
         }
-        check_action(&self.action_space, &self.name, action)?;
+        self.action_space.check_action(&self.name, action)?;
         let discrete;
         let actions = match action {
             Action::Discrete(a) => {

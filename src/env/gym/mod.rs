@@ -36,7 +36,7 @@ pub use env::GymEnv;
 pub use paper::{paper_config, paper_envs, PaperEnv};
 pub use pin::Pinning;
 
-pub(crate) use batch::{check_action, GymBatch, ReplayTape};
+pub(crate) use batch::{GymBatch, ReplayTape};
 
 use crate::env::{EnvError, VecEnv};
 

@@ -321,31 +321,12 @@ impl<T: Task> MujocoEnv<T> {
     }
 
     fn validate<'a>(&self, action: Action<'a>) -> Result<&'a [f32], EnvError> {
-        let a = match action {
+        // The space is a Box: a discrete action is refused here as the wrong kind.
+        self.action_space.check_action(T::ID, action)?;
+        Ok(match action {
             Action::Continuous(a) => a,
-            Action::Discrete(_) => {
-                return Err(EnvError::ActionKind {
-                    env: T::ID.to_string(),
-                    expected: "continuous",
-                    got: "discrete",
-                })
-            }
-        };
-        let n = self.action_space.dim();
-        if a.len() != n {
-            return Err(EnvError::ActionLength {
-                env: T::ID.to_string(),
-                got: a.len(),
-                expected: n,
-            });
-        }
-        if let Some(index) = a.iter().position(|x| x.is_nan()) {
-            return Err(EnvError::NanAction {
-                env: T::ID.to_string(),
-                index,
-            });
-        }
-        Ok(a)
+            Action::Discrete(_) => &[],
+        })
     }
 
     fn start_from(&mut self, qpos: &[f64], qvel: &[f64]) {
