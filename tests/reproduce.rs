@@ -426,3 +426,40 @@ fn killed_reproduce_resumes_from_the_checkpoint() {
     }
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+#[test]
+fn environments_without_their_set_up_are_skipped_unless_named() {
+    let dir = temp("setup");
+    let d = dir.to_str().unwrap();
+    let out = dir.join("out");
+    let o = out.to_str().unwrap();
+    let spec = format!(
+        "{TINY}\n[[env]]\nid = \"MetaDrive-XTSC\"\nfull = {{ default = 2000 }}\nquick = {{ default = 600 }}\neval_every = {{ full = 1000, quick = 300 }}\n"
+    );
+    write_spec(&dir, "mixed", &spec);
+    let run = |extra: &[&str]| {
+        let mut args = vec!["reproduce", "mixed", "--quick", "--seeds", "1", "--quiet"];
+        args.extend_from_slice(&["--experiments", d, "--out", o]);
+        args.extend_from_slice(extra);
+        Command::new(env!("CARGO_BIN_EXE_hirl"))
+            .args(&args)
+            .env("HIRL_PYTHON", "/nonexistent/python")
+            .output()
+            .unwrap()
+    };
+    // Without the bridge's Python the MetaDrive row is left out, the rest runs.
+    let all = run(&[]);
+    let err = String::from_utf8_lossy(&all.stderr);
+    assert_eq!(all.status.code(), Some(0), "{err}");
+    assert!(
+        err.contains("MetaDrive-XTSC: skipped (run scripts/setup-python-envs.sh"),
+        "{err}"
+    );
+    assert!(out.join("mixed/CartPole-v1__dqn__1.csv").is_file());
+    assert!(!out.join("mixed/MetaDrive-XTSC__dqn__1.csv").exists());
+    // Named in --envs, the missing set-up is a configuration error naming the script.
+    let named = run(&["--envs", "MetaDrive-XTSC"]);
+    let err = String::from_utf8_lossy(&named.stderr);
+    assert_eq!(named.status.code(), Some(2), "{err}");
+    assert!(err.contains("scripts/setup-python-envs.sh"), "{err}");
+}

@@ -67,38 +67,36 @@ pub fn check(opts: &Options) -> Result<Plan, ConfigError> {
         });
     }
     let mut spec = spec;
-    if opts.envs.is_none() {
-        // Environments whose simulator is not set up here are left out (the
-        // rest of the table still runs); naming one in `--envs` makes its
-        // missing set-up an error instead.
-        spec.env.retain(|e| match crate::env::missing_setup(&e.id) {
+    match &opts.envs {
+        // Only the named environments are checked and run (warm starts stay
+        // within one env, so a subset is self-contained); a named env whose
+        // simulator is not set up is an error naming the script.
+        Some(envs) => {
+            if let Some(env) = envs.iter().find(|x| !spec.env.iter().any(|e| &e.id == *x)) {
+                return Err(ConfigError::Unknown {
+                    what: "environment of this experiment",
+                    value: env.clone(),
+                    known: spec
+                        .env
+                        .iter()
+                        .map(|e| e.id.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                });
+            }
+            spec.env.retain(|e| envs.contains(&e.id));
+        }
+        // Environments whose simulator is not set up here are left out, and
+        // the rest of the table runs.
+        None => spec.env.retain(|e| match crate::env::missing_setup(&e.id) {
             Some(script) => {
                 eprintln!("{}: skipped (run {script} to include it)", e.id);
                 false
             }
             None => true,
-        });
+        }),
     }
     let runs = plan(&spec, opts.quick, opts.seeds.as_deref())?;
-    let Some(envs) = &opts.envs else {
-        return Ok(Plan { spec, runs });
-    };
-    for env in envs {
-        if !spec.env.iter().any(|e| &e.id == env) {
-            return Err(ConfigError::Unknown {
-                what: "environment of this experiment",
-                value: env.clone(),
-                known: spec
-                    .env
-                    .iter()
-                    .map(|e| e.id.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            });
-        }
-    }
-    // Warm starts stay within one env, so a subset of envs is self-contained.
-    let runs = runs.into_iter().filter(|r| envs.contains(&r.env)).collect();
     Ok(Plan { spec, runs })
 }
 
