@@ -420,19 +420,8 @@ impl<T: Task> Env for MujocoEnv<T> {
 
     fn set_state(&mut self, state: &[f64]) -> Result<Vec<f32>, EnvError> {
         let (nq, nv) = (self.spec.nq(), self.spec.nv());
-        if state.len() != nq + nv {
-            return Err(EnvError::InvalidState {
-                env: T::ID.to_string(),
-                reason: format!("length {}, expected nq + nv = {}", state.len(), nq + nv),
-            });
-        }
-        if let Some(i) = state.iter().position(|x| !x.is_finite()) {
-            return Err(EnvError::InvalidState {
-                env: T::ID.to_string(),
-                reason: format!("state[{i}] is not finite"),
-            });
-        }
-        self.start_from(&state[..nq], &state[nq..]);
+        let (qpos, qvel) = rules::split_state(T::ID, state, nq, nv)?;
+        self.start_from(qpos, qvel);
         let mut obs = vec![0.0; T::OBS_DIM];
         self.task.write_obs(&self.world, &mut obs);
         Ok(obs)

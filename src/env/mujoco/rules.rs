@@ -41,6 +41,31 @@ pub mod walker2d {
     pub const HEALTHY_ANGLE: (f64, f64) = (-1.0, 1.0);
 }
 
+/// Gymnasium's `set_state(qpos, qvel)` argument checks on a `[qpos, qvel]`
+/// vector: its length is `nq + nv` and every value is finite; returns the
+/// two halves.
+pub fn split_state<'a>(
+    env: &str,
+    state: &'a [f64],
+    nq: usize,
+    nv: usize,
+) -> Result<(&'a [f64], &'a [f64]), crate::env::EnvError> {
+    use crate::env::EnvError;
+    if state.len() != nq + nv {
+        return Err(EnvError::InvalidState {
+            env: env.to_string(),
+            reason: format!("length {}, expected nq + nv = {}", state.len(), nq + nv),
+        });
+    }
+    if let Some(i) = state.iter().position(|x| !x.is_finite()) {
+        return Err(EnvError::InvalidState {
+            env: env.to_string(),
+            reason: format!("state[{i}] is not finite"),
+        });
+    }
+    Ok(state.split_at(nq))
+}
+
 /// `(x_after - x_before) / dt`, Gymnasium's `x_velocity`.
 #[must_use]
 pub fn velocity(before: f64, after: f64, dt: f64) -> f64 {

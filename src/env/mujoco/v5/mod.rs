@@ -349,21 +349,10 @@ impl<T: V5Task> Env for V5Env<T> {
     /// `mj_resetData`, as a reset would do).
     fn set_state(&mut self, state: &[f64]) -> Result<Vec<f32>, EnvError> {
         let (nq, nv) = (self.init_qpos.len(), self.init_qvel.len());
-        if state.len() != nq + nv {
-            return Err(EnvError::InvalidState {
-                env: T::ID.to_string(),
-                reason: format!("length {}, expected nq + nv = {}", state.len(), nq + nv),
-            });
-        }
-        if state.iter().any(|x| !x.is_finite()) {
-            return Err(EnvError::InvalidState {
-                env: T::ID.to_string(),
-                reason: "non-finite value".into(),
-            });
-        }
+        let (qpos, qvel) = super::rules::split_state(T::ID, state, nq, nv)?;
         self.sim.reset_data();
-        self.scratch_q.copy_from_slice(&state[..nq]);
-        self.scratch_v.copy_from_slice(&state[nq..]);
+        self.scratch_q.copy_from_slice(qpos);
+        self.scratch_v.copy_from_slice(qvel);
         self.write_state();
         let mut obs = vec![0.0; T::OBS_DIM];
         self.observe(&mut obs);
