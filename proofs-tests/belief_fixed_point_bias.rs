@@ -9,9 +9,9 @@
 mod common;
 
 use common::mdp;
-use hirl::fusion::{fuse, smoothing};
-use hirl::tabular::operators::{fixed_point, smoothed_bellman, value_iteration};
-use hirl::tabular::{q_learning, FiniteMdp, QLearningConfig, StepSize};
+use hirl_core::fusion::{fuse, smoothing};
+use hirl_core::tabular::operators::{fixed_point, smoothed_bellman, value_iteration};
+use hirl_core::tabular::{q_learning, FiniteMdp, QLearningConfig, StepSize};
 use proptest::prelude::*;
 
 fn hi_fixed_point(m: &FiniteMdp, belief: &[f64], beta: f64) -> Vec<f64> {

@@ -5,7 +5,7 @@
 mod common;
 
 use common::assert_probability;
-use hirl::belief::{DiscreteBelief, DiscreteBeliefParams};
+use hirl_core::belief::{DiscreteBelief, DiscreteBeliefParams};
 use proptest::prelude::*;
 
 fn updates() -> impl Strategy<Value = (usize, usize, Vec<(usize, usize)>)> {

@@ -4,8 +4,8 @@
 //! lies in [0, 1], the fused step has norm c, and the blended action
 //! `clamp(pi(s) + B, -1, 1)` stays in [-1, 1].
 
-use hirl::belief::DirectionalBelief;
-use hirl::fusion::directional::{blend_action, directional_step, norm};
+use hirl_core::belief::DirectionalBelief;
+use hirl_core::fusion::directional::{blend_action, directional_step, norm};
 use proptest::prelude::*;
 
 fn vectors(d: usize, n: usize) -> impl Strategy<Value = Vec<Vec<f32>>> {
@@ -41,7 +41,7 @@ proptest! {
         c in 0.0..2.0f32,
     ) {
         let mut b = braw.clone();
-        hirl::fusion::directional::normalise_in_place(&mut b);
+        hirl_core::fusion::directional::normalise_in_place(&mut b);
         let mut step = vec![0.0; a.len()];
         let beta = directional_step(&g, &b, c, &mut step);
         prop_assert!((0.0..=1.0).contains(&beta));

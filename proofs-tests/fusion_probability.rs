@@ -7,7 +7,7 @@
 mod common;
 
 use common::{assert_probability, prob_vector, q_values};
-use hirl::fusion::{fuse, smoothing, Smoothing};
+use hirl_core::fusion::{fuse, smoothing, Smoothing};
 use proptest::prelude::*;
 
 fn pair() -> impl Strategy<Value = (Vec<f64>, Vec<f64>)> {

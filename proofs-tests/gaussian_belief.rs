@@ -4,7 +4,7 @@
 //! updates the variance collapses to 0 (the precision only grows), freezing
 //! the belief. The documented fixes keep the variance away from 0.
 
-use hirl::belief::{GaussianBelief, VarianceFix};
+use hirl_core::belief::{GaussianBelief, VarianceFix};
 use proptest::prelude::*;
 
 proptest! {

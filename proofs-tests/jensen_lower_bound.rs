@@ -6,8 +6,8 @@
 mod common;
 
 use common::{mdp, prob_vector, q_values};
-use hirl::fusion::{expectation, fuse, smoothing};
-use hirl::tabular::operators::{
+use hirl_core::fusion::{expectation, fuse, smoothing};
+use hirl_core::tabular::operators::{
     bellman_optimality, fixed_point, policy_evaluation, smoothed_bellman, value_iteration,
 };
 use proptest::prelude::*;

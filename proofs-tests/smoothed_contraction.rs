@@ -11,9 +11,9 @@
 mod common;
 
 use common::mdp;
-use hirl::fusion::{expectation, smoothing};
-use hirl::tabular::max_abs_diff;
-use hirl::tabular::operators::{bellman_optimality, policy_bellman};
+use hirl_core::fusion::{expectation, smoothing};
+use hirl_core::tabular::max_abs_diff;
+use hirl_core::tabular::operators::{bellman_optimality, policy_bellman};
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 

@@ -8,9 +8,11 @@
 mod common;
 
 use common::mdp;
-use hirl::fusion::{fuse, smoothing, BetaSchedule};
-use hirl::tabular::operators::value_iteration;
-use hirl::tabular::{max_abs_diff, q_learning, QLearningConfig, StepSize, TemperatureSchedule};
+use hirl_core::fusion::{fuse, smoothing, BetaSchedule};
+use hirl_core::tabular::operators::value_iteration;
+use hirl_core::tabular::{
+    max_abs_diff, q_learning, QLearningConfig, StepSize, TemperatureSchedule,
+};
 use proptest::prelude::*;
 
 const STEPS: u64 = 300_000;

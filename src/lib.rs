@@ -5,12 +5,12 @@
 //! `tests/layering.rs` checks it on the sources, and that no two modules
 //! import each other):
 //!
-//! - [`checkpoint`]: the `Archive`/`Persist` checkpoint format (each type's
-//!   `impl Persist` lives beside the type).
-//! - [`fusion`], [`concept`], [`belief`]: the HI-RL layer. Plain `&[f32]` /
-//!   `&[f64]` slices in, distributions out; no networks, no environments.
-//! - [`tabular`]: finite MDPs and (smoothed) Bellman operators, used to check
-//!   the paper's claims.
+//! - [`checkpoint`], [`fusion`], [`concept`], [`belief`], [`tabular`]: the
+//!   HI-RL layer, re-exported from the `hirl-core` crate
+//!   (`crates/hirl-core`), which depends on no network, environment or agent:
+//!   the `Archive`/`Persist` checkpoint format; plain `&[f32]` / `&[f64]`
+//!   slices in, distributions out; finite MDPs and (smoothed) Bellman
+//!   operators, used to check the paper's claims.
 //! - [`env`]: environments with Gymnasium semantics and their registry.
 //! - [`nn`], [`buffer`]: dfdx networks, replay and rollout buffers.
 //! - [`config`]: hyperparameter resolution and validation.
@@ -45,15 +45,12 @@
 //! # }
 //! ```
 
+pub use hirl_core::{belief, checkpoint, concept, fusion, tabular};
+
 pub mod agent;
-pub mod belief;
 pub mod buffer;
-pub mod checkpoint;
-pub mod concept;
 pub mod config;
 pub mod env;
-pub mod fusion;
 pub mod nn;
 pub mod report;
 pub mod run;
-pub mod tabular;

@@ -39,3 +39,30 @@ fn every_proofs_test_is_selected_by_the_claim_filter() {
         missing.join("\n")
     );
 }
+
+/// Every file in `proofs-tests/` is a test target of `hirl-core` (the claims
+/// about the HI-RL layer alone) or of `hirl` (the claims that need networks),
+/// so `cargo test` at the top runs it.
+#[test]
+fn every_proofs_test_file_is_a_test_target() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let manifests = [
+        std::fs::read_to_string(root.join("Cargo.toml")).unwrap(),
+        std::fs::read_to_string(root.join("crates/hirl-core/Cargo.toml")).unwrap(),
+    ];
+    let mut missing = Vec::new();
+    for entry in std::fs::read_dir(root.join("proofs-tests"))
+        .unwrap()
+        .flatten()
+    {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if !name.ends_with(".rs") {
+            continue;
+        }
+        let target = format!("proofs-tests/{name}\"");
+        if !manifests.iter().any(|m| m.contains(&target)) {
+            missing.push(name);
+        }
+    }
+    assert!(missing.is_empty(), "not a [[test]] target: {missing:?}");
+}

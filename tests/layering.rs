@@ -1,16 +1,22 @@
 //! The crate's layering, checked on its sources: no module imports from a
 //! module above it, and no import cycle between modules.
 //!
-//! Every `crate::a::b` and `super::a` path in `src/` (comments stripped) is
-//! resolved to the deepest module file it names. Two rules:
+//! Every `crate::a::b` and `super::a` path in `src/` and in
+//! `crates/hirl-core/src/` (comments stripped) is resolved to the deepest
+//! module file it names. The five bottom layers live in `hirl-core` and are
+//! re-exported by `hirl` under the same names, so `crate::fusion` in `hirl`
+//! names `hirl-core`'s `fusion`. Two rules:
 //! 1. top-level modules use only modules below them in [`LAYERS`] (the order
-//!    `src/lib.rs` documents);
+//!    `src/lib.rs` and `crates/hirl-core/src/lib.rs` document);
 //! 2. the module graph has no cycle, apart from the Rust idiom of a parent
 //!    re-exporting its children (edges from a module into its own
 //!    descendants are left out).
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
+
+/// The layers that live in `hirl-core` (the bottom of [`LAYERS`]).
+const CORE: &[&str] = &["checkpoint", "fusion", "concept", "belief", "tabular"];
 
 /// Bottom to top: a module may use only those before it.
 const LAYERS: &[&str] = &[
@@ -128,15 +134,40 @@ fn deepest(known: &BTreeSet<Module>, path: &Module) -> Module {
         .unwrap_or_default()
 }
 
+/// The module graph of both crates: `hirl-core`'s modules and `hirl`'s, in
+/// one namespace (no module name is in both: checked).
 fn graph() -> BTreeMap<Module, BTreeSet<Module>> {
-    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut g = crate_graph(&root.join("crates/hirl-core/src"), &[]);
+    let core_tops: BTreeSet<String> = g.keys().filter_map(|m| m.first().cloned()).collect();
+    assert_eq!(
+        core_tops,
+        CORE.iter().map(|s| s.to_string()).collect(),
+        "hirl-core's top-level modules"
+    );
+    let core_known: Vec<Module> = g.keys().cloned().collect();
+    let top = crate_graph(&root.join("src"), &core_known);
+    for (m, edges) in top {
+        assert!(
+            m.is_empty() || !g.contains_key(&m),
+            "{} exists in both crates",
+            m.join("::")
+        );
+        g.entry(m).or_default().extend(edges);
+    }
+    g
+}
+
+/// One crate's graph; `external` are modules of a crate it re-exports.
+fn crate_graph(src: &Path, external: &[Module]) -> BTreeMap<Module, BTreeSet<Module>> {
     let mut files = Vec::new();
-    rs_files(&src, &mut files);
+    rs_files(src, &mut files);
     files.retain(|f| !f.starts_with(src.join("bin")));
-    let known: BTreeSet<Module> = files.iter().map(|f| module_of(&src, f)).collect();
+    let mut known: BTreeSet<Module> = files.iter().map(|f| module_of(src, f)).collect();
+    known.extend(external.iter().cloned());
     let mut g = BTreeMap::new();
     for f in &files {
-        let m = module_of(&src, f);
+        let m = module_of(src, f);
         let text = strip_comments(&std::fs::read_to_string(f).unwrap());
         let is_mod = f.file_name().is_some_and(|n| n == "mod.rs");
         let edges: BTreeSet<Module> = referenced(&m, is_mod, &text)

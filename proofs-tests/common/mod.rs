@@ -1,7 +1,7 @@
 //! Shared proptest strategies for the claim tests.
 #![allow(dead_code)]
 
-use hirl::tabular::FiniteMdp;
+use hirl_core::tabular::FiniteMdp;
 use proptest::prelude::*;
 
 /// A probability vector of length `n`, including vectors with exact zeros.

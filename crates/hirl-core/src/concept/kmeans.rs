@@ -218,7 +218,7 @@ pub struct KMeansConcepts {
 impl KMeansConcepts {
     /// A map of the right shape with zero centroids and unit weights, to be
     /// overwritten by a checkpoint.
-    pub(crate) fn placeholder(n_concepts: usize, dim: usize) -> Self {
+    pub fn placeholder(n_concepts: usize, dim: usize) -> Self {
         Self {
             dim,
             n_concepts,

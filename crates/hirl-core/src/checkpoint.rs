@@ -9,7 +9,7 @@
 //! write the same CSV as an uninterrupted one.
 //!
 //! ```
-//! use hirl::checkpoint::{Archive, Persist, CheckpointError};
+//! use hirl_core::checkpoint::{Archive, Persist, CheckpointError};
 //!
 //! #[derive(Default, PartialEq, Debug)]
 //! struct Counter { n: u64, history: Vec<f32> }
