@@ -13,6 +13,7 @@
 //! quick = { default = 20000 }
 //! eval_every = { full = 10000, quick = 2000 }
 //! set = { }                                    # overrides for every run on this env
+//! eval_episodes = { full = 10, quick = 1 }     # optional: replaces the spec's on this env
 //!
 //! [[run]]
 //! label = "hi-dqn-beta0"   # file name and CSV `algo` column; default: algo
@@ -76,6 +77,11 @@ pub struct EnvEntry {
     /// run's own `set` (e.g. XuanCe's MuJoCo settings on the MuJoCo rows).
     #[serde(default)]
     pub run_set: BTreeMap<String, toml::Table>,
+    /// Evaluation episodes on this environment (default: the spec's
+    /// `eval_episodes` for both budgets), e.g. fewer for a quick budget on a
+    /// slow simulator.
+    #[serde(default)]
+    pub eval_episodes: Option<EvalEvery>,
 }
 
 /// One algorithm configuration of a spec.
@@ -151,6 +157,8 @@ pub struct PlannedRun {
     pub seed: u64,
     pub steps: u64,
     pub eval_every: u64,
+    /// Episodes per evaluation.
+    pub eval_episodes: usize,
     pub checkpoint_every: u64,
     pub overrides: Vec<(String, toml::Value)>,
     /// Networks to start from.
@@ -345,6 +353,18 @@ pub fn plan(
                 Some(c) => c.full,
                 None => steps.div_ceil(10),
             };
+            let eval_episodes = match &e.eval_episodes {
+                Some(n) if quick => n.quick,
+                Some(n) => n.full,
+                None => spec.eval_episodes as u64,
+            };
+            if eval_episodes == 0 {
+                return Err(ConfigError::OutOfRange {
+                    field: "eval_episodes",
+                    value: format!("0 on {}", e.id),
+                    allowed: ">= 1".into(),
+                });
+            }
             for &seed in seeds {
                 runs.push(PlannedRun {
                     env: e.id.clone(),
@@ -353,6 +373,7 @@ pub fn plan(
                     seed,
                     steps,
                     eval_every,
+                    eval_episodes: eval_episodes as usize,
                     checkpoint_every,
                     overrides: overrides.clone(),
                     init_from: init_from.clone(),
@@ -498,6 +519,31 @@ set = { beta_end = 0.0 }
         assert!(quick
             .iter()
             .all(|r| r.steps == 100 && r.eval_every == 50 && r.seed == 7));
+    }
+
+    #[test]
+    fn eval_episodes_per_env_override_the_spec() {
+        let spec: Spec = toml::from_str(SPEC).unwrap();
+        assert!(plan(&spec, true, None)
+            .unwrap()
+            .iter()
+            .all(|r| r.eval_episodes == spec.eval_episodes));
+        let text = SPEC.replace(
+            "eval_every = { full = 500, quick = 50 }",
+            "eval_every = { full = 500, quick = 50 }\neval_episodes = { full = 4, quick = 1 }",
+        );
+        let spec: Spec = toml::from_str(&text).unwrap();
+        assert!(plan(&spec, true, None)
+            .unwrap()
+            .iter()
+            .all(|r| r.eval_episodes == 1));
+        assert!(plan(&spec, false, None)
+            .unwrap()
+            .iter()
+            .all(|r| r.eval_episodes == 4));
+        let zero = text.replace("quick = 1 }", "quick = 0 }");
+        let e = plan(&toml::from_str(&zero).unwrap(), true, None).unwrap_err();
+        assert!(e.to_string().contains("eval_episodes"), "{e}");
     }
 
     #[test]

@@ -191,7 +191,7 @@ pub fn reproduce(opts: &Options, plan: Plan) -> Vec<Outcome> {
                             } else {
                                 ProgressMode::Off
                             };
-                            let (episodes, expert) = (spec.eval_episodes, spec.expert_states);
+                            let (episodes, expert) = (run.eval_episodes, spec.expert_states);
                             run_one(&run, &opts.experiment, &dir, episodes, expert, mode).map(Some)
                         };
                         overall.inc(1);
