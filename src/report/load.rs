@@ -6,6 +6,9 @@
 //! columns must agree with the file name and the steps must strictly
 //! increase; anything else is a [`ReportError::MalformedCsv`] naming the file
 //! and line. `*.csv.partial` files (runs still writing) are not read.
+//! Records are read with the `csv` crate ([`parse_table`]), so quoted fields
+//! (a label or metric name with a comma, quote or line break) read back as
+//! they were written.
 
 use super::ReportError;
 use crate::run::csv_log::FIXED_COLUMNS;
@@ -94,6 +97,56 @@ fn parse_f64(field: &str) -> Option<f64> {
     }
 }
 
+/// A CSV file's header and records as text, through the `csv` crate (quoted
+/// fields unquoted; blank lines skipped).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table {
+    /// Column names.
+    pub header: Vec<String>,
+    /// Records with the line each starts on (1-based; the header is line 1).
+    pub rows: Vec<(usize, Vec<String>)>,
+}
+
+/// Reads the text of a CSV file found at `path` into a [`Table`]; every
+/// record must have as many fields as the header.
+pub fn parse_table(path: &Path, text: &str) -> Result<Table, ReportError> {
+    let bad = |line: usize, msg: String| ReportError::MalformedCsv {
+        path: path.to_path_buf(),
+        line,
+        msg,
+    };
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .from_reader(text.as_bytes());
+    let mut records = reader.records();
+    let header: Vec<String> = match records.next() {
+        Some(Ok(r)) => r.iter().map(str::to_string).collect(),
+        Some(Err(e)) => return Err(bad(1, e.to_string())),
+        None => return Err(bad(1, "empty file: no header".into())),
+    };
+    let mut rows = Vec::new();
+    for record in records {
+        let record = record.map_err(|e| {
+            let line = e.position().map_or(0, |p| p.line() as usize);
+            bad(line, e.to_string())
+        })?;
+        let line = record.position().map_or(0, |p| p.line() as usize);
+        if record.len() != header.len() {
+            return Err(bad(
+                line,
+                format!(
+                    "{} fields, the header has {} columns",
+                    record.len(),
+                    header.len()
+                ),
+            ));
+        }
+        rows.push((line, record.iter().map(str::to_string).collect()));
+    }
+    Ok(Table { header, rows })
+}
+
 /// Parses the text of one CSV file found at `path`.
 pub fn parse_run(experiment: &str, path: &Path, text: &str) -> Result<Run, ReportError> {
     let (env, algo, seed) = parse_file_name(path)?;
@@ -102,39 +155,21 @@ pub fn parse_run(experiment: &str, path: &Path, text: &str) -> Result<Run, Repor
         line,
         msg,
     };
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim_end_matches('\r')));
-    let (_, header) = lines
-        .next()
-        .ok_or_else(|| bad(1, "empty file: no header".into()))?;
-    let columns: Vec<&str> = header.split(',').collect();
+    let table = parse_table(path, text)?;
+    let columns = &table.header;
     if columns.len() < FIXED_COLUMNS.len() || columns[..FIXED_COLUMNS.len()] != FIXED_COLUMNS {
         return Err(bad(
             1,
             format!(
-                "header must start with `{}`, found `{header}`",
-                FIXED_COLUMNS.join(",")
+                "header must start with `{}`, found `{}`",
+                FIXED_COLUMNS.join(","),
+                columns.join(",")
             ),
         ));
     }
     let mut points: Vec<Point> = Vec::new();
-    for (line, content) in lines {
-        if content.trim().is_empty() {
-            continue;
-        }
-        let fields: Vec<&str> = content.split(',').collect();
-        if fields.len() != columns.len() {
-            return Err(bad(
-                line,
-                format!(
-                    "{} fields, the header has {} columns",
-                    fields.len(),
-                    columns.len()
-                ),
-            ));
-        }
+    for (line, fields) in &table.rows {
+        let line = *line;
         for (col, want) in [(1, env.as_str()), (2, algo.as_str())] {
             if fields[col] != want {
                 return Err(bad(
@@ -166,9 +201,9 @@ pub fn parse_run(experiment: &str, path: &Path, text: &str) -> Result<Run, Repor
                 ));
             }
         }
-        let wall_s = parse_f64(fields[5])
+        let wall_s = parse_f64(&fields[5])
             .ok_or_else(|| bad(line, format!("wall_s `{}` is not a number", fields[5])))?;
-        let eval_return_mean = parse_f64(fields[6]).ok_or_else(|| {
+        let eval_return_mean = parse_f64(&fields[6]).ok_or_else(|| {
             bad(
                 line,
                 format!("eval_return_mean `{}` is not a number", fields[6]),

@@ -5,9 +5,15 @@
 //! Rows go to `<out>.partial` as they are produced (flushed each row) and the
 //! file is renamed to `<out>` when the run completes, so a complete CSV is
 //! never half-written.
+//!
+//! Records go through the `csv` crate ([`csv_writer`]): a field is quoted
+//! only when it holds a comma, a quote or a line break (so a label or metric
+//! name with one round-trips through [`crate::report::load`]), lines end in
+//! `\n`, and floats are formatted by this module (shortest round-trip form,
+//! NaN as an empty field, `wall_s` with three decimals).
 
 use std::fs::File;
-use std::io::{BufWriter, Seek, Write};
+use std::io::{Seek, Write};
 use std::path::{Path, PathBuf};
 
 /// The fixed leading columns.
@@ -54,7 +60,27 @@ pub struct CsvLog {
     metric_names: Vec<String>,
     partial: PathBuf,
     path: PathBuf,
-    out: BufWriter<File>,
+    out: csv::Writer<File>,
+}
+
+/// The CSV dialect of every results file: comma-separated, `\n`-terminated,
+/// fields quoted only when necessary. Readers of these files use the same
+/// crate ([`crate::report::load`]).
+pub fn csv_writer<W: Write>(w: W) -> csv::Writer<W> {
+    csv::WriterBuilder::new()
+        .has_headers(false)
+        .quote_style(csv::QuoteStyle::Necessary)
+        .terminator(csv::Terminator::Any(b'\n'))
+        .from_writer(w)
+}
+
+/// A `csv` error as an I/O error naming `path`.
+fn csv_err(path: &Path, e: csv::Error) -> std::io::Error {
+    let kind = match e.kind() {
+        csv::ErrorKind::Io(io) => io.kind(),
+        _ => std::io::ErrorKind::InvalidData,
+    };
+    std::io::Error::new(kind, format!("{}: {e}", path.display()))
 }
 
 fn io_err(path: &Path, e: std::io::Error) -> std::io::Error {
@@ -82,14 +108,16 @@ impl CsvLog {
             metric_names,
             partial,
             path: path.to_path_buf(),
-            out: BufWriter::new(file),
+            out: csv_writer(file),
         };
         let header: Vec<&str> = FIXED_COLUMNS
             .iter()
             .copied()
             .chain(log.metric_names.iter().map(String::as_str))
             .collect();
-        writeln!(log.out, "{}", header.join(","))?;
+        log.out
+            .write_record(&header)
+            .map_err(|e| csv_err(&log.partial, e))?;
         log.out.flush()?;
         Ok(log)
     }
@@ -120,21 +148,22 @@ impl CsvLog {
             ));
         }
         file.set_len(len)?;
-        let mut out = BufWriter::new(file);
-        out.seek(std::io::SeekFrom::End(0))?;
+        let mut file = file;
+        file.seek(std::io::SeekFrom::End(0))?;
         Ok(Self {
             id,
             metric_names,
             partial,
             path: path.to_path_buf(),
-            out,
+            out: csv_writer(file),
         })
     }
 
     /// Bytes written so far (everything is flushed after each row).
     pub fn bytes_written(&mut self) -> std::io::Result<u64> {
         self.out.flush()?;
-        self.out.get_mut().stream_position()
+        let mut file: &File = self.out.get_ref();
+        file.stream_position()
     }
 
     /// Appends one row and flushes it.
@@ -151,8 +180,15 @@ impl CsvLog {
             row.episodes.to_string(),
         ];
         fields.extend(row.metrics.iter().map(|&m| fmt_f64(m)));
-        writeln!(self.out, "{}", fields.join(","))?;
+        self.out
+            .write_record(&fields)
+            .map_err(|e| csv_err(&self.partial, e))?;
         self.out.flush()
+    }
+
+    /// The metric column names after [`FIXED_COLUMNS`].
+    pub fn metric_names(&self) -> &[String] {
+        &self.metric_names
     }
 
     /// Renames the partial file to its final name.
@@ -232,11 +268,10 @@ mod tests {
         let mut log = CsvLog::resume(&path, id.clone(), vec![], at).unwrap();
         log.write(&row(3)).unwrap();
         log.finish().unwrap();
-        let text = std::fs::read_to_string(&path).unwrap();
-        let steps: Vec<&str> = text
-            .lines()
-            .skip(1)
-            .map(|l| l.split(',').nth(4).unwrap())
+        let mut reader = csv::Reader::from_path(&path).unwrap();
+        let steps: Vec<String> = reader
+            .records()
+            .map(|r| r.unwrap()[4].to_string())
             .collect();
         assert_eq!(steps, ["1", "3"]);
         assert!(
