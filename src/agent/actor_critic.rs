@@ -87,6 +87,51 @@ impl HasParams for SharedActorCritic {
     }
 }
 
+/// `{"kind": "shared_actor_critic", "trunk": mlp or null, "actor": mlp,
+/// "critic": mlp, "log_std": "log_std" or null}`: actor and critic read the
+/// trunk's features (or the observation); output per row: the actor's
+/// outputs (logits, or the Gaussian mean) followed by V.
+impl nn::Exportable for SharedActorCritic {
+    fn param_names(&self) -> Vec<String> {
+        let mut n = self
+            .trunk
+            .as_ref()
+            .map(|t| nn::mlp_names(t, "trunk"))
+            .unwrap_or_default();
+        n.extend(nn::mlp_names(&self.actor, "actor"));
+        n.extend(nn::mlp_names(&self.critic, "critic"));
+        if self.log_std.is_some() {
+            n.push("log_std".into());
+        }
+        n
+    }
+    fn architecture(&self) -> serde_json::Value {
+        serde_json::json!({
+            "kind": "shared_actor_critic",
+            "trunk": self.trunk.as_ref().map(|t| nn::mlp_architecture(t, "trunk")),
+            "actor": nn::mlp_architecture(&self.actor, "actor"),
+            "critic": nn::mlp_architecture(&self.critic, "critic"),
+            "log_std": self.log_std.as_ref().map(|_| "log_std"),
+        })
+    }
+    fn infer(&self, input: &[f32], batch: usize) -> nn::Result<Vec<f32>> {
+        let in_dim = match &self.trunk {
+            Some(t) => t.in_dim(),
+            None => self.actor.in_dim(),
+        };
+        let dev = self.critic.layers[0].weight.device().clone();
+        let x = nn::tensor2(&dev, input, batch, in_dim)?;
+        let (out, v) = self.logits_and_value(x)?;
+        let (out, v) = (out.as_vec(), v.as_vec());
+        let width = out.len() / batch.max(1);
+        Ok(out
+            .chunks(width.max(1))
+            .zip(v)
+            .flat_map(|(row, v)| row.iter().copied().chain([v]))
+            .collect())
+    }
+}
+
 /// A taped vector (one value per minibatch row).
 pub type Taped1 = nn::T1<OwnedTape<f32, Cpu>>;
 

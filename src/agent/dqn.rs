@@ -335,6 +335,28 @@ impl HasParams for QNet {
     }
 }
 
+/// Exported as the head it is (`mlp` or `dueling_q`).
+impl nn::Exportable for QNet {
+    fn param_names(&self) -> Vec<String> {
+        match self {
+            QNet::Plain(q) => q.param_names(),
+            QNet::Dueling(q) => q.param_names(),
+        }
+    }
+    fn architecture(&self) -> serde_json::Value {
+        match self {
+            QNet::Plain(q) => q.architecture(),
+            QNet::Dueling(q) => q.architecture(),
+        }
+    }
+    fn infer(&self, input: &[f32], batch: usize) -> nn::Result<Vec<f32>> {
+        match self {
+            QNet::Plain(q) => q.infer(input, batch),
+            QNet::Dueling(q) => q.infer(input, batch),
+        }
+    }
+}
+
 const METRICS: &[&str] = &["loss", "q_mean", "epsilon", "beta", "inv_temp", "updates"];
 
 /// A DQN-family agent.
@@ -569,6 +591,10 @@ impl super::Learner for Dqn {
     ) -> Result<(), crate::checkpoint::CheckpointError> {
         crate::nn::persist_params(ar, "q", &mut self.q)?;
         crate::nn::persist_params(ar, "q_target", &mut self.q_target)
+    }
+
+    fn networks(&mut self) -> Vec<(&'static str, &mut dyn nn::Exportable)> {
+        vec![("q", &mut self.q), ("q_target", &mut self.q_target)]
     }
 
     fn persist_state(

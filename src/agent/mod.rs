@@ -200,6 +200,11 @@ pub trait Learner {
     /// named mismatch.
     fn persist_networks(&mut self, ar: &mut Archive) -> Result<(), CheckpointError>;
 
+    /// The same networks by name (`q`, `q_target`, `actor`, `critic`, ...),
+    /// in the order of [`Learner::persist_networks`], for export to and
+    /// import from `.safetensors` ([`crate::nn::safetensors`]).
+    fn networks(&mut self) -> Vec<(&'static str, &mut dyn crate::nn::Exportable)>;
+
     /// Everything that evolves during training, for an exact resume:
     /// networks, optimiser states, RNG streams, the HI layer (warm-up sample,
     /// concepts, beliefs), counters and the latest metrics.

@@ -463,6 +463,10 @@ impl super::Learner for Ppo {
         crate::nn::persist_params(ar, "net", &mut self.policy.net)
     }
 
+    fn networks(&mut self) -> Vec<(&'static str, &mut dyn crate::nn::Exportable)> {
+        vec![("net", &mut self.policy.net)]
+    }
+
     fn persist_state(
         &mut self,
         ar: &mut crate::checkpoint::Archive,

@@ -611,6 +611,14 @@ impl super::Learner for Sac {
         crate::nn::persist_params(ar, "critic_target", &mut self.critic_target)
     }
 
+    fn networks(&mut self) -> Vec<(&'static str, &mut dyn crate::nn::Exportable)> {
+        vec![
+            ("actor", &mut self.actor),
+            ("critic", &mut self.critic),
+            ("critic_target", &mut self.critic_target),
+        ]
+    }
+
     fn persist_state(
         &mut self,
         ar: &mut crate::checkpoint::Archive,

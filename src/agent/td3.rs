@@ -544,6 +544,15 @@ impl super::Learner for Td3 {
         crate::nn::persist_params(ar, "critic_target", &mut self.critic_target)
     }
 
+    fn networks(&mut self) -> Vec<(&'static str, &mut dyn crate::nn::Exportable)> {
+        vec![
+            ("actor", &mut self.actor),
+            ("actor_target", &mut self.actor_target),
+            ("critic", &mut self.critic),
+            ("critic_target", &mut self.critic_target),
+        ]
+    }
+
     fn persist_state(
         &mut self,
         ar: &mut crate::checkpoint::Archive,

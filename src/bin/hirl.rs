@@ -80,6 +80,10 @@ struct ReproduceArgs {
     /// No progress bars.
     #[arg(long)]
     quiet: bool,
+    /// Also write TensorBoard event files, one folder per run:
+    /// DIR/<env>__<label>__<seed>/ (watch with `tensorboard --logdir DIR`).
+    #[arg(long, value_name = "DIR")]
+    tensorboard: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -110,6 +114,10 @@ struct TrainArgs {
     /// CSV output file (one row per evaluation).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Also write TensorBoard event files of the evaluation rows (return and
+    /// every training metric) to DIR/<env>__<algo>__<seed>/.
+    #[arg(long, value_name = "DIR")]
+    tensorboard: Option<PathBuf>,
     /// TOML file of hyperparameters (applied before --set).
     #[arg(long)]
     config: Option<PathBuf>,
@@ -138,10 +146,14 @@ struct TrainArgs {
     /// Stop after N env steps with a checkpoint; continue later with --resume.
     #[arg(long, value_name = "N")]
     stop_at: Option<u64>,
-    /// Warm start: load the networks another run saved with --save-networks.
+    /// Warm start: load the networks another run saved with --save-networks
+    /// (hirl's file, or its .safetensors copy).
     #[arg(long, value_name = "FILE")]
     init_from: Option<PathBuf>,
-    /// Save the final networks (online and target) to FILE.
+    /// Save the final networks (online and target) to FILE, and as
+    /// safetensors (PyTorch nn.Linear names and shapes, metadata with the
+    /// architecture and observation normalisation) to FILE with the extension
+    /// .safetensors (only that, if FILE ends in .safetensors).
     #[arg(long, value_name = "FILE")]
     save_networks: Option<PathBuf>,
     /// HI agents: fit the concepts on states of the deterministic policy in
@@ -252,6 +264,7 @@ fn train_cmd(args: TrainArgs) -> Result<ExitCode, ConfigError> {
         eval_every: args.eval_every,
         eval_episodes: args.eval_episodes,
         out: args.out,
+        tensorboard: args.tensorboard,
         progress: if args.quiet {
             ProgressMode::Off
         } else {
@@ -330,6 +343,7 @@ fn reproduce_cmd(args: ReproduceArgs) -> Result<ExitCode, ConfigError> {
         out: out.clone(),
         experiments_dir: args.experiments.clone(),
         progress: !args.quiet,
+        tensorboard: args.tensorboard.clone(),
     };
     let plan = check(&opts)?;
     eprintln!(

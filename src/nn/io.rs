@@ -163,7 +163,7 @@ pub fn load_params<N: HasParams + ?Sized>(net: &mut N, path: &Path) -> Result<()
     read_params(net, &mut f)
 }
 
-fn atomic_write(path: &Path, bytes: &[u8]) -> Result<()> {
+pub(super) fn atomic_write(path: &Path, bytes: &[u8]) -> Result<()> {
     let mut tmp = path.as_os_str().to_owned();
     tmp.push(".tmp");
     let tmp = std::path::PathBuf::from(tmp);

@@ -48,6 +48,7 @@
 mod activation;
 mod adam;
 mod error;
+mod export;
 mod heads;
 mod init;
 mod io;
@@ -55,10 +56,12 @@ mod linear;
 mod mlp;
 mod ops;
 mod params;
+pub mod safetensors;
 
 pub use activation::{Activation, ActivationName};
 pub use adam::{Adam, AdamConfig, AdamState};
 pub use error::{NnError, Result};
+pub use export::{activation_name, mlp_architecture, mlp_names, Exportable};
 pub use heads::{
     squashed_gaussian, DeterministicActor, DuelingQNetwork, QNetwork, SquashedGaussianActor, TwinQ,
     LOG_STD_MAX, LOG_STD_MIN,

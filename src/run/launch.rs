@@ -12,11 +12,10 @@
 //! ```
 
 use super::progress::ProgressMode;
-use super::resume::{expert_states, Networks};
+use super::resume::expert_states;
 use super::setup::{fingerprint, CheckpointOptions, RunConfig, RunError, Summary, WarmStart};
 use super::train::train;
 use crate::agent::{self, AgentError, AnyAgent, BuildError};
-use crate::checkpoint::Archive;
 use crate::config::ConfigError;
 use crate::env::{self, EnvError, EnvOptions};
 use std::path::PathBuf;
@@ -59,6 +58,8 @@ pub struct RunRequest {
     pub eval_episodes: usize,
     /// CSV output.
     pub out: Option<PathBuf>,
+    /// TensorBoard root (event files in `<dir>/<env>__<label>__<seed>/`).
+    pub tensorboard: Option<PathBuf>,
     /// Where progress goes.
     pub progress: ProgressMode,
     /// Checkpoints (the fingerprint is set from the overrides).
@@ -89,6 +90,7 @@ impl RunRequest {
             eval_every: 5_000,
             eval_episodes: 10,
             out: None,
+            tensorboard: None,
             progress: ProgressMode::Off,
             checkpoint: CheckpointOptions::default(),
             init_from: None,
@@ -223,11 +225,9 @@ pub fn prepare(req: RunRequest) -> Result<PreparedRun, LaunchError> {
     let mut agent = algo.build(&spec, &req.overrides, req.steps, req.seed)?;
     if let Some(file) = &req.init_from {
         // Networks of another shape are a configuration error: check now.
-        Archive::load_file(&mut Networks(agent.learner_mut()), file).map_err(|e| {
-            ConfigError::File {
-                path: file.display().to_string(),
-                message: format!("init_from into `{}`: {e}", algo.name),
-            }
+        super::networks::load(agent.learner_mut(), file).map_err(|e| ConfigError::File {
+            path: file.display().to_string(),
+            message: format!("init_from into `{}`: {e}", algo.name),
         })?;
     }
     let mut warm_start = WarmStart {
@@ -252,6 +252,7 @@ pub fn prepare(req: RunRequest) -> Result<PreparedRun, LaunchError> {
         eval_every: req.eval_every,
         eval_episodes: req.eval_episodes,
         out: req.out,
+        tensorboard: req.tensorboard,
         progress: req.progress,
         checkpoint,
         warm_start,

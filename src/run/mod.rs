@@ -6,10 +6,12 @@ pub mod csv_log;
 pub mod eval;
 pub mod experiment;
 pub mod launch;
+pub mod networks;
 pub mod progress;
 pub mod reproduce;
 pub mod resume;
 pub mod setup;
+pub mod tensorboard;
 mod tracker;
 pub mod train;
 

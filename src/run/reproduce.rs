@@ -37,6 +37,9 @@ pub struct Options {
     pub experiments_dir: PathBuf,
     /// Progress bars (on a terminal).
     pub progress: bool,
+    /// TensorBoard root: each run's event files go to
+    /// `<dir>/<env>__<label>__<seed>/` (None: none).
+    pub tensorboard: Option<PathBuf>,
 }
 
 /// One finished (or failed, or skipped) run.
@@ -107,6 +110,7 @@ fn run_one(
     episodes: usize,
     expert: usize,
     mode: ProgressMode,
+    tensorboard: Option<&Path>,
 ) -> Result<Summary, String> {
     let source_networks = |src: &Source| {
         let path = run.source_networks(src, dir);
@@ -141,6 +145,7 @@ fn run_one(
         eval_every: run.eval_every,
         eval_episodes: episodes,
         out: Some(run.csv_path(dir)),
+        tensorboard: tensorboard.map(Path::to_path_buf),
         progress: mode,
         checkpoint: CheckpointOptions {
             every: run.checkpoint_every,
@@ -192,7 +197,9 @@ pub fn reproduce(opts: &Options, plan: Plan) -> Vec<Outcome> {
                                 ProgressMode::Off
                             };
                             let (episodes, expert) = (spec.eval_episodes, spec.expert_states);
-                            run_one(&run, &opts.experiment, &dir, episodes, expert, mode).map(Some)
+                            let tb = opts.tensorboard.as_deref();
+                            run_one(&run, &opts.experiment, &dir, episodes, expert, mode, tb)
+                                .map(Some)
                         };
                         overall.inc(1);
                         if let Ok(mut o) = outcomes.lock() {

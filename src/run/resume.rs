@@ -174,7 +174,7 @@ pub fn expert_states(
         )
         .into());
     }
-    Archive::load_file(&mut Networks(agent.learner_mut()), networks)?;
+    super::networks::load(agent.learner_mut(), networks)?;
     let mut env = crate::env::make(env)?;
     let dim = env.observation_space().dim();
     let mut obs = env.reset(Some(seed + EXPERT_SEED_OFFSET))?;

@@ -34,6 +34,9 @@ pub struct RunConfig {
     pub eval_episodes: usize,
     /// CSV output (None: no file).
     pub out: Option<PathBuf>,
+    /// TensorBoard root: event files go to `<dir>/<env>__<label>__<seed>/`
+    /// (None: no event files).
+    pub tensorboard: Option<PathBuf>,
     /// Where progress goes.
     pub progress: ProgressMode,
     /// Checkpoints and resume (default: none).
@@ -58,6 +61,7 @@ impl RunConfig {
             eval_every,
             eval_episodes: 10,
             out: None,
+            tensorboard: None,
             progress: ProgressMode::Off,
             checkpoint: CheckpointOptions::default(),
             warm_start: WarmStart::default(),

@@ -1,11 +1,14 @@
 //! The bookkeeping both training loops share: the evaluation schedule, the
-//! CSV log, the progress bar, timing and the recent training returns. It is
-//! part of a checkpoint, so a resumed run continues its CSV and schedule.
+//! CSV log, the TensorBoard log, the progress bar, timing and the recent
+//! training returns. It is part of a checkpoint, so a resumed run continues
+//! its CSV and schedule (and starts a new TensorBoard session after the
+//! checkpoint's last evaluation).
 
 use super::csv_log::{CsvLog, Row, RunId};
 use super::eval::Evaluator;
 use super::progress::Progress;
 use super::setup::{RunConfig, RunError, Summary};
+use super::tensorboard::{run_dir, TensorBoardLog};
 use crate::agent::Policy;
 use crate::checkpoint::{Archive, CheckpointError, Persist};
 use crate::env::{VecNormalize, VecStep};
@@ -21,6 +24,7 @@ pub(super) struct Tracker<'a> {
     cfg: &'a RunConfig,
     eval: Evaluator,
     log: Option<CsvLog>,
+    tensorboard: Option<TensorBoardLog>,
     metric_names: Vec<String>,
     progress: Progress,
     start: Instant,
@@ -53,9 +57,14 @@ impl<'a> Tracker<'a> {
             }
             _ => None,
         };
+        let tensorboard = match resuming {
+            false => open_tensorboard(cfg, 0, &metric_names)?,
+            true => None,
+        };
         Ok(Self {
             eval: Evaluator::new(&cfg.env, &cfg.env_options, cfg.seed)?,
             log,
+            tensorboard,
             metric_names,
             progress: Progress::new(
                 cfg.steps,
@@ -117,7 +126,7 @@ impl<'a> Tracker<'a> {
         self.eval_time += t0.elapsed().as_secs_f64();
         let sps = self.sps(step);
         let wall_s = self.elapsed();
-        if let Some(log) = self.log.as_mut() {
+        if self.log.is_some() || self.tensorboard.is_some() {
             let train_return = if self.recent_returns.is_empty() {
                 f64::NAN
             } else {
@@ -126,14 +135,20 @@ impl<'a> Tracker<'a> {
             let mut metrics = policy.metrics().values().to_vec();
             metrics.push(train_return);
             metrics.push(sps);
-            log.write(&Row {
+            let row = Row {
                 step,
                 wall_s,
                 eval_return_mean: self.last.0,
                 eval_return_std: self.last.1,
                 episodes: self.episodes,
                 metrics,
-            })?;
+            };
+            if let Some(log) = self.log.as_mut() {
+                log.write(&row)?;
+            }
+            if let Some(tb) = self.tensorboard.as_mut() {
+                tb.write(&row)?;
+            }
         }
         Ok(())
     }
@@ -156,6 +171,21 @@ impl<'a> Tracker<'a> {
             csv,
         })
     }
+}
+
+/// The run's TensorBoard session starting at `first_step`, if asked for.
+fn open_tensorboard(
+    cfg: &RunConfig,
+    first_step: u64,
+    metric_names: &[String],
+) -> std::io::Result<Option<TensorBoardLog>> {
+    cfg.tensorboard
+        .as_ref()
+        .map(|dir| {
+            let dir = run_dir(dir, &cfg.env, &cfg.label, cfg.seed);
+            TensorBoardLog::create(&dir, first_step, metric_names)
+        })
+        .transpose()
 }
 
 fn run_id(cfg: &RunConfig) -> RunId {
@@ -197,6 +227,10 @@ impl Persist for Tracker<'_> {
                         .map_err(|e| CheckpointError::invalid("csv", e))?,
                 );
             }
+            // The CSV keeps rows up to the checkpoint's last evaluation.
+            let first = self.last_eval_step.map_or(0, |s| s + 1);
+            self.tensorboard = open_tensorboard(self.cfg, first, &self.metric_names)
+                .map_err(|e| CheckpointError::invalid("tensorboard", e))?;
         }
         Ok(())
     }

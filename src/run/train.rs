@@ -4,12 +4,12 @@
 //! environments). Both evaluate every `eval_every` env steps, write one CSV
 //! row per evaluation, show a progress bar, and end with a [`Summary`].
 
-use super::resume::{Checkpointer, LoopState, Networks};
+use super::networks;
+use super::resume::{Checkpointer, LoopState};
 use super::setup::{RunConfig, RunError, Summary};
 use super::tracker::Tracker;
 use crate::agent::{Actions, AnyAgent, Learner, Normalization, OffPolicyAgent, OnPolicyAgent};
 use crate::buffer::{ActionKind, ReplayBuffer, RolloutBuffer, StepData};
-use crate::checkpoint::Archive;
 use crate::env::{make_vec, EnvError, NormalizeConfig, Space, VecActions, VecNormalize};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -131,7 +131,7 @@ pub fn train_off_policy(
     if tracker.last_eval_step != Some(step) {
         tracker.maybe_eval(step, agent, &venv, true)?;
     }
-    finish(cfg, agent, tracker, &ckpt, step)
+    finish(cfg, agent, &venv, tracker, &ckpt, step)
 }
 
 /// The on-policy loop (PPO, HI-PPO, A2C).
@@ -219,13 +219,13 @@ pub fn train_on_policy(
     if tracker.last_eval_step != Some(step) {
         tracker.maybe_eval(step, agent, &venv, true)?;
     }
-    finish(cfg, agent, tracker, &ckpt, step)
+    finish(cfg, agent, &venv, tracker, &ckpt, step)
 }
 
 /// Applies the warm start of a fresh (not resumed) run.
 fn warm_start(cfg: &RunConfig, agent: &mut dyn Learner) -> Result<(), RunError> {
     if let Some(path) = &cfg.warm_start.init_from {
-        Archive::load_file(&mut Networks(agent), path)?;
+        networks::load(agent, path)?;
     }
     if let Some(states) = &cfg.warm_start.concept_states {
         agent.fit_concepts(states)?;
@@ -233,16 +233,18 @@ fn warm_start(cfg: &RunConfig, agent: &mut dyn Learner) -> Result<(), RunError> 
     Ok(())
 }
 
-/// Saves the final networks if asked, completes the CSV and drops the checkpoint.
+/// Saves the final networks if asked (also as `.safetensors`), completes
+/// the CSV and drops the checkpoint.
 fn finish(
     cfg: &RunConfig,
     agent: &mut dyn Learner,
+    venv: &VecNormalize,
     tracker: Tracker,
     ckpt: &Checkpointer,
     step: u64,
 ) -> Result<Summary, RunError> {
     if let Some(path) = &cfg.warm_start.save_networks {
-        Archive::save_file(&mut Networks(agent), path)?;
+        networks::save(agent, path, &networks::metadata(cfg, venv, step))?;
     }
     let summary = tracker.finish(step)?;
     ckpt.finish()?;

@@ -1,0 +1,76 @@
+//! Where a run's networks go and come from: `save_networks` writes hirl's
+//! own format (exact, for warm starts and `concepts_from`) and, beside it,
+//! a `.safetensors` copy other frameworks can load ([`crate::nn::safetensors`]:
+//! PyTorch `nn.Linear` names and shapes, metadata with the architecture, the
+//! run and the observation normalisation statistics); `init_from` and
+//! `concepts_from` read either.
+
+use super::resume::Networks;
+use super::setup::RunConfig;
+use crate::agent::Learner;
+use crate::checkpoint::{Archive, CheckpointError};
+use crate::env::VecNormalize;
+use crate::nn::{safetensors, Exportable};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// True for a `.safetensors` path.
+pub fn is_safetensors(path: &Path) -> bool {
+    path.extension().is_some_and(|e| e == "safetensors")
+}
+
+/// The `.safetensors` file written beside networks saved to `path`
+/// (`path` itself if it ends in `.safetensors`).
+pub fn safetensors_path(path: &Path) -> PathBuf {
+    path.with_extension("safetensors")
+}
+
+fn nets_err(path: &Path, e: impl std::fmt::Display) -> CheckpointError {
+    CheckpointError::invalid(&path.display().to_string(), e)
+}
+
+/// Loads networks saved by a run (hirl's format, or `.safetensors` with
+/// the layout [`save`] writes) into `agent`.
+pub fn load(agent: &mut dyn Learner, path: &Path) -> Result<(), CheckpointError> {
+    if !is_safetensors(path) {
+        return Archive::load_file(&mut Networks(agent), path);
+    }
+    let mut nets = agent.networks();
+    safetensors::load(path, &mut nets).map_err(|e| nets_err(path, e))?;
+    Ok(())
+}
+
+/// The metadata of a run's `.safetensors`: `env`, `run` (label), `seed`,
+/// `steps`, and `obs_normalization` (the JSON of the loop's
+/// `NormalizeStats`: whether observations are normalised, mean, var,
+/// epsilon and clip, applied as `clip((obs - mean) / sqrt(var + epsilon))`).
+pub fn metadata(cfg: &RunConfig, venv: &VecNormalize, step: u64) -> BTreeMap<String, String> {
+    let stats = venv
+        .stats()
+        .to_json()
+        .unwrap_or_else(|e| format!("\"unavailable: {e}\""));
+    BTreeMap::from([
+        ("env".to_string(), cfg.env.clone()),
+        ("run".to_string(), cfg.label.clone()),
+        ("seed".to_string(), cfg.seed.to_string()),
+        ("steps".to_string(), step.to_string()),
+        ("obs_normalization".to_string(), stats),
+    ])
+}
+
+/// Saves `agent`'s networks to `path` (hirl's format) and to
+/// [`safetensors_path`] with `metadata`; a `.safetensors` `path` gets only
+/// the safetensors file.
+pub fn save(
+    agent: &mut dyn Learner,
+    path: &Path,
+    metadata: &BTreeMap<String, String>,
+) -> Result<(), CheckpointError> {
+    if !is_safetensors(path) {
+        Archive::save_file(&mut Networks(&mut *agent), path)?;
+    }
+    let st = safetensors_path(path);
+    let nets = agent.networks();
+    let refs: Vec<(&str, &dyn Exportable)> = nets.iter().map(|(n, net)| (*n, &**net)).collect();
+    safetensors::save(&st, &refs, metadata).map_err(|e| nets_err(&st, e))
+}
