@@ -2,7 +2,9 @@
 # Creates <repo>/.venv-envs, the Python the Gymnasium bridge (src/env/gym)
 # runs: Python 3.11 with gymnasium 1.4.0, Box2D 2.3.10, ale-py 0.12.1 (ROMs
 # included), mujoco 3.17.0, metadrive-simulator 0.4.3, numpy 2.4.6 (the
-# MuJoCo goldens' version; metadrive 0.4.3 accepts it) and the rest of the
+# MuJoCo goldens' version; metadrive 0.4.3 accepts it), tensorboard 2.22.0
+# and safetensors 0.8.0 (the checkers of tests/tensorboard.rs and
+# tests/safetensors.rs, tests/python/) and the rest of the
 # dependency tree pinned below; applies MetaDrive's offline asset step
 # (docs/bridge.md, "MetaDrive offline"); verifies every env family by making
 # and stepping it.
@@ -47,6 +49,7 @@ filelock==4.5.3
 fonttools==4.69.1
 fsspec==2026.9.0
 glfw==2.11.1
+grpcio==1.86.0
 gymnasium==1.4.0
 idna==3.22
 ImageIO==2.38.2
@@ -55,6 +58,8 @@ ipython_pygments_lexers==1.2.0
 jedi==0.20.2
 kiwisolver==1.5.1
 lxml==6.2.1
+Markdown==3.11.4
+MarkupSafe==3.0.4
 matplotlib==3.11.2
 matplotlib-inline==0.2.2
 mediapy==1.2.7
@@ -73,6 +78,7 @@ pillow==13.0.0
 platformdirs==4.14.10
 progressbar==2.5
 prompt_toolkit==3.0.53
+protobuf==7.37.0
 psutil==7.2.2
 ptyprocess==0.7.0
 pure_eval==0.2.4
@@ -82,10 +88,13 @@ PyOpenGL==4.0.0
 pyparsing==3.3.3
 python-dateutil==4.0.0
 requests==2.34.2
+safetensors==0.8.0
 scipy==1.17.1
 seaborn==0.13.2
 shapely==2.2.0
 stack-data==0.6.3
+tensorboard==2.22.0
+tensorboard-data-server==0.7.2
 tqdm==4.70.1
 traitlets==5.16.1
 typing_extensions==4.16.0
@@ -93,6 +102,7 @@ tzdata==2026.6
 urllib3==2.8.0
 wcwidth==0.9.6
 websockets==17.4
+Werkzeug==3.1.9
 yapf==0.43.0
 zipp==4.1.2
 PINS
@@ -123,6 +133,8 @@ fi
 # Verify each family: make, reset, step.
 "$venv/bin/python" - >>"$log" 2>&1 <<'PY' || fail "verification failed"
 import gymnasium as gym, numpy as np, ale_py, cv2
+import safetensors.numpy
+from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 gym.register_envs(ale_py)
 assert gym.__version__ == "1.4.0" and np.__version__ == "2.4.6", (gym.__version__, np.__version__)
 def run(env, n=20):

@@ -106,18 +106,33 @@ impl Exportable for Mlp {
     }
 }
 
-/// `Q(s, .)` as an MLP; output: the Q-values, `n_actions` per row.
-impl Exportable for QNetwork {
-    fn param_names(&self) -> Vec<String> {
-        self.mlp.param_names()
-    }
-    fn architecture(&self) -> Value {
-        self.mlp.architecture()
-    }
-    fn infer(&self, input: &[f32], batch: usize) -> Result<Vec<f32>> {
-        self.mlp.forward_slice(input, batch)
-    }
+/// Heads that are one MLP (`self.mlp`) are exported as it.
+macro_rules! exported_as_mlp {
+    ($(#[$doc:meta])* $t:ty) => {
+        $(#[$doc])*
+        impl Exportable for $t {
+            fn param_names(&self) -> Vec<String> {
+                self.mlp.param_names()
+            }
+            fn architecture(&self) -> Value {
+                self.mlp.architecture()
+            }
+            fn infer(&self, input: &[f32], batch: usize) -> Result<Vec<f32>> {
+                self.mlp.forward_slice(input, batch)
+            }
+        }
+    };
 }
+
+exported_as_mlp!(
+    /// `Q(s, .)` as an MLP; output: the Q-values, `n_actions` per row.
+    QNetwork
+);
+exported_as_mlp!(
+    /// An MLP with a tanh output; output: the action in `[-1, 1]`,
+    /// `act_dim` per row.
+    DeterministicActor
+);
 
 /// `{"kind": "dueling_q", "trunk": mlp, "value": linear, "advantage":
 /// linear}`: `Q = V + A - mean_a A` on the trunk's features; output: the
@@ -169,20 +184,6 @@ impl Exportable for SquashedGaussianActor {
         let dev = self.mean.weight.device().clone();
         let x = super::tensor2(&dev, input, batch, self.trunk.in_dim())?;
         Ok(self.deterministic(x)?.as_vec())
-    }
-}
-
-/// An MLP with a tanh output; output: the action in `[-1, 1]`, `act_dim`
-/// per row.
-impl Exportable for DeterministicActor {
-    fn param_names(&self) -> Vec<String> {
-        self.mlp.param_names()
-    }
-    fn architecture(&self) -> Value {
-        self.mlp.architecture()
-    }
-    fn infer(&self, input: &[f32], batch: usize) -> Result<Vec<f32>> {
-        self.mlp.forward_slice(input, batch)
     }
 }
 
