@@ -12,12 +12,14 @@
 //! - [`tabular`]: finite MDPs and (smoothed) Bellman operators, used to check
 //!   the paper's claims.
 //! - [`env`]: environments with Gymnasium semantics and their registry.
-//! - [`nn`], [`buffer`]: dfdx networks, replay and rollout buffers.
+//! - [`nn`], [`buffer`]: dfdx networks (and their `.safetensors` export),
+//!   replay and rollout buffers.
 //! - [`config`]: hyperparameter resolution and validation.
 //! - [`agent`]: DQN, PPO, A2C, SAC, TD3, DDPG and their HI-RL variants, and
 //!   the algorithm registry.
-//! - [`run`]: the run set-up, the training loops, evaluation, CSV logging,
-//!   checkpoints, experiment specs and `reproduce`.
+//! - [`run`]: the run set-up, the training loops, evaluation, CSV and
+//!   TensorBoard logging, checkpoints, saved networks, experiment specs and
+//!   `reproduce`.
 //! - [`report`]: CSV aggregation, AUC, verdicts and figures.
 //!
 //! The design notes (the HI-RL equations and every decision where the paper

@@ -186,11 +186,6 @@ impl CsvLog {
         self.out.flush()
     }
 
-    /// The metric column names after [`FIXED_COLUMNS`].
-    pub fn metric_names(&self) -> &[String] {
-        &self.metric_names
-    }
-
     /// Renames the partial file to its final name.
     pub fn finish(mut self) -> std::io::Result<PathBuf> {
         self.out.flush()?;

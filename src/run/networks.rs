@@ -5,14 +5,22 @@
 //! run and the observation normalisation statistics); `init_from` and
 //! `concepts_from` read either.
 
-use super::resume::Networks;
 use super::setup::RunConfig;
 use crate::agent::Learner;
-use crate::checkpoint::{Archive, CheckpointError};
+use crate::checkpoint::{Archive, CheckpointError, Persist};
 use crate::env::VecNormalize;
 use crate::nn::{safetensors, Exportable};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+
+/// An agent's networks as a [`Persist`] value (warm starts, hirl's format).
+pub struct Networks<'a>(pub &'a mut dyn Learner);
+
+impl Persist for Networks<'_> {
+    fn persist(&mut self, ar: &mut Archive) -> Result<(), CheckpointError> {
+        self.0.persist_networks(ar)
+    }
+}
 
 /// True for a `.safetensors` path.
 pub fn is_safetensors(path: &Path) -> bool {

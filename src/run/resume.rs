@@ -19,14 +19,7 @@ use crate::env::VecNormalize;
 use rand_chacha::ChaCha8Rng;
 use std::path::{Path, PathBuf};
 
-/// An agent's networks as a [`Persist`] value (warm starts).
-pub struct Networks<'a>(pub &'a mut dyn Learner);
-
-impl Persist for Networks<'_> {
-    fn persist(&mut self, ar: &mut Archive) -> Result<(), CheckpointError> {
-        self.0.persist_networks(ar)
-    }
-}
+pub use super::networks::Networks;
 
 /// An agent's whole training state as a [`Persist`] value.
 struct AgentState<'a>(&'a mut dyn Learner);

@@ -21,7 +21,8 @@
 //! `Event` protobuf messages encoded by `prost`, the messages declared
 //! below with prost's derive macros (field numbers as in TensorFlow's
 //! `event.proto` and `summary.proto`). No maintained Rust crate writes this
-//! format: `tensorboard-rs` (last release 2022, protobuf 2) is archived.
+//! format: `tensorboard-rs` (last release March 2022, on protobuf 2 and
+//! image 0.23) is marked not active by its author.
 
 use super::csv_log::{Row, FIXED_COLUMNS};
 use prost::Message;
