@@ -69,8 +69,8 @@ fn train_writes_csv_and_final_line() {
         "{last}"
     );
     assert!(last.contains(" +- ") && last.contains(" sps="), "{last}");
-    let csv = std::fs::read_to_string(&path).unwrap();
-    let header = csv.lines().next().unwrap();
+    let table = hirl::report::load::read_table(&path).unwrap();
+    let header = table.header.join(",");
     assert!(
         header.starts_with(
             "experiment,env,algo,seed,step,wall_s,eval_return_mean,eval_return_std,episodes,"
@@ -78,16 +78,9 @@ fn train_writes_csv_and_final_line() {
         "{header}"
     );
     for col in ["loss", "epsilon", "beta", "q_mean", "sps"] {
-        assert!(
-            header.split(',').any(|h| h == col),
-            "missing {col} in {header}"
-        );
+        assert!(table.column(col).is_some(), "missing {col} in {header}");
     }
-    assert_eq!(
-        csv.lines().count(),
-        1 + 4,
-        "rows at steps 0, 1000, 2000, 3000"
-    );
+    assert_eq!(table.rows.len(), 4, "rows at steps 0, 1000, 2000, 3000");
     std::fs::remove_file(path).unwrap();
 }
 
@@ -235,11 +228,10 @@ fn killed_train_resumes_to_the_same_csv() {
     );
     let strip = |p: &std::path::Path| -> Vec<String> {
         // drop wall_s (column 6) and sps (the last column)
-        std::fs::read_to_string(p)
-            .unwrap()
-            .lines()
-            .map(|l| {
-                let mut f: Vec<&str> = l.split(',').collect();
+        let table = hirl::report::load::read_table(p).unwrap();
+        std::iter::once(table.header)
+            .chain(table.rows.into_iter().map(|(_, r)| r))
+            .map(|mut f| {
                 f.pop();
                 f.remove(5);
                 f.join(",")

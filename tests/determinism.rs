@@ -1,6 +1,7 @@
 //! Same seed, same build: byte-identical CSVs apart from the timing columns
 //! (docs/evaluation.md §6; SB3's `test_deterministic.py`).
 
+use hirl::report::load::read_table;
 use std::path::Path;
 use std::process::Command;
 
@@ -27,22 +28,20 @@ fn run(algo: &str, out: &Path, seed: u64) {
 
 /// The CSV with the wall_s and sps columns blanked.
 fn without_timing(path: &Path) -> Vec<String> {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let skip: Vec<usize> = header
+    let table = read_table(path).unwrap();
+    let skip: Vec<usize> = ["wall_s", "sps"]
         .iter()
-        .enumerate()
-        .filter(|(_, h)| **h == "wall_s" || **h == "sps")
-        .map(|(i, _)| i)
+        .filter_map(|c| table.column(c))
         .collect();
-    assert_eq!(skip.len(), 2, "timing columns present: {header:?}");
-    lines
-        .map(|l| {
-            l.split(',')
+    assert_eq!(skip.len(), 2, "timing columns present: {:?}", table.header);
+    table
+        .rows
+        .iter()
+        .map(|(_, r)| {
+            r.iter()
                 .enumerate()
                 .filter(|(i, _)| !skip.contains(i))
-                .map(|(_, v)| v)
+                .map(|(_, v)| v.as_str())
                 .collect::<Vec<_>>()
                 .join(",")
         })
@@ -81,17 +80,16 @@ fn same_seed_gives_identical_csv() {
 
 /// Columns that must agree between an HI agent with beta = 0 and its baseline.
 fn columns(path: &Path, names: &[&str]) -> Vec<String> {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let idx: Vec<usize> = names
+    let table = read_table(path).unwrap();
+    let idx: Vec<usize> = names.iter().map(|n| table.column(n).unwrap()).collect();
+    table
+        .rows
         .iter()
-        .map(|n| header.iter().position(|h| h == n).unwrap())
-        .collect();
-    lines
-        .map(|l| {
-            let f: Vec<&str> = l.split(',').collect();
-            idx.iter().map(|&i| f[i]).collect::<Vec<_>>().join(",")
+        .map(|(_, f)| {
+            idx.iter()
+                .map(|&i| f[i].as_str())
+                .collect::<Vec<_>>()
+                .join(",")
         })
         .collect()
 }

@@ -33,16 +33,10 @@ fn first_update(algo: &str, beta: f64, steps: &str) -> (f64, f64) {
         }
     }
     assert!(cmd.status().unwrap().success());
-    let text = std::fs::read_to_string(&path).unwrap();
+    let table = hirl::report::load::read_table(&path).unwrap();
     std::fs::remove_file(&path).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let last: Vec<&str> = lines.last().unwrap().split(',').collect();
-    let col = |name: &str| {
-        last[header.iter().position(|h| *h == name).unwrap()]
-            .parse::<f64>()
-            .unwrap()
-    };
+    let last = &table.rows.last().unwrap().1;
+    let col = |name: &str| last[table.column(name).unwrap()].parse::<f64>().unwrap();
     (col("clip_fraction_old"), col("ratio_mean"))
 }
 

@@ -285,17 +285,9 @@ fn bad_warm_starts_fail_before_running() {
 }
 
 fn column(csv: &Path, name: &str) -> Vec<String> {
-    let text = std::fs::read_to_string(csv).unwrap();
-    let mut lines = text.lines();
-    let i = lines
-        .next()
-        .unwrap()
-        .split(',')
-        .position(|c| c == name)
-        .unwrap();
-    lines
-        .map(|l| l.split(',').nth(i).unwrap().to_string())
-        .collect()
+    let table = hirl::report::load::read_table(csv).unwrap();
+    let i = table.column(name).unwrap();
+    table.rows.iter().map(|(_, r)| r[i].clone()).collect()
 }
 
 /// Sources run first and save their networks; a warm-started run really

@@ -58,18 +58,13 @@ impl Case {
 
 /// The CSV without its timing columns.
 fn comparable(path: &Path) -> Vec<Vec<String>> {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let keep: Vec<usize> = (0..header.len())
-        .filter(|&i| !TIMING_COLUMNS.contains(&header[i]))
+    let table = hirl::report::load::read_table(path).unwrap();
+    let keep: Vec<usize> = (0..table.header.len())
+        .filter(|&i| !TIMING_COLUMNS.contains(&table.header[i].as_str()))
         .collect();
-    std::iter::once(header.join(","))
-        .chain(lines.map(str::to_string))
-        .map(|l| {
-            let f: Vec<&str> = l.split(',').collect();
-            keep.iter().map(|&i| f[i].to_string()).collect()
-        })
+    std::iter::once(&table.header)
+        .chain(table.rows.iter().map(|(_, r)| r))
+        .map(|f| keep.iter().map(|&i| f[i].clone()).collect())
         .collect()
 }
 

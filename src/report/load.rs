@@ -107,6 +107,19 @@ pub struct Table {
     pub rows: Vec<(usize, Vec<String>)>,
 }
 
+impl Table {
+    /// The index of column `name`.
+    pub fn column(&self, name: &str) -> Option<usize> {
+        self.header.iter().position(|h| h == name)
+    }
+}
+
+/// Reads the CSV file at `path` into a [`Table`] ([`parse_table`]).
+pub fn read_table(path: &Path) -> Result<Table, ReportError> {
+    let text = std::fs::read_to_string(path).map_err(|e| ReportError::io(path, e))?;
+    parse_table(path, &text)
+}
+
 /// Reads the text of a CSV file found at `path` into a [`Table`]; every
 /// record must have as many fields as the header.
 pub fn parse_table(path: &Path, text: &str) -> Result<Table, ReportError> {
