@@ -53,10 +53,8 @@ pub fn load(agent: &mut dyn Learner, path: &Path) -> Result<(), CheckpointError>
 /// `NormalizeStats`: whether observations are normalised, mean, var,
 /// epsilon and clip, applied as `clip((obs - mean) / sqrt(var + epsilon))`).
 pub fn metadata(cfg: &RunConfig, venv: &VecNormalize, step: u64) -> BTreeMap<String, String> {
-    let stats = venv
-        .stats()
-        .to_json()
-        .unwrap_or_else(|e| format!("\"unavailable: {e}\""));
+    let stats =
+        serde_json::to_string(&venv.stats()).unwrap_or_else(|e| format!("\"unavailable: {e}\""));
     BTreeMap::from([
         ("env".to_string(), cfg.env.clone()),
         ("run".to_string(), cfg.label.clone()),
