@@ -80,8 +80,9 @@ struct ReproduceArgs {
     /// No progress bars.
     #[arg(long)]
     quiet: bool,
-    /// Also write TensorBoard event files, one folder per run:
-    /// DIR/<env>__<label>__<seed>/ (watch with `tensorboard --logdir DIR`).
+    /// Also write TensorBoard event files, one folder per run named like its
+    /// CSV: DIR/<experiment>/<env>__<label>__<seed>/ (watch with
+    /// `tensorboard --logdir DIR`).
     #[arg(long, value_name = "DIR")]
     tensorboard: Option<PathBuf>,
 }

@@ -38,7 +38,8 @@ pub struct Options {
     /// Progress bars (on a terminal).
     pub progress: bool,
     /// TensorBoard root: each run's event files go to
-    /// `<dir>/<env>__<label>__<seed>/` (None: none).
+    /// `<dir>/<experiment>/<env>__<label>__<seed>/`, the CSVs' layout under
+    /// `out` (None: none).
     pub tensorboard: Option<PathBuf>,
 }
 
@@ -145,7 +146,7 @@ fn run_one(
         eval_every: run.eval_every,
         eval_episodes: episodes,
         out: Some(run.csv_path(dir)),
-        tensorboard: tensorboard.map(Path::to_path_buf),
+        tensorboard: tensorboard.map(|d| d.join(experiment)),
         progress: mode,
         checkpoint: CheckpointOptions {
             every: run.checkpoint_every,

@@ -2,7 +2,8 @@
 //! rows of the CSV as scalar summaries, so `tensorboard --logdir DIR` shows
 //! runs live, as SB3, CleanRL and XuanCe runs are watched.
 //!
-//! One folder per run, `DIR/<env>__<label>__<seed>` (named like the CSV).
+//! One folder per run, `DIR/<env>__<label>__<seed>` (named like the CSV;
+//! `reproduce` passes `DIR/<experiment>` as `DIR`).
 //! Every evaluation writes one event whose step is the env step and whose
 //! wall time is the Unix time, holding one scalar per defined value:
 //! [`tag`] maps a CSV column to its tag (`eval/return_mean`,
