@@ -1,7 +1,8 @@
 //! `hirl`: train any agent on any environment, list what exists.
 //!
 //! Exit status: 0 on success, 2 for a bad command line or configuration
-//! (reported before any training starts), 1 for a failure during a run.
+//! (reported before any training starts), 1 for a failure during a run, 75
+//! when SIGTERM or SIGUSR1 stopped `train` or `reproduce` after a checkpoint.
 
 use clap::{Parser, Subcommand};
 use hirl::agent;
@@ -9,7 +10,7 @@ use hirl::config::{parse_set, read_table, show_value, ConfigError};
 use hirl::env;
 use hirl::run::experiment;
 use hirl::run::launch::{prepare, ConceptsFrom, LaunchError, RunRequest};
-use hirl::run::{CheckpointOptions, ProgressMode, RunError};
+use hirl::run::{signal, CheckpointOptions, ProgressMode, RunError};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -22,9 +23,9 @@ use std::process::ExitCode;
 #[derive(Parser)]
 #[command(
     name = "hirl",
-    version,
+    version = concat!(env!("CARGO_PKG_VERSION"), " (commit ", env!("HIRL_GIT_COMMIT"), ")"),
     about = "Research-reproduction suite for Conceptual Belief-Informed RL (HI-RL)",
-    after_help = "Examples:\n  hirl list\n  hirl list --algo hi-dqn\n  hirl train --env CartPole-v1 --algo hi-dqn --steps 50000 --seed 123 --out runs/hi-dqn.csv\n  hirl train --env Pendulum-v1 --algo hi-sac --set n_envs=1 --set learning_starts=1000\n  hirl reproduce table1-discrete --quick\n\nExit status: 0 success, 2 bad command line or configuration (before any training), 1 a run failed."
+    after_help = "Examples:\n  hirl list\n  hirl list --algo hi-dqn\n  hirl train --env CartPole-v1 --algo hi-dqn --steps 50000 --seed 123 --out runs/hi-dqn.csv\n  hirl train --env Pendulum-v1 --algo hi-sac --set n_envs=1 --set learning_starts=1000\n  hirl reproduce table1-discrete --quick\n  hirl reproduce table1-discrete --plan\n  hirl slurm table1-continuous --partition cpu --time 24:00:00\n\nExit status: 0 success, 2 bad command line or configuration (before any training), 1 a run failed, 75 stopped by SIGTERM or SIGUSR1 with a checkpoint written (run the same command again to continue; train needs --resume)."
 )]
 struct Cli {
     #[command(subcommand)]
@@ -52,7 +53,66 @@ enum Command {
     /// interrupted reproduction continues where it stopped: an interrupted run resumes
     /// from its last checkpoint and writes the CSV it would have written anyway.
     /// Runs that others warm-start from (`init_from`, `concepts_from`) run first.
+    ///
+    /// --plan lists the runs with their index; --run-index and --shard do some of
+    /// them (e.g. one per cluster task). On SIGTERM or SIGUSR1 the runs in progress
+    /// checkpoint and stop, no further run starts, and the exit status is 75. The
+    /// results folder's manifest.toml records the hirl commit and the spec's hash;
+    /// a folder written by another commit or spec is refused (--allow-mixed overrides).
     Reproduce(ReproduceArgs),
+    /// Write (and with --submit, submit) Slurm jobs that reproduce an experiment.
+    ///
+    /// Writes <out>/<NAME>/slurm/{runs.sbatch,figures.sbatch,submit.sh}: a job array
+    /// with one task per run of `hirl reproduce NAME --plan` (task id = run index),
+    /// each task requeued from its checkpoint when it reaches --time (Slurm signals
+    /// USR1 --signal-before seconds ahead), then the figures and RESULTS.md job
+    /// after every run (--dependency=afterok). Task logs: <out>/<NAME>/slurm/logs/.
+    Slurm(SlurmArgs),
+}
+
+#[derive(clap::Args)]
+struct SlurmArgs {
+    /// Experiment name, e.g. table1-continuous (see `hirl list`).
+    experiment: String,
+    /// Use the quick budgets.
+    #[arg(long)]
+    quick: bool,
+    /// Seeds to run, e.g. --seeds 123,321 (default: the spec's).
+    #[arg(long)]
+    seeds: Option<String>,
+    /// Only these environments of the spec.
+    #[arg(long, value_delimiter = ',')]
+    envs: Option<Vec<String>>,
+    /// Slurm partition (default: the cluster's default partition).
+    #[arg(long)]
+    partition: Option<String>,
+    /// Time limit of one allocation; longer runs continue in the next one.
+    #[arg(long, default_value = "24:00:00", value_name = "[D-]HH:MM:SS")]
+    time: String,
+    /// Seconds before the time limit at which Slurm signals the task to checkpoint.
+    #[arg(long, default_value_t = 300, value_name = "S")]
+    signal_before: u64,
+    /// CPUs per task (the run's matmul threads).
+    #[arg(long, default_value_t = 1)]
+    cpus_per_task: usize,
+    /// Memory per task, as sbatch --mem takes it.
+    #[arg(long, default_value = "4G")]
+    mem: String,
+    /// Array tasks running at a time (default: as many as the cluster gives).
+    #[arg(long, value_name = "N")]
+    max_parallel: Option<usize>,
+    /// Results root on the shared filesystem (default: results, or scratch/results with --quick).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Folder of experiment specs.
+    #[arg(long, default_value = "experiments")]
+    experiments: PathBuf,
+    /// Submit the jobs (runs submit.sh) instead of only writing them.
+    #[arg(long)]
+    submit: bool,
+    /// Write into a results folder whose manifest names another commit or spec.
+    #[arg(long)]
+    allow_mixed: bool,
 }
 
 #[derive(clap::Args)]
@@ -80,6 +140,21 @@ struct ReproduceArgs {
     /// No progress bars.
     #[arg(long)]
     quiet: bool,
+    /// Print the runs (index, env, label, seed, budget, estimated CPU-hours, CSV) and exit.
+    #[arg(long)]
+    plan: bool,
+    /// With --plan: one JSON object per line.
+    #[arg(long, requires = "plan")]
+    json: bool,
+    /// Do only the run with this index of --plan.
+    #[arg(long, value_name = "I", conflicts_with = "shard")]
+    run_index: Option<usize>,
+    /// Do only the runs whose index is I mod N, e.g. --shard 0/4.
+    #[arg(long, value_name = "I/N")]
+    shard: Option<String>,
+    /// Write into a results folder whose manifest names another commit or spec.
+    #[arg(long)]
+    allow_mixed: bool,
 }
 
 #[derive(clap::Args)]
@@ -298,6 +373,10 @@ fn train_cmd(args: TrainArgs) -> Result<ExitCode, ConfigError> {
             );
             Ok(ExitCode::SUCCESS)
         }
+        Err(e @ RunError::Interrupted { .. }) => {
+            eprintln!("{e}; continue with the same command and --resume");
+            Ok(ExitCode::from(signal::EXIT_INTERRUPTED))
+        }
         Err(e) => {
             eprintln!("error: run stopped: {e}");
             Ok(ExitCode::from(1))
@@ -305,18 +384,33 @@ fn train_cmd(args: TrainArgs) -> Result<ExitCode, ConfigError> {
     }
 }
 
+/// The results root: `--out`, else `results` (or `scratch/results` with --quick).
+fn results_root(out: Option<&Path>, quick: bool) -> PathBuf {
+    out.map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from(if quick { "scratch/results" } else { "results" }))
+}
+
+/// Estimated CPU-seconds of each run, from measured runs in `dirs`.
+fn estimates(runs: &[experiment::PlannedRun], dirs: &[PathBuf]) -> Vec<Option<f64>> {
+    runs.iter()
+        .map(|r| {
+            dirs.iter()
+                .find_map(|d| hirl::report::estimate::cpu_seconds(r, d))
+        })
+        .collect()
+}
+
 fn reproduce_cmd(args: ReproduceArgs) -> Result<ExitCode, ConfigError> {
-    use hirl::run::reproduce::{check, reproduce, Options};
+    use hirl::run::reproduce::{check, claim, reproduce, Options, Selection};
     let jobs = args
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    let out = args.out.clone().unwrap_or_else(|| {
-        PathBuf::from(if args.quick {
-            "scratch/results"
-        } else {
-            "results"
-        })
-    });
+    let out = results_root(args.out.as_deref(), args.quick);
+    let selection = match (&args.run_index, &args.shard) {
+        (Some(i), _) => Selection::Index(*i),
+        (None, Some(s)) => Selection::shard(s)?,
+        (None, None) => Selection::All,
+    };
     let opts = Options {
         experiment: args.experiment.clone(),
         quick: args.quick,
@@ -330,16 +424,34 @@ fn reproduce_cmd(args: ReproduceArgs) -> Result<ExitCode, ConfigError> {
         out: out.clone(),
         experiments_dir: args.experiments.clone(),
         progress: !args.quiet,
+        selection,
+        allow_mixed: args.allow_mixed,
     };
     let plan = check(&opts)?;
+    let dir = out.join(&opts.experiment);
+    if args.plan {
+        let measured = [dir.clone(), Path::new("results").join(&opts.experiment)];
+        let cpu_s = estimates(&plan.runs, &measured);
+        if args.json {
+            print!("{}", hirl::run::plan::json_lines(&plan.runs, &dir, &cpu_s));
+        } else {
+            print!("{}", hirl::run::plan::table(&plan.runs, &dir, &cpu_s));
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
+    if let Err(e) = claim(&opts, &plan) {
+        eprintln!("error: {e}");
+        return Ok(ExitCode::from(2));
+    }
     eprintln!(
         "{}: {} runs ({} budgets), {} at a time, into {}",
         opts.experiment,
         plan.runs.len(),
         if opts.quick { "quick" } else { "full" },
         jobs,
-        out.join(&opts.experiment).display()
+        dir.display()
     );
+    let planned = plan.runs.len();
     let outcomes = reproduce(&opts, plan);
     let mut failed = 0;
     let w = outcomes
@@ -363,11 +475,24 @@ fn reproduce_cmd(args: ReproduceArgs) -> Result<ExitCode, ConfigError> {
                 "{:<26} {:<w$} {:>5} {:>9} {:>20} {:>8}",
                 r.env, r.label, r.seed, r.steps, "(complete, skipped)", "-"
             ),
+            Err(e) if o.interrupted => {
+                println!(
+                    "{:<26} {:<w$} {:>5} INTERRUPTED: {e}",
+                    r.env, r.label, r.seed
+                );
+            }
             Err(e) => {
                 failed += 1;
                 println!("{:<26} {:<w$} {:>5} FAILED: {e}", r.env, r.label, r.seed);
             }
         }
+    }
+    let stopped = signal::pending();
+    if let Some(sig) = stopped {
+        eprintln!(
+            "stopped by {sig}: {} of {planned} runs not started; the same command continues (interrupted runs resume from their checkpoint)",
+            planned - outcomes.len()
+        );
     }
     let figures = if opts.quick {
         format!(
@@ -380,9 +505,103 @@ fn reproduce_cmd(args: ReproduceArgs) -> Result<ExitCode, ConfigError> {
     println!("figures and RESULTS.md: {figures}");
     Ok(if failed > 0 {
         ExitCode::from(1)
+    } else if stopped.is_some() {
+        ExitCode::from(signal::EXIT_INTERRUPTED)
     } else {
         ExitCode::SUCCESS
     })
+}
+
+fn slurm_cmd(args: SlurmArgs) -> Result<ExitCode, ConfigError> {
+    use hirl::run::reproduce::{check, claim, Options, Selection};
+    use hirl::run::slurm::{scripts, SlurmOptions};
+    let out = results_root(args.out.as_deref(), args.quick);
+    let seeds = args
+        .seeds
+        .as_deref()
+        .map(experiment::parse_seeds)
+        .transpose()?;
+    let opts = Options {
+        experiment: args.experiment.clone(),
+        quick: args.quick,
+        seeds: seeds.clone(),
+        envs: args.envs.clone(),
+        jobs: 1,
+        out: out.clone(),
+        experiments_dir: args.experiments.clone(),
+        progress: false,
+        selection: Selection::All,
+        allow_mixed: args.allow_mixed,
+    };
+    let plan = check(&opts)?;
+    // Claimed now: the jobs must find this build and spec there.
+    if let Err(e) = claim(&opts, &plan) {
+        eprintln!("error: {e}");
+        return Ok(ExitCode::from(2));
+    }
+    let absolute = |p: &Path| {
+        std::fs::canonicalize(p).map_err(|e| ConfigError::File {
+            path: p.display().to_string(),
+            message: e.to_string(),
+        })
+    };
+    let out = absolute(&out)?;
+    let hirl_bin = std::env::current_exe()
+        .map_err(|e| ConfigError::File {
+            path: "hirl".into(),
+            message: e.to_string(),
+        })
+        .and_then(|p| absolute(&p))?;
+    let slurm = SlurmOptions {
+        experiment: args.experiment.clone(),
+        quick: args.quick,
+        seeds,
+        partition: args.partition,
+        time: args.time,
+        signal_before: args.signal_before,
+        cpus_per_task: args.cpus_per_task,
+        mem: args.mem,
+        max_parallel: args.max_parallel,
+        experiments_dir: absolute(&args.experiments)?,
+        figures: hirl_bin.with_file_name("figures"),
+        hirl: hirl_bin,
+        workdir: absolute(Path::new("."))?,
+        figures_root: out.parent().map_or_else(|| out.clone(), Path::to_path_buf),
+        out,
+    };
+    let command = std::env::args().collect::<Vec<_>>().join(" ");
+    let s = scripts(&slurm, &plan, &command)?;
+    let submit = s.write().map_err(|e| ConfigError::File {
+        path: s.dir.display().to_string(),
+        message: e.to_string(),
+    })?;
+    eprintln!(
+        "{}: {} runs (indices {}) as a Slurm job array; wrote {}/{{runs.sbatch,figures.sbatch,submit.sh}}",
+        args.experiment,
+        plan.runs.len(),
+        hirl::run::plan::index_ranges(&plan.runs),
+        s.dir.display()
+    );
+    if !args.submit {
+        println!("submit with: {}", submit.display());
+        return Ok(ExitCode::SUCCESS);
+    }
+    match std::process::Command::new("bash").arg(&submit).status() {
+        Ok(st) if st.success() => Ok(ExitCode::SUCCESS),
+        Ok(st) => {
+            eprintln!("error: {} failed ({st})", submit.display());
+            Ok(ExitCode::from(1))
+        }
+        Err(e) => {
+            eprintln!("error: running {}: {e}", submit.display());
+            Ok(ExitCode::from(1))
+        }
+    }
+}
+
+/// SIGTERM and SIGUSR1 checkpoint and stop a run (exit status 75).
+fn install_signals() -> Result<(), ConfigError> {
+    signal::install().map_err(|e| ConfigError::Env(format!("installing signal handlers: {e}")))
 }
 
 fn main() -> ExitCode {
@@ -396,8 +615,9 @@ fn main() -> ExitCode {
         Command::List { algo, experiments } => {
             list(algo.as_deref(), &experiments).map(|_| ExitCode::SUCCESS)
         }
-        Command::Train(args) => train_cmd(*args),
-        Command::Reproduce(args) => reproduce_cmd(args),
+        Command::Train(args) => install_signals().and_then(|_| train_cmd(*args)),
+        Command::Reproduce(args) => install_signals().and_then(|_| reproduce_cmd(args)),
+        Command::Slurm(args) => slurm_cmd(args),
     };
     match result {
         Ok(code) => code,

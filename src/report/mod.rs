@@ -11,10 +11,12 @@
 //! - [`paper_values`]: the paper's Tables 1 and 2, typed in.
 //! - [`markdown`]: writes `experiments/<experiment>/RESULTS.md`.
 //! - [`plot`]: learning curves and final-return bar charts (PNG and SVG).
+//! - [`estimate`]: CPU-hours of planned runs from measured ones (`hirl reproduce --plan`).
 //!
 //! [`generate`] runs all of it for every experiment folder.
 
 pub mod aggregate;
+pub mod estimate;
 pub mod load;
 pub mod markdown;
 pub mod paper_values;

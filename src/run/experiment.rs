@@ -145,6 +145,9 @@ pub struct Source {
 /// One planned run.
 #[derive(Debug, Clone)]
 pub struct PlannedRun {
+    /// Position in the plan of the whole spec (see [`super::plan`]): the
+    /// `--run-index` and Slurm array task id that address this run.
+    pub index: usize,
     pub env: String,
     pub label: String,
     pub algo: String,
@@ -212,6 +215,11 @@ pub fn list(dir: &Path) -> Vec<String> {
 
 /// Reads and parses `dir/<name>/spec.toml`.
 pub fn load(dir: &Path, name: &str) -> Result<Spec, ConfigError> {
+    load_text(dir, name).map(|(spec, _)| spec)
+}
+
+/// [`load`], also returning the spec's text (for its hash).
+pub fn load_text(dir: &Path, name: &str) -> Result<(Spec, String), ConfigError> {
     let path = dir.join(name).join("spec.toml");
     if !path.is_file() {
         return Err(ConfigError::Unknown {
@@ -224,10 +232,11 @@ pub fn load(dir: &Path, name: &str) -> Result<Spec, ConfigError> {
         path: path.display().to_string(),
         message: e.to_string(),
     })?;
-    toml::from_str(&text).map_err(|e| ConfigError::File {
+    let spec = toml::from_str(&text).map_err(|e| ConfigError::File {
         path: path.display().to_string(),
         message: e.to_string(),
-    })
+    })?;
+    Ok((spec, text))
 }
 
 fn table_overrides(t: &toml::Table) -> Vec<(String, toml::Value)> {
@@ -240,6 +249,18 @@ pub fn plan(
     spec: &Spec,
     quick: bool,
     seeds: Option<&[u64]>,
+) -> Result<Vec<PlannedRun>, ConfigError> {
+    plan_envs(spec, quick, seeds, |_| true)
+}
+
+/// [`plan`] of only the environments `keep` accepts; the others are not
+/// checked but keep their place in the numbering, so a run has the same
+/// [`PlannedRun::index`] whichever environments are planned.
+pub fn plan_envs(
+    spec: &Spec,
+    quick: bool,
+    seeds: Option<&[u64]>,
+    keep: impl Fn(&EnvEntry) -> bool,
 ) -> Result<Vec<PlannedRun>, ConfigError> {
     let seeds = seeds.unwrap_or(&spec.seeds);
     if seeds.is_empty() {
@@ -264,12 +285,17 @@ pub fn plan(
         }
     }
     let mut runs = Vec::new();
+    let mut index = 0;
     for e in &spec.env {
         let on_env: Vec<&RunEntry> = spec
             .run
             .iter()
             .filter(|r| !e.skip.iter().any(|s| s == r.label()))
             .collect();
+        if !keep(e) {
+            index += on_env.len() * seeds.len();
+            continue;
+        }
         if let Some(label) = e
             .run_set
             .keys()
@@ -347,6 +373,7 @@ pub fn plan(
             };
             for &seed in seeds {
                 runs.push(PlannedRun {
+                    index,
                     env: e.id.clone(),
                     label: r.label().to_string(),
                     algo: r.algo.clone(),
@@ -359,6 +386,7 @@ pub fn plan(
                     concepts_from: concepts_from.clone(),
                     save_networks,
                 });
+                index += 1;
             }
         }
     }

@@ -6,10 +6,14 @@ pub mod csv_log;
 pub mod eval;
 pub mod experiment;
 pub mod launch;
+pub mod manifest;
+pub mod plan;
 pub mod progress;
 pub mod reproduce;
 pub mod resume;
 pub mod setup;
+pub mod signal;
+pub mod slurm;
 mod tracker;
 pub mod train;
 

@@ -7,10 +7,18 @@
 //! checkpoint (`<file>.ckpt`, written every `checkpoint_every` env steps and
 //! deleted when the run completes) with the CSV it would have written anyway.
 //! Runs that other runs start from (`init_from`, `concepts_from`) go first.
+//!
+//! One invocation can do a [`Selection`] of the runs (one run index, a
+//! shard; see [`super::plan`]), so that a cluster's array tasks share an
+//! experiment; the results folder's [`Manifest`] keeps builds and specs
+//! from mixing ([`claim`]). After a SIGTERM or SIGUSR1 ([`super::signal`])
+//! the runs in progress checkpoint and stop, and no further run starts.
 
-use super::experiment::{load, plan, PlannedRun, Source, Spec};
+use super::experiment::{load_text, plan_envs, PlannedRun, Source, Spec};
 use super::launch::{prepare, ConceptsFrom, RunRequest};
-use super::setup::{CheckpointOptions, Summary};
+use super::manifest::{Manifest, ManifestError};
+pub use super::plan::Selection;
+use super::setup::{CheckpointOptions, RunError, Summary};
 use super::{ConfigError, ProgressMode};
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
 use std::collections::VecDeque;
@@ -37,6 +45,11 @@ pub struct Options {
     pub experiments_dir: PathBuf,
     /// Progress bars (on a terminal).
     pub progress: bool,
+    /// Which runs of the plan to do.
+    pub selection: Selection,
+    /// Write into a results folder whose manifest names another build or
+    /// spec (the manifest records the mix).
+    pub allow_mixed: bool,
 }
 
 /// One finished (or failed, or skipped) run.
@@ -44,6 +57,8 @@ pub struct Options {
 pub struct Outcome {
     pub run: PlannedRun,
     pub result: Result<Option<Summary>, String>,
+    /// The run stopped on a SIGTERM or SIGUSR1 with a checkpoint to resume from.
+    pub interrupted: bool,
 }
 
 /// A checked experiment: its spec and the runs it expands to.
@@ -51,14 +66,17 @@ pub struct Outcome {
 pub struct Plan {
     /// The parsed spec.
     pub spec: Spec,
-    /// Every run, in the spec's order (subset by `--envs`).
+    /// The selected runs, in the spec's order (subset by `--envs`).
     pub runs: Vec<PlannedRun>,
+    /// The identity the results folder must carry.
+    pub manifest: Manifest,
 }
 
 /// Validates the whole experiment (spec, environments, algorithms,
 /// hyperparameters) without running anything.
 pub fn check(opts: &Options) -> Result<Plan, ConfigError> {
-    let spec = load(&opts.experiments_dir, &opts.experiment)?;
+    let (spec, text) = load_text(&opts.experiments_dir, &opts.experiment)?;
+    let full = spec.clone();
     if opts.jobs == 0 {
         return Err(ConfigError::OutOfRange {
             field: "jobs",
@@ -96,8 +114,39 @@ pub fn check(opts: &Options) -> Result<Plan, ConfigError> {
             None => true,
         }),
     }
-    let runs = plan(&spec, opts.quick, opts.seeds.as_deref())?;
-    Ok(Plan { spec, runs })
+    let kept = |e: &super::experiment::EnvEntry| spec.env.iter().any(|k| k.id == e.id);
+    let mut runs = plan_envs(&full, opts.quick, opts.seeds.as_deref(), kept)?;
+    opts.selection.check(&runs)?;
+    runs.retain(|r| opts.selection.contains(r.index));
+    let manifest = Manifest::ours(&opts.experiment, &text, opts.quick);
+    Ok(Plan {
+        spec,
+        runs,
+        manifest,
+    })
+}
+
+/// Claims the results folder of a checked experiment for this build and
+/// spec (see [`Manifest::claim`]); call before [`reproduce`].
+pub fn claim(opts: &Options, plan: &Plan) -> Result<(), ManifestError> {
+    plan.manifest
+        .claim(&opts.out.join(&opts.experiment), opts.allow_mixed)
+}
+
+/// Why a run did not complete.
+struct Failure {
+    message: String,
+    /// Stopped by a signal, with a checkpoint.
+    interrupted: bool,
+}
+
+impl From<String> for Failure {
+    fn from(message: String) -> Self {
+        Self {
+            message,
+            interrupted: false,
+        }
+    }
 }
 
 fn run_one(
@@ -107,14 +156,14 @@ fn run_one(
     episodes: usize,
     expert: usize,
     mode: ProgressMode,
-) -> Result<Summary, String> {
+) -> Result<Summary, Failure> {
     let source_networks = |src: &Source| {
         let path = run.source_networks(src, dir);
         if path.is_file() {
             Ok(path)
         } else {
             Err(format!(
-                "{} has no networks of run `{}` (did it fail?)",
+                "{} has no networks of run `{}` (same env and seed): it must complete first",
                 path.display(),
                 src.label
             ))
@@ -152,12 +201,15 @@ fn run_one(
         concepts_from,
     };
     let prepared = prepare(request).map_err(|e| e.to_string())?;
-    prepared.train().map_err(|e| e.to_string())
+    prepared.train().map_err(|e| Failure {
+        interrupted: matches!(e, RunError::Interrupted { .. }),
+        message: e.to_string(),
+    })
 }
 
 /// Runs a checked experiment ([`check`]); returns one outcome per planned run.
 pub fn reproduce(opts: &Options, plan: Plan) -> Vec<Outcome> {
-    let Plan { spec, runs } = plan;
+    let Plan { spec, runs, .. } = plan;
     let dir = opts.out.join(&opts.experiment);
     let show = opts.progress && std::io::stderr().is_terminal();
     let multi = MultiProgress::new();
@@ -182,7 +234,13 @@ pub fn reproduce(opts: &Options, plan: Plan) -> Vec<Outcome> {
         std::thread::scope(|scope| {
             for _ in 0..opts.jobs {
                 scope.spawn(|| {
-                    while let Some(run) = queue.lock().map(|mut q| q.pop_front()).unwrap_or(None) {
+                    // No run starts once a signal asked to stop.
+                    while let Some(run) = queue
+                        .lock()
+                        .ok()
+                        .filter(|_| super::signal::pending().is_none())
+                        .and_then(|mut q| q.pop_front())
+                    {
                         let result = if run.complete(&dir) {
                             Ok(None)
                         } else {
@@ -195,8 +253,14 @@ pub fn reproduce(opts: &Options, plan: Plan) -> Vec<Outcome> {
                             run_one(&run, &opts.experiment, &dir, episodes, expert, mode).map(Some)
                         };
                         overall.inc(1);
+                        let interrupted = result.as_ref().is_err_and(|f| f.interrupted);
+                        let result = result.map_err(|f| f.message);
                         if let Ok(mut o) = outcomes.lock() {
-                            o.push(Outcome { run, result });
+                            o.push(Outcome {
+                                run,
+                                result,
+                                interrupted,
+                            });
                         }
                     }
                 });

@@ -114,12 +114,23 @@ impl Checkpointer {
     }
 
     /// Saves `state` if its step has reached the next checkpoint; at
-    /// `stop_at`, saves and returns `Paused`.
+    /// `stop_at`, saves and returns `Paused`; after a SIGTERM or SIGUSR1
+    /// ([`super::signal`]), saves and returns `Interrupted`.
     pub(super) fn maybe_save(&mut self, state: &mut LoopState) -> Result<(), super::RunError> {
+        let step = *state.step;
+        if let Some(signal) = super::signal::pending() {
+            if let Some(file) = &self.file {
+                Archive::save_file(state, file)?;
+            }
+            return Err(super::RunError::Interrupted {
+                signal,
+                step,
+                checkpoint: self.file.clone(),
+            });
+        }
         let Some(file) = self.file.clone() else {
             return Ok(());
         };
-        let step = *state.step;
         let stop = self.stop_at.is_some_and(|s| step >= s);
         if stop || (self.every > 0 && step >= self.next) {
             self.schedule_after(step);

@@ -132,6 +132,17 @@ pub enum RunError {
     /// The run reached `stop_at` and left a checkpoint to resume from.
     #[error("paused at env step {step}; resume from {}", checkpoint.display())]
     Paused { step: u64, checkpoint: PathBuf },
+    /// A SIGTERM or SIGUSR1 stopped the run at a safe point, after saving
+    /// a checkpoint there (none when the run has no checkpoint file).
+    #[error("stopped by {signal} at env step {step}; {}", match checkpoint {
+        Some(c) => format!("checkpoint {}", c.display()),
+        None => "no checkpoint (the run has no --out or --checkpoint file)".into(),
+    })]
+    Interrupted {
+        signal: super::signal::Signal,
+        step: u64,
+        checkpoint: Option<PathBuf>,
+    },
 }
 
 impl From<EnvError> for RunError {
