@@ -16,6 +16,8 @@
 # The daemons it started are stopped by PID at exit, and the temporary
 # folder removed (KEEP=1 keeps it). It refuses to run when a Slurm daemon it
 # did not start is running. Needs root (apt-get, daemons as SlurmUser=root).
+# Also checks that sbatch --test-only accepts the scripts generated for
+# table1-continuous as a user would submit them (--partition only).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 REPO=$(pwd)
@@ -115,7 +117,7 @@ KillWait=10
 SchedulerParameters=sched_interval=2
 JobCompType=jobcomp/filetxt
 JobCompLoc=$T/jobcomp.log
-NodeName=hirlnode NodeHostname=$HOST NodeAddr=127.0.0.1 CPUs=2 RealMemory=1024 State=UNKNOWN
+NodeName=hirlnode NodeHostname=$HOST NodeAddr=127.0.0.1 CPUs=2 RealMemory=4096 State=UNKNOWN
 PartitionName=test Nodes=hirlnode Default=YES MaxTime=INFINITE State=UP
 EOF
 slurmctld -D -i -f "$SLURM_CONF" >"$T/slurmctld.out" 2>&1 &
@@ -232,4 +234,11 @@ requeues=$(grep -c "hirl exited with status 75" "$log" || true)
 grep -q "stopped by SIGUSR1" "$log" || fail "no SIGUSR1 stop in $log"
 ls "$C2"/figures/slurm-requeue/*__learning_curve.png >/dev/null 2>&1 || fail "the figures job after the requeued run drew no figure"
 say "2. requeue: requeued $requeues time(s); the CSV equals the uninterrupted one"
+
+# ---- 3. the paper's continuous table: the generated script as a user gets it ----
+C3=$T/cluster/table1
+(cd "$REPO" && "$HIRL" slurm table1-continuous --partition test --out "$C3/results" >/dev/null)
+(cd "$C3/results/table1-continuous/slurm" && sbatch --test-only runs.sbatch 2>&1 && sbatch --test-only figures.sbatch 2>&1) \
+  | sed 's/^/  /' || fail "sbatch --test-only refused the table1-continuous scripts"
+say "3. table1-continuous: sbatch --test-only accepts the generated scripts"
 say "passed"

@@ -154,7 +154,7 @@ pub fn table(runs: &[PlannedRun], dir: &Path, cpu_s: &[Option<f64>]) -> String {
     out.push_str(&format!(
         "{} runs, {steps} env steps; estimated {:.1} CPU-hours for the {} runs with a measured speed{}\n",
         runs.len(),
-        known.iter().sum::<f64>() / 3600.0,
+        known.iter().fold(0.0, |a, b| a + b) / 3600.0,
         known.len(),
         match runs.len() - known.len() {
             0 => String::new(),
