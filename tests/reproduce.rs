@@ -164,7 +164,8 @@ fn runs_every_env_run_seed_and_skips_complete_ones() {
             "CartPole-v1__dqn__1.csv",
             "CartPole-v1__dqn__2.csv",
             "CartPole-v1__hi-dqn-k3__1.csv",
-            "CartPole-v1__hi-dqn-k3__2.csv"
+            "CartPole-v1__hi-dqn-k3__2.csv",
+            "manifest.toml"
         ]
     );
     let csv = std::fs::read_to_string(out.join("tiny/CartPole-v1__hi-dqn-k3__2.csv")).unwrap();
