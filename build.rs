@@ -23,7 +23,7 @@ fn watch(path: &Path) {
 
 fn main() {
     println!("cargo:rerun-if-env-changed=HIRL_GIT_COMMIT");
-    for p in ["src", "Cargo.toml", "Cargo.lock", "build.rs"] {
+    for p in ["src", "crates", "Cargo.toml", "Cargo.lock", "build.rs"] {
         watch(Path::new(p));
     }
     let commit = match std::env::var("HIRL_GIT_COMMIT") {
@@ -47,6 +47,7 @@ fn main() {
                     "--porcelain",
                     "--",
                     "src",
+                    "crates",
                     "Cargo.toml",
                     "Cargo.lock",
                     "build.rs",
