@@ -44,6 +44,10 @@ enum Command {
         experiments: PathBuf,
     },
     /// Train one agent on one environment and write its evaluation rows as CSV.
+    ///
+    /// On SIGTERM or SIGUSR1 the run checkpoints at its next step (to --checkpoint, or
+    /// the CSV path with .ckpt appended) and exits with status 75; the same command
+    /// with --resume continues it.
     Train(Box<TrainArgs>),
     /// Reproduce a paper table or ablation: every (env, algo, seed) of experiments/<NAME>/spec.toml.
     ///
@@ -487,7 +491,10 @@ fn reproduce_cmd(args: ReproduceArgs) -> Result<ExitCode, ConfigError> {
             }
         }
     }
-    let stopped = signal::pending();
+    // Unfinished work after a signal: interrupted runs or runs not started
+    // (a signal after the last run completed leaves nothing to continue).
+    let unfinished = outcomes.iter().any(|o| o.interrupted) || outcomes.len() < planned;
+    let stopped = signal::pending().filter(|_| unfinished);
     if let Some(sig) = stopped {
         eprintln!(
             "stopped by {sig}: {} of {planned} runs not started; the same command continues (interrupted runs resume from their checkpoint)",

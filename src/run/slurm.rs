@@ -320,12 +320,13 @@ echo "runs: job $runs"
 {second_submit}figures=$(sbatch --parsable --dependency=afterok:$after figures.sbatch)
 figures=${{figures%%;*}}
 echo "figures: job $figures"
-echo "watch: squeue -j $runs,$figures; results in {results}"
+echo "watch: squeue --me; logs in {dir_plain}/logs; results in {results}"
 "#,
         exp = opts.experiment,
         dir = quote(&dir),
         array = index_ranges(&first),
         results = opts.results_dir().display(),
+        dir_plain = dir.display(),
     );
     Ok(Scripts {
         dir,
