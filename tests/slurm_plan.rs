@@ -20,13 +20,18 @@ fn hirl(args: &[&str]) -> Output {
 
 fn ok(args: &[&str]) -> String {
     let out = hirl(args);
+    assert_ok(&out);
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// Asserts `out` succeeded, showing its output if not.
+fn assert_ok(out: &Output) {
     assert!(
         out.status.success(),
-        "{args:?}: {}{}",
+        "{}{}",
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     );
-    String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
 fn temp(name: &str) -> PathBuf {
@@ -116,11 +121,7 @@ impl Drop for Case {
 
 fn json_plan(case: &Case, extra: &[&str]) -> Vec<String> {
     let out = case.reproduce("res", &[&["--plan", "--json"], extra].concat());
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_ok(&out);
     String::from_utf8_lossy(&out.stdout)
         .lines()
         .map(str::to_string)
@@ -165,11 +166,7 @@ fn plan_numbers_runs_stably() {
 fn run_index_and_shards_do_exactly_their_runs() {
     let case = Case::new("index", TINY);
     let out = case.reproduce("one", &["--run-index", "1"]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_ok(&out);
     assert_eq!(case.csvs("one"), ["CartPole-v1__dqn__2.csv"]);
     // A warm-started run whose source is not complete fails, named.
     let out = case.reproduce("one", &["--run-index", "2"]);
@@ -188,18 +185,10 @@ fn run_index_and_shards_do_exactly_their_runs() {
     // write exactly what one reproduce writes.
     for shard in ["0/2", "1/2"] {
         let out = case.reproduce("shards", &["--shard", shard]);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stdout)
-        );
+        assert_ok(&out);
     }
     let out = case.reproduce("whole", &[]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stdout)
-    );
+    assert_ok(&out);
     assert_eq!(case.csvs("shards"), case.csvs("whole"));
     assert_eq!(case.csvs("whole").len(), 8);
     for name in case.csvs("whole") {
@@ -215,11 +204,7 @@ fn run_index_and_shards_do_exactly_their_runs() {
 fn manifest_refuses_another_spec_unless_mixed() {
     let case = Case::new("manifest", TINY);
     let out = case.reproduce("res", &["--run-index", "0"]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_ok(&out);
     let manifest = case.dir.join("res/tiny/manifest.toml");
     let text = std::fs::read_to_string(&manifest).unwrap();
     let version = ok(&["--version"]);
@@ -245,11 +230,7 @@ fn manifest_refuses_another_spec_unless_mixed() {
     );
     assert_eq!(case.csvs("res"), ["CartPole-v1__dqn__1.csv"], "nothing ran");
     let out = case.reproduce("res", &["--run-index", "1", "--allow-mixed"]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_ok(&out);
     assert!(std::fs::read_to_string(&manifest)
         .unwrap()
         .contains("mixed_with"));
