@@ -57,7 +57,7 @@ impl Default for DdpgParams {
             critic_learning_rate: 1e-3,
             gamma: 0.99,
             tau: 0.005,
-            buffer_size: 1_000_000,
+            buffer_size: 200_000,
             batch_size: 100,
             learning_starts: 10_000,
             exploration_noise_start: 0.5,

@@ -17,12 +17,15 @@ pub mod dqn;
 mod family;
 pub mod hi_discrete;
 pub mod ppo;
+pub mod provenance;
 mod registry;
 pub mod sac;
 pub mod td3;
 
 pub use family::{no_env_check, AnyAgent, BuildError, Family, FamilyOps};
-pub use registry::{algorithm, algorithms, build, check, hi_pairs, ActionSupport, Algorithm};
+pub use registry::{
+    algorithm, algorithms, build, check, hi_pairs, ActionSupport, Algorithm, Preset,
+};
 
 use crate::buffer::{AdvNorm, Batch as ReplayBatch, RolloutBuffer};
 use crate::checkpoint::{Archive, CheckpointError};

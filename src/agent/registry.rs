@@ -44,6 +44,27 @@ impl ActionSupport {
     }
 }
 
+/// A value an algorithm's name sets over its family's defaults.
+#[derive(Debug, Clone, Copy)]
+pub enum Preset {
+    /// A flag (`double`, `hi`, ...): fixed by the name, refused by `--set`.
+    Flag(bool),
+    /// A count (settable).
+    Int(i64),
+    /// A real number (settable).
+    Float(f64),
+}
+
+impl Preset {
+    fn value(self) -> toml::Value {
+        match self {
+            Preset::Flag(b) => toml::Value::Boolean(b),
+            Preset::Int(i) => toml::Value::Integer(i),
+            Preset::Float(x) => toml::Value::Float(x),
+        }
+    }
+}
+
 /// One registered algorithm.
 pub struct Algorithm {
     /// CLI name.
@@ -51,8 +72,10 @@ pub struct Algorithm {
     /// One line.
     pub summary: &'static str,
     family: &'static dyn FamilyOps,
-    /// Values of the family's flags this name fixes (the others are false).
-    presets: &'static [(&'static str, bool)],
+    /// Values of the family's flags this name fixes (the others are false),
+    /// and the defaults where its XuanCe configuration differs from its
+    /// family's (see [`super::provenance`]).
+    presets: &'static [(&'static str, Preset)],
     /// Action spaces it acts in.
     pub actions: ActionSupport,
     /// For an HI algorithm, the baseline it is compared with (same family,
@@ -66,7 +89,7 @@ static ALGORITHMS: &[Algorithm] = &[
         name: "hi-dqn",
         summary: "HI-Q: DQN with the concept-belief fused target (paper eq. 4-7)",
         family: &dqn::FAMILY,
-        presets: &[("hi", true)],
+        presets: &[("hi", Preset::Flag(true))],
         actions: ActionSupport::Discrete,
         baseline: Some("dqn"),
     },
@@ -80,17 +103,31 @@ static ALGORITHMS: &[Algorithm] = &[
     },
     Algorithm {
         name: "ddqn",
-        summary: "Double DQN",
+        summary: "Double DQN, XuanCe defaults",
         family: &dqn::FAMILY,
-        presets: &[("double", true)],
+        // XuanCe 1.4.4 configs/ddqn/classic_control/{CartPole,Acrobot}-v1.yaml:
+        // buffer 200k, batch 128, sync 100, epsilon over 10k env steps of
+        // the 300k budget (decay_step_greedy 100000 / 10 envs).
+        presets: &[
+            ("double", Preset::Flag(true)),
+            ("buffer_size", Preset::Int(200_000)),
+            ("batch_size", Preset::Int(128)),
+            ("target_update_interval", Preset::Int(100)),
+            ("exploration_fraction", Preset::Float(10_000.0 / 300_000.0)),
+        ],
         actions: ActionSupport::Discrete,
         baseline: None,
     },
     Algorithm {
         name: "dueling-dqn",
-        summary: "Dueling DQN",
+        summary: "Dueling DQN, XuanCe defaults",
         family: &dqn::FAMILY,
-        presets: &[("dueling", true)],
+        // XuanCe 1.4.4 configs/dueldqn/*: epsilon over 20k env steps of the
+        // 500k budget (decay_step_greedy 200000 / 10 envs).
+        presets: &[
+            ("dueling", Preset::Flag(true)),
+            ("exploration_fraction", Preset::Float(20_000.0 / 500_000.0)),
+        ],
         actions: ActionSupport::Discrete,
         baseline: None,
     },
@@ -98,7 +135,7 @@ static ALGORITHMS: &[Algorithm] = &[
         name: "hi-ppo",
         summary: "HI-PPO: PPO with the fused policy in the ratio (paper eq. 8-10)",
         family: &ppo::FAMILY,
-        presets: &[("hi", true)],
+        presets: &[("hi", Preset::Flag(true))],
         // The belief is over discrete actions (paper section 5.2).
         actions: ActionSupport::Discrete,
         baseline: Some("ppo"),
@@ -123,7 +160,7 @@ static ALGORITHMS: &[Algorithm] = &[
         name: "hi-sac",
         summary: "HI-SAC: fused Gaussian belief in actor and critic (paper eq. 11-14)",
         family: &sac::FAMILY,
-        presets: &[("hi", true)],
+        presets: &[("hi", Preset::Flag(true))],
         actions: ActionSupport::Continuous,
         baseline: Some("sac"),
     },
@@ -139,7 +176,7 @@ static ALGORITHMS: &[Algorithm] = &[
         name: "hi-td3",
         summary: "HI-TD3: actor on the belief-blended action (paper appendix)",
         family: &td3::FAMILY,
-        presets: &[("hi", true)],
+        presets: &[("hi", Preset::Flag(true))],
         actions: ActionSupport::Continuous,
         baseline: Some("td3"),
     },
@@ -175,10 +212,7 @@ impl Algorithm {
     }
 
     fn presets(&self) -> Vec<(&'static str, toml::Value)> {
-        self.presets
-            .iter()
-            .map(|&(k, v)| (k, toml::Value::Boolean(v)))
-            .collect()
+        self.presets.iter().map(|&(k, v)| (k, v.value())).collect()
     }
 
     /// Keys this algorithm refuses: its family's flags (its name fixes

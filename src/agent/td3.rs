@@ -119,7 +119,7 @@ impl Default for Td3Params {
             adam_eps: 1e-5,
             gamma: 0.99,
             tau: 0.005,
-            buffer_size: 1_000_000,
+            buffer_size: 200_000,
             batch_size: 256,
             learning_starts: 25_000,
             train_freq: 1,

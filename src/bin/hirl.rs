@@ -162,7 +162,11 @@ fn list(algo: Option<&str>, experiments: &Path) -> Result<(), ConfigError> {
         let a = agent::algorithm(name)?;
         println!("{} ({} actions): {}", a.name, a.actions.as_str(), a.summary);
         for (k, v) in &a.defaults() {
-            println!("  {k} = {}", show_value(v));
+            println!(
+                "  {k} = {}    # {}",
+                show_value(v),
+                agent::provenance::describe(a.name, k)
+            );
         }
         return Ok(());
     }

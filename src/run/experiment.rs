@@ -13,6 +13,7 @@
 //! quick = { default = 20000 }
 //! eval_every = { full = 10000, quick = 2000 }
 //! set = { }                                    # overrides for every run on this env
+//! extra_seeds = [1000, 2000]                  # beyond `seeds`, full budgets only
 //!
 //! [[run]]
 //! label = "hi-dqn-beta0"   # file name and CSV `algo` column; default: algo
@@ -76,6 +77,10 @@ pub struct EnvEntry {
     /// run's own `set` (e.g. XuanCe's MuJoCo settings on the MuJoCo rows).
     #[serde(default)]
     pub run_set: BTreeMap<String, toml::Table>,
+    /// Seeds run on this environment after the spec's `seeds` (the headline
+    /// subset), with the full budgets only; `--seeds` replaces both.
+    #[serde(default)]
+    pub extra_seeds: Vec<u64>,
 }
 
 /// One algorithm configuration of a spec.
@@ -235,12 +240,14 @@ fn table_overrides(t: &toml::Table) -> Vec<(String, toml::Value)> {
 }
 
 /// Expands a spec into runs (env-major, then run, then seed) and validates
-/// each against its environment and algorithm; `seeds` replaces the spec's.
+/// each against its environment and algorithm; `seeds` replaces the spec's
+/// (its `seeds` and, with the full budgets, each env's `extra_seeds`).
 pub fn plan(
     spec: &Spec,
     quick: bool,
     seeds: Option<&[u64]>,
 ) -> Result<Vec<PlannedRun>, ConfigError> {
+    let chosen = seeds;
     let seeds = seeds.unwrap_or(&spec.seeds);
     if seeds.is_empty() {
         return Err(ConfigError::OutOfRange {
@@ -295,6 +302,21 @@ pub fn plan(
             },
             other => ConfigError::Env(other.to_string()),
         })?;
+        let mut env_seeds = seeds.to_vec();
+        if chosen.is_none() && !quick {
+            env_seeds.extend(&e.extra_seeds);
+        }
+        if let Some(dup) = env_seeds
+            .iter()
+            .enumerate()
+            .find(|(i, s)| env_seeds[..*i].contains(s))
+        {
+            return Err(ConfigError::OutOfRange {
+                field: "extra_seeds",
+                value: format!("{} twice on {}", dup.1, e.id),
+                allowed: "seeds that differ from each other and from `seeds`".into(),
+            });
+        }
         let eval_every = if quick {
             e.eval_every.quick
         } else {
@@ -345,7 +367,7 @@ pub fn plan(
                 Some(c) => c.full,
                 None => steps.div_ceil(10),
             };
-            for &seed in seeds {
+            for &seed in &env_seeds {
                 runs.push(PlannedRun {
                     env: e.id.clone(),
                     label: r.label().to_string(),
@@ -498,6 +520,27 @@ set = { beta_end = 0.0 }
         assert!(quick
             .iter()
             .all(|r| r.steps == 100 && r.eval_every == 50 && r.seed == 7));
+    }
+
+    #[test]
+    fn extra_seeds_run_after_the_headline_seeds_with_full_budgets_only() {
+        let extra = SPEC.replace(
+            "eval_every = { full = 500, quick = 50 }",
+            "eval_every = { full = 500, quick = 50 }\nextra_seeds = [5, 6]",
+        );
+        let spec: Spec = toml::from_str(&extra).unwrap();
+        let seeds = |runs: &[PlannedRun]| -> Vec<u64> {
+            runs.iter()
+                .filter(|r| r.label == "dqn")
+                .map(|r| r.seed)
+                .collect()
+        };
+        assert_eq!(seeds(&plan(&spec, false, None).unwrap()), [1, 2, 5, 6]);
+        assert_eq!(seeds(&plan(&spec, true, None).unwrap()), [1, 2]);
+        assert_eq!(seeds(&plan(&spec, false, Some(&[9])).unwrap()), [9]);
+        let dup: Spec = toml::from_str(&extra.replace("[5, 6]", "[5, 2]")).unwrap();
+        let e = plan(&dup, false, None).unwrap_err();
+        assert!(e.to_string().contains("extra_seeds"), "{e}");
     }
 
     #[test]

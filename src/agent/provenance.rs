@@ -1,0 +1,229 @@
+//! Where each default hyperparameter comes from: XuanCe 1.4.4's config file
+//! for the algorithm (the paper's code base, tag 1.4.4, commit 2e3f206c),
+//! the authors' fork for the HI keys, or this suite, and every remaining
+//! deviation from XuanCe with its reason. `hirl list --algo NAME` prints it
+//! beside each default; tests/xuance_defaults.rs checks the values against a
+//! table transcribed from the config files.
+
+/// The origin of one default.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Origin {
+    /// The value of this key of the algorithm's XuanCe config file.
+    XuanCe(&'static str),
+    /// Computed from XuanCe's config or learner (how).
+    XuanCeDerived(&'static str),
+    /// The authors' HI-RL code (docs/method.md, DESIGN section 3.11).
+    Authors(&'static str),
+    /// This suite's own choice where XuanCe has no such setting.
+    Suite(&'static str),
+    /// Differs from XuanCe's config file, with the reason.
+    Deviation(&'static str),
+}
+
+/// The XuanCe 1.4.4 config file (under `xuance/configs/`) an algorithm's
+/// defaults are transcribed from.
+#[must_use]
+pub fn config_file(algo: &str) -> Option<&'static str> {
+    Some(match algo {
+        "dqn" | "hi-dqn" => "dqn/classic_control/CartPole-v1.yaml",
+        "ddqn" => "ddqn/classic_control/CartPole-v1.yaml",
+        "dueling-dqn" => "dueldqn/classic_control/CartPole-v1.yaml",
+        "ppo" | "hi-ppo" => "ppo/classic_control/CartPole-v1.yaml",
+        "a2c" => "a2c/classic_control/CartPole-v1.yaml",
+        "sac" | "hi-sac" => "sac/mujoco.yaml",
+        "td3" | "hi-td3" => "td3/mujoco.yaml",
+        "ddpg" => "ddpg/mujoco.yaml",
+        _ => return None,
+    })
+}
+
+fn family(algo: &str) -> &'static str {
+    match algo {
+        "dqn" | "hi-dqn" | "ddqn" | "dueling-dqn" => "dqn",
+        "ppo" | "hi-ppo" => "ppo",
+        "sac" | "hi-sac" => "sac",
+        "td3" | "hi-td3" => "td3",
+        "a2c" => "a2c",
+        "ddpg" => "ddpg",
+        _ => "",
+    }
+}
+
+use Origin::{Authors, Deviation, Suite, XuanCe, XuanCeDerived};
+
+const ADAM_EPS: Origin = XuanCeDerived("torch.optim.Adam(eps=1e-5) in XuanCe's learners");
+const ONE_STEP: Origin =
+    XuanCeDerived("one gradient step per loop iteration (XuanCe's off-policy runner)");
+const NO_CLIP: Origin = XuanCeDerived("use_grad_clip: False (0 = no clipping)");
+const CONCEPTS_OWN: Origin = Deviation(
+    "concepts fitted on the agent's own warm-up states; the authors fitted K-means on 10,000 states of a pretrained policy (ablation-warmstart runs that)",
+);
+const BELIEF_PLAIN: Origin = Suite("the paper's belief has no pseudo-count and no forgetting");
+
+/// (family, key, origin); the algorithm-specific rows of [`origin`] come first.
+static ROWS: &[(&str, &str, Origin)] = &[
+    // DQN family (dqn, ddqn, dueling-dqn, hi-dqn).
+    ("dqn", "net_arch", XuanCeDerived("representation_hidden_size [128] then q_hidden_size [128]")),
+    ("dqn", "activation", XuanCe("activation")),
+    ("dqn", "n_envs", XuanCe("parallels")),
+    ("dqn", "learning_rate", XuanCe("learning_rate")),
+    ("dqn", "adam_eps", ADAM_EPS),
+    ("dqn", "gamma", XuanCe("gamma")),
+    ("dqn", "buffer_size", XuanCe("buffer_size")),
+    ("dqn", "batch_size", XuanCe("batch_size")),
+    ("dqn", "exploration_initial_eps", XuanCe("start_greedy")),
+    ("dqn", "exploration_final_eps", XuanCe("end_greedy")),
+    ("dqn", "exploration_fraction", XuanCeDerived("decay_step_greedy / parallels env steps, as a fraction of running_steps")),
+    ("dqn", "target_update_interval", XuanCe("sync_frequency")),
+    ("dqn", "learning_starts", XuanCe("start_training")),
+    ("dqn", "train_freq", XuanCe("training_frequency")),
+    ("dqn", "gradient_steps", ONE_STEP),
+    ("dqn", "max_grad_norm", NO_CLIP),
+    ("dqn", "n_concepts", Authors("K = 10 (n_clusters in the authors' configs)")),
+    ("dqn", "concept_warmup", CONCEPTS_OWN),
+    ("dqn", "pseudo_count", BELIEF_PLAIN),
+    ("dqn", "forgetting", BELIEF_PLAIN),
+    ("dqn", "smoothing", Authors("clipped (top-k) softmax of Q_target")),
+    ("dqn", "top_k", Authors("k = 2 on classic control and Box2D")),
+    ("dqn", "inv_temp_start", Authors("tau = min(0.1 + 1e-4 t, 10)")),
+    ("dqn", "inv_temp_slope", Authors("tau = min(0.1 + 1e-4 t, 10)")),
+    ("dqn", "inv_temp_max", Authors("tau = min(0.1 + 1e-4 t, 10)")),
+    ("dqn", "beta_start", Authors("beta = min(t / 199000, 0.25), t in learner updates")),
+    ("dqn", "beta_end", Authors("beta = min(t / 199000, 0.25), t in learner updates")),
+    ("dqn", "beta_steps", Authors("beta reaches 0.25 after 0.25 * 199000 updates")),
+    // PPO family (ppo, hi-ppo).
+    ("ppo", "rep_arch", XuanCe("representation_hidden_size")),
+    ("ppo", "net_arch", XuanCe("actor_hidden_size")),
+    ("ppo", "critic_arch", XuanCe("critic_hidden_size")),
+    ("ppo", "activation", XuanCe("activation")),
+    ("ppo", "n_envs", XuanCe("parallels")),
+    ("ppo", "n_steps", XuanCe("horizon_size")),
+    ("ppo", "n_epochs", XuanCe("n_epochs")),
+    ("ppo", "batch_size", XuanCeDerived("parallels * horizon_size / n_minibatch")),
+    ("ppo", "learning_rate", XuanCe("learning_rate")),
+    ("ppo", "adam_eps", ADAM_EPS),
+    ("ppo", "linear_decay", XuanCeDerived("no learning-rate decay in XuanCe 1.4.4 (the authors' fork decays)")),
+    ("ppo", "gamma", XuanCe("gamma")),
+    ("ppo", "gae_lambda", XuanCe("gae_lambda")),
+    ("ppo", "clip_range", XuanCe("clip_range")),
+    ("ppo", "ent_coef", XuanCe("ent_coef")),
+    ("ppo", "vf_coef", XuanCe("vf_coef")),
+    ("ppo", "max_grad_norm", XuanCe("grad_clip_norm")),
+    ("ppo", "normalize_advantage", XuanCe("use_advnorm")),
+    ("ppo", "normalize_obs", XuanCe("use_obsnorm")),
+    ("ppo", "normalize_reward", XuanCe("use_rewnorm")),
+    ("ppo", "norm_clip", XuanCe("obsnorm_range")),
+    ("ppo", "init_log_std", Suite("Gaussian heads only (continuous actions): log std starts at 0")),
+    ("ppo", "n_concepts", Authors("K = 10")),
+    ("ppo", "concept_warmup", CONCEPTS_OWN),
+    ("ppo", "pseudo_count", BELIEF_PLAIN),
+    ("ppo", "forgetting", BELIEF_PLAIN),
+    ("ppo", "beta_start", Authors("beta = min(t / 49000, 0.05), t in minibatch updates")),
+    ("ppo", "beta_end", Authors("beta = min(t / 49000, 0.05), t in minibatch updates")),
+    ("ppo", "beta_steps", Authors("beta reaches 0.05 after 0.05 * 49000 minibatch updates")),
+    // A2C.
+    ("a2c", "rep_arch", Deviation("XuanCe's CartPole A2C uses [128] (its MuJoCo A2C [256]); kept at 256 because the committed Pendulum A2C rows use it, and A2C is in no HI comparison")),
+    ("a2c", "net_arch", Deviation("as rep_arch: XuanCe's CartPole A2C [128], MuJoCo A2C [256]")),
+    ("a2c", "critic_arch", Deviation("as rep_arch: XuanCe's CartPole A2C [128], MuJoCo A2C [256]")),
+    ("a2c", "n_steps", Deviation("XuanCe's CartPole A2C horizon_size is 256; the Pendulum rows set 16 (rl-zoo's)")),
+    ("a2c", "activation", XuanCe("activation")),
+    ("a2c", "n_envs", XuanCe("parallels")),
+    ("a2c", "learning_rate", XuanCe("learning_rate")),
+    ("a2c", "adam_eps", ADAM_EPS),
+    ("a2c", "gamma", XuanCe("gamma")),
+    ("a2c", "gae_lambda", XuanCe("gae_lambda")),
+    ("a2c", "ent_coef", XuanCe("ent_coef")),
+    ("a2c", "vf_coef", XuanCe("vf_coef")),
+    ("a2c", "max_grad_norm", XuanCe("grad_clip_norm")),
+    ("a2c", "normalize_advantage", XuanCe("use_advnorm")),
+    ("a2c", "normalize_obs", XuanCe("use_obsnorm")),
+    ("a2c", "normalize_reward", XuanCe("use_rewnorm")),
+    ("a2c", "norm_clip", XuanCe("obsnorm_range")),
+    ("a2c", "init_log_std", Suite("Gaussian heads only: log std starts at 0")),
+    // Off-policy continuous families.
+    ("sac", "net_arch", XuanCe("actor_hidden_size")),
+    ("sac", "critic_arch", XuanCe("critic_hidden_size")),
+    ("sac", "activation", Deviation("XuanCe's MuJoCo SAC uses leaky_relu (its Pendulum SAC relu); the MuJoCo rows set leaky_relu in their specs, the committed Pendulum rows use relu")),
+    ("sac", "n_envs", XuanCe("parallels")),
+    ("sac", "learning_rate", XuanCe("learning_rate_actor")),
+    ("sac", "critic_learning_rate", XuanCe("learning_rate_critic")),
+    ("sac", "adam_eps", ADAM_EPS),
+    ("sac", "gamma", XuanCe("gamma")),
+    ("sac", "tau", XuanCe("tau")),
+    ("sac", "buffer_size", XuanCe("buffer_size")),
+    ("sac", "batch_size", XuanCe("batch_size")),
+    ("sac", "learning_starts", XuanCe("start_training")),
+    ("sac", "train_freq", XuanCe("training_frequency")),
+    ("sac", "gradient_steps", ONE_STEP),
+    ("sac", "auto_alpha", XuanCe("use_automatic_entropy_tuning")),
+    ("sac", "alpha", XuanCeDerived("with automatic tuning XuanCe starts log_alpha at 0 (alpha = 1); its `alpha: 0.2` is unused")),
+    ("sac", "target_entropy", XuanCeDerived("0 means -action_dim, XuanCe's target")),
+    ("sac", "n_concepts", Suite("K = 10 as for the discrete HI agents")),
+    ("sac", "concept_warmup", CONCEPTS_OWN),
+    ("sac", "beta_start", Suite("fusion weight of the Gaussian belief (paper eq. 12 gives no schedule)")),
+    ("sac", "beta_end", Suite("fusion weight of the Gaussian belief (paper eq. 12 gives no schedule)")),
+    ("sac", "beta_steps", Suite("fusion weight ramp over the 1M-step budget")),
+    ("sac", "variance_fix", Suite("eq. 11 as written (the documented fix is an option)")),
+    ("sac", "variance_fix_value", Suite("decay or floor of the documented fix")),
+    ("sac", "act_fused", Suite("acting with the fused distribution is an option")),
+    ("td3", "net_arch", XuanCe("actor_hidden_size")),
+    ("td3", "critic_arch", XuanCe("critic_hidden_size")),
+    ("td3", "activation", Deviation("XuanCe's MuJoCo TD3 uses leaky_relu; the MuJoCo rows set it in their specs, the committed Pendulum rows use relu")),
+    ("td3", "n_envs", XuanCe("parallels")),
+    ("td3", "learning_rate", XuanCe("learning_rate_actor")),
+    ("td3", "critic_learning_rate", XuanCe("learning_rate_critic")),
+    ("td3", "adam_eps", ADAM_EPS),
+    ("td3", "gamma", XuanCe("gamma")),
+    ("td3", "tau", XuanCe("tau")),
+    ("td3", "buffer_size", XuanCe("buffer_size")),
+    ("td3", "batch_size", XuanCe("batch_size")),
+    ("td3", "learning_starts", XuanCe("start_training")),
+    ("td3", "train_freq", XuanCe("training_frequency")),
+    ("td3", "gradient_steps", ONE_STEP),
+    ("td3", "policy_delay", XuanCe("actor_update_delay")),
+    ("td3", "exploration_noise_start", XuanCe("start_noise")),
+    ("td3", "exploration_noise_end", XuanCe("end_noise")),
+    ("td3", "target_policy_noise", XuanCeDerived("0.2, fixed in XuanCe's TD3 learner")),
+    ("td3", "target_noise_clip", XuanCeDerived("0.5, fixed in XuanCe's TD3 learner")),
+    ("td3", "actor_q", Suite("the paper's TD3 actor loss on min(Q1, Q2); q1 is TD3's original")),
+    ("td3", "n_concepts", Authors("K = 40 (the authors' HI-TD3 config)")),
+    ("td3", "concept_warmup", CONCEPTS_OWN),
+    ("td3", "eta", Suite("EMA rate of the directional belief (docs/method.md)")),
+    ("td3", "perturbation", Suite("size c of the belief-blended step (docs/method.md)")),
+    ("ddpg", "net_arch", XuanCe("actor_hidden_size")),
+    ("ddpg", "critic_arch", XuanCe("critic_hidden_size")),
+    ("ddpg", "activation", Deviation("XuanCe's MuJoCo DDPG uses leaky_relu (its Pendulum DDPG relu); the committed Pendulum rows use relu")),
+    ("ddpg", "n_envs", XuanCe("parallels")),
+    ("ddpg", "learning_rate", XuanCe("learning_rate_actor")),
+    ("ddpg", "critic_learning_rate", XuanCe("learning_rate_critic")),
+    ("ddpg", "gamma", XuanCe("gamma")),
+    ("ddpg", "tau", XuanCe("tau")),
+    ("ddpg", "buffer_size", XuanCe("buffer_size")),
+    ("ddpg", "batch_size", XuanCe("batch_size")),
+    ("ddpg", "learning_starts", XuanCe("start_training")),
+    ("ddpg", "exploration_noise_start", XuanCe("start_noise")),
+    ("ddpg", "exploration_noise_end", XuanCe("end_noise")),
+];
+
+/// Where the default of `key` for `algo` comes from (`None`: not recorded).
+#[must_use]
+pub fn origin(algo: &str, key: &str) -> Option<Origin> {
+    let fam = family(algo);
+    ROWS.iter()
+        .find(|(f, k, _)| *f == fam && *k == key)
+        .map(|&(_, _, o)| o)
+}
+
+/// One line for `hirl list --algo NAME`: `XuanCe 1.4.4 <file>: <key>`, etc.
+#[must_use]
+pub fn describe(algo: &str, key: &str) -> String {
+    let file = config_file(algo).unwrap_or("(no XuanCe config)");
+    match origin(algo, key) {
+        Some(XuanCe(k)) => format!("XuanCe 1.4.4 {file}: {k}"),
+        Some(XuanCeDerived(how)) => format!("XuanCe 1.4.4 {file}: {how}"),
+        Some(Authors(what)) => format!("authors' code: {what}"),
+        Some(Suite(why)) => format!("this suite: {why}"),
+        Some(Deviation(why)) => format!("DEVIATION from XuanCe 1.4.4 {file}: {why}"),
+        None => "this suite (not recorded)".to_string(),
+    }
+}

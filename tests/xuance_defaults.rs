@@ -1,0 +1,618 @@
+//! The registry's defaults against XuanCe 1.4.4's config files, transcribed
+//! by hand below (tag 1.4.4, commit 2e3f206c71d303c0c6cf62a919efb038331c616a
+//! of github.com/agi-brain/xuance, files under `xuance/configs/`). A default
+//! either equals XuanCe's value or is recorded as a deviation with its reason
+//! in `hirl::agent::provenance` (and then shown by `hirl list --algo NAME`).
+//! The experiment budgets are checked against XuanCe's `running_steps`.
+
+use hirl::agent::algorithm;
+use hirl::agent::provenance::{config_file, origin, Origin};
+use std::path::Path;
+
+/// A transcribed value.
+#[derive(Debug, Clone, Copy)]
+enum V {
+    I(i64),
+    F(f64),
+    B(bool),
+    S(&'static str),
+    L(&'static [i64]),
+}
+
+/// (our algorithm, XuanCe config file, our key, XuanCe's value in our units).
+/// Units: epsilon decay as a fraction of the budget = decay_step_greedy /
+/// parallels / running_steps; PPO batch = parallels * horizon_size /
+/// n_minibatch; DQN net_arch = representation_hidden_size + q_hidden_size.
+const TABLE: &[(&str, &str, &str, V)] = &[
+    // dqn/classic_control/CartPole-v1.yaml (Acrobot-v1.yaml holds the same values)
+    (
+        "dqn",
+        "dqn/classic_control/CartPole-v1.yaml",
+        "net_arch",
+        V::L(&[128, 128]),
+    ),
+    (
+        "dqn",
+        "dqn/classic_control/CartPole-v1.yaml",
+        "activation",
+        V::S("relu"),
+    ),
+    (
+        "dqn",
+        "dqn/classic_control/CartPole-v1.yaml",
+        "n_envs",
+        V::I(10),
+    ),
+    (
+        "dqn",
+        "dqn/classic_control/CartPole-v1.yaml",
+        "buffer_size",
+        V::I(100_000),
+    ),
+    (
+        "dqn",
+        "dqn/classic_control/CartPole-v1.yaml",
+        "batch_size",
+        V::I(256),
+    ),
+    (
+        "dqn",
+        "dqn/classic_control/CartPole-v1.yaml",
+        "learning_rate",
+        V::F(0.001),
+    ),
+    (
+        "dqn",
+        "dqn/classic_control/CartPole-v1.yaml",
+        "gamma",
+        V::F(0.99),
+    ),
+    (
+        "dqn",
+        "dqn/classic_control/CartPole-v1.yaml",
+        "exploration_initial_eps",
+        V::F(0.5),
+    ),
+    (
+        "dqn",
+        "dqn/classic_control/CartPole-v1.yaml",
+        "exploration_final_eps",
+        V::F(0.01),
+    ),
+    (
+        "dqn",
+        "dqn/classic_control/CartPole-v1.yaml",
+        "exploration_fraction",
+        V::F(100_000.0 / 10.0 / 200_000.0),
+    ),
+    (
+        "dqn",
+        "dqn/classic_control/CartPole-v1.yaml",
+        "target_update_interval",
+        V::I(50),
+    ),
+    (
+        "dqn",
+        "dqn/classic_control/CartPole-v1.yaml",
+        "train_freq",
+        V::I(1),
+    ),
+    (
+        "dqn",
+        "dqn/classic_control/CartPole-v1.yaml",
+        "learning_starts",
+        V::I(1000),
+    ),
+    (
+        "dqn",
+        "dqn/classic_control/CartPole-v1.yaml",
+        "max_grad_norm",
+        V::F(0.0),
+    ),
+    // ddqn/classic_control/CartPole-v1.yaml (Acrobot-v1.yaml the same)
+    (
+        "ddqn",
+        "ddqn/classic_control/CartPole-v1.yaml",
+        "net_arch",
+        V::L(&[128, 128]),
+    ),
+    (
+        "ddqn",
+        "ddqn/classic_control/CartPole-v1.yaml",
+        "activation",
+        V::S("relu"),
+    ),
+    (
+        "ddqn",
+        "ddqn/classic_control/CartPole-v1.yaml",
+        "n_envs",
+        V::I(10),
+    ),
+    (
+        "ddqn",
+        "ddqn/classic_control/CartPole-v1.yaml",
+        "buffer_size",
+        V::I(200_000),
+    ),
+    (
+        "ddqn",
+        "ddqn/classic_control/CartPole-v1.yaml",
+        "batch_size",
+        V::I(128),
+    ),
+    (
+        "ddqn",
+        "ddqn/classic_control/CartPole-v1.yaml",
+        "learning_rate",
+        V::F(0.001),
+    ),
+    (
+        "ddqn",
+        "ddqn/classic_control/CartPole-v1.yaml",
+        "gamma",
+        V::F(0.99),
+    ),
+    (
+        "ddqn",
+        "ddqn/classic_control/CartPole-v1.yaml",
+        "exploration_initial_eps",
+        V::F(0.5),
+    ),
+    (
+        "ddqn",
+        "ddqn/classic_control/CartPole-v1.yaml",
+        "exploration_final_eps",
+        V::F(0.01),
+    ),
+    (
+        "ddqn",
+        "ddqn/classic_control/CartPole-v1.yaml",
+        "exploration_fraction",
+        V::F(100_000.0 / 10.0 / 300_000.0),
+    ),
+    (
+        "ddqn",
+        "ddqn/classic_control/CartPole-v1.yaml",
+        "target_update_interval",
+        V::I(100),
+    ),
+    (
+        "ddqn",
+        "ddqn/classic_control/CartPole-v1.yaml",
+        "learning_starts",
+        V::I(1000),
+    ),
+    // dueldqn/classic_control/CartPole-v1.yaml (Acrobot-v1.yaml the same)
+    (
+        "dueling-dqn",
+        "dueldqn/classic_control/CartPole-v1.yaml",
+        "net_arch",
+        V::L(&[128, 128]),
+    ),
+    (
+        "dueling-dqn",
+        "dueldqn/classic_control/CartPole-v1.yaml",
+        "n_envs",
+        V::I(10),
+    ),
+    (
+        "dueling-dqn",
+        "dueldqn/classic_control/CartPole-v1.yaml",
+        "buffer_size",
+        V::I(100_000),
+    ),
+    (
+        "dueling-dqn",
+        "dueldqn/classic_control/CartPole-v1.yaml",
+        "batch_size",
+        V::I(256),
+    ),
+    (
+        "dueling-dqn",
+        "dueldqn/classic_control/CartPole-v1.yaml",
+        "learning_rate",
+        V::F(0.001),
+    ),
+    (
+        "dueling-dqn",
+        "dueldqn/classic_control/CartPole-v1.yaml",
+        "gamma",
+        V::F(0.99),
+    ),
+    (
+        "dueling-dqn",
+        "dueldqn/classic_control/CartPole-v1.yaml",
+        "exploration_initial_eps",
+        V::F(0.5),
+    ),
+    (
+        "dueling-dqn",
+        "dueldqn/classic_control/CartPole-v1.yaml",
+        "exploration_final_eps",
+        V::F(0.01),
+    ),
+    (
+        "dueling-dqn",
+        "dueldqn/classic_control/CartPole-v1.yaml",
+        "exploration_fraction",
+        V::F(200_000.0 / 10.0 / 500_000.0),
+    ),
+    (
+        "dueling-dqn",
+        "dueldqn/classic_control/CartPole-v1.yaml",
+        "target_update_interval",
+        V::I(50),
+    ),
+    (
+        "dueling-dqn",
+        "dueldqn/classic_control/CartPole-v1.yaml",
+        "learning_starts",
+        V::I(1000),
+    ),
+    // ppo/classic_control/CartPole-v1.yaml (Acrobot-v1.yaml the same but running_steps)
+    (
+        "ppo",
+        "ppo/classic_control/CartPole-v1.yaml",
+        "rep_arch",
+        V::L(&[128]),
+    ),
+    (
+        "ppo",
+        "ppo/classic_control/CartPole-v1.yaml",
+        "net_arch",
+        V::L(&[128]),
+    ),
+    (
+        "ppo",
+        "ppo/classic_control/CartPole-v1.yaml",
+        "critic_arch",
+        V::L(&[128]),
+    ),
+    (
+        "ppo",
+        "ppo/classic_control/CartPole-v1.yaml",
+        "activation",
+        V::S("leaky_relu"),
+    ),
+    (
+        "ppo",
+        "ppo/classic_control/CartPole-v1.yaml",
+        "n_envs",
+        V::I(10),
+    ),
+    (
+        "ppo",
+        "ppo/classic_control/CartPole-v1.yaml",
+        "n_steps",
+        V::I(256),
+    ),
+    (
+        "ppo",
+        "ppo/classic_control/CartPole-v1.yaml",
+        "n_epochs",
+        V::I(8),
+    ),
+    (
+        "ppo",
+        "ppo/classic_control/CartPole-v1.yaml",
+        "batch_size",
+        V::I(10 * 256 / 8),
+    ),
+    (
+        "ppo",
+        "ppo/classic_control/CartPole-v1.yaml",
+        "learning_rate",
+        V::F(0.0004),
+    ),
+    (
+        "ppo",
+        "ppo/classic_control/CartPole-v1.yaml",
+        "vf_coef",
+        V::F(0.25),
+    ),
+    (
+        "ppo",
+        "ppo/classic_control/CartPole-v1.yaml",
+        "ent_coef",
+        V::F(0.01),
+    ),
+    (
+        "ppo",
+        "ppo/classic_control/CartPole-v1.yaml",
+        "clip_range",
+        V::F(0.2),
+    ),
+    (
+        "ppo",
+        "ppo/classic_control/CartPole-v1.yaml",
+        "gamma",
+        V::F(0.98),
+    ),
+    (
+        "ppo",
+        "ppo/classic_control/CartPole-v1.yaml",
+        "gae_lambda",
+        V::F(0.95),
+    ),
+    (
+        "ppo",
+        "ppo/classic_control/CartPole-v1.yaml",
+        "normalize_advantage",
+        V::B(true),
+    ),
+    (
+        "ppo",
+        "ppo/classic_control/CartPole-v1.yaml",
+        "max_grad_norm",
+        V::F(0.5),
+    ),
+    (
+        "ppo",
+        "ppo/classic_control/CartPole-v1.yaml",
+        "normalize_obs",
+        V::B(true),
+    ),
+    (
+        "ppo",
+        "ppo/classic_control/CartPole-v1.yaml",
+        "normalize_reward",
+        V::B(true),
+    ),
+    (
+        "ppo",
+        "ppo/classic_control/CartPole-v1.yaml",
+        "norm_clip",
+        V::F(5.0),
+    ),
+    // a2c/classic_control/CartPole-v1.yaml
+    (
+        "a2c",
+        "a2c/classic_control/CartPole-v1.yaml",
+        "rep_arch",
+        V::L(&[128]),
+    ),
+    (
+        "a2c",
+        "a2c/classic_control/CartPole-v1.yaml",
+        "net_arch",
+        V::L(&[128]),
+    ),
+    (
+        "a2c",
+        "a2c/classic_control/CartPole-v1.yaml",
+        "critic_arch",
+        V::L(&[128]),
+    ),
+    (
+        "a2c",
+        "a2c/classic_control/CartPole-v1.yaml",
+        "activation",
+        V::S("leaky_relu"),
+    ),
+    (
+        "a2c",
+        "a2c/classic_control/CartPole-v1.yaml",
+        "n_envs",
+        V::I(10),
+    ),
+    (
+        "a2c",
+        "a2c/classic_control/CartPole-v1.yaml",
+        "n_steps",
+        V::I(256),
+    ),
+    (
+        "a2c",
+        "a2c/classic_control/CartPole-v1.yaml",
+        "learning_rate",
+        V::F(0.0004),
+    ),
+    (
+        "a2c",
+        "a2c/classic_control/CartPole-v1.yaml",
+        "vf_coef",
+        V::F(0.25),
+    ),
+    (
+        "a2c",
+        "a2c/classic_control/CartPole-v1.yaml",
+        "ent_coef",
+        V::F(0.01),
+    ),
+    (
+        "a2c",
+        "a2c/classic_control/CartPole-v1.yaml",
+        "gamma",
+        V::F(0.98),
+    ),
+    (
+        "a2c",
+        "a2c/classic_control/CartPole-v1.yaml",
+        "gae_lambda",
+        V::F(0.95),
+    ),
+    (
+        "a2c",
+        "a2c/classic_control/CartPole-v1.yaml",
+        "max_grad_norm",
+        V::F(0.5),
+    ),
+    // sac/mujoco.yaml
+    ("sac", "sac/mujoco.yaml", "net_arch", V::L(&[256, 256])),
+    ("sac", "sac/mujoco.yaml", "critic_arch", V::L(&[256, 256])),
+    ("sac", "sac/mujoco.yaml", "activation", V::S("leaky_relu")),
+    ("sac", "sac/mujoco.yaml", "n_envs", V::I(4)),
+    ("sac", "sac/mujoco.yaml", "buffer_size", V::I(1_000_000)),
+    ("sac", "sac/mujoco.yaml", "batch_size", V::I(256)),
+    ("sac", "sac/mujoco.yaml", "learning_rate", V::F(0.001)),
+    (
+        "sac",
+        "sac/mujoco.yaml",
+        "critic_learning_rate",
+        V::F(0.001),
+    ),
+    ("sac", "sac/mujoco.yaml", "gamma", V::F(0.99)),
+    ("sac", "sac/mujoco.yaml", "tau", V::F(0.005)),
+    ("sac", "sac/mujoco.yaml", "auto_alpha", V::B(true)),
+    ("sac", "sac/mujoco.yaml", "train_freq", V::I(1)),
+    ("sac", "sac/mujoco.yaml", "learning_starts", V::I(10_000)),
+    // td3/mujoco.yaml
+    ("td3", "td3/mujoco.yaml", "net_arch", V::L(&[400, 300])),
+    ("td3", "td3/mujoco.yaml", "critic_arch", V::L(&[400, 300])),
+    ("td3", "td3/mujoco.yaml", "activation", V::S("leaky_relu")),
+    ("td3", "td3/mujoco.yaml", "n_envs", V::I(4)),
+    ("td3", "td3/mujoco.yaml", "buffer_size", V::I(200_000)),
+    ("td3", "td3/mujoco.yaml", "batch_size", V::I(256)),
+    ("td3", "td3/mujoco.yaml", "learning_rate", V::F(0.001)),
+    ("td3", "td3/mujoco.yaml", "policy_delay", V::I(2)),
+    (
+        "td3",
+        "td3/mujoco.yaml",
+        "critic_learning_rate",
+        V::F(0.001),
+    ),
+    ("td3", "td3/mujoco.yaml", "gamma", V::F(0.99)),
+    ("td3", "td3/mujoco.yaml", "tau", V::F(0.005)),
+    (
+        "td3",
+        "td3/mujoco.yaml",
+        "exploration_noise_start",
+        V::F(0.1),
+    ),
+    ("td3", "td3/mujoco.yaml", "exploration_noise_end", V::F(0.1)),
+    ("td3", "td3/mujoco.yaml", "train_freq", V::I(1)),
+    ("td3", "td3/mujoco.yaml", "learning_starts", V::I(25_000)),
+    // ddpg/mujoco.yaml
+    ("ddpg", "ddpg/mujoco.yaml", "net_arch", V::L(&[400, 300])),
+    ("ddpg", "ddpg/mujoco.yaml", "critic_arch", V::L(&[400, 300])),
+    ("ddpg", "ddpg/mujoco.yaml", "activation", V::S("leaky_relu")),
+    ("ddpg", "ddpg/mujoco.yaml", "n_envs", V::I(4)),
+    ("ddpg", "ddpg/mujoco.yaml", "buffer_size", V::I(200_000)),
+    ("ddpg", "ddpg/mujoco.yaml", "batch_size", V::I(100)),
+    ("ddpg", "ddpg/mujoco.yaml", "learning_rate", V::F(0.001)),
+    (
+        "ddpg",
+        "ddpg/mujoco.yaml",
+        "critic_learning_rate",
+        V::F(0.001),
+    ),
+    ("ddpg", "ddpg/mujoco.yaml", "gamma", V::F(0.99)),
+    ("ddpg", "ddpg/mujoco.yaml", "tau", V::F(0.005)),
+    (
+        "ddpg",
+        "ddpg/mujoco.yaml",
+        "exploration_noise_start",
+        V::F(0.5),
+    ),
+    (
+        "ddpg",
+        "ddpg/mujoco.yaml",
+        "exploration_noise_end",
+        V::F(0.1),
+    ),
+    ("ddpg", "ddpg/mujoco.yaml", "learning_starts", V::I(10_000)),
+];
+
+fn matches(ours: &toml::Value, theirs: V) -> bool {
+    match (ours, theirs) {
+        (toml::Value::Integer(a), V::I(b)) => *a == b,
+        (toml::Value::Float(a), V::F(b)) => (a - b).abs() <= 1e-12 * b.abs().max(1.0),
+        (toml::Value::Boolean(a), V::B(b)) => *a == b,
+        (toml::Value::String(a), V::S(b)) => a == b,
+        (toml::Value::Array(a), V::L(b)) => {
+            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.as_integer() == Some(*y))
+        }
+        _ => false,
+    }
+}
+
+#[test]
+fn every_default_is_xuances_or_a_recorded_deviation() {
+    let mut deviations = Vec::new();
+    for &(algo, file, key, theirs) in TABLE {
+        assert_eq!(config_file(algo), Some(file), "{algo}: config file");
+        let defaults = algorithm(algo).unwrap().defaults();
+        let ours = defaults
+            .get(key)
+            .unwrap_or_else(|| panic!("{algo} has no key {key}"));
+        let recorded = origin(algo, key);
+        if matches(ours, theirs) {
+            assert!(
+                !matches!(recorded, Some(Origin::Deviation(_))),
+                "{algo}.{key} = {ours} equals XuanCe's {file} yet is listed as a deviation"
+            );
+            assert!(
+                matches!(
+                    recorded,
+                    Some(Origin::XuanCe(_)) | Some(Origin::XuanCeDerived(_))
+                ),
+                "{algo}.{key}: provenance {recorded:?} should name XuanCe's {file}"
+            );
+        } else {
+            assert!(
+                matches!(recorded, Some(Origin::Deviation(_))),
+                "{algo}.{key} = {ours} but XuanCe's {file} has {theirs:?}, and no deviation is recorded"
+            );
+            deviations.push(format!("{algo}.{key}"));
+        }
+    }
+    // The deviations that remain (each with its reason in provenance.rs).
+    assert_eq!(
+        deviations,
+        [
+            "a2c.rep_arch",
+            "a2c.net_arch",
+            "a2c.critic_arch",
+            "a2c.n_steps",
+            "sac.activation",
+            "td3.activation",
+            "ddpg.activation",
+        ]
+    );
+}
+
+#[test]
+fn every_default_of_every_algorithm_has_a_recorded_origin() {
+    for a in hirl::agent::algorithms() {
+        for key in a.defaults().keys() {
+            assert!(
+                origin(a.name, key).is_some(),
+                "{}.{key}: no origin in provenance.rs",
+                a.name
+            );
+        }
+    }
+}
+
+/// XuanCe's `running_steps` per (task, algorithm), from the same files
+/// (box2d/LunarLander-v3.yaml for LunarLander).
+const BUDGETS: &[(&str, &str, u64)] = &[
+    ("CartPole-v1", "dqn", 200_000),
+    ("CartPole-v1", "ddqn", 300_000),
+    ("CartPole-v1", "dueling-dqn", 500_000),
+    ("CartPole-v1", "ppo", 120_000),
+    ("Acrobot-v1", "dqn", 200_000),
+    ("Acrobot-v1", "ddqn", 300_000),
+    ("Acrobot-v1", "dueling-dqn", 500_000),
+    ("Acrobot-v1", "ppo", 300_000),
+    ("LunarLander-v3", "dqn", 300_000),
+    ("LunarLander-v3", "ddqn", 300_000),
+    ("LunarLander-v3", "dueling-dqn", 500_000),
+    ("LunarLander-v3", "ppo", 300_000),
+];
+
+#[test]
+fn table1_discrete_budgets_are_xuances() {
+    let spec = hirl::run::experiment::load(Path::new("experiments"), "table1-discrete").unwrap();
+    for &(env, algo, steps) in BUDGETS {
+        let e = spec.env.iter().find(|e| e.id == env).unwrap();
+        let budget = e.full.0.get(algo).or_else(|| e.full.0.get("default"));
+        assert_eq!(budget, Some(&steps), "{env} {algo}");
+    }
+    // XuanCe's LunarLander DDQN keeps DQN's buffer, batch and target sync.
+    let lunar = spec.env.iter().find(|e| e.id == "LunarLander-v3").unwrap();
+    let ddqn = &lunar.run_set["ddqn"];
+    assert_eq!(ddqn["buffer_size"].as_integer(), Some(100_000));
+    assert_eq!(ddqn["batch_size"].as_integer(), Some(256));
+    assert_eq!(ddqn["target_update_interval"].as_integer(), Some(50));
+}
