@@ -1,12 +1,12 @@
 //! Tests of the `figures` binary and the `report` module behind it:
-//! aggregation over seeds, the normalised AUC, the verdict rule, the paper's
-//! values, and end-to-end runs of the binary on temporary folders of
+//! aggregation over seeds, the normalised AUC, the interval verdict, the
+//! paper's values, and end-to-end runs of the binary on temporary folders of
 //! synthetic CSVs.
 
-use hirl::report::aggregate::{group_runs, mean_std, normalised_auc};
+use hirl::report::aggregate::{group_runs, mean_std, normalised_auc, window_auc};
 use hirl::report::load::{parse_run, Point, Run};
 use hirl::report::paper_values::{lookup, PAPER_CELLS};
-use hirl::report::verdict::{verdict, Verdict};
+use hirl::report::stats::{difference_interval, verdict, Verdict};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -61,13 +61,13 @@ fn aggregation_over_seeds_aligns_by_step() {
     let g = &groups[1];
     assert_eq!(g.algo, "dqn");
     assert_eq!(g.curve.len(), 3);
-    // Step 10: values 0, 2, 4 -> mean 2, population std sqrt(8/3).
+    // Step 10: values 0, 2, 4 -> mean 2, sample std sqrt(8/2) = 2.
     assert_eq!(g.curve[0].n, 3);
     assert!(close(g.curve[0].mean, 2.0));
-    assert!(close(g.curve[0].std, (8.0f64 / 3.0).sqrt()));
-    // Step 30: only seeds 1 and 2 -> mean 23, std 3.
+    assert!(close(g.curve[0].std, 2.0));
+    // Step 30: only seeds 1 and 2 -> mean 23, sample std sqrt(18).
     assert_eq!((g.curve[2].step, g.curve[2].n), (30, 2));
-    assert!(close(g.curve[2].mean, 23.0) && close(g.curve[2].std, 3.0));
+    assert!(close(g.curve[2].mean, 23.0) && close(g.curve[2].std, 18f64.sqrt()));
     // Final returns 20, 26, 18: mean 64/3.
     assert_eq!(g.final_return.n, 3);
     assert!(close(g.final_return.mean, 64.0 / 3.0));
@@ -76,8 +76,13 @@ fn aggregation_over_seeds_aligns_by_step() {
     let inc = g.incomplete();
     assert_eq!(inc.len(), 1);
     assert_eq!((inc[0].seed, inc[0].rows, g.max_rows()), (3, 2, 3));
-    // One seed: std 0.
-    assert_eq!(groups[0].final_return.std, 0.0);
+    // One seed: no sample std.
+    assert!(groups[0].final_return.std.is_nan());
+    // Best: the highest evaluation (seed 1: 20 at step 30).
+    assert_eq!(g.runs[0].best_return, 20.0);
+    assert_eq!(g.runs[0].best_step, Some(30));
+    // AUC window: the shortest group budget of the env (hi-dqn: step 10).
+    assert_eq!(g.auc_window, 10);
 }
 
 #[test]
@@ -121,28 +126,26 @@ fn auc_of_known_curves() {
     // One point gives its value, none gives NaN.
     assert!(close(normalised_auc(&[(3.0, 7.0)]), 7.0));
     assert!(normalised_auc(&[]).is_nan());
+    // Over a common window: a 200-step run cut at 100 (ramp 0 -> 10 by
+    // step 200, so 5 at 100: average 2.5); a run shorter than the window
+    // has none.
+    let long = [(0.0, 0.0), (200.0, 10.0)];
+    assert!(close(window_auc(&long, 100.0), 2.5));
+    assert!(window_auc(&long, 300.0).is_nan());
 }
 
 #[test]
-fn verdict_rule_on_constructed_numbers() {
-    // margin = max(1, 4) = 4; difference 5 > 4.
-    assert_eq!(verdict(10.0, 1.0, 5.0, 4.0), Verdict::HiBetter);
-    // difference equal to the margin is not enough.
-    assert_eq!(verdict(10.0, 5.0, 5.0, 1.0), Verdict::NoClearDifference);
-    // The HI agent's own std counts as well.
-    assert_eq!(verdict(10.0, 6.0, 5.0, 0.0), Verdict::NoClearDifference);
-    assert_eq!(verdict(-200.0, 10.0, -100.0, 20.0), Verdict::HiWorse);
-    assert_eq!(
-        verdict(-100.0, 10.0, -95.0, 20.0),
-        Verdict::NoClearDifference
-    );
-    assert_eq!(verdict(1.0, 0.0, f64::NAN, 0.0), Verdict::NoClearDifference);
-    assert_eq!(Verdict::HiBetter.to_string(), "HI better");
-    assert_eq!(Verdict::HiWorse.to_string(), "HI worse");
-    assert_eq!(
-        Verdict::NoClearDifference.to_string(),
-        "no clear difference"
-    );
+fn interval_verdict_on_constructed_numbers() {
+    // Every resampled difference is 5 - 1 = 4: the interval is [4, 4].
+    let d = difference_interval(&[5.0, 5.0, 5.0], &[1.0, 1.0, 1.0]);
+    assert_eq!(verdict(d), Verdict::Better);
+    assert_eq!(verdict(difference_interval(&[1.0], &[5.0])), Verdict::Worse);
+    // Overlapping samples: the interval contains 0.
+    let d = difference_interval(&[1.0, 9.0, 5.0], &[4.0, 6.0, 5.0]);
+    assert_eq!(verdict(d), Verdict::NoClearDifference);
+    // A side without runs.
+    let d = difference_interval(&[], &[5.0]);
+    assert_eq!(verdict(d), Verdict::NoClearDifference);
 }
 
 #[test]
@@ -270,7 +273,7 @@ fn end_to_end_writes_figures_and_results_md() {
         }
     }
     let svg = std::fs::read_to_string(fig.join("CartPole-v1__learning_curve.svg")).unwrap();
-    assert!(svg.contains("env steps") && svg.contains("hi-dqn (3 seeds)"));
+    assert!(svg.contains("env steps") && svg.contains("hi-dqn (n=3)"));
 
     assert_eq!(
         std::fs::read_to_string(exp_dir.join("notebook.md")).unwrap(),
@@ -288,40 +291,48 @@ fn end_to_end_writes_figures_and_results_md() {
             .to_string()
     };
     let hi = row("CartPole-v1", "hi-dqn");
-    assert!(hi.contains("| 200.00 ± 81.65 |"), "{hi}");
-    assert!(hi.contains("| 3 (123, 321, 666) |"), "{hi}");
-    assert!(hi.contains("499.78 ± 0.22 (Table 1"), "{hi}");
-    // AUC of a ramp from f/5 at step 1000 to f at 5000: mean of (f/5, f) = 0.6 f;
-    // 0.6 * 200 = 120, std 0.6 * 81.65 = 48.99. Wall: 10 s.
-    assert!(hi.contains("| 120.00 ± 48.99 | 10.00 |"), "{hi}");
+    // Finals 100, 200, 300: mean 200, sample std 100; n 3.
+    assert!(
+        hi.starts_with("| CartPole-v1 | hi-dqn | 3 | 200.00 ± 100.00 ["),
+        "{hi}"
+    );
+    assert!(hi.contains("499.78 ± 0.22 (Table 1)"), "{hi}");
+    // Best = final for a rising ramp; its episode std is 1.5.
+    assert!(hi.contains("(± 1.50)"), "{hi}");
+    // AUC to 5000 of a ramp from f/5 at step 1000 to f at 5000: 0.6 f;
+    // 0.6 * 200 = 120, sample std 0.6 * 100 = 60. Wall: 10 s.
+    assert!(hi.contains("| 120.00 ± 60.00 ["), "{hi}");
+    assert!(hi.contains("(5000) | 10.00 |"), "{hi}");
     let dqn = row("CartPole-v1", "dqn");
     assert!(
-        dqn.contains("| 100.00 ± 0.00 |") && dqn.contains("478.44 ± 21.56"),
+        dqn.starts_with("| CartPole-v1 | dqn | 3 | 100.00 ± 0.00 [100.00, 100.00] |")
+            && dqn.contains("478.44 ± 21.56"),
         "{dqn}"
     );
     let ppo = row("CartPole-v1", "ppo");
-    // Finals 50 and 30 -> 40 ± 10; seed 321 incomplete.
-    assert!(ppo.contains("| 40.00 ± 10.00 |"), "{ppo}");
+    // Finals 50 and 30 -> 40 ± 14.14; seed 321 incomplete.
+    assert!(ppo.contains("| 40.00 ± 14.14 ["), "{ppo}");
     assert!(
         ppo.contains("incomplete: seed 321 has 3/5 rows (last step 3000)"),
         "{ppo}"
     );
     let sac = row("Pendulum-v1", "sac");
-    assert!(sac.contains("| -400.00 ± 0.00 | 1 (123) | — |"), "{sac}");
-    // dqn seed 7 was only a .partial file.
-    assert!(dqn.contains("| 3 (123, 321, 666) |"), "{dqn}");
+    assert!(
+        sac.starts_with("| Pendulum-v1 | sac | 1 | -400.00 ± n/a [-400.00, -400.00] |"),
+        "{sac}"
+    );
 
     let pair = md
         .lines()
-        .find(|l| l.starts_with("| CartPole-v1 | hi-dqn | dqn |"))
+        .find(|l| l.starts_with("| CartPole-v1 | hi-dqn | dqn | final |"))
         .unwrap_or_else(|| panic!("no pair row in\n{md}"));
-    // 200 - 100 = 100 > max(81.65, 0): HI better; the paper claimed it too,
-    // but by our rule its own cells (499.78 ± 0.22 vs 478.44 ± 21.56) differ
-    // by 21.34 < 21.56.
-    assert!(pair.contains("| HI better |"), "{pair}");
-    assert!(pair.contains("| yes | no clear difference |"), "{pair}");
+    // 200 - 100 = 100, but a resample of hi-dqn's three seeds is all 100
+    // with probability 1/27 > 2.5%: the interval reaches 0.
+    assert!(pair.contains("| 100.00 [0.00, "), "{pair}");
+    assert!(pair.contains("| no clear difference |"), "{pair}");
+    assert!(pair.contains("HI higher: yes"), "{pair}");
     assert!(md.contains("## Figures") && md.contains("CartPole-v1__learning_curve.png"));
-    assert!(md.contains("larger of the two stds"));
+    assert!(md.contains("excludes 0"));
 }
 
 #[test]
@@ -356,6 +367,7 @@ fn reads_csvs_written_by_the_crates_logger() {
     assert_eq!(runs[0].points.len(), 3);
     let g = &group_runs(&runs)[0];
     assert!(close(g.final_return.mean, -200.0 + 0.222));
+    assert!(close(g.best_return.mean, -200.0 + 0.222));
 }
 
 #[test]

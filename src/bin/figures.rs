@@ -19,23 +19,30 @@ INPUT
 
 OUTPUT, per experiment
   <figures>/<experiment>/<env>__learning_curve.{png,svg}
-      eval return against env steps, one line per algorithm: the mean over
-      the seeds present at each evaluation step, shaded +- one std.
+      eval return against env steps: per algorithm a thin line per seed
+      under the mean over the seeds present at each step, a band of +- one
+      sample std over seeds clipped to the task's possible returns; runs
+      with under a third of the longest budget in a second panel;
+      warm-started runs shifted by their source's steps.
   <figures>/<experiment>/<env>__final_return.{png,svg}
-      one bar per algorithm: mean over seeds of each run's final return,
-      with a +- one std error bar.
+      one bar per algorithm from the axis minimum to the mean final return,
+      a point per seed, a +- one sample std error bar.
   <experiments>/<experiment>/RESULTS.md (wholly generated, overwritten)
-      per (env, algo): final return mean +- std over seeds, seeds, the
-      paper's Table 1/2 cell, normalised AUC (trapezoid area under the
-      learning curve divided by its step range), wall-clock seconds,
-      incomplete runs; per HI-vs-baseline pair (hi-dqn/dqn, hi-ppo/ppo,
-      hi-sac/sac, hi-td3/td3) a verdict: 'HI better' / 'HI worse' when the
-      means differ by more than the larger std, else 'no clear difference',
-      next to what the paper claimed. Other files there (README.md,
-      notebook.md) are left alone.
+      per (env, algo): final and best evaluation (XuanCe's best model
+      score, with the std over that evaluation's episodes) on the spec's
+      seeds and on all seeds: mean +- sample std [95% bootstrap interval],
+      n; the paper's cell; AUC over the env's common window (the shortest
+      budget); wall-clock seconds; incomplete runs. Per HI-vs-baseline pair
+      (and per pair the spec's `compare` names) the difference of means
+      with its 95% bootstrap interval and the verdict: 'better' / 'worse'
+      only when the interval excludes 0, else 'no clear difference'.
+      Across environments: IQM and probability of improvement with
+      stratified bootstrap intervals (Agarwal et al. 2021). Other files
+      there (README.md, notebook.md) are left alone.
 
-Stds are population stds over seeds. With no results folder (or no CSVs)
-it prints 'no results yet' and exits 0.
+Stds over seeds are sample stds (n - 1); intervals use a fixed resampling
+stream, so the same CSVs give the same files. With no results folder (or
+no CSVs) it prints 'no results yet' and exits 0.
 
 EXIT STATUS
   0 success, 1 a file could not be read or written or a figure could not be

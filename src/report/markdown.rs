@@ -1,15 +1,23 @@
 //! `experiments/<experiment>/RESULTS.md`: the generated results table.
 //!
-//! The file is wholly generated (its first line says so): one row per
-//! (env, algo) with our final return, seeds, the paper's cell, normalised
-//! AUC and wall-clock time; then one row per HI-vs-baseline pair with the
-//! verdict of [`super::verdict`] on our numbers and what the paper claimed;
-//! then links to the figures.
+//! The file is wholly generated (its first line says so): per (env, algo)
+//! the final and the best evaluation (XuanCe's "best model score") on the
+//! paper's three seeds and on all seeds, with sample stds, 95% bootstrap
+//! intervals and n, beside the paper's cell; the AUC over the env's common
+//! window; per HI-vs-baseline pair (and per pair the spec names) the
+//! difference with its interval and the interval verdict
+//! ([`super::stats::verdict`]); across environments the IQM and the
+//! probability of improvement with stratified bootstrap intervals; then
+//! links to the figures.
 
-use super::aggregate::{Group, MeanStd};
+use super::aggregate::{Group, Metric};
 use super::paper_values::{lookup, PaperCell};
-use super::verdict::{verdict, verdict_of, RULE};
+use super::ranges::return_range;
+use super::stats::{self, Interval, Verdict};
 use std::fmt::Write;
+
+/// The paper's seeds: the headline subset when a spec does not say.
+pub const PAPER_SEEDS: [u64; 3] = [123, 321, 666];
 
 /// A number with two decimals, or `n/a` when not finite.
 pub fn num(x: f64) -> String {
@@ -20,33 +28,30 @@ pub fn num(x: f64) -> String {
     }
 }
 
-/// `mean ± std`, or `n/a`.
-pub fn pm(ms: &MeanStd) -> String {
-    if ms.mean.is_finite() {
-        format!("{} ± {}", num(ms.mean), num(ms.std))
+fn interval(i: Interval) -> String {
+    if i.is_finite() {
+        format!("[{}, {}]", num(i.lo), num(i.hi))
     } else {
-        "n/a".to_string()
+        "[n/a]".to_string()
     }
 }
 
-fn paper_cell_text(c: &PaperCell) -> String {
+/// `mean ± sd [lo, hi]` of a sample (`—` when empty; the sd is `n/a` for
+/// one value).
+fn cell(xs: &[f64]) -> String {
+    if xs.is_empty() {
+        return "—".to_string();
+    }
     format!(
-        "{} ± {} ({}, {}, row \"{}\", column \"{}\")",
-        num(c.mean),
-        num(c.std),
-        c.table,
-        c.block,
-        if c.table == "Table 2" {
-            c.paper_method
-        } else {
-            c.paper_env
-        },
-        if c.table == "Table 2" {
-            c.paper_env
-        } else {
-            c.paper_method
-        },
+        "{} ± {} {}",
+        num(stats::mean(xs)),
+        num(stats::sample_std(xs)),
+        interval(stats::mean_interval(xs))
     )
+}
+
+fn paper_cell_text(c: &PaperCell) -> String {
+    format!("{} ± {} ({})", num(c.mean), num(c.std), c.table)
 }
 
 fn notes(g: &Group) -> String {
@@ -67,18 +72,35 @@ fn notes(g: &Group) -> String {
     parts.join("; ")
 }
 
+fn word(v: Verdict, first: &str) -> String {
+    match v {
+        Verdict::Better => format!("{first} better"),
+        Verdict::Worse => format!("{first} worse"),
+        Verdict::NoClearDifference => "no clear difference".to_string(),
+    }
+}
+
+/// What the headline subset is called in a table.
+fn subset_name(headline: &[u64]) -> String {
+    let s: Vec<String> = headline.iter().map(u64::to_string).collect();
+    format!("seeds {}", s.join(", "))
+}
+
 /// The whole RESULTS.md text. `source` is the folder the CSVs were read
-/// from, as shown to the reader; `figure_links` are paths (relative to the
-/// file where possible) of the PNG figures.
+/// from, as shown to the reader; `headline` the paper's seeds (the spec's
+/// `seeds`); `figure_links` are paths (relative to the file where
+/// possible) of the PNG figures.
 pub fn render(
     experiment: &str,
     source: &str,
     groups: &[Group],
+    headline: &[u64],
     compare: &[[String; 2]],
     figure_links: &[String],
 ) -> String {
     let mut s = String::new();
     let runs: usize = groups.iter().map(|g| g.runs.len()).sum();
+    let sub = subset_name(headline);
     // Writing to a String cannot fail; the results are ignored below.
     let _ = writeln!(
         s,
@@ -86,130 +108,10 @@ pub fn render(
          ({runs} CSV files); every edit is overwritten. Notes belong in this folder's README or notebook."
     );
     let _ = writeln!(s, "\n# Results: {experiment}\n");
-    let _ = writeln!(s, "## Definitions\n");
-    let _ = writeln!(
-        s,
-        "- **Final return** of a run: `eval_return_mean` of its last evaluation (mean undiscounted \
-         return of the evaluation episodes with the deterministic policy). The table shows mean ± \
-         std over seeds; std is the population std (divide by n), 0 for one seed."
-    );
-    let _ = writeln!(
-        s,
-        "- **AUC (normalised)** of a run: the trapezoid-rule area under its learning curve \
-         (`eval_return_mean` against env steps) divided by the step range (last step − first \
-         step), i.e. the average return over training in return units; higher means it learned \
-         sooner. Shown as mean ± std over seeds."
-    );
-    let _ = writeln!(
-        s,
-        "- **Wall s**: `wall_s` of a run's last row, mean over seeds (depends on the machine)."
-    );
-    let _ = writeln!(
-        s,
-        "- **Incomplete** runs have fewer rows than the longest seed of the same (env, algo); \
-         learning curves use, at each step, the seeds present at that step."
-    );
-    let _ = writeln!(s, "- **Verdict**: {RULE}");
-    let _ = writeln!(
-        s,
-        "- **Paper**: the paper's Table 1/2 cell for the same environment and algorithm (mean ± \
-         std over its three seeds, as printed). The paper's environments run on MuJoCo; ours named \
-         `*-rapier` run on rapier3d, so those returns are comparable only within this suite. \
-         (The paper prints one negative std, MetaDrive-CYrXT PPO, -38.66; the rule uses its \
-         absolute value.)\n"
-    );
-
-    let _ = writeln!(s, "## Final returns\n");
-    let _ = writeln!(
-        s,
-        "| env | algo | final return (mean ± std) | seeds | paper | AUC (mean ± std) | wall s | notes |"
-    );
-    let _ = writeln!(s, "| --- | --- | --- | --- | --- | --- | --- | --- |");
-    for g in groups {
-        let seeds: Vec<String> = g.runs.iter().map(|r| r.seed.to_string()).collect();
-        let paper = lookup(&g.env, &g.algo).map_or("—".to_string(), paper_cell_text);
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {} ({}) | {} | {} | {} | {} |",
-            g.env,
-            g.algo,
-            pm(&g.final_return),
-            g.runs.len(),
-            seeds.join(", "),
-            paper,
-            pm(&g.auc),
-            num(g.wall_s.mean),
-            notes(g)
-        );
-    }
-
-    let _ = writeln!(s, "\n## HI vs baseline\n");
-    let _ = writeln!(
-        s,
-        "Our verdict applies the rule above to our final returns. \"Paper claimed HI better\" \
-         says whether the paper printed a higher mean for the HI agent than for the baseline (it \
-         bolds the HI agent in every row); \"paper by our rule\" applies our rule to the paper's \
-         own two cells.\n"
-    );
-    let _ = writeln!(
-        s,
-        "| env | HI | baseline | ours HI | ours baseline | verdict | paper HI | paper baseline | paper claimed HI better | paper by our rule |"
-    );
-    let _ = writeln!(
-        s,
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"
-    );
-    let mut envs: Vec<&str> = groups.iter().map(|g| g.env.as_str()).collect();
-    envs.dedup();
-    let mut any_pair = false;
-    for env in envs {
-        let find = |algo: &str| groups.iter().find(|g| g.env == env && g.algo == algo);
-        for (hi, base) in crate::agent::hi_pairs() {
-            let (gh, gb) = (find(hi), find(base));
-            if gh.is_none() && gb.is_none() {
-                continue;
-            }
-            any_pair = true;
-            let ours = |g: Option<&Group>| g.map_or("no runs".to_string(), |g| pm(&g.final_return));
-            let v = match (gh, gb) {
-                (Some(h), Some(b)) => verdict_of(&h.final_return, &b.final_return).to_string(),
-                (None, _) => format!("n/a (no {hi} runs)"),
-                (_, None) => format!("n/a (no {base} runs)"),
-            };
-            let (ph, pb) = (lookup(env, hi), lookup(env, base));
-            let cell = |c: Option<&PaperCell>| {
-                c.map_or("—".to_string(), |c| {
-                    format!("{} ± {} ({})", num(c.mean), num(c.std), c.table)
-                })
-            };
-            let (claimed, by_rule) = match (ph, pb) {
-                (Some(h), Some(b)) => (
-                    if h.mean > b.mean { "yes" } else { "no" }.to_string(),
-                    verdict(h.mean, h.std.abs(), b.mean, b.std.abs()).to_string(),
-                ),
-                _ => ("no claim (no paper cell)".to_string(), "—".to_string()),
-            };
-            let _ = writeln!(
-                s,
-                "| {env} | {hi} | {base} | {} | {} | {v} | {} | {} | {claimed} | {by_rule} |",
-                ours(gh),
-                ours(gb),
-                cell(ph),
-                cell(pb),
-            );
-        }
-    }
-    if !any_pair {
-        let _ = writeln!(
-            s,
-            "| (no HI or baseline runs in this experiment) | | | | | | | | | |"
-        );
-    }
-
-    if !compare.is_empty() {
-        comparisons(&mut s, groups, compare);
-    }
-
+    definitions(&mut s, &sub);
+    scores(&mut s, groups, headline, &sub);
+    pairs(&mut s, groups, headline, &sub, compare);
+    across(&mut s, groups);
     let _ = writeln!(s, "\n## Figures\n");
     if figure_links.is_empty() {
         let _ = writeln!(s, "(none)");
@@ -220,43 +122,288 @@ pub fn render(
     s
 }
 
-/// The spec's `compare` pairs: the verdict rule applied to any two run
-/// labels (first against second), on final return and on AUC.
-fn comparisons(s: &mut String, groups: &[Group], compare: &[[String; 2]]) {
-    let _ = writeln!(s, "\n## Comparisons named in the spec\n");
+fn definitions(s: &mut String, sub: &str) {
+    let _ = writeln!(s, "## Definitions\n");
+    let lines = [
+        "**Final**: a run's last evaluation (`eval_return_mean`: mean undiscounted return of \
+         the evaluation episodes with the deterministic policy). **Best**: its highest \
+         evaluation during training, XuanCe's \"best model score\"."
+            .to_string(),
+        format!(
+            "Cells read `mean ± sd [lo, hi]` over seeds: sd is the sample std (n − 1; n/a for one \
+             seed), [lo, hi] a 95% percentile-bootstrap interval of the mean ({} resamples of the \
+             seeds, fixed stream). Columns \"{sub}\" use the paper's seeds only (the headline \
+             subset); \"all\" every seed present, n of them.",
+            stats::RESAMPLES
+        ),
+        "**Episode ±**: the mean over those seeds of the std over the episodes of each run's \
+         best evaluation. The paper's ± is most likely this kind of number (XuanCe prints the \
+         best model score ± the std over its test episodes), not a spread over seeds; see \
+         docs/evaluation.md."
+            .to_string(),
+        "**AUC to W**: the average return over env steps 0..W (trapezoid rule, cut at W with \
+         linear interpolation), W the shortest budget among the runs of that env, so runs of \
+         different budgets are compared over the same window."
+            .to_string(),
+        "**Verdicts**: \"better\" / \"worse\" only when the 95% bootstrap interval of the \
+         difference of means (each side's seeds resampled on their own) excludes 0, else \"no \
+         clear difference\" (also when a side has no runs)."
+            .to_string(),
+        "**Paper**: the paper's Table 1/2 cell for the same environment and algorithm, as \
+         printed. Environments named `*-rapier` run on rapier physics: comparable only within \
+         this suite."
+            .to_string(),
+        "**Wall s**: `wall_s` of a run's last row, mean over seeds (depends on the machine); \
+         **incomplete** runs have fewer rows than the longest seed of their group."
+            .to_string(),
+    ];
+    for l in lines {
+        let _ = writeln!(s, "- {l}");
+    }
+}
+
+fn scores(s: &mut String, groups: &[Group], headline: &[u64], sub: &str) {
+    let _ = writeln!(s, "\n## Scores\n");
     let _ = writeln!(
         s,
-        "The verdict rule above with the first run in the role of \"HI\" and the second in the \
-         role of the baseline (\"HI better\" reads \"first better\"), applied to final returns \
-         and to AUCs.\n"
+        "| env | algo | n | final, {sub} | final, all | best, {sub} (episode ±) | best, all | paper | AUC to W, all (W) | wall s | notes |"
     );
     let _ = writeln!(
         s,
-        "| env | first | second | first final | second final | final-return verdict | first AUC | second AUC | AUC verdict |"
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"
     );
-    let _ = writeln!(s, "| --- | --- | --- | --- | --- | --- | --- | --- | --- |");
+    for g in groups {
+        let h = Some(headline);
+        let paper = lookup(&g.env, &g.algo).map_or("—".to_string(), paper_cell_text);
+        let best_h = g.values(Metric::Best, h);
+        let best_h_text = if best_h.is_empty() {
+            "—".to_string()
+        } else {
+            format!("{} (± {})", cell(&best_h), num(g.best_episode_std(h)))
+        };
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} ({}) | {} | {} |",
+            g.env,
+            g.algo,
+            g.runs.len(),
+            cell(&g.values(Metric::Final, h)),
+            cell(&g.values(Metric::Final, None)),
+            best_h_text,
+            cell(&g.values(Metric::Best, None)),
+            paper,
+            cell(&g.values(Metric::Auc, None)),
+            g.auc_window,
+            num(g.wall_s.mean),
+            notes(g)
+        );
+    }
+}
+
+/// One line per metric of "first minus second".
+#[allow(clippy::too_many_arguments)]
+fn pair_rows(
+    s: &mut String,
+    env: &str,
+    a: &Group,
+    b: &Group,
+    headline: &[u64],
+    first: &str,
+    paper: &str,
+) {
+    for m in Metric::ALL {
+        let diff = |seeds: Option<&[u64]>| {
+            let (x, y) = (a.values(m, seeds), b.values(m, seeds));
+            let d = stats::difference_interval(&x, &y);
+            let text = if x.is_empty() || y.is_empty() {
+                "—".to_string()
+            } else {
+                format!("{} {}", num(stats::mean(&x) - stats::mean(&y)), interval(d))
+            };
+            (text, word(stats::verdict(d), first), x.len(), y.len())
+        };
+        let (dh, vh, _, _) = diff(Some(headline));
+        let (da, va, na, nb) = diff(None);
+        let _ = writeln!(
+            s,
+            "| {env} | {} | {} | {} | {dh} | {vh} | {da} ({na} vs {nb}) | {va} | {} |",
+            a.algo,
+            b.algo,
+            if m == Metric::Auc {
+                format!("AUC to {}", a.auc_window)
+            } else {
+                m.name().to_string()
+            },
+            if m == Metric::Final { paper } else { "" },
+        );
+    }
+}
+
+fn pairs(s: &mut String, groups: &[Group], headline: &[u64], sub: &str, compare: &[[String; 2]]) {
+    let header = |s: &mut String, first: &str| {
+        let _ = writeln!(
+            s,
+            "| env | {first} | second | score | difference, {sub} [95%] | verdict, {sub} | difference, all [95%] (n) | verdict, all | paper |"
+        );
+        let _ = writeln!(s, "| --- | --- | --- | --- | --- | --- | --- | --- | --- |");
+    };
     let mut envs: Vec<&str> = groups.iter().map(|g| g.env.as_str()).collect();
     envs.dedup();
-    let word = |v: super::verdict::Verdict| match v {
-        super::verdict::Verdict::HiBetter => "first better",
-        super::verdict::Verdict::HiWorse => "first worse",
-        super::verdict::Verdict::NoClearDifference => "no clear difference",
-    };
-    for env in envs {
-        let find = |label: &str| groups.iter().find(|g| g.env == env && g.algo == label);
+    let _ = writeln!(s, "\n## HI vs baseline\n");
+    let _ = writeln!(
+        s,
+        "Differences are HI minus baseline. \"paper\" gives the paper's two cells and whether it \
+         printed the higher mean for HI (it bolds HI in every row); its per-seed numbers are not \
+         published, so it gets no interval.\n"
+    );
+    header(s, "HI");
+    let mut any = false;
+    for env in &envs {
+        let find = |algo: &str| groups.iter().find(|g| g.env == *env && g.algo == algo);
+        for (hi, base) in crate::agent::hi_pairs() {
+            let (Some(gh), Some(gb)) = (find(hi), find(base)) else {
+                continue;
+            };
+            any = true;
+            let paper = match (lookup(env, hi), lookup(env, base)) {
+                (Some(h), Some(b)) => format!(
+                    "{} vs {}: HI higher: {}",
+                    paper_cell_text(h),
+                    paper_cell_text(b),
+                    if h.mean > b.mean { "yes" } else { "no" }
+                ),
+                _ => "no paper cell".to_string(),
+            };
+            pair_rows(s, env, gh, gb, headline, "HI", &paper);
+        }
+    }
+    if !any {
+        let _ = writeln!(
+            s,
+            "| (no HI agent with its baseline in this experiment) | | | | | | | | |"
+        );
+    }
+    if compare.is_empty() {
+        return;
+    }
+    let _ = writeln!(s, "\n## Comparisons named in the spec\n");
+    let _ = writeln!(s, "Differences are first minus second.\n");
+    header(s, "first");
+    for env in &envs {
+        let find = |label: &str| groups.iter().find(|g| g.env == *env && g.algo == label);
         for [a, b] in compare {
             let (Some(ga), Some(gb)) = (find(a), find(b)) else {
                 continue;
             };
+            pair_rows(s, env, ga, gb, headline, "first", "");
+        }
+    }
+}
+
+/// IQM and probability of improvement across the paper's environments
+/// (those with a known return range, `-rapier` left out).
+fn across(s: &mut String, groups: &[Group]) {
+    let mut envs: Vec<&str> = groups
+        .iter()
+        .map(|g| g.env.as_str())
+        .filter(|e| !e.ends_with("-rapier") && return_range(e).is_some())
+        .collect();
+    envs.dedup();
+    if envs.len() < 2 {
+        return;
+    }
+    let mut algos: Vec<&Group> = Vec::new();
+    for g in groups {
+        if !algos.iter().any(|a| a.algo == g.algo) {
+            algos.push(g);
+        }
+    }
+    let tasks = |algo: &str, m: Metric| -> Vec<Vec<f64>> {
+        envs.iter()
+            .map(|env| {
+                let range = return_range(env).expect("filtered above");
+                groups
+                    .iter()
+                    .find(|g| g.env == *env && g.algo == algo)
+                    .map(|g| {
+                        g.values(m, None)
+                            .into_iter()
+                            .map(|x| range.normalised(x))
+                            .collect()
+                    })
+                    .unwrap_or_default()
+            })
+            .collect()
+    };
+    let _ = writeln!(s, "\n## Across environments\n");
+    let notes: Vec<String> = envs
+        .iter()
+        .map(|e| format!("{e} {}", return_range(e).map_or("", |r| r.note)))
+        .collect();
+    let _ = writeln!(
+        s,
+        "Scores normalised to (x − lo) / (hi − lo) per task: {}. IQM: the mean of the middle \
+         50% of all runs of all tasks (an algorithm missing on a task is over fewer tasks); \
+         P(first > second): per task the chance that a random run of the first scores above a \
+         random run of the second (ties 1/2), averaged over the tasks both ran. Intervals: 95% \
+         stratified bootstrap (runs resampled within each task), as in Agarwal et al. 2021. All \
+         seeds.\n",
+        notes.join("; ")
+    );
+    let _ = writeln!(s, "| algo | tasks | IQM final [95%] | IQM best [95%] |");
+    let _ = writeln!(s, "| --- | --- | --- | --- |");
+    for g in &algos {
+        let (tf, tb) = (tasks(&g.algo, Metric::Final), tasks(&g.algo, Metric::Best));
+        let ran = tf.iter().filter(|t| !t.is_empty()).count();
+        let (mf, cf) = stats::iqm_with_interval(&tf);
+        let (mb, cb) = stats::iqm_with_interval(&tb);
+        let _ = writeln!(
+            s,
+            "| {} | {ran} | {} {} | {} {} |",
+            g.algo,
+            num(mf),
+            interval(cf),
+            num(mb),
+            interval(cb)
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\n| first | second | tasks | P(first > second), final [95%] | P, best [95%] |"
+    );
+    let _ = writeln!(s, "| --- | --- | --- | --- | --- |");
+    for hi in algos
+        .iter()
+        .filter(|g| crate::agent::algorithm(&g.algo).is_ok_and(|a| a.is_hi()))
+    {
+        for other in algos.iter().filter(|g| g.algo != hi.algo) {
+            let both = envs
+                .iter()
+                .filter(|e| {
+                    groups.iter().any(|g| g.env == **e && g.algo == hi.algo)
+                        && groups.iter().any(|g| g.env == **e && g.algo == other.algo)
+                })
+                .count();
+            if both < 2 {
+                continue;
+            }
+            let (pf, cf) = stats::improvement_with_interval(
+                &tasks(&hi.algo, Metric::Final),
+                &tasks(&other.algo, Metric::Final),
+            );
+            let (pb, cb) = stats::improvement_with_interval(
+                &tasks(&hi.algo, Metric::Best),
+                &tasks(&other.algo, Metric::Best),
+            );
             let _ = writeln!(
                 s,
-                "| {env} | {a} | {b} | {} | {} | {} | {} | {} | {} |",
-                pm(&ga.final_return),
-                pm(&gb.final_return),
-                word(verdict_of(&ga.final_return, &gb.final_return)),
-                pm(&ga.auc),
-                pm(&gb.auc),
-                word(verdict_of(&ga.auc, &gb.auc)),
+                "| {} | {} | {both} | {} {} | {} {} |",
+                hi.algo,
+                other.algo,
+                num(pf),
+                interval(cf),
+                num(pb),
+                interval(cb)
             );
         }
     }

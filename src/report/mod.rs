@@ -4,10 +4,14 @@
 //!
 //! - [`load`]: read `results/<experiment>/<env>__<algo>__<seed>.csv` files
 //!   (the format of [`crate::run::csv_log`]) into [`load::Run`]s.
+//! - [`episodes`]: the per-evaluation episode std column (the ± of the best
+//!   score).
 //! - [`aggregate`]: group runs by (env, algo), align them by step, mean and
-//!   std over seeds, final returns, normalised area under the curve,
-//!   wall-clock time.
-//! - [`verdict`]: the HI-vs-baseline decision rule.
+//!   sample std over seeds, final and best returns, area under the curve
+//!   over a common window, wall-clock time.
+//! - [`stats`]: bootstrap intervals over seeds, the interval verdict, IQM
+//!   and probability of improvement with stratified bootstrap intervals.
+//! - [`ranges`]: the tasks' return ranges (band clipping, normalisation).
 //! - [`paper_values`]: the paper's Tables 1 and 2, typed in.
 //! - [`markdown`]: writes `experiments/<experiment>/RESULTS.md`.
 //! - [`plot`]: learning curves and final-return bar charts (PNG and SVG).
@@ -15,11 +19,13 @@
 //! [`generate`] runs all of it for every experiment folder.
 
 pub mod aggregate;
+pub mod episodes;
 pub mod load;
 pub mod markdown;
 pub mod paper_values;
 pub mod plot;
-pub mod verdict;
+pub mod ranges;
+pub mod stats;
 
 use std::path::{Path, PathBuf};
 
@@ -117,25 +123,34 @@ pub fn generate(dirs: &Dirs) -> Result<Vec<ExperimentReport>, ReportError> {
     for experiment in experiment_folders(&dirs.results)? {
         let source = dirs.results.join(&experiment);
         let runs = load::load_experiment(&source)?;
-        let groups = aggregate::group_runs(&runs);
+        let stds = runs
+            .iter()
+            .map(episodes::episode_stds)
+            .collect::<Result<Vec<_>, _>>()?;
+        let groups = aggregate::group_runs_with(&runs, &stds);
+        // The spec, when there is one: next to RESULTS.md, else in
+        // `experiments/` (quick runs write their RESULTS.md to a scratch
+        // folder without specs). It names the headline seeds, the pairs to
+        // compare and the warm starts.
+        let spec = [dirs.experiments.as_path(), Path::new("experiments")]
+            .iter()
+            .find_map(|d| crate::run::experiment::load(d, &experiment).ok());
+        let headline = spec
+            .as_ref()
+            .map_or(markdown::PAPER_SEEDS.to_vec(), |s| s.seeds.clone());
+        let compare = spec.as_ref().map(|s| s.compare.clone()).unwrap_or_default();
+        let shift = warm_start_shifts(spec.as_ref(), &groups);
         let fig_dir = dirs.figures.join(&experiment);
         std::fs::create_dir_all(&fig_dir).map_err(|e| ReportError::io(&fig_dir, e))?;
-        let figures = plot::draw_experiment(&experiment, &groups, &fig_dir)?;
+        let figures = plot::draw_experiment(&experiment, &groups, &shift, &fig_dir)?;
         let md_dir = dirs.experiments.join(&experiment);
         std::fs::create_dir_all(&md_dir).map_err(|e| ReportError::io(&md_dir, e))?;
         let results_md = md_dir.join("RESULTS.md");
-        // Pairs to compare come from the experiment's spec, when there is
-        // one: next to RESULTS.md, else in `experiments/` (quick runs write
-        // their RESULTS.md to a scratch folder without specs).
-        let compare = [dirs.experiments.as_path(), Path::new("experiments")]
-            .iter()
-            .find_map(|d| crate::run::experiment::load(d, &experiment).ok())
-            .map(|spec| spec.compare)
-            .unwrap_or_default();
         let text = markdown::render(
             &experiment,
             &format!("{}/", source.display()),
             &groups,
+            &headline,
             &compare,
             &figure_links(&md_dir, &figures),
         );
@@ -148,6 +163,27 @@ pub fn generate(dirs: &Dirs) -> Result<Vec<ExperimentReport>, ReportError> {
         });
     }
     Ok(reports)
+}
+
+/// Per run label that starts from another run's networks (`init_from`),
+/// the budget of that source run (the longest over the envs where it ran):
+/// the figures draw such runs after their pretraining.
+fn warm_start_shifts(
+    spec: Option<&crate::run::experiment::Spec>,
+    groups: &[aggregate::Group],
+) -> std::collections::BTreeMap<String, u64> {
+    let mut shift = std::collections::BTreeMap::new();
+    for r in spec.map(|s| s.run.as_slice()).unwrap_or_default() {
+        let Some(src) = &r.init_from else { continue };
+        let steps = groups
+            .iter()
+            .filter(|g| &g.algo == src)
+            .map(aggregate::Group::budget)
+            .max()
+            .unwrap_or(0);
+        shift.insert(r.label().to_string(), steps);
+    }
+    shift
 }
 
 /// Links from RESULTS.md (in `md_dir`) to the PNG figures, relative when

@@ -2,20 +2,27 @@
 //!
 //! Per environment of an experiment, in `figures/<experiment>/`:
 //!
-//! - `<env>__learning_curve.{png,svg}`: x = env steps, y = eval return; one
-//!   line per algorithm (mean over the seeds present at each evaluation
-//!   step) with a shaded band of ± one std over seeds;
-//! - `<env>__final_return.{png,svg}`: one bar per algorithm, the mean over
-//!   seeds of each run's final return, with a ± one std error bar.
+//! - `<env>__learning_curve.{png,svg}`: x = env steps, y = eval return; per
+//!   algorithm a thin line per seed under the mean over the seeds present at
+//!   each evaluation step, with a band of ± one sample std over seeds clipped
+//!   to the task's possible returns ([`super::ranges`]); runs whose budget is
+//!   under a third of the longest go to a second panel on the left, and
+//!   warm-started runs are shifted right by their source's steps; a caption
+//!   line says what the band is and n;
+//! - `<env>__final_return.{png,svg}`: one bar per algorithm from the axis
+//!   minimum to the mean over seeds of the final return, each seed a point,
+//!   with a ± one sample std error bar.
 //!
 //! Text is drawn with DejaVu Sans, bundled in `assets/fonts/` and registered
 //! as the `sans-serif` family by [`register_bundled_font`], so no system font
 //! is needed.
 
 use super::aggregate::{algo_rank, Group};
+use super::ranges::return_range;
 use super::ReportError;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// DejaVu Sans 2.37 (see `assets/fonts/README.md` for source and license).
@@ -24,7 +31,10 @@ pub static FONT_BYTES: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf
 /// The font family every figure uses.
 pub const FONT: &str = "sans-serif";
 
-const SIZE: (u32, u32) = (900, 560);
+const SIZE: (u32, u32) = (1100, 660);
+
+/// Height of the caption line under a figure.
+const FOOT: u32 = 46;
 
 /// Registers the bundled font as [`FONT`]; safe to call more than once.
 pub fn register_bundled_font() -> Result<(), ReportError> {
@@ -63,7 +73,7 @@ pub fn algo_color(algo: &str) -> RGBColor {
 /// variants such as `dqn-from-pretrain`) take, in order, colours of a second
 /// palette that no line of the figure uses yet, so no two lines share one.
 pub fn figure_colors(algos: &[&str]) -> Vec<RGBColor> {
-    const OTHERS: [RGBColor; 10] = [
+    const OTHERS: [RGBColor; 20] = [
         RGBColor(80, 80, 80),
         RGBColor(128, 0, 0),
         RGBColor(0, 100, 0),
@@ -74,6 +84,16 @@ pub fn figure_colors(algos: &[&str]) -> Vec<RGBColor> {
         RGBColor(231, 41, 138),
         RGBColor(0, 0, 0),
         RGBColor(117, 112, 179),
+        RGBColor(31, 120, 180),
+        RGBColor(178, 223, 138),
+        RGBColor(251, 154, 153),
+        RGBColor(253, 191, 111),
+        RGBColor(202, 178, 214),
+        RGBColor(177, 89, 40),
+        RGBColor(0, 139, 139),
+        RGBColor(154, 205, 50),
+        RGBColor(255, 105, 180),
+        RGBColor(70, 130, 180),
     ];
     let known = |a: &str| algo_rank(a).0 < 12;
     let mut used: Vec<RGBColor> = algos
@@ -121,9 +141,12 @@ fn plot_err<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> ReportError + '_
 }
 
 /// Draws both figures of every environment; returns the files written.
+/// `shift` gives, per run label, the steps its runs start after (the
+/// budget of the run they are warm-started from).
 pub fn draw_experiment(
     experiment: &str,
     groups: &[Group],
+    shift: &BTreeMap<String, u64>,
     dir: &Path,
 ) -> Result<Vec<PathBuf>, ReportError> {
     let mut envs: Vec<&str> = groups.iter().map(|g| g.env.as_str()).collect();
@@ -132,22 +155,23 @@ pub fn draw_experiment(
     for env in envs {
         let members: Vec<&Group> = groups.iter().filter(|g| g.env == env).collect();
         let stem = file_stem(env);
-
-        let title = format!("{env} ({experiment}): learning curves");
+        let offsets: Vec<u64> = members
+            .iter()
+            .map(|g| shift.get(&g.algo).copied().unwrap_or(0))
+            .collect();
+        let curves = Curves {
+            title: format!("{env} ({experiment}): learning curves"),
+            groups: &members,
+            offsets: &offsets,
+        };
         let png = dir.join(format!("{stem}__learning_curve.png"));
         let svg = dir.join(format!("{stem}__learning_curve.svg"));
-        draw_curves(
-            BitMapBackend::new(&png, SIZE).into_drawing_area(),
-            &title,
-            &members,
-        )
-        .map_err(plot_err(&png))?;
-        draw_curves(
-            SVGBackend::new(&svg, SIZE).into_drawing_area(),
-            &title,
-            &members,
-        )
-        .map_err(plot_err(&svg))?;
+        curves
+            .draw(BitMapBackend::new(&png, SIZE).into_drawing_area())
+            .map_err(plot_err(&png))?;
+        curves
+            .draw(SVGBackend::new(&svg, SIZE).into_drawing_area())
+            .map_err(plot_err(&svg))?;
         written.push(png);
         written.push(svg);
 
@@ -187,76 +211,185 @@ fn padded(lo: f64, hi: f64) -> (f64, f64) {
 
 type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
-fn draw_curves<DB: DrawingBackend>(
-    root: DrawingArea<DB, Shift>,
-    title: &str,
-    groups: &[&Group],
-) -> DrawResult<DB> {
-    root.fill(&WHITE)?;
-    let points = groups.iter().flat_map(|g| g.curve.iter());
-    let (mut x0, mut x1, mut y0, mut y1) = (
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-    );
-    for p in points {
-        x0 = x0.min(p.step as f64);
-        x1 = x1.max(p.step as f64);
-        y0 = y0.min(p.mean - p.std);
-        y1 = y1.max(p.mean + p.std);
+/// Light major grid, lighter minor grid.
+const GRID: RGBColor = RGBColor(205, 205, 205);
+const MINOR_GRID: RGBColor = RGBColor(238, 238, 238);
+
+/// The learning-curve figure of one env.
+struct Curves<'a> {
+    title: String,
+    groups: &'a [&'a Group],
+    /// Per group: steps its curve is shifted right by.
+    offsets: &'a [u64],
+}
+
+impl Curves<'_> {
+    /// Indices of the groups in the short-budget panel (budget under a
+    /// third of the longest) and in the main one.
+    fn panels(&self) -> (Vec<usize>, Vec<usize>) {
+        let end = |i: usize| self.groups[i].budget() + self.offsets[i];
+        let longest = (0..self.groups.len()).map(end).max().unwrap_or(0);
+        (0..self.groups.len()).partition(|&i| end(i) * 3 < longest)
     }
-    let (x0, x1) = if x0 < x1 { (x0, x1) } else { padded(x0, x1) };
-    let (y0, y1) = padded(y0, y1);
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, (FONT, 22))
-        .margin(15)
-        .x_label_area_size(50)
-        .y_label_area_size(75)
-        .build_cartesian_2d(x0..x1, y0..y1)?;
-    chart
-        .configure_mesh()
-        .x_desc("env steps")
-        .y_desc("eval return (mean ± std over seeds)")
-        .label_style((FONT, 14))
-        .axis_desc_style((FONT, 16))
-        .x_label_formatter(&|x| format_steps(*x))
-        .draw()?;
-    let colors = figure_colors(&groups.iter().map(|g| g.algo.as_str()).collect::<Vec<_>>());
-    for (g, &color) in groups.iter().zip(&colors) {
-        let upper = g.curve.iter().map(|p| (p.step as f64, p.mean + p.std));
-        let lower = g
-            .curve
-            .iter()
-            .rev()
-            .map(|p| (p.step as f64, p.mean - p.std));
-        chart.draw_series(std::iter::once(Polygon::new(
-            upper.chain(lower).collect::<Vec<_>>(),
-            color.mix(0.2).filled(),
-        )))?;
-        let line: Vec<(f64, f64)> = g.curve.iter().map(|p| (p.step as f64, p.mean)).collect();
-        let seeds = g.runs.len();
+
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> DrawResult<DB> {
+        root.fill(&WHITE)?;
+        let (body, foot) = root.split_vertically(SIZE.1 - FOOT);
+        let body = body.titled(&self.title, (FONT, 24))?;
+        let (short, long) = self.panels();
+        let colors = figure_colors(
+            &self
+                .groups
+                .iter()
+                .map(|g| g.algo.as_str())
+                .collect::<Vec<_>>(),
+        );
+        if short.is_empty() {
+            self.panel(&body, &long, &colors, "")?;
+        } else {
+            let (left, right) = body.split_horizontally(SIZE.0 * 2 / 5);
+            self.panel(&left, &short, &colors, "short budgets")?;
+            self.panel(&right, &long, &colors, "long budgets")?;
+        }
+        let range = self.groups.first().and_then(|g| return_range(&g.env));
+        let clip = match range.and_then(|r| r.min.zip(r.max)) {
+            Some((lo, hi)) => format!(
+                ", clipped to the possible returns [{}, {}]",
+                trim(lo),
+                trim(hi)
+            ),
+            None => String::new(),
+        };
+        let shifted = if self.offsets.iter().any(|&o| o > 0) {
+            "; warm-started runs start at their source's last step"
+        } else {
+            ""
+        };
+        foot.draw(&Text::new(
+            "Thick line: mean over the seeds present at each step (n in the legend); thin lines: single seeds."
+                .to_string(),
+            (12, 4),
+            (FONT, 14),
+        ))?;
+        foot.draw(&Text::new(
+            format!("Band: ± 1 sample std over seeds{clip}{shifted}."),
+            (12, 24),
+            (FONT, 14),
+        ))?;
+        root.present()
+    }
+
+    fn panel<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        members: &[usize],
+        colors: &[RGBColor],
+        label: &str,
+    ) -> DrawResult<DB> {
+        let range = self.groups.first().and_then(|g| return_range(&g.env));
+        let clip = |y: f64| range.map_or(y, |r| r.clip(y));
+        let (mut x0, mut x1, mut y0, mut y1) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
+        for &i in members {
+            let off = self.offsets[i] as f64;
+            for p in &self.groups[i].curve {
+                x0 = x0.min(p.step as f64 + off);
+                x1 = x1.max(p.step as f64 + off);
+                let sd = if p.std.is_finite() { p.std } else { 0.0 };
+                y0 = y0.min(clip(p.mean - sd));
+                y1 = y1.max(clip(p.mean + sd));
+            }
+            for r in &self.groups[i].runs {
+                for &(_, v) in &r.points {
+                    if v.is_finite() {
+                        y0 = y0.min(v);
+                        y1 = y1.max(v);
+                    }
+                }
+            }
+        }
+        let x0 = x0.min(0.0);
+        let (x0, x1) = if x0 < x1 { (x0, x1) } else { padded(x0, x1) };
+        let (y0, y1) = padded(y0, y1);
+        let mut chart = ChartBuilder::on(area)
+            .caption(label, (FONT, 16))
+            .margin(12)
+            .x_label_area_size(48)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x0..x1, y0..y1)?;
         chart
-            .draw_series(LineSeries::new(line.clone(), color.stroke_width(2)))?
-            .label(format!(
-                "{} ({} seed{})",
-                g.algo,
-                seeds,
-                if seeds == 1 { "" } else { "s" }
-            ))
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-            });
-        chart.draw_series(line.iter().map(|&p| Circle::new(p, 2, color.filled())))?;
+            .configure_mesh()
+            .bold_line_style(GRID)
+            .light_line_style(MINOR_GRID)
+            .max_light_lines(1)
+            .x_desc("env steps")
+            .y_desc("eval return")
+            .label_style((FONT, 15))
+            .axis_desc_style((FONT, 16))
+            .x_label_formatter(&|x| format_steps(*x))
+            .y_label_formatter(&|y| trim(*y))
+            .draw()?;
+        for &i in members {
+            let (g, color, off) = (self.groups[i], colors[i], self.offsets[i] as f64);
+            for r in &g.runs {
+                let line: Vec<(f64, f64)> = r
+                    .points
+                    .iter()
+                    .filter(|p| p.1.is_finite())
+                    .map(|&(s, v)| (s as f64 + off, v))
+                    .collect();
+                chart.draw_series(LineSeries::new(line, color.mix(0.35).stroke_width(1)))?;
+            }
+            let band: Vec<&super::aggregate::CurvePoint> =
+                g.curve.iter().filter(|p| p.std.is_finite()).collect();
+            if !band.is_empty() {
+                let upper = band
+                    .iter()
+                    .map(|p| (p.step as f64 + off, clip(p.mean + p.std)));
+                let lower = band
+                    .iter()
+                    .rev()
+                    .map(|p| (p.step as f64 + off, clip(p.mean - p.std)));
+                chart.draw_series(std::iter::once(Polygon::new(
+                    upper.chain(lower).collect::<Vec<_>>(),
+                    color.mix(0.15).filled(),
+                )))?;
+            }
+            let line: Vec<(f64, f64)> = g
+                .curve
+                .iter()
+                .map(|p| (p.step as f64 + off, p.mean))
+                .collect();
+            let seeds = g.runs.len();
+            chart
+                .draw_series(LineSeries::new(line, color.stroke_width(3)))?
+                .label(format!(
+                    "{} (n={}{})",
+                    g.algo,
+                    seeds,
+                    if off > 0.0 {
+                        format!(", from {}", format_steps(off))
+                    } else {
+                        String::new()
+                    }
+                ))
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 22, y)], color.stroke_width(3))
+                });
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(150, 150, 150))
+            .label_font((FONT, 14))
+            .draw()?;
+        Ok(())
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font((FONT, 14))
-        .draw()?;
-    root.present()
 }
 
 /// Steps as `12k`, `1.5M`.
@@ -271,9 +404,15 @@ fn format_steps(x: f64) -> String {
     }
 }
 
+/// A tick value without trailing zeros (`500`, not `500.0`).
 fn trim(x: f64) -> String {
     let s = format!("{x:.2}");
-    s.trim_end_matches('0').trim_end_matches('.').to_string()
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" {
+        "0".to_string()
+    } else {
+        s.to_string()
+    }
 }
 
 fn draw_bars<DB: DrawingBackend>(
@@ -282,30 +421,65 @@ fn draw_bars<DB: DrawingBackend>(
     groups: &[&Group],
 ) -> DrawResult<DB> {
     root.fill(&WHITE)?;
-    let (mut y0, mut y1) = (0.0f64, 0.0f64);
+    let (body, foot) = root.split_vertically(SIZE.1 - FOOT);
+    let (mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY);
     for g in groups {
         let (m, s) = (g.final_return.mean, g.final_return.std);
+        let s = if s.is_finite() { s } else { 0.0 };
         if m.is_finite() {
             y0 = y0.min(m - s);
             y1 = y1.max(m + s);
         }
+        for r in &g.runs {
+            if r.final_return.is_finite() {
+                y0 = y0.min(r.final_return);
+                y1 = y1.max(r.final_return);
+            }
+        }
     }
-    let (y0, y1) = padded(y0, y1);
-    let names: Vec<String> = groups.iter().map(|g| g.algo.clone()).collect();
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, (FONT, 22))
+    // Bars start at 0 when every value is positive, else at the axis
+    // minimum (never hanging from 0 into negative returns).
+    let (y0, y1) = if y0 >= 0.0 {
+        (0.0, padded(0.0, y1).1)
+    } else {
+        padded(y0, y1.max(y0 + 1.0))
+    };
+    // n after each name, or once in the caption when every bar has the same.
+    let same_n = groups
+        .first()
+        .map(|g| g.runs.len())
+        .filter(|&n| groups.iter().all(|g| g.runs.len() == n));
+    let names: Vec<String> = groups
+        .iter()
+        .map(|g| match same_n {
+            Some(_) => g.algo.clone(),
+            None => format!("{} ({})", g.algo, g.runs.len()),
+        })
+        .collect();
+    let range = groups.first().and_then(|g| return_range(&g.env));
+    let clip = |y: f64| range.map_or(y, |r| r.clip(y));
+    let mut chart = ChartBuilder::on(&body)
+        .caption(title, (FONT, 24))
         .margin(15)
-        .x_label_area_size(50)
+        .x_label_area_size(60)
         .y_label_area_size(75)
         .build_cartesian_2d(names.as_slice().into_segmented(), y0..y1)?;
     chart
         .configure_mesh()
         .disable_x_mesh()
-        .x_desc("algorithm")
-        .y_desc("final return (mean ± std over seeds)")
-        .label_style((FONT, 14))
+        .bold_line_style(GRID)
+        .light_line_style(MINOR_GRID)
+        .max_light_lines(1)
+        .x_desc(if same_n.is_some() {
+            "algorithm"
+        } else {
+            "algorithm (n seeds)"
+        })
+        .y_desc("final return")
+        .label_style((FONT, if names.len() > 8 { 11 } else { 14 }))
         .axis_desc_style((FONT, 16))
         .x_labels(names.len().max(1))
+        .y_label_formatter(&|y| trim(*y))
         .x_label_formatter(&|v| match v {
             SegmentValue::CenterOf(name) | SegmentValue::Exact(name) => name.to_string(),
             SegmentValue::Last => String::new(),
@@ -324,22 +498,55 @@ fn draw_bars<DB: DrawingBackend>(
             .get(i + 1)
             .map_or(SegmentValue::Last, SegmentValue::Exact);
         let mut bar = Rectangle::new(
-            [(SegmentValue::Exact(&names[i]), 0.0), (right, m)],
-            color.mix(0.8).filled(),
+            [(SegmentValue::Exact(&names[i]), y0), (right, m)],
+            color.mix(0.55).filled(),
         );
         bar.set_margin(0, 0, 12, 12);
         chart.draw_series(std::iter::once(bar))?;
-        // Error bar: a vertical line from m - s to m + s with 14-pixel caps
-        // (drawn by hand: plotters' ErrorBar needs a feature we do not enable).
+        // Each seed's final return, spread across the bar.
         let x = SegmentValue::CenterOf(&names[i]);
-        let style = BLACK.stroke_width(2);
-        chart.draw_series(std::iter::once(PathElement::new(
-            vec![(x.clone(), m - s), (x.clone(), m + s)],
-            style,
-        )))?;
-        chart.draw_series([m - s, m + s].into_iter().map(|y| {
-            EmptyElement::at((x.clone(), y)) + PathElement::new(vec![(-7, 0), (7, 0)], style)
-        }))?;
+        let k = g.runs.len();
+        chart.draw_series(
+            g.runs
+                .iter()
+                .enumerate()
+                .filter(|(_, r)| r.final_return.is_finite())
+                .map(|(j, r)| {
+                    let dx = if k > 1 {
+                        (j as i32 * 40 / (k as i32 - 1)) - 20
+                    } else {
+                        0
+                    };
+                    EmptyElement::at((x.clone(), r.final_return))
+                        + Circle::new((dx, 0), 3, BLACK.mix(0.75).filled())
+                }),
+        )?;
+        // Error bar: ± one sample std, with 14-pixel caps (drawn by hand:
+        // plotters' ErrorBar needs a feature we do not enable).
+        if s.is_finite() {
+            let style = BLACK.stroke_width(2);
+            let (lo, hi) = (clip(m - s), clip(m + s));
+            chart.draw_series(std::iter::once(PathElement::new(
+                vec![(x.clone(), lo), (x.clone(), hi)],
+                style,
+            )))?;
+            chart.draw_series([lo, hi].into_iter().map(|y| {
+                EmptyElement::at((x.clone(), y)) + PathElement::new(vec![(-7, 0), (7, 0)], style)
+            }))?;
+        }
     }
+    let clipped = if range.is_some_and(|r| r.min.is_some() || r.max.is_some()) {
+        ", clipped to the possible returns"
+    } else {
+        ""
+    };
+    let n = same_n.map_or("n after each name".to_string(), |n| format!("n = {n} each"));
+    foot.draw(&Text::new(
+        format!(
+            "Bar: mean final return over seeds ({n}); points: single seeds; error bar: ± 1 sample std over seeds{clipped}."
+        ),
+        (12, 12),
+        (FONT, 14),
+    ))?;
     root.present()
 }
