@@ -14,10 +14,48 @@ use super::aggregate::{Group, Metric};
 use super::paper_values::{lookup, PaperCell};
 use super::ranges::return_range;
 use super::stats::{self, Interval, Verdict};
+use std::collections::BTreeMap;
 use std::fmt::Write;
 
 /// The paper's seeds: the headline subset when a spec does not say.
 pub const PAPER_SEEDS: [u64; 3] = [123, 321, 666];
+
+/// What RESULTS.md takes from the experiment's spec.
+#[derive(Debug, Clone, Default)]
+pub struct SpecFacts {
+    /// The headline seeds (the spec's `seeds`).
+    pub headline: Vec<u64>,
+    /// Pairs `[first, second]` to compare.
+    pub compare: Vec<[String; 2]>,
+    /// Full budget per (env, label).
+    pub budgets: BTreeMap<(String, String), u64>,
+}
+
+impl SpecFacts {
+    /// From a spec, or the defaults (the paper's seeds, nothing else).
+    pub fn of(spec: Option<&crate::run::experiment::Spec>) -> Self {
+        let Some(spec) = spec else {
+            return SpecFacts {
+                headline: PAPER_SEEDS.to_vec(),
+                ..SpecFacts::default()
+            };
+        };
+        let mut budgets = BTreeMap::new();
+        for e in &spec.env {
+            for r in &spec.run {
+                let label = r.label();
+                if let Some(&b) = e.full.0.get(label).or_else(|| e.full.0.get("default")) {
+                    budgets.insert((e.id.clone(), label.to_string()), b);
+                }
+            }
+        }
+        SpecFacts {
+            headline: spec.seeds.clone(),
+            compare: spec.compare.clone(),
+            budgets,
+        }
+    }
+}
 
 /// A number with two decimals, or `n/a` when not finite.
 pub fn num(x: f64) -> String {
@@ -54,9 +92,9 @@ fn paper_cell_text(c: &PaperCell) -> String {
     format!("{} ± {} ({})", num(c.mean), num(c.std), c.table)
 }
 
-fn notes(g: &Group) -> String {
+fn notes(g: &Group, expected: Option<u64>) -> String {
     let max = g.max_rows();
-    let parts: Vec<String> = g
+    let mut parts: Vec<String> = g
         .incomplete()
         .iter()
         .map(|r| {
@@ -69,6 +107,12 @@ fn notes(g: &Group) -> String {
             )
         })
         .collect();
+    if let Some(steps) = expected.filter(|&e| g.budget() < e) {
+        parts.push(format!(
+            "ran {} steps, the spec now says {steps}: these runs predate the spec",
+            g.budget()
+        ));
+    }
     parts.join("; ")
 }
 
@@ -87,17 +131,18 @@ fn subset_name(headline: &[u64]) -> String {
 }
 
 /// The whole RESULTS.md text. `source` is the folder the CSVs were read
-/// from, as shown to the reader; `headline` the paper's seeds (the spec's
-/// `seeds`); `figure_links` are paths (relative to the file where
-/// possible) of the PNG figures.
+/// from, as shown to the reader; `spec` what the experiment's spec says
+/// (headline seeds, pairs, budgets: runs shorter than their budget are
+/// flagged as predating it); `figure_links` are paths (relative to the file
+/// where possible) of the PNG figures.
 pub fn render(
     experiment: &str,
     source: &str,
     groups: &[Group],
-    headline: &[u64],
-    compare: &[[String; 2]],
+    spec: &SpecFacts,
     figure_links: &[String],
 ) -> String {
+    let (headline, compare) = (spec.headline.as_slice(), spec.compare.as_slice());
     let mut s = String::new();
     let runs: usize = groups.iter().map(|g| g.runs.len()).sum();
     let sub = subset_name(headline);
@@ -109,7 +154,7 @@ pub fn render(
     );
     let _ = writeln!(s, "\n# Results: {experiment}\n");
     definitions(&mut s, &sub);
-    scores(&mut s, groups, headline, &sub);
+    scores(&mut s, groups, headline, &sub, &spec.budgets);
     pairs(&mut s, groups, headline, &sub, compare);
     across(&mut s, groups);
     let _ = writeln!(s, "\n## Figures\n");
@@ -162,7 +207,13 @@ fn definitions(s: &mut String, sub: &str) {
     }
 }
 
-fn scores(s: &mut String, groups: &[Group], headline: &[u64], sub: &str) {
+fn scores(
+    s: &mut String,
+    groups: &[Group],
+    headline: &[u64],
+    sub: &str,
+    budgets: &BTreeMap<(String, String), u64>,
+) {
     let _ = writeln!(s, "\n## Scores\n");
     let _ = writeln!(
         s,
@@ -195,7 +246,7 @@ fn scores(s: &mut String, groups: &[Group], headline: &[u64], sub: &str) {
             cell(&g.values(Metric::Auc, None)),
             g.auc_window,
             num(g.wall_s.mean),
-            notes(g)
+            notes(g, budgets.get(&(g.env.clone(), g.algo.clone())).copied())
         );
     }
 }
@@ -222,8 +273,17 @@ fn pair_rows(
             };
             (text, word(stats::verdict(d), first), x.len(), y.len())
         };
+        // "All" seeds: those both sides ran, so that two runs of the same
+        // configuration differ by exactly 0 and unequal seed sets do not
+        // pass for a difference.
+        let common: Vec<u64> = a
+            .runs
+            .iter()
+            .map(|r| r.seed)
+            .filter(|x| b.runs.iter().any(|r| r.seed == *x))
+            .collect();
         let (dh, vh, _, _) = diff(Some(headline));
-        let (da, va, na, nb) = diff(None);
+        let (da, va, na, nb) = diff(Some(&common));
         let _ = writeln!(
             s,
             "| {env} | {} | {} | {} | {dh} | {vh} | {da} ({na} vs {nb}) | {va} | {} |",
@@ -243,7 +303,7 @@ fn pairs(s: &mut String, groups: &[Group], headline: &[u64], sub: &str, compare:
     let header = |s: &mut String, first: &str| {
         let _ = writeln!(
             s,
-            "| env | {first} | second | score | difference, {sub} [95%] | verdict, {sub} | difference, all [95%] (n) | verdict, all | paper |"
+            "| env | {first} | second | score | difference, {sub} [95%] | verdict, {sub} | difference, all common seeds [95%] (n) | verdict, all common seeds | paper |"
         );
         let _ = writeln!(s, "| --- | --- | --- | --- | --- | --- | --- | --- | --- |");
     };

@@ -135,10 +135,7 @@ pub fn generate(dirs: &Dirs) -> Result<Vec<ExperimentReport>, ReportError> {
         let spec = [dirs.experiments.as_path(), Path::new("experiments")]
             .iter()
             .find_map(|d| crate::run::experiment::load(d, &experiment).ok());
-        let headline = spec
-            .as_ref()
-            .map_or(markdown::PAPER_SEEDS.to_vec(), |s| s.seeds.clone());
-        let compare = spec.as_ref().map(|s| s.compare.clone()).unwrap_or_default();
+        let facts = markdown::SpecFacts::of(spec.as_ref());
         let shift = warm_start_shifts(spec.as_ref(), &groups);
         let fig_dir = dirs.figures.join(&experiment);
         std::fs::create_dir_all(&fig_dir).map_err(|e| ReportError::io(&fig_dir, e))?;
@@ -150,8 +147,7 @@ pub fn generate(dirs: &Dirs) -> Result<Vec<ExperimentReport>, ReportError> {
             &experiment,
             &format!("{}/", source.display()),
             &groups,
-            &headline,
-            &compare,
+            &facts,
             &figure_links(&md_dir, &figures),
         );
         write_atomically(&results_md, text.as_bytes())?;

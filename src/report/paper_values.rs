@@ -5,10 +5,12 @@
 //! variants and baselines across discrete and continuous action
 //! environments", blocks "HI-RL for DQN Variants" and "HI-RL for SAC
 //! Variants") and Table 2 (`tab:experiment_results_combinedPPO`, blocks
-//! "HI-RL for PPO Variants" and "HI-RL for TD3 Variants"). Each cell is mean
-//! ± std of the final return over the paper's three seeds (123, 321, 666),
-//! as printed (the paper's MetaDrive-CYrXT PPO cell prints a negative std,
-//! -38.66; it is kept as printed).
+//! "HI-RL for PPO Variants" and "HI-RL for TD3 Variants"). Each cell is a mean ±
+//! std as printed; the paper does not say of what. Most likely it is XuanCe's
+//! "best model score" (the best evaluation during training) ± the std over
+//! that evaluation's test episodes, for its seeds 123, 321, 666
+//! (docs/evaluation.md section 4). The paper's MetaDrive-CYrXT PPO cell
+//! prints a negative std, -38.66; it is kept as printed.
 //!
 //! The paper names environments the way XuanCe does ("Classic Control -
 //! CartPole", "Mujoco - Hopper"); [`PaperCell::env`] maps them to our ids:
