@@ -9,7 +9,8 @@
 # member), so a second run only relinks. Quiet unless something fails;
 # pytest's summary is printed. Environment: PYTHON3_11 (interpreter, default
 # python3.11); HIRL_TEST_SB3=1 also installs stable-baselines3 (and torch:
-# large) and runs python/examples/sb3_dqn_hi_target.py in its smoke mode.
+# several GB), so that the test of python/examples/sb3_dqn_hi_target.py runs
+# instead of skipping.
 set -euo pipefail
 start=$(date +%s)
 repo="$(cd "$(dirname "$0")/.." && pwd)"
@@ -37,10 +38,8 @@ pip=("$tmp/venv/bin/python" -m pip -q --disable-pip-version-check)
   >>"$log" 2>&1 || fail "hirl_core does not import from the venv"
 
 if [ "${HIRL_TEST_SB3:-0}" = "1" ]; then
+  # Lets tests/test_example.py run the example instead of skipping.
   "${pip[@]}" install stable-baselines3 >>"$log" 2>&1 || fail "pip install stable-baselines3 failed"
-  (cd "$tmp" && "$tmp/venv/bin/python" "$repo/python/examples/sb3_dqn_hi_target.py" --smoke) \
-    >>"$log" 2>&1 || fail "the SB3 example failed"
-  echo "test-python-package: SB3 example ran (smoke mode)"
 fi
 
 cd "$tmp"

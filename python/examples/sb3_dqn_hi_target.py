@@ -16,7 +16,7 @@ target updates) is SB3's.
 
     pip install ./python stable-baselines3
     python python/examples/sb3_dqn_hi_target.py --steps 50000   # CartPole-v1
-    python python/examples/sb3_dqn_hi_target.py --smoke         # a few seconds
+    python python/examples/sb3_dqn_hi_target.py --smoke         # seconds: 1,000 steps, checks
 """
 
 import argparse
@@ -40,7 +40,7 @@ class HIDQN(DQN):
         self.concepts = None  # fitted at the first training step
         self.belief = hc.DiscreteBelief(n_concepts, int(self.action_space.n))
 
-    def tau(self) -> float:
+    def temperature(self) -> float:
         """Temperature 1 / min(0.1 + 1e-4 t, 10) of the top-k softmax (t: learner updates)."""
         return 1.0 / min(0.1 + 1e-4 * self._n_updates, 10.0)
 
@@ -66,7 +66,7 @@ class HIDQN(DQN):
     def hi_backup(self, next_obs: th.Tensor) -> th.Tensor:
         """sum_a B(a|s') Q_target(s', a), shape (batch, 1)."""
         q_next = self.q_net_target(next_obs).cpu().numpy()  # float32 (batch, A)
-        q = hc.top_k_softmax(q_next, self.top_k, self.tau())  # eq. 6
+        q = hc.top_k_softmax(q_next, self.top_k, self.temperature())  # eq. 6
         states = next_obs.cpu().numpy().reshape(len(next_obs), -1)
         b = self.belief.probs_batch(self.concepts.assign_batch(states))  # b(.|c(s'))
         fused = hc.fuse(q, b.astype(np.float32), self.beta.value(self._n_updates))  # eq. 2
@@ -97,7 +97,7 @@ class HIDQN(DQN):
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
         self.logger.record("train/loss", float(np.mean(losses)))
         self.logger.record("train/beta", self.beta.value(self._n_updates))
-        self.logger.record("train/tau", self.tau())
+        self.logger.record("train/tau", self.temperature())
 
 
 def main() -> None:
@@ -105,21 +105,21 @@ def main() -> None:
     p.add_argument("--env", default="CartPole-v1")
     p.add_argument("--steps", type=int, default=50_000)
     p.add_argument("--seed", type=int, default=123)
-    p.add_argument("--smoke", action="store_true", help="1,500 steps, checks, no evaluation")
+    p.add_argument("--smoke", action="store_true", help="1,000 steps, 16 updates, checks, no evaluation")
     args = p.parse_args()
-    steps = 1_500 if args.smoke else args.steps
-    # SB3 zoo's CartPole-v1 DQN hyperparameters.
+    steps = 1_000 if args.smoke else args.steps
+    # SB3 zoo's CartPole-v1 DQN hyperparameters (the smoke run trains little).
     model = HIDQN(
         "MlpPolicy", args.env, seed=args.seed, learning_rate=2.3e-3, batch_size=64,
         buffer_size=100_000, learning_starts=500 if args.smoke else 1_000, gamma=0.99,
-        target_update_interval=10, train_freq=256, gradient_steps=128,
+        target_update_interval=10, train_freq=256, gradient_steps=8 if args.smoke else 128,
         exploration_fraction=0.16, exploration_final_eps=0.04,
         policy_kwargs=dict(net_arch=[256, 256]), verbose=0,
     )
     model.learn(total_timesteps=steps)
     counted = sum(model.belief.counts(k).sum() for k in range(model.n_concepts))
     print(f"{args.env}: {steps} steps, {model._n_updates} updates, {counted:.0f} actions counted, "
-          f"beta_t = {model.beta.value(model._n_updates):.4f}, tau_t = {model.tau():.3f}")
+          f"beta_t = {model.beta.value(model._n_updates):.4f}, tau_t = {model.temperature():.3f}")
     if args.smoke:
         assert counted == model.num_timesteps, (counted, model.num_timesteps)
         assert model._n_updates > 0
