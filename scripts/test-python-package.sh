@@ -2,7 +2,7 @@
 # Tests the Python package python/ (hirl_core) as a user gets it: a fresh
 # Python 3.11 venv in a temporary folder, `pip install ./python pytest numpy`
 # (maturin's PEP 517 build; maturin itself comes from PyPI, pinned in
-# python/pyproject.toml), then the pytest suite python/tests, which compares
+# python/pyproject.toml; mypy too, for its stub check), then the pytest suite python/tests, which compares
 # the bindings with hirl-core's values in python/tests/reference.json.
 #
 # The extension is built in the workspace's target/ (python/ is a workspace
@@ -30,7 +30,8 @@ command -v cargo >/dev/null 2>&1 || fail "cargo not found (pip builds the extens
 
 "$py311" -m venv "$tmp/venv" >>"$log" 2>&1 || fail "could not create a venv with $py311"
 pip=("$tmp/venv/bin/python" -m pip -q --disable-pip-version-check)
-"${pip[@]}" install "$repo/python" pytest==9.2.0 numpy==2.4.6 >>"$log" 2>&1 \
+# mypy: its stubtest checks the type stubs against the extension.
+"${pip[@]}" install "$repo/python" pytest==9.2.0 numpy==2.4.6 mypy==2.4.1 >>"$log" 2>&1 \
   || fail "pip install ./python failed"
 
 # The installed package, not the source folder, must be the one imported.

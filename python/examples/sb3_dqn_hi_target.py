@@ -37,7 +37,7 @@ class HIDQN(DQN):
         super().__init__(*args, **kwargs)
         self.n_concepts, self.top_k = n_concepts, top_k
         self.beta = hc.BetaSchedule.linear(0.0, 0.25, 49_750)  # min(t / 199000, 0.25)
-        self.concepts = None  # fitted at the first training step
+        self.concepts: hc.KMeansConcepts | None = None  # fitted at the first training step
         self.belief = hc.DiscreteBelief(n_concepts, int(self.action_space.n))
 
     def temperature(self) -> float:
@@ -60,11 +60,13 @@ class HIDQN(DQN):
     def _fit_concepts(self) -> None:
         """K-means on the warm-up states; the pairs seen so far are counted now."""
         obs, actions = self._stored(slice(0, self.replay_buffer.pos))
-        self.concepts = hc.KMeansConcepts.fit(obs, self.n_concepts, seed=self.seed or 0)
-        self.belief.update_batch(self.concepts.assign_batch(obs), actions)
+        concepts = hc.KMeansConcepts.fit(obs, self.n_concepts, seed=self.seed or 0)
+        self.belief.update_batch(concepts.assign_batch(obs), actions)
+        self.concepts = concepts
 
     def hi_backup(self, next_obs: th.Tensor) -> th.Tensor:
         """sum_a B(a|s') Q_target(s', a), shape (batch, 1)."""
+        assert self.concepts is not None, "the concepts are fitted at the first training step"
         q_next = self.q_net_target(next_obs).cpu().numpy()  # float32 (batch, A)
         q = hc.top_k_softmax(q_next, self.top_k, self.temperature())  # eq. 6
         states = next_obs.cpu().numpy().reshape(len(next_obs), -1)

@@ -2,16 +2,36 @@
 # Each docstring here is the runtime one (tests/test_stubs.py checks that they
 # agree and that every runtime name has a stub).
 
-from typing import overload
+from typing import final, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 __version__: str
+__all__ = [
+    "BetaSchedule",
+    "DirectionalBelief",
+    "DiscreteBelief",
+    "GaussianBelief",
+    "KMeansConcepts",
+    "__version__",
+    "blend_action",
+    "clipped_max",
+    "clipped_softmax",
+    "directional_step",
+    "expectation",
+    "fuse",
+    "fuse_gaussian",
+    "fusion_coefficient",
+    "greedy",
+    "softmax",
+    "top_k_softmax",
+]
 
 # Real arrays: float32 in, float32 out; any other real dtype is computed in float64.
 _Real = NDArray[np.float32] | NDArray[np.float64]
 
+@final
 class KMeansConcepts:
     """A partition of the state space into K concepts c(s) in {0..K-1}: K-means
     (linfa, k-means++ initialisation) on features standardised with the
@@ -78,6 +98,7 @@ class KMeansConcepts:
         squared standardised distance to the nearest centroid (linfa's definition).
         """
 
+@final
 class DiscreteBelief:
     """Paper eq. 3: b(a|k) = N(k, a) / sum_a' N(k, a'), the frequency of action a
     among the actions taken in states of concept k (HI-DQN, HI-PPO). A concept
@@ -88,14 +109,14 @@ class DiscreteBelief:
     added to it (docs/method.md §3.2).
     """
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         n_concepts: int,
         n_actions: int,
         *,
         pseudo_count: float = 0.0,
         forgetting: float = 1.0,
-    ) -> None: ...
+    ) -> DiscreteBelief: ...
     def update(self, concept: int, action: int) -> None:
         """Counts `action` taken in a state of concept `concept` (eq. 3)."""
     def update_batch(self, concepts: ArrayLike, actions: ArrayLike) -> None:
@@ -130,6 +151,7 @@ class DiscreteBelief:
     def forgetting(self) -> float:
         """The per-visit forgetting factor lambda (1 = none)."""
 
+@final
 class GaussianBelief:
     """Paper eq. 11 (HI-SAC): a Gaussian N(mu_e, var_e) per concept and action
     dimension, combined with the actor's N(mu_c, var_c) by the product of
@@ -141,14 +163,14 @@ class GaussianBelief:
     of docs/method.md §3.7; at most one may be given.
     """
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         n_concepts: int,
         action_dim: int,
         *,
         precision_decay: float | None = None,
         variance_floor: float | None = None,
-    ) -> None: ...
+    ) -> GaussianBelief: ...
     def update(self, concept: int, mu_c: ArrayLike, var_c: ArrayLike) -> None:
         """Eq. 11 for concept `concept` with the actor's mean `mu_c` and variance
         `var_c`, (d,) arrays (float64); every var_c must be > 0 and finite.
@@ -180,6 +202,7 @@ class GaussianBelief:
     def action_dim(self) -> int:
         """Action dimension d."""
 
+@final
 class DirectionalBelief:
     """The HI-TD3 directional belief (appendix, eq. `td3_update`): per concept a
     unit direction b_k <- normalise((1 - eta) b_k + eta g_hat), the EMA of the
@@ -189,9 +212,9 @@ class DirectionalBelief:
     zero gradient leaves it unchanged.
     """
 
-    def __init__(
-        self, n_concepts: int, action_dim: int, eta: float, *, raw_gradient: bool = False
-    ) -> None: ...
+    def __new__(
+        cls, n_concepts: int, action_dim: int, eta: float, *, raw_gradient: bool = False
+    ) -> DirectionalBelief: ...
     def update(self, concept: int, g: ArrayLike) -> None:
         """One EMA step of concept `concept` towards the gradient `g`, a (d,)
         float32 array.
@@ -214,6 +237,7 @@ class DirectionalBelief:
     def action_dim(self) -> int:
         """Action dimension d."""
 
+@final
 class BetaSchedule:
     """A monotone schedule for beta_t in [0, 1] with limit beta_star (paper eq. 2:
     B = (1 - beta_t) Z + beta_t b). Build one with `BetaSchedule.constant`,

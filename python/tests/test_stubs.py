@@ -5,7 +5,11 @@ comments in python/src/)."""
 
 import ast
 import inspect
+import subprocess
+import sys
 from pathlib import Path
+
+import pytest
 
 import hirl_core
 import hirl_core._native as native
@@ -63,3 +67,17 @@ def test_package_exports_everything():
     assert sorted(hirl_core.__all__) == sorted(
         n for n in dir(native) if not n.startswith("_") or n == "__version__"
     )
+
+
+def test_mypy_stubtest_finds_the_stubs_consistent(tmp_path):
+    """mypy's stubtest: every stub signature matches the runtime one (CI
+    installs mypy; elsewhere this is skipped without it). PEP 800's
+    @disjoint_base marks are not used."""
+    pytest.importorskip("mypy.stubtest", reason="mypy is not installed")
+    done = subprocess.run(
+        [sys.executable, "-m", "mypy.stubtest", "--ignore-disjoint-bases", "hirl_core"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+    )
+    assert done.returncode == 0, done.stdout[-4000:] + done.stderr[-2000:]
