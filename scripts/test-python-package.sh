@@ -1,16 +1,17 @@
 #!/usr/bin/env bash
 # Tests the Python package python/ (hirl_core) as a user gets it: a fresh
 # Python 3.11 venv in a temporary folder, `pip install ./python pytest numpy`
-# (maturin's PEP 517 build; maturin itself comes from PyPI, pinned in
-# python/pyproject.toml; mypy too, for its stub check), then the pytest suite python/tests, which compares
-# the bindings with hirl-core's values in python/tests/reference.json.
+# (maturin's PEP 517 build, maturin itself from PyPI as pinned in
+# python/pyproject.toml; mypy too, for its stub check), then the pytest suite
+# python/tests, which compares the bindings with hirl-core's values in
+# python/tests/reference.json.
 #
 # The extension is built in the workspace's target/ (python/ is a workspace
-# member), so a second run only relinks. Quiet unless something fails;
-# pytest's summary is printed. Environment: PYTHON3_11 (interpreter, default
-# python3.11); HIRL_TEST_SB3=1 also installs stable-baselines3 (and torch:
-# several GB), so that the test of python/examples/sb3_dqn_hi_target.py runs
-# instead of skipping.
+# member), so a second run only relinks; the first one compiles pyo3, numpy
+# and hirl-core. Quiet unless something fails; pytest's summary is printed.
+# Environment: PYTHON3_11 (interpreter, default python3.11); HIRL_TEST_SB3=1
+# also installs stable-baselines3 (and torch: several GB), so that the test of
+# python/examples/sb3_dqn_hi_target.py runs instead of skipping.
 set -euo pipefail
 start=$(date +%s)
 repo="$(cd "$(dirname "$0")/.." && pwd)"

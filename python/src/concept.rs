@@ -54,7 +54,9 @@ impl KMeansConcepts {
     /// a zero dimension.
     #[staticmethod]
     #[pyo3(signature = (states, n_concepts, *, seed = 0, max_iter = 300, tolerance = 1e-4, n_runs = 1, standardise = true))]
+    #[allow(clippy::too_many_arguments)] // Python keyword arguments
     fn fit(
+        py: Python<'_>,
         states: &Bound<'_, PyAny>,
         n_concepts: i64,
         seed: u64,
@@ -65,7 +67,8 @@ impl KMeansConcepts {
     ) -> PyResult<Self> {
         let p = params(n_concepts, seed, max_iter, tolerance, n_runs, standardise)?;
         let (s, dim) = states_2d(states)?;
-        let inner = p.fit(&s.data, dim).map_err(value_error)?;
+        // K-means does not touch Python objects: other threads may run meanwhile.
+        let inner = py.detach(|| p.fit(&s.data, dim)).map_err(value_error)?;
         Ok(Self { inner })
     }
 
@@ -95,7 +98,7 @@ impl KMeansConcepts {
     /// "Refits"). Returns (new_map, new_to_old, old_to_new); carry a belief
     /// over with `belief.remap(new_to_old)`.
     #[pyo3(signature = (states, n_concepts, *, seed = 0, max_iter = 300, tolerance = 1e-4, n_runs = 1, standardise = true))]
-    #[allow(clippy::too_many_arguments)]
+    #[allow(clippy::too_many_arguments)] // Python keyword arguments
     fn refit<'py>(
         &self,
         py: Python<'py>,
@@ -109,7 +112,9 @@ impl KMeansConcepts {
     ) -> PyResult<(Self, Indices<'py>, Indices<'py>)> {
         let p = params(n_concepts, seed, max_iter, tolerance, n_runs, standardise)?;
         let (s, _) = states_2d(states)?;
-        let (inner, remap) = self.inner.refit(&s.data, &p).map_err(value_error)?;
+        let (inner, remap) = py
+            .detach(|| self.inner.refit(&s.data, &p))
+            .map_err(value_error)?;
         let to_i64 = |v: Vec<usize>| PyArray1::from_iter(py, v.into_iter().map(|k| k as i64));
         Ok((
             Self { inner },
