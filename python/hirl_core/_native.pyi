@@ -26,6 +26,7 @@ __all__ = [
     "greedy",
     "softmax",
     "top_k_softmax",
+    "_restore",
 ]
 
 # Real arrays: float32 in, float32 out; any other real dtype is computed in float64.
@@ -356,3 +357,6 @@ def clipped_softmax(q: ArrayLike, tau: float, index_set: ArrayLike) -> _Real:
     outside (appendix table "Smoothing strategies": the clipped softmax with
     inverse temperature 1/tau). The same index set is used for every row.
     """
+
+def _restore(kind: str, state: str) -> object:
+    """Rebuilds a pickled object (the inverse of the classes' `__reduce__`)."""

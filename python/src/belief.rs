@@ -3,6 +3,7 @@
 //! EMA of the appendix); docs/method.md §3.2, §3.7, §3.8.
 
 use crate::arrays::{self, value_error, Flat};
+use crate::state::{self, Reduced, State};
 use hirl_core::belief::{
     BeliefError, DirectionalBelief as CoreDirectional, DiscreteBelief as CoreDiscrete,
     DiscreteBeliefParams, GaussianBelief as CoreGaussian, VarianceFix,
@@ -88,6 +89,20 @@ fn batch_rows(
 #[derive(Debug, Clone)]
 pub(crate) struct DiscreteBelief {
     inner: CoreDiscrete,
+}
+
+impl DiscreteBelief {
+    /// The belief of a pickled state (see `state.rs`).
+    pub(crate) fn restore(json: &str) -> PyResult<Self> {
+        let s = State::parse("DiscreteBelief", json)?;
+        let k = s.size(&["params", "n_concepts"])?;
+        let a = s.size(&["params", "n_actions"])?;
+        s.expect_len(&["counts"], k * a)?;
+        s.expect_len(&["totals"], k)?;
+        let params: DiscreteBeliefParams = s.get(&["params"])?;
+        params.build().map_err(value_error)?;
+        Ok(Self { inner: s.into()? })
+    }
 }
 
 #[pymethods]
@@ -206,6 +221,10 @@ impl DiscreteBelief {
         self.inner.params().forgetting
     }
 
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Reduced<'py>> {
+        state::reduce(py, "DiscreteBelief", &self.inner)
+    }
+
     fn __repr__(&self) -> String {
         let p = self.inner.params();
         format!(
@@ -228,6 +247,22 @@ impl DiscreteBelief {
 pub(crate) struct GaussianBelief {
     inner: CoreGaussian,
     fix: VarianceFix,
+}
+
+impl GaussianBelief {
+    /// The belief of a pickled state (see `state.rs`).
+    pub(crate) fn restore(json: &str) -> PyResult<Self> {
+        let s = State::parse("GaussianBelief", json)?;
+        let (k, d) = (s.size(&["n_concepts"])?, s.size(&["dim"])?);
+        s.expect_len(&["mean"], k * d)?;
+        s.expect_len(&["var"], k * d)?;
+        let fix: VarianceFix = s.get(&["fix"])?;
+        CoreGaussian::new(k, d, fix).map_err(value_error)?;
+        Ok(Self {
+            inner: s.into()?,
+            fix,
+        })
+    }
 }
 
 #[pymethods]
@@ -343,6 +378,10 @@ impl GaussianBelief {
         self.inner.dim()
     }
 
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Reduced<'py>> {
+        state::reduce(py, "GaussianBelief", &self.inner)
+    }
+
     fn __repr__(&self) -> String {
         let fix = match self.fix {
             VarianceFix::None => String::new(),
@@ -369,6 +408,23 @@ pub(crate) struct DirectionalBelief {
     inner: CoreDirectional,
     raw_gradient: bool,
     eta: f32,
+}
+
+impl DirectionalBelief {
+    /// The belief of a pickled state (see `state.rs`).
+    pub(crate) fn restore(json: &str) -> PyResult<Self> {
+        let s = State::parse("DirectionalBelief", json)?;
+        let (k, d) = (s.size(&["n_concepts"])?, s.size(&["dim"])?);
+        s.expect_len(&["dirs"], k * d)?;
+        let eta: f32 = s.get(&["eta"])?;
+        let raw_gradient = !s.get::<bool>(&["normalise_gradient"])?;
+        CoreDirectional::new(k, d, eta).map_err(value_error)?;
+        Ok(Self {
+            inner: s.into()?,
+            raw_gradient,
+            eta,
+        })
+    }
 }
 
 #[pymethods]
@@ -445,6 +501,10 @@ impl DirectionalBelief {
     #[getter]
     fn action_dim(&self) -> usize {
         self.inner.dim()
+    }
+
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Reduced<'py>> {
+        state::reduce(py, "DirectionalBelief", &self.inner)
     }
 
     fn __repr__(&self) -> String {

@@ -3,6 +3,7 @@
 //! (docs/method.md §3.1).
 
 use crate::arrays::{self, value_error, Flat};
+use crate::state::{self, Reduced, State, StateError};
 use hirl_core::concept::{ConceptMap, KMeansConceptParams, KMeansConcepts as Core};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
@@ -19,6 +20,17 @@ type Indices<'py> = Bound<'py, PyArray1<i64>>;
 #[derive(Debug, Clone)]
 pub(crate) struct KMeansConcepts {
     inner: Core,
+}
+
+impl KMeansConcepts {
+    /// The map of a pickled state (see `state.rs`).
+    pub(crate) fn restore(json: &str) -> Result<Self, StateError> {
+        let s = State::parse("KMeansConcepts", json)?;
+        let (k, dim) = (s.size(&["n_concepts"])?, s.size(&["dim"])?);
+        s.expect_len(&["centroids"], k * dim)?;
+        s.expect_len(&["weights"], dim)?;
+        Ok(Self { inner: s.into()? })
+    }
 }
 
 fn params(
@@ -155,6 +167,10 @@ impl KMeansConcepts {
     #[getter]
     fn inertia(&self) -> f64 {
         self.inner.inertia()
+    }
+
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Reduced<'py>> {
+        state::reduce(py, "KMeansConcepts", &self.inner)
     }
 
     fn __repr__(&self) -> String {

@@ -12,6 +12,7 @@ mod fusion;
 mod rows;
 mod schedule;
 mod smoothing;
+mod state;
 
 use pyo3::prelude::*;
 
@@ -25,5 +26,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<schedule::BetaSchedule>()?;
     fusion::register(m)?;
     smoothing::register(m)?;
+    state::register(m)?;
     Ok(())
 }

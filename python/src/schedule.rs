@@ -2,6 +2,7 @@
 //! (docs/method.md §3.3).
 
 use crate::arrays::{self, value_error};
+use crate::state::{self, Reduced, State};
 use hirl_core::fusion::BetaSchedule as Core;
 use pyo3::prelude::*;
 
@@ -15,6 +16,15 @@ use pyo3::prelude::*;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct BetaSchedule {
     inner: Core,
+}
+
+impl BetaSchedule {
+    /// The schedule of a pickled state (see `state.rs`).
+    pub(crate) fn restore(json: &str) -> PyResult<Self> {
+        let inner: Core = State::parse("BetaSchedule", json)?.into::<Core>()?;
+        inner.validate().map_err(value_error)?;
+        Ok(Self { inner })
+    }
 }
 
 #[pymethods]
@@ -83,6 +93,10 @@ impl BetaSchedule {
             Core::Linear { .. } => "linear",
             Core::Exponential { .. } => "exponential",
         }
+    }
+
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Reduced<'py>> {
+        state::reduce(py, "BetaSchedule", &self.inner)
     }
 
     fn __repr__(&self) -> String {

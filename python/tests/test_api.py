@@ -1,6 +1,10 @@
 """Behaviour of the bindings beyond the reference values: dtypes, batch shapes,
 array layouts, argument checks (ValueError with the Rust message) and the
-invariants of docs/method.md (probability vectors, atomic batch updates)."""
+invariants of docs/method.md (probability vectors, atomic batch updates),
+pickling."""
+
+import pickle
+from copy import deepcopy
 
 import numpy as np
 import pytest
@@ -185,3 +189,61 @@ def test_beta_schedule_values_repr_and_equality():
     down = hc.BetaSchedule.linear(0.5, 0.1, 10)
     assert down.value(0) == 0.5 and down.value(100) == pytest.approx(0.1)
     assert hc.BetaSchedule.constant(0.0).is_zero
+
+
+def _fitted():
+    states = RNG.normal(size=(200, 3))
+    concepts = hc.KMeansConcepts.fit(states, 4, seed=2)
+    discrete = hc.DiscreteBelief(4, 3, pseudo_count=0.5, forgetting=0.9)
+    discrete.update_batch(concepts.assign_batch(states), RNG.integers(0, 3, size=200))
+    gaussian = hc.GaussianBelief(4, 2, variance_floor=0.01)
+    gaussian.update_batch(
+        concepts.assign_batch(states),
+        RNG.normal(size=(200, 2)).astype(np.float32),
+        np.full((200, 2), 0.3, np.float32),
+    )
+    directional = hc.DirectionalBelief(4, 2, 0.2, raw_gradient=True)
+    directional.update_batch(concepts.assign_batch(states), RNG.normal(size=(200, 2)))
+    return states, concepts, discrete, gaussian, directional
+
+
+def test_every_class_pickles_and_deep_copies_to_an_equal_object():
+    states, concepts, discrete, gaussian, directional = _fitted()
+    for obj in (concepts, discrete, gaussian, directional):
+        for copy in (pickle.loads(pickle.dumps(obj)), deepcopy(obj)):
+            assert type(copy) is type(obj) and repr(copy) == repr(obj)
+    c = pickle.loads(pickle.dumps(concepts))
+    np.testing.assert_array_equal(c.centroids, concepts.centroids)
+    np.testing.assert_array_equal(c.assign_batch(states), concepts.assign_batch(states))
+    d = pickle.loads(pickle.dumps(discrete))
+    np.testing.assert_array_equal(d.probs_batch(range(4)), discrete.probs_batch(range(4)))
+    d.update(0, 1)  # the copy is independent and keeps its options
+    assert d.forgetting == 0.9 and not np.array_equal(d.counts(0), discrete.counts(0))
+    g = pickle.loads(pickle.dumps(gaussian))
+    np.testing.assert_array_equal(g.means, gaussian.means)
+    np.testing.assert_array_equal(g.variances, gaussian.variances)
+    r = pickle.loads(pickle.dumps(directional))
+    np.testing.assert_array_equal(r.directions, directional.directions)
+    for s in (
+        hc.BetaSchedule.constant(0.2),
+        hc.BetaSchedule.linear(0.5, 0.1, 100),
+        hc.BetaSchedule.exponential(0.0, 0.3, 10.0),
+    ):
+        assert pickle.loads(pickle.dumps(s)) == s
+
+
+@pytest.mark.parametrize(
+    "kind, state, message",
+    [
+        ("DiscreteBelief", "{", "does not parse"),
+        ("Nope", "{}", "unknown state kind"),
+        ("KMeansConcepts", '{"n_concepts": 2, "dim": 2, "centroids": [0.0], "weights": [1.0, 1.0], "inertia": 0.0}', "centroids has length 1, expected 4"),
+        ("KMeansConcepts", '{"n_concepts": 2, "dim": 0, "centroids": [], "weights": [], "inertia": 0.0}', "dim = 0"),
+        ("DirectionalBelief", '{"n_concepts": 1, "dim": 1, "eta": 3.0, "normalise_gradient": true, "dirs": [0.0]}', "eta = 3"),
+        ("BetaSchedule", '{"kind": "constant", "beta": 2.0}', "beta = 2"),
+    ],
+)
+def test_damaged_pickled_states_are_value_errors(kind, state, message):
+    restore = hc.DiscreteBelief(1, 1).__reduce__()[0]
+    with pytest.raises(ValueError, match=message):
+        restore(kind, state)
