@@ -20,6 +20,7 @@ target updates) is SB3's.
 """
 
 import argparse
+import tempfile
 
 import numpy as np
 import torch as th
@@ -37,8 +38,9 @@ class HIDQN(DQN):
         super().__init__(*args, **kwargs)
         self.n_concepts, self.top_k = n_concepts, top_k
         self.beta = hc.BetaSchedule.linear(0.0, 0.25, 49_750)  # min(t / 199000, 0.25)
-        self.concepts: hc.KMeansConcepts | None = None  # fitted at the first training step
-        self.belief = hc.DiscreteBelief(n_concepts, int(self.action_space.n))
+        # Both made at the first training step (they pickle, so model.save keeps them).
+        self.concepts: hc.KMeansConcepts | None = None
+        self.belief: hc.DiscreteBelief | None = None
 
     def temperature(self) -> float:
         """Temperature 1 / min(0.1 + 1e-4 t, 10) of the top-k softmax (t: learner updates)."""
@@ -52,7 +54,7 @@ class HIDQN(DQN):
 
     def _store_transition(self, replay_buffer, buffer_action, *args, **kwargs):
         super()._store_transition(replay_buffer, buffer_action, *args, **kwargs)
-        if self.concepts is not None:  # eq. 3: count the action taken in c(s)
+        if self.concepts is not None and self.belief is not None:  # eq. 3: count a_t in c(s_t)
             row = (replay_buffer.pos - 1) % replay_buffer.buffer_size
             obs, actions = self._stored(slice(row, row + 1))
             self.belief.update_batch(self.concepts.assign_batch(obs), actions)
@@ -60,13 +62,13 @@ class HIDQN(DQN):
     def _fit_concepts(self) -> None:
         """K-means on the warm-up states; the pairs seen so far are counted now."""
         obs, actions = self._stored(slice(0, self.replay_buffer.pos))
-        concepts = hc.KMeansConcepts.fit(obs, self.n_concepts, seed=self.seed or 0)
-        self.belief.update_batch(concepts.assign_batch(obs), actions)
-        self.concepts = concepts
+        self.concepts = hc.KMeansConcepts.fit(obs, self.n_concepts, seed=self.seed or 0)
+        self.belief = hc.DiscreteBelief(self.n_concepts, int(self.action_space.n))
+        self.belief.update_batch(self.concepts.assign_batch(obs), actions)
 
     def hi_backup(self, next_obs: th.Tensor) -> th.Tensor:
         """sum_a B(a|s') Q_target(s', a), shape (batch, 1)."""
-        assert self.concepts is not None, "the concepts are fitted at the first training step"
+        assert self.concepts is not None and self.belief is not None, "made by _fit_concepts"
         q_next = self.q_net_target(next_obs).cpu().numpy()  # float32 (batch, A)
         q = hc.top_k_softmax(q_next, self.top_k, self.temperature())  # eq. 6
         states = next_obs.cpu().numpy().reshape(len(next_obs), -1)
@@ -119,12 +121,19 @@ def main() -> None:
         policy_kwargs=dict(net_arch=[256, 256]), verbose=0,
     )
     model.learn(total_timesteps=steps)
+    assert model.belief is not None
     counted = sum(model.belief.counts(k).sum() for k in range(model.n_concepts))
     print(f"{args.env}: {steps} steps, {model._n_updates} updates, {counted:.0f} actions counted, "
           f"beta_t = {model.beta.value(model._n_updates):.4f}, tau_t = {model.temperature():.3f}")
     if args.smoke:
         assert counted == model.num_timesteps, (counted, model.num_timesteps)
         assert model._n_updates > 0
+        with tempfile.TemporaryDirectory() as tmp:  # concepts and belief survive save/load
+            model.save(f"{tmp}/hi_dqn.zip")
+            loaded = HIDQN.load(f"{tmp}/hi_dqn.zip")
+        ks = np.arange(model.n_concepts)
+        assert loaded.belief is not None and loaded.concepts is not None
+        assert np.array_equal(loaded.belief.probs_batch(ks), model.belief.probs_batch(ks))
         return
     mean, std = evaluate_policy(model, model.get_env(), n_eval_episodes=10, deterministic=True)
     print(f"greedy evaluation over 10 episodes: {mean:.1f} +- {std:.1f}")
