@@ -16,6 +16,8 @@ mod state;
 
 use pyo3::prelude::*;
 
+/// The Rust extension of `hirl_core`: hirl-core's HI-RL layer on NumPy arrays
+/// (import `hirl_core`, whose docstring lists the contents).
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
