@@ -556,6 +556,7 @@ fn slurm_cmd(args: SlurmArgs) -> Result<ExitCode, ConfigError> {
         out: out.clone(),
         experiments_dir: args.experiments.clone(),
         progress: false,
+        tensorboard: None,
         selection: Selection::All,
         allow_mixed: args.allow_mixed,
     };
