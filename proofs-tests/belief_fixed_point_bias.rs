@@ -1,10 +1,16 @@
-//! Claim 6, the converse of the convergence lemma stated honestly: with a
-//! limiting belief weight `beta_star > 0` and a belief that is not greedy, the
-//! fixed point of the HI operator
-//! `T_B Q(s,a) = r + gamma E_s' sum_a' B(a'|s') Q(s',a')`,
-//! `B = (1 - beta_star) greedy(Q) + beta_star b`, is in general not `Q*`.
-//! The paper's convergence lemma needs `max_a q_t(a|s) -> 1`, which a fused
-//! `B` with `beta_star > 0` and a non-greedy `b` violates.
+//! Claim 6: the convergence lemma's hypothesis (`lemma:convergence2`, paper
+//! line 683: `max_a q_t(a|s) -> 1`) is needed; without it the fixed point is
+//! in general not `Q*`. (This shows the hypothesis matters; it is not a
+//! converse of the lemma.)
+//!
+//! - With a limiting belief weight `beta_star > 0` and a belief that is not
+//!   greedy, the fixed point of the HI operator
+//!   `T_B Q(s,a) = r + gamma E_s' sum_a' B(a'|s') Q(s',a')`,
+//!   `B = (1 - beta_star) greedy(Q) + beta_star b` (eq. 2 in the target of
+//!   `eq:q-target`, line 234), is below `Q*` at every entry.
+//! - With eq. 6 (`eq:Q-q_t`, line 227) at a constant temperature tau (as the
+//!   paper writes it, "tau is softmax temperature constant", line 230), the
+//!   fixed point is not `Q*` either.
 
 mod common;
 
@@ -90,4 +96,53 @@ proptest! {
             }
         }
     }
+
+    /// Eq. 6 with a constant tau on random MDPs whose action gaps in Q* are
+    /// all in (0.01, 1): softmax at tau in [0.5, 2] puts mass above
+    /// e^-2 / A on a worse action in every state, so the fixed point of the
+    /// smoothed operator is below Q* at every entry, by more than 1e-6.
+    #[test]
+    fn claim6_constant_tau_fixed_point_is_below_q_star(m in mdp(0.5..0.95), tau in 0.5..2.0f64) {
+        let na = m.n_actions();
+        let q_star = value_iteration(&m, 1e-12).unwrap();
+        let gaps: Vec<f64> = q_star.chunks_exact(na).map(|row| {
+            let mut s = row.to_vec();
+            s.sort_by(|a, b| b.partial_cmp(a).unwrap());
+            s[0] - s[1]
+        }).collect();
+        prop_assume!(gaps.iter().all(|&g| g > 0.01 && g < 1.0));
+        let op = |q: &[f64], out: &mut [f64]| {
+            smoothed_bellman(&m, q, |_, row, dist| smoothing::top_k_softmax(row, na, tau, dist).unwrap(), out)
+        };
+        let q_tau = fixed_point(&m, op, 1e-12, 1_000_000, "softmax operator").unwrap();
+        for i in 0..q_tau.len() {
+            prop_assert!(q_tau[i] < q_star[i] - 1e-6, "entry {}: {} vs Q* {}", i, q_tau[i], q_star[i]);
+        }
+    }
+}
+
+/// Eq. 6 with a constant tau, a counterexample: the bandit loop (one state,
+/// rewards (1, 0), gamma 0.9) with top-2 softmax at tau = 1. Since
+/// Q(0) - Q(1) = 1 at every iterate, q = (p, 1 - p) with p = e / (1 + e) and
+/// the fixed point solves V = p + gamma V: Q = (1 + 0.9 V, 0.9 V) with
+/// V = p / 0.1 = 7.31, i.e. (7.58, 6.58), 2.42 below Q* = (10, 9).
+#[test]
+fn claim6_constant_tau_counterexample() {
+    let m = FiniteMdp::new(1, 2, 0.9, vec![1.0, 1.0], vec![1.0, 0.0]).unwrap();
+    let op = |q: &[f64], out: &mut [f64]| {
+        smoothed_bellman(
+            &m,
+            q,
+            |_, row, dist| smoothing::top_k_softmax(row, 2, 1.0, dist).unwrap(),
+            out,
+        )
+    };
+    let q_tau = fixed_point(&m, op, 1e-13, 1_000_000, "softmax operator").unwrap();
+    let p = 1f64.exp() / (1.0 + 1f64.exp());
+    let v = p / (1.0 - 0.9);
+    assert!(
+        (q_tau[0] - (1.0 + 0.9 * v)).abs() < 1e-9 && (q_tau[1] - 0.9 * v).abs() < 1e-9,
+        "{q_tau:?}"
+    );
+    assert!(10.0 - q_tau[0] > 2.4);
 }

@@ -1,9 +1,14 @@
-//! Claim 4 (appendix, Smoothed Bellman Operator): for a fixed action
-//! distribution q, `T_q` is a gamma-contraction in the max norm:
-//! `|T_q Q1 - T_q Q2|_inf <= gamma |Q1 - Q2|_inf`.
+//! Claim 4 (appendix, Smoothed Bellman Operator, paper lines 656-662): for a
+//! fixed action distribution q, `T_q` is a gamma-contraction in the max norm:
+//! `|T_q Q1 - T_q Q2|_inf <= gamma |Q1 - Q2|_inf`. So is the HI operator with
+//! a greedy Z and a fixed belief b, `B = (1 - beta) greedy(Q) + beta b`
+//! (eq. 2 in the target of `eq:q-target`, line 234): a convex combination of
+//! the max and a fixed mean.
 //!
-//! The converse is recorded too: when q depends on Q (the Boltzmann softmax
-//! that the paper and the authors' HI-DQN use), the backup
+//! Not claimed, and true only for fixed q: the paper never says the
+//! Q-dependent softmax operator contracts (its proof, Step 3, lines 877-909,
+//! needs mass `1 - delta_t` on the argmax instead). When q depends on Q (the
+//! Boltzmann softmax that the paper and the authors' HI-DQN use), the backup
 //! `Q -> sum_a softmax(Q/tau)(a) Q(a)` is not a non-expansion, so `T_q` with a
 //! Q-dependent softmax is not a gamma-contraction in general (as known for the
 //! Boltzmann operator; Asadi and Littman, 2017).
@@ -11,9 +16,9 @@
 mod common;
 
 use common::mdp;
-use hirl_core::fusion::{expectation, smoothing};
+use hirl_core::fusion::{expectation, fuse, smoothing};
 use hirl_core::tabular::max_abs_diff;
-use hirl_core::tabular::operators::{bellman_optimality, policy_bellman};
+use hirl_core::tabular::operators::{bellman_optimality, policy_bellman, smoothed_bellman};
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 
@@ -40,6 +45,38 @@ proptest! {
         bellman_optimality(&m, &q1, &mut t1);
         bellman_optimality(&m, &q2, &mut t2);
         prop_assert!(max_abs_diff(&t1, &t2) <= rhs + 1e-9);
+    }
+
+    /// The HI operator with greedy Z and a fixed belief b per state,
+    /// `B = (1 - beta) greedy(Q) + beta b`, contracts by gamma.
+    #[test]
+    fn claim4_hi_operator_with_greedy_z_and_fixed_belief_is_a_gamma_contraction(
+        m in mdp(0.0..0.999),
+        beta in 0.0..=1.0f64,
+        seed in any::<u64>(),
+    ) {
+        let (n, na) = (m.n_states() * m.n_actions(), m.n_actions());
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let q1: Vec<f64> = (0..n).map(|_| rng.gen_range(-100.0..100.0)).collect();
+        let q2: Vec<f64> = (0..n).map(|_| rng.gen_range(-100.0..100.0)).collect();
+        let mut belief: Vec<f64> = (0..n).map(|_| rng.gen_range(0.0..1.0)).collect();
+        for row in belief.chunks_exact_mut(na) {
+            let z: f64 = row.iter().sum();
+            row.iter_mut().for_each(|x| *x /= z);
+        }
+        let hi = |q: &[f64], out: &mut [f64]| {
+            smoothed_bellman(&m, q, |s, row, dist| {
+                let mut z = vec![0.0; na];
+                smoothing::greedy(row, &mut z).unwrap();
+                dist.copy_from_slice(&fuse(&z, &belief[s * na..(s + 1) * na], beta).unwrap());
+            }, out)
+        };
+        let (mut t1, mut t2) = (vec![0.0; n], vec![0.0; n]);
+        hi(&q1, &mut t1);
+        hi(&q2, &mut t2);
+        let lhs = max_abs_diff(&t1, &t2);
+        let rhs = m.gamma() * max_abs_diff(&q1, &q2);
+        prop_assert!(lhs <= rhs + 1e-9, "{} > {}", lhs, rhs);
     }
 }
 

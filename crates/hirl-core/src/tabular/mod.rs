@@ -19,7 +19,9 @@ pub mod operators;
 mod q_learning;
 
 pub use mdp::FiniteMdp;
-pub use q_learning::{q_learning, QLearningConfig, StepSize, TemperatureSchedule};
+pub use q_learning::{
+    q_learning, q_learning_observed, QLearningConfig, StepSize, TemperatureSchedule,
+};
 
 /// Errors of the tabular layer.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -55,10 +55,26 @@ pub struct QLearningConfig {
 pub fn q_learning<D>(
     mdp: &FiniteMdp,
     cfg: &QLearningConfig,
-    mut target: D,
+    target: D,
 ) -> Result<Vec<f64>, TabularError>
 where
     D: FnMut(u64, usize, &[f64], &mut [f64]),
+{
+    q_learning_observed(mdp, cfg, target, |_, _| {})
+}
+
+/// [`q_learning`] that also calls `observe(t, Q_{t+1})` after every update,
+/// so a caller can check a property of every iterate (e.g. the proof's
+/// boundedness step `|Q_t| <= R_max / (1 - gamma)`).
+pub fn q_learning_observed<D, O>(
+    mdp: &FiniteMdp,
+    cfg: &QLearningConfig,
+    mut target: D,
+    mut observe: O,
+) -> Result<Vec<f64>, TabularError>
+where
+    D: FnMut(u64, usize, &[f64], &mut [f64]),
+    O: FnMut(u64, &[f64]),
 {
     let omega = match cfg.step_size {
         StepSize::Harmonic => 1.0,
@@ -87,6 +103,7 @@ where
         visits[i] += 1;
         let alpha = (visits[i] as f64).powf(-omega);
         q[i] += alpha * (y - q[i]);
+        observe(t, &q);
     }
     Ok(q)
 }

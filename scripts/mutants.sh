@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Mutation score of the HI-RL layer (issue 15): cargo-mutants over the four
+# modules the paper's claims are about, crates/hirl-core/src/{belief,fusion,
+# tabular,concept}, each mutant judged by hirl-core's own tests (its unit
+# tests plus the claim tests of proofs-tests/ that are hirl-core targets),
+# built and run in release. Not run in CI: the full run takes hours on two
+# cores. Results and the surviving mutants: proofs-tests/MUTANTS.md.
+#
+#   scripts/mutants.sh                    # every mutant, one shard
+#   scripts/mutants.sh --shard 0/4        # a quarter (run 0/4 .. 3/4 to cover all)
+#   scripts/mutants.sh --in-diff my.diff  # only mutants in lines a diff touches
+#   scripts/mutants.sh --list             # list the mutants, run nothing
+#
+# Extra arguments go to cargo-mutants. Output: mutants.out/ under
+# $MUTANTS_OUT (default target/mutants), whose outcomes.json and caught.txt,
+# missed.txt, unviable.txt, timeout.txt are the checkpoint of a shard.
+# Needs cargo-mutants: `cargo install cargo-mutants --locked`.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+if ! cargo mutants --version >/dev/null 2>&1; then
+    echo "cargo-mutants is not installed: cargo install cargo-mutants --locked" >&2
+    exit 1
+fi
+
+out="${MUTANTS_OUT:-target/mutants}"
+mkdir -p "$out"
+files=()
+for m in belief fusion tabular concept; do
+    files+=(--file "crates/hirl-core/src/$m/*.rs")
+done
+
+# --timeout: the loaded 2-core machine needs room (the baseline test run takes
+# about 10 s there; a mutant that loops is cut at 120 s and counted as a timeout).
+exec nice -n 10 cargo mutants \
+    --package hirl-core \
+    "${files[@]}" \
+    --test-tool cargo \
+    --profile release \
+    --timeout "${MUTANTS_TIMEOUT:-120}" \
+    --output "$out" \
+    "$@"
