@@ -97,6 +97,9 @@ proptest! {
         }
         let mut labels = vec![0; n];
         map.assign_batch(&states, &mut labels).unwrap();
+        // The inertia is the mean squared standardised distance to the nearest centroid.
+        let inertia: f64 = states.chunks_exact(dim).zip(&labels).map(|(x, &c)| dist(x, map.centroid(c), map.weights())).sum::<f64>() / n as f64;
+        prop_assert!((map.inertia() - inertia).abs() <= 1e-3 * (1.0 + inertia), "inertia {} vs {}", map.inertia(), inertia);
         for c in 0..k {
             let members: Vec<usize> = (0..n).filter(|&i| labels[i] == c).collect();
             if members.is_empty() {

@@ -30,13 +30,22 @@ for m in belief fusion tabular concept; do
     files+=(--file "crates/hirl-core/src/$m/*.rs")
 done
 
-# --timeout: the loaded 2-core machine needs room (the baseline test run takes
-# about 10 s there; a mutant that loops is cut at 120 s and counted as a timeout).
+# Incremental release builds: a mutant changes one function, so only its
+# codegen units and the test binaries are rebuilt (about 5 s of CPU).
+export CARGO_INCREMENTAL=1
+# The tests of each mutant: `cargo test --release -p hirl-core --tests`, i.e.
+# hirl-core's unit tests and every hirl-core claim test (doctests left out:
+# they only repeat the crate-level example). --timeout: the loaded 2-core
+# machine needs room (the baseline test run takes about 10 s there; a mutant
+# that loops is cut at 120 s and counted as a timeout).
 exec nice -n 10 cargo mutants \
     --package hirl-core \
     "${files[@]}" \
     --test-tool cargo \
     --profile release \
+    --cargo-test-arg=--tests \
+    --sharding round-robin \
     --timeout "${MUTANTS_TIMEOUT:-120}" \
+    --build-timeout "${MUTANTS_BUILD_TIMEOUT:-600}" \
     --output "$out" \
     "$@"

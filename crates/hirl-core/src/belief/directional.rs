@@ -152,4 +152,55 @@ mod tests {
             .to_string()
             .contains("eta"));
     }
+
+    #[test]
+    fn accessors_remap_and_long_directions() {
+        let mut b = DirectionalBelief::new(3, 40, 0.5).unwrap();
+        assert_eq!((b.n_concepts(), b.dim()), (3, 40));
+        // d > 32 takes the heap buffer: same EMA as the stack one.
+        let g: Vec<f32> = (0..40).map(|i| i as f32 - 20.0).collect();
+        b.update(2, &g).unwrap();
+        let n = crate::fusion::directional::norm(&g);
+        for (x, gi) in b.direction(2).iter().zip(&g) {
+            assert!((x - gi / n).abs() < 1e-6);
+        }
+        let h: Vec<f32> = (0..40).map(|i| if i == 0 { 1.0 } else { 0.0 }).collect();
+        b.update(2, &h).unwrap();
+        let mix: Vec<f32> = g
+            .iter()
+            .zip(&h)
+            .map(|(gi, hi)| 0.5 * gi / n + 0.5 * hi)
+            .collect();
+        let m = crate::fusion::directional::norm(&mix);
+        for (x, w) in b.direction(2).iter().zip(&mix) {
+            assert!((x - w / m).abs() < 1e-6);
+        }
+        assert_eq!(b.direction(0), &[0.0; 40][..]);
+        let r = b.remap(&[2, 2, 0, 1]).unwrap();
+        assert_eq!(r.n_concepts(), 4);
+        assert_eq!(r.direction(0), b.direction(2));
+        assert_eq!(r.direction(1), b.direction(2));
+        assert_eq!(r.direction(3), b.direction(1));
+        assert!(b.remap(&[3]).is_err());
+    }
+
+    #[test]
+    fn an_update_summing_to_zero_or_overflowing_leaves_the_belief() {
+        let mut b = DirectionalBelief::new(1, 2, 0.5).unwrap();
+        b.update(0, &[1.0, 0.0]).unwrap();
+        b.update(0, &[-2.0, 0.0]).unwrap();
+        assert_eq!(b.direction(0), &[1.0, 0.0]);
+        b.update(0, &[f32::INFINITY, 0.0]).unwrap();
+        b.update(0, &[f32::NAN, 1.0]).unwrap();
+        assert_eq!(b.direction(0), &[1.0, 0.0]);
+        let mut raw = DirectionalBelief::new(1, 2, 0.5)
+            .unwrap()
+            .with_raw_gradient();
+        raw.update(0, &[3.0, 4.0]).unwrap();
+        raw.update(0, &[0.0, 10.0]).unwrap();
+        // Raw EMA: 0.5 (0.6, 0.8) + 0.5 (0, 10) = (0.3, 5.4), normalised.
+        let n = (0.3f32 * 0.3 + 5.4 * 5.4).sqrt();
+        assert!((raw.direction(0)[0] - 0.3 / n).abs() < 1e-6);
+        assert!((raw.direction(0)[1] - 5.4 / n).abs() < 1e-6);
+    }
 }

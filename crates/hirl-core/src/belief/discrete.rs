@@ -278,4 +278,21 @@ mod tests {
         assert_eq!(r.belief(2).unwrap(), vec![0.5, 0.5]);
         assert!(b.remap(&[3]).is_err());
     }
+
+    #[test]
+    fn counts_and_params_are_what_was_recorded() {
+        let p = DiscreteBeliefParams::new(2, 3)
+            .pseudo_count(0.5)
+            .forgetting(0.9);
+        let mut b = p.build().unwrap();
+        assert_eq!(*b.params(), p);
+        assert_eq!((b.n_concepts(), b.n_actions()), (2, 3));
+        b.update(1, 2).unwrap();
+        b.update(1, 0).unwrap();
+        assert_eq!(b.counts(0), &[0.0, 0.0, 0.0]);
+        assert_eq!(b.counts(1), &[1.0, 0.0, 0.9]);
+        // (N + alpha) / (N_total + A alpha) with N_total = 1.9.
+        assert!((b.prob(1, 2) - 1.4 / 3.4).abs() < 1e-12);
+        assert!((b.prob(0, 1) - 1.0 / 3.0).abs() < 1e-12);
+    }
 }

@@ -269,4 +269,34 @@ mod tests {
             .to_string()
             .contains("mu_c"));
     }
+
+    #[test]
+    fn accessors_write_f32_remap_and_fix_ranges() {
+        let mut b = GaussianBelief::new(3, 2, VarianceFix::None).unwrap();
+        assert_eq!((b.n_concepts(), b.dim()), (3, 2));
+        b.update(2, &[1.0, -1.0], &[1.0, 3.0]).unwrap();
+        let (mut m, mut v) = ([9.0f32; 2], [9.0f32; 2]);
+        b.write_f32(2, &mut m, &mut v);
+        assert_eq!(m, [0.5, -0.25]);
+        assert_eq!(v, [0.5, 0.75]);
+        b.write_f32(0, &mut m, &mut v);
+        assert_eq!((m, v), ([0.0; 2], [1.0; 2]));
+        let r = b.remap(&[2, 0]).unwrap();
+        assert_eq!((r.n_concepts(), r.dim()), (2, 2));
+        assert_eq!((r.mean(0), r.var(0)), (b.mean(2), b.var(2)));
+        assert_eq!((r.mean(1), r.var(1)), (b.mean(0), b.var(0)));
+        assert!(b.remap(&[3]).is_err());
+        for fix in [
+            VarianceFix::PrecisionDecay { rho: 0.0 },
+            VarianceFix::PrecisionDecay { rho: 1.5 },
+            VarianceFix::Floor {
+                min_var: f64::INFINITY,
+            },
+            VarianceFix::Floor { min_var: -1.0 },
+        ] {
+            assert!(GaussianBelief::new(1, 1, fix).is_err(), "{fix:?}");
+        }
+        assert!(GaussianBelief::new(1, 1, VarianceFix::PrecisionDecay { rho: 0.5 }).is_ok());
+        assert!(GaussianBelief::new(1, 1, VarianceFix::Floor { min_var: 0.5 }).is_ok());
+    }
 }

@@ -211,7 +211,8 @@ pub struct KMeansConcepts {
     centroids: Vec<f32>,
     /// Per-feature weights `1 / std_j^2` of the fitting sample.
     weights: Vec<f32>,
-    /// Sum of squared standardised distances to the nearest centroid at fit time.
+    /// Mean (over the fitting sample) squared standardised distance to the
+    /// nearest centroid at fit time: linfa's inertia, which divides by n.
     inertia: f64,
 }
 
@@ -233,7 +234,8 @@ impl KMeansConcepts {
         &self.centroids[k * self.dim..(k + 1) * self.dim]
     }
 
-    /// K-means inertia (standardised units) at fit time.
+    /// K-means inertia at fit time: the mean squared standardised distance of
+    /// the fitting states to their nearest centroid.
     pub fn inertia(&self) -> f64 {
         self.inertia
     }
@@ -450,5 +452,59 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("max_iter"));
+    }
+
+    #[test]
+    fn edge_cases_of_fit_and_assign() {
+        let x = blobs(30, 6);
+        let mut p = KMeansConceptParams::new(2);
+        p.tolerance = 0.0;
+        assert!(p.fit(&x, 2).unwrap_err().to_string().contains("tolerance"));
+        p.tolerance = f64::NAN;
+        assert!(p.fit(&x, 2).is_err());
+        assert_eq!(
+            KMeansConceptParams::new(2).fit(&x[..5], 2),
+            Err(ConceptError::DimMismatch {
+                what: "states (not a multiple of dim)",
+                got: 5,
+                expected: 6
+            })
+        );
+        assert_eq!(
+            KMeansConceptParams::new(2).fit(&x, 0),
+            Err(ConceptError::ZeroDim)
+        );
+        // K = n distinct states is allowed: each state is its own concept.
+        let four = [0.0f32, 0.0, 1.0, 0.0, 0.0, 1.0, 5.0, 5.0];
+        let m = KMeansConceptParams::new(4).seed(2).fit(&four, 2).unwrap();
+        let mut labels = [0; 4];
+        m.assign_batch(&four, &mut labels).unwrap();
+        let distinct: std::collections::BTreeSet<_> = labels.iter().collect();
+        assert_eq!(distinct.len(), 4);
+        assert!(m.inertia().abs() < 1e-9, "{}", m.inertia());
+        // Equidistant centroids: the first index wins (placeholder centroids are all 0).
+        let p = KMeansConcepts::placeholder(3, 2);
+        assert_eq!(p.assign(&[1.0, -1.0]).unwrap(), 0);
+        assert_eq!(
+            (p.n_concepts(), p.dim(), p.weights()),
+            (3, 2, &[1.0f32, 1.0][..])
+        );
+        let mut out = [9; 2];
+        p.assign_batch(&[1.0, 2.0, 3.0, 4.0], &mut out).unwrap();
+        assert_eq!(out, [0, 0]);
+        assert!(matches!(
+            p.assign_batch(&[f32::INFINITY, 0.0, 0.0, 0.0], &mut out),
+            Err(ConceptError::NonFinite { index: 0 })
+        ));
+    }
+
+    #[test]
+    fn concepts_round_trip_through_a_checkpoint() {
+        let x = blobs(60, 8);
+        let mut m = KMeansConceptParams::new(3).seed(4).fit(&x, 2).unwrap();
+        let bytes = crate::checkpoint::Archive::save(&mut m).unwrap();
+        let mut back = KMeansConcepts::placeholder(3, 2);
+        crate::checkpoint::Archive::load(&mut back, &bytes).unwrap();
+        assert_eq!(back, m);
     }
 }

@@ -85,3 +85,39 @@ pub trait ConceptMap: Send + Sync {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A map without its own `assign_batch`: concept = sign of the first feature.
+    struct Sign;
+    impl ConceptMap for Sign {
+        fn n_concepts(&self) -> usize {
+            2
+        }
+        fn dim(&self) -> usize {
+            2
+        }
+        fn assign(&self, state: &[f32]) -> Result<usize, ConceptError> {
+            Ok(usize::from(state[0] >= 0.0))
+        }
+    }
+
+    #[test]
+    fn default_assign_batch_assigns_each_row_and_checks_the_length() {
+        let mut out = [9; 3];
+        Sign.assign_batch(&[-1.0, 5.0, 2.0, -3.0, 0.0, 0.0], &mut out)
+            .unwrap();
+        assert_eq!(out, [0, 1, 1]);
+        let e = Sign.assign_batch(&[1.0; 5], &mut out).unwrap_err();
+        assert_eq!(
+            e,
+            ConceptError::DimMismatch {
+                what: "states",
+                got: 5,
+                expected: 6
+            }
+        );
+    }
+}

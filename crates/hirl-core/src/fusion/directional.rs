@@ -87,4 +87,25 @@ mod tests {
         directional_step(&[0.0; 3], &[0.0; 3], 0.05, &mut out);
         assert_eq!(out, [0.0; 3]);
     }
+
+    #[test]
+    fn degenerate_gradients_give_beta_zero_and_a_zero_normalisation() {
+        assert_eq!(fusion_coefficient(&[1.0, 0.0], &[0.0, 0.0]), 0.0);
+        assert_eq!(fusion_coefficient(&[1.0, 0.0], &[f32::INFINITY, 0.0]), 0.0);
+        assert!((fusion_coefficient(&[0.6, 0.8], &[3.0, 4.0]) - 1.0).abs() < 1e-6);
+        assert!(
+            (fusion_coefficient(&[1.0, 0.0], &[1.0, 1.0]) - std::f32::consts::FRAC_1_SQRT_2).abs()
+                < 1e-6
+        );
+        let mut x = [f32::INFINITY, 1.0];
+        normalise_in_place(&mut x);
+        assert_eq!(x, [0.0, 0.0]);
+        let mut y = [3.0f32, -4.0];
+        normalise_in_place(&mut y);
+        assert_eq!(y, [0.6, -0.8]);
+        assert_eq!(norm(&[3.0, -4.0]), 5.0);
+        let mut out = [0.0f32; 2];
+        blend_action(&[0.5, -0.5], &[0.7, -0.2], &mut out);
+        assert_eq!(out, [1.0, -0.7]);
+    }
 }

@@ -88,4 +88,32 @@ mod tests {
                 .sum::<f64>();
         assert!((squashed_gaussian_log_prob(&u, &mu, &var) - naive).abs() < 1e-10);
     }
+
+    #[test]
+    fn gaussian_log_prob_is_the_normal_density() {
+        // log N(u; m, v) = -((u - m)^2 / v + ln v + ln 2 pi) / 2, summed.
+        let (u, mu, var) = ([0.3f64, -1.2], [0.1, -0.5], [0.4, 2.0]);
+        let want: f64 = (0..2)
+            .map(|i| {
+                let d: f64 = u[i] - mu[i];
+                -0.5 * (d * d / var[i] + var[i].ln() + (2.0 * std::f64::consts::PI).ln())
+            })
+            .sum();
+        assert!((gaussian_log_prob(&u, &mu, &var) - want).abs() < 1e-12);
+        // N(0; 0, 1) = 1 / sqrt(2 pi).
+        let at_zero = gaussian_log_prob(&[0.0], &[0.0], &[1.0]);
+        assert!((at_zero + 0.5 * (2.0 * std::f64::consts::PI).ln()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn fused_moments_at_an_asymmetric_beta() {
+        let (mut m, mut v) = ([0.0f32; 1], [0.0f32; 1]);
+        fuse_gaussian_into(&[1.0], &[2.0], &[5.0], &[10.0], 0.25, &mut m, &mut v).unwrap();
+        assert_eq!((m, v), ([2.0], [4.0]));
+        assert!(fuse_gaussian_into(&[1.0], &[2.0], &[5.0], &[10.0], 1.5, &mut m, &mut v).is_err());
+        let mut short = [0.0f32; 0];
+        assert!(
+            fuse_gaussian_into(&[1.0], &[2.0], &[5.0], &[10.0], 0.5, &mut short, &mut v).is_err()
+        );
+    }
 }

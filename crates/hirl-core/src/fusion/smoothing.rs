@@ -313,4 +313,32 @@ mod tests {
         assert!(matches!(e, FusionError::Empty { .. }));
         assert!(Smoothing::TopKSoftmax { k: 5 }.validate(4).is_err());
     }
+
+    #[test]
+    fn operator_checks_are_exact() {
+        assert!(Smoothing::Softmax.validate(3).is_ok());
+        assert!(Smoothing::TopKSoftmax { k: 3 }.validate(3).is_ok());
+        assert!(matches!(
+            Smoothing::Greedy.validate(0),
+            Err(FusionError::Empty { .. })
+        ));
+        let mut out = [0.0f64; 2];
+        for tau in [f64::INFINITY, -1.0, f64::NAN] {
+            assert!(softmax(&[0.0, 1.0], tau, &mut out).is_err(), "tau = {tau}");
+        }
+        let e = clipped_softmax(&[0.0, 1.0], 1.0, &[2], &mut out).unwrap_err();
+        assert_eq!(
+            e,
+            FusionError::CountOutOfRange {
+                name: "index_set",
+                value: 2,
+                min: 0,
+                max: 1
+            }
+        );
+        assert!(clipped_softmax(&[0.0, 1.0], 1.0, &[], &mut out).is_err());
+        assert!(clipped_max(&[0.0, 1.0], f64::NAN, &mut out).is_err());
+        assert!(clipped_max(&[0.0, 1.0], -0.1, &mut out).is_err());
+        assert_eq!(argmax(&[1.0, 3.0, 3.0, 2.0]), 1);
+    }
 }

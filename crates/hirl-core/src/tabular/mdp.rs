@@ -172,4 +172,31 @@ mod tests {
         let e = FiniteMdp::new(0, 1, 0.5, vec![], vec![]).unwrap_err();
         assert!(e.to_string().contains("n_states"));
     }
+
+    #[test]
+    fn r_max_rewards_and_the_sampling_fallback() {
+        let m = FiniteMdp::new(1, 2, 0.5, vec![1.0, 1.0], vec![0.5, -0.7]).unwrap();
+        assert_eq!(m.r_max(), 0.7);
+        let r = FiniteMdp::random(5, 3, 0.9, 1).unwrap();
+        let rewards: Vec<f64> = (0..5)
+            .flat_map(|s| (0..3).map(move |a| (s, a)))
+            .map(|(s, a)| r.reward(s, a))
+            .collect();
+        assert!(
+            rewards.iter().any(|&x| x < 0.0) && rewards.iter().any(|&x| x > 0.0),
+            "{rewards:?}"
+        );
+        // A row that sums to 1 - 1e-10 (within the 1e-9 check) and a draw u
+        // = 1 - 2^-53 above every partial sum: the last state with positive
+        // probability, not a zero-probability one.
+        let m =
+            FiniteMdp::new(2, 1, 0.5, vec![1.0 - 1e-10, 0.0, 0.5, 0.5], vec![0.0, 0.0]).unwrap();
+        let mut top = rand::rngs::mock::StepRng::new(u64::MAX, 0);
+        assert_eq!(m.sample_next(0, 0, &mut top), 0);
+        let mut low = rand::rngs::mock::StepRng::new(0, 0);
+        assert_eq!(m.sample_next(1, 0, &mut low), 0);
+        assert_eq!(m.sample_next(1, 0, &mut top), 1);
+        assert_eq!((m.n_states(), m.n_actions(), m.gamma()), (2, 1, 0.5));
+        assert_eq!(m.transition(1, 0), &[0.5, 0.5]);
+    }
 }

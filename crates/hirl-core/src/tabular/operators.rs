@@ -152,4 +152,42 @@ mod tests {
         let uniform = policy_evaluation(&mdp, &[0.5, 0.5], 1e-12).unwrap();
         assert!((uniform[0] - 5.5).abs() < 1e-9, "{uniform:?}");
     }
+
+    /// Q^pi on a 3-state MDP satisfies Q = r + gamma P (pi . Q), computed here
+    /// directly; the greedy policy is one-hot on the first argmax.
+    #[test]
+    fn policy_evaluation_solves_its_bellman_equation() {
+        let mdp = FiniteMdp::random(3, 2, 0.8, 11).unwrap();
+        let pi = vec![0.3, 0.7, 1.0, 0.0, 0.5, 0.5];
+        let q = policy_evaluation(&mdp, &pi, 1e-13).unwrap();
+        for s in 0..3 {
+            for a in 0..2 {
+                let next: f64 = (0..3)
+                    .map(|s2| {
+                        let v: f64 = (0..2).map(|a2| pi[s2 * 2 + a2] * q[s2 * 2 + a2]).sum();
+                        mdp.transition(s, a)[s2] * v
+                    })
+                    .sum();
+                let want = mdp.reward(s, a) + 0.8 * next;
+                assert!((q[s * 2 + a] - want).abs() < 1e-9, "({s}, {a})");
+            }
+        }
+        assert!(policy_evaluation(&mdp, &pi[..4], 1e-9).is_err());
+        assert_eq!(
+            greedy_policy(&[1.0, 3.0, 3.0, 2.0, 0.0, 0.0], 2),
+            vec![0.0, 1.0, 1.0, 0.0, 1.0, 0.0]
+        );
+        let e = fixed_point(
+            &mdp,
+            |q, o| o.iter_mut().zip(q).for_each(|(o, x)| *o = x + 1.0),
+            1e-9,
+            5,
+            "drift",
+        )
+        .unwrap_err();
+        assert!(matches!(
+            e,
+            TabularError::NotConverged { iterations: 5, .. }
+        ));
+    }
 }

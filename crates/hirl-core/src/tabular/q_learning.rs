@@ -107,3 +107,34 @@ where
     }
     Ok(q)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn step_size_exponent_outside_robbins_monro_is_refused() {
+        let mdp = FiniteMdp::new(1, 1, 0.5, vec![1.0], vec![1.0]).unwrap();
+        for w in [0.3, 0.5, 1.5, f64::NAN] {
+            let cfg = QLearningConfig {
+                steps: 1,
+                step_size: StepSize::Polynomial(w),
+                seed: 0,
+            };
+            assert!(
+                q_learning(&mdp, &cfg, |_, _, _, o| o[0] = 1.0).is_err(),
+                "omega = {w}"
+            );
+        }
+        let cfg = QLearningConfig {
+            steps: 1,
+            step_size: StepSize::Polynomial(1.0),
+            seed: 0,
+        };
+        // One update with alpha = 1: Q = r + gamma Q(s') = 1 (from Q = 0).
+        assert_eq!(
+            q_learning(&mdp, &cfg, |_, _, _, o| o[0] = 1.0).unwrap(),
+            vec![1.0]
+        );
+    }
+}
