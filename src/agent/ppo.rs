@@ -34,6 +34,40 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+/// HI-PPO's ratio `B(a|s) / pi_old(a|s)` and the entropy of `B` (paper
+/// eq. 9-10), with `B = (1 - beta) softmax(logits) + beta b`; `belief` is
+/// `b(.|c(s))` row-major `[n, A]`, a constant (gradients flow through the
+/// logits only); `old_log_probs` are `log pi_old(a|s)` of the taken actions.
+/// At `theta = theta_old` the ratio is `(1 - beta) + beta b(a|c(s)) / pi_old(a|s)`
+/// (`proofs-tests/hi_ppo_surrogate.rs`).
+pub fn hi_ratio<T: nn::Tp>(
+    logits: nn::T2<T>,
+    belief: &[f32],
+    beta: f32,
+    actions: &[usize],
+    old_log_probs: nn::T1,
+) -> Result<(nn::T1<T>, nn::T1<T>), AgentError> {
+    let (n, na) = *logits.shape();
+    let scaled: Vec<f32> = belief.iter().map(|x| x * beta).collect();
+    let belief = nn::tensor2(logits.device(), &scaled, n, na)?;
+    // B = (1 - beta) pi_theta + beta b; gradients flow through pi_theta only.
+    let fused = nn::softmax(logits) * (1.0 - beta) + belief;
+    let fused_log = (fused.with_empty_tape() + 1e-8).ln();
+    let entropy = (fused.with_empty_tape() * fused_log)
+        .sum::<(usize,), Axis<1>>()
+        .negate();
+    let b_a = nn::gather(fused, actions)?;
+    Ok((b_a / old_log_probs.exp(), entropy))
+}
+
+/// PPO's clipped surrogate per sample (paper eq. 8 and 10):
+/// `min(rho A, clip(rho, 1 - eps, 1 + eps) A)`; the loss is minus its mean.
+pub fn clipped_surrogate<T: nn::Tp>(ratio: nn::T1<T>, advantages: nn::T1, clip: f32) -> nn::T1<T> {
+    let surr1 = ratio.with_empty_tape() * advantages.clone();
+    let surr2 = ratio.clamp(1.0 - clip, 1.0 + clip) * advantages;
+    surr1.minimum(surr2)
+}
+
 /// PPO hyperparameters. Defaults: XuanCe's PPO for CartPole-v1.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -380,16 +414,9 @@ impl OnPolicyAgent for Ppo {
                     let (logits, values) = self.policy.net.logits_and_value(obs.leaky_trace())?;
                     let mut belief = vec![0.0f32; n * na];
                     hi.belief_batch(&b.obs, &mut belief)?;
-                    belief.iter_mut().for_each(|x| *x *= beta);
-                    let belief = dev.tensor_from_vec(belief, (n, na));
-                    // B = (1 - beta) pi_theta + beta b; gradients flow through pi_theta only.
-                    let fused = nn::softmax(logits) * (1.0 - beta) + belief;
-                    let fused_log = (fused.with_empty_tape() + 1e-8).ln();
-                    let entropy = (fused.with_empty_tape() * fused_log)
-                        .sum::<(usize,), Axis<1>>()
-                        .negate();
-                    let b_a = nn::gather(fused, &b.actions_discrete)?;
-                    (b_a / old_logp.exp(), entropy, values)
+                    let (ratio, entropy) =
+                        hi_ratio(logits, &belief, beta, &b.actions_discrete, old_logp)?;
+                    (ratio, entropy, values)
                 } else {
                     let (logp, entropy, values) = self.policy.evaluate(obs.leaky_trace(), b)?;
                     ((logp - old_logp).exp(), entropy, values)
@@ -411,9 +438,7 @@ impl OnPolicyAgent for Ppo {
                 }
 
                 // ---- clipped surrogate + value loss - entropy bonus ----
-                let surr1 = ratio.with_empty_tape() * adv.clone();
-                let surr2 = ratio.clamp(1.0 - clip, 1.0 + clip) * adv;
-                let policy_loss = surr1.minimum(surr2).mean().negate();
+                let policy_loss = clipped_surrogate(ratio, adv, clip).mean().negate();
                 let value_loss = nn::mse_to_target(values, &b.returns)?;
                 let entropy_mean = entropy.mean();
                 let (pl, vl, ent) = (
