@@ -193,6 +193,20 @@ mod tests {
         b.update(0, &[f32::INFINITY, 0.0]).unwrap();
         b.update(0, &[f32::NAN, 1.0]).unwrap();
         assert_eq!(b.direction(0), &[1.0, 0.0]);
+        // A gradient whose norm overflows (or underflows, raw) is skipped, bit
+        // for bit: re-normalising (1 - eta) b would move b by an ulp.
+        let mut b = DirectionalBelief::new(1, 2, 0.05).unwrap();
+        b.update(0, &[1.0, 2.0]).unwrap();
+        let before = b.direction(0).to_vec();
+        b.update(0, &[1e20, 1e20]).unwrap();
+        assert_eq!(b.direction(0), &before[..]);
+        let mut raw = DirectionalBelief::new(1, 2, 0.05)
+            .unwrap()
+            .with_raw_gradient();
+        raw.update(0, &[1.0, 2.0]).unwrap();
+        let before = raw.direction(0).to_vec();
+        raw.update(0, &[1e-30, 1e-30]).unwrap();
+        assert_eq!(raw.direction(0), &before[..]);
         let mut raw = DirectionalBelief::new(1, 2, 0.5)
             .unwrap()
             .with_raw_gradient();

@@ -340,5 +340,14 @@ mod tests {
         assert!(clipped_max(&[0.0, 1.0], f64::NAN, &mut out).is_err());
         assert!(clipped_max(&[0.0, 1.0], -0.1, &mut out).is_err());
         assert_eq!(argmax(&[1.0, 3.0, 3.0, 2.0]), 1);
+        // The shift is the maximum over the index set, not over all of q: a
+        // huge value outside the set must not underflow the set's weights.
+        let mut out3 = [0.0f64; 3];
+        clipped_softmax(&[0.0, 1000.0, 1.0], 1.0, &[0, 2], &mut out3).unwrap();
+        let e = (-1.0f64).exp();
+        assert!(
+            (out3[0] - e / (1.0 + e)).abs() < 1e-12 && out3[1] == 0.0,
+            "{out3:?}"
+        );
     }
 }

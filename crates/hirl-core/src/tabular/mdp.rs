@@ -196,6 +196,9 @@ mod tests {
         let mut low = rand::rngs::mock::StepRng::new(0, 0);
         assert_eq!(m.sample_next(1, 0, &mut low), 0);
         assert_eq!(m.sample_next(1, 0, &mut top), 1);
+        // u = 0 never lands on a state of probability 0.
+        let z = FiniteMdp::new(2, 1, 0.5, vec![0.0, 1.0, 1.0, 0.0], vec![0.0, 0.0]).unwrap();
+        assert_eq!(z.sample_next(0, 0, &mut low), 1);
         assert_eq!((m.n_states(), m.n_actions(), m.gamma()), (2, 1, 0.5));
         assert_eq!(m.transition(1, 0), &[0.5, 0.5]);
     }
