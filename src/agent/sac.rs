@@ -34,7 +34,7 @@ use crate::config::{check, check_count, check_positive, check_range, ConfigError
 use crate::env::Space;
 use crate::fusion::BetaSchedule;
 use crate::nn::ActivationName;
-use crate::nn::{self, Adam, AdamConfig, NetSpec, SquashedGaussianActor, Tp, TwinQ, T2};
+use crate::nn::{self, Adam, AdamConfig, NetSpec, SquashedGaussianActor, Tp, TwinQ, T1, T2};
 use dfdx::prelude::*;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -281,6 +281,34 @@ pub fn fuse<T: Tp>(mean: T2<T>, log_std: T2<T>, mu_b: T2, var_b: T2, beta: f32) 
     (mean_fused, log_std_fused)
 }
 
+/// The critic target of HI-SAC (paper eq. 14, `eq:sac_updateparameter`):
+/// `y = r + gamma (1 - terminated) (min(Q1', Q2')(s', a') - alpha log B(a'|s'))`,
+/// with `a' ~ B(.|s')` and `log_b_next = log B(a'|s')` (plain SAC when B = pi).
+pub fn soft_target(
+    rewards: &[f32],
+    terminated: &[f32],
+    q1_next: &[f32],
+    q2_next: &[f32],
+    log_b_next: &[f32],
+    gamma: f32,
+    alpha: f32,
+) -> Vec<f32> {
+    (0..rewards.len())
+        .map(|i| {
+            rewards[i]
+                + gamma
+                    * (1.0 - terminated[i])
+                    * (q1_next[i].min(q2_next[i]) - alpha * log_b_next[i])
+        })
+        .collect()
+}
+
+/// The per-sample actor objective of HI-SAC (paper eq. 14):
+/// `alpha log B(a|s) - min(Q1, Q2)(s, a)` with `a ~ B(.|s)`; the loss is its mean.
+pub fn actor_objective<T: Tp + Merge<T>>(log_b: T1<T>, q1: T1<T>, q2: T1<T>, alpha: f32) -> T1<T> {
+    log_b * alpha - q1.minimum(q2)
+}
+
 /// Scalar Adam for the log-temperature.
 struct ScalarAdam {
     lr: f64,
@@ -514,14 +542,15 @@ impl OffPolicyAgent for Sac {
         let (a_next, logp_next) = nn::squashed_gaussian(mean_n, log_std_n, &eps_n)?;
         let (q1_t, q2_t) = self.critic_target.forward(next_obs, a_next)?;
         let (q1_t, q2_t, logp_next) = (q1_t.as_vec(), q2_t.as_vec(), logp_next.as_vec());
-        let y: Vec<f32> = (0..n)
-            .map(|i| {
-                b.rewards[i]
-                    + gamma
-                        * (1.0 - b.terminated[i])
-                        * (q1_t[i].min(q2_t[i]) - alpha * logp_next[i])
-            })
-            .collect();
+        let y = soft_target(
+            &b.rewards,
+            &b.terminated,
+            &q1_t,
+            &q2_t,
+            &logp_next,
+            gamma,
+            alpha,
+        );
         let obs = nn::tensor2(&self.dev, &b.obs, n, self.obs_dim)?;
         let act_t = self.dev.tensor_from_vec(actions, (n, d));
         let (q1, q2) = self
@@ -541,7 +570,7 @@ impl OffPolicyAgent for Sac {
         let (a_pi, logp) = nn::squashed_gaussian(mean, log_std, &eps)?;
         let logp_values = logp.as_vec();
         let (q1_pi, q2_pi) = self.critic.forward(obs.clone().retaped(), a_pi)?;
-        let actor_loss = (logp * alpha - q1_pi.minimum(q2_pi)).mean();
+        let actor_loss = actor_objective(logp, q1_pi, q2_pi, alpha).mean();
         let al = ensure_finite(actor_loss.array(), "SAC actor loss", step)?;
         let mut grads = actor_loss.backward();
         self.actor_opt.step(&mut self.actor, &mut grads)?;
