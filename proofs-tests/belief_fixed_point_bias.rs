@@ -14,7 +14,7 @@
 
 mod common;
 
-use common::mdp;
+use common::{action_gaps, mdp};
 use hirl_core::fusion::{fuse, smoothing};
 use hirl_core::tabular::operators::{fixed_point, smoothed_bellman, value_iteration};
 use hirl_core::tabular::{q_learning, FiniteMdp, QLearningConfig, StepSize};
@@ -82,11 +82,7 @@ proptest! {
     fn claim6_positive_beta_star_biases_every_entry(m in mdp(0.5..0.95), beta in 0.05..=1.0f64) {
         let (ns, na) = (m.n_states(), m.n_actions());
         let q_star = value_iteration(&m, 1e-12).unwrap();
-        let gaps: Vec<f64> = q_star.chunks_exact(na).map(|row| {
-            let mut s = row.to_vec();
-            s.sort_by(|a, b| b.partial_cmp(a).unwrap());
-            s[0] - s[1]
-        }).collect();
+        let gaps = action_gaps(&q_star, na);
         prop_assume!(gaps.iter().all(|&g| g > 0.05));
         let q_b = hi_fixed_point(&m, &vec![1.0 / na as f64; na], beta);
         for s in 0..ns {
@@ -105,11 +101,7 @@ proptest! {
     fn claim6_constant_tau_fixed_point_is_below_q_star(m in mdp(0.5..0.95), tau in 0.5..2.0f64) {
         let na = m.n_actions();
         let q_star = value_iteration(&m, 1e-12).unwrap();
-        let gaps: Vec<f64> = q_star.chunks_exact(na).map(|row| {
-            let mut s = row.to_vec();
-            s.sort_by(|a, b| b.partial_cmp(a).unwrap());
-            s[0] - s[1]
-        }).collect();
+        let gaps = action_gaps(&q_star, na);
         prop_assume!(gaps.iter().all(|&g| g > 0.01 && g < 1.0));
         let op = |q: &[f64], out: &mut [f64]| {
             smoothed_bellman(&m, q, |_, row, dist| smoothing::top_k_softmax(row, na, tau, dist).unwrap(), out)

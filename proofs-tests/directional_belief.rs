@@ -12,6 +12,18 @@ use hirl_core::belief::DirectionalBelief;
 use hirl_core::fusion::directional::{blend_action, directional_step, fusion_coefficient, norm};
 use proptest::prelude::*;
 
+/// An action in [-1, 1]^d, a gradient in [-g_max, g_max]^d and a raw belief
+/// in [-1, 1]^d, for d in 1..=8.
+fn action_gradient_belief(g_max: f32) -> impl Strategy<Value = (Vec<f32>, Vec<f32>, Vec<f32>)> {
+    (1usize..=8).prop_flat_map(move |d| {
+        (
+            proptest::collection::vec(-1.0..=1.0f32, d),
+            proptest::collection::vec(-g_max..g_max, d),
+            proptest::collection::vec(-1.0..1.0f32, d),
+        )
+    })
+}
+
 fn unit(x: &[f64]) -> Vec<f64> {
     let n = x.iter().map(|v| v * v).sum::<f64>().sqrt();
     if n > 0.0 {
@@ -60,11 +72,7 @@ proptest! {
     /// The blended action stays in [-1, 1], beta in [0, 1], the step has norm c.
     #[test]
     fn claim8_blended_action_in_bounds(
-        (a, g, braw) in (1usize..=8).prop_flat_map(|d| (
-            proptest::collection::vec(-1.0..=1.0f32, d),
-            proptest::collection::vec(-1e3..1e3f32, d),
-            proptest::collection::vec(-1.0..1.0f32, d),
-        )),
+        (a, g, braw) in action_gradient_belief(1e3),
         c in 0.0..2.0f32,
     ) {
         let mut b = braw.clone();
@@ -128,11 +136,7 @@ proptest! {
     /// the gradient (B . g >= 0), and a_blend = clamp(a + B, -1, 1).
     #[test]
     fn claim8_step_and_beta_match_direct_computation(
-        (a, g, braw) in (1usize..=8).prop_flat_map(|d| (
-            proptest::collection::vec(-1.0..=1.0f32, d),
-            proptest::collection::vec(-10.0..10.0f32, d),
-            proptest::collection::vec(-1.0..1.0f32, d),
-        )),
+        (a, g, braw) in action_gradient_belief(10.0),
         c in 0.01..2.0f32,
     ) {
         prop_assume!(norm(&g) > 1e-2);

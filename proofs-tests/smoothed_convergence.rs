@@ -19,7 +19,7 @@
 
 mod common;
 
-use common::mdp;
+use common::{action_gaps, mdp};
 use hirl_core::fusion::{fuse, smoothing, BetaSchedule};
 use hirl_core::tabular::operators::{bellman_optimality, smoothed_bellman, value_iteration};
 use hirl_core::tabular::{
@@ -47,13 +47,8 @@ const TEMP: TemperatureSchedule = TemperatureSchedule {
 
 /// The smallest gap between the best and second-best action of `Q*` over states.
 fn min_gap(q_star: &[f64], na: usize) -> f64 {
-    q_star
-        .chunks_exact(na)
-        .map(|row| {
-            let mut s = row.to_vec();
-            s.sort_by(|a, b| b.partial_cmp(a).unwrap());
-            s[0] - s[1]
-        })
+    action_gaps(q_star, na)
+        .into_iter()
         .fold(f64::INFINITY, f64::min)
 }
 

@@ -37,3 +37,15 @@ pub fn assert_probability(p: &[f64], tol: f64) -> Result<(), TestCaseError> {
     prop_assert!((s - 1.0).abs() <= tol, "sum {} of {:?}", s, p);
     Ok(())
 }
+
+/// Per state, the gap between the best and the second-best entry of a
+/// row-major `[S, A]` Q-function (`A >= 2`).
+pub fn action_gaps(q: &[f64], n_actions: usize) -> Vec<f64> {
+    q.chunks_exact(n_actions)
+        .map(|row| {
+            let mut s = row.to_vec();
+            s.sort_by(|a, b| b.partial_cmp(a).unwrap());
+            s[0] - s[1]
+        })
+        .collect()
+}
