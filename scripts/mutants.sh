@@ -10,6 +10,7 @@
 #   scripts/mutants.sh --shard 0/4        # a quarter (run 0/4 .. 3/4 to cover all)
 #   scripts/mutants.sh --in-diff my.diff  # only mutants in lines a diff touches
 #   scripts/mutants.sh --list             # list the mutants, run nothing
+#   scripts/mutants.sh --shuffle --iterate # random order, skipping what a run caught
 #
 # Extra arguments go to cargo-mutants. Output: mutants.out/ under
 # $MUTANTS_OUT (default target/mutants), whose outcomes.json and caught.txt,
@@ -30,6 +31,12 @@ for m in belief fusion tabular concept; do
     files+=(--file "crates/hirl-core/src/$m/*.rs")
 done
 
+# --sharding round-robin needs a --shard: the whole list unless one is given.
+shard=(--shard 0/1)
+for a in "$@"; do
+    case "$a" in --shard|--shard=*) shard=() ;; esac
+done
+
 # Incremental release builds: a mutant changes one function, so only its
 # codegen units and the test binaries are rebuilt (about 5 s of CPU).
 export CARGO_INCREMENTAL=1
@@ -44,7 +51,7 @@ exec nice -n 10 cargo mutants \
     --test-tool cargo \
     --profile release \
     --cargo-test-arg=--tests \
-    --sharding round-robin \
+    --sharding round-robin "${shard[@]}" \
     --timeout "${MUTANTS_TIMEOUT:-120}" \
     --build-timeout "${MUTANTS_BUILD_TIMEOUT:-600}" \
     --output "$out" \
