@@ -121,6 +121,7 @@ fn word(v: Verdict, first: &str) -> String {
         Verdict::Better => format!("{first} better"),
         Verdict::Worse => format!("{first} worse"),
         Verdict::NoClearDifference => "no clear difference".to_string(),
+        Verdict::TooFewSeeds => "one seed: no verdict".to_string(),
     }
 }
 
@@ -192,7 +193,8 @@ fn definitions(s: &mut String, sub: &str) {
             .to_string(),
         "**Verdicts**: \"better\" / \"worse\" only when the 95% bootstrap interval of the \
          difference of means (each side's seeds resampled on their own) excludes 0, else \"no \
-         clear difference\" (also when a side has no runs)."
+         clear difference\" (also when a side has no runs); with a single run on a side, \
+         \"one seed: no verdict\" (its interval is one point)."
             .to_string(),
         "**Paper**: the paper's Table 1/2 cell for the same environment and algorithm, as \
          printed. Environments named `*-rapier` run on rapier physics: comparable only within \
@@ -271,7 +273,12 @@ fn pair_rows(
             } else {
                 format!("{} {}", num(stats::mean(&x) - stats::mean(&y)), interval(d))
             };
-            (text, word(stats::verdict(d), first), x.len(), y.len())
+            (
+                text,
+                word(stats::verdict_of(&x, &y), first),
+                x.len(),
+                y.len(),
+            )
         };
         // "All" seeds: those both sides ran, so that two runs of the same
         // configuration differ by exactly 0 and unequal seed sets do not

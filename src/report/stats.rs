@@ -139,6 +139,9 @@ pub enum Verdict {
     Worse,
     /// The interval contains 0, or a side has no runs.
     NoClearDifference,
+    /// A side has a single run: its bootstrap interval is one point, so no
+    /// verdict is given.
+    TooFewSeeds,
 }
 
 /// "Better" when the whole interval is above 0, "worse" when below.
@@ -152,6 +155,19 @@ pub fn verdict(diff: Interval) -> Verdict {
         Verdict::Worse
     } else {
         Verdict::NoClearDifference
+    }
+}
+
+/// The verdict on `mean(a) - mean(b)` from [`difference_interval`]; with
+/// fewer than two runs on a side, [`Verdict::TooFewSeeds`] (the bootstrap of
+/// one value is that value, an interval of width 0 that would exclude 0 for
+/// any difference).
+#[must_use]
+pub fn verdict_of(a: &[f64], b: &[f64]) -> Verdict {
+    if !a.is_empty() && !b.is_empty() && (a.len() < 2 || b.len() < 2) {
+        Verdict::TooFewSeeds
+    } else {
+        verdict(difference_interval(a, b))
     }
 }
 
@@ -295,6 +311,10 @@ mod tests {
         assert_eq!(verdict(i(-0.1, 2.0)), Verdict::NoClearDifference);
         assert_eq!(verdict(i(0.0, 2.0)), Verdict::NoClearDifference);
         assert_eq!(verdict(Interval::NAN), Verdict::NoClearDifference);
+        assert_eq!(verdict_of(&[5.0], &[1.0]), Verdict::TooFewSeeds);
+        assert_eq!(verdict_of(&[5.0, 6.0], &[1.0]), Verdict::TooFewSeeds);
+        assert_eq!(verdict_of(&[5.0, 6.0], &[1.0, 1.5]), Verdict::Better);
+        assert_eq!(verdict_of(&[], &[1.0]), Verdict::NoClearDifference);
         // Well-separated samples: the difference interval excludes 0.
         let d = difference_interval(&[10.0, 11.0, 12.0, 10.5], &[1.0, 2.0, 1.5, 0.5]);
         assert_eq!(verdict(d), Verdict::Better);
