@@ -105,7 +105,9 @@ impl GaussianBelief {
         check_index("concept", k, self.n_concepts)?;
         check_len("mu_c", mu_c.len(), self.dim)?;
         check_len("var_c", var_c.len(), self.dim)?;
-        for (i, (&m, &v)) in mu_c.iter().zip(var_c).enumerate() {
+        // Every dimension is checked before any changes: an error leaves the
+        // belief as it was.
+        for (&m, &v) in mu_c.iter().zip(var_c) {
             if !(v > 0.0 && v.is_finite() && m.is_finite()) {
                 return Err(BeliefError::OutOfRange {
                     name: if m.is_finite() { "var_c" } else { "mu_c" },
@@ -113,6 +115,8 @@ impl GaussianBelief {
                     range: "finite, and var_c > 0",
                 });
             }
+        }
+        for (i, (&m, &v)) in mu_c.iter().zip(var_c).enumerate() {
             let j = k * self.dim + i;
             let mut var_e = self.var[j];
             if let VarianceFix::PrecisionDecay { rho } = self.fix {
@@ -245,6 +249,17 @@ mod tests {
             .unwrap();
         assert_eq!(b.mean(0), &[0.0]);
         assert_eq!(b.mean(1), &[1.0]);
+    }
+
+    #[test]
+    fn a_rejected_update_changes_nothing() {
+        let mut b = GaussianBelief::new(1, 2, VarianceFix::None).unwrap();
+        b.update(0, &[1.0, 1.0], &[1.0, 1.0]).unwrap();
+        let (mean, var) = (b.mean(0).to_vec(), b.var(0).to_vec());
+        // The second dimension is bad: the first must not move either.
+        assert!(b.update(0, &[5.0, 5.0], &[2.0, -1.0]).is_err());
+        assert_eq!(b.mean(0), mean.as_slice());
+        assert_eq!(b.var(0), var.as_slice());
     }
 
     #[test]
