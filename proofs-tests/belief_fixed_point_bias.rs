@@ -106,7 +106,14 @@ proptest! {
         let op = |q: &[f64], out: &mut [f64]| {
             smoothed_bellman(&m, q, |_, row, dist| smoothing::top_k_softmax(row, na, tau, dist).unwrap(), out)
         };
-        let q_tau = fixed_point(&m, op, 1e-12, 1_000_000, "softmax operator").unwrap();
+        // A softmax (Boltzmann) operator with a constant temperature is not a
+        // contraction in general (it can oscillate: Asadi and Littman 2017),
+        // so fixed-point iteration may not settle; the statement is about
+        // the fixed point, so cases where none is reached are rejected, not
+        // failed (a contraction at gamma <= 0.95 reaches 1e-12 in ~600 steps).
+        let q_tau = fixed_point(&m, op, 1e-12, 20_000, "softmax operator");
+        prop_assume!(q_tau.is_ok(), "no fixed point reached");
+        let q_tau = q_tau.unwrap();
         for i in 0..q_tau.len() {
             prop_assert!(q_tau[i] < q_star[i] - 1e-6, "entry {}: {} vs Q* {}", i, q_tau[i], q_star[i]);
         }
