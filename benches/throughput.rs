@@ -1,22 +1,75 @@
 //! Whole-run training throughput (env steps per second, evaluation time
-//! excluded) on the configurations the Python peers were measured with:
+//! excluded) on the configurations the Python peers are measured with
+//! (`benches/sb3_throughput.py` runs SB3 on the same ones):
 //!
-//! | run | configuration | SB3 2.9.2 on this machine |
-//! | --- | --- | --- |
-//! | dqn / hi-dqn | CleanRL's DQN on CartPole-v1 | about 3,300 steps/s |
-//! | ppo / hi-ppo | rl-zoo's PPO on CartPole-v1 | about 3,900 steps/s |
-//! | sac / hi-sac | SB3's SAC defaults on Pendulum-v1 | about 65-80 steps/s |
-//! | td3 / hi-td3 | SB3's TD3 defaults on Pendulum-v1 | about 64-88 steps/s |
+//! | run | configuration |
+//! | --- | --- |
+//! | dqn / hi-dqn | CleanRL's DQN on CartPole-v1 |
+//! | ppo / hi-ppo | rl-zoo's PPO on CartPole-v1 |
+//! | sac / hi-sac | SB3's SAC defaults on Pendulum-v1 |
+//! | td3 / hi-td3 | SB3's TD3 defaults on Pendulum-v1 |
 //!
 //! `cargo bench --bench throughput` prints the median of `HIRL_BENCH_RUNS`
 //! (default 3) runs per variant, baseline and HI interleaved so both see the
-//! same machine load. Set `RAYON_NUM_THREADS` to choose the matmul threads
-//! and `HIRL_BENCH_ONLY=ppo` (any algorithm name) to run one case.
+//! same machine load; for SAC and TD3 the GFLOP/s achieved (the baseline's
+//! work per update times updates per second) and its share of the kernel's
+//! single-thread peak, measured first; and the heap allocations per env
+//! step. Set `RAYON_NUM_THREADS` to choose the matmul threads and
+//! `HIRL_BENCH_ONLY=ppo` (any algorithm name) to run one case.
+//! `scripts/speed-sitting.sh` runs this and SB3 side by side.
 
 use hirl::agent::build;
 use hirl::config::parse_set;
 use hirl::env::spec;
 use hirl::run::{train, RunConfig};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
+
+/// Counts heap allocations (the "allocs/step" column: every allocation of a
+/// run, env steps and updates together, divided by its env steps).
+struct Counting;
+
+static ALLOCATIONS: AtomicU64 = AtomicU64::new(0);
+
+// SAFETY: forwards to the system allocator unchanged; only counts.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        System.alloc(layout)
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        System.alloc_zeroed(layout)
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        System.realloc(ptr, layout, new)
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        System.dealloc(ptr, layout)
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// The kernel's single-thread GFLOP/s at 256x256x256 (best of 5 timings).
+fn kernel_peak() -> f64 {
+    use hirl::nn::kernel::{matmul, Layout as L};
+    let n = 256;
+    let (a, b) = (vec![0.5f32; n * n], vec![0.25f32; n * n]);
+    let mut c = vec![0.0f32; n * n];
+    let mut best = f64::MAX;
+    for _ in 0..5 {
+        let t = Instant::now();
+        for _ in 0..50 {
+            matmul((n, n, n), &a, L::Plain, &b, L::Plain, &mut c, false, 1);
+        }
+        best = best.min(t.elapsed().as_secs_f64() / 50.0);
+    }
+    2.0 * (n * n * n) as f64 / best / 1e9
+}
 
 struct Case {
     env: &'static str,
@@ -40,18 +93,26 @@ fn main() {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(3);
-    // SAC update, obs 3, act 1, batch 256, [256, 256]: critic fwd+bwd (x3) on two
-    // critics, target critics fwd, actor fwd for s', actor fwd+bwd (x3) and
-    // critics fwd+bwd through the action (x3), belief-free.
+    // Work per update of the baselines (HI adds its belief passes on top).
+    // SAC, obs 3, act 1, batch 256, [256, 256]: the two critics' fwd+bwd
+    // (x3), the target critics' fwd, the actor's fwd at s', its fwd+bwd
+    // (x3) at s, and the frozen critics' fwd + input gradient (x2).
     let critic = mlp_flops(256.0, &[4.0, 256.0, 256.0, 1.0]);
     let actor = mlp_flops(256.0, &[3.0, 256.0, 256.0, 2.0]);
-    let sac = 2.0 * critic * 3.0 + 2.0 * critic + actor + actor * 3.0 + 2.0 * critic * 3.0 + actor;
+    let sac = 2.0 * critic * 3.0 + 2.0 * critic + actor + actor * 3.0 + 2.0 * critic * 2.0;
+    // TD3, [400, 300]: as SAC, the actor step (every second update) through
+    // Q1 alone.
     let td3_critic = mlp_flops(256.0, &[4.0, 400.0, 300.0, 1.0]);
     let td3_actor = mlp_flops(256.0, &[3.0, 400.0, 300.0, 1.0]);
     let td3 = 2.0 * td3_critic * 3.0
         + 2.0 * td3_critic
         + td3_actor
-        + 0.5 * (td3_actor * 3.0 + 2.0 * td3_critic * 3.0);
+        + 0.5 * (td3_actor * 3.0 + td3_critic * 2.0);
+    let peak = kernel_peak();
+    println!(
+        "kernel: gemm 0.19, {}; single-thread peak {peak:.0} GFLOP/s at 256x256x256 (forward shape)",
+        hirl::nn::kernel::isa()
+    );
     let cases = [
         Case {
             env: "CartPole-v1",
@@ -136,8 +197,8 @@ fn main() {
         std::env::var("RAYON_NUM_THREADS").unwrap_or_else(|_| "unset".into())
     );
     println!(
-        "{:<14} {:<8} {:>10} {:>12} {:>10}  runs",
-        "env", "algo", "steps", "median sps", "GFLOP/s"
+        "{:<14} {:<8} {:>10} {:>12} {:>12} {:>14}  runs",
+        "env", "algo", "steps", "median sps", "GFLOP/s", "allocs/step"
     );
     let only = std::env::var("HIRL_BENCH_ONLY").ok();
     for case in cases
@@ -145,6 +206,7 @@ fn main() {
         .filter(|c| only.as_deref().is_none_or(|o| c.algos.contains(&o)))
     {
         let mut sps: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
+        let mut allocs = [0.0f64; 2];
         for _ in 0..runs {
             for (v, algo) in case.algos.iter().enumerate() {
                 let mut sets: Vec<_> = case.sets.iter().map(|s| parse_set(s).unwrap()).collect();
@@ -155,24 +217,29 @@ fn main() {
                 let agent = build(algo, &env, &sets, case.steps, 123).unwrap();
                 let mut cfg = RunConfig::new(case.env, algo, case.steps, 123, case.steps * 10);
                 cfg.eval_episodes = 1;
+                let before = ALLOCATIONS.load(Ordering::Relaxed);
                 sps[v].push(train(&cfg, agent).unwrap().sps);
+                allocs[v] =
+                    (ALLOCATIONS.load(Ordering::Relaxed) - before) as f64 / case.steps as f64;
             }
         }
         for (v, algo) in case.algos.iter().enumerate() {
             let mut s = sps[v].clone();
             s.sort_by(|a, b| a.partial_cmp(b).unwrap());
             let median = s[s.len() / 2];
-            let gflops = case
-                .flops_per_step
-                .map_or("-".to_string(), |f| format!("{:.1}", f * median / 1e9));
+            let gflops = case.flops_per_step.map_or("-".to_string(), |f| {
+                let g = f * median / 1e9;
+                format!("{g:.1} ({:.0}%)", 100.0 * g / peak)
+            });
             let all: Vec<String> = s.iter().map(|x| format!("{x:.0}")).collect();
             println!(
-                "{:<14} {:<8} {:>10} {:>12.0} {:>10}  {}",
+                "{:<14} {:<8} {:>10} {:>12.0} {:>12} {:>14.1}  {}",
                 case.env,
                 algo,
                 case.steps,
                 median,
                 gflops,
+                allocs[v],
                 all.join(" ")
             );
         }

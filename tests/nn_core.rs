@@ -101,15 +101,15 @@ fn adam_first_step_and_quadratic_convergence() {
     let ct = nn::tensor2(&dev, &c, 3, 2).unwrap();
     let lr = 0.01;
     let mut opt = Adam::new(AdamConfig::new(lr).unwrap().eps(1e-8), &lin);
-    let before = lin.weight.as_vec();
+    let before = lin.weight().as_vec();
     let quad = |lin: &Linear| {
-        let d = lin.weight.leaky_trace() - ct.clone();
+        let d = lin.weight().leaky_trace() - ct.clone();
         d.square().sum()
     };
     let mut g = dfdx::tensor_ops::Backward::backward(quad(&lin));
     opt.step(&mut lin, &mut g).unwrap();
     // First bias-corrected Adam step moves each weight by lr * sign(grad).
-    for ((b, a), t) in before.iter().zip(lin.weight.as_vec()).zip(&c) {
+    for ((b, a), t) in before.iter().zip(lin.weight().as_vec()).zip(&c) {
         let expected = b - lr * (b - t).signum();
         assert!((a - expected).abs() < 1e-6, "{a} vs {expected}");
     }
@@ -117,7 +117,7 @@ fn adam_first_step_and_quadratic_convergence() {
         let mut g = dfdx::tensor_ops::Backward::backward(quad(&lin));
         opt.step(&mut lin, &mut g).unwrap();
     }
-    for (a, t) in lin.weight.as_vec().iter().zip(&c) {
+    for (a, t) in lin.weight().as_vec().iter().zip(&c) {
         assert!((a - t).abs() < 1e-2, "{a} vs target {t}");
     }
     assert_eq!(opt.state().step, 3001);
@@ -219,10 +219,10 @@ fn orthogonal_init_is_orthonormal() {
         (128, 2, 1.0),
     ] {
         let l = Linear::new(&dev, i, o, Init::Orthogonal { gain }, &mut rng).unwrap();
-        assert!(l.bias.as_vec().iter().all(|&b| b == 0.0));
+        assert!(l.bias().as_vec().iter().all(|&b| b == 0.0));
         // PyTorch layout W_pt = W^T is (out, in). Its rows are orthonormal
         // when out <= in, i.e. our stored (in, out) W has orthonormal columns.
-        let w = l.weight.as_vec();
+        let w = l.weight().as_vec();
         let (g, k) = if o <= i {
             (gram(&w, i, o, false), o)
         } else {
@@ -575,19 +575,16 @@ fn adam_on_a_bare_vector_parameter() {
     assert!((log_alpha.as_vec()[0] - 0.3).abs() < 1e-2);
 }
 
-/// `Activation::Tanh` runs as `2 sigmoid(2x) - 1` (fast path): it must agree
-/// with `f32::tanh`, in value and in gradient `1 - tanh^2`, across the range,
-/// saturation included.
+/// `Activation::Tanh` runs on a vectorised `exp` (fast path): it must agree
+/// with `f32::tanh`, in value and in gradient `1 - tanh^2` (from its output),
+/// across the range, saturation included.
 #[test]
 fn tanh_activation_matches_f32_tanh() {
-    let dev = dev();
     let xs: Vec<f32> = (-2000..=2000).map(|i| i as f32 * 0.01).collect();
-    let n = xs.len();
-    let x = nn::tensor2(&dev, &xs, n, 1).unwrap();
-    let y = Activation::Tanh.apply(x.leaky_trace());
-    let values = y.as_vec();
-    let grads = dfdx::tensor_ops::Backward::backward(y.sum());
-    let dy = grads.get(&x).as_vec();
+    let mut values = xs.clone();
+    Activation::Tanh.apply_in_place(&mut values);
+    let mut dy = vec![1.0f32; xs.len()];
+    Activation::Tanh.backprop_in_place(&values, &mut dy);
     for (i, &xi) in xs.iter().enumerate() {
         let t = xi.tanh();
         assert!(

@@ -119,7 +119,7 @@ impl nn::Exportable for SharedActorCritic {
             Some(t) => t.in_dim(),
             None => self.actor.in_dim(),
         };
-        let dev = self.critic.layers[0].weight.device().clone();
+        let dev = self.critic.layers[0].weight().device().clone();
         let x = nn::tensor2(&dev, input, batch, in_dim)?;
         let (out, v) = self.logits_and_value(x)?;
         let (out, v) = (out.as_vec(), v.as_vec());

@@ -459,8 +459,14 @@ impl Dqn {
     }
 
     fn q_values(&self, net: &QNet, obs: &[f32], n: usize) -> Result<Vec<f32>, AgentError> {
-        let x = nn::tensor2(&self.dev, obs, n, self.obs_dim)?;
-        Ok(net.forward(x)?.as_vec())
+        match net {
+            // The tape-free path (no tensors): acting and bootstrapping.
+            QNet::Plain(q) => Ok(q.mlp.forward_slice(obs, n)?),
+            QNet::Dueling(_) => {
+                let x = nn::tensor2(&self.dev, obs, n, self.obs_dim)?;
+                Ok(net.forward(x)?.as_vec())
+            }
+        }
     }
 }
 

@@ -569,7 +569,7 @@ impl OffPolicyAgent for Sac {
             .tensor_from_vec(normal(&mut self.rng, n * d), (n, d));
         let (a_pi, logp) = nn::squashed_gaussian(mean, log_std, &eps)?;
         let logp_values = logp.as_vec();
-        let (q1_pi, q2_pi) = self.critic.forward(obs.clone().retaped(), a_pi)?;
+        let (q1_pi, q2_pi) = self.critic.forward_frozen(obs.clone().retaped(), a_pi)?;
         let actor_loss = actor_objective(logp, q1_pi, q2_pi, alpha).mean();
         let al = ensure_finite(actor_loss.array(), "SAC actor loss", step)?;
         let mut grads = actor_loss.backward();

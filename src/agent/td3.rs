@@ -220,9 +220,10 @@ pub(super) const FAMILY: Family<Td3Params> = Family {
 };
 
 /// The critic value the actor maximises, `min(Q1, Q2)` or `Q1`, on the
-/// action's tape. (CRUCIAL: `TwinQ::forward` puts the action's tape on Q2
-/// only, so `Q1` alone must come from `forward_q1` or the actor gets no
-/// gradient.)
+/// action's tape, with the critic held fixed (its backward pass gives the
+/// action's gradient and no critic weight gradient). (CRUCIAL:
+/// `TwinQ::forward_frozen` puts the action's tape on Q2 only, so `Q1` alone
+/// must come from `forward_q1_frozen` or the actor gets no gradient.)
 fn actor_value<T: nn::Tp>(
     critic: &TwinQ,
     use_min: bool,
@@ -230,10 +231,10 @@ fn actor_value<T: nn::Tp>(
     act: T2<T>,
 ) -> nn::Result<T1<T>> {
     if use_min {
-        let (q1, q2) = critic.forward(obs, act)?;
+        let (q1, q2) = critic.forward_frozen(obs, act)?;
         Ok(q1.minimum(q2))
     } else {
-        critic.forward_q1(obs, act)
+        critic.forward_q1_frozen(obs, act)
     }
 }
 
@@ -441,14 +442,19 @@ impl OffPolicyAgent for Td3 {
             .collect();
         let obs = nn::tensor2(&self.dev, &b.obs, n, self.obs_dim)?;
         let act_t = self.dev.tensor_from_vec(actions, (n, d));
-        let (q1, q2) = self
-            .critic
-            .forward(obs.clone().leaky_trace(), act_t.retaped())?;
-        let q_mean = q1.as_vec().iter().map(|&x| f64::from(x)).sum::<f64>() / n as f64;
-        let critic_loss = if self.p.twin_critic {
-            nn::mse_to_target(q1, &y)? + nn::mse_to_target(q2, &y)?
+        let (obs_t, act_t) = (obs.clone().leaky_trace(), act_t.retaped());
+        let (critic_loss, q_mean) = if self.p.twin_critic {
+            let (q1, q2) = self.critic.forward(obs_t, act_t)?;
+            let q_mean = q1.as_vec().iter().map(|&x| f64::from(x)).sum::<f64>() / n as f64;
+            (
+                nn::mse_to_target(q1, &y)? + nn::mse_to_target(q2, &y)?,
+                q_mean,
+            )
         } else {
-            nn::mse_to_target(q1, &y)?
+            // DDPG: one critic (Q2 is neither evaluated nor trained).
+            let q1 = self.critic.forward_q1(obs_t, act_t)?;
+            let q_mean = q1.as_vec().iter().map(|&x| f64::from(x)).sum::<f64>() / n as f64;
+            (nn::mse_to_target(q1, &y)?, q_mean)
         };
         let cl = ensure_finite(critic_loss.array(), "TD3 critic loss", step)?;
         let mut grads = critic_loss.backward();
@@ -467,10 +473,12 @@ impl OffPolicyAgent for Td3 {
             Some(hi) => hi.concepts.assign(&b.obs, &mut hi.labels)?,
             None => false,
         };
+        // pi(s) on the actor's tape; HI reads its values too (one actor pass).
+        let a = self.actor.forward(obs.clone().leaky_trace())?;
         let perturbation = match self.hi.as_mut() {
             Some(hi) if fitted => {
                 // g = grad_a Q_min(s, a) at a = pi(s).
-                let a0 = self.actor.forward(obs.clone())?;
+                let a0 = self.dev.tensor_from_vec(a.as_vec(), (n, d));
                 let a_leaf = a0.leaky_trace();
                 let q_sum =
                     actor_value(&self.critic, use_min, obs.clone().retaped(), a_leaf)?.sum();
@@ -504,7 +512,6 @@ impl OffPolicyAgent for Td3 {
             }
             _ => None,
         };
-        let a = self.actor.forward(obs.clone().leaky_trace())?;
         let a = match perturbation {
             // a_blend = clamp(pi(s) + B, -1, 1), B held constant.
             Some(bt) => (a + bt).clamp(-1.0, 1.0),

@@ -1,7 +1,7 @@
-//! Element-wise activation functions, applied to taped or untaped tensors.
+//! Element-wise activation functions, applied to plain values by the layers
+//! (forward in place, and backward from the outputs).
 
-use super::{NnError, Result, Tp, T2};
-use dfdx::tensor_ops::leakyrelu;
+use super::{NnError, Result};
 use serde::{Deserialize, Serialize};
 
 /// An activation as a hyperparameter struct names it (`activation = "relu"`);
@@ -63,18 +63,45 @@ impl Activation {
         Ok(())
     }
 
-    /// Applies the activation.
-    pub fn apply<T: Tp>(&self, x: T2<T>) -> T2<T> {
+    /// Applies the activation in place to plain values (what the layers
+    /// run): tanh and the sigmoid are the vectorised ones of `fastmath`,
+    /// within 2.5e-7 of the exact values.
+    pub fn apply_in_place(&self, x: &mut [f32]) {
         match *self {
-            Activation::Identity => x,
-            Activation::ReLU => x.relu(),
-            // tanh(x) = 2 sigmoid(2x) - 1: dfdx's tanh calls libm's tanhf per
-            // element, which profiled at over half of a small-MLP PPO run;
-            // the sigmoid path (one expf) is several times cheaper, and
-            // agrees with tanh to within 2.5e-7 (tests/nn_core.rs).
-            Activation::Tanh => ((x * 2.0).sigmoid() * 2.0) - 1.0,
-            Activation::LeakyReLU(s) => leakyrelu(x, s),
-            Activation::Sigmoid => x.sigmoid(),
+            Activation::Identity => {}
+            // Branch-free selects (they vectorise); NaN passes through, as
+            // in `apply` (f32::max would hide it).
+            Activation::ReLU => x
+                .iter_mut()
+                .for_each(|v| *v = if *v < 0.0 { 0.0 } else { *v }),
+            Activation::Tanh => super::fastmath::tanh_in_place(x),
+            Activation::LeakyReLU(s) => x
+                .iter_mut()
+                .for_each(|v| *v *= if *v < 0.0 { s } else { 1.0 }),
+            Activation::Sigmoid => super::fastmath::sigmoid_in_place(x),
+        }
+    }
+
+    /// Multiplies the gradients `g` by the activation's derivative, written
+    /// in terms of its outputs `y` (every activation here has one: ReLU's is
+    /// `y > 0`, tanh's `1 - y^2`, the sigmoid's `y (1 - y)`; leaky ReLU's
+    /// slope needs `y < 0`, which holds for a slope in `(0, 1)`, and a zero
+    /// slope makes it ReLU's).
+    pub fn backprop_in_place(&self, y: &[f32], g: &mut [f32]) {
+        debug_assert_eq!(y.len(), g.len());
+        match *self {
+            Activation::Identity => {}
+            // Branch-free selects, so that the loops vectorise.
+            Activation::ReLU => g
+                .iter_mut()
+                .zip(y)
+                .for_each(|(g, &y)| *g = if y > 0.0 { *g } else { 0.0 }),
+            Activation::Tanh => g.iter_mut().zip(y).for_each(|(g, &y)| *g *= 1.0 - y * y),
+            Activation::LeakyReLU(s) => g
+                .iter_mut()
+                .zip(y)
+                .for_each(|(g, &y)| *g *= if y > 0.0 { 1.0 } else { s }),
+            Activation::Sigmoid => g.iter_mut().zip(y).for_each(|(g, &y)| *g *= y * (1.0 - y)),
         }
     }
 

@@ -153,7 +153,7 @@ impl Exportable for DuelingQNetwork {
         })
     }
     fn infer(&self, input: &[f32], batch: usize) -> Result<Vec<f32>> {
-        let dev = self.value.weight.device().clone();
+        let dev = self.value.weight().device().clone();
         let x = super::tensor2(&dev, input, batch, self.trunk.in_dim())?;
         Ok(self.forward(x)?.as_vec())
     }
@@ -181,7 +181,7 @@ impl Exportable for SquashedGaussianActor {
         })
     }
     fn infer(&self, input: &[f32], batch: usize) -> Result<Vec<f32>> {
-        let dev = self.mean.weight.device().clone();
+        let dev = self.mean.weight().device().clone();
         let x = super::tensor2(&dev, input, batch, self.trunk.in_dim())?;
         Ok(self.deterministic(x)?.as_vec())
     }

@@ -3,7 +3,8 @@
 //! and (twin) Q critics on `concat(obs, action)`.
 
 use super::{
-    Activation, HasParams, Linear, Mlp, NetSpec, NnError, ParamMut, ParamRef, Result, Tp, T1, T2,
+    Activation, HasParams, Linear, Mlp, NetSpec, NnError, ParamMut, ParamRef, Result, Tp, Weights,
+    T1, T2,
 };
 use dfdx::prelude::*;
 use rand::Rng;
@@ -116,7 +117,7 @@ impl DuelingQNetwork {
 
     /// Greedy actions for a flat `(batch, obs_dim)` slice of observations.
     pub fn greedy_actions(&self, obs: &[f32], batch: usize) -> Result<Vec<usize>> {
-        let dev = self.value.weight.device().clone();
+        let dev = self.value.weight().device().clone();
         let x = super::tensor2(&dev, obs, batch, self.trunk.in_dim())?;
         let q = self.forward(x)?.as_vec();
         super::argmax_rows(&q, self.advantage.out_dim())
@@ -324,16 +325,43 @@ impl TwinQ {
 
     /// `(Q1, Q2)`, each `(batch,)`.
     pub fn forward<T: Tp>(&self, obs: T2<T>, act: T2<T>) -> Result<(T1<T>, T1<T>)> {
+        self.forward_with(obs, act, Weights::Train)
+    }
+
+    /// `(Q1, Q2)` with the critics held fixed: the backward pass gives the
+    /// gradients of the inputs (the actor's action) and none of the critics'
+    /// parameters (the actor steps of SAC and TD3).
+    pub fn forward_frozen<T: Tp>(&self, obs: T2<T>, act: T2<T>) -> Result<(T1<T>, T1<T>)> {
+        self.forward_with(obs, act, Weights::Frozen)
+    }
+
+    fn forward_with<T: Tp>(
+        &self,
+        obs: T2<T>,
+        act: T2<T>,
+        weights: Weights,
+    ) -> Result<(T1<T>, T1<T>)> {
         let x = Self::concat(obs, act)?;
-        let q1 = self.q1.forward(x.with_empty_tape())?;
-        let q2 = self.q2.forward(x)?;
+        let (q1, q2) = match weights {
+            Weights::Train => (self.q1.forward(x.with_empty_tape())?, self.q2.forward(x)?),
+            Weights::Frozen => (
+                self.q1.forward_frozen(x.with_empty_tape())?,
+                self.q2.forward_frozen(x)?,
+            ),
+        };
         Ok((column_to_vec(q1), column_to_vec(q2)))
     }
 
-    /// `Q1` only, `(batch,)` (DDPG, TD3 actor loss).
+    /// `Q1` only, `(batch,)` (DDPG's critic loss).
     pub fn forward_q1<T: Tp>(&self, obs: T2<T>, act: T2<T>) -> Result<T1<T>> {
         let x = Self::concat(obs, act)?;
         Ok(column_to_vec(self.q1.forward(x)?))
+    }
+
+    /// `Q1` only with the critic held fixed (the DDPG and TD3 actor losses).
+    pub fn forward_q1_frozen<T: Tp>(&self, obs: T2<T>, act: T2<T>) -> Result<T1<T>> {
+        let x = Self::concat(obs, act)?;
+        Ok(column_to_vec(self.q1.forward_frozen(x)?))
     }
 }
 

@@ -1,16 +1,27 @@
-//! A runtime-sized affine layer `y = x W + b` on dfdx tensors.
+//! A runtime-sized affine layer `y = act(x W + b)` on dfdx tensors, as one
+//! tape operation on the crate's matrix kernel.
 
-use super::{Init, NnError, Result, Tp, T1, T2};
+use super::kernel::{self, Layout};
+use super::{Activation, HasParams, Init, NnError, ParamMut, ParamRef, Result, Tp, T1, T2};
 use dfdx::prelude::*;
 use rand::Rng;
+use std::sync::{Arc, OnceLock};
 
 /// Affine layer with weight `(in, out)` (row-major) and bias `(out,)`.
+///
+/// The parameters change only through [`HasParams::params_mut`] (optimisers,
+/// target updates, loading), which drops the layer's plain copy of them:
+/// forward passes read that copy, made once per parameter change, instead
+/// of copying the weight out of its tensor at every call (dfdx lends no
+/// view of a tensor's storage).
 #[derive(Debug, Clone)]
 pub struct Linear {
     /// Weight, shape `(in_dim, out_dim)`.
-    pub weight: T2,
+    weight: T2,
     /// Bias, shape `(out_dim,)`.
-    pub bias: T1,
+    bias: T1,
+    /// `(weight, bias)` values, row-major, for the kernel.
+    values: OnceLock<Arc<(Vec<f32>, Vec<f32>)>>,
 }
 
 impl Linear {
@@ -33,7 +44,26 @@ impl Linear {
         Ok(Self {
             weight: dev.tensor_from_vec(w, (in_dim, out_dim)),
             bias: dev.tensor_from_vec(b, (out_dim,)),
+            values: OnceLock::new(),
         })
+    }
+
+    /// The weight tensor `(in_dim, out_dim)`.
+    pub fn weight(&self) -> &T2 {
+        &self.weight
+    }
+
+    /// The bias tensor `(out_dim,)`.
+    pub fn bias(&self) -> &T1 {
+        &self.bias
+    }
+
+    /// Plain copies of the weight and bias, made at the first call after a
+    /// parameter change.
+    fn values(&self) -> Arc<(Vec<f32>, Vec<f32>)> {
+        self.values
+            .get_or_init(|| Arc::new((self.weight.as_vec(), self.bias.as_vec())))
+            .clone()
     }
 
     /// Number of inputs.
@@ -48,49 +78,176 @@ impl Linear {
 
     /// `x W + b` for a batch `x` of shape `(batch, in_dim)`.
     pub fn forward<T: Tp>(&self, x: T2<T>) -> Result<T2<T>> {
-        let cols = x.shape().1;
-        if cols != self.in_dim() {
-            return Err(NnError::shape("Linear input columns", self.in_dim(), cols));
-        }
-        let y = x.matmul(self.weight.retaped::<T>());
-        Ok(add_bias(y, &self.bias))
+        self.forward_with(x, Activation::Identity, Weights::Train)
+    }
+
+    /// `act(x W + b)` as one tape operation (see [`dense`]); with
+    /// [`Weights::Frozen`] the backward pass computes only the input's
+    /// gradient (a critic seen through the actor's action).
+    pub fn forward_with<T: Tp>(
+        &self,
+        x: T2<T>,
+        act: Activation,
+        weights: Weights,
+    ) -> Result<T2<T>> {
+        dense(x, self, act, weights)
     }
 }
 
-/// `y + b` broadcast over rows, as one custom tape operation: forward and
-/// backward are contiguous row loops (dfdx's broadcast add and its backward
-/// go through a generic strided index path that cost more than a quarter of
-/// a small MLP's update time).
-fn add_bias<T: Tp>(y: T2<T>, bias: &T1) -> T2<T> {
-    let (y, mut tape) = y.split_tape();
-    let (rows, cols) = *y.shape();
-    let mut data = vec![0.0f32; rows * cols];
-    y.copy_into(&mut data);
-    let mut b = vec![0.0f32; cols];
-    bias.copy_into(&mut b);
-    for row in data.chunks_exact_mut(cols) {
-        for (v, &bj) in row.iter_mut().zip(&b) {
-            *v += bj;
+impl Linear {
+    /// `act(x W + b)` on plain row-major values: inference with no tape and
+    /// no tensors (the same kernel and formulas as the taped op, so the
+    /// values are the same bits).
+    pub fn forward_values(&self, x: &[f32], rows: usize, act: Activation) -> Result<Vec<f32>> {
+        let in_dim = self.in_dim();
+        if x.len() != rows * in_dim {
+            return Err(NnError::shape(
+                "Linear input length",
+                format!("{rows} * {in_dim}"),
+                x.len(),
+            ));
         }
+        let values = self.values();
+        let (w, b) = (&values.0, &values.1);
+        let out_dim = b.len();
+        let mut z = Vec::with_capacity(rows * out_dim);
+        for _ in 0..rows {
+            z.extend_from_slice(b);
+        }
+        let shape = (rows, in_dim, out_dim);
+        kernel::matmul(
+            shape,
+            x,
+            Layout::Plain,
+            w,
+            Layout::Plain,
+            &mut z,
+            true,
+            kernel::threads(),
+        );
+        act.apply_in_place(&mut z);
+        Ok(z)
     }
-    let z = y.device().tensor_from_vec(data, (rows, cols));
-    if T::OWNS_TAPE {
-        let z_key = z.clone();
-        let bias = bias.clone();
-        tape.add_backward_op(move |grads| {
-            let gz: Vec<f32> = grads.get_or_alloc_mut(&z_key)?.to_vec();
-            let gy = grads.get_or_alloc_mut(&y)?;
-            for (a, &g) in gy.iter_mut().zip(&gz) {
-                *a += g;
-            }
+}
+
+/// Whether a layer's backward pass computes its weight and bias gradients.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Weights {
+    /// Weight, bias and input gradients (a network being trained).
+    Train,
+    /// Input gradient only: the layer's parameters get no gradient entry,
+    /// and the weight-gradient product (a third of the backward work) is
+    /// not done.
+    Frozen,
+}
+
+/// `z = act(x W + b)` with a hand-written backward pass, on the crate's
+/// matrix kernel ([`kernel::matmul`]):
+///
+/// - forward: `z = b` broadcast, `z += x W`, then `act` in place;
+/// - backward, with `g = dL/dz * act'(z)`: `db += colsum(g)`,
+///   `dW += x^T g` (skipped when [`Weights::Frozen`]), `dx += g W^T`.
+///
+/// One tape entry replaces dfdx's matmul, broadcast add and activation
+/// (three tape entries, each allocating, and dfdx's broadcast backward
+/// walks a generic strided index). dfdx keeps its role as the tensor and
+/// autodiff layer: the op reads and writes gradients through its tape.
+fn dense<T: Tp>(x: T2<T>, layer: &Linear, act: Activation, weights: Weights) -> Result<T2<T>> {
+    let (x, mut tape) = x.split_tape();
+    let (rows, in_dim) = *x.shape();
+    if in_dim != layer.in_dim() {
+        return Err(NnError::shape(
+            "Linear input columns",
+            layer.in_dim(),
+            in_dim,
+        ));
+    }
+    // dfdx's `copy_into` copies the storage as it lies: the crate's layer
+    // inputs are contiguous row-major batches (data, concatenations and
+    // other layers' outputs; no permuted or broadcast tensor reaches a layer).
+    let out_dim = layer.out_dim();
+    let threads = kernel::threads();
+    let mut xs = vec![0.0f32; rows * in_dim];
+    x.copy_into(&mut xs);
+    let values = layer.values();
+    let (w, b) = (&values.0, &values.1);
+    let mut z = Vec::with_capacity(rows * out_dim);
+    for _ in 0..rows {
+        z.extend_from_slice(b);
+    }
+    kernel::matmul(
+        (rows, in_dim, out_dim),
+        &xs,
+        Layout::Plain,
+        w,
+        Layout::Plain,
+        &mut z,
+        true,
+        threads,
+    );
+    act.apply_in_place(&mut z);
+    if !T::OWNS_TAPE {
+        return Ok(x
+            .device()
+            .tensor_from_vec(z, (rows, out_dim))
+            .put_tape(tape));
+    }
+    let z_values = z.clone();
+    let z = x.device().tensor_from_vec(z, (rows, out_dim));
+    let z_key = z.clone();
+    let (weight, bias) = (layer.weight.clone(), layer.bias.clone());
+    tape.add_backward_op(move |grads| {
+        // z is this op's own output: every op that used it has run its
+        // backward already, so its gradient is complete and no longer needed
+        // in the store (take it instead of copying it).
+        let mut g: Vec<f32> = std::mem::take(&mut **grads.get_or_alloc_mut(&z_key)?);
+        act.backprop_in_place(&z_values, &mut g);
+        if weights == Weights::Train {
             let gb = grads.get_or_alloc_mut(&bias)?;
-            for row in gz.chunks_exact(cols) {
-                for (a, &g) in gb.iter_mut().zip(row) {
-                    *a += g;
-                }
+            for row in g.chunks_exact(out_dim) {
+                gb.iter_mut().zip(row).for_each(|(a, &v)| *a += v);
             }
-            Ok(())
-        });
+            let gw = grads.get_or_alloc_mut(&weight)?;
+            // dW (in, out) += x^T (in, rows) g (rows, out)
+            kernel::matmul(
+                (in_dim, rows, out_dim),
+                &xs,
+                Layout::Transposed,
+                &g,
+                Layout::Plain,
+                gw,
+                true,
+                threads,
+            );
+        }
+        let gx = grads.get_or_alloc_mut(&x)?;
+        // dx (rows, in) += g (rows, out) W^T (out, in)
+        kernel::matmul(
+            (rows, out_dim, in_dim),
+            &g,
+            Layout::Plain,
+            &values.0,
+            Layout::Transposed,
+            gx,
+            true,
+            threads,
+        );
+        Ok(())
+    });
+    Ok(z.put_tape(tape))
+}
+
+impl HasParams for Linear {
+    fn params(&self) -> Vec<ParamRef<'_>> {
+        vec![ParamRef::Matrix(&self.weight), ParamRef::Vector(&self.bias)]
     }
-    z.put_tape(tape)
+
+    fn params_mut(&mut self) -> Vec<ParamMut<'_>> {
+        // The caller may change the parameters: drop the plain copy.
+        self.values.take();
+        vec![
+            ParamMut::Matrix(&mut self.weight),
+            ParamMut::Vector(&mut self.bias),
+        ]
+    }
 }

@@ -1,6 +1,8 @@
 //! Multi-layer perceptron with configurable hidden sizes and activations.
 
-use super::{Activation, HasParams, Init, Linear, NnError, ParamMut, ParamRef, Result, Tp, T2};
+use super::{
+    Activation, HasParams, Init, Linear, NnError, ParamMut, ParamRef, Result, Tp, Weights, T2,
+};
 use dfdx::prelude::*;
 use rand::Rng;
 
@@ -124,24 +126,53 @@ impl Mlp {
     /// Forward pass on a batch `(batch, in_dim)`; pass `x.leaky_trace()` (or
     /// `x.traced(grads)`) to record a tape, a plain tensor for inference.
     pub fn forward<T: Tp>(&self, x: T2<T>) -> Result<T2<T>> {
+        self.forward_with(x, Weights::Train)
+    }
+
+    /// Forward pass whose backward gives only the input's gradient: the
+    /// network's parameters get none (a critic held fixed while the actor
+    /// learns through it).
+    pub fn forward_frozen<T: Tp>(&self, x: T2<T>) -> Result<T2<T>> {
+        self.forward_with(x, Weights::Frozen)
+    }
+
+    fn forward_with<T: Tp>(&self, x: T2<T>, weights: Weights) -> Result<T2<T>> {
         let last = self.layers.len() - 1;
         let mut h = x;
         for (i, layer) in self.layers.iter().enumerate() {
-            h = layer.forward(h)?;
-            h = if i == last {
-                self.output_activation.apply(h)
+            let act = if i == last {
+                self.output_activation
             } else {
-                self.activation.apply(h)
+                self.activation
             };
+            h = layer.forward_with(h, act, weights)?;
         }
         Ok(h)
     }
 
-    /// Inference on a flat row-major batch; returns `(batch * out_dim)` values.
+    /// Inference on a flat row-major batch; returns `(batch * out_dim)` values
+    /// (no tape and no tensors: the layers' plain path, same bits as
+    /// [`Mlp::forward`]).
     pub fn forward_slice(&self, x: &[f32], batch: usize) -> Result<Vec<f32>> {
-        let dev = self.layers[0].weight.device().clone();
-        let t = super::tensor2(&dev, x, batch, self.in_dim())?;
-        Ok(self.forward(t)?.as_vec())
+        let last = self.layers.len() - 1;
+        let mut h = self.layers[0].forward_values(
+            x,
+            batch,
+            if last == 0 {
+                self.output_activation
+            } else {
+                self.activation
+            },
+        )?;
+        for (i, layer) in self.layers.iter().enumerate().skip(1) {
+            let act = if i == last {
+                self.output_activation
+            } else {
+                self.activation
+            };
+            h = layer.forward_values(&h, batch, act)?;
+        }
+        Ok(h)
     }
 }
 
@@ -155,18 +186,5 @@ impl HasParams for Mlp {
             .iter_mut()
             .flat_map(|l| l.params_mut())
             .collect()
-    }
-}
-
-impl HasParams for Linear {
-    fn params(&self) -> Vec<ParamRef<'_>> {
-        vec![ParamRef::Matrix(&self.weight), ParamRef::Vector(&self.bias)]
-    }
-
-    fn params_mut(&mut self) -> Vec<ParamMut<'_>> {
-        vec![
-            ParamMut::Matrix(&mut self.weight),
-            ParamMut::Vector(&mut self.bias),
-        ]
     }
 }

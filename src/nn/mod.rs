@@ -2,9 +2,23 @@
 //!
 //! Layers are runtime-sized (`Tensor<(usize, usize), f32, Cpu>` weights)
 //! so that `net_arch`, observation and action sizes can come from configs;
-//! dfdx provides the tensors, kernels (gemm) and reverse-mode autodiff,
-//! while this module provides its own parameter list, [`Adam`], gradient
-//! clipping, target-network updates and checkpoints.
+//! dfdx provides the tensors and reverse-mode autodiff, while this module
+//! provides its own layer op, matrix kernel, parameter list, [`Adam`],
+//! gradient clipping, target-network updates and checkpoints.
+//!
+//! # The layer op (issue 13; `benches/throughput.rs`, `tests/nn_dense.rs`)
+//!
+//! Each layer is one tape entry, `act(x W + b)` with a hand-written backward
+//! ([`Linear::forward_with`]), on gemm 0.19's AVX-512 kernels chosen at run
+//! time ([`kernel`]); dfdx's own matmul calls gemm 0.15, whose AVX-512 path
+//! needs nightly Rust. A frozen network ([`Weights::Frozen`]: a critic seen
+//! through the actor's action) skips its weight gradients; inference runs
+//! on plain slices with no tensors ([`Mlp::forward_slice`]); each layer keeps
+//! a plain copy of its parameters, dropped by `params_mut`; tanh and the
+//! sigmoid run on a vectorised `exp`. Measured on this machine (one thread,
+//! CPU time of the throughput bench's runs), from the previous design
+//! (dfdx matmul, broadcast bias op, dfdx activations) to this one: see the
+//! README's speed section.
 //!
 //! # Why runtime shapes (measured, batch 256, one core, see `benches/nn.rs`)
 //!
@@ -12,16 +26,8 @@
 //! every (environment, algorithm) shape; each instantiated training step
 //! cost about 1 s of extra incremental compile time (2 shapes: 7.8 s, 25
 //! shapes: 28 s), while this runtime-sized design (option B) compiles once
-//! regardless of shapes (the whole `nn` + `buffer` layer adds about 2.3 s to
-//! an incremental build of the library) and was not slower: CPU time per
-//! DQN update (4 -> [128, 128] -> 2) A 0.93-1.06 ms, B 0.72-0.82 ms; per
-//! [256, 256] critic update A 2.0-2.2 ms, B 1.8-2.2 ms (about 50 GFLOP/s).
-//! A hand-written ndarray/matrixmultiply forward/backward (option C) took
-//! 0.60-0.65 ms and 1.9-2.2 ms: faster only on the small network, not enough
-//! to leave dfdx's autodiff. Two details mattered more than the choice: the
-//! bias add is one custom tape op with contiguous loops (dfdx's broadcast
-//! add and its backward use a slow strided index path), and Adam flushes
-//! subnormal moments (they made Adam 20% of a DQN update).
+//! regardless of shapes. Adam flushes subnormal moments (they made Adam 20%
+//! of a DQN update).
 //!
 //! Training pattern (see `benches/nn.rs` and the tests). Import names
 //! explicitly: `Adam`, `AdamConfig` and `Linear` also exist in
@@ -49,9 +55,11 @@ mod activation;
 mod adam;
 mod error;
 mod export;
+mod fastmath;
 mod heads;
 mod init;
 mod io;
+pub mod kernel;
 mod linear;
 mod mlp;
 mod ops;
@@ -71,7 +79,7 @@ pub use io::{
     load_params, persist_params, read_arrays, read_params, save_params, write_arrays, write_params,
     NamedArray,
 };
-pub use linear::Linear;
+pub use linear::{Linear, Weights};
 pub use mlp::{Mlp, NetSpec};
 pub use ops::{
     argmax_rows, entropy, gather, log_softmax, mse_to_target, softmax, tensor1, tensor2, to_vec,

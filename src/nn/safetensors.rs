@@ -193,7 +193,7 @@ mod tests {
         assert_eq!(w.shape(), &[3, 2]);
         assert_eq!(file.tensor("q.2.bias").unwrap().shape(), &[4]);
         // Element [o, i] of the file is element [i, o] of hirl's weight.
-        let hirl = q.mlp.layers[0].weight.as_vec();
+        let hirl = q.mlp.layers[0].weight().as_vec();
         let first_row_second_col = f32::from_le_bytes(w.data()[4..8].try_into().unwrap());
         assert_eq!(first_row_second_col, hirl[3]);
         let m = metadata(&bytes).unwrap();

@@ -1,0 +1,258 @@
+//! The matrix product every layer runs on: gemm 0.19 (stable Rust), whose
+//! AVX-512 kernels are compiled in (its `x86-v4` feature) and chosen at run
+//! time by CPU feature detection, with its AVX2/FMA and portable kernels as
+//! the fallbacks on older CPUs.
+//!
+//! Measured single-thread on this machine's AVX-512 CPU (GFLOP/s, `benches/nn.rs`
+//! prints the same table): at a SAC critic's 256x256x256, gemm 0.15 (what
+//! dfdx 0.13's own `matmul` calls; its AVX-512 path needs a nightly feature)
+//! reaches 93 forward, 90 input gradient and 89 weight gradient; gemm 0.19
+//! reaches 170, 154 and 155. The value head's thin 256x256x1 product goes
+//! from 6 to 60.
+//!
+//! Threads: `threads` splits the output's blocks over a rayon pool (never the
+//! inner sum), so the result does not depend on the thread count; gemm runs
+//! small products on one thread whatever is asked.
+
+/// Storage of an operand: as the row-major matrix itself, or as the
+/// row-major matrix of its transpose.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Layout {
+    /// The operand `(r, c)` is stored row-major.
+    Plain,
+    /// The operand `(r, c)` is stored as its transpose `(c, r)`, row-major.
+    Transposed,
+}
+
+impl Layout {
+    /// `(row stride, column stride)` of an `(rows, cols)` operand.
+    fn strides(self, rows: usize, cols: usize) -> (isize, isize) {
+        match self {
+            Layout::Plain => (cols as isize, 1),
+            Layout::Transposed => (1, rows as isize),
+        }
+    }
+}
+
+/// `c = op(a) op(b)` (or `c += op(a) op(b)` with `accumulate`), where op(a)
+/// is `(m, k)`, op(b) is `(k, n)` and `c` is `(m, n)` row-major.
+///
+/// # Panics
+/// If a slice's length is not its shape's (a caller's bug: every caller in
+/// this crate checks shapes first and returns an `NnError`).
+#[allow(clippy::too_many_arguments)]
+pub fn matmul(
+    (m, k, n): (usize, usize, usize),
+    a: &[f32],
+    a_layout: Layout,
+    b: &[f32],
+    b_layout: Layout,
+    c: &mut [f32],
+    accumulate: bool,
+    threads: usize,
+) {
+    assert_eq!(a.len(), m * k, "matmul: lhs length");
+    assert_eq!(b.len(), k * n, "matmul: rhs length");
+    assert_eq!(c.len(), m * n, "matmul: dst length");
+    if m == 0 || n == 0 {
+        return;
+    }
+    if k == 0 {
+        if !accumulate {
+            c.fill(0.0);
+        }
+        return;
+    }
+    let (a_rs, a_cs) = a_layout.strides(m, k);
+    let (b_rs, b_cs) = b_layout.strides(k, n);
+    let parallelism = if threads > 1 {
+        gemm::Parallelism::Rayon(threads)
+    } else {
+        gemm::Parallelism::None
+    };
+    // SAFETY: the three lengths are checked above against the shapes, and
+    // the strides describe exactly those row-major buffers, so every index
+    // gemm forms is in bounds; `c` does not alias `a` or `b` (`&mut`).
+    unsafe {
+        gemm::gemm(
+            m,
+            n,
+            k,
+            c.as_mut_ptr(),
+            1,
+            n as isize,
+            accumulate,
+            a.as_ptr(),
+            a_cs,
+            a_rs,
+            b.as_ptr(),
+            b_cs,
+            b_rs,
+            if accumulate { 1.0 } else { 0.0 },
+            1.0,
+            false,
+            false,
+            false,
+            parallelism,
+        );
+    }
+}
+
+/// Threads a layer's products may use: rayon's pool size, which
+/// `RAYON_NUM_THREADS` sets (the `hirl` binary sets it from `--threads` and
+/// the number of runs at a time).
+pub fn threads() -> usize {
+    rayon::current_num_threads()
+}
+
+/// The instruction set gemm picks on this CPU: "avx512f", "avx2+fma" or
+/// "portable" (benches and run logs print it beside speeds).
+pub fn isa() -> &'static str {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if is_x86_feature_detected!("avx512f") {
+            return "avx512f";
+        }
+        if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") {
+            return "avx2+fma";
+        }
+    }
+    "portable"
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn naive(
+        m: usize,
+        k: usize,
+        n: usize,
+        a: &[f32],
+        ta: Layout,
+        b: &[f32],
+        tb: Layout,
+    ) -> Vec<f32> {
+        let at = |i: usize, p: usize| match ta {
+            Layout::Plain => a[i * k + p],
+            Layout::Transposed => a[p * m + i],
+        };
+        let bt = |p: usize, j: usize| match tb {
+            Layout::Plain => b[p * n + j],
+            Layout::Transposed => b[j * k + p],
+        };
+        let mut c = vec![0.0f32; m * n];
+        for i in 0..m {
+            for j in 0..n {
+                let mut s = 0.0f64;
+                for p in 0..k {
+                    s += f64::from(at(i, p)) * f64::from(bt(p, j));
+                }
+                c[i * n + j] = s as f32;
+            }
+        }
+        c
+    }
+
+    fn values(len: usize, seed: u32) -> Vec<f32> {
+        (0..len)
+            .map(|i| (((i as u32).wrapping_mul(2654435761) ^ seed) % 1000) as f32 / 500.0 - 1.0)
+            .collect()
+    }
+
+    #[test]
+    fn every_layout_and_accumulation_matches_a_direct_loop() {
+        for &(m, k, n) in &[
+            (1, 1, 1),
+            (3, 5, 2),
+            (17, 33, 9),
+            (64, 4, 70),
+            (70, 130, 1),
+            (1, 200, 65),
+        ] {
+            for ta in [Layout::Plain, Layout::Transposed] {
+                for tb in [Layout::Plain, Layout::Transposed] {
+                    let (a, b) = (values(m * k, 7), values(k * n, 11));
+                    let want = naive(m, k, n, &a, ta, &b, tb);
+                    for threads in [1, 2] {
+                        let mut c = vec![f32::NAN; m * n];
+                        matmul((m, k, n), &a, ta, &b, tb, &mut c, false, threads);
+                        for (x, y) in c.iter().zip(&want) {
+                            assert!(
+                                (x - y).abs() <= 1e-4 * (1.0 + y.abs()),
+                                "{m}x{k}x{n} {ta:?} {tb:?}: {x} vs {y}"
+                            );
+                        }
+                        let mut acc = vec![1.0f32; m * n];
+                        matmul((m, k, n), &a, ta, &b, tb, &mut acc, true, threads);
+                        for (x, y) in acc.iter().zip(&want) {
+                            assert!(
+                                (x - (y + 1.0)).abs() <= 1e-4 * (2.0 + y.abs()),
+                                "accumulate: {x} vs {y} + 1"
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_thread_count_does_not_change_a_bit() {
+        let (m, k, n) = (256, 256, 256);
+        let (a, b) = (values(m * k, 3), values(k * n, 5));
+        let mut one = vec![0.0f32; m * n];
+        let mut two = vec![0.0f32; m * n];
+        matmul(
+            (m, k, n),
+            &a,
+            Layout::Transposed,
+            &b,
+            Layout::Plain,
+            &mut one,
+            false,
+            1,
+        );
+        matmul(
+            (m, k, n),
+            &a,
+            Layout::Transposed,
+            &b,
+            Layout::Plain,
+            &mut two,
+            false,
+            2,
+        );
+        assert!(one
+            .iter()
+            .zip(&two)
+            .all(|(x, y)| x.to_bits() == y.to_bits()));
+    }
+
+    #[test]
+    fn an_empty_inner_dimension_gives_zeros_or_leaves_the_sum() {
+        let mut c = vec![5.0f32; 6];
+        matmul(
+            (2, 0, 3),
+            &[],
+            Layout::Plain,
+            &[],
+            Layout::Plain,
+            &mut c,
+            true,
+            1,
+        );
+        assert_eq!(c, vec![5.0; 6]);
+        matmul(
+            (2, 0, 3),
+            &[],
+            Layout::Plain,
+            &[],
+            Layout::Plain,
+            &mut c,
+            false,
+            1,
+        );
+        assert_eq!(c, vec![0.0; 6]);
+    }
+}
