@@ -540,8 +540,10 @@ impl OffPolicyAgent for Sac {
             .dev
             .tensor_from_vec(normal(&mut self.rng, n * d), (n, d));
         let (a_next, logp_next) = nn::squashed_gaussian(mean_n, log_std_n, &eps_n)?;
-        let (q1_t, q2_t) = self.critic_target.forward(next_obs, a_next)?;
-        let (q1_t, q2_t, logp_next) = (q1_t.as_vec(), q2_t.as_vec(), logp_next.as_vec());
+        let (q1_t, q2_t) = self
+            .critic_target
+            .values(&b.next_obs, &a_next.as_vec(), n)?;
+        let logp_next = logp_next.as_vec();
         let y = soft_target(
             &b.rewards,
             &b.terminated,
@@ -553,13 +555,11 @@ impl OffPolicyAgent for Sac {
         );
         let obs = nn::tensor2(&self.dev, &b.obs, n, self.obs_dim)?;
         let act_t = self.dev.tensor_from_vec(actions, (n, d));
-        let (q1, q2) = self
-            .critic
-            .forward(obs.clone().leaky_trace(), act_t.retaped())?;
-        let q_mean = q1.as_vec().iter().map(|&x| f64::from(x)).sum::<f64>() / n as f64;
-        let critic_loss = nn::mse_to_target(q1, &y)? + nn::mse_to_target(q2, &y)?;
-        let cl = ensure_finite(critic_loss.array(), "SAC critic loss", step)?;
-        let mut grads = critic_loss.backward();
+        // mean((Q1 - y)^2) + mean((Q2 - y)^2); the two critics on two threads.
+        let critic_step = self.critic.regression(&obs, &act_t, &y, true)?;
+        let q_mean = critic_step.q1.iter().map(|&x| f64::from(x)).sum::<f64>() / n as f64;
+        let cl = ensure_finite(critic_step.loss, "SAC critic loss", step)?;
+        let mut grads = critic_step.grads;
         self.critic_opt.step(&mut self.critic, &mut grads)?;
 
         // ---- actor: alpha log B(a|s) - min Q(s, a), a ~ B(.|s) (reparameterised) ----

@@ -426,10 +426,7 @@ impl OffPolicyAgent for Td3 {
                 *x = (*x + (std * e).clamp(-clip, clip)).clamp(-1.0, 1.0);
             }
         }
-        let (q1_t, q2_t) = self
-            .critic_target
-            .forward(next_obs, self.dev.tensor_from_vec(a_next, (n, d)))?;
-        let (q1_t, q2_t) = (q1_t.as_vec(), q2_t.as_vec());
+        let (q1_t, q2_t) = self.critic_target.values(&b.next_obs, &a_next, n)?;
         let y: Vec<f32> = (0..n)
             .map(|i| {
                 let q = if self.p.twin_critic {
@@ -442,22 +439,14 @@ impl OffPolicyAgent for Td3 {
             .collect();
         let obs = nn::tensor2(&self.dev, &b.obs, n, self.obs_dim)?;
         let act_t = self.dev.tensor_from_vec(actions, (n, d));
-        let (obs_t, act_t) = (obs.clone().leaky_trace(), act_t.retaped());
-        let (critic_loss, q_mean) = if self.p.twin_critic {
-            let (q1, q2) = self.critic.forward(obs_t, act_t)?;
-            let q_mean = q1.as_vec().iter().map(|&x| f64::from(x)).sum::<f64>() / n as f64;
-            (
-                nn::mse_to_target(q1, &y)? + nn::mse_to_target(q2, &y)?,
-                q_mean,
-            )
-        } else {
-            // DDPG: one critic (Q2 is neither evaluated nor trained).
-            let q1 = self.critic.forward_q1(obs_t, act_t)?;
-            let q_mean = q1.as_vec().iter().map(|&x| f64::from(x)).sum::<f64>() / n as f64;
-            (nn::mse_to_target(q1, &y)?, q_mean)
-        };
-        let cl = ensure_finite(critic_loss.array(), "TD3 critic loss", step)?;
-        let mut grads = critic_loss.backward();
+        // mean((Q1 - y)^2) (+ mean((Q2 - y)^2) with twin critics, on two
+        // threads; DDPG's Q2 is neither evaluated nor trained).
+        let critic_step = self
+            .critic
+            .regression(&obs, &act_t, &y, self.p.twin_critic)?;
+        let q_mean = critic_step.q1.iter().map(|&x| f64::from(x)).sum::<f64>() / n as f64;
+        let cl = ensure_finite(critic_step.loss, "TD3 critic loss", step)?;
+        let mut grads = critic_step.grads;
         self.critic_opt.step(&mut self.critic, &mut grads)?;
         self.updates += 1;
         self.metrics.set("critic_loss", f64::from(cl));

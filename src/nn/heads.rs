@@ -365,6 +365,66 @@ impl TwinQ {
     }
 }
 
+/// One critic regression step of [`TwinQ::regression`].
+pub struct CriticStep {
+    /// `mean((Q1 - y)^2) + mean((Q2 - y)^2)` (Q1's term alone for one critic).
+    pub loss: f32,
+    /// Q1's values on the batch.
+    pub q1: Vec<f32>,
+    /// The gradients of the critics' parameters.
+    pub grads: super::Grads,
+}
+
+impl TwinQ {
+    /// The critics' regression step on the batch `concat(obs, act)`: the
+    /// loss `mean((Q1 - y)^2) + mean((Q2 - y)^2)` (Q1's term alone when
+    /// `!twin`), Q1's values and the gradients of both critics' parameters.
+    ///
+    /// Measured on this 2-core machine: the two critics on two threads (a
+    /// persistent pool, each with its own backward pass) were no faster for
+    /// SAC and 5-10% faster for TD3, since moving the critics' weights and
+    /// gradients between the cores costs about what the split saves; so they
+    /// run in turn, in one backward pass.
+    pub fn regression(&self, obs: &T2, act: &T2, y: &[f32], twin: bool) -> Result<CriticStep> {
+        let x = Self::concat(obs.leaky_trace(), act.clone().retaped())?;
+        let q1 = column_to_vec(self.q1.forward(x.with_empty_tape())?);
+        let q1_values = q1.as_vec();
+        let mut loss = super::mse_to_target(q1, y)?;
+        if twin {
+            let q2 = column_to_vec(self.q2.forward(x)?);
+            loss = loss + super::mse_to_target(q2, y)?;
+        }
+        Ok(CriticStep {
+            loss: loss.array(),
+            q1: q1_values,
+            grads: loss.backward(),
+        })
+    }
+
+    /// `(Q1, Q2)` on plain rows, no tape (the target critics), each
+    /// `(batch,)`.
+    pub fn values(&self, obs: &[f32], act: &[f32], batch: usize) -> Result<(Vec<f32>, Vec<f32>)> {
+        let d = self.q1.in_dim();
+        if batch == 0 || obs.len() + act.len() != batch * d || !obs.len().is_multiple_of(batch) {
+            return Err(NnError::shape(
+                "TwinQ::values obs + act lengths",
+                format!("{batch} rows of {d} values, split evenly"),
+                format!("{} + {}", obs.len(), act.len()),
+            ));
+        }
+        let (od, ad) = (obs.len() / batch, act.len() / batch);
+        let mut x = Vec::with_capacity(batch * d);
+        for i in 0..batch {
+            x.extend_from_slice(&obs[i * od..(i + 1) * od]);
+            x.extend_from_slice(&act[i * ad..(i + 1) * ad]);
+        }
+        Ok((
+            self.q1.forward_slice(&x, batch)?,
+            self.q2.forward_slice(&x, batch)?,
+        ))
+    }
+}
+
 impl HasParams for TwinQ {
     fn params(&self) -> Vec<ParamRef<'_>> {
         let mut p = self.q1.params();

@@ -10,9 +10,13 @@
 //! reaches 170, 154 and 155. The value head's thin 256x256x1 product goes
 //! from 6 to 60.
 //!
-//! Threads: `threads` splits the output's blocks over a rayon pool (never the
-//! inner sum), so the result does not depend on the thread count; gemm runs
-//! small products on one thread whatever is asked.
+//! Threads: `threads` splits the output's blocks over rayon's pool (never
+//! the inner sum), so the result does not depend on the thread count. The
+//! layers pass 1: on this 2-core machine the split was slower at every
+//! shape the agents use (one bench run of SAC 7.5 s with one thread, 10.5 s
+//! with two; PPO and DQN over twice as slow): waking the other core costs
+//! more than a 256-wide product takes. Whole critics on two threads did
+//! not pay either (see `TwinQ::regression`).
 
 /// Storage of an operand: as the row-major matrix itself, or as the
 /// row-major matrix of its transpose.
@@ -96,13 +100,6 @@ pub fn matmul(
             parallelism,
         );
     }
-}
-
-/// Threads a layer's products may use: rayon's pool size, which
-/// `RAYON_NUM_THREADS` sets (the `hirl` binary sets it from `--threads` and
-/// the number of runs at a time).
-pub fn threads() -> usize {
-    rayon::current_num_threads()
 }
 
 /// The instruction set gemm picks on this CPU: "avx512f", "avx2+fma" or

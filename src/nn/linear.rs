@@ -115,16 +115,7 @@ impl Linear {
             z.extend_from_slice(b);
         }
         let shape = (rows, in_dim, out_dim);
-        kernel::matmul(
-            shape,
-            x,
-            Layout::Plain,
-            w,
-            Layout::Plain,
-            &mut z,
-            true,
-            kernel::threads(),
-        );
+        kernel::matmul(shape, x, Layout::Plain, w, Layout::Plain, &mut z, true, 1);
         act.apply_in_place(&mut z);
         Ok(z)
     }
@@ -166,7 +157,6 @@ fn dense<T: Tp>(x: T2<T>, layer: &Linear, act: Activation, weights: Weights) -> 
     // inputs are contiguous row-major batches (data, concatenations and
     // other layers' outputs; no permuted or broadcast tensor reaches a layer).
     let out_dim = layer.out_dim();
-    let threads = kernel::threads();
     let mut xs = vec![0.0f32; rows * in_dim];
     x.copy_into(&mut xs);
     let values = layer.values();
@@ -183,7 +173,7 @@ fn dense<T: Tp>(x: T2<T>, layer: &Linear, act: Activation, weights: Weights) -> 
         Layout::Plain,
         &mut z,
         true,
-        threads,
+        1,
     );
     act.apply_in_place(&mut z);
     if !T::OWNS_TAPE {
@@ -217,7 +207,7 @@ fn dense<T: Tp>(x: T2<T>, layer: &Linear, act: Activation, weights: Weights) -> 
                 Layout::Plain,
                 gw,
                 true,
-                threads,
+                1,
             );
         }
         let gx = grads.get_or_alloc_mut(&x)?;
@@ -230,7 +220,7 @@ fn dense<T: Tp>(x: T2<T>, layer: &Linear, act: Activation, weights: Weights) -> 
             Layout::Transposed,
             gx,
             true,
-            threads,
+            1,
         );
         Ok(())
     });

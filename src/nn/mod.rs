@@ -71,8 +71,8 @@ pub use adam::{Adam, AdamConfig, AdamState};
 pub use error::{NnError, Result};
 pub use export::{activation_name, mlp_architecture, mlp_names, Exportable};
 pub use heads::{
-    squashed_gaussian, DeterministicActor, DuelingQNetwork, QNetwork, SquashedGaussianActor, TwinQ,
-    LOG_STD_MAX, LOG_STD_MIN,
+    squashed_gaussian, CriticStep, DeterministicActor, DuelingQNetwork, QNetwork,
+    SquashedGaussianActor, TwinQ, LOG_STD_MAX, LOG_STD_MIN,
 };
 pub use init::{orthogonal, Init};
 pub use io::{
