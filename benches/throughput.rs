@@ -11,11 +11,11 @@
 //!
 //! `cargo bench --bench throughput` prints the median of `HIRL_BENCH_RUNS`
 //! (default 3) runs per variant, baseline and HI interleaved so both see the
-//! same machine load; for SAC and TD3 the GFLOP/s achieved (the baseline's
+//! same machine load, on one thread (the layers never split a product); for
+//! SAC and TD3 the GFLOP/s achieved (the baseline's
 //! work per update times updates per second) and its share of the kernel's
 //! single-thread peak, measured first; and the heap allocations per env
-//! step. Set `RAYON_NUM_THREADS` to choose the matmul threads and
-//! `HIRL_BENCH_ONLY=ppo` (any algorithm name) to run one case.
+//! step. `HIRL_BENCH_ONLY=ppo` (any algorithm name) runs one case.
 //! `scripts/speed-sitting.sh` runs this and SB3 side by side.
 
 use hirl::agent::build;
@@ -192,10 +192,6 @@ fn main() {
             flops_per_step: Some(td3),
         },
     ];
-    println!(
-        "threads: RAYON_NUM_THREADS={}",
-        std::env::var("RAYON_NUM_THREADS").unwrap_or_else(|_| "unset".into())
-    );
     println!(
         "{:<14} {:<8} {:>10} {:>12} {:>12} {:>14}  runs",
         "env", "algo", "steps", "median sps", "GFLOP/s", "allocs/step"

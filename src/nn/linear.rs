@@ -62,7 +62,14 @@ impl Linear {
     /// parameter change.
     fn values(&self) -> Arc<(Vec<f32>, Vec<f32>)> {
         self.values
-            .get_or_init(|| Arc::new((self.weight.as_vec(), self.bias.as_vec())))
+            .get_or_init(|| {
+                // `copy_into` is a memcpy (`as_vec` walks the strides per element).
+                let mut w = vec![0.0f32; self.in_dim() * self.out_dim()];
+                self.weight.copy_into(&mut w);
+                let mut b = vec![0.0f32; self.out_dim()];
+                self.bias.copy_into(&mut b);
+                Arc::new((w, b))
+            })
             .clone()
     }
 

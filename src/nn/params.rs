@@ -52,12 +52,13 @@ impl ParamRef<'_> {
         }
     }
 
-    /// The values as a new vector.
+    /// The values as a new vector (one memcpy: dfdx's `as_vec` walks the
+    /// strides element by element, and target updates call this for every
+    /// parameter at every update).
     pub fn to_vec(&self) -> Vec<f32> {
-        match self {
-            ParamRef::Matrix(t) => t.as_vec(),
-            ParamRef::Vector(t) => t.as_vec(),
-        }
+        let mut v = vec![0.0f32; self.len()];
+        self.copy_into(&mut v);
+        v
     }
 
     /// Gradient of this parameter in `grads` (zeros are allocated if the
