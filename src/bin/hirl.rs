@@ -96,7 +96,7 @@ struct SlurmArgs {
     /// Seconds before the time limit at which Slurm signals the task to checkpoint.
     #[arg(long, default_value_t = 300, value_name = "S")]
     signal_before: u64,
-    /// CPUs per task (the run's matmul threads).
+    /// CPUs per task (exported as RAYON_NUM_THREADS; a run itself uses one thread).
     #[arg(long, default_value_t = 1)]
     cpus_per_task: usize,
     /// Memory per task, as sbatch --mem takes it.
@@ -632,7 +632,8 @@ fn install_signals() -> Result<(), ConfigError> {
 }
 
 fn main() -> ExitCode {
-    // Several runs at once each use one matmul thread (as fast, and they share the cores).
+    // Rayon's pool (linfa's K-means may use it) has one thread per run; the
+    // layers never split a product (hirl::nn::kernel).
     if std::env::var_os("RAYON_NUM_THREADS").is_none() {
         std::env::set_var("RAYON_NUM_THREADS", "1");
     }

@@ -3,8 +3,9 @@
 //! time by CPU feature detection, with its AVX2/FMA and portable kernels as
 //! the fallbacks on older CPUs.
 //!
-//! Measured single-thread on this machine's AVX-512 CPU (GFLOP/s, `benches/nn.rs`
-//! prints the same table): at a SAC critic's 256x256x256, gemm 0.15 (what
+//! Measured single-thread on this machine's AVX-512 CPU (GFLOP/s, a
+//! microbenchmark of both crates in session 5; `benches/throughput.rs`
+//! prints this kernel's peak): at a SAC critic's 256x256x256, gemm 0.15 (what
 //! dfdx 0.13's own `matmul` calls; its AVX-512 path needs a nightly feature)
 //! reaches 93 forward, 90 input gradient and 89 weight gradient; gemm 0.19
 //! reaches 170, 154 and 155. The value head's thin 256x256x1 product goes
