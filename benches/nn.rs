@@ -8,6 +8,11 @@
 //! - `sac_update/runtime_dfdx`: a full SAC step (obs 3, act 1, [256, 256]):
 //!   target computation, twin-critic update, actor update, Polyak update.
 //!
+//! - `kernel/*`: the layer op's matrix kernel (`hirl::nn::kernel`, gemm 0.19)
+//!   at each product shape the agents use (forward `x W`, input gradient
+//!   `g W^T`, weight gradient `x^T g`; m x k x n named), next to dfdx's own
+//!   matmul (gemm 0.15) at the forward shapes; `elem/s` is FLOP/s.
+//!
 //! `runtime_dfdx` is the chosen design (`hirl::nn`); `const_dfdx` is dfdx's
 //! const-generic `Linear<I, O>` with dfdx's Adam, `handwritten` is a
 //! hand-written forward/backward on ndarray (matrixmultiply) buffers. Run
@@ -523,6 +528,39 @@ fn bench_sac(c: &mut Criterion) {
     g.finish();
 }
 
+fn bench_kernel(c: &mut Criterion) {
+    use hirl::nn::kernel::{matmul, Layout::*};
+    let mut g = c.benchmark_group("kernel");
+    // (name, m, k, n, lhs layout, rhs layout): SAC's [256, 256] critic and
+    // TD3's [400, 300] one at batch 256.
+    let shapes = [
+        ("sac_fwd_256x256x256", 256, 256, 256, Plain, Plain),
+        ("sac_dx_256x256x256", 256, 256, 256, Plain, Transposed),
+        ("sac_dw_256x256x256", 256, 256, 256, Transposed, Plain),
+        ("sac_head_256x256x1", 256, 256, 1, Plain, Plain),
+        ("td3_fwd_256x400x300", 256, 400, 300, Plain, Plain),
+        ("td3_dx_256x300x400", 256, 300, 400, Plain, Transposed),
+        ("td3_dw_400x256x300", 400, 256, 300, Transposed, Plain),
+    ];
+    for (name, m, k, n, la, lb) in shapes {
+        let (a, b) = (vec![0.5f32; m * k], vec![0.25f32; k * n]);
+        let mut out = vec![0.0f32; m * n];
+        g.throughput(Throughput::Elements((2 * m * k * n) as u64));
+        g.bench_function(format!("gemm019/{name}"), |bch| {
+            bch.iter(|| matmul((m, k, n), &a, la, &b, lb, &mut out, false, 1))
+        });
+        if la == Plain && lb == Plain {
+            let dev = Cpu::default();
+            let x: T2 = dev.tensor_from_vec(a.clone(), (m, k));
+            let w: T2 = dev.tensor_from_vec(b.clone(), (k, n));
+            g.bench_function(format!("dfdx_gemm015/{name}"), |bch| {
+                bch.iter(|| black_box(x.clone().matmul(w.clone())))
+            });
+        }
+    }
+    g.finish();
+}
+
 fn config() -> Criterion {
     Criterion::default()
         .sample_size(30)
@@ -533,6 +571,6 @@ fn config() -> Criterion {
 criterion_group! {
     name = benches;
     config = config();
-    targets = bench_dqn, bench_critic, bench_sac
+    targets = bench_dqn, bench_critic, bench_sac, bench_kernel
 }
 criterion_main!(benches);

@@ -3,13 +3,13 @@
 //! time by CPU feature detection, with its AVX2/FMA and portable kernels as
 //! the fallbacks on older CPUs.
 //!
-//! Measured single-thread on this machine's AVX-512 CPU (GFLOP/s, a
-//! microbenchmark of both crates in session 5; `benches/throughput.rs`
-//! prints this kernel's peak): at a SAC critic's 256x256x256, gemm 0.15 (what
-//! dfdx 0.13's own `matmul` calls; its AVX-512 path needs a nightly feature)
-//! reaches 93 forward, 90 input gradient and 89 weight gradient; gemm 0.19
-//! reaches 170, 154 and 155. The value head's thin 256x256x1 product goes
-//! from 6 to 60.
+//! Measured single-thread on this machine's AVX-512 CPU (GFLOP/s,
+//! `RAYON_NUM_THREADS=1 cargo bench --bench nn -- kernel`): at a SAC
+//! critic's 256x256x256, dfdx 0.13's own `matmul` (gemm 0.15, whose AVX-512
+//! path needs a nightly feature) reaches 93 forward; this kernel reaches 167
+//! forward, 149 input gradient and 152 weight gradient. TD3's 256x400x300:
+//! 86 against 164 (input and weight gradients 155, 156). The value head's
+//! thin 256x256x1 product goes from 6 to 38.
 //!
 //! Threads: `threads` splits the output's blocks over rayon's pool (never
 //! the inner sum), so the result does not depend on the thread count. The
