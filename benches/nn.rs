@@ -547,7 +547,7 @@ fn bench_kernel(c: &mut Criterion) {
         let mut out = vec![0.0f32; m * n];
         g.throughput(Throughput::Elements((2 * m * k * n) as u64));
         g.bench_function(format!("gemm019/{name}"), |bch| {
-            bch.iter(|| matmul((m, k, n), &a, la, &b, lb, &mut out, false, 1))
+            bch.iter(|| matmul((m, k, n), &a, la, &b, lb, &mut out, false))
         });
         if la == Plain && lb == Plain {
             let dev = Cpu::default();

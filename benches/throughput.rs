@@ -64,7 +64,7 @@ fn kernel_peak() -> f64 {
     for _ in 0..5 {
         let t = Instant::now();
         for _ in 0..50 {
-            matmul((n, n, n), &a, L::Plain, &b, L::Plain, &mut c, false, 1);
+            matmul((n, n, n), &a, L::Plain, &b, L::Plain, &mut c, false);
         }
         best = best.min(t.elapsed().as_secs_f64() / 50.0);
     }

@@ -11,10 +11,9 @@
 //! 86 against 164 (input and weight gradients 155, 156). The value head's
 //! thin 256x256x1 product goes from 6 to 38.
 //!
-//! Threads: `threads` splits the output's blocks over rayon's pool (never
-//! the inner sum), so the result does not depend on the thread count. The
-//! layers pass 1: on this 2-core machine the split was slower at every
-//! shape the agents use (one bench run of SAC 7.5 s with one thread, 10.5 s
+//! One thread: gemm's rayon mode, which splits a product's output blocks
+//! over threads, was measured and left out (its `rayon` feature is off). On
+//! this 2-core machine the split was slower at every shape the agents use (one bench run of SAC 7.5 s with one thread, 10.5 s
 //! with two; PPO and DQN over twice as slow): waking the other core costs
 //! more than a 256-wide product takes. Whole critics on two threads did
 //! not pay either (see `TwinQ::regression`).
@@ -45,7 +44,6 @@ impl Layout {
 /// # Panics
 /// If a slice's length is not its shape's (a caller's bug: every caller in
 /// this crate checks shapes first and returns an `NnError`).
-#[allow(clippy::too_many_arguments)]
 pub fn matmul(
     (m, k, n): (usize, usize, usize),
     a: &[f32],
@@ -54,7 +52,6 @@ pub fn matmul(
     b_layout: Layout,
     c: &mut [f32],
     accumulate: bool,
-    threads: usize,
 ) {
     assert_eq!(a.len(), m * k, "matmul: lhs length");
     assert_eq!(b.len(), k * n, "matmul: rhs length");
@@ -70,11 +67,6 @@ pub fn matmul(
     }
     let (a_rs, a_cs) = a_layout.strides(m, k);
     let (b_rs, b_cs) = b_layout.strides(k, n);
-    let parallelism = if threads > 1 {
-        gemm::Parallelism::Rayon(threads)
-    } else {
-        gemm::Parallelism::None
-    };
     // SAFETY: the three lengths are checked above against the shapes, and
     // the strides describe exactly those row-major buffers, so every index
     // gemm forms is in bounds; `c` does not alias `a` or `b` (`&mut`).
@@ -98,7 +90,7 @@ pub fn matmul(
             false,
             false,
             false,
-            parallelism,
+            gemm::Parallelism::None,
         );
     }
 }
@@ -172,9 +164,9 @@ mod tests {
                 for tb in [Layout::Plain, Layout::Transposed] {
                     let (a, b) = (values(m * k, 7), values(k * n, 11));
                     let want = naive(m, k, n, &a, ta, &b, tb);
-                    for threads in [1, 2] {
+                    {
                         let mut c = vec![f32::NAN; m * n];
-                        matmul((m, k, n), &a, ta, &b, tb, &mut c, false, threads);
+                        matmul((m, k, n), &a, ta, &b, tb, &mut c, false);
                         for (x, y) in c.iter().zip(&want) {
                             assert!(
                                 (x - y).abs() <= 1e-4 * (1.0 + y.abs()),
@@ -182,7 +174,7 @@ mod tests {
                             );
                         }
                         let mut acc = vec![1.0f32; m * n];
-                        matmul((m, k, n), &a, ta, &b, tb, &mut acc, true, threads);
+                        matmul((m, k, n), &a, ta, &b, tb, &mut acc, true);
                         for (x, y) in acc.iter().zip(&want) {
                             assert!(
                                 (x - (y + 1.0)).abs() <= 1e-4 * (2.0 + y.abs()),
@@ -196,38 +188,6 @@ mod tests {
     }
 
     #[test]
-    fn the_thread_count_does_not_change_a_bit() {
-        let (m, k, n) = (256, 256, 256);
-        let (a, b) = (values(m * k, 3), values(k * n, 5));
-        let mut one = vec![0.0f32; m * n];
-        let mut two = vec![0.0f32; m * n];
-        matmul(
-            (m, k, n),
-            &a,
-            Layout::Transposed,
-            &b,
-            Layout::Plain,
-            &mut one,
-            false,
-            1,
-        );
-        matmul(
-            (m, k, n),
-            &a,
-            Layout::Transposed,
-            &b,
-            Layout::Plain,
-            &mut two,
-            false,
-            2,
-        );
-        assert!(one
-            .iter()
-            .zip(&two)
-            .all(|(x, y)| x.to_bits() == y.to_bits()));
-    }
-
-    #[test]
     fn an_empty_inner_dimension_gives_zeros_or_leaves_the_sum() {
         let mut c = vec![5.0f32; 6];
         matmul(
@@ -238,7 +198,6 @@ mod tests {
             Layout::Plain,
             &mut c,
             true,
-            1,
         );
         assert_eq!(c, vec![5.0; 6]);
         matmul(
@@ -249,7 +208,6 @@ mod tests {
             Layout::Plain,
             &mut c,
             false,
-            1,
         );
         assert_eq!(c, vec![0.0; 6]);
     }

@@ -122,7 +122,7 @@ impl Linear {
             z.extend_from_slice(b);
         }
         let shape = (rows, in_dim, out_dim);
-        kernel::matmul(shape, x, Layout::Plain, w, Layout::Plain, &mut z, true, 1);
+        kernel::matmul(shape, x, Layout::Plain, w, Layout::Plain, &mut z, true);
         act.apply_in_place(&mut z);
         Ok(z)
     }
@@ -166,29 +166,14 @@ fn dense<T: Tp>(x: T2<T>, layer: &Linear, act: Activation, weights: Weights) -> 
     let out_dim = layer.out_dim();
     let mut xs = vec![0.0f32; rows * in_dim];
     x.copy_into(&mut xs);
-    let values = layer.values();
-    let (w, b) = (&values.0, &values.1);
-    let mut z = Vec::with_capacity(rows * out_dim);
-    for _ in 0..rows {
-        z.extend_from_slice(b);
-    }
-    kernel::matmul(
-        (rows, in_dim, out_dim),
-        &xs,
-        Layout::Plain,
-        w,
-        Layout::Plain,
-        &mut z,
-        true,
-        1,
-    );
-    act.apply_in_place(&mut z);
+    let z = layer.forward_values(&xs, rows, act)?;
     if !T::OWNS_TAPE {
         return Ok(x
             .device()
             .tensor_from_vec(z, (rows, out_dim))
             .put_tape(tape));
     }
+    let values = layer.values();
     let z_values = z.clone();
     let z = x.device().tensor_from_vec(z, (rows, out_dim));
     let z_key = z.clone();
@@ -214,7 +199,6 @@ fn dense<T: Tp>(x: T2<T>, layer: &Linear, act: Activation, weights: Weights) -> 
                 Layout::Plain,
                 gw,
                 true,
-                1,
             );
         }
         let gx = grads.get_or_alloc_mut(&x)?;
@@ -227,7 +211,6 @@ fn dense<T: Tp>(x: T2<T>, layer: &Linear, act: Activation, weights: Weights) -> 
             Layout::Transposed,
             gx,
             true,
-            1,
         );
         Ok(())
     });
