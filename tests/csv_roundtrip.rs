@@ -5,15 +5,13 @@
 //! writer, comes out byte for byte the same (quoting only when necessary,
 //! floats formatted as before).
 
+mod common;
 use hirl::report::load::{parse_file_name, parse_run, parse_table};
 use hirl::run::csv_log::{partial_path, CsvLog, Row, RunId, FIXED_COLUMNS};
 use std::path::{Path, PathBuf};
 
 fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("hirl-csv-rt-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::scratch::scratch_dir("hirl-csv-rt", name)
 }
 
 const LABEL: &str = "hi-dqn,\"k=2\"";

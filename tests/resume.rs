@@ -5,6 +5,7 @@
 //! Box2D, MuJoCo-on-rapier), with observation/reward normalisation and the HI
 //! layer paused both before and after its K-means fit.
 
+mod common;
 use hirl::agent::build;
 use hirl::config::parse_set;
 use hirl::env::spec;
@@ -13,10 +14,7 @@ use hirl::run::{train, CheckpointOptions, RunConfig, RunError};
 use std::path::{Path, PathBuf};
 
 fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("hirl-resume-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::scratch::scratch_dir("hirl-resume", name)
 }
 
 struct Case {

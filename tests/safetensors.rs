@@ -13,6 +13,7 @@
 
 mod python;
 
+mod common;
 use hirl::agent::{build, AnyAgent};
 use hirl::config::parse_set;
 use hirl::env::{self, make, make_vec, Action, EnvOptions, NormalizeStats, Space, VecNormalize};
@@ -23,10 +24,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("hirl-st-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::scratch::scratch_dir("hirl-st", name)
 }
 
 struct Case {

@@ -10,6 +10,7 @@
 
 mod python;
 
+mod common;
 use hirl::report::load::parse_table;
 use hirl::run::launch::{prepare, RunRequest};
 use hirl::run::tensorboard::{run_dir, Event, What};
@@ -18,10 +19,7 @@ use prost::Message;
 use std::path::{Path, PathBuf};
 
 fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("hirl-tb-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::scratch::scratch_dir("hirl-tb", name)
 }
 
 fn request(csv: &Path, tb: &Path) -> RunRequest {

@@ -4,6 +4,8 @@
 
 #![allow(dead_code)]
 
+pub mod scratch;
+
 /// A JSON value; numbers keep their text.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Json {
