@@ -1,8 +1,8 @@
 //! Vectorisable `exp`, `tanh` and sigmoid for the layers' activations.
 //!
-//! libm's `expf` is a scalar call per element, and in a PPO update with
-//! 64-wide tanh layers it was over a third of the time (`perf`, CartPole-v1,
-//! rl-zoo config). These versions are straight-line code that the compiler
+//! libm's `expf` is a scalar call per element: in a PPO run with 64-wide
+//! tanh layers (`perf`, CartPole-v1, rl-zoo config) it was 22% of the
+//! samples by itself. These versions are straight-line code that the compiler
 //! turns into SIMD loops; the loops are compiled three times (AVX-512, AVX2
 //! and the baseline) and chosen at run time. No fused multiply-add is
 //! formed (Rust never contracts `a * b + c`), so every version gives the
