@@ -5,7 +5,25 @@ use hirl::env::{make, Action, CartPoleEnv, Env, EnvError, TimeLimit};
 #[test]
 fn step_before_reset_is_an_error() {
     for id in hirl::env::ids() {
-        let mut env = make(id).unwrap();
+        // Bridged and MuJoCo ids need their optional set-up scripts: without
+        // them `make` names the missing piece, and the id is skipped (unless
+        // HIRL_REQUIRE_SETUP=1, as in CI, where every id must be checked).
+        let mut env = match make(id) {
+            Ok(env) => env,
+            Err(
+                e @ (EnvError::PythonNotFound { .. }
+                | EnvError::PythonPackageMissing { .. }
+                | EnvError::MujocoUnavailable { .. }),
+            ) => {
+                assert!(
+                    std::env::var("HIRL_REQUIRE_SETUP").as_deref() != Ok("1"),
+                    "HIRL_REQUIRE_SETUP=1 but {id}: {e}"
+                );
+                eprintln!("skipped {id}: {e}");
+                continue;
+            }
+            Err(e) => panic!("{id}: {e}"),
+        };
         let a = if env.action_space().is_discrete() {
             Action::Discrete(0)
         } else {
