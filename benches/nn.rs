@@ -13,6 +13,15 @@
 //!   `g W^T`, weight gradient `x^T g`; m x k x n named), next to dfdx's own
 //!   matmul (gemm 0.15) at the forward shapes; `elem/s` is FLOP/s.
 //!
+//! - `conv/*`: each conv layer of XuanCe's two pixel encoders (Atari PPO
+//!   at minibatch 256: 4x84x84 -> 32 k8 s4 -> 64 k4 s2 -> 64 k3 s1;
+//!   CarRacing DQN at batch 32: 96x96x3 -> 16 k8 s4 p2 -> 16 k4 s2 p1 ->
+//!   32 k3 s1 p1), forward alone and forward + backward (the first layer
+//!   skips its input gradient, as in the encoder); `elem/s` is FLOP/s of the
+//!   products (2 per multiply-add: forward 1x, backward 2x, 1x for a layer
+//!   without input gradient). `benches/torch_conv.py` times torch's
+//!   `nn.Conv2d` on the same shapes.
+//!
 //! `runtime_dfdx` is the chosen design (`hirl::nn`); `const_dfdx` is dfdx's
 //! const-generic `Linear<I, O>` with dfdx's Adam, `handwritten` is a
 //! hand-written forward/backward on ndarray (matrixmultiply) buffers. Run
@@ -561,6 +570,91 @@ fn bench_kernel(c: &mut Criterion) {
     g.finish();
 }
 
+fn bench_conv(c: &mut Criterion) {
+    use hirl::nn::{
+        Activation, Conv2d, Conv2dSpec, ImageLayout, ImageShape, Init, InputGrad, Weights,
+    };
+    let mut g = c.benchmark_group("conv");
+    let atari = ImageShape::new(4, 84, 84, ImageLayout::Chw).unwrap();
+    let car = ImageShape::new(3, 96, 96, ImageLayout::Hwc).unwrap();
+    // (name, batch, input, spec); each layer's input is the previous output.
+    let mut layers = Vec::new();
+    for (net, batch, input, specs) in [
+        (
+            "atari",
+            256,
+            atari,
+            [
+                Conv2dSpec::new(32, 8, 4),
+                Conv2dSpec::new(64, 4, 2),
+                Conv2dSpec::new(64, 3, 1),
+            ],
+        ),
+        (
+            "carracing",
+            32,
+            car,
+            [
+                Conv2dSpec::new(16, 8, 4).padding(2),
+                Conv2dSpec::new(16, 4, 2).padding(1),
+                Conv2dSpec::new(32, 3, 1).padding(1),
+            ],
+        ),
+    ] {
+        let mut shape = input;
+        for (i, spec) in specs.into_iter().enumerate() {
+            layers.push((
+                format!("{net}_l{}_b{batch}", i + 1),
+                batch,
+                shape,
+                spec,
+                i == 0,
+            ));
+            shape = spec.output_shape(&shape).unwrap();
+        }
+    }
+    let dev = Cpu::default();
+    for (name, batch, input, spec, first) in layers {
+        let layer =
+            Conv2d::new(&dev, input, spec, Init::default(), &mut nn::seeded_rng(0)).unwrap();
+        let out = layer.output_shape();
+        let macs = batch
+            * out.height
+            * out.width
+            * out.channels
+            * spec.kernel
+            * spec.kernel
+            * input.channels;
+        let x = vec![0.5f32; batch * input.len()];
+        g.throughput(Throughput::Elements((2 * macs) as u64));
+        g.bench_function(format!("forward/{name}"), |bch| {
+            bch.iter(|| black_box(layer.forward_values(&x, batch, Activation::ReLU).unwrap()))
+        });
+        let input_grad = if first {
+            InputGrad::Skipped
+        } else {
+            InputGrad::Needed
+        };
+        let passes = if first { 4 } else { 6 };
+        g.throughput(Throughput::Elements((passes * macs) as u64));
+        let xt: T2 = dev.tensor_from_vec(x.clone(), (batch, input.len()));
+        g.bench_function(format!("forward_backward/{name}"), |bch| {
+            bch.iter(|| {
+                let z = layer
+                    .forward_with(
+                        xt.leaky_trace(),
+                        Activation::ReLU,
+                        Weights::Train,
+                        input_grad,
+                    )
+                    .unwrap();
+                black_box(z.sum().backward())
+            })
+        });
+    }
+    g.finish();
+}
+
 fn config() -> Criterion {
     Criterion::default()
         .sample_size(30)
@@ -571,6 +665,6 @@ fn config() -> Criterion {
 criterion_group! {
     name = benches;
     config = config();
-    targets = bench_dqn, bench_critic, bench_sac, bench_kernel
+    targets = bench_dqn, bench_critic, bench_sac, bench_kernel, bench_conv
 }
 criterion_main!(benches);

@@ -3,8 +3,9 @@
 # modules the paper's claims are about, crates/hirl-core/src/{belief,fusion,
 # tabular,concept}, each mutant judged by hirl-core's own tests (its unit
 # tests plus the claim tests of proofs-tests/ that are hirl-core targets),
-# built and run in release. Not run in CI: the full run takes hours on two
-# cores. Results and the surviving mutants: proofs-tests/MUTANTS.md.
+# built with the `mutants` profile (release at opt-level 1). Not run in
+# CI: the full run takes hours on two cores. Results and the surviving
+# mutants: proofs-tests/MUTANTS.md.
 #
 #   scripts/mutants.sh                    # every mutant, one shard
 #   scripts/mutants.sh --shard 0/4        # a quarter (run 0/4 .. 3/4 to cover all)
@@ -37,8 +38,11 @@ for a in "$@"; do
     case "$a" in --shard|--shard=*) shard=() ;; esac
 done
 
-# Incremental release builds: a mutant changes one function, so only its
-# codegen units and the test binaries are rebuilt (about 5 s of CPU).
+# Incremental builds with the `mutants` profile (Cargo.toml: release at
+# opt-level 1, 256 codegen units): a mutant changes one function, so only
+# its codegen units and the test binaries are rebuilt. Measured on this
+# machine for one mutant of fusion/beta.rs: 37 s to rebuild with the release
+# profile, 7 s to rebuild and run every test with this one.
 export CARGO_INCREMENTAL=1
 # The tests of each mutant: `cargo test --release -p hirl-core --tests`, i.e.
 # hirl-core's unit tests and every hirl-core claim test (doctests left out:
@@ -49,7 +53,7 @@ exec nice -n 10 cargo mutants \
     --package hirl-core \
     "${files[@]}" \
     --test-tool cargo \
-    --profile release \
+    --profile mutants \
     --cargo-test-arg=--tests \
     --sharding round-robin "${shard[@]}" \
     --timeout "${MUTANTS_TIMEOUT:-120}" \

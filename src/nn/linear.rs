@@ -1,27 +1,19 @@
 //! A runtime-sized affine layer `y = act(x W + b)` on dfdx tensors, as one
 //! tape operation on the crate's matrix kernel.
 
+use super::affine::AffineParams;
 use super::kernel::{self, Layout};
 use super::{Activation, HasParams, Init, NnError, ParamMut, ParamRef, Result, Tp, T1, T2};
 use dfdx::prelude::*;
 use rand::Rng;
-use std::sync::{Arc, OnceLock};
 
 /// Affine layer with weight `(in, out)` (row-major) and bias `(out,)`.
 ///
-/// The parameters change only through [`HasParams::params_mut`] (optimisers,
-/// target updates, loading), which drops the layer's plain copy of them:
-/// forward passes read that copy, made once per parameter change, instead
-/// of copying the weight out of its tensor at every call (dfdx lends no
-/// view of a tensor's storage).
+/// Forward passes read a plain copy of the parameters, dropped by
+/// [`HasParams::params_mut`] (see `AffineParams`).
 #[derive(Debug, Clone)]
 pub struct Linear {
-    /// Weight, shape `(in_dim, out_dim)`.
-    weight: T2,
-    /// Bias, shape `(out_dim,)`.
-    bias: T1,
-    /// `(weight, bias)` values, row-major, for the kernel.
-    values: OnceLock<Arc<(Vec<f32>, Vec<f32>)>>,
+    p: AffineParams,
 }
 
 impl Linear {
@@ -42,45 +34,28 @@ impl Linear {
         init.validate()?;
         let (w, b) = init.sample(in_dim, out_dim, rng);
         Ok(Self {
-            weight: dev.tensor_from_vec(w, (in_dim, out_dim)),
-            bias: dev.tensor_from_vec(b, (out_dim,)),
-            values: OnceLock::new(),
+            p: AffineParams::new(dev, w, b, in_dim, out_dim),
         })
     }
 
     /// The weight tensor `(in_dim, out_dim)`.
     pub fn weight(&self) -> &T2 {
-        &self.weight
+        self.p.weight()
     }
 
     /// The bias tensor `(out_dim,)`.
     pub fn bias(&self) -> &T1 {
-        &self.bias
-    }
-
-    /// Plain copies of the weight and bias, made at the first call after a
-    /// parameter change.
-    fn values(&self) -> Arc<(Vec<f32>, Vec<f32>)> {
-        self.values
-            .get_or_init(|| {
-                // `copy_into` is a memcpy (`as_vec` walks the strides per element).
-                let mut w = vec![0.0f32; self.in_dim() * self.out_dim()];
-                self.weight.copy_into(&mut w);
-                let mut b = vec![0.0f32; self.out_dim()];
-                self.bias.copy_into(&mut b);
-                Arc::new((w, b))
-            })
-            .clone()
+        self.p.bias()
     }
 
     /// Number of inputs.
     pub fn in_dim(&self) -> usize {
-        self.weight.shape().0
+        self.p.dims().0
     }
 
     /// Number of outputs.
     pub fn out_dim(&self) -> usize {
-        self.weight.shape().1
+        self.p.dims().1
     }
 
     /// `x W + b` for a batch `x` of shape `(batch, in_dim)`.
@@ -114,7 +89,7 @@ impl Linear {
                 x.len(),
             ));
         }
-        let values = self.values();
+        let values = self.p.values();
         let (w, b) = (&values.0, &values.1);
         let out_dim = b.len();
         let mut z = Vec::with_capacity(rows * out_dim);
@@ -173,11 +148,11 @@ fn dense<T: Tp>(x: T2<T>, layer: &Linear, act: Activation, weights: Weights) -> 
             .tensor_from_vec(z, (rows, out_dim))
             .put_tape(tape));
     }
-    let values = layer.values();
+    let values = layer.p.values();
     let z_values = z.clone();
     let z = x.device().tensor_from_vec(z, (rows, out_dim));
     let z_key = z.clone();
-    let (weight, bias) = (layer.weight.clone(), layer.bias.clone());
+    let (weight, bias) = (layer.weight().clone(), layer.bias().clone());
     tape.add_backward_op(move |grads| {
         // z is this op's own output: every op that used it has run its
         // backward already, so its gradient is complete and no longer needed
@@ -219,15 +194,10 @@ fn dense<T: Tp>(x: T2<T>, layer: &Linear, act: Activation, weights: Weights) -> 
 
 impl HasParams for Linear {
     fn params(&self) -> Vec<ParamRef<'_>> {
-        vec![ParamRef::Matrix(&self.weight), ParamRef::Vector(&self.bias)]
+        self.p.params()
     }
 
     fn params_mut(&mut self) -> Vec<ParamMut<'_>> {
-        // The caller may change the parameters: drop the plain copy.
-        self.values.take();
-        vec![
-            ParamMut::Matrix(&mut self.weight),
-            ParamMut::Vector(&mut self.bias),
-        ]
+        self.p.params_mut()
     }
 }

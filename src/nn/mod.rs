@@ -53,10 +53,14 @@
 
 mod activation;
 mod adam;
+mod affine;
+mod cnn;
+mod conv;
 mod error;
 mod export;
 mod fastmath;
 mod heads;
+mod image;
 mod init;
 mod io;
 pub mod kernel;
@@ -64,16 +68,20 @@ mod linear;
 mod mlp;
 mod ops;
 mod params;
+mod pool;
 pub mod safetensors;
 
 pub use activation::{Activation, ActivationName};
 pub use adam::{Adam, AdamConfig, AdamState};
+pub use cnn::{Cnn, CnnSpec};
+pub use conv::{Conv2d, Conv2dSpec, InputGrad, COL_CHUNK};
 pub use error::{NnError, Result};
 pub use export::{activation_name, mlp_architecture, mlp_names, Exportable};
 pub use heads::{
     squashed_gaussian, CriticStep, DeterministicActor, DuelingQNetwork, QNetwork,
     SquashedGaussianActor, TwinQ, LOG_STD_MAX, LOG_STD_MIN,
 };
+pub use image::{ImageLayout, ImageShape};
 pub use init::{orthogonal, Init};
 pub use io::{
     load_params, persist_params, read_arrays, read_params, save_params, write_arrays, write_params,
@@ -88,6 +96,7 @@ pub use params::{
     clip_grad_norm, grad_norm, hard_update, num_params, polyak_update, target_copy, HasParams,
     ParamMut, ParamRef,
 };
+pub use pool::AdaptiveMaxPool2d;
 
 use dfdx::tensor::{Cpu, NoneTape, Tape, Tensor};
 

@@ -1,0 +1,435 @@
+//! A runtime-sized 2-D convolution `y = act(conv(x, W) + b)` on dfdx
+//! tensors, as one tape operation on the crate's matrix kernel (im2col).
+//!
+//! Each image of the batch is unfolded into a `(positions, k * k * C)`
+//! matrix of its receptive fields (im2col), so the convolution is one
+//! product with the `(k * k * C, out_channels)` weight, written channels-last
+//! (`(positions, out_channels)`, [`ImageLayout::Hwc`]). Images go through in
+//! chunks of at most [`COL_CHUNK`] unfolded values, so the unfolded copy of
+//! a 256-frame Atari batch (105 MB) never exists at once; the backward pass
+//! unfolds again instead of keeping it.
+//!
+//! Weight rows are ordered `(ky, kx, c)`; PyTorch's `(out, c, ky, kx)`
+//! weight is this matrix transposed and permuted (see
+//! [`Conv2d::weight_torch_order`]).
+
+use super::affine::AffineParams;
+use super::image::{ImageLayout, ImageShape};
+use super::kernel::{self, Layout};
+use super::{
+    Activation, HasParams, Init, NnError, ParamMut, ParamRef, Result, Tp, Weights, T1, T2,
+};
+use dfdx::prelude::*;
+use rand::Rng;
+
+/// Most unfolded values (f32) held at once: 4 MiB, which keeps a chunk's
+/// product in the cache-friendly sizes the kernel is fast at while covering
+/// several images per product.
+pub const COL_CHUNK: usize = 1 << 20;
+
+/// Kernel size, stride, padding and output channels of a convolution
+/// (square kernels and strides, zero padding on all four sides, as in
+/// XuanCe's CNN bases).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Conv2dSpec {
+    /// Number of filters (output channels).
+    pub out_channels: usize,
+    /// Kernel side `k`.
+    pub kernel: usize,
+    /// Stride `s`.
+    pub stride: usize,
+    /// Zero padding `p` on each side.
+    pub padding: usize,
+}
+
+impl Conv2dSpec {
+    /// A convolution with `out_channels` filters of side `kernel`, stride
+    /// `stride` and no padding.
+    #[must_use]
+    pub fn new(out_channels: usize, kernel: usize, stride: usize) -> Self {
+        Self {
+            out_channels,
+            kernel,
+            stride,
+            padding: 0,
+        }
+    }
+
+    /// Sets the zero padding on each side.
+    #[must_use]
+    pub fn padding(mut self, padding: usize) -> Self {
+        self.padding = padding;
+        self
+    }
+
+    /// Output side for an input side `n`: `(n + 2p - k) / s + 1`.
+    fn out_side(&self, n: usize) -> Option<usize> {
+        (n + 2 * self.padding)
+            .checked_sub(self.kernel)
+            .map(|d| d / self.stride + 1)
+    }
+
+    /// The output image for `input`, after checking every size.
+    pub fn output_shape(&self, input: &ImageShape) -> Result<ImageShape> {
+        for (name, v) in [
+            ("conv out_channels", self.out_channels),
+            ("conv kernel", self.kernel),
+            ("conv stride", self.stride),
+        ] {
+            if v == 0 {
+                return Err(NnError::param(name, v, ">= 1"));
+            }
+        }
+        if self.padding >= self.kernel {
+            return Err(NnError::param(
+                "conv padding",
+                self.padding,
+                "< kernel (a window of padding only)",
+            ));
+        }
+        match (self.out_side(input.height), self.out_side(input.width)) {
+            (Some(h), Some(w)) => ImageShape::new(self.out_channels, h, w, ImageLayout::Hwc),
+            _ => Err(NnError::shape(
+                "conv input side (+ 2 * padding)",
+                format!(">= kernel {}", self.kernel),
+                format!("{}x{}", input.height, input.width),
+            )),
+        }
+    }
+}
+
+/// 2-D convolution layer with weight `(k * k * C, out_channels)` (rows in
+/// `(ky, kx, c)` order) and bias `(out_channels,)`.
+///
+/// Like [`super::Linear`], it keeps a plain copy of its parameters for the
+/// kernel, dropped by [`HasParams::params_mut`].
+#[derive(Debug, Clone)]
+pub struct Conv2d {
+    spec: Conv2dSpec,
+    input: ImageShape,
+    output: ImageShape,
+    p: AffineParams,
+}
+
+/// Whether a layer's backward pass computes its input's gradient.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum InputGrad {
+    /// The input comes from another layer: propagate its gradient.
+    Needed,
+    /// The input is data (the observation): skip the input-gradient
+    /// product and the scatter back to pixels (a third of the first
+    /// layer's backward work).
+    Skipped,
+}
+
+impl Conv2d {
+    /// Creates a layer reading images of shape `input`, initialised with
+    /// `init` (fan-in `k * k * C`, as PyTorch counts it for a convolution).
+    pub fn new<R: Rng + ?Sized>(
+        dev: &Cpu,
+        input: ImageShape,
+        spec: Conv2dSpec,
+        init: Init,
+        rng: &mut R,
+    ) -> Result<Self> {
+        let output = spec.output_shape(&input)?;
+        init.validate()?;
+        let rows = spec.kernel * spec.kernel * input.channels;
+        let (w, b) = init.sample(rows, spec.out_channels, rng);
+        Ok(Self {
+            spec,
+            input,
+            output,
+            p: AffineParams::new(dev, w, b, rows, spec.out_channels),
+        })
+    }
+
+    /// The layer's kernel, stride, padding and filters.
+    pub fn spec(&self) -> Conv2dSpec {
+        self.spec
+    }
+
+    /// Shape of an input image.
+    pub fn input_shape(&self) -> ImageShape {
+        self.input
+    }
+
+    /// Shape of an output image (channels-last).
+    pub fn output_shape(&self) -> ImageShape {
+        self.output
+    }
+
+    /// The weight tensor `(k * k * C, out_channels)`.
+    pub fn weight(&self) -> &T2 {
+        self.p.weight()
+    }
+
+    /// The bias tensor `(out_channels,)`.
+    pub fn bias(&self) -> &T1 {
+        self.p.bias()
+    }
+
+    /// The weight in PyTorch's `(out, c, ky, kx)` order, row-major (what
+    /// `nn.Conv2d.weight` holds).
+    pub fn weight_torch_order(&self) -> Vec<f32> {
+        let values = self.p.values();
+        let (k, c_in, c_out) = (
+            self.spec.kernel,
+            self.input.channels,
+            self.spec.out_channels,
+        );
+        let mut out = Vec::with_capacity(values.0.len());
+        for o in 0..c_out {
+            for c in 0..c_in {
+                for ky in 0..k {
+                    for kx in 0..k {
+                        out.push(values.0[((ky * k + kx) * c_in + c) * c_out + o]);
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// Values per input row.
+    pub fn in_dim(&self) -> usize {
+        self.input.len()
+    }
+
+    /// Values per output row.
+    pub fn out_dim(&self) -> usize {
+        self.output.len()
+    }
+
+    /// Output positions per image.
+    fn positions(&self) -> usize {
+        self.output.height * self.output.width
+    }
+
+    /// Length of one unfolded receptive field.
+    fn field(&self) -> usize {
+        self.p.dims().0
+    }
+
+    /// Images per chunk of the unfolded batch.
+    fn chunk_images(&self) -> usize {
+        (COL_CHUNK / (self.positions() * self.field())).max(1)
+    }
+
+    /// Calls `f(col, pixel)` for every tap of every output position that
+    /// falls inside the image: `col` is the offset of the tap's `C` values in
+    /// the unfolded `(positions, k * k * C)` matrix, `pixel` the offset of
+    /// the tap's channel 0 in the image (taps on the padding are skipped).
+    fn for_each_tap(&self, mut f: impl FnMut(usize, usize)) {
+        let (k, s, p) = (self.spec.kernel, self.spec.stride, self.spec.padding);
+        let (c_in, field) = (self.input.channels, self.field());
+        let (h, w) = (self.input.height + p, self.input.width + p);
+        let (_, ys, xs) = self.input.strides();
+        for oy in 0..self.output.height {
+            for ox in 0..self.output.width {
+                let row = (oy * self.output.width + ox) * field;
+                for ky in 0..k {
+                    // Padded coordinates: the image spans [p, side + p).
+                    let iy = oy * s + ky;
+                    if iy < p || iy >= h {
+                        continue;
+                    }
+                    for kx in 0..k {
+                        let ix = ox * s + kx;
+                        if ix < p || ix >= w {
+                            continue;
+                        }
+                        f(row + (ky * k + kx) * c_in, (iy - p) * ys + (ix - p) * xs);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Unfolds one image `x` into `col` `(positions, k * k * C)` (zeros
+    /// where a tap lies on the padding).
+    fn im2col(&self, x: &[f32], col: &mut [f32]) {
+        let (c_in, (cs, _, _)) = (self.input.channels, self.input.strides());
+        if self.spec.padding > 0 {
+            col.fill(0.0);
+        }
+        self.for_each_tap(|at, base| {
+            let dst = &mut col[at..at + c_in];
+            if cs == 1 {
+                dst.copy_from_slice(&x[base..base + c_in]);
+            } else {
+                dst.iter_mut()
+                    .enumerate()
+                    .for_each(|(c, d)| *d = x[base + c * cs]);
+            }
+        });
+    }
+
+    /// Adds the unfolded gradient `col` of one image back onto its pixels
+    /// `gx` (the adjoint of [`Conv2d::im2col`]).
+    fn col2im_add(&self, col: &[f32], gx: &mut [f32]) {
+        let (c_in, (cs, _, _)) = (self.input.channels, self.input.strides());
+        self.for_each_tap(|at, base| {
+            col[at..at + c_in]
+                .iter()
+                .enumerate()
+                .for_each(|(c, &v)| gx[base + c * cs] += v);
+        });
+    }
+
+    /// `act(conv(x) + b)` on plain row-major values: inference with no
+    /// tape (the same kernel and order as the taped op, so the same bits).
+    pub fn forward_values(&self, x: &[f32], batch: usize, act: Activation) -> Result<Vec<f32>> {
+        if x.len() != batch * self.in_dim() {
+            return Err(NnError::shape(
+                "Conv2d input length",
+                format!("{batch} * {}", self.in_dim()),
+                x.len(),
+            ));
+        }
+        let values = self.p.values();
+        let (w, b) = (&values.0, &values.1);
+        let (npos, field, c_out) = (self.positions(), self.field(), self.spec.out_channels);
+        let mut z = Vec::with_capacity(batch * npos * c_out);
+        for _ in 0..batch * npos {
+            z.extend_from_slice(b);
+        }
+        let chunk = self.chunk_images();
+        let mut col = vec![0.0f32; chunk.min(batch) * npos * field];
+        for (xs, zs) in x
+            .chunks(chunk * self.in_dim())
+            .zip(z.chunks_mut(chunk * npos * c_out))
+        {
+            let n = xs.len() / self.in_dim();
+            let col = &mut col[..n * npos * field];
+            for (img, c) in xs
+                .chunks_exact(self.in_dim())
+                .zip(col.chunks_exact_mut(npos * field))
+            {
+                self.im2col(img, c);
+            }
+            let shape = (n * npos, field, c_out);
+            kernel::matmul(shape, col, Layout::Plain, w, Layout::Plain, zs, true);
+        }
+        act.apply_in_place(&mut z);
+        Ok(z)
+    }
+
+    /// `act(conv(x) + b)` for a batch `x` of shape `(batch, C * H * W)` as
+    /// one tape operation; [`Weights::Frozen`] skips the weight gradients,
+    /// [`InputGrad::Skipped`] the input's.
+    pub fn forward_with<T: Tp>(
+        &self,
+        x: T2<T>,
+        act: Activation,
+        weights: Weights,
+        input_grad: InputGrad,
+    ) -> Result<T2<T>> {
+        let (x, mut tape) = x.split_tape();
+        let (batch, in_dim) = *x.shape();
+        if in_dim != self.in_dim() {
+            return Err(NnError::shape(
+                "Conv2d input columns",
+                self.in_dim(),
+                in_dim,
+            ));
+        }
+        let mut xs = vec![0.0f32; batch * in_dim];
+        x.copy_into(&mut xs);
+        let z = self.forward_values(&xs, batch, act)?;
+        let out_dim = self.out_dim();
+        if !T::OWNS_TAPE {
+            return Ok(x
+                .device()
+                .tensor_from_vec(z, (batch, out_dim))
+                .put_tape(tape));
+        }
+        let layer = self.clone();
+        let z_values = z.clone();
+        let z = x.device().tensor_from_vec(z, (batch, out_dim));
+        let z_key = z.clone();
+        tape.add_backward_op(move |grads| {
+            let mut g: Vec<f32> = std::mem::take(&mut **grads.get_or_alloc_mut(&z_key)?);
+            act.backprop_in_place(&z_values, &mut g);
+            layer.backward(&xs, &mut g, grads, weights, input_grad, &x)
+        });
+        Ok(z.put_tape(tape))
+    }
+
+    /// The backward pass of [`Conv2d::forward_with`], given `g = dL/dz *
+    /// act'(z)`: `db += sum g`, `dW += col^T g`, `dx += col2im(g W^T)`.
+    fn backward(
+        &self,
+        xs: &[f32],
+        g: &mut [f32],
+        grads: &mut super::Grads,
+        weights: Weights,
+        input_grad: InputGrad,
+        x: &T2,
+    ) -> std::result::Result<(), dfdx::tensor::CpuError> {
+        let values = self.p.values();
+        let (npos, field, c_out) = (self.positions(), self.field(), self.spec.out_channels);
+        let in_dim = self.in_dim();
+        if weights == Weights::Train {
+            let gb = grads.get_or_alloc_mut(self.p.bias())?;
+            for row in g.chunks_exact(c_out) {
+                gb.iter_mut().zip(row).for_each(|(a, &v)| *a += v);
+            }
+        }
+        let chunk = self.chunk_images();
+        let batch = xs.len() / in_dim;
+        let mut col = vec![0.0f32; chunk.min(batch) * npos * field];
+        for (i, (xc, gc)) in xs
+            .chunks(chunk * in_dim)
+            .zip(g.chunks(chunk * npos * c_out))
+            .enumerate()
+        {
+            let n = xc.len() / in_dim;
+            let col = &mut col[..n * npos * field];
+            if weights == Weights::Train {
+                for (img, c) in xc
+                    .chunks_exact(in_dim)
+                    .zip(col.chunks_exact_mut(npos * field))
+                {
+                    self.im2col(img, c);
+                }
+                let gw = grads.get_or_alloc_mut(self.p.weight())?;
+                // dW (field, out) += col^T (field, n * npos) g (n * npos, out)
+                let shape = (field, n * npos, c_out);
+                kernel::matmul(shape, col, Layout::Transposed, gc, Layout::Plain, gw, true);
+            }
+            if input_grad == InputGrad::Needed {
+                // dcol (n * npos, field) = g (n * npos, out) W^T (out, field)
+                let shape = (n * npos, c_out, field);
+                kernel::matmul(
+                    shape,
+                    gc,
+                    Layout::Plain,
+                    &values.0,
+                    Layout::Transposed,
+                    col,
+                    false,
+                );
+                let gx = grads.get_or_alloc_mut(x)?;
+                let start = i * chunk * in_dim;
+                for (c, gimg) in col
+                    .chunks_exact(npos * field)
+                    .zip(gx[start..start + n * in_dim].chunks_exact_mut(in_dim))
+                {
+                    self.col2im_add(c, gimg);
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+impl HasParams for Conv2d {
+    fn params(&self) -> Vec<ParamRef<'_>> {
+        self.p.params()
+    }
+
+    fn params_mut(&mut self) -> Vec<ParamMut<'_>> {
+        self.p.params_mut()
+    }
+}
