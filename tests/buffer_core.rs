@@ -1,8 +1,9 @@
 //! Integration tests of `hirl::buffer`: ring order, sampling, GAE.
 
 use hirl::buffer::{
-    ActionKind, AdvNorm, Batch, ReplayBuffer, RolloutBatch, RolloutBuffer, StepData,
+    ActionKind, AdvNorm, Batch, ObsEncoding, ReplayBuffer, RolloutBatch, RolloutBuffer, StepData,
 };
+use hirl::checkpoint::Archive;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -293,4 +294,49 @@ fn push_many_matches_single_pushes() {
     assert!(d
         .push_many(&obs, &[0.5, 0.5], &[1.0, 2.0], &next, &[false, true])
         .is_err());
+}
+
+/// Pixel observations stored as bytes: a sample is the same batch, bit for
+/// bit, as from an f32 buffer fed the same transitions; a value that is no
+/// byte is refused with its value named, and leaves the slot (here the
+/// oldest transition, about to be overwritten) as it was; checkpoints
+/// round-trip, and a byte checkpoint does not load into an f32 buffer.
+#[test]
+fn byte_observations_round_trip_and_refuse_non_pixels() {
+    let d = 96 * 96 * 3;
+    let kind = ActionKind::Discrete;
+    let mut bytes = ReplayBuffer::with_obs_encoding(4, d, kind, ObsEncoding::Bytes).unwrap();
+    let mut floats = ReplayBuffer::new(4, d, kind).unwrap();
+    assert_eq!(bytes.obs_encoding(), ObsEncoding::Bytes);
+    let frame =
+        |k: usize| -> Vec<f32> { (0..d).map(|i| ((i * 7 + k * 31) % 256) as f32).collect() };
+    for k in 0..6 {
+        for b in [&mut bytes, &mut floats] {
+            b.push_discrete(&frame(k), k % 3, k as f32, &frame(k + 1), k == 5)
+                .unwrap();
+        }
+    }
+    let sample = |b: &ReplayBuffer| b.sample(16, &mut ChaCha8Rng::seed_from_u64(9)).unwrap();
+    assert_eq!(sample(&bytes), sample(&floats));
+
+    let oldest = bytes.position();
+    let before = bytes.obs_at(oldest).unwrap();
+    for bad in [256.0, -1.0, 0.5, f32::NAN] {
+        let mut next = frame(0);
+        next[d - 1] = bad;
+        let err = bytes
+            .push_discrete(&frame(9), 0, 0.0, &next, false)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("pixel observation value"), "{err}");
+        assert_eq!(bytes.position(), oldest);
+        assert_eq!(bytes.obs_at(oldest).unwrap(), before);
+    }
+
+    let saved = Archive::save(&mut bytes).unwrap();
+    let mut loaded = ReplayBuffer::with_obs_encoding(4, d, kind, ObsEncoding::Bytes).unwrap();
+    Archive::load(&mut loaded, &saved).unwrap();
+    assert_eq!(sample(&loaded), sample(&bytes));
+    let mut wrong = ReplayBuffer::new(4, d, kind).unwrap();
+    assert!(Archive::load(&mut wrong, &saved).is_err());
 }

@@ -6,6 +6,7 @@
 //! that the target bootstraps from it.
 
 use super::error::check_len;
+use super::obs_store::{ObsEncoding, ObsStore};
 use super::{BufferError, Result};
 use rand::Rng;
 
@@ -49,8 +50,8 @@ pub struct ReplayBuffer {
     capacity: usize,
     obs_dim: usize,
     kind: ActionKind,
-    obs: Vec<f32>,
-    next_obs: Vec<f32>,
+    obs: ObsStore,
+    next_obs: ObsStore,
     actions: Vec<f32>,
     actions_discrete: Vec<usize>,
     rewards: Vec<f32>,
@@ -60,8 +61,20 @@ pub struct ReplayBuffer {
 }
 
 impl ReplayBuffer {
-    /// Allocates storage for `capacity >= 1` transitions.
+    /// Allocates storage for `capacity >= 1` transitions, observations as
+    /// `f32`.
     pub fn new(capacity: usize, obs_dim: usize, kind: ActionKind) -> Result<Self> {
+        Self::with_obs_encoding(capacity, obs_dim, kind, ObsEncoding::F32)
+    }
+
+    /// Allocates storage for `capacity >= 1` transitions with observations
+    /// stored as `encoding` ([`ObsEncoding::Bytes`] for raw pixels).
+    pub fn with_obs_encoding(
+        capacity: usize,
+        obs_dim: usize,
+        kind: ActionKind,
+        encoding: ObsEncoding,
+    ) -> Result<Self> {
         if capacity == 0 {
             return Err(BufferError::param("capacity", capacity, ">= 1"));
         }
@@ -80,8 +93,8 @@ impl ReplayBuffer {
             capacity,
             obs_dim,
             kind,
-            obs: vec![0.0; capacity * obs_dim],
-            next_obs: vec![0.0; capacity * obs_dim],
+            obs: ObsStore::new(encoding, capacity, obs_dim),
+            next_obs: ObsStore::new(encoding, capacity, obs_dim),
             actions: vec![0.0; capacity * act_dim],
             actions_discrete: vec![0; n_disc],
             rewards: vec![0.0; capacity],
@@ -116,6 +129,11 @@ impl ReplayBuffer {
         self.kind
     }
 
+    /// How observations are stored.
+    pub fn obs_encoding(&self) -> ObsEncoding {
+        self.obs.encoding()
+    }
+
     /// Slot the next push writes to.
     pub fn position(&self) -> usize {
         self.pos
@@ -131,9 +149,12 @@ impl ReplayBuffer {
         check_len("obs", self.obs_dim, obs.len())?;
         check_len("next_obs", self.obs_dim, next_obs.len())?;
         let i = self.pos;
-        let d = self.obs_dim;
-        self.obs[i * d..(i + 1) * d].copy_from_slice(obs);
-        self.next_obs[i * d..(i + 1) * d].copy_from_slice(next_obs);
+        // Both checked before either is written: a rejected pixel value
+        // leaves the slot (possibly the oldest transition) as it was.
+        self.obs.check(obs)?;
+        self.next_obs.check(next_obs)?;
+        self.obs.write(i, obs);
+        self.next_obs.write(i, next_obs);
         self.rewards[i] = reward;
         self.terminated[i] = terminated;
         Ok(i)
@@ -293,9 +314,8 @@ impl ReplayBuffer {
         out.rewards.clear();
         out.terminated.clear();
         for &i in &out.indices {
-            out.obs.extend_from_slice(&self.obs[i * d..(i + 1) * d]);
-            out.next_obs
-                .extend_from_slice(&self.next_obs[i * d..(i + 1) * d]);
+            self.obs.extend_row(i, d, &mut out.obs);
+            self.next_obs.extend_row(i, d, &mut out.next_obs);
             out.rewards.push(self.rewards[i]);
             out.terminated
                 .push(if self.terminated[i] { 1.0 } else { 0.0 });
@@ -309,11 +329,13 @@ impl ReplayBuffer {
     }
 
     /// Observation stored in slot `i` (`i < len()`), for inspection.
-    pub fn obs_at(&self, i: usize) -> Result<&[f32]> {
+    pub fn obs_at(&self, i: usize) -> Result<Vec<f32>> {
         if i >= self.len {
             return Err(BufferError::param("slot", i, "< len()"));
         }
-        Ok(&self.obs[i * self.obs_dim..(i + 1) * self.obs_dim])
+        let mut out = Vec::with_capacity(self.obs_dim);
+        self.obs.extend_row(i, self.obs_dim, &mut out);
+        Ok(out)
     }
 
     /// Reward stored in slot `i` (`i < len()`).
@@ -332,9 +354,18 @@ impl crate::checkpoint::Persist for ReplayBuffer {
         &mut self,
         ar: &mut crate::checkpoint::Archive,
     ) -> std::result::Result<(), crate::checkpoint::CheckpointError> {
+        // Byte storage is named in the layout (f32 buffers keep the layout
+        // string of earlier checkpoints).
+        let bytes = match self.obs.encoding() {
+            ObsEncoding::F32 => "",
+            ObsEncoding::Bytes => " bytes",
+        };
         ar.expect(
             "layout",
-            &format!("{} x {} {:?}", self.capacity, self.obs_dim, self.kind),
+            &format!(
+                "{} x {} {:?}{bytes}",
+                self.capacity, self.obs_dim, self.kind
+            ),
         )?;
         ar.val("pos", &mut self.pos)?;
         ar.val("len", &mut self.len)?;
@@ -349,8 +380,8 @@ impl crate::checkpoint::Persist for ReplayBuffer {
         }
         let (n, d) = (self.len, self.obs_dim);
         let a = self.actions.len() / self.capacity;
-        ar.prefix("obs", &mut self.obs, n * d)?;
-        ar.prefix("next_obs", &mut self.next_obs, n * d)?;
+        self.obs.persist(ar, "obs", n * d)?;
+        self.next_obs.persist(ar, "next_obs", n * d)?;
         ar.prefix("actions", &mut self.actions, n * a)?;
         let nd = if self.actions_discrete.is_empty() {
             0
