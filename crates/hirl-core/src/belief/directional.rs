@@ -185,6 +185,18 @@ mod tests {
     }
 
     #[test]
+    fn a_first_update_with_a_large_gradient_is_its_unit_direction() {
+        // |g| = 5e18 is finite, and g / |g| = (0.6, 0.8); g * |g| would
+        // overflow the norm of the next step (cargo-mutants: `* with /`
+        // in the first update).
+        let mut b = DirectionalBelief::new(2, 2, 0.1).unwrap();
+        b.update(1, &[3e18, 4e18]).unwrap();
+        assert!((b.direction(1)[0] - 0.6).abs() < 1e-6, "{:?}", b.direction(1));
+        assert!((b.direction(1)[1] - 0.8).abs() < 1e-6, "{:?}", b.direction(1));
+        assert_eq!(b.direction(0), &[0.0, 0.0]);
+    }
+
+    #[test]
     fn an_update_summing_to_zero_or_overflowing_leaves_the_belief() {
         let mut b = DirectionalBelief::new(1, 2, 0.5).unwrap();
         b.update(0, &[1.0, 0.0]).unwrap();
