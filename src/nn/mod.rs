@@ -20,6 +20,19 @@
 //! (dfdx matmul, broadcast bias op, dfdx activations) to this one: see the
 //! README's speed section.
 //!
+//! # Pixels (issue 19)
+//!
+//! [`Conv2d`] is the same kind of tape op for a convolution: each image is
+//! unfolded (im2col) and multiplied by the `(k * k * C, filters)` weight on
+//! the same kernel, with channels-last outputs ([`ImageShape`]; the first
+//! layer also reads channels-first rows, as Gymnasium stacks Atari frames),
+//! frozen weights and a skipped input gradient for the observation layer.
+//! [`AdaptiveMaxPool2d`] bins as PyTorch does; [`Cnn`] chains them from
+//! XuanCe's `filters` / `kernels` / `strides` lists. `tests/nn_conv.rs`
+//! checks values and gradients against direct loops and finite
+//! differences; `cargo bench --bench nn -- conv` and
+//! `benches/torch_conv.py` time the paper's layer shapes.
+//!
 //! # Why runtime shapes (measured, batch 256, one core, see `benches/nn.rs`)
 //!
 //! dfdx's const-generic `Linear<I, O>` (option A) would need a registry of
