@@ -191,8 +191,16 @@ mod tests {
         // in the first update).
         let mut b = DirectionalBelief::new(2, 2, 0.1).unwrap();
         b.update(1, &[3e18, 4e18]).unwrap();
-        assert!((b.direction(1)[0] - 0.6).abs() < 1e-6, "{:?}", b.direction(1));
-        assert!((b.direction(1)[1] - 0.8).abs() < 1e-6, "{:?}", b.direction(1));
+        assert!(
+            (b.direction(1)[0] - 0.6).abs() < 1e-6,
+            "{:?}",
+            b.direction(1)
+        );
+        assert!(
+            (b.direction(1)[1] - 0.8).abs() < 1e-6,
+            "{:?}",
+            b.direction(1)
+        );
         assert_eq!(b.direction(0), &[0.0, 0.0]);
     }
 

@@ -399,6 +399,53 @@ mod tests {
     }
 
     #[test]
+    fn assign_batch_is_assign_per_row_and_checks_the_length() {
+        let x = blobs(30, 5);
+        let m = KMeansConceptParams::new(3).fit(&x, 2).unwrap();
+        let mut out = vec![usize::MAX; 5];
+        m.assign_batch(&x[..10], &mut out).unwrap();
+        let want: Vec<usize> = x[..10].chunks(2).map(|s| m.assign(s).unwrap()).collect();
+        assert_eq!(out, want);
+        // 3 rows of dim 2 need 6 values, not 5 (= 3 + 2) or 7.
+        let mut three = vec![0; 3];
+        for n in [5, 7] {
+            assert_eq!(
+                m.assign_batch(&x[..n], &mut three),
+                Err(ConceptError::DimMismatch {
+                    what: "states",
+                    got: n,
+                    expected: 6
+                })
+            );
+        }
+    }
+
+    #[test]
+    fn tolerance_must_be_positive_and_finite() {
+        for bad in [0.0, -1.0, f64::INFINITY, f64::NAN] {
+            let p = KMeansConceptParams {
+                tolerance: bad,
+                ..KMeansConceptParams::new(2)
+            };
+            assert!(
+                matches!(
+                    p.check(),
+                    Err(ConceptError::OutOfRange {
+                        name: "tolerance",
+                        ..
+                    })
+                ),
+                "tolerance {bad} accepted"
+            );
+        }
+        let ok = KMeansConceptParams {
+            tolerance: 1e-3,
+            ..KMeansConceptParams::new(2)
+        };
+        assert_eq!(ok.check(), Ok(()));
+    }
+
+    #[test]
     fn bad_inputs_are_typed_errors() {
         let x = blobs(30, 5);
         assert_eq!(

@@ -142,6 +142,19 @@ mod tests {
     }
 
     #[test]
+    fn is_zero_only_for_schedules_that_are_zero_throughout() {
+        let lin = |a, b| BetaSchedule::linear(a, b, 100).unwrap();
+        let exp = |a, b| BetaSchedule::exponential(a, b, 10.0).unwrap();
+        assert!(lin(0.0, 0.0).is_zero() && exp(0.0, 0.0).is_zero());
+        for (a, b) in [(0.0, 0.25), (0.25, 0.0), (0.1, 0.3)] {
+            assert!(!lin(a, b).is_zero(), "linear {a} -> {b}");
+            assert!(!exp(a, b).is_zero(), "exponential {a} -> {b}");
+        }
+        assert!(BetaSchedule::Constant { beta: 0.0 }.is_zero());
+        assert!(!BetaSchedule::Constant { beta: 0.05 }.is_zero());
+    }
+
+    #[test]
     fn decreasing_ramp_and_exponential_reach_their_limit() {
         let down = BetaSchedule::linear(0.5, 0.1, 100).unwrap();
         assert_eq!(down.value(0), 0.5);

@@ -202,4 +202,34 @@ mod tests {
         assert_eq!((m.n_states(), m.n_actions(), m.gamma()), (2, 1, 0.5));
         assert_eq!(m.transition(1, 0), &[0.5, 0.5]);
     }
+
+    #[test]
+    fn transitions_rewards_and_the_sampling_fallback_read_the_given_rows() {
+        // 3 states x 2 actions: row (s, a) of P is one-hot on (s + a) % 3,
+        // r(s, a) = 10 s + a, so a wrong (s, a) index reads another row.
+        let (ns, na) = (3, 2);
+        let mut p = vec![0.0; ns * na * ns];
+        let mut r = Vec::new();
+        for s in 0..ns {
+            for a in 0..na {
+                p[(s * na + a) * ns + (s + a) % ns] = 1.0;
+                r.push((10 * s + a) as f64);
+            }
+        }
+        let m = FiniteMdp::new(ns, na, 0.9, p, r).unwrap();
+        for s in 0..ns {
+            for a in 0..na {
+                let mut want = vec![0.0; ns];
+                want[(s + a) % ns] = 1.0;
+                assert_eq!(m.transition(s, a), want.as_slice(), "P(.|{s},{a})");
+                assert_eq!(m.reward(s, a), (10 * s + a) as f64, "r({s},{a})");
+            }
+        }
+        // A draw above every partial sum of a row whose last state of
+        // positive probability is not its first: that state, 1.
+        let rows = vec![0.5, 0.5 - 1e-10, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0];
+        let m = FiniteMdp::new(3, 1, 0.5, rows, vec![0.0; 3]).unwrap();
+        let mut top = rand::rngs::mock::StepRng::new(u64::MAX, 0);
+        assert_eq!(m.sample_next(0, 0, &mut top), 1);
+    }
 }
