@@ -47,10 +47,11 @@ pub enum ConfigError {
     /// Checked settings with which an agent still could not be built.
     #[error("algorithm `{algo}` cannot be built with these settings: {message}")]
     Build { algo: String, message: String },
-    /// An MLP agent given image observations.
+    /// An agent without a CNN encoder given image observations.
     #[error(
         "algorithm `{algo}` has MLP networks and cannot take the image observations of \
-         `{env}` (shape {shape:?}); convolutional agents are not implemented yet"
+         `{env}` (shape {shape:?}); the DQN family (dqn, ddqn, dueling-dqn, hi-dqn) reads \
+         pixels through a CNN encoder, the other algorithms do not yet"
     )]
     ImageObservations {
         algo: String,

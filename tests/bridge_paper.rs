@@ -208,6 +208,65 @@ fn car_racing_is_discrete_with_uint8_images() {
     }
 }
 
+/// `hirl train` on CarRacing-v3 with HI-DQN (issue 19): the CNN encoder,
+/// XuanCe's CarRacing settings, byte-stored frames and raw-pixel concepts,
+/// end to end on Gymnasium's task; a short budget (its settings for speed
+/// only: learning and K-means start after 100 steps, one evaluation
+/// episode at 0 and at 300 steps).
+#[test]
+fn car_racing_trains_hi_dqn_from_pixels() {
+    if !need_python("car racing hi-dqn") {
+        return;
+    }
+    let out = std::env::temp_dir().join(format!("hirl-carracing-{}.csv", std::process::id()));
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_hirl"))
+        .args([
+            "train",
+            "--env",
+            "CarRacing-v3",
+            "--algo",
+            "hi-dqn",
+            "--steps",
+            "300",
+        ])
+        .args([
+            "--seed",
+            "1",
+            "--eval-every",
+            "300",
+            "--eval-episodes",
+            "1",
+            "--quiet",
+        ])
+        .args([
+            "--set",
+            "learning_starts=100",
+            "--set",
+            "concept_warmup=100",
+        ])
+        .args(["--set", "batch_size=8", "--out"])
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(status.success(), "hirl train failed");
+    let csv = std::fs::read_to_string(&out).unwrap();
+    let _ = std::fs::remove_file(&out);
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let last = rows.last().unwrap();
+    assert_eq!(last[col("step")], "300");
+    let ret: f64 = last[col("eval_return_mean")].parse().unwrap();
+    let loss: f64 = last[col("loss")].parse().unwrap();
+    assert!(ret.is_finite() && loss.is_finite(), "{last:?}");
+    let updates: f64 = last[col("updates")].parse().unwrap();
+    assert_eq!(
+        updates, 101.0,
+        "one update per iteration of 2 envs from step 100 to 300"
+    );
+}
+
 #[test]
 fn metadata_table_lists_every_paper_id() {
     let ids: Vec<&str> = paper_envs().iter().map(|e| e.id).collect();

@@ -9,8 +9,8 @@ use dfdx::prelude::*;
 use proptest::prelude::*;
 
 use hirl::nn::{
-    self, Activation, AdaptiveMaxPool2d, Cnn, CnnSpec, Conv2d, Conv2dSpec, HasParams, ImageLayout,
-    ImageShape, Init, InputGrad, Weights, COL_CHUNK, T2,
+    self, Activation, AdaptiveMaxPool2d, Cnn, CnnSpec, Conv2d, Conv2dSpec, Exportable, HasParams,
+    ImageLayout, ImageShape, Init, InputGrad, Weights, COL_CHUNK, T2,
 };
 
 /// Values of a batch of images as a plain `(batch, len)` slice, drawn from
@@ -502,5 +502,91 @@ fn cnn_encoder_shapes_bits_and_end_to_end_gradient() {
             "first-layer weight {i}: analytic {} vs finite difference {fd}",
             gw[i]
         );
+    }
+}
+
+/// The exported CNN is PyTorch's: conv weights `[out, in, k, k]` holding
+/// [`Conv2d::weight_torch_order`] (which the direct-loop tests above pin to
+/// PyTorch's convolution), biases as they are; a file written from one
+/// encoder loads into another of the same shape and gives its outputs.
+#[test]
+fn cnn_exports_in_pytorch_layout_and_round_trips() {
+    let dev = Cpu::default();
+    let input = ImageShape::new(3, 20, 20, ImageLayout::Hwc).unwrap();
+    let spec = CnnSpec::new(&[8, 4], &[4, 3], &[2, 1], &[1, 0])
+        .unwrap()
+        .pool(1, 1)
+        .input_scale(1.0 / 255.0);
+    let a = Cnn::new(&dev, input, &spec, &mut nn::seeded_rng(1)).unwrap();
+    let mut b = Cnn::new(&dev, input, &spec, &mut nn::seeded_rng(2)).unwrap();
+    let tensors = nn::safetensors::export_tensors("enc", &a);
+    let names: Vec<&str> = tensors.iter().map(|t| t.0.as_str()).collect();
+    assert_eq!(
+        names,
+        ["enc.0.weight", "enc.0.bias", "enc.2.weight", "enc.2.bias"]
+    );
+    assert_eq!(tensors[0].1, vec![8, 3, 4, 4]);
+    assert_eq!(tensors[2].1, vec![4, 8, 3, 3]);
+    assert_eq!(tensors[0].2, a.convs[0].weight_torch_order());
+    assert_eq!(tensors[2].2, a.convs[1].weight_torch_order());
+    assert_eq!(tensors[1].2, a.convs[0].bias().as_vec());
+    let stored = a.convs[1].weight().as_vec();
+    assert_eq!(
+        nn::conv_weight_from_torch(&tensors[2].2, 3, 8, 4),
+        stored,
+        "from_torch inverts to_torch"
+    );
+
+    let x: Vec<f32> = values(2 * input.len(), 3)
+        .into_iter()
+        .map(|v| ((v + 1.0) * 127.5).round())
+        .collect();
+    assert_ne!(
+        a.forward_slice(&x, 2).unwrap(),
+        b.forward_slice(&x, 2).unwrap()
+    );
+    let bytes = nn::safetensors::encode(&[("enc", &a)], &Default::default()).unwrap();
+    nn::safetensors::decode_into(&mut [("enc", &mut b)], &bytes).unwrap();
+    assert_eq!(
+        b.forward_slice(&x, 2).unwrap(),
+        a.forward_slice(&x, 2).unwrap()
+    );
+    assert_eq!(a.architecture()["filters"], serde_json::json!([8, 4]));
+}
+
+/// `input_scale` multiplies the input before the first layer, on the tape
+/// path and the tape-free path alike; a zero or non-finite scale is refused.
+#[test]
+fn cnn_input_scale_is_a_factor_on_the_input() {
+    let dev = Cpu::default();
+    let input = ImageShape::new(2, 9, 9, ImageLayout::Chw).unwrap();
+    let base = CnnSpec::new(&[3], &[3], &[2], &[1]).unwrap();
+    let scaled = Cnn::new(
+        &dev,
+        input,
+        &base.clone().input_scale(0.25),
+        &mut nn::seeded_rng(5),
+    )
+    .unwrap();
+    let plain = Cnn::new(&dev, input, &base.clone(), &mut nn::seeded_rng(5)).unwrap();
+    let x = values(3 * input.len(), 6);
+    let quarter: Vec<f32> = x.iter().map(|v| v * 0.25).collect();
+    let want = plain.forward_slice(&quarter, 3).unwrap();
+    assert_eq!(scaled.forward_slice(&x, 3).unwrap(), want);
+    let taped = scaled
+        .forward(
+            dev.tensor_from_vec(x.clone(), (3, input.len()))
+                .leaky_trace(),
+        )
+        .unwrap();
+    assert_eq!(taped.as_vec(), want);
+    for bad in [0.0, -1.0, f32::NAN] {
+        let e = Cnn::new(
+            &dev,
+            input,
+            &base.clone().input_scale(bad),
+            &mut nn::seeded_rng(5),
+        );
+        assert!(e.is_err(), "scale {bad} accepted");
     }
 }

@@ -15,6 +15,7 @@ pub struct WarmupConcepts {
     warmup: u64,
     obs_dim: usize,
     seed: u64,
+    standardise: bool,
     sample: Vec<f32>,
     map: Option<KMeansConcepts>,
 }
@@ -27,9 +28,23 @@ impl WarmupConcepts {
             warmup,
             obs_dim,
             seed,
+            standardise: true,
             sample: Vec::new(),
             map: None,
         }
+    }
+
+    /// K-means on standardised features (the default) or on the raw states.
+    #[must_use]
+    pub fn standardise(mut self, on: bool) -> Self {
+        self.standardise = on;
+        self
+    }
+
+    fn params(&self) -> KMeansConceptParams {
+        KMeansConceptParams::new(self.n_concepts)
+            .seed(self.seed)
+            .standardise(self.standardise)
     }
 
     /// Number of concepts K.
@@ -56,9 +71,7 @@ impl WarmupConcepts {
         }
         self.sample.extend_from_slice(obs);
         if (self.sample.len() / self.obs_dim) as u64 >= self.warmup {
-            let map = KMeansConceptParams::new(self.n_concepts)
-                .seed(self.seed)
-                .fit(&self.sample, self.obs_dim)?;
+            let map = self.params().fit(&self.sample, self.obs_dim)?;
             self.map = Some(map);
             return Ok(Some(std::mem::take(&mut self.sample)));
         }
@@ -68,9 +81,7 @@ impl WarmupConcepts {
     /// Fits K-means on `states` now (concepts from another source, e.g.
     /// expert rollouts); the warm-up sample is dropped.
     pub fn fit_now(&mut self, states: &[f32]) -> Result<(), AgentError> {
-        let map = KMeansConceptParams::new(self.n_concepts)
-            .seed(self.seed)
-            .fit(states, self.obs_dim)?;
+        let map = self.params().fit(states, self.obs_dim)?;
         self.map = Some(map);
         self.sample = Vec::new();
         Ok(())

@@ -16,6 +16,14 @@
 //!
 //! Truncated transitions are stored as not terminated with their true final
 //! observation, so they bootstrap.
+//!
+//! Pixels: when the environment's observation shape is an image (CarRacing's
+//! `[96, 96, 3]`), the Q network reads it through a CNN encoder built from the
+//! `cnn_*` keys (defaults: XuanCe's `configs/dqn/box2d/CarRacing-v3.yaml`),
+//! the raw pixels scaled by `cnn_input_scale`; `net_arch` is then the head
+//! on the encoder's features. The HI concepts see the raw observation, as
+//! the authors' code does. For vector observations the `cnn_*` keys are
+//! unused.
 
 use super::family::{AnyAgent, Family};
 use super::hi_discrete::{ConceptBelief, HiDiscreteParams};
@@ -27,8 +35,8 @@ use crate::config::{check, check_count, check_positive, check_range, ConfigError
 use crate::fusion::{fuse_into, BetaSchedule, Smoothing};
 use crate::nn::ActivationName;
 use crate::nn::{
-    self, Adam, AdamConfig, DuelingQNetwork, HasParams, NetSpec, ParamMut, ParamRef, QNetwork, Tp,
-    T2,
+    self, Adam, AdamConfig, Cnn, CnnSpec, DuelingQNetwork, HasParams, ImageShape, NetSpec,
+    ParamMut, ParamRef, QNetwork, Tp, T2,
 };
 use dfdx::prelude::*;
 use rand::{Rng, SeedableRng};
@@ -43,6 +51,18 @@ pub struct DqnParams {
     pub net_arch: Vec<usize>,
     /// Hidden activation: relu, tanh, leaky_relu, sigmoid.
     pub activation: ActivationName,
+    /// Pixels only: filters of each conv layer of the encoder.
+    pub cnn_filters: Vec<usize>,
+    /// Pixels only: kernel side of each conv layer.
+    pub cnn_kernels: Vec<usize>,
+    /// Pixels only: stride of each conv layer.
+    pub cnn_strides: Vec<usize>,
+    /// Pixels only: zero padding of each conv layer (XuanCe: `(k - s) // 2`).
+    pub cnn_paddings: Vec<usize>,
+    /// Pixels only: adaptive max-pool of the last conv layer to 1 x 1.
+    pub cnn_pool: bool,
+    /// Pixels only: factor on the raw observation before the encoder.
+    pub cnn_input_scale: f64,
     /// Parallel environments (one loop iteration steps each once).
     pub n_envs: usize,
     /// Adam learning rate.
@@ -82,6 +102,9 @@ pub struct DqnParams {
     pub n_concepts: usize,
     /// HI: env steps of own behaviour before K-means is fitted.
     pub concept_warmup: u64,
+    /// HI: K-means on standardised features (false: on the raw
+    /// observation, the authors' choice for pixels).
+    pub concept_standardise: bool,
     /// HI: Dirichlet pseudo-count of the belief.
     pub pseudo_count: f64,
     /// HI: per-visit forgetting of the belief (1: none).
@@ -109,6 +132,12 @@ impl Default for DqnParams {
         Self {
             net_arch: vec![128, 128],
             activation: ActivationName::Relu,
+            cnn_filters: vec![16, 16, 32],
+            cnn_kernels: vec![8, 4, 3],
+            cnn_strides: vec![4, 2, 1],
+            cnn_paddings: vec![2, 1, 1],
+            cnn_pool: true,
+            cnn_input_scale: 1.0 / 255.0,
             n_envs: 10,
             learning_rate: 1e-3,
             adam_eps: 1e-5,
@@ -128,6 +157,7 @@ impl Default for DqnParams {
             hi: false,
             n_concepts: 10,
             concept_warmup: 1_000,
+            concept_standardise: true,
             pseudo_count: 0.0,
             forgetting: 1.0,
             smoothing: SmoothingName::TopK,
@@ -167,6 +197,60 @@ impl DqnParams {
         })
     }
 
+    /// The pixel encoder the `cnn_*` keys describe (checked here).
+    fn cnn_spec(&self) -> Result<CnnSpec, ConfigError> {
+        let bad = |field: &'static str, value: &[usize], allowed: &str| {
+            Err(ConfigError::OutOfRange {
+                field,
+                value: format!("{value:?}"),
+                allowed: allowed.into(),
+            })
+        };
+        let n = self.cnn_filters.len();
+        for (field, list) in [
+            ("cnn_filters", &self.cnn_filters),
+            ("cnn_kernels", &self.cnn_kernels),
+            ("cnn_strides", &self.cnn_strides),
+        ] {
+            if list.is_empty() || list.contains(&0) {
+                return bad(field, list, "at least one layer, every entry >= 1");
+            }
+        }
+        for (field, list) in [
+            ("cnn_kernels", &self.cnn_kernels),
+            ("cnn_strides", &self.cnn_strides),
+            ("cnn_paddings", &self.cnn_paddings),
+        ] {
+            if list.len() != n {
+                return bad(
+                    field,
+                    list,
+                    &format!("{n} entries, one per cnn_filters entry"),
+                );
+            }
+        }
+        check(
+            self.cnn_input_scale.is_finite() && self.cnn_input_scale > 0.0,
+            "cnn_input_scale",
+            self.cnn_input_scale,
+            "finite and > 0",
+        )?;
+        let spec = CnnSpec::new(
+            &self.cnn_filters,
+            &self.cnn_kernels,
+            &self.cnn_strides,
+            &self.cnn_paddings,
+        )
+        .map_err(|e| ConfigError::OutOfRange {
+            field: "cnn_filters",
+            value: e.to_string(),
+            allowed: "a valid conv stack".into(),
+        })?
+        .activation(crate::nn::Activation::from(self.activation))
+        .input_scale(self.cnn_input_scale as f32);
+        Ok(if self.cnn_pool { spec.pool(1, 1) } else { spec })
+    }
+
     fn beta(&self) -> BetaSchedule {
         BetaSchedule::Linear {
             start: self.beta_start,
@@ -179,6 +263,7 @@ impl DqnParams {
 impl Validate for DqnParams {
     fn validate(&self) -> Result<(), ConfigError> {
         super::validate_net_arch("net_arch", &self.net_arch)?;
+        self.cnn_spec()?;
         check_count("n_envs", self.n_envs)?;
         check_positive("learning_rate", self.learning_rate)?;
         check_positive("adam_eps", self.adam_eps)?;
@@ -251,6 +336,7 @@ impl Validate for DqnParams {
 pub const HI_DQN_KEYS: &[&str] = &[
     "n_concepts",
     "concept_warmup",
+    "concept_standardise",
     "pseudo_count",
     "forgetting",
     "beta_start",
@@ -278,13 +364,10 @@ pub(super) const FAMILY: Family<DqnParams> = Family {
         )
     },
     build: |p, env, total_steps, seed| {
-        let (obs, n) = (
-            env.observation_space.dim(),
-            env.action_space.n().unwrap_or(0),
-        );
+        let n = env.action_space.n().unwrap_or(0);
         Ok(AnyAgent::Off(Box::new(Dqn::new(
             p,
-            obs,
+            &env.observation_shape,
             n,
             total_steps,
             seed,
@@ -297,63 +380,139 @@ impl DqnParams {
         HiDiscreteParams {
             n_concepts: self.n_concepts,
             concept_warmup: self.concept_warmup,
+            concept_standardise: self.concept_standardise,
             pseudo_count: self.pseudo_count,
             forgetting: self.forgetting,
         }
     }
 }
 
-/// The Q network: plain MLP or dueling head.
+/// The head of the Q network: plain MLP or dueling.
 #[allow(clippy::large_enum_variant)] // one per agent; boxing buys nothing
 #[derive(Debug, Clone)]
-enum QNet {
+enum QHead {
     Plain(QNetwork),
     Dueling(DuelingQNetwork),
 }
 
+impl QHead {
+    fn forward<T: Tp>(&self, x: T2<T>) -> nn::Result<T2<T>> {
+        match self {
+            QHead::Plain(q) => q.forward(x),
+            QHead::Dueling(q) => q.forward(x),
+        }
+    }
+
+    fn exportable(&self) -> &dyn nn::Exportable {
+        match self {
+            QHead::Plain(q) => q,
+            QHead::Dueling(q) => q,
+        }
+    }
+}
+
+impl HasParams for QHead {
+    fn params(&self) -> Vec<ParamRef<'_>> {
+        match self {
+            QHead::Plain(q) => q.params(),
+            QHead::Dueling(q) => q.params(),
+        }
+    }
+    fn params_mut(&mut self) -> Vec<ParamMut<'_>> {
+        match self {
+            QHead::Plain(q) => q.params_mut(),
+            QHead::Dueling(q) => q.params_mut(),
+        }
+    }
+}
+
+/// The Q network: the head on the observation, or on a CNN encoder's
+/// features for pixels.
+#[derive(Debug, Clone)]
+struct QNet {
+    encoder: Option<Cnn>,
+    head: QHead,
+}
+
 impl QNet {
     fn forward<T: Tp>(&self, obs: T2<T>) -> nn::Result<T2<T>> {
-        match self {
-            QNet::Plain(q) => q.forward(obs),
-            QNet::Dueling(q) => q.forward(obs),
+        match &self.encoder {
+            Some(cnn) => self.head.forward(cnn.forward(obs)?),
+            None => self.head.forward(obs),
+        }
+    }
+
+    /// Q values of a flat batch of `n` observations, without a tape
+    /// (acting and bootstrapping).
+    fn values(&self, dev: &Cpu, obs: &[f32], n: usize) -> nn::Result<Vec<f32>> {
+        let features;
+        let x = match &self.encoder {
+            Some(cnn) => {
+                features = cnn.forward_slice(obs, n)?;
+                &features[..]
+            }
+            None => obs,
+        };
+        match &self.head {
+            QHead::Plain(q) => q.mlp.forward_slice(x, n),
+            QHead::Dueling(q) => {
+                let x = nn::tensor2(dev, x, n, q.trunk.in_dim())?;
+                Ok(q.forward(x)?.as_vec())
+            }
         }
     }
 }
 
 impl HasParams for QNet {
     fn params(&self) -> Vec<ParamRef<'_>> {
-        match self {
-            QNet::Plain(q) => q.params(),
-            QNet::Dueling(q) => q.params(),
-        }
+        let mut p = self.encoder.as_ref().map_or_else(Vec::new, Cnn::params);
+        p.extend(self.head.params());
+        p
     }
     fn params_mut(&mut self) -> Vec<ParamMut<'_>> {
-        match self {
-            QNet::Plain(q) => q.params_mut(),
-            QNet::Dueling(q) => q.params_mut(),
-        }
+        let mut p = self
+            .encoder
+            .as_mut()
+            .map_or_else(Vec::new, HasParams::params_mut);
+        p.extend(self.head.params_mut());
+        p
     }
 }
 
-/// Exported as the head it is (`mlp` or `dueling_q`).
+/// Exported as the head it is (`mlp` or `dueling_q`); with an encoder as
+/// `{"kind": "encoded", "encoder": cnn, "head": mlp or dueling_q}`, whose
+/// parameters are `encoder.*` and `head.*` (names inside each part
+/// relative to its prefix); output: the Q-values, `n_actions` per row.
 impl nn::Exportable for QNet {
     fn param_names(&self) -> Vec<String> {
-        match self {
-            QNet::Plain(q) => q.param_names(),
-            QNet::Dueling(q) => q.param_names(),
+        let head = self.head.exportable().param_names();
+        match &self.encoder {
+            None => head,
+            Some(cnn) => {
+                let mut n = nn::cnn_names(cnn, "encoder");
+                n.extend(head.into_iter().map(|h| format!("head.{h}")));
+                n
+            }
         }
     }
     fn architecture(&self) -> serde_json::Value {
-        match self {
-            QNet::Plain(q) => q.architecture(),
-            QNet::Dueling(q) => q.architecture(),
+        let head = self.head.exportable().architecture();
+        match &self.encoder {
+            None => head,
+            Some(cnn) => serde_json::json!({
+                "kind": "encoded",
+                "encoder": nn::cnn_architecture(cnn, ""),
+                "head": head,
+            }),
         }
     }
     fn infer(&self, input: &[f32], batch: usize) -> nn::Result<Vec<f32>> {
-        match self {
-            QNet::Plain(q) => q.infer(input, batch),
-            QNet::Dueling(q) => q.infer(input, batch),
-        }
+        self.values(&Cpu::default(), input, batch)
+    }
+    fn layouts(&self) -> Vec<nn::TensorLayout> {
+        let mut l = self.encoder.as_ref().map_or_else(Vec::new, nn::cnn_layouts);
+        l.extend(self.head.exportable().layouts());
+        l
     }
 }
 
@@ -377,37 +536,57 @@ pub struct Dqn {
 }
 
 impl Dqn {
-    /// Builds the agent for `obs_dim` observations and `n_actions` actions;
-    /// `total_steps` sets the epsilon decay; `seed` decides init and exploration.
+    /// Builds the agent for observations of shape `obs_shape` (a vector, or
+    /// an image read through the CNN encoder) and `n_actions` actions;
+    /// `total_steps` sets the epsilon decay; `seed` decides init and
+    /// exploration.
     pub fn new(
         p: DqnParams,
-        obs_dim: usize,
+        obs_shape: &[usize],
         n_actions: usize,
         total_steps: u64,
         seed: u64,
     ) -> Result<Self, AgentError> {
         p.validate()?;
+        let obs_dim: usize = obs_shape.iter().product();
+        let image = match obs_shape.len() {
+            1 => None,
+            _ => Some(
+                ImageShape::from_observation_shape(obs_shape).ok_or_else(|| {
+                    AgentError::Other(format!(
+                        "observation shape {obs_shape:?} is neither a vector nor an image \
+                     ([height, width, channels] or [channels, height, width], at most 4 channels)"
+                    ))
+                })?,
+            ),
+        };
         let dev = Cpu::seed_from_u64(seed);
         let mut init_rng = ChaCha8Rng::seed_from_u64(seed);
         let spec =
             NetSpec::new(p.net_arch.clone()).activation(crate::nn::Activation::from(p.activation));
-        let q = if p.dueling {
-            QNet::Dueling(DuelingQNetwork::new(
+        let encoder = match image {
+            Some(shape) => Some(Cnn::new(&dev, shape, &p.cnn_spec()?, &mut init_rng)?),
+            None => None,
+        };
+        let head_in = encoder.as_ref().map_or(obs_dim, Cnn::out_dim);
+        let head = if p.dueling {
+            QHead::Dueling(DuelingQNetwork::new(
                 &dev,
-                obs_dim,
+                head_in,
                 n_actions,
                 &spec,
                 &mut init_rng,
             )?)
         } else {
-            QNet::Plain(QNetwork::new(
+            QHead::Plain(QNetwork::new(
                 &dev,
-                obs_dim,
+                head_in,
                 n_actions,
                 &spec,
                 &mut init_rng,
             )?)
         };
+        let q = QNet { encoder, head };
         let opt = Adam::new(
             AdamConfig::new(p.learning_rate as f32)?.eps(p.adam_eps as f32),
             &q,
@@ -459,14 +638,7 @@ impl Dqn {
     }
 
     fn q_values(&self, net: &QNet, obs: &[f32], n: usize) -> Result<Vec<f32>, AgentError> {
-        match net {
-            // The tape-free path (no tensors): acting and bootstrapping.
-            QNet::Plain(q) => Ok(q.mlp.forward_slice(obs, n)?),
-            QNet::Dueling(_) => {
-                let x = nn::tensor2(&self.dev, obs, n, self.obs_dim)?;
-                Ok(net.forward(x)?.as_vec())
-            }
-        }
+        Ok(net.values(&self.dev, obs, n)?)
     }
 }
 

@@ -9,7 +9,7 @@
 //!
 //! Concepts are fitted on the observations the agent's networks see (after
 //! observation normalisation where it is on); K-means standardises features
-//! itself. K-means uses its own seed stream, so the HI layer never perturbs
+//! itself unless `concept_standardise` is off (the authors' raw pixels). K-means uses its own seed stream, so the HI layer never perturbs
 //! the random numbers of the baseline agent it is added to.
 
 use super::concepts::WarmupConcepts;
@@ -23,6 +23,7 @@ use super::AgentError;
 pub const HI_KEYS: &[&str] = &[
     "n_concepts",
     "concept_warmup",
+    "concept_standardise",
     "pseudo_count",
     "forgetting",
     "beta_start",
@@ -37,6 +38,8 @@ pub struct HiDiscreteParams {
     pub n_concepts: usize,
     /// Env steps (over all envs) of own behaviour before K-means is fitted.
     pub concept_warmup: u64,
+    /// K-means on standardised features (false: on the raw observation).
+    pub concept_standardise: bool,
     /// Dirichlet pseudo-count of the belief (0: eq. 3 as written).
     pub pseudo_count: f64,
     /// Per-visit forgetting factor of the belief (1: none).
@@ -92,7 +95,8 @@ impl ConceptBelief {
             .forgetting(params.forgetting)
             .build()?;
         Ok(Self {
-            concepts: WarmupConcepts::new(params.n_concepts, params.concept_warmup, obs_dim, seed),
+            concepts: WarmupConcepts::new(params.n_concepts, params.concept_warmup, obs_dim, seed)
+                .standardise(params.concept_standardise),
             n_actions,
             warmup_actions: Vec::new(),
             belief,

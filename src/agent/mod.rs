@@ -14,18 +14,19 @@ pub mod concepts;
 pub mod continuous;
 pub mod ddpg;
 pub mod dqn;
+pub mod env_presets;
 mod family;
 pub mod hi_discrete;
 pub mod ppo;
+mod preset;
 pub mod provenance;
 mod registry;
 pub mod sac;
 pub mod td3;
 
 pub use family::{no_env_check, AnyAgent, BuildError, Family, FamilyOps};
-pub use registry::{
-    algorithm, algorithms, build, check, hi_pairs, ActionSupport, Algorithm, Preset,
-};
+pub use preset::Preset;
+pub use registry::{algorithm, algorithms, build, check, hi_pairs, ActionSupport, Algorithm};
 
 use crate::buffer::{AdvNorm, Batch as ReplayBatch, RolloutBuffer};
 use crate::checkpoint::{Archive, CheckpointError};

@@ -123,6 +123,8 @@ pub struct PpoParams {
     pub n_concepts: usize,
     /// HI: env steps of own behaviour before K-means is fitted (default: one rollout).
     pub concept_warmup: u64,
+    /// HI: K-means on standardised features (false: on the raw observation).
+    pub concept_standardise: bool,
     /// HI: Dirichlet pseudo-count of the belief.
     pub pseudo_count: f64,
     /// HI: per-visit forgetting of the belief.
@@ -163,6 +165,7 @@ impl Default for PpoParams {
             hi: false,
             n_concepts: 10,
             concept_warmup: 2_560,
+            concept_standardise: true,
             pseudo_count: 0.0,
             forgetting: 1.0,
             beta_start: 0.0,
@@ -177,6 +180,7 @@ impl PpoParams {
         HiDiscreteParams {
             n_concepts: self.n_concepts,
             concept_warmup: self.concept_warmup,
+            concept_standardise: self.concept_standardise,
             pseudo_count: self.pseudo_count,
             forgetting: self.forgetting,
         }

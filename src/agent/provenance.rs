@@ -58,6 +58,12 @@ const NO_CLIP: Origin = XuanCeDerived("use_grad_clip: False (0 = no clipping)");
 const CONCEPTS_OWN: Origin = Deviation(
     "concepts fitted on the agent's own warm-up states; the authors fitted K-means on 10,000 states of a pretrained policy (ablation-warmstart runs that)",
 );
+const CNN_CARRACING: Origin = XuanCeDerived(
+    "pixels only: filters [16, 16, 32], kernels [8, 4, 3], strides [4, 2, 1] of dqn/box2d/CarRacing-v3.yaml",
+);
+const CONCEPTS_STANDARDISED: Origin = Suite(
+    "K-means on standardised states for vector observations (the authors' code does not say); their pixel runs cluster raw frames (the CarRacing preset sets false)",
+);
 const BELIEF_PLAIN: Origin = Suite("the paper's belief has no pseudo-count and no forgetting");
 
 /// (family, key, origin); the algorithm-specific rows of [`origin`] come first.
@@ -79,8 +85,15 @@ static ROWS: &[(&str, &str, Origin)] = &[
     ("dqn", "train_freq", XuanCe("training_frequency")),
     ("dqn", "gradient_steps", ONE_STEP),
     ("dqn", "max_grad_norm", NO_CLIP),
+    ("dqn", "cnn_filters", CNN_CARRACING),
+    ("dqn", "cnn_kernels", CNN_CARRACING),
+    ("dqn", "cnn_strides", CNN_CARRACING),
+    ("dqn", "cnn_paddings", XuanCeDerived("pixels only: Basic_CNN's padding (kernel - stride) // 2 (xuance/torch/utils/layers.py cnn_block)")),
+    ("dqn", "cnn_pool", XuanCeDerived("pixels only: Basic_CNN ends in AdaptiveMaxPool2d((1, 1)) (xuance/torch/representations/cnn.py)")),
+    ("dqn", "cnn_input_scale", XuanCeDerived("pixels only: Basic_CNN divides the observation by 255")),
     ("dqn", "n_concepts", Authors("K = 10 (n_clusters in the authors' configs)")),
     ("dqn", "concept_warmup", CONCEPTS_OWN),
+    ("dqn", "concept_standardise", CONCEPTS_STANDARDISED),
     ("dqn", "pseudo_count", BELIEF_PLAIN),
     ("dqn", "forgetting", BELIEF_PLAIN),
     ("dqn", "smoothing", Authors("clipped (top-k) softmax of Q_target")),
@@ -116,6 +129,7 @@ static ROWS: &[(&str, &str, Origin)] = &[
     ("ppo", "init_log_std", Suite("Gaussian heads only (continuous actions): log std starts at 0")),
     ("ppo", "n_concepts", Authors("K = 10")),
     ("ppo", "concept_warmup", CONCEPTS_OWN),
+    ("ppo", "concept_standardise", CONCEPTS_STANDARDISED),
     ("ppo", "pseudo_count", BELIEF_PLAIN),
     ("ppo", "forgetting", BELIEF_PLAIN),
     ("ppo", "beta_start", Authors("beta = min(t / 49000, 0.05), t in minibatch updates")),

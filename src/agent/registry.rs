@@ -8,7 +8,9 @@
 //! `FAMILY`) and its rows here. The row order is the order of `hirl list`,
 //! of result tables and of figures.
 
+use super::env_presets::env_presets;
 use super::family::{AnyAgent, BuildError, FamilyOps};
+use super::preset::Preset;
 use super::{a2c, ddpg, dqn, ppo, sac, td3};
 use crate::config::ConfigError;
 use crate::env::{EnvSpec, Space};
@@ -44,27 +46,6 @@ impl ActionSupport {
     }
 }
 
-/// A value an algorithm's name sets over its family's defaults.
-#[derive(Debug, Clone, Copy)]
-pub enum Preset {
-    /// A flag (`double`, `hi`, ...): fixed by the name, refused by `--set`.
-    Flag(bool),
-    /// A count (settable).
-    Int(i64),
-    /// A real number (settable).
-    Float(f64),
-}
-
-impl Preset {
-    fn value(self) -> toml::Value {
-        match self {
-            Preset::Flag(b) => toml::Value::Boolean(b),
-            Preset::Int(i) => toml::Value::Integer(i),
-            Preset::Float(x) => toml::Value::Float(x),
-        }
-    }
-}
-
 /// One registered algorithm.
 pub struct Algorithm {
     /// CLI name.
@@ -81,6 +62,8 @@ pub struct Algorithm {
     /// For an HI algorithm, the baseline it is compared with (same family,
     /// same hyperparameters but the HI keys).
     pub baseline: Option<&'static str>,
+    /// Whether it reads image observations (through a CNN encoder).
+    pub images: bool,
 }
 
 /// Every algorithm, in display order (each HI algorithm before its family).
@@ -92,6 +75,7 @@ static ALGORITHMS: &[Algorithm] = &[
         presets: &[("hi", Preset::Flag(true))],
         actions: ActionSupport::Discrete,
         baseline: Some("dqn"),
+        images: true,
     },
     Algorithm {
         name: "dqn",
@@ -100,6 +84,7 @@ static ALGORITHMS: &[Algorithm] = &[
         presets: &[],
         actions: ActionSupport::Discrete,
         baseline: None,
+        images: true,
     },
     Algorithm {
         name: "ddqn",
@@ -117,6 +102,7 @@ static ALGORITHMS: &[Algorithm] = &[
         ],
         actions: ActionSupport::Discrete,
         baseline: None,
+        images: true,
     },
     Algorithm {
         name: "dueling-dqn",
@@ -130,6 +116,7 @@ static ALGORITHMS: &[Algorithm] = &[
         ],
         actions: ActionSupport::Discrete,
         baseline: None,
+        images: true,
     },
     Algorithm {
         name: "hi-ppo",
@@ -139,6 +126,7 @@ static ALGORITHMS: &[Algorithm] = &[
         // The belief is over discrete actions (paper section 5.2).
         actions: ActionSupport::Discrete,
         baseline: Some("ppo"),
+        images: false,
     },
     Algorithm {
         name: "ppo",
@@ -147,6 +135,7 @@ static ALGORITHMS: &[Algorithm] = &[
         presets: &[],
         actions: ActionSupport::Both,
         baseline: None,
+        images: false,
     },
     Algorithm {
         name: "a2c",
@@ -155,6 +144,7 @@ static ALGORITHMS: &[Algorithm] = &[
         presets: &[],
         actions: ActionSupport::Both,
         baseline: None,
+        images: false,
     },
     Algorithm {
         name: "hi-sac",
@@ -163,6 +153,7 @@ static ALGORITHMS: &[Algorithm] = &[
         presets: &[("hi", Preset::Flag(true))],
         actions: ActionSupport::Continuous,
         baseline: Some("sac"),
+        images: false,
     },
     Algorithm {
         name: "sac",
@@ -171,6 +162,7 @@ static ALGORITHMS: &[Algorithm] = &[
         presets: &[],
         actions: ActionSupport::Continuous,
         baseline: None,
+        images: false,
     },
     Algorithm {
         name: "hi-td3",
@@ -179,6 +171,7 @@ static ALGORITHMS: &[Algorithm] = &[
         presets: &[("hi", Preset::Flag(true))],
         actions: ActionSupport::Continuous,
         baseline: Some("td3"),
+        images: false,
     },
     Algorithm {
         name: "td3",
@@ -187,6 +180,7 @@ static ALGORITHMS: &[Algorithm] = &[
         presets: &[],
         actions: ActionSupport::Continuous,
         baseline: None,
+        images: false,
     },
     Algorithm {
         name: "ddpg",
@@ -195,6 +189,7 @@ static ALGORITHMS: &[Algorithm] = &[
         presets: &[],
         actions: ActionSupport::Continuous,
         baseline: None,
+        images: false,
     },
 ];
 
@@ -213,6 +208,33 @@ impl Algorithm {
 
     fn presets(&self) -> Vec<(&'static str, toml::Value)> {
         self.presets.iter().map(|&(k, v)| (k, v.value())).collect()
+    }
+
+    /// Its presets on `env`: the algorithm's, then the task's
+    /// ([`super::env_presets`]) replacing them key by key (HI keys only for
+    /// the HI algorithm).
+    fn presets_on(&self, env: &str) -> Vec<(&'static str, toml::Value)> {
+        let mut p = self.presets();
+        let hidden = self.hidden();
+        for &(k, v, _) in env_presets(self.name, env) {
+            if hidden.contains(&k) {
+                continue;
+            }
+            p.retain(|(key, _)| *key != k);
+            p.push((k, v.value()));
+        }
+        p
+    }
+
+    /// The task presets of this algorithm on `env`, with their sources,
+    /// that apply to it (for `hirl list`).
+    #[must_use]
+    pub fn env_presets(&self, env: &str) -> Vec<(&'static str, toml::Value, &'static str)> {
+        let hidden = self.hidden();
+        env_presets(self.name, env)
+            .filter(|(k, _, _)| !hidden.contains(k))
+            .map(|&(k, v, src)| (k, v.value(), src))
+            .collect()
     }
 
     /// Keys this algorithm refuses: its family's flags (its name fixes
@@ -245,8 +267,13 @@ impl Algorithm {
                 space,
             });
         }
-        self.family
-            .check(self.name, &self.presets(), overrides, &self.hidden(), env)
+        self.family.check(
+            self.name,
+            &self.presets_on(&env.id),
+            overrides,
+            &self.hidden(),
+            env,
+        )
     }
 
     /// Builds the agent for `env` with `overrides`; `total_steps` is the run
@@ -261,7 +288,7 @@ impl Algorithm {
         self.check(env, overrides)?;
         self.family.build(
             self.name,
-            &self.presets(),
+            &self.presets_on(&env.id),
             overrides,
             &self.hidden(),
             env,

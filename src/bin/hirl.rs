@@ -260,6 +260,16 @@ fn list(algo: Option<&str>, experiments: &Path) -> Result<(), ConfigError> {
                 agent::provenance::describe(a.name, k)
             );
         }
+        for preset in agent::env_presets::ENV_PRESETS {
+            let values = a.env_presets(preset.env);
+            if values.is_empty() {
+                continue;
+            }
+            println!("On {} ({}):", preset.env, preset.source);
+            for (k, v, src) in values {
+                println!("  {k} = {}    # {src}", show_value(&v));
+            }
+        }
         return Ok(());
     }
     println!("Environments (--env ID; also gym:<any installed Gymnasium id>):");

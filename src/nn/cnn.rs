@@ -1,12 +1,13 @@
-//! A convolutional encoder: conv layers with an activation after each, an
-//! optional adaptive max-pool, then the flattened (channels-last) features
-//! that an [`super::Mlp`] head reads.
+//! A convolutional encoder: the input scaled (raw pixels divided by 255),
+//! conv layers with an activation after each, an optional adaptive max-pool,
+//! then the flattened (channels-last) features that an [`super::Mlp`] head
+//! reads.
 
 use super::conv::{Conv2d, Conv2dSpec, InputGrad};
 use super::image::ImageShape;
 use super::pool::AdaptiveMaxPool2d;
 use super::{Activation, HasParams, Init, NnError, ParamMut, ParamRef, Result, Tp, Weights, T2};
-use dfdx::prelude::Cpu;
+use dfdx::prelude::{Cpu, PutTape, SplitTape};
 use rand::Rng;
 
 /// Layers of a [`Cnn`]: one [`Conv2dSpec`] per conv layer, the activation
@@ -22,6 +23,9 @@ pub struct CnnSpec {
     /// Output bins `(height, width)` of an adaptive max-pool after the last
     /// conv layer, if any.
     pub pool: Option<(usize, usize)>,
+    /// Factor applied to every input value before the first layer (1:
+    /// none; `1 / 255` for raw pixels).
+    pub input_scale: f32,
 }
 
 impl CnnSpec {
@@ -55,6 +59,7 @@ impl CnnSpec {
             activation: Activation::ReLU,
             init: Init::default(),
             pool: None,
+            input_scale: 1.0,
         })
     }
 
@@ -78,6 +83,13 @@ impl CnnSpec {
         self.pool = Some((height, width));
         self
     }
+
+    /// Multiplies every input value by `scale` before the first layer.
+    #[must_use]
+    pub fn input_scale(mut self, scale: f32) -> Self {
+        self.input_scale = scale;
+        self
+    }
 }
 
 /// Conv layers, then an optional adaptive max-pool; the output row is the
@@ -90,6 +102,8 @@ pub struct Cnn {
     pub pool: Option<AdaptiveMaxPool2d>,
     /// Activation after every conv layer.
     pub activation: Activation,
+    /// Factor applied to the input before the first layer.
+    pub input_scale: f32,
 }
 
 impl Cnn {
@@ -102,6 +116,13 @@ impl Cnn {
         rng: &mut R,
     ) -> Result<Self> {
         spec.activation.validate()?;
+        if !(spec.input_scale.is_finite() && spec.input_scale > 0.0) {
+            return Err(NnError::param(
+                "cnn input_scale",
+                spec.input_scale,
+                "finite and > 0",
+            ));
+        }
         let mut convs = Vec::with_capacity(spec.convs.len());
         let mut shape = input;
         for &c in &spec.convs {
@@ -117,6 +138,7 @@ impl Cnn {
             convs,
             pool,
             activation: spec.activation,
+            input_scale: spec.input_scale,
         })
     }
 
@@ -141,7 +163,13 @@ impl Cnn {
 
     /// Forward pass with the conv weights trained or frozen.
     pub fn forward_with<T: Tp>(&self, x: T2<T>, weights: Weights) -> Result<T2<T>> {
-        let mut h = x;
+        // The scaling is off the tape: the observation gets no gradient.
+        let mut h = if self.input_scale == 1.0 {
+            x
+        } else {
+            let (x, tape) = x.split_tape();
+            (x * self.input_scale).put_tape(tape)
+        };
         for (i, layer) in self.convs.iter().enumerate() {
             let input_grad = if i == 0 {
                 InputGrad::Skipped
@@ -159,6 +187,13 @@ impl Cnn {
     /// Inference on a flat row-major batch, with no tape (same bits as
     /// [`Cnn::forward`]).
     pub fn forward_slice(&self, x: &[f32], batch: usize) -> Result<Vec<f32>> {
+        let scaled: Vec<f32>;
+        let x = if self.input_scale == 1.0 {
+            x
+        } else {
+            scaled = x.iter().map(|&v| v * self.input_scale).collect();
+            &scaled
+        };
         let mut h = self.convs[0].forward_values(x, batch, self.activation)?;
         for layer in &self.convs[1..] {
             h = layer.forward_values(&h, batch, self.activation)?;

@@ -173,22 +173,12 @@ impl Conv2d {
     /// `nn.Conv2d.weight` holds).
     pub fn weight_torch_order(&self) -> Vec<f32> {
         let values = self.p.values();
-        let (k, c_in, c_out) = (
+        conv_weight_to_torch(
+            &values.0,
             self.spec.kernel,
             self.input.channels,
             self.spec.out_channels,
-        );
-        let mut out = Vec::with_capacity(values.0.len());
-        for o in 0..c_out {
-            for c in 0..c_in {
-                for ky in 0..k {
-                    for kx in 0..k {
-                        out.push(values.0[((ky * k + kx) * c_in + c) * c_out + o]);
-                    }
-                }
-            }
-        }
-        out
+        )
     }
 
     /// Values per input row.
@@ -422,6 +412,38 @@ impl Conv2d {
         }
         Ok(())
     }
+}
+
+/// Index in hirl's `(k * k * c_in, c_out)` weight (rows `(ky, kx, c)`) of
+/// the value PyTorch's `(c_out, c_in, k, k)` weight holds at position `i`.
+fn torch_to_hirl_index(i: usize, kernel: usize, c_in: usize, c_out: usize) -> usize {
+    let kx = i % kernel;
+    let ky = (i / kernel) % kernel;
+    let c = (i / (kernel * kernel)) % c_in;
+    let o = i / (kernel * kernel * c_in);
+    ((ky * kernel + kx) * c_in + c) * c_out + o
+}
+
+/// A conv weight from hirl's `(k * k * c_in, c_out)` matrix (rows ordered
+/// `(ky, kx, c)`) to PyTorch's `(c_out, c_in, k, k)`, both row-major.
+pub fn conv_weight_to_torch(values: &[f32], kernel: usize, c_in: usize, c_out: usize) -> Vec<f32> {
+    (0..values.len())
+        .map(|i| values[torch_to_hirl_index(i, kernel, c_in, c_out)])
+        .collect()
+}
+
+/// The inverse of [`conv_weight_to_torch`].
+pub fn conv_weight_from_torch(
+    values: &[f32],
+    kernel: usize,
+    c_in: usize,
+    c_out: usize,
+) -> Vec<f32> {
+    let mut out = vec![0.0; values.len()];
+    for (i, &v) in values.iter().enumerate() {
+        out[torch_to_hirl_index(i, kernel, c_in, c_out)] = v;
+    }
+    out
 }
 
 impl HasParams for Conv2d {

@@ -9,11 +9,17 @@
 //! its layers are `0`, `2`, `4` (`0.weight`, `0.bias`, `2.weight`, ...);
 //! heads prefix their parts (`trunk.0.weight`, `value.weight`,
 //! `q1.2.bias`). A weight is exported as `nn.Linear` stores it, `[out, in]`
-//! (hirl keeps `[in, out]`), a bias as `[out]`.
+//! (hirl keeps `[in, out]`), a bias as `[out]`; a conv weight as
+//! `nn.Conv2d` stores it, `[out, in, k, k]` (hirl keeps `[k * k * in, out]`
+//! with rows `(ky, kx, c)`, [`TensorLayout::Conv`]). A [`Cnn`] encoder is
+//! `Sequential(Conv, act, Conv, act, ..., [AdaptiveMaxPool2d])`, its convs
+//! at `0`, `2`, `4`; a network with an encoder in front of a head names
+//! them `encoder.*` and `head.*`.
 
+use super::image::ImageLayout;
 use super::{
-    Activation, DeterministicActor, DuelingQNetwork, HasParams, Linear, Mlp, QNetwork, Result,
-    SquashedGaussianActor, TwinQ, LOG_STD_MAX, LOG_STD_MIN,
+    Activation, Cnn, DeterministicActor, DuelingQNetwork, HasParams, Linear, Mlp, ParamRef,
+    QNetwork, Result, SquashedGaussianActor, TwinQ, LOG_STD_MAX, LOG_STD_MIN,
 };
 use serde_json::{json, Value};
 
@@ -32,6 +38,112 @@ pub trait Exportable: HasParams {
     /// The network's output on a row-major batch of `batch` inputs
     /// (`kind`-specific; see each implementation), row-major.
     fn infer(&self, input: &[f32], batch: usize) -> Result<Vec<f32>>;
+
+    /// How each parameter of [`HasParams::params`] is exported (default:
+    /// matrices as linear weights, vectors as they are).
+    fn layouts(&self) -> Vec<TensorLayout> {
+        self.params().iter().map(TensorLayout::of).collect()
+    }
+}
+
+/// How one parameter is written to an exported file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TensorLayout {
+    /// As stored (biases, vectors).
+    Plain,
+    /// A linear weight, stored `[in, out]`, exported `[out, in]`.
+    Linear,
+    /// A conv weight, stored `[k * k * in, out]` with rows `(ky, kx, c)`,
+    /// exported `[out, in, k, k]`.
+    Conv {
+        /// Kernel side.
+        kernel: usize,
+        /// Input channels.
+        in_channels: usize,
+        /// Output channels.
+        out_channels: usize,
+    },
+}
+
+impl TensorLayout {
+    /// The default layout of a parameter: matrices are linear weights.
+    pub fn of(p: &ParamRef<'_>) -> Self {
+        match p {
+            ParamRef::Matrix(_) => TensorLayout::Linear,
+            ParamRef::Vector(_) => TensorLayout::Plain,
+        }
+    }
+}
+
+/// Parameter names of a CNN encoder under `prefix` (`Sequential` indices).
+pub fn cnn_names(cnn: &Cnn, prefix: &str) -> Vec<String> {
+    (0..cnn.convs.len())
+        .flat_map(|i| linear_names(&join(prefix, &(2 * i).to_string())))
+        .collect()
+}
+
+/// Export layouts of a CNN encoder's parameters.
+pub fn cnn_layouts(cnn: &Cnn) -> Vec<TensorLayout> {
+    cnn.convs
+        .iter()
+        .flat_map(|l| {
+            let s = l.spec();
+            [
+                TensorLayout::Conv {
+                    kernel: s.kernel,
+                    in_channels: l.input_shape().channels,
+                    out_channels: s.out_channels,
+                },
+                TensorLayout::Plain,
+            ]
+        })
+        .collect()
+}
+
+/// A CNN encoder's description: `{"kind": "cnn", "conv": [layer names],
+/// "input": [c, h, w], "input_layout": "hwc" | "chw", "input_scale",
+/// "filters", "kernels", "strides", "paddings", "activation", "pool": [h, w]
+/// or null, "flatten": "hwc"}`. Forward: input times `input_scale`, each
+/// conv then the activation, the adaptive max-pool if any, then the last
+/// image flattened channels-last (PyTorch's `nn.Flatten` on NCHW is
+/// channels-first: permute to NHWC before flattening to match).
+pub fn cnn_architecture(cnn: &Cnn, prefix: &str) -> Value {
+    let input = cnn.convs[0].input_shape();
+    let specs: Vec<_> = cnn.convs.iter().map(|l| l.spec()).collect();
+    let mut v = json!({
+        "kind": "cnn",
+        "conv": (0..cnn.convs.len()).map(|i| join(prefix, &(2 * i).to_string())).collect::<Vec<_>>(),
+        "input": [input.channels, input.height, input.width],
+        "input_layout": match input.layout { ImageLayout::Hwc => "hwc", ImageLayout::Chw => "chw" },
+        "input_scale": cnn.input_scale,
+        "filters": specs.iter().map(|s| s.out_channels).collect::<Vec<_>>(),
+        "kernels": specs.iter().map(|s| s.kernel).collect::<Vec<_>>(),
+        "strides": specs.iter().map(|s| s.stride).collect::<Vec<_>>(),
+        "paddings": specs.iter().map(|s| s.padding).collect::<Vec<_>>(),
+        "activation": activation_name(cnn.activation),
+        "pool": cnn.pool.as_ref().map(|p| { let o = p.output_shape(); [o.height, o.width] }),
+        "flatten": "hwc",
+    });
+    if let Activation::LeakyReLU(s) = cnn.activation {
+        v["negative_slope"] = json!(s);
+    }
+    v
+}
+
+/// A CNN encoder alone; output: its features, channels-last.
+impl Exportable for Cnn {
+    fn param_names(&self) -> Vec<String> {
+        cnn_names(self, "")
+    }
+    fn architecture(&self) -> Value {
+        cnn_architecture(self, "")
+    }
+    fn infer(&self, input: &[f32], batch: usize) -> Result<Vec<f32>> {
+        self.forward_slice(input, batch)
+    }
+    fn layouts(&self) -> Vec<TensorLayout> {
+        cnn_layouts(self)
+    }
 }
 
 /// `name`, `name.weight` style joining (`prefix` may be empty).

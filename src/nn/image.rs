@@ -54,6 +54,24 @@ impl ImageShape {
         })
     }
 
+    /// The image an environment's observation shape describes, if it is
+    /// one: a 3-D shape whose last dimension has at most 4 entries is
+    /// `(height, width, channels)` (Gymnasium's RGB frames, e.g. CarRacing's
+    /// `[96, 96, 3]`), else one whose first dimension has at most 4 is
+    /// `(channels, height, width)` (stacked grey frames, `[4, 84, 84]`).
+    /// Any other shape (vectors, 3-D arrays with no small end) is `None`.
+    pub fn from_observation_shape(shape: &[usize]) -> Option<Self> {
+        match *shape {
+            [h, w, c] if (1..=4).contains(&c) && h > 0 && w > 0 => {
+                Self::new(c, h, w, ImageLayout::Hwc).ok()
+            }
+            [c, h, w] if (1..=4).contains(&c) && h > 0 && w > 0 => {
+                Self::new(c, h, w, ImageLayout::Chw).ok()
+            }
+            _ => None,
+        }
+    }
+
     /// Number of values of one image.
     pub fn len(&self) -> usize {
         self.channels * self.height * self.width

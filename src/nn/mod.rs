@@ -87,9 +87,14 @@ pub mod safetensors;
 pub use activation::{Activation, ActivationName};
 pub use adam::{Adam, AdamConfig, AdamState};
 pub use cnn::{Cnn, CnnSpec};
-pub use conv::{Conv2d, Conv2dSpec, InputGrad, COL_CHUNK};
+pub use conv::{
+    conv_weight_from_torch, conv_weight_to_torch, Conv2d, Conv2dSpec, InputGrad, COL_CHUNK,
+};
 pub use error::{NnError, Result};
-pub use export::{activation_name, mlp_architecture, mlp_names, Exportable};
+pub use export::{
+    activation_name, cnn_architecture, cnn_layouts, cnn_names, mlp_architecture, mlp_names,
+    Exportable, TensorLayout,
+};
 pub use heads::{
     squashed_gaussian, CriticStep, DeterministicActor, DuelingQNetwork, QNetwork,
     SquashedGaussianActor, TwinQ, LOG_STD_MAX, LOG_STD_MIN,

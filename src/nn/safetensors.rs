@@ -1,7 +1,8 @@
 //! Networks as `.safetensors` files that PyTorch (or NumPy) can load:
 //! tensors named `<network>.<parameter>` (`q.0.weight`, `actor.trunk.2.bias`,
 //! names from [`Exportable::param_names`]), float32, weights `[out, in]` and
-//! biases `[out]` as `nn.Linear` stores them, and a `__metadata__` string
+//! biases `[out]` as `nn.Linear` stores them, conv weights `[out, in, k, k]`
+//! as `nn.Conv2d` does, and a `__metadata__` string
 //! map holding `format` ([`FORMAT`]), `networks` (a JSON object of each
 //! network's [`Exportable::architecture`]) and whatever the caller adds
 //! (the run's algorithm, environment and observation normalisation).
@@ -10,8 +11,9 @@
 //! layout; a missing, extra or differently shaped tensor is an error naming
 //! it.
 
-use super::export::Exportable;
-use super::{NnError, ParamRef, Result};
+use super::conv::{conv_weight_from_torch, conv_weight_to_torch};
+use super::export::{Exportable, TensorLayout};
+use super::{NnError, Result};
 use ::safetensors::tensor::{Dtype, SafeTensors, TensorView};
 use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
@@ -24,22 +26,33 @@ fn st_err(e: ::safetensors::SafeTensorError) -> NnError {
 }
 
 /// `(name, shape, row-major f32 values)` of every parameter of `net`, as
-/// exported (matrices transposed to `[out, in]`).
+/// exported (see [`TensorLayout`]: linear weights `[out, in]`, conv
+/// weights `[out, in, k, k]`).
 pub fn export_tensors(prefix: &str, net: &dyn Exportable) -> Vec<(String, Vec<usize>, Vec<f32>)> {
     let names = net.param_names();
     net.params()
         .iter()
         .zip(names)
-        .map(|(p, name)| {
+        .zip(net.layouts())
+        .map(|((p, name), layout)| {
             let data = p.to_vec();
             let full = format!("{prefix}.{name}");
-            match p {
-                ParamRef::Matrix(_) => {
-                    let dims = p.dims();
+            let dims = p.dims();
+            match layout {
+                TensorLayout::Linear => {
                     let (rows, cols) = (dims[0], dims[1]);
                     (full, vec![cols, rows], transpose(&data, rows, cols))
                 }
-                ParamRef::Vector(_) => (full, p.dims(), data),
+                TensorLayout::Conv {
+                    kernel,
+                    in_channels,
+                    out_channels,
+                } => (
+                    full,
+                    vec![out_channels, in_channels, kernel, kernel],
+                    conv_weight_to_torch(&data, kernel, in_channels, out_channels),
+                ),
+                TensorLayout::Plain => (full, dims, data),
             }
         })
         .collect()
@@ -109,7 +122,8 @@ pub fn decode_into(nets: &mut [(&str, &mut dyn Exportable)], bytes: &[u8]) -> Re
     let mut expected = 0;
     for (name, net) in nets.iter() {
         let mut per_net = Vec::new();
-        for (full, dims, _) in export_tensors(name, &**net) {
+        for ((full, dims, _), layout) in export_tensors(name, &**net).into_iter().zip(net.layouts())
+        {
             expected += 1;
             let t = file
                 .tensor(&full)
@@ -126,10 +140,15 @@ pub fn decode_into(nets: &mut [(&str, &mut dyn Exportable)], bytes: &[u8]) -> Re
                 .chunks_exact(4)
                 .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
                 .collect();
-            per_net.push(match dims.as_slice() {
+            per_net.push(match layout {
                 // Back from `[out, in]` to hirl's `[in, out]`.
-                &[out, inp] => transpose(&data, out, inp),
-                _ => data,
+                TensorLayout::Linear => transpose(&data, dims[0], dims[1]),
+                TensorLayout::Conv {
+                    kernel,
+                    in_channels,
+                    out_channels,
+                } => conv_weight_from_torch(&data, kernel, in_channels, out_channels),
+                TensorLayout::Plain => data,
             });
         }
         values.push(per_net);

@@ -175,7 +175,7 @@ pub fn prepare(req: RunRequest) -> Result<PreparedRun, LaunchError> {
     at_least_one("eval_episodes", req.eval_episodes as u64)?;
     let algo = agent::algorithm(&req.algo)?;
     algo.check(&spec, &req.overrides)?;
-    if spec.observation_shape.len() > 1 {
+    if spec.observation_shape.len() > 1 && !algo.images {
         return Err(ConfigError::ImageObservations {
             algo: algo.name.into(),
             env: spec.id.clone(),

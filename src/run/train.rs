@@ -9,7 +9,7 @@ use super::resume::{Checkpointer, LoopState};
 use super::setup::{RunConfig, RunError, Summary};
 use super::tracker::Tracker;
 use crate::agent::{Actions, AnyAgent, Learner, Normalization, OffPolicyAgent, OnPolicyAgent};
-use crate::buffer::{ActionKind, ReplayBuffer, RolloutBuffer, StepData};
+use crate::buffer::{ActionKind, ObsEncoding, ReplayBuffer, RolloutBuffer, StepData};
 use crate::env::{make_vec, EnvError, NormalizeConfig, Space, VecActions, VecNormalize};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -61,7 +61,18 @@ pub fn train_off_policy(
     let s = agent.schedule();
     let mut venv = make_venv(cfg, s.n_envs, agent.normalization())?;
     let obs_dim = venv.observation_space().dim();
-    let mut buffer = ReplayBuffer::new(s.buffer_size, obs_dim, action_kind(venv.action_space()))?;
+    // Raw pixels (uint8 frames, not normalised) are stored one byte a value.
+    let encoding = if venv.inner().observation_is_u8() && !agent.normalization().obs {
+        ObsEncoding::Bytes
+    } else {
+        ObsEncoding::F32
+    };
+    let mut buffer = ReplayBuffer::with_obs_encoding(
+        s.buffer_size,
+        obs_dim,
+        action_kind(venv.action_space()),
+        encoding,
+    )?;
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed.wrapping_add(SAMPLING_STREAM));
     let mut ckpt = Checkpointer::new(&cfg.checkpoint, cfg.out.as_deref());
     let header = cfg.header("off-policy");
