@@ -21,25 +21,24 @@ fn values(n: usize, seed: u64) -> Vec<f32> {
     (0..n).map(|_| rng.gen_range(-1.0f32..1.0)).collect()
 }
 
-/// Direct loops: `z[n, oy, ox, o] = b[o] + sum_{c, ky, kx} w[o, c, ky, kx]
-/// x[n, c, oy s + ky - p, ox s + kx - p]` (zero outside the image).
-fn conv_reference(
-    x: &[f32],
+/// Every tap of a convolution by direct loops, in PyTorch's conventions:
+/// `f(z, w, x)` for each image `n`, output `(oy, ox, o)`, input channel `c`
+/// and kernel offset `(ky, kx)` that lies inside the image (zero padding),
+/// with `z` the index of the output value (channels-last, batch-major), `w`
+/// of the weight `[o, c, ky, kx]` and `x` of the input value.
+fn for_each_tap(
     batch: usize,
     input: ImageShape,
     spec: Conv2dSpec,
-    w_torch: &[f32],
-    b: &[f32],
-) -> (Vec<f64>, ImageShape) {
+    mut f: impl FnMut(usize, usize, usize),
+) -> ImageShape {
     let out = spec.output_shape(&input).unwrap();
     let (k, s, p) = (spec.kernel, spec.stride, spec.padding as isize);
-    let mut z = Vec::new();
     for n in 0..batch {
-        let img = &x[n * input.len()..(n + 1) * input.len()];
         for oy in 0..out.height {
             for ox in 0..out.width {
                 for o in 0..out.channels {
-                    let mut acc = b[o] as f64;
+                    let z = n * out.len() + (oy * out.width + ox) * out.channels + o;
                     for c in 0..input.channels {
                         for ky in 0..k {
                             for kx in 0..k {
@@ -52,17 +51,36 @@ fn conv_reference(
                                 {
                                     continue;
                                 }
-                                let wv = w_torch[((o * input.channels + c) * k + ky) * k + kx];
-                                let xv = img[input.index(c, iy as usize, ix as usize)];
-                                acc += wv as f64 * xv as f64;
+                                let w = ((o * input.channels + c) * k + ky) * k + kx;
+                                let x = n * input.len() + input.index(c, iy as usize, ix as usize);
+                                f(z, w, x);
                             }
                         }
                     }
-                    z.push(acc);
                 }
             }
         }
     }
+    out
+}
+
+/// Direct loops: `z[n, oy, ox, o] = b[o] + sum_{c, ky, kx} w[o, c, ky, kx]
+/// x[n, c, oy s + ky - p, ox s + kx - p]` (zero outside the image).
+fn conv_reference(
+    x: &[f32],
+    batch: usize,
+    input: ImageShape,
+    spec: Conv2dSpec,
+    w_torch: &[f32],
+    b: &[f32],
+) -> (Vec<f64>, ImageShape) {
+    let out = spec.output_shape(&input).unwrap();
+    let mut z: Vec<f64> = (0..batch * out.len())
+        .map(|i| b[i % out.channels] as f64)
+        .collect();
+    for_each_tap(batch, input, spec, |zi, wi, xi| {
+        z[zi] += w_torch[wi] as f64 * x[xi] as f64;
+    });
     (z, out)
 }
 
@@ -78,57 +96,17 @@ fn conv_reference_grads(
     g: &[f32],
 ) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     let out = spec.output_shape(&input).unwrap();
-    let (k, s, p) = (spec.kernel, spec.stride, spec.padding as isize);
-    let c_in = input.channels;
     let mut dw = vec![0.0f64; w_torch.len()];
     let mut db = vec![0.0f64; out.channels];
     let mut dx = vec![0.0f64; x.len()];
-    for n in 0..batch {
-        for oy in 0..out.height {
-            for ox in 0..out.width {
-                for o in 0..out.channels {
-                    let gv = g[n * out.len() + (oy * out.width + ox) * out.channels + o] as f64;
-                    db[o] += gv;
-                    for c in 0..c_in {
-                        for ky in 0..k {
-                            for kx in 0..k {
-                                let iy = (oy * s + ky) as isize - p;
-                                let ix = (ox * s + kx) as isize - p;
-                                if iy < 0
-                                    || ix < 0
-                                    || iy >= input.height as isize
-                                    || ix >= input.width as isize
-                                {
-                                    continue;
-                                }
-                                let wi = ((o * c_in + c) * k + ky) * k + kx;
-                                let xi = n * input.len() + input.index(c, iy as usize, ix as usize);
-                                dw[wi] += gv * x[xi] as f64;
-                                dx[xi] += gv * w_torch[wi] as f64;
-                            }
-                        }
-                    }
-                }
-            }
-        }
+    for (i, &gv) in g.iter().enumerate() {
+        db[i % out.channels] += gv as f64;
     }
+    for_each_tap(batch, input, spec, |zi, wi, xi| {
+        dw[wi] += g[zi] as f64 * x[xi] as f64;
+        dx[xi] += g[zi] as f64 * w_torch[wi] as f64;
+    });
     (dw, db, dx)
-}
-
-/// The layer's weight gradient `(k * k * C, out)` in PyTorch's order.
-fn grad_torch_order(gw: &[f32], spec: Conv2dSpec, c_in: usize) -> Vec<f32> {
-    let (k, c_out) = (spec.kernel, spec.out_channels);
-    let mut out = Vec::with_capacity(gw.len());
-    for o in 0..c_out {
-        for c in 0..c_in {
-            for ky in 0..k {
-                for kx in 0..k {
-                    out.push(gw[((ky * k + kx) * c_in + c) * c_out + o]);
-                }
-            }
-        }
-    }
-    out
 }
 
 fn close(what: &str, got: &[f32], want: &[f64], tol: f64) -> std::result::Result<(), String> {
@@ -185,10 +163,13 @@ fn check_conv(
     }
     let grads = (z * gt).sum().backward();
     let (dw, db, dx) = conv_reference_grads(&x, batch, input, spec, &w_torch, &g);
-    let gw = grad_torch_order(
-        grads.get(layer.weight()).as_vec().as_slice(),
-        spec,
+    // In PyTorch's order by the layout function the forward check above
+    // pins (through `weight_torch_order`).
+    let gw = nn::conv_weight_to_torch(
+        &grads.get(layer.weight()).as_vec(),
+        spec.kernel,
         input.channels,
+        spec.out_channels,
     );
     close("weight grad", &gw, &dw, 1e-4)?;
     close("bias grad", &grads.get(layer.bias()).as_vec(), &db, 1e-4)?;

@@ -636,10 +636,6 @@ impl Dqn {
         self.p.exploration_initial_eps
             + frac * (self.p.exploration_final_eps - self.p.exploration_initial_eps)
     }
-
-    fn q_values(&self, net: &QNet, obs: &[f32], n: usize) -> Result<Vec<f32>, AgentError> {
-        Ok(net.values(&self.dev, obs, n)?)
-    }
 }
 
 impl Policy for Dqn {
@@ -662,7 +658,7 @@ impl Policy for Dqn {
                 ));
             }
         }
-        let q = self.q_values(&self.q, obs, n)?;
+        let q = self.q.values(&self.dev, obs, n)?;
         Ok(Actions::Discrete(nn::argmax_rows(&q, self.n_actions)?))
     }
 
@@ -696,7 +692,7 @@ impl OffPolicyAgent for Dqn {
         let gamma = self.p.gamma as f32;
 
         // ---- bootstrap value of s' ----
-        let q_next_target = self.q_values(&self.q_target, &batch.next_obs, n)?;
+        let q_next_target = self.q_target.values(&self.dev, &batch.next_obs, n)?;
         let mut next_value = vec![0.0f32; n];
         if let Some(hi) = self.hi.as_mut() {
             // HI-Q (eq. 4-7): B = (1 - beta) q_t(.|s') + beta b(.|c(s')).
@@ -710,7 +706,7 @@ impl OffPolicyAgent for Dqn {
             hi.belief_batch(&batch.next_obs, &mut belief)?;
             let q_online;
             let q_smooth: &[f32] = if self.p.double {
-                q_online = self.q_values(&self.q, &batch.next_obs, n)?;
+                q_online = self.q.values(&self.dev, &batch.next_obs, n)?;
                 &q_online
             } else {
                 &q_next_target
@@ -724,7 +720,7 @@ impl OffPolicyAgent for Dqn {
                 *v = crate::fusion::expectation(&fused, &q_next_target[rows]);
             }
         } else if self.p.double {
-            let q_next_online = self.q_values(&self.q, &batch.next_obs, n)?;
+            let q_next_online = self.q.values(&self.dev, &batch.next_obs, n)?;
             let a_star = nn::argmax_rows(&q_next_online, na)?;
             for i in 0..n {
                 next_value[i] = q_next_target[i * na + a_star[i]];

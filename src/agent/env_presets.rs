@@ -55,22 +55,12 @@ pub static ENV_PRESETS: &[EnvPreset] = &[EnvPreset {
 }];
 
 /// The presets of `algo` on `env`, in table order.
-pub fn env_presets(
-    algo: &str,
-    env: &str,
-) -> impl Iterator<Item = &'static (&'static str, Preset, &'static str)> {
-    let (algo, env) = (algo.to_string(), env.to_string());
+pub fn env_presets<'a>(
+    algo: &'a str,
+    env: &'a str,
+) -> impl Iterator<Item = &'static (&'static str, Preset, &'static str)> + 'a {
     ENV_PRESETS
         .iter()
-        .filter(move |p| p.env == env && p.algos.contains(&algo.as_str()))
+        .filter(move |p| p.env == env && p.algos.contains(&algo))
         .flat_map(|p| p.values.iter())
-}
-
-/// The source file named for `env`'s presets of `algo` (for `hirl list`).
-#[must_use]
-pub fn env_preset_source(algo: &str, env: &str) -> Option<&'static str> {
-    ENV_PRESETS
-        .iter()
-        .find(|p| p.env == env && p.algos.contains(&algo))
-        .map(|p| p.source)
 }

@@ -215,13 +215,9 @@ impl Algorithm {
     /// the HI algorithm).
     fn presets_on(&self, env: &str) -> Vec<(&'static str, toml::Value)> {
         let mut p = self.presets();
-        let hidden = self.hidden();
-        for &(k, v, _) in env_presets(self.name, env) {
-            if hidden.contains(&k) {
-                continue;
-            }
+        for (k, v, _) in self.env_presets(env) {
             p.retain(|(key, _)| *key != k);
-            p.push((k, v.value()));
+            p.push((k, v));
         }
         p
     }

@@ -62,12 +62,8 @@ impl ImageShape {
     /// Any other shape (vectors, 3-D arrays with no small end) is `None`.
     pub fn from_observation_shape(shape: &[usize]) -> Option<Self> {
         match *shape {
-            [h, w, c] if (1..=4).contains(&c) && h > 0 && w > 0 => {
-                Self::new(c, h, w, ImageLayout::Hwc).ok()
-            }
-            [c, h, w] if (1..=4).contains(&c) && h > 0 && w > 0 => {
-                Self::new(c, h, w, ImageLayout::Chw).ok()
-            }
+            [h, w, c] if (1..=4).contains(&c) => Self::new(c, h, w, ImageLayout::Hwc).ok(),
+            [c, h, w] if (1..=4).contains(&c) => Self::new(c, h, w, ImageLayout::Chw).ok(),
             _ => None,
         }
     }
