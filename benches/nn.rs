@@ -655,7 +655,47 @@ fn bench_conv(c: &mut Criterion) {
     g.finish();
 }
 
+/// A whole Atari encoder and head, forward and backward at batch 256 as a
+/// PPO minibatch runs it: input / 255, the three conv layers, fc 512 and a
+/// 10-wide output, loss = sum. `nature`: SB3's NatureCNN (no padding);
+/// `xuance`: AC_CNN_Atari (padding (k - s) // 2). `benches/torch_conv.py`
+/// times torch's same networks.
+fn bench_encoder(c: &mut Criterion) {
+    use hirl::nn::{Activation, Cnn, CnnSpec, ImageLayout, ImageShape, Mlp};
+    let mut g = c.benchmark_group("encoder");
+    let dev = Cpu::default();
+    let shape = ImageShape::new(4, 84, 84, ImageLayout::Chw).unwrap();
+    let batch = 256;
+    let x: Vec<f32> = (0..batch * shape.len()).map(|i| (i % 251) as f32).collect();
+    let xt: T2 = dev.tensor_from_vec(x, (batch, shape.len()));
+    for (name, pad) in [("nature", [0, 0, 0]), ("xuance", [2, 1, 1])] {
+        let spec = CnnSpec::new(&[32, 64, 64], &[8, 4, 3], &[4, 2, 1], &pad)
+            .unwrap()
+            .input_scale(1.0 / 255.0);
+        let mut rng = nn::seeded_rng(0);
+        let cnn = Cnn::new(&dev, shape, &spec, &mut rng).unwrap();
+        let head_spec = NetSpec::new(vec![512]);
+        let head = Mlp::new(
+            &dev,
+            cnn.out_dim(),
+            10,
+            &head_spec,
+            Activation::Identity,
+            &mut rng,
+        )
+        .unwrap();
+        g.bench_function(format!("forward_backward/atari_{name}_b{batch}"), |bch| {
+            bch.iter(|| {
+                let h = cnn.forward(xt.leaky_trace()).unwrap();
+                black_box(head.forward(h).unwrap().sum().backward())
+            })
+        });
+    }
+    g.finish();
+}
+
 fn config() -> Criterion {
+    hirl::run::allocator::tune_allocator();
     Criterion::default()
         .sample_size(30)
         .warm_up_time(Duration::from_secs(1))
@@ -665,6 +705,6 @@ fn config() -> Criterion {
 criterion_group! {
     name = benches;
     config = config();
-    targets = bench_dqn, bench_critic, bench_sac, bench_kernel, bench_conv
+    targets = bench_dqn, bench_critic, bench_sac, bench_kernel, bench_conv, bench_encoder
 }
 criterion_main!(benches);

@@ -5,7 +5,9 @@ runs both). Prints one line per run: case, steps, seconds, env steps/s.
 SB3 runs as a user runs it: default torch threads (all cores), CPU device,
 no evaluation during `learn` (hirl's figure excludes its evaluations too).
 
-    python benches/sb3_throughput.py [dqn ppo sac td3] [--runs 3]
+    python benches/sb3_throughput.py [dqn ppo sac td3 atari-ppo] [--runs 3]
+
+(atari-ppo needs ale-py and opencv: scripts/speed-sitting.sh installs them.)
 """
 
 import argparse
@@ -54,12 +56,34 @@ def case_td3():
     return TD3("MlpPolicy", gym.make("Pendulum-v1"), device="cpu", seed=123), 2_000
 
 
-CASES = {"dqn": case_dqn, "ppo": case_ppo, "sac": case_sac, "td3": case_td3}
+def case_atari_ppo():
+    # XuanCe's ppo/atari.yaml settings (benches/throughput.rs atari-ppo-nature)
+    # with SB3's CnnPolicy (NatureCNN): ALE v5's own frameskip 4 and sticky
+    # actions, so AtariWrapper skips no further frames (frame_skip=1); 84x84
+    # grey, 4 frames stacked, life loss ends a training episode, rewards
+    # clipped, FIRE on reset, up to 30 no-ops.
+    import ale_py
+    from stable_baselines3.common.env_util import make_atari_env
+    from stable_baselines3.common.vec_env import VecFrameStack
+
+    gym.register_envs(ale_py)
+    env = make_atari_env("ALE/Amidar-v5", n_envs=8, seed=123, wrapper_kwargs=dict(frame_skip=1))
+    env = VecFrameStack(env, n_stack=4)
+    model = PPO(
+        "CnnPolicy", env, n_steps=128, batch_size=256, n_epochs=4, learning_rate=2.5e-4,
+        clip_range=0.2, ent_coef=0.01, vf_coef=0.25, gae_lambda=0.95, gamma=0.99,
+        max_grad_norm=0.5, device="cpu", seed=123,
+    )
+    return model, 16_384
+
+
+CASES = {"dqn": case_dqn, "ppo": case_ppo, "sac": case_sac, "td3": case_td3,
+         "atari-ppo": case_atari_ppo}
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("cases", nargs="*", default=list(CASES))
+    ap.add_argument("cases", nargs="*", default=["dqn", "ppo", "sac", "td3"])
     ap.add_argument("--runs", type=int, default=3)
     args = ap.parse_args()
     print(f"torch {torch.__version__}, threads {torch.get_num_threads()}")

@@ -8,14 +8,20 @@
 //! | ppo / hi-ppo | rl-zoo's PPO on CartPole-v1 |
 //! | sac / hi-sac | SB3's SAC defaults on Pendulum-v1 |
 //! | td3 / hi-td3 | SB3's TD3 defaults on Pendulum-v1 |
+//! | atari-ppo: ppo / hi-ppo | XuanCe's Atari PPO on ALE/Amidar-v5 (on request) |
+//! | atari-ppo-nature: ppo | the same with SB3's NatureCNN network (on request) |
 //!
 //! `cargo bench --bench throughput` prints the median of `HIRL_BENCH_RUNS`
 //! (default 3) runs per variant, baseline and HI interleaved so both see the
-//! same machine load, on one thread (the layers never split a product); for
+//! same machine load, the layers' products on one thread each; for
 //! SAC and TD3 the GFLOP/s achieved (the baseline's
 //! work per update times updates per second) and its share of the kernel's
 //! single-thread peak, measured first; and the heap allocations per env
-//! step. `HIRL_BENCH_ONLY=ppo` (any algorithm name) runs one case.
+//! step. `HIRL_BENCH_ONLY=ppo` (any algorithm name) runs one case; the
+//! Atari cases (through the Gymnasium bridge) run only when named
+//! (`HIRL_BENCH_ONLY=atari-ppo`). The conv layers split their image chunks
+//! over rayon's threads (`RAYON_NUM_THREADS`, default all cores), as
+//! `hirl train` does.
 //! `scripts/speed-sitting.sh` runs this and SB3 side by side.
 
 use hirl::agent::build;
@@ -72,8 +78,13 @@ fn kernel_peak() -> f64 {
 }
 
 struct Case {
+    /// The name `HIRL_BENCH_ONLY` selects it by (besides its algorithms).
+    name: &'static str,
+    /// Runs only when `HIRL_BENCH_ONLY` names it (bridged envs need
+    /// `scripts/setup-python-envs.sh`).
+    on_request: bool,
     env: &'static str,
-    algos: [&'static str; 2],
+    algos: &'static [&'static str],
     steps: u64,
     sets: &'static [&'static str],
     hi_sets: &'static [&'static str],
@@ -115,8 +126,10 @@ fn main() {
     );
     let cases = [
         Case {
+            name: "dqn",
+            on_request: false,
             env: "CartPole-v1",
-            algos: ["dqn", "hi-dqn"],
+            algos: &["dqn", "hi-dqn"],
             steps: 60_000,
             sets: &[
                 "n_envs=1",
@@ -136,8 +149,10 @@ fn main() {
             flops_per_step: None,
         },
         Case {
+            name: "ppo",
+            on_request: false,
             env: "CartPole-v1",
-            algos: ["ppo", "hi-ppo"],
+            algos: &["ppo", "hi-ppo"],
             steps: 60_000,
             sets: &[
                 "n_envs=8",
@@ -162,8 +177,10 @@ fn main() {
             flops_per_step: None,
         },
         Case {
+            name: "sac",
+            on_request: false,
             env: "Pendulum-v1",
-            algos: ["sac", "hi-sac"],
+            algos: &["sac", "hi-sac"],
             steps: 2_000,
             sets: &[
                 "n_envs=1",
@@ -178,8 +195,10 @@ fn main() {
             flops_per_step: Some(sac),
         },
         Case {
+            name: "td3",
+            on_request: false,
             env: "Pendulum-v1",
-            algos: ["td3", "hi-td3"],
+            algos: &["td3", "hi-td3"],
             steps: 2_000,
             sets: &[
                 "n_envs=1",
@@ -191,18 +210,44 @@ fn main() {
             hi_sets: &["concept_warmup=100", "n_concepts=10"],
             flops_per_step: Some(td3),
         },
+        // The paper's Atari PPO (XuanCe's ppo/atari.yaml through the task
+        // preset: 8 envs, horizon 128, 4 epochs of 4 minibatches, the
+        // AC_CNN_Atari network with padding (k - s) // 2, 6400 features).
+        Case {
+            name: "atari-ppo",
+            on_request: true,
+            env: "ALE/Amidar-v5",
+            algos: &["ppo", "hi-ppo"],
+            steps: 16_384,
+            sets: &[],
+            hi_sets: &[],
+            flops_per_step: None,
+        },
+        // The same with SB3's CnnPolicy network (NatureCNN: no padding,
+        // 3136 features), the configuration SB3 runs in
+        // `sb3_throughput.py atari-ppo`.
+        Case {
+            name: "atari-ppo-nature",
+            on_request: true,
+            env: "ALE/Amidar-v5",
+            algos: &["ppo"],
+            steps: 16_384,
+            sets: &["cnn_paddings=[0, 0, 0]"],
+            hi_sets: &[],
+            flops_per_step: None,
+        },
     ];
     println!(
         "{:<14} {:<8} {:>10} {:>12} {:>12} {:>14}  runs",
         "env", "algo", "steps", "median sps", "GFLOP/s", "allocs/step"
     );
     let only = std::env::var("HIRL_BENCH_ONLY").ok();
-    for case in cases
-        .iter()
-        .filter(|c| only.as_deref().is_none_or(|o| c.algos.contains(&o)))
-    {
-        let mut sps: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
-        let mut allocs = [0.0f64; 2];
+    for case in cases.iter().filter(|c| match only.as_deref() {
+        None => !c.on_request,
+        Some(o) => c.name == o || (!c.on_request && c.algos.contains(&o)),
+    }) {
+        let mut sps = vec![Vec::new(); case.algos.len()];
+        let mut allocs = vec![0.0f64; case.algos.len()];
         for _ in 0..runs {
             for (v, algo) in case.algos.iter().enumerate() {
                 let mut sets: Vec<_> = case.sets.iter().map(|s| parse_set(s).unwrap()).collect();

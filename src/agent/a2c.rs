@@ -151,6 +151,7 @@ impl A2c {
         let act = crate::nn::Activation::from(p.activation);
         let policy = PgPolicy::new(
             obs_dim,
+            None,
             action_space,
             [&p.rep_arch, &p.net_arch, &p.critic_arch],
             act,

@@ -8,13 +8,20 @@
 //! The network is XuanCe's `Categorical_AC`: a representation MLP shared by
 //! actor and critic (`representation_hidden_size`, activation on its
 //! output), then an actor head (`actor_hidden_size` -> logits) and a critic
-//! head (`critic_hidden_size` -> V).
+//! head (`critic_hidden_size` -> V). For pixels a CNN encoder reads the
+//! image first and the representation reads its features (XuanCe's
+//! `AC_CNN_Atari`: convs, flatten, `fc_hidden_sizes`; `Basic_CNN`: convs,
+//! max-pool, no fc), the representation's layers then initialised with the
+//! encoder's gain.
 
 use super::continuous::normal;
 use super::{Actions, AgentError, RolloutStep};
 use crate::buffer::RolloutBatch;
 use crate::env::Space;
-use crate::nn::{self, Activation, HasParams, Mlp, NetSpec, ParamMut, ParamRef, Tp, T1, T2};
+use crate::nn::{
+    self, Activation, Cnn, CnnSpec, HasParams, ImageShape, Mlp, NetSpec, ParamMut, ParamRef, Tp,
+    T1, T2,
+};
 use dfdx::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -22,7 +29,9 @@ use rand_chacha::ChaCha8Rng;
 /// Shared representation, actor head and critic head.
 #[derive(Debug, Clone)]
 pub struct SharedActorCritic {
-    /// `obs -> representation` (None: the heads read the observation).
+    /// `image -> features` for pixel observations (None: vectors).
+    pub encoder: Option<Cnn>,
+    /// `obs or features -> representation` (None: the heads read the observation).
     pub trunk: Option<Mlp>,
     /// `representation -> logits`.
     pub actor: Mlp,
@@ -34,9 +43,13 @@ pub struct SharedActorCritic {
 
 impl SharedActorCritic {
     fn features<T: Tp>(&self, obs: T2<T>) -> nn::Result<T2<T>> {
+        let x = match &self.encoder {
+            Some(cnn) => cnn.forward(obs)?,
+            None => obs,
+        };
         match &self.trunk {
-            Some(t) => t.forward(obs),
-            None => Ok(obs),
+            Some(t) => t.forward(x),
+            None => Ok(x),
         }
     }
 
@@ -64,7 +77,8 @@ impl SharedActorCritic {
 
 impl HasParams for SharedActorCritic {
     fn params(&self) -> Vec<ParamRef<'_>> {
-        let mut p = self.trunk.as_ref().map(|t| t.params()).unwrap_or_default();
+        let mut p = self.encoder.as_ref().map(Cnn::params).unwrap_or_default();
+        p.extend(self.trunk.as_ref().map(|t| t.params()).unwrap_or_default());
         p.extend(self.actor.params());
         p.extend(self.critic.params());
         if let Some(l) = &self.log_std {
@@ -74,10 +88,16 @@ impl HasParams for SharedActorCritic {
     }
     fn params_mut(&mut self) -> Vec<ParamMut<'_>> {
         let mut p = self
-            .trunk
+            .encoder
             .as_mut()
-            .map(|t| t.params_mut())
+            .map(HasParams::params_mut)
             .unwrap_or_default();
+        p.extend(
+            self.trunk
+                .as_mut()
+                .map(|t| t.params_mut())
+                .unwrap_or_default(),
+        );
         p.extend(self.actor.params_mut());
         p.extend(self.critic.params_mut());
         if let Some(l) = &mut self.log_std {
@@ -87,17 +107,24 @@ impl HasParams for SharedActorCritic {
     }
 }
 
-/// `{"kind": "shared_actor_critic", "trunk": mlp or null, "actor": mlp,
-/// "critic": mlp, "log_std": "log_std" or null}`: actor and critic read the
-/// trunk's features (or the observation); output per row: the actor's
-/// outputs (logits, or the Gaussian mean) followed by V.
+/// `{"kind": "shared_actor_critic", "encoder": cnn or null, "trunk": mlp or
+/// null, "actor": mlp, "critic": mlp, "log_std": "log_std" or null}`: the
+/// trunk reads the encoder's features (or the observation), actor and
+/// critic read the trunk's; output per row: the actor's outputs (logits,
+/// or the Gaussian mean) followed by V.
 impl nn::Exportable for SharedActorCritic {
     fn param_names(&self) -> Vec<String> {
         let mut n = self
-            .trunk
+            .encoder
             .as_ref()
-            .map(|t| nn::mlp_names(t, "trunk"))
+            .map(|c| nn::cnn_names(c, "encoder"))
             .unwrap_or_default();
+        n.extend(
+            self.trunk
+                .as_ref()
+                .map(|t| nn::mlp_names(t, "trunk"))
+                .unwrap_or_default(),
+        );
         n.extend(nn::mlp_names(&self.actor, "actor"));
         n.extend(nn::mlp_names(&self.critic, "critic"));
         if self.log_std.is_some() {
@@ -108,6 +135,7 @@ impl nn::Exportable for SharedActorCritic {
     fn architecture(&self) -> serde_json::Value {
         serde_json::json!({
             "kind": "shared_actor_critic",
+            "encoder": self.encoder.as_ref().map(|c| nn::cnn_architecture(c, "encoder")),
             "trunk": self.trunk.as_ref().map(|t| nn::mlp_architecture(t, "trunk")),
             "actor": nn::mlp_architecture(&self.actor, "actor"),
             "critic": nn::mlp_architecture(&self.critic, "critic"),
@@ -115,9 +143,10 @@ impl nn::Exportable for SharedActorCritic {
         })
     }
     fn infer(&self, input: &[f32], batch: usize) -> nn::Result<Vec<f32>> {
-        let in_dim = match &self.trunk {
-            Some(t) => t.in_dim(),
-            None => self.actor.in_dim(),
+        let in_dim = match (&self.encoder, &self.trunk) {
+            (Some(c), _) => c.in_dim(),
+            (None, Some(t)) => t.in_dim(),
+            (None, None) => self.actor.in_dim(),
         };
         let dev = self.critic.layers[0].weight().device().clone();
         let x = nn::tensor2(&dev, input, batch, in_dim)?;
@@ -129,6 +158,21 @@ impl nn::Exportable for SharedActorCritic {
             .zip(v)
             .flat_map(|(row, v)| row.iter().copied().chain([v]))
             .collect())
+    }
+    fn layouts(&self) -> Vec<nn::TensorLayout> {
+        let mut l = self
+            .encoder
+            .as_ref()
+            .map(nn::cnn_layouts)
+            .unwrap_or_default();
+        let rest: Vec<_> = self
+            .params()
+            .iter()
+            .skip(l.len())
+            .map(nn::TensorLayout::of)
+            .collect();
+        l.extend(rest);
+        l
     }
 }
 
@@ -155,10 +199,13 @@ pub struct PgPolicy {
 }
 
 impl PgPolicy {
-    /// Builds representation `[obs -> rep_arch]`, actor `[-> actor_arch -> logits or mean]`
-    /// and critic `[-> critic_arch -> 1]`; `init_log_std` is the Gaussian's initial log-std.
+    /// Builds the encoder (for `encoder = Some((image, spec))`),
+    /// representation `[obs or features -> rep_arch]`, actor
+    /// `[-> actor_arch -> logits or mean]` and critic `[-> critic_arch -> 1]`;
+    /// `init_log_std` is the Gaussian's initial log-std.
     pub fn new(
         obs_dim: usize,
+        encoder: Option<(ImageShape, CnnSpec)>,
         action_space: &Space,
         arch: [&[usize]; 3],
         activation: Activation,
@@ -179,14 +226,24 @@ impl PgPolicy {
         };
         let dev = Cpu::seed_from_u64(seed);
         let mut init_rng = ChaCha8Rng::seed_from_u64(seed);
+        let (encoder, trunk_init) = match encoder {
+            Some((image, spec)) => (
+                Some(Cnn::new(&dev, image, &spec, &mut init_rng)?),
+                spec.init,
+            ),
+            None => (None, nn::Init::default()),
+        };
+        let trunk_in = encoder.as_ref().map_or(obs_dim, Cnn::out_dim);
         let (trunk, feat) = match rep_arch.split_last() {
-            None => (None, obs_dim),
+            None => (None, trunk_in),
             Some((&width, hidden)) => {
-                let spec = NetSpec::new(hidden.to_vec()).activation(activation);
+                let spec = NetSpec::new(hidden.to_vec())
+                    .activation(activation)
+                    .init(trunk_init);
                 (
                     Some(Mlp::new(
                         &dev,
-                        obs_dim,
+                        trunk_in,
                         width,
                         &spec,
                         activation,
@@ -201,6 +258,7 @@ impl PgPolicy {
         let log_std = matches!(head, Head::Continuous { .. })
             .then(|| dev.tensor_from_vec(vec![init_log_std; out], (out,)));
         let net = SharedActorCritic {
+            encoder,
             trunk,
             actor: Mlp::new(&dev, feat, out, &actor, Activation::Identity, &mut init_rng)?,
             critic: Mlp::new(&dev, feat, 1, &critic, Activation::Identity, &mut init_rng)?,

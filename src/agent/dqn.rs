@@ -27,6 +27,7 @@
 
 use super::family::{AnyAgent, Family};
 use super::hi_discrete::{ConceptBelief, HiDiscreteParams};
+use super::pixels::CnnKeys;
 use super::{
     ensure_finite, Actions, AgentError, Metrics, OffPolicyAgent, OffPolicySchedule, Policy,
 };
@@ -35,8 +36,8 @@ use crate::config::{check, check_count, check_positive, check_range, ConfigError
 use crate::fusion::{fuse_into, BetaSchedule, Smoothing};
 use crate::nn::ActivationName;
 use crate::nn::{
-    self, Adam, AdamConfig, Cnn, CnnSpec, DuelingQNetwork, HasParams, ImageShape, NetSpec,
-    ParamMut, ParamRef, QNetwork, Tp, T2,
+    self, Adam, AdamConfig, Cnn, CnnSpec, DuelingQNetwork, HasParams, NetSpec, ParamMut, ParamRef,
+    QNetwork, Tp, T2,
 };
 use dfdx::prelude::*;
 use rand::{Rng, SeedableRng};
@@ -63,6 +64,9 @@ pub struct DqnParams {
     pub cnn_pool: bool,
     /// Pixels only: factor on the raw observation before the encoder.
     pub cnn_input_scale: f64,
+    /// Pixels only: orthogonal gain of the conv layers (XuanCe's
+    /// `Basic_CNN`: `nn.init.orthogonal_`, gain 1).
+    pub cnn_init_gain: f64,
     /// Parallel environments (one loop iteration steps each once).
     pub n_envs: usize,
     /// Adam learning rate.
@@ -138,6 +142,7 @@ impl Default for DqnParams {
             cnn_paddings: vec![2, 1, 1],
             cnn_pool: true,
             cnn_input_scale: 1.0 / 255.0,
+            cnn_init_gain: 1.0,
             n_envs: 10,
             learning_rate: 1e-3,
             adam_eps: 1e-5,
@@ -197,58 +202,23 @@ impl DqnParams {
         })
     }
 
+    /// The `cnn_*` keys.
+    fn cnn_keys(&self) -> CnnKeys<'_> {
+        CnnKeys {
+            filters: &self.cnn_filters,
+            kernels: &self.cnn_kernels,
+            strides: &self.cnn_strides,
+            paddings: &self.cnn_paddings,
+            pool: self.cnn_pool,
+            input_scale: self.cnn_input_scale,
+            init_gain: self.cnn_init_gain,
+        }
+    }
+
     /// The pixel encoder the `cnn_*` keys describe (checked here).
     fn cnn_spec(&self) -> Result<CnnSpec, ConfigError> {
-        let bad = |field: &'static str, value: &[usize], allowed: &str| {
-            Err(ConfigError::OutOfRange {
-                field,
-                value: format!("{value:?}"),
-                allowed: allowed.into(),
-            })
-        };
-        let n = self.cnn_filters.len();
-        for (field, list) in [
-            ("cnn_filters", &self.cnn_filters),
-            ("cnn_kernels", &self.cnn_kernels),
-            ("cnn_strides", &self.cnn_strides),
-        ] {
-            if list.is_empty() || list.contains(&0) {
-                return bad(field, list, "at least one layer, every entry >= 1");
-            }
-        }
-        for (field, list) in [
-            ("cnn_kernels", &self.cnn_kernels),
-            ("cnn_strides", &self.cnn_strides),
-            ("cnn_paddings", &self.cnn_paddings),
-        ] {
-            if list.len() != n {
-                return bad(
-                    field,
-                    list,
-                    &format!("{n} entries, one per cnn_filters entry"),
-                );
-            }
-        }
-        check(
-            self.cnn_input_scale.is_finite() && self.cnn_input_scale > 0.0,
-            "cnn_input_scale",
-            self.cnn_input_scale,
-            "finite and > 0",
-        )?;
-        let spec = CnnSpec::new(
-            &self.cnn_filters,
-            &self.cnn_kernels,
-            &self.cnn_strides,
-            &self.cnn_paddings,
-        )
-        .map_err(|e| ConfigError::OutOfRange {
-            field: "cnn_filters",
-            value: e.to_string(),
-            allowed: "a valid conv stack".into(),
-        })?
-        .activation(crate::nn::Activation::from(self.activation))
-        .input_scale(self.cnn_input_scale as f32);
-        Ok(if self.cnn_pool { spec.pool(1, 1) } else { spec })
+        self.cnn_keys()
+            .spec(crate::nn::Activation::from(self.activation))
     }
 
     fn beta(&self) -> BetaSchedule {
@@ -549,17 +519,7 @@ impl Dqn {
     ) -> Result<Self, AgentError> {
         p.validate()?;
         let obs_dim: usize = obs_shape.iter().product();
-        let image = match obs_shape.len() {
-            1 => None,
-            _ => Some(
-                ImageShape::from_observation_shape(obs_shape).ok_or_else(|| {
-                    AgentError::Other(format!(
-                        "observation shape {obs_shape:?} is neither a vector nor an image \
-                     ([height, width, channels] or [channels, height, width], at most 4 channels)"
-                    ))
-                })?,
-            ),
-        };
+        let image = super::pixels::image_shape(obs_shape)?;
         let dev = Cpu::seed_from_u64(seed);
         let mut init_rng = ChaCha8Rng::seed_from_u64(seed);
         let spec =

@@ -10,7 +10,8 @@ use super::preset::Preset;
 /// One task's values for a set of algorithms.
 #[derive(Debug, Clone, Copy)]
 pub struct EnvPreset {
-    /// The environment id they apply to.
+    /// The environment id they apply to; a trailing `*` matches any rest
+    /// (`ALE/*`: every Atari game).
     pub env: &'static str,
     /// The algorithms they apply to.
     pub algos: &'static [&'static str],
@@ -18,6 +19,17 @@ pub struct EnvPreset {
     pub source: &'static str,
     /// `(key, value, source)`; HI keys apply to the HI algorithm only.
     pub values: &'static [(&'static str, Preset, &'static str)],
+}
+
+impl EnvPreset {
+    /// Whether it applies on `env`.
+    #[must_use]
+    pub fn applies_to(&self, env: &str) -> bool {
+        match self.env.strip_suffix('*') {
+            Some(prefix) => env.starts_with(prefix),
+            None => env == self.env,
+        }
+    }
 }
 
 /// Every task preset.
@@ -52,6 +64,60 @@ pub static ENV_PRESETS: &[EnvPreset] = &[EnvPreset {
             "authors' state_categorizer.py: K-means on the raw flattened frames",
         ),
     ],
+},
+EnvPreset {
+    env: "CarRacing-v3",
+    algos: &["ppo"],
+    source: "XuanCe 1.4.4 ppo/box2d/CarRacing-v3.yaml (representation Basic_CNN)",
+    values: &[
+        ("cnn_filters", Preset::List(&[16, 16, 32]), "filters"),
+        ("cnn_pool", Preset::Flag(true), "Basic_CNN ends in AdaptiveMaxPool2d((1, 1))"),
+        ("cnn_init_gain", Preset::Float(1.0), "Basic_CNN's cnn_block: nn.init.orthogonal_, gain 1"),
+        ("rep_arch", Preset::List(&[]), "Basic_CNN has no fc layers (fc_hidden_sizes unused)"),
+        ("net_arch", Preset::List(&[]), "actor_hidden_size"),
+        ("critic_arch", Preset::List(&[]), "critic_hidden_size"),
+        ("activation", Preset::Str("relu"), "activation"),
+        ("n_envs", Preset::Int(2), "parallels"),
+        ("n_steps", Preset::Int(256), "horizon_size"),
+        ("n_epochs", Preset::Int(8), "n_epochs"),
+        ("batch_size", Preset::Int(64), "parallels 2 * horizon_size 256 / n_minibatch 8"),
+        ("learning_rate", Preset::Float(4e-4), "learning_rate"),
+        ("gamma", Preset::Float(0.99), "gamma"),
+        ("normalize_obs", Preset::Flag(false), "use_obsnorm"),
+        ("normalize_reward", Preset::Flag(false), "use_rewnorm"),
+    ],
+},
+EnvPreset {
+    env: "ALE/*",
+    algos: &["ppo", "hi-ppo"],
+    source: "XuanCe 1.4.4 ppo/atari.yaml (representation AC_CNN_Atari; the paper's Atari runs)",
+    values: &[
+        // The CNN itself (filters [32, 64, 64], kernels [8, 4, 3], strides
+        // [4, 2, 1], padding (k - s) // 2, input / 255, orthogonal gain
+        // sqrt 2) is PPO's default for image observations.
+        ("rep_arch", Preset::List(&[512]), "fc_hidden_sizes (AC_CNN_Atari, gain sqrt 2)"),
+        ("net_arch", Preset::List(&[]), "actor_hidden_size"),
+        ("critic_arch", Preset::List(&[]), "critic_hidden_size"),
+        ("activation", Preset::Str("relu"), "activation"),
+        ("n_envs", Preset::Int(8), "parallels"),
+        ("n_steps", Preset::Int(128), "horizon_size"),
+        ("n_epochs", Preset::Int(4), "n_epochs"),
+        ("batch_size", Preset::Int(256), "parallels 8 * horizon_size 128 / n_minibatch 4"),
+        ("learning_rate", Preset::Float(2.5e-4), "learning_rate"),
+        ("gamma", Preset::Float(0.99), "gamma"),
+        ("normalize_obs", Preset::Flag(false), "use_obsnorm"),
+        ("normalize_reward", Preset::Flag(false), "use_rewnorm"),
+        (
+            "concept_warmup",
+            Preset::Int(5_000),
+            "authors' state_categorizer.py: MiniBatchKMeans on the first 5,000 states (HI-PPO)",
+        ),
+        (
+            "concept_standardise",
+            Preset::Flag(false),
+            "authors' state_categorizer.py: K-means on the raw flattened 84x84x4 frames",
+        ),
+    ],
 }];
 
 /// The presets of `algo` on `env`, in table order.
@@ -61,6 +127,6 @@ pub fn env_presets<'a>(
 ) -> impl Iterator<Item = &'static (&'static str, Preset, &'static str)> + 'a {
     ENV_PRESETS
         .iter()
-        .filter(move |p| p.env == env && p.algos.contains(&algo))
+        .filter(move |p| p.applies_to(env) && p.algos.contains(&algo))
         .flat_map(|p| p.values.iter())
 }

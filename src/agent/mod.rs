@@ -17,6 +17,7 @@ pub mod dqn;
 pub mod env_presets;
 mod family;
 pub mod hi_discrete;
+mod pixels;
 pub mod ppo;
 mod preset;
 pub mod provenance;

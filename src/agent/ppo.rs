@@ -19,6 +19,7 @@ use super::actor_critic::PgPolicy;
 use super::family::{no_env_check, AnyAgent, Family};
 use super::hi_discrete::HI_KEYS;
 use super::hi_discrete::{ConceptBelief, HiDiscreteParams};
+use super::pixels::CnnKeys;
 use super::{
     ensure_finite, Actions, AgentError, Metrics, OnPolicyAgent, OnPolicySchedule, Policy,
     RolloutStep,
@@ -117,6 +118,21 @@ pub struct PpoParams {
     pub norm_clip: f64,
     /// Initial log-std of the Gaussian policy (continuous actions).
     pub init_log_std: f64,
+    /// Pixels only: filters of each conv layer of the encoder.
+    pub cnn_filters: Vec<usize>,
+    /// Pixels only: kernel side of each conv layer.
+    pub cnn_kernels: Vec<usize>,
+    /// Pixels only: stride of each conv layer.
+    pub cnn_strides: Vec<usize>,
+    /// Pixels only: zero padding of each conv layer (XuanCe: `(k - s) // 2`).
+    pub cnn_paddings: Vec<usize>,
+    /// Pixels only: adaptive max-pool of the last conv layer to 1 x 1.
+    pub cnn_pool: bool,
+    /// Pixels only: factor on the raw observation before the encoder.
+    pub cnn_input_scale: f64,
+    /// Pixels only: orthogonal gain of the conv layers and of the
+    /// representation layers (`rep_arch`) on their features.
+    pub cnn_init_gain: f64,
     /// HI-PPO (the HI keys below are only accepted by `hi-ppo`).
     pub hi: bool,
     /// HI: number of concepts K.
@@ -162,6 +178,13 @@ impl Default for PpoParams {
             normalize_reward: true,
             norm_clip: 5.0,
             init_log_std: 0.0,
+            cnn_filters: vec![32, 64, 64],
+            cnn_kernels: vec![8, 4, 3],
+            cnn_strides: vec![4, 2, 1],
+            cnn_paddings: vec![2, 1, 1],
+            cnn_pool: false,
+            cnn_input_scale: 1.0 / 255.0,
+            cnn_init_gain: std::f64::consts::SQRT_2,
             hi: false,
             n_concepts: 10,
             concept_warmup: 2_560,
@@ -176,6 +199,20 @@ impl Default for PpoParams {
 }
 
 impl PpoParams {
+    /// The pixel encoder the `cnn_*` keys describe (checked here).
+    fn cnn_spec(&self) -> Result<nn::CnnSpec, ConfigError> {
+        CnnKeys {
+            filters: &self.cnn_filters,
+            kernels: &self.cnn_kernels,
+            strides: &self.cnn_strides,
+            paddings: &self.cnn_paddings,
+            pool: self.cnn_pool,
+            input_scale: self.cnn_input_scale,
+            init_gain: self.cnn_init_gain,
+        }
+        .spec(crate::nn::Activation::from(self.activation))
+    }
+
     fn hi_params(&self) -> HiDiscreteParams {
         HiDiscreteParams {
             n_concepts: self.n_concepts,
@@ -198,8 +235,9 @@ impl PpoParams {
 impl Validate for PpoParams {
     fn validate(&self) -> Result<(), ConfigError> {
         super::validate_layer_sizes("rep_arch", &self.rep_arch)?;
-        super::validate_net_arch("net_arch", &self.net_arch)?;
-        super::validate_net_arch("critic_arch", &self.critic_arch)?;
+        super::validate_layer_sizes("net_arch", &self.net_arch)?;
+        super::validate_layer_sizes("critic_arch", &self.critic_arch)?;
+        self.cnn_spec()?;
         check_count("n_envs", self.n_envs)?;
         check_positive("norm_clip", self.norm_clip)?;
         check_count("n_steps", self.n_steps)?;
@@ -238,8 +276,13 @@ pub(super) const FAMILY: Family<PpoParams> = Family {
     hi_keys: HI_KEYS,
     check_env: no_env_check,
     build: |p, env, total_steps, seed| {
-        let obs = env.observation_space.dim();
-        let agent = Ppo::new(p, obs, &env.action_space, total_steps, seed)?;
+        let agent = Ppo::new(
+            p,
+            &env.observation_shape,
+            &env.action_space,
+            total_steps,
+            seed,
+        )?;
         Ok(AnyAgent::On(Box::new(agent)))
     },
 };
@@ -270,18 +313,26 @@ pub struct Ppo {
 }
 
 impl Ppo {
-    /// Builds the agent; `total_steps` is the run's env-step budget (for linear decay).
+    /// Builds the agent for observations of shape `obs_shape` (a vector, or
+    /// an image read through the CNN encoder); `total_steps` is the run's
+    /// env-step budget (for linear decay).
     pub fn new(
         p: PpoParams,
-        obs_dim: usize,
+        obs_shape: &[usize],
         action_space: &Space,
         total_steps: u64,
         seed: u64,
     ) -> Result<Self, AgentError> {
         p.validate()?;
         let act = crate::nn::Activation::from(p.activation);
+        let obs_dim: usize = obs_shape.iter().product();
+        let encoder = match super::pixels::image_shape(obs_shape)? {
+            Some(image) => Some((image, p.cnn_spec()?)),
+            None => None,
+        };
         let policy = PgPolicy::new(
             obs_dim,
+            encoder,
             action_space,
             [&p.rep_arch, &p.net_arch, &p.critic_arch],
             act,

@@ -14,6 +14,8 @@ pub enum Preset {
     Float(f64),
     /// A list of counts (settable), e.g. `net_arch`.
     List(&'static [i64]),
+    /// A name (settable), e.g. `activation`.
+    Str(&'static str),
 }
 
 impl Preset {
@@ -27,6 +29,7 @@ impl Preset {
             Preset::List(v) => {
                 toml::Value::Array(v.iter().map(|&i| toml::Value::Integer(i)).collect())
             }
+            Preset::Str(s) => toml::Value::String(s.to_string()),
         }
     }
 }

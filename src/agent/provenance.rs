@@ -58,6 +58,9 @@ const NO_CLIP: Origin = XuanCeDerived("use_grad_clip: False (0 = no clipping)");
 const CONCEPTS_OWN: Origin = Deviation(
     "concepts fitted on the agent's own warm-up states; the authors fitted K-means on 10,000 states of a pretrained policy (ablation-warmstart runs that)",
 );
+const CNN_ATARI: Origin = XuanCeDerived(
+    "pixels only: ppo/atari.yaml filters, kernels, strides (AC_CNN_Atari); the Atari and CarRacing task presets set the rest",
+);
 const CNN_CARRACING: Origin = XuanCeDerived(
     "pixels only: filters [16, 16, 32], kernels [8, 4, 3], strides [4, 2, 1] of dqn/box2d/CarRacing-v3.yaml",
 );
@@ -91,6 +94,7 @@ static ROWS: &[(&str, &str, Origin)] = &[
     ("dqn", "cnn_paddings", XuanCeDerived("pixels only: Basic_CNN's padding (kernel - stride) // 2 (xuance/torch/utils/layers.py cnn_block)")),
     ("dqn", "cnn_pool", XuanCeDerived("pixels only: Basic_CNN ends in AdaptiveMaxPool2d((1, 1)) (xuance/torch/representations/cnn.py)")),
     ("dqn", "cnn_input_scale", XuanCeDerived("pixels only: Basic_CNN divides the observation by 255")),
+    ("dqn", "cnn_init_gain", XuanCeDerived("pixels only: cnn_block initialises with the agent's nn.init.orthogonal_ (gain 1)")),
     ("dqn", "n_concepts", Authors("K = 10 (n_clusters in the authors' configs)")),
     ("dqn", "concept_warmup", CONCEPTS_OWN),
     ("dqn", "concept_standardise", CONCEPTS_STANDARDISED),
@@ -126,6 +130,13 @@ static ROWS: &[(&str, &str, Origin)] = &[
     ("ppo", "normalize_obs", XuanCe("use_obsnorm")),
     ("ppo", "normalize_reward", XuanCe("use_rewnorm")),
     ("ppo", "norm_clip", XuanCe("obsnorm_range")),
+    ("ppo", "cnn_filters", CNN_ATARI),
+    ("ppo", "cnn_kernels", CNN_ATARI),
+    ("ppo", "cnn_strides", CNN_ATARI),
+    ("ppo", "cnn_paddings", XuanCeDerived("pixels only: AC_CNN_Atari's padding (kernel - stride) // 2 (xuance/torch/utils/layers.py cnn_block)")),
+    ("ppo", "cnn_pool", XuanCeDerived("pixels only: AC_CNN_Atari flattens the last conv layer, no pool")),
+    ("ppo", "cnn_input_scale", XuanCeDerived("pixels only: AC_CNN_Atari divides the observation by 255")),
+    ("ppo", "cnn_init_gain", XuanCeDerived("pixels only: AC_CNN_Atari's _init_layer: orthogonal gain sqrt(2) on the conv layers and the fc layers (rep_arch)")),
     ("ppo", "init_log_std", Suite("Gaussian heads only (continuous actions): log std starts at 0")),
     ("ppo", "n_concepts", Authors("K = 10")),
     ("ppo", "concept_warmup", CONCEPTS_OWN),

@@ -126,7 +126,7 @@ static ALGORITHMS: &[Algorithm] = &[
         // The belief is over discrete actions (paper section 5.2).
         actions: ActionSupport::Discrete,
         baseline: Some("ppo"),
-        images: false,
+        images: true,
     },
     Algorithm {
         name: "ppo",
@@ -135,7 +135,7 @@ static ALGORITHMS: &[Algorithm] = &[
         presets: &[],
         actions: ActionSupport::Both,
         baseline: None,
-        images: false,
+        images: true,
     },
     Algorithm {
         name: "a2c",

@@ -96,7 +96,7 @@ struct SlurmArgs {
     /// Seconds before the time limit at which Slurm signals the task to checkpoint.
     #[arg(long, default_value_t = 300, value_name = "S")]
     signal_before: u64,
-    /// CPUs per task (exported as RAYON_NUM_THREADS; a run itself uses one thread).
+    /// CPUs per task (exported as RAYON_NUM_THREADS: the conv layers split image chunks over them).
     #[arg(long, default_value_t = 1)]
     cpus_per_task: usize,
     /// Memory per task, as sbatch --mem takes it.
@@ -132,7 +132,7 @@ struct ReproduceArgs {
     /// Only these environments of the spec, e.g. --envs Pendulum-v1,CartPole-v1.
     #[arg(long, value_delimiter = ',')]
     envs: Option<Vec<String>>,
-    /// Runs at a time (default: the number of cores).
+    /// Runs at a time (default: the number of cores); RAYON_NUM_THREADS, unless set, becomes cores / jobs.
     #[arg(long)]
     jobs: Option<usize>,
     /// Results root (default: results, or scratch/results with --quick).
@@ -434,9 +434,17 @@ fn estimates(runs: &[experiment::PlannedRun], dirs: &[PathBuf]) -> Vec<Option<f6
 
 fn reproduce_cmd(args: ReproduceArgs) -> Result<ExitCode, ConfigError> {
     use hirl::run::reproduce::{check, claim, reproduce, Options, Selection};
-    let jobs = args
-        .jobs
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let jobs = args.jobs.unwrap_or(cores);
+    // Rayon's pool (the conv layers' image chunks, linfa's K-means
+    // assignments) gets the cores the runs leave: one thread a run when
+    // they fill the machine. `hirl train`, one run, leaves it all cores.
+    if std::env::var_os("RAYON_NUM_THREADS").is_none() {
+        std::env::set_var(
+            "RAYON_NUM_THREADS",
+            (cores / jobs.max(1)).max(1).to_string(),
+        );
+    }
     let out = results_root(args.out.as_deref(), args.quick);
     let selection = match (&args.run_index, &args.shard) {
         (Some(i), _) => Selection::Index(*i),
@@ -642,11 +650,6 @@ fn install_signals() -> Result<(), ConfigError> {
 }
 
 fn main() -> ExitCode {
-    // Rayon's pool (linfa's K-means may use it) has one thread per run; the
-    // layers never split a product (hirl::nn::kernel).
-    if std::env::var_os("RAYON_NUM_THREADS").is_none() {
-        std::env::set_var("RAYON_NUM_THREADS", "1");
-    }
     hirl::run::allocator::tune_allocator();
     let cli = Cli::parse();
     let result = match cli.command {

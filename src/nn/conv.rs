@@ -206,69 +206,100 @@ impl Conv2d {
         (COL_CHUNK / (self.positions() * self.field())).max(1)
     }
 
-    /// Calls `f(col, pixel)` for every tap of every output position that
-    /// falls inside the image: `col` is the offset of the tap's `C` values in
-    /// the unfolded `(positions, k * k * C)` matrix, `pixel` the offset of
-    /// the tap's channel 0 in the image (taps on the padding are skipped).
-    fn for_each_tap(&self, mut f: impl FnMut(usize, usize)) {
+    /// Calls `f(col, pixel, len)` for every run of taps inside the image:
+    /// for each output position and kernel row `ky`, the taps `kx0..kx1`
+    /// that fall inside the image are `len = (kx1 - kx0) * C` consecutive
+    /// values both in the unfolded `(positions, k * k * C)` matrix (from
+    /// offset `col`) and in the channels-last image (from offset `pixel`);
+    /// taps on the padding are skipped.
+    fn for_each_run(&self, mut f: impl FnMut(usize, usize, usize)) {
         let (k, s, p) = (self.spec.kernel, self.spec.stride, self.spec.padding);
         let (c_in, field) = (self.input.channels, self.field());
-        let (h, w) = (self.input.height + p, self.input.width + p);
-        let (_, ys, xs) = self.input.strides();
+        let (h, w) = (self.input.height, self.input.width);
         for oy in 0..self.output.height {
             for ox in 0..self.output.width {
                 let row = (oy * self.output.width + ox) * field;
+                // Padded coordinates: the image spans [p, side + p).
+                let x0 = ox * s;
+                let kx0 = p.saturating_sub(x0);
+                let kx1 = k.min((w + p).saturating_sub(x0));
+                if kx0 >= kx1 {
+                    continue;
+                }
+                let len = (kx1 - kx0) * c_in;
                 for ky in 0..k {
-                    // Padded coordinates: the image spans [p, side + p).
                     let iy = oy * s + ky;
-                    if iy < p || iy >= h {
+                    if iy < p || iy >= h + p {
                         continue;
                     }
-                    for kx in 0..k {
-                        let ix = ox * s + kx;
-                        if ix < p || ix >= w {
-                            continue;
-                        }
-                        f(row + (ky * k + kx) * c_in, (iy - p) * ys + (ix - p) * xs);
-                    }
+                    let pixel = ((iy - p) * w + x0 + kx0 - p) * c_in;
+                    f(row + (ky * k + kx0) * c_in, pixel, len);
                 }
             }
         }
     }
 
+    /// Whether images arrive channels-first with more than one channel (and
+    /// are transposed to channels-last before they are unfolded).
+    fn transposes(&self) -> bool {
+        self.input.layout == ImageLayout::Chw && self.input.channels > 1
+    }
+
     /// Unfolds one image `x` into `col` `(positions, k * k * C)` (zeros
-    /// where a tap lies on the padding).
-    fn im2col(&self, x: &[f32], col: &mut [f32]) {
-        let (c_in, (cs, _, _)) = (self.input.channels, self.input.strides());
+    /// where a tap lies on the padding); `scratch` holds the channels-last
+    /// copy of a channels-first image.
+    fn im2col(&self, x: &[f32], col: &mut [f32], scratch: &mut Vec<f32>) {
+        let x = if self.transposes() {
+            let (c_in, plane) = (self.input.channels, self.input.height * self.input.width);
+            scratch.resize(x.len(), 0.0);
+            for (c, values) in x.chunks_exact(plane).enumerate() {
+                for (i, &v) in values.iter().enumerate() {
+                    scratch[i * c_in + c] = v;
+                }
+            }
+            &scratch[..]
+        } else {
+            x
+        };
         if self.spec.padding > 0 {
             col.fill(0.0);
         }
-        self.for_each_tap(|at, base| {
-            let dst = &mut col[at..at + c_in];
-            if cs == 1 {
-                dst.copy_from_slice(&x[base..base + c_in]);
-            } else {
-                dst.iter_mut()
-                    .enumerate()
-                    .for_each(|(c, d)| *d = x[base + c * cs]);
-            }
+        self.for_each_run(|at, pixel, len| {
+            col[at..at + len].copy_from_slice(&x[pixel..pixel + len]);
         });
     }
 
     /// Adds the unfolded gradient `col` of one image back onto its pixels
-    /// `gx` (the adjoint of [`Conv2d::im2col`]).
-    fn col2im_add(&self, col: &[f32], gx: &mut [f32]) {
-        let (c_in, (cs, _, _)) = (self.input.channels, self.input.strides());
-        self.for_each_tap(|at, base| {
-            col[at..at + c_in]
-                .iter()
-                .enumerate()
-                .for_each(|(c, &v)| gx[base + c * cs] += v);
-        });
+    /// `gx` (the adjoint of [`Conv2d::im2col`]); `scratch` gathers a
+    /// channels-first image's gradient channels-last first.
+    fn col2im_add(&self, col: &[f32], gx: &mut [f32], scratch: &mut Vec<f32>) {
+        let add = |g: &mut [f32]| {
+            self.for_each_run(|at, pixel, len| {
+                g[pixel..pixel + len]
+                    .iter_mut()
+                    .zip(&col[at..at + len])
+                    .for_each(|(a, &v)| *a += v);
+            });
+        };
+        if !self.transposes() {
+            add(gx);
+            return;
+        }
+        scratch.clear();
+        scratch.resize(gx.len(), 0.0);
+        add(scratch);
+        let (c_in, plane) = (self.input.channels, self.input.height * self.input.width);
+        for (c, values) in gx.chunks_exact_mut(plane).enumerate() {
+            for (i, v) in values.iter_mut().enumerate() {
+                *v += scratch[i * c_in + c];
+            }
+        }
     }
 
     /// `act(conv(x) + b)` on plain row-major values: inference with no
     /// tape (the same kernel and order as the taped op, so the same bits).
+    /// Chunks of images run on rayon's threads (`RAYON_NUM_THREADS`), each
+    /// chunk the same product whichever thread runs it.
     pub fn forward_values(&self, x: &[f32], batch: usize, act: Activation) -> Result<Vec<f32>> {
         if x.len() != batch * self.in_dim() {
             return Err(NnError::shape(
@@ -280,27 +311,29 @@ impl Conv2d {
         let values = self.p.values();
         let (w, b) = (&values.0, &values.1);
         let (npos, field, c_out) = (self.positions(), self.field(), self.spec.out_channels);
-        let mut z = Vec::with_capacity(batch * npos * c_out);
-        for _ in 0..batch * npos {
-            z.extend_from_slice(b);
-        }
+        let in_dim = self.in_dim();
+        let mut z = vec![0.0f32; batch * npos * c_out];
         let chunk = self.chunk_images();
-        let mut col = vec![0.0f32; chunk.min(batch) * npos * field];
-        for (xs, zs) in x
-            .chunks(chunk * self.in_dim())
+        let jobs: Vec<_> = x
+            .chunks(chunk * in_dim)
             .zip(z.chunks_mut(chunk * npos * c_out))
-        {
-            let n = xs.len() / self.in_dim();
-            let col = &mut col[..n * npos * field];
-            for (img, c) in xs
-                .chunks_exact(self.in_dim())
-                .zip(col.chunks_exact_mut(npos * field))
-            {
-                self.im2col(img, c);
-            }
-            let shape = (n * npos, field, c_out);
-            kernel::matmul(shape, col, Layout::Plain, w, Layout::Plain, zs, true);
-        }
+            .collect();
+        run_chunks(jobs, |(xs, zs)| {
+            let n = xs.len() / in_dim;
+            with_scratch(n * npos * field, |col, image| {
+                for (img, c) in xs
+                    .chunks_exact(in_dim)
+                    .zip(col.chunks_exact_mut(npos * field))
+                {
+                    self.im2col(img, c, image);
+                }
+                for row in zs.chunks_exact_mut(c_out) {
+                    row.copy_from_slice(b);
+                }
+                let shape = (n * npos, field, c_out);
+                kernel::matmul(shape, col, Layout::Plain, w, Layout::Plain, zs, true);
+            });
+        });
         act.apply_in_place(&mut z);
         Ok(z)
     }
@@ -348,6 +381,9 @@ impl Conv2d {
 
     /// The backward pass of [`Conv2d::forward_with`], given `g = dL/dz *
     /// act'(z)`: `db += sum g`, `dW += col^T g`, `dx += col2im(g W^T)`.
+    /// Chunks run on rayon's threads; each chunk's `col^T g` is its own
+    /// product, added to `dW` in chunk order, so the bits do not depend on
+    /// the number of threads.
     fn backward(
         &self,
         xs: &[f32],
@@ -360,58 +396,114 @@ impl Conv2d {
         let values = self.p.values();
         let (npos, field, c_out) = (self.positions(), self.field(), self.spec.out_channels);
         let in_dim = self.in_dim();
-        if weights == Weights::Train {
+        let train = weights == Weights::Train;
+        if train {
             let gb = grads.get_or_alloc_mut(self.p.bias())?;
             for row in g.chunks_exact(c_out) {
                 gb.iter_mut().zip(row).for_each(|(a, &v)| *a += v);
             }
         }
         let chunk = self.chunk_images();
-        let batch = xs.len() / in_dim;
-        let mut col = vec![0.0f32; chunk.min(batch) * npos * field];
-        for (i, (xc, gc)) in xs
-            .chunks(chunk * in_dim)
-            .zip(g.chunks(chunk * npos * c_out))
-            .enumerate()
+        let n_chunks = xs.len().div_ceil(chunk * in_dim);
+        let mut parts = vec![0.0f32; if train { n_chunks * field * c_out } else { 0 }];
         {
-            let n = xc.len() / in_dim;
-            let col = &mut col[..n * npos * field];
-            if weights == Weights::Train {
-                for (img, c) in xc
-                    .chunks_exact(in_dim)
-                    .zip(col.chunks_exact_mut(npos * field))
-                {
-                    self.im2col(img, c);
-                }
-                let gw = grads.get_or_alloc_mut(self.p.weight())?;
-                // dW (field, out) += col^T (field, n * npos) g (n * npos, out)
-                let shape = (field, n * npos, c_out);
-                kernel::matmul(shape, col, Layout::Transposed, gc, Layout::Plain, gw, true);
-            }
-            if input_grad == InputGrad::Needed {
-                // dcol (n * npos, field) = g (n * npos, out) W^T (out, field)
-                let shape = (n * npos, c_out, field);
-                kernel::matmul(
-                    shape,
-                    gc,
-                    Layout::Plain,
-                    &values.0,
-                    Layout::Transposed,
-                    col,
-                    false,
-                );
-                let gx = grads.get_or_alloc_mut(x)?;
-                let start = i * chunk * in_dim;
-                for (c, gimg) in col
-                    .chunks_exact(npos * field)
-                    .zip(gx[start..start + n * in_dim].chunks_exact_mut(in_dim))
-                {
-                    self.col2im_add(c, gimg);
-                }
+            let gx = match input_grad {
+                InputGrad::Needed => Some(&mut grads.get_or_alloc_mut(x)?[..]),
+                InputGrad::Skipped => None,
+            };
+            let mut gw_parts = parts.chunks_mut(field * c_out);
+            let mut gx_parts = gx.map(|gx| gx.chunks_mut(chunk * in_dim));
+            let jobs: Vec<_> = xs
+                .chunks(chunk * in_dim)
+                .zip(g.chunks(chunk * npos * c_out))
+                .map(|(xc, gc)| {
+                    let gw = gw_parts.next();
+                    let gx = gx_parts.as_mut().and_then(Iterator::next);
+                    (xc, gc, gw, gx)
+                })
+                .collect();
+            run_chunks(jobs, |(xc, gc, gw, gx)| {
+                let n = xc.len() / in_dim;
+                with_scratch(n * npos * field, |col, image| {
+                    if let Some(gw) = gw {
+                        for (img, c) in xc
+                            .chunks_exact(in_dim)
+                            .zip(col.chunks_exact_mut(npos * field))
+                        {
+                            self.im2col(img, c, image);
+                        }
+                        // dW_chunk (field, out) = col^T (field, n * npos) g (n * npos, out)
+                        let shape = (field, n * npos, c_out);
+                        kernel::matmul(
+                            shape,
+                            col,
+                            Layout::Transposed,
+                            gc,
+                            Layout::Plain,
+                            gw,
+                            false,
+                        );
+                    }
+                    if let Some(gx) = gx {
+                        // dcol (n * npos, field) = g (n * npos, out) W^T (out, field)
+                        let shape = (n * npos, c_out, field);
+                        kernel::matmul(
+                            shape,
+                            gc,
+                            Layout::Plain,
+                            &values.0,
+                            Layout::Transposed,
+                            col,
+                            false,
+                        );
+                        for (c, gimg) in col
+                            .chunks_exact(npos * field)
+                            .zip(gx.chunks_exact_mut(in_dim))
+                        {
+                            self.col2im_add(c, gimg, image);
+                        }
+                    }
+                });
+            });
+        }
+        if train {
+            let gw = grads.get_or_alloc_mut(self.p.weight())?;
+            for part in parts.chunks_exact(field * c_out) {
+                gw.iter_mut().zip(part).for_each(|(a, &v)| *a += v);
             }
         }
         Ok(())
     }
+}
+
+/// Runs `f` on every job, on rayon's threads when there is more than one
+/// job (each job writes only its own outputs).
+fn run_chunks<J: Send>(jobs: Vec<J>, f: impl Fn(J) + Sync + Send) {
+    use rayon::prelude::*;
+    if jobs.len() <= 1 || rayon::current_num_threads() <= 1 {
+        jobs.into_iter().for_each(f);
+    } else {
+        jobs.into_par_iter().for_each(f);
+    }
+}
+
+thread_local! {
+    /// Each thread's unfold buffer and channels-last image, kept between
+    /// calls (a fresh 4 MB buffer per call costs its page faults again).
+    static SCRATCH: std::cell::RefCell<(Vec<f32>, Vec<f32>)> =
+        const { std::cell::RefCell::new((Vec::new(), Vec::new())) };
+}
+
+/// Calls `f` with this thread's unfold buffer (`len` values) and image scratch.
+fn with_scratch<R>(len: usize, f: impl FnOnce(&mut [f32], &mut Vec<f32>) -> R) -> R {
+    SCRATCH.with(|s| {
+        let mut s = s.borrow_mut();
+        let (col, image) = &mut *s;
+        if col.len() < len {
+            col.resize(len, 0.0);
+        }
+        f(&mut col[..len], image)
+    })
 }
 
 /// Index in hirl's `(k * k * c_in, c_out)` weight (rows `(ky, kx, c)`) of

@@ -17,6 +17,13 @@
 //! with two; PPO and DQN over twice as slow): waking the other core costs
 //! more than a 256-wide product takes. Whole critics on two threads did
 //! not pay either (see `TwinQ::regression`).
+//!
+//! Products of at least [`PARALLEL_MACS`] multiply-adds (a pixel
+//! network's first fc layer: 256 x 3136 x 512 for SB3's NatureCNN at batch
+//! 256) are the exception: gemm splits them over rayon's threads
+//! (`RAYON_NUM_THREADS`; `hirl reproduce` gives each run cores / jobs). Each
+//! output element is still summed by one thread in the same order, so the
+//! bits do not depend on the thread count (`tests/nn_kernel.rs`).
 
 /// Storage of an operand: as the row-major matrix itself, or as the
 /// row-major matrix of its transpose.
@@ -37,6 +44,11 @@ impl Layout {
         }
     }
 }
+
+/// Multiply-adds from which a product is split over rayon's threads: above
+/// every MLP product of the agents (a SAC critic's 256x256x256 is 16.8M)
+/// and a conv layer's image chunks (those run on threads of their own).
+pub const PARALLEL_MACS: usize = 1 << 26;
 
 /// `c = op(a) op(b)` (or `c += op(a) op(b)` with `accumulate`), where op(a)
 /// is `(m, k)`, op(b) is `(k, n)` and `c` is `(m, n)` row-major.
@@ -90,8 +102,17 @@ pub fn matmul(
             false,
             false,
             false,
-            gemm::Parallelism::None,
+            parallelism(m * n * k),
         );
+    }
+}
+
+/// One thread below [`PARALLEL_MACS`], else all of rayon's.
+fn parallelism(macs: usize) -> gemm::Parallelism {
+    if macs >= PARALLEL_MACS && rayon::current_num_threads() > 1 {
+        gemm::Parallelism::Rayon(0)
+    } else {
+        gemm::Parallelism::None
     }
 }
 
@@ -183,6 +204,48 @@ mod tests {
                         }
                     }
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn a_split_product_has_the_bits_of_one_thread() {
+        // Above PARALLEL_MACS gemm splits the product over the pool's
+        // threads; every element must come out as one thread sums it.
+        for &(m, k, n, ta, tb) in &[
+            (256, 3136, 512, Layout::Plain, Layout::Plain),
+            (3136, 256, 512, Layout::Transposed, Layout::Plain),
+            (257, 513, 515, Layout::Plain, Layout::Transposed),
+        ] {
+            assert!(m * k * n >= PARALLEL_MACS);
+            let (a, b) = (values(m * k, 3), values(k * n, 5));
+            let run = |threads: usize| {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .unwrap();
+                let mut c = values(m * n, 9);
+                pool.install(|| matmul((m, k, n), &a, ta, &b, tb, &mut c, true));
+                c
+            };
+            let one = run(1);
+            for threads in [2, 3] {
+                let split = run(threads);
+                assert!(
+                    one.iter()
+                        .zip(&split)
+                        .all(|(x, y)| x.to_bits() == y.to_bits()),
+                    "{m}x{k}x{n} on {threads} threads differs from one thread"
+                );
+            }
+            // And it is the product.
+            let want = naive(m, k, n, &a, ta, &b, tb);
+            let base = values(m * n, 9);
+            for ((x, y), c0) in one.iter().zip(&want).zip(&base) {
+                assert!(
+                    (x - (y + c0)).abs() <= 1e-3 * (1.0 + y.abs()),
+                    "{x} vs {y} + {c0}"
+                );
             }
         }
     }

@@ -126,7 +126,7 @@ impl GymBatch {
             });
         }
         let python = cfg.python_value()?;
-        let per = cfg.copies_per_worker().clamp(1, n);
+        let per = cfg.copies_per_worker(n).clamp(1, n);
         let mut counts = vec![per; n / per];
         if !n.is_multiple_of(per) {
             counts.push(n % per);

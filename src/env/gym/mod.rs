@@ -69,6 +69,7 @@ pub struct GymConfig {
     kwargs: Map<String, Value>,
     options: Map<String, Value>,
     pinning: Option<Pinning>,
+    spread: bool,
     python: Option<std::path::PathBuf>,
 }
 
@@ -103,6 +104,7 @@ impl GymConfig {
             kwargs,
             options: Map::new(),
             pinning: None,
+            spread: false,
             python: None,
         })
     }
@@ -143,6 +145,17 @@ impl GymConfig {
     /// Where the worker processes run (default [`DEFAULT_PINNING`], or `HIRL_GYM_PIN`).
     pub fn pinning(mut self, p: Pinning) -> Self {
         self.pinning = Some(p);
+        self
+    }
+
+    /// Spreads the copies over one worker per core, to step in parallel
+    /// (for envs whose step costs far more than a pipe round trip: Atari's
+    /// emulator and frame processing, CarRacing's rendering). The copies
+    /// then span several workers, and [`Pinning::Auto`] pins nothing (not
+    /// even one copy's worker), so the agent's threads get every core too. Results do not change: each copy
+    /// keeps its own seed and RNG.
+    pub fn spread_over_cores(mut self) -> Self {
+        self.spread = true;
         self
     }
 
@@ -204,9 +217,17 @@ impl GymConfig {
         self.kind
     }
 
+    /// The pinning in force; [`Pinning::Auto`] pins nothing for spread
+    /// envs, even with one copy (an evaluation env), since pinning the
+    /// calling thread would also confine the agent's threads to one core.
     pub(crate) fn pinning_value(&self) -> Pinning {
-        self.pinning
+        match self
+            .pinning
             .unwrap_or_else(|| Pinning::from_env(DEFAULT_PINNING))
+        {
+            Pinning::Auto if self.spread => Pinning::Off,
+            p => p,
+        }
     }
 
     pub(crate) fn python_value(&self) -> Result<std::path::PathBuf, EnvError> {
@@ -220,9 +241,14 @@ impl GymConfig {
         }
     }
 
-    pub(crate) fn copies_per_worker(&self) -> usize {
+    /// Copies each worker holds, of `n`.
+    pub(crate) fn copies_per_worker(&self, n: usize) -> usize {
         match self.kind {
             WorkerKind::MetaDrive => 1,
+            _ if self.spread => {
+                let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+                n.div_ceil(cores)
+            }
             _ => usize::MAX,
         }
     }

@@ -174,9 +174,9 @@ pub fn paper_config(id: &str) -> Result<GymConfig, EnvError> {
             "LunarLanderContinuous-v3" => {
                 GymConfig::new("LunarLander-v3", None)?.kwarg("continuous", Value::Bool(true))
             }
-            "CarRacing-v3" => {
-                GymConfig::new("CarRacing-v3", None)?.kwarg("continuous", Value::Bool(false))
-            }
+            "CarRacing-v3" => GymConfig::new("CarRacing-v3", None)?
+                .kwarg("continuous", Value::Bool(false))
+                .spread_over_cores(),
             other => GymConfig::new(other, None)?,
         },
         MD => {
@@ -190,7 +190,9 @@ pub fn paper_config(id: &str) -> Result<GymConfig, EnvError> {
                 .kind(WorkerKind::MetaDrive)
                 .option("config", metadrive_config(map))
         }
-        _ => GymConfig::new(id, None)?.kind(WorkerKind::Atari { train: true }),
+        _ => GymConfig::new(id, None)?
+            .kind(WorkerKind::Atari { train: true })
+            .spread_over_cores(),
     };
     Ok(cfg.name_as(id))
 }
