@@ -599,6 +599,10 @@ const BUDGETS: &[(&str, &str, u64)] = &[
     ("LunarLander-v3", "ddqn", 300_000),
     ("LunarLander-v3", "dueling-dqn", 500_000),
     ("LunarLander-v3", "ppo", 300_000),
+    ("CarRacing-v3", "dqn", 2_000_000),
+    ("CarRacing-v3", "ddqn", 2_000_000),
+    ("CarRacing-v3", "dueling-dqn", 2_000_000),
+    ("CarRacing-v3", "ppo", 300_000),
 ];
 
 #[test]
