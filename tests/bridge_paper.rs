@@ -267,6 +267,53 @@ fn car_racing_trains_hi_dqn_from_pixels() {
     );
 }
 
+/// The paper's Atari PPO settings (the ALE/* task preset: AC_CNN_Atari, 8
+/// envs, horizon 128) and raw-frame concepts, end to end on ALE's Amidar; a
+/// short budget (two rollouts, one epoch each, K-means after the first
+/// rollout, one whole-game evaluation episode at 0 and at the end).
+#[test]
+fn amidar_trains_hi_ppo_from_pixels() {
+    if !need_python("amidar hi-ppo") {
+        return;
+    }
+    let out = std::env::temp_dir().join(format!("hirl-amidar-{}.csv", std::process::id()));
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_hirl"))
+        .args(["train", "--env", "ALE/Amidar-v5", "--algo", "hi-ppo"])
+        .args(["--steps", "2048", "--seed", "1", "--eval-every", "2048"])
+        .args(["--eval-episodes", "1", "--quiet"])
+        .args([
+            "--set",
+            "concept_warmup=1024",
+            "--set",
+            "n_epochs=1",
+            "--out",
+        ])
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(status.success(), "hirl train failed");
+    let csv = std::fs::read_to_string(&out).unwrap();
+    let _ = std::fs::remove_file(&out);
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let last = rows.last().unwrap();
+    assert_eq!(last[col("step")], "2048");
+    let ret: f64 = last[col("eval_return_mean")].parse().unwrap();
+    let loss: f64 = last[col("policy_loss")].parse().unwrap();
+    assert!(
+        ret.is_finite() && ret >= 0.0 && loss.is_finite(),
+        "{last:?}"
+    );
+    // 2 rollouts x 4 minibatches: beta = 0.05 t / 2450 after t updates.
+    let beta: f64 = last[col("beta")].parse().unwrap();
+    assert!(
+        beta > 0.0 && beta < 0.05 * 8.0 / 2450.0 + 1e-9,
+        "beta {beta}"
+    );
+}
+
 #[test]
 fn metadata_table_lists_every_paper_id() {
     let ids: Vec<&str> = paper_envs().iter().map(|e| e.id).collect();
