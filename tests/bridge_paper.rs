@@ -270,7 +270,9 @@ fn car_racing_trains_hi_dqn_from_pixels() {
 /// The paper's Atari PPO settings (the ALE/* task preset: AC_CNN_Atari, 8
 /// envs, horizon 128) and raw-frame concepts, end to end on ALE's Amidar; a
 /// short budget (two rollouts, one epoch each, K-means after the first
-/// rollout, one whole-game evaluation episode at 0 and at the end).
+/// rollout, one whole-game evaluation episode at 0 and at the end). ALE
+/// has no checkpoints: periodic ones (as `hirl reproduce` asks for) are
+/// dropped with a note instead of failing the run.
 #[test]
 fn amidar_trains_hi_ppo_from_pixels() {
     if !need_python("amidar hi-ppo") {

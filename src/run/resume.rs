@@ -127,7 +127,21 @@ impl Checkpointer {
         let stop = self.stop_at.is_some_and(|s| step >= s);
         if stop || (self.every > 0 && step >= self.next) {
             self.schedule_after(step);
-            Archive::save_file(state, &file)?;
+            match Archive::save_file(state, &file) {
+                // A periodic checkpoint of an env that has none (ALE keeps
+                // its RNG inside the emulator): the run goes on without
+                // checkpoints, and an interrupted run starts again.
+                Err(CheckpointError::Unsupported(what)) if !stop => {
+                    eprintln!(
+                        "note: {what} cannot be checkpointed: this run writes no checkpoints \
+                         (interrupted, it starts again from step 0)"
+                    );
+                    self.every = 0;
+                    self.file = None;
+                    return Ok(());
+                }
+                r => r?,
+            }
         }
         if stop {
             return Err(super::RunError::Paused {
