@@ -261,6 +261,9 @@ fn list(algo: Option<&str>, experiments: &Path) -> Result<(), ConfigError> {
             );
         }
         for preset in agent::env_presets::ENV_PRESETS {
+            if !preset.algos.contains(&a.name) {
+                continue;
+            }
             let values = a.env_presets(preset.env);
             if values.is_empty() {
                 continue;
