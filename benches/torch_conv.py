@@ -3,7 +3,8 @@
 sitting. Default torch threads (all cores, as a user runs it), CPU, fp32,
 NCHW. Prints one line per case: name, forward ms, forward+backward ms
 (medians over --runs timings of --iters calls each), and GFLOP/s counted as
-the Rust bench counts them (the first layer computes no input gradient).
+the Rust bench counts them (the first layer computes no input gradient);
+then the whole Atari encoder and head (`cargo bench --bench nn -- encoder`).
 
     python benches/torch_conv.py [--runs 5] [--iters 20]
 """
@@ -63,6 +64,29 @@ def main():
                 f"({passes * macs / tb / 1e9:.1f} GFLOP/s)"
             )
             c, h, w = f, ho, wo
+    # The whole Atari encoder and head at batch 256, as `cargo bench --bench
+    # nn -- encoder` runs it: input / 255, the three convs, fc 512, a 10-wide
+    # output, loss = sum.
+    torch.manual_seed(0)
+    x = torch.randint(0, 255, (256, 4, 84, 84)).float()
+    for name, pads in (("nature", (0, 0, 0)), ("xuance", (2, 1, 1))):
+        convs = []
+        c = 4
+        for (f, k, s), p in zip(((32, 8, 4), (64, 4, 2), (64, 3, 1)), pads):
+            convs += [torch.nn.Conv2d(c, f, k, s, p), torch.nn.ReLU()]
+            c = f
+        enc = torch.nn.Sequential(*convs, torch.nn.Flatten())
+        with torch.no_grad():
+            feats = enc(x[:1]).shape[1]
+        net = torch.nn.Sequential(enc, torch.nn.Linear(feats, 512), torch.nn.ReLU(),
+                                  torch.nn.Linear(512, 10))
+
+        def fwd_bwd():
+            net.zero_grad(set_to_none=True)
+            net(x / 255.0).sum().backward()
+
+        tb = timed(fwd_bwd, max(1, a.iters // 4), a.runs)
+        print(f"torch encoder atari_{name}_b256 forward_backward {tb * 1e3:.1f} ms")
 
 
 if __name__ == "__main__":

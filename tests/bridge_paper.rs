@@ -209,6 +209,26 @@ fn car_racing_is_discrete_with_uint8_images() {
 }
 
 /// `hirl train` on CarRacing-v3 with HI-DQN (issue 19): the CNN encoder,
+/// Runs `hirl train <args> --quiet --out <tmp>` and returns the CSV's
+/// header and rows (the run must succeed).
+fn train_csv(tag: &str, args: &[&str]) -> (Vec<String>, Vec<Vec<String>>) {
+    let out = std::env::temp_dir().join(format!("hirl-{tag}-{}.csv", std::process::id()));
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_hirl"))
+        .arg("train")
+        .args(args)
+        .args(["--quiet", "--out"])
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(status.success(), "hirl train failed");
+    let csv = std::fs::read_to_string(&out).unwrap();
+    let _ = std::fs::remove_file(&out);
+    let mut lines = csv.lines();
+    let split = |l: &str| l.split(',').map(str::to_string).collect::<Vec<_>>();
+    let header = split(lines.next().unwrap());
+    (header, lines.map(split).collect())
+}
+
 /// XuanCe's CarRacing settings, byte-stored frames and raw-pixel concepts,
 /// end to end on Gymnasium's task; a short budget (its settings for speed
 /// only: learning and K-means start after 100 steps, one evaluation
@@ -218,43 +238,30 @@ fn car_racing_trains_hi_dqn_from_pixels() {
     if !need_python("car racing hi-dqn") {
         return;
     }
-    let out = std::env::temp_dir().join(format!("hirl-carracing-{}.csv", std::process::id()));
-    let status = std::process::Command::new(env!("CARGO_BIN_EXE_hirl"))
-        .args([
-            "train",
+    let (header, rows) = train_csv(
+        "carracing",
+        &[
             "--env",
             "CarRacing-v3",
             "--algo",
             "hi-dqn",
             "--steps",
             "300",
-        ])
-        .args([
             "--seed",
             "1",
             "--eval-every",
             "300",
             "--eval-episodes",
             "1",
-            "--quiet",
-        ])
-        .args([
             "--set",
             "learning_starts=100",
             "--set",
             "concept_warmup=100",
-        ])
-        .args(["--set", "batch_size=8", "--out"])
-        .arg(&out)
-        .status()
-        .unwrap();
-    assert!(status.success(), "hirl train failed");
-    let csv = std::fs::read_to_string(&out).unwrap();
-    let _ = std::fs::remove_file(&out);
-    let mut lines = csv.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
-    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+            "--set",
+            "batch_size=8",
+        ],
+    );
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
     let last = rows.last().unwrap();
     assert_eq!(last[col("step")], "300");
     let ret: f64 = last[col("eval_return_mean")].parse().unwrap();
@@ -278,28 +285,30 @@ fn amidar_trains_hi_ppo_from_pixels() {
     if !need_python("amidar hi-ppo") {
         return;
     }
-    let out = std::env::temp_dir().join(format!("hirl-amidar-{}.csv", std::process::id()));
-    let status = std::process::Command::new(env!("CARGO_BIN_EXE_hirl"))
-        .args(["train", "--env", "ALE/Amidar-v5", "--algo", "hi-ppo"])
-        .args(["--steps", "2048", "--seed", "1", "--eval-every", "2048"])
-        .args(["--eval-episodes", "1", "--quiet"])
-        .args([
+    let (header, rows) = train_csv(
+        "amidar",
+        &[
+            "--env",
+            "ALE/Amidar-v5",
+            "--algo",
+            "hi-ppo",
+            "--steps",
+            "2048",
+            "--seed",
+            "1",
+            "--eval-every",
+            "2048",
+            "--eval-episodes",
+            "1",
+            "--checkpoint-every",
+            "1024",
             "--set",
             "concept_warmup=1024",
             "--set",
             "n_epochs=1",
-            "--out",
-        ])
-        .arg(&out)
-        .status()
-        .unwrap();
-    assert!(status.success(), "hirl train failed");
-    let csv = std::fs::read_to_string(&out).unwrap();
-    let _ = std::fs::remove_file(&out);
-    let mut lines = csv.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
-    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+        ],
+    );
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
     let last = rows.last().unwrap();
     assert_eq!(last[col("step")], "2048");
     let ret: f64 = last[col("eval_return_mean")].parse().unwrap();

@@ -6,27 +6,17 @@
 //! No Python needed: the specs below describe image environments without
 //! running one (`tests/bridge_paper.rs` trains on CarRacing-v3 itself).
 
+mod pixels_common;
+
 use hirl::agent::{self, Actions, AnyAgent, OffPolicyAgent};
 use hirl::buffer::Batch;
-use hirl::env::{EnvSpec, Physics, Space};
+use hirl::env::{EnvSpec, Physics};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::collections::BTreeMap;
 
 fn image_spec(id: &str, shape: [usize; 3], n_actions: usize) -> EnvSpec {
-    let dim = shape.iter().product();
-    EnvSpec {
-        id: id.to_string(),
-        observation_space: Space::Box {
-            low: vec![0.0; dim],
-            high: vec![255.0; dim],
-        },
-        observation_shape: shape.to_vec(),
-        action_space: Space::Discrete { n: n_actions },
-        max_episode_steps: Some(1000),
-        reward_threshold: None,
-        physics: Physics::Gymnasium("gymnasium-box2d"),
-    }
+    pixels_common::image_spec(id, shape, n_actions, Physics::Gymnasium("gymnasium-box2d"))
 }
 
 fn off(

@@ -7,26 +7,16 @@
 //! No Python needed: the specs below describe image environments without
 //! running one (`tests/bridge_paper.rs` trains on the bridged games).
 
+mod pixels_common;
+
 use hirl::agent::{self, Actions, AnyAgent, OnPolicyAgent};
 use hirl::buffer::{ActionKind, RolloutBuffer, StepData};
-use hirl::env::{EnvSpec, Physics, Space};
+use hirl::env::{EnvSpec, Physics};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 fn image_spec(id: &str, shape: [usize; 3], n_actions: usize) -> EnvSpec {
-    let dim = shape.iter().product();
-    EnvSpec {
-        id: id.to_string(),
-        observation_space: Space::Box {
-            low: vec![0.0; dim],
-            high: vec![255.0; dim],
-        },
-        observation_shape: shape.to_vec(),
-        action_space: Space::Discrete { n: n_actions },
-        max_episode_steps: Some(27_000),
-        reward_threshold: None,
-        physics: Physics::Gymnasium("ale-py"),
-    }
+    pixels_common::image_spec(id, shape, n_actions, Physics::Gymnasium("ale-py"))
 }
 
 fn on(

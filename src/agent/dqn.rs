@@ -27,7 +27,7 @@
 
 use super::family::{AnyAgent, Family};
 use super::hi_discrete::{ConceptBelief, HiDiscreteParams};
-use super::pixels::CnnKeys;
+use super::pixels::cnn_keys;
 use super::{
     ensure_finite, Actions, AgentError, Metrics, OffPolicyAgent, OffPolicySchedule, Policy,
 };
@@ -202,23 +202,9 @@ impl DqnParams {
         })
     }
 
-    /// The `cnn_*` keys.
-    fn cnn_keys(&self) -> CnnKeys<'_> {
-        CnnKeys {
-            filters: &self.cnn_filters,
-            kernels: &self.cnn_kernels,
-            strides: &self.cnn_strides,
-            paddings: &self.cnn_paddings,
-            pool: self.cnn_pool,
-            input_scale: self.cnn_input_scale,
-            init_gain: self.cnn_init_gain,
-        }
-    }
-
     /// The pixel encoder the `cnn_*` keys describe (checked here).
     fn cnn_spec(&self) -> Result<CnnSpec, ConfigError> {
-        self.cnn_keys()
-            .spec(crate::nn::Activation::from(self.activation))
+        cnn_keys!(self).spec(crate::nn::Activation::from(self.activation))
     }
 
     fn beta(&self) -> BetaSchedule {

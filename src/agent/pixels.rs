@@ -88,6 +88,22 @@ impl CnnKeys<'_> {
     }
 }
 
+/// The [`CnnKeys`] of a hyperparameter struct with the seven `cnn_*` fields.
+macro_rules! cnn_keys {
+    ($p:expr) => {
+        $crate::agent::pixels::CnnKeys {
+            filters: &$p.cnn_filters,
+            kernels: &$p.cnn_kernels,
+            strides: &$p.cnn_strides,
+            paddings: &$p.cnn_paddings,
+            pool: $p.cnn_pool,
+            input_scale: $p.cnn_input_scale,
+            init_gain: $p.cnn_init_gain,
+        }
+    };
+}
+pub(crate) use cnn_keys;
+
 /// The image an observation of shape `obs_shape` is (`None` for a vector);
 /// any other shape is refused with the shapes that are read.
 pub fn image_shape(obs_shape: &[usize]) -> Result<Option<ImageShape>, AgentError> {

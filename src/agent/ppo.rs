@@ -19,7 +19,7 @@ use super::actor_critic::PgPolicy;
 use super::family::{no_env_check, AnyAgent, Family};
 use super::hi_discrete::HI_KEYS;
 use super::hi_discrete::{ConceptBelief, HiDiscreteParams};
-use super::pixels::CnnKeys;
+use super::pixels::cnn_keys;
 use super::{
     ensure_finite, Actions, AgentError, Metrics, OnPolicyAgent, OnPolicySchedule, Policy,
     RolloutStep,
@@ -201,16 +201,7 @@ impl Default for PpoParams {
 impl PpoParams {
     /// The pixel encoder the `cnn_*` keys describe (checked here).
     fn cnn_spec(&self) -> Result<nn::CnnSpec, ConfigError> {
-        CnnKeys {
-            filters: &self.cnn_filters,
-            kernels: &self.cnn_kernels,
-            strides: &self.cnn_strides,
-            paddings: &self.cnn_paddings,
-            pool: self.cnn_pool,
-            input_scale: self.cnn_input_scale,
-            init_gain: self.cnn_init_gain,
-        }
-        .spec(crate::nn::Activation::from(self.activation))
+        cnn_keys!(self).spec(crate::nn::Activation::from(self.activation))
     }
 
     fn hi_params(&self) -> HiDiscreteParams {
