@@ -181,10 +181,21 @@ pub fn parse_run(experiment: &str, path: &Path, text: &str) -> Result<Run, Repor
         ));
     }
     let mut points: Vec<Point> = Vec::new();
+    // File names carry the env id with `/` as `_` (`ALE/Amidar-v5` ->
+    // `ALE_Amidar-v5__...`); the run keeps the id its rows name.
+    let mut env_id = env.clone();
     for (line, fields) in &table.rows {
         let line = *line;
+        if fields[1].replace('/', "_") == env {
+            env_id.clone_from(&fields[1]);
+        }
         for (col, want) in [(1, env.as_str()), (2, algo.as_str())] {
-            if fields[col] != want {
+            let got = if col == 1 {
+                fields[col].replace('/', "_")
+            } else {
+                fields[col].clone()
+            };
+            if got != want {
                 return Err(bad(
                     line,
                     format!(
@@ -230,7 +241,7 @@ pub fn parse_run(experiment: &str, path: &Path, text: &str) -> Result<Run, Repor
     }
     Ok(Run {
         experiment: experiment.to_string(),
-        env,
+        env: env_id,
         algo,
         seed,
         path: path.to_path_buf(),
@@ -261,6 +272,16 @@ mod tests {
         let text = format!("{HEADER}\ne,CartPole-v1,dqn,1,10,0.5,abc,0.5,3,\n");
         let err = parse_run("e", Path::new("CartPole-v1__dqn__1.csv"), &text).unwrap_err();
         assert!(err.to_string().contains(":2:"), "{err}");
+    }
+
+    #[test]
+    fn an_id_with_a_slash_is_read_from_its_underscored_file_name() {
+        let text = format!("{HEADER}\ne,ALE/Amidar-v5,ppo,1,10,0.5,9.5,0.5,3,\n");
+        let run = parse_run("e", Path::new("ALE_Amidar-v5__ppo__1.csv"), &text).unwrap();
+        assert_eq!(run.env, "ALE/Amidar-v5");
+        let other = format!("{HEADER}\ne,ALE/Zaxxon-v5,ppo,1,10,0.5,9.5,0.5,3,\n");
+        let err = parse_run("e", Path::new("ALE_Amidar-v5__ppo__1.csv"), &other).unwrap_err();
+        assert!(err.to_string().contains("file name says"), "{err}");
     }
 
     #[test]
