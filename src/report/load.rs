@@ -11,7 +11,7 @@
 //! they were written.
 
 use super::ReportError;
-use crate::run::csv_log::FIXED_COLUMNS;
+use crate::run::csv_log::{env_in_file_name, FIXED_COLUMNS};
 use std::path::{Path, PathBuf};
 
 /// One evaluation of one run.
@@ -186,15 +186,10 @@ pub fn parse_run(experiment: &str, path: &Path, text: &str) -> Result<Run, Repor
     let mut env_id = env.clone();
     for (line, fields) in &table.rows {
         let line = *line;
-        if fields[1].replace('/', "_") == env {
-            env_id.clone_from(&fields[1]);
-        }
-        for (col, want) in [(1, env.as_str()), (2, algo.as_str())] {
-            let got = if col == 1 {
-                fields[col].replace('/', "_")
-            } else {
-                fields[col].clone()
-            };
+        for (col, got, want) in [
+            (1, env_in_file_name(&fields[1]), env.as_str()),
+            (2, fields[2].clone(), algo.as_str()),
+        ] {
             if got != want {
                 return Err(bad(
                     line,
@@ -205,6 +200,7 @@ pub fn parse_run(experiment: &str, path: &Path, text: &str) -> Result<Run, Repor
                 ));
             }
         }
+        env_id.clone_from(&fields[1]);
         if fields[3].parse::<u64>().ok() != Some(seed) {
             return Err(bad(
                 line,

@@ -16,6 +16,13 @@ use std::fs::File;
 use std::io::{Seek, Write};
 use std::path::{Path, PathBuf};
 
+/// An env id as it appears in run file names (`<env>__<label>__<seed>`):
+/// `/` becomes `_` (`ALE/Amidar-v5` -> `ALE_Amidar-v5`).
+#[must_use]
+pub fn env_in_file_name(env: &str) -> String {
+    env.replace('/', "_")
+}
+
 /// The fixed leading columns.
 pub const FIXED_COLUMNS: [&str; 9] = [
     "experiment",

@@ -206,7 +206,7 @@ impl PlannedRun {
     pub fn csv_path(&self, dir: &Path) -> PathBuf {
         dir.join(format!(
             "{}__{}__{}.csv",
-            self.env.replace('/', "_"),
+            super::csv_log::env_in_file_name(&self.env),
             self.label,
             self.seed
         ))

@@ -25,7 +25,7 @@
 //! format: `tensorboard-rs` (last release March 2022, on protobuf 2 and
 //! image 0.23) is marked not active by its author.
 
-use super::csv_log::{Row, FIXED_COLUMNS};
+use super::csv_log::{env_in_file_name, Row, FIXED_COLUMNS};
 use prost::Message;
 use std::fs::File;
 use std::io::Write;
@@ -117,7 +117,7 @@ pub fn tag(column: &str) -> String {
 
 /// `DIR/<env>__<label>__<seed>`: the run's folder under `dir`.
 pub fn run_dir(dir: &Path, env: &str, label: &str, seed: u64) -> PathBuf {
-    dir.join(format!("{}__{label}__{seed}", env.replace('/', "_")))
+    dir.join(format!("{}__{label}__{seed}", env_in_file_name(env)))
 }
 
 fn now() -> f64 {

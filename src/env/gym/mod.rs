@@ -152,8 +152,8 @@ impl GymConfig {
     /// (for envs whose step costs far more than a pipe round trip: Atari's
     /// emulator and frame processing, CarRacing's rendering). The copies
     /// then span several workers, and [`Pinning::Auto`] pins nothing (not
-    /// even one copy's worker), so the agent's threads get every core too. Results do not change: each copy
-    /// keeps its own seed and RNG.
+    /// even one copy's worker), so the agent's threads get every core too.
+    /// Results do not change: each copy keeps its own seed and RNG.
     pub fn spread_over_cores(mut self) -> Self {
         self.spread = true;
         self
