@@ -7,7 +7,15 @@
 //! Each iteration runs `STEPS` steps; criterion reports elements/s = steps/s.
 //! Gymnasium 1.4.0 (Box2D) on the development machine: about 25,700 steps/s
 //! (LunarLander-v3) and 6,000 steps/s (BipedalWalker-v3).
-//! Run: `CARGO_BUILD_JOBS=1 RAYON_NUM_THREADS=1 cargo bench --bench box2d`.
+//!
+//! `car_racing/`: CarRacing natively (`CarRacing-box2d`: Box2D 2.3.1 and
+//! the native renderer, needs `--features box2d`) next to `CarRacing-v3`
+//! through the Gymnasium bridge (Python steps pybox2d and renders every frame
+//! with pygame), random discrete actions, resets included; a case whose env
+//! cannot be made says why and is skipped.
+//!
+//! Run: `CARGO_BUILD_JOBS=1 RAYON_NUM_THREADS=1 cargo bench --bench box2d`
+//! (`--features box2d` for the native CarRacing).
 
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use hirl::env::{make, Action, Env, Pcg64, Space};
@@ -82,12 +90,33 @@ fn box2d(c: &mut Criterion) {
     }
 }
 
+fn car_racing(c: &mut Criterion) {
+    for (id, steps) in [("CarRacing-box2d", 1_000), ("CarRacing-v3", 100)] {
+        let mut env = match make(id) {
+            Ok(env) => env,
+            Err(e) => {
+                eprintln!("car_racing/{id}: skipped: {e}");
+                continue;
+            }
+        };
+        let acts = actions(env.action_space(), 1);
+        let mut obs = env.reset(Some(0)).unwrap_or_default();
+        let mut g = c.benchmark_group("car_racing");
+        g.throughput(Throughput::Elements(steps));
+        g.sample_size(10);
+        g.bench_function(BenchmarkId::from_parameter(id), |b| {
+            b.iter(|| black_box(run(env.as_mut(), &acts, &mut obs, steps)));
+        });
+        g.finish();
+    }
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default()
         .sample_size(20)
         .warm_up_time(Duration::from_secs(2))
         .measurement_time(Duration::from_secs(8));
-    targets = box2d
+    targets = box2d, car_racing
 }
 criterion_main!(benches);

@@ -10,10 +10,12 @@
 //! `HIRL_REQUIRE_SETUP=1`.
 
 mod bridge_common;
+mod pixels_common;
 
 use bridge_common::{need_python, parse_replay, run_python};
 use hirl::env::gym::{paper_config, paper_envs, GymEnv};
 use hirl::env::{Action, Env, Space, VecActions};
+use pixels_common::train_csv;
 use serde_json::json;
 
 /// The Python side of a replay: `make` is a Python expression building the
@@ -206,27 +208,6 @@ fn car_racing_is_discrete_with_uint8_images() {
     for _ in 0..5 {
         env.step(Action::Discrete(3)).unwrap();
     }
-}
-
-/// `hirl train` on CarRacing-v3 with HI-DQN (issue 19): the CNN encoder,
-/// Runs `hirl train <args> --quiet --out <tmp>` and returns the CSV's
-/// header and rows (the run must succeed).
-fn train_csv(tag: &str, args: &[&str]) -> (Vec<String>, Vec<Vec<String>>) {
-    let out = std::env::temp_dir().join(format!("hirl-{tag}-{}.csv", std::process::id()));
-    let status = std::process::Command::new(env!("CARGO_BIN_EXE_hirl"))
-        .arg("train")
-        .args(args)
-        .args(["--quiet", "--out"])
-        .arg(&out)
-        .status()
-        .unwrap();
-    assert!(status.success(), "hirl train failed");
-    let csv = std::fs::read_to_string(&out).unwrap();
-    let _ = std::fs::remove_file(&out);
-    let mut lines = csv.lines();
-    let split = |l: &str| l.split(',').map(str::to_string).collect::<Vec<_>>();
-    let header = split(lines.next().unwrap());
-    (header, lines.map(split).collect())
 }
 
 /// XuanCe's CarRacing settings, byte-stored frames and raw-pixel concepts,

@@ -257,3 +257,20 @@ fn pixel_networks_round_trip_through_safetensors() {
         "{names:?}"
     );
 }
+
+/// The native CarRacing (`CarRacing-box2d`, issue 20) is the same task as
+/// the bridged CarRacing-v3, so it gets the same XuanCe presets, for every
+/// algorithm of the table's CarRacing row.
+#[test]
+fn native_car_racing_gets_car_racings_presets() {
+    for algo in ["dqn", "ddqn", "dueling-dqn", "hi-dqn", "ppo"] {
+        let a = agent::algorithm(algo).unwrap();
+        let bridged = a.env_presets("CarRacing-v3");
+        assert!(!bridged.is_empty(), "{algo}");
+        assert_eq!(a.env_presets("CarRacing-box2d"), bridged, "{algo}");
+    }
+    assert!(agent::algorithm("dqn")
+        .unwrap()
+        .env_presets("CarRacingContinuous-box2d")
+        .is_empty());
+}

@@ -22,6 +22,12 @@ fn step_before_reset_is_an_error() {
                 eprintln!("skipped {id}: {e}");
                 continue;
             }
+            // Box2D tasks exist only in builds with `--features box2d`
+            // (CI checks them in that build).
+            Err(e @ EnvError::Box2dUnavailable { .. }) => {
+                eprintln!("skipped {id}: {e}");
+                continue;
+            }
             Err(e) => panic!("{id}: {e}"),
         };
         let a = if env.action_space().is_discrete() {

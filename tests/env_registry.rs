@@ -7,11 +7,13 @@ use rand::SeedableRng;
 #[test]
 fn specs_list_limits_thresholds_and_spaces() {
     let all = specs();
-    // Every Rust-built env (the MuJoCo v5 ones when the library is set up).
+    // Every Rust-built env (the MuJoCo v5 ones when the library is set up,
+    // CarRacing on Box2D in builds with `--features box2d`).
+    use hirl::env::Physics::{Box2d, Mujoco};
     let rust_rows = hirl::env::registrations()
         .iter()
         .filter(|r| matches!(r.make, hirl::env::Maker::Rust(_)))
-        .filter(|r| r.physics != hirl::env::Physics::Mujoco || r.make_unlimited().is_ok())
+        .filter(|r| !matches!(r.physics, Mujoco | Box2d) || r.make_unlimited().is_ok())
         .count();
     assert_eq!(all.len(), rust_rows);
     for id in [
@@ -156,11 +158,14 @@ fn every_registration_makes_its_own_id_with_its_time_limit() {
     let regs = hirl::env::registrations();
     let unique: std::collections::BTreeSet<&str> = regs.iter().map(|r| r.id).collect();
     assert_eq!(unique.len(), regs.len(), "duplicate ids");
-    // Rust-built rows (MuJoCo v5 only where the library is set up; the
-    // bridged rows are checked in tests/bridge_paper.rs).
+    // Rust-built rows (MuJoCo v5 only where the library is set up, the
+    // Box2D rows only with `--features box2d`; the bridged rows are checked
+    // in tests/bridge_paper.rs).
     for r in regs.iter().filter(|r| matches!(r.make, Maker::Rust(_))) {
         let Ok(raw) = r.make_unlimited() else {
-            assert_eq!(r.physics, Physics::Mujoco, "{} cannot be made", r.id);
+            let optional = r.physics == Physics::Mujoco
+                || (r.physics == Physics::Box2d && !cfg!(feature = "box2d"));
+            assert!(optional, "{} cannot be made", r.id);
             continue;
         };
         assert_eq!(raw.id(), r.id, "constructor of {} makes {}", r.id, raw.id());
@@ -178,10 +183,11 @@ fn every_registration_makes_its_own_id_with_its_time_limit() {
         );
     }
     // Every paper environment has a row: 5 classic control, 4 Box2D,
-    // 11 MuJoCo, 7 MetaDrive maps, 8 Atari games.
+    // 11 MuJoCo, 7 MetaDrive maps, 8 Atari games; and CarRacing on Box2D
+    // natively, discrete and continuous.
     let paper = regs
         .iter()
         .filter(|r| r.physics.is_paper_simulator())
         .count();
-    assert_eq!(paper, 35, "rows on the paper's own simulators");
+    assert_eq!(paper, 37, "rows on the paper's own simulators");
 }

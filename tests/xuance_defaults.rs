@@ -585,7 +585,8 @@ fn every_default_of_every_algorithm_has_a_recorded_origin() {
 }
 
 /// XuanCe's `running_steps` per (task, algorithm), from the same files
-/// (box2d/LunarLander-v3.yaml for LunarLander).
+/// (box2d/LunarLander-v3.yaml for LunarLander; CarRacing's for both its
+/// bridged and its native id).
 const BUDGETS: &[(&str, &str, u64)] = &[
     ("CartPole-v1", "dqn", 200_000),
     ("CartPole-v1", "ddqn", 300_000),
@@ -603,6 +604,10 @@ const BUDGETS: &[(&str, &str, u64)] = &[
     ("CarRacing-v3", "ddqn", 2_000_000),
     ("CarRacing-v3", "dueling-dqn", 2_000_000),
     ("CarRacing-v3", "ppo", 300_000),
+    ("CarRacing-box2d", "dqn", 2_000_000),
+    ("CarRacing-box2d", "ddqn", 2_000_000),
+    ("CarRacing-box2d", "dueling-dqn", 2_000_000),
+    ("CarRacing-box2d", "ppo", 300_000),
 ];
 
 #[test]

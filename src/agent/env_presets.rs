@@ -10,9 +10,9 @@ use super::preset::Preset;
 /// One task's values for a set of algorithms.
 #[derive(Debug, Clone, Copy)]
 pub struct EnvPreset {
-    /// The environment id they apply to; a trailing `*` matches any rest
+    /// The environment ids they apply to; a trailing `*` matches any rest
     /// (`ALE/*`: every Atari game).
-    pub env: &'static str,
+    pub envs: &'static [&'static str],
     /// The algorithms they apply to.
     pub algos: &'static [&'static str],
     /// The config file(s) the values come from.
@@ -25,16 +25,19 @@ impl EnvPreset {
     /// Whether it applies on `env`.
     #[must_use]
     pub fn applies_to(&self, env: &str) -> bool {
-        match self.env.strip_suffix('*') {
+        self.envs.iter().any(|p| match p.strip_suffix('*') {
             Some(prefix) => env.starts_with(prefix),
-            None => env == self.env,
-        }
+            None => env == *p,
+        })
     }
 }
 
+/// CarRacing-v3 through the bridge and natively (the same task, 5 actions).
+const CAR_RACING: &[&str] = &["CarRacing-v3", crate::env::car_racing::ID_DISCRETE];
+
 /// Every task preset.
 pub static ENV_PRESETS: &[EnvPreset] = &[EnvPreset {
-    env: "CarRacing-v3",
+    envs: CAR_RACING,
     algos: &["dqn", "ddqn", "dueling-dqn", "hi-dqn"],
     source: "XuanCe 1.4.4 {dqn,ddqn,dueldqn}/box2d/CarRacing-v3.yaml (the three files hold the same values)",
     values: &[
@@ -66,7 +69,7 @@ pub static ENV_PRESETS: &[EnvPreset] = &[EnvPreset {
     ],
 },
 EnvPreset {
-    env: "CarRacing-v3",
+    envs: CAR_RACING,
     algos: &["ppo"],
     source: "XuanCe 1.4.4 ppo/box2d/CarRacing-v3.yaml (representation Basic_CNN)",
     values: &[
@@ -88,7 +91,7 @@ EnvPreset {
     ],
 },
 EnvPreset {
-    env: "ALE/*",
+    envs: &["ALE/*"],
     algos: &["ppo", "hi-ppo"],
     source: "XuanCe 1.4.4 ppo/atari.yaml (representation AC_CNN_Atari; the paper's Atari runs)",
     values: &[

@@ -264,11 +264,11 @@ fn list(algo: Option<&str>, experiments: &Path) -> Result<(), ConfigError> {
             if !preset.algos.contains(&a.name) {
                 continue;
             }
-            let values = a.env_presets(preset.env);
+            let values = a.env_presets(preset.envs[0]);
             if values.is_empty() {
                 continue;
             }
-            println!("On {} ({}):", preset.env, preset.source);
+            println!("On {} ({}):", preset.envs.join(", "), preset.source);
             for (k, v, src) in values {
                 println!("  {k} = {}    # {src}", show_value(&v));
             }
@@ -279,6 +279,7 @@ fn list(algo: Option<&str>, experiments: &Path) -> Result<(), ConfigError> {
     for r in env::registrations() {
         let setup = match r.physics {
             env::Physics::Mujoco => "scripts/setup-mujoco.sh",
+            env::Physics::Box2d => "scripts/setup-box2d.sh and --features box2d",
             _ => "scripts/setup-python-envs.sh",
         };
         match r.make {

@@ -198,6 +198,16 @@ pub enum EnvError {
         /// What failed (path tried, loader message, version found).
         reason: String,
     },
+    /// A Box2D task of this build's missing `box2d` feature.
+    #[error(
+        "{env} runs on Box2D 2.3.1, which this hirl was built without; run \
+         scripts/setup-box2d.sh (it installs cmake), then build with `--features box2d` \
+         (e.g. cargo run --release --features box2d -- train --env {env} ...)"
+    )]
+    Box2dUnavailable {
+        /// Environment id.
+        env: String,
+    },
     /// MuJoCo rejected a model or a model lacks a body/site a task needs.
     #[error("{env}: MuJoCo model: {reason}")]
     MujocoModel {

@@ -27,6 +27,7 @@
 //! ```
 
 pub mod box2d;
+pub mod car_racing;
 pub mod classic;
 mod error;
 pub mod gym;
@@ -148,6 +149,12 @@ pub trait Env: Send {
         vec![self.observation_space().dim()]
     }
 
+    /// Whether observations are uint8 images (values 0..=255 as f32), which
+    /// replay buffers may keep as bytes.
+    fn observation_is_u8(&self) -> bool {
+        false
+    }
+
     /// Starts an episode and writes the initial observation into `obs`
     /// (length `observation_space().dim()`).
     ///
@@ -240,6 +247,9 @@ impl<E: Env + ?Sized> Env for Box<E> {
     }
     fn observation_shape(&self) -> Vec<usize> {
         (**self).observation_shape()
+    }
+    fn observation_is_u8(&self) -> bool {
+        (**self).observation_is_u8()
     }
     fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), EnvError> {
         (**self).reset_into(seed, obs)

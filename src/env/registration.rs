@@ -18,6 +18,9 @@ pub enum Physics {
     /// Gymnasium itself in a Python worker (needs
     /// `scripts/setup-python-envs.sh`): Box2D, MetaDrive or ALE.
     Gymnasium(&'static str),
+    /// Gymnasium's Box2D task in Rust on Box2D 2.3.1 itself (needs the
+    /// `box2d` feature: `scripts/setup-box2d.sh`).
+    Box2d,
     /// Gymnasium's Box2D task on rapier2d: comparable only within this suite.
     Rapier2d,
     /// Gymnasium's MuJoCo task on rapier3d: comparable only within this suite.
@@ -32,6 +35,7 @@ impl Physics {
             Physics::Native => "native Rust, bit-exact with Gymnasium".into(),
             Physics::Mujoco => "MuJoCo 3.17.0, bit-exact with Gymnasium".into(),
             Physics::Gymnasium(family) => format!("Gymnasium bridge ({family})"),
+            Physics::Box2d => "Box2D 2.3.1, checked against Gymnasium".into(),
             Physics::Rapier2d => "rapier2d, not Box2D: suite-internal".into(),
             Physics::Rapier3d => "rapier3d, not MuJoCo: suite-internal".into(),
         }

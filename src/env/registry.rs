@@ -11,6 +11,7 @@
 //! `gym:<id>`. Adding an environment: its file and one row.
 
 use super::box2d::{BipedalWalker, LunarLander};
+use super::car_racing;
 use super::classic::{
     Acrobot, AcrobotEnv, CartPole, CartPoleEnv, Dynamics, MountainCar, MountainCarContinuous,
     MountainCarContinuousEnv, MountainCarEnv, Pendulum, PendulumEnv,
@@ -25,8 +26,9 @@ fn boxed<E: Env + 'static>(env: E) -> Result<Box<dyn Env>, EnvError> {
     Ok(Box::new(env))
 }
 
-/// Classic control (bit-exact) and the Box2D tasks on rapier2d.
-const RUST_ROWS: [Registration; 8] = [
+/// Classic control (bit-exact), CarRacing on Box2D and the Box2D tasks on
+/// rapier2d.
+const RUST_ROWS: [Registration; 10] = [
     Registration::rust(CartPole::ID, 500, Some(475.0), Physics::Native, || {
         boxed(CartPoleEnv::new())
     }),
@@ -67,10 +69,25 @@ const RUST_ROWS: [Registration; 8] = [
         Physics::Rapier2d,
         || boxed(BipedalWalker::new()),
     ),
+    Registration::rust(
+        car_racing::ID_DISCRETE,
+        1000,
+        Some(900.0),
+        Physics::Box2d,
+        || car_racing::make(false),
+    ),
+    Registration::rust(
+        car_racing::ID_CONTINUOUS,
+        1000,
+        Some(900.0),
+        Physics::Box2d,
+        || car_racing::make(true),
+    ),
 ];
 
 /// Every row, in listing order: classic control, the paper's bridged
-/// environments, MuJoCo v5, then the substitute-physics tasks.
+/// environments, MuJoCo v5, CarRacing on Box2D, then the substitute-physics
+/// tasks.
 static REGISTRY: LazyLock<Vec<Registration>> = LazyLock::new(|| {
     let native = RUST_ROWS.iter().filter(|r| r.physics == Physics::Native);
     let bridged = paper_envs().iter().map(|p| Registration {
@@ -80,11 +97,13 @@ static REGISTRY: LazyLock<Vec<Registration>> = LazyLock::new(|| {
         physics: Physics::Gymnasium(p.family),
         make: Maker::Bridge,
     });
-    let rapier2d = RUST_ROWS.iter().filter(|r| r.physics != Physics::Native);
+    let box2d = RUST_ROWS.iter().filter(|r| r.physics == Physics::Box2d);
+    let rapier2d = RUST_ROWS.iter().filter(|r| r.physics == Physics::Rapier2d);
     native
         .copied()
         .chain(bridged)
         .chain(V5_REGISTRATIONS)
+        .chain(box2d.copied())
         .chain(rapier2d.copied())
         .chain(RAPIER_REGISTRATIONS)
         .collect()
@@ -242,6 +261,9 @@ pub fn missing_setup(id: &str) -> Option<&'static str> {
         }
         Physics::Mujoco if super::mujoco::native::available().is_err() => {
             Some("scripts/setup-mujoco.sh")
+        }
+        Physics::Box2d if !cfg!(feature = "box2d") => {
+            Some("scripts/setup-box2d.sh and build with --features box2d")
         }
         _ => None,
     }

@@ -65,6 +65,9 @@ impl<E: Env> Env for TimeLimit<E> {
     fn observation_shape(&self) -> Vec<usize> {
         self.inner.observation_shape()
     }
+    fn observation_is_u8(&self) -> bool {
+        self.inner.observation_is_u8()
+    }
 
     fn action_space(&self) -> &Space {
         self.inner.action_space()

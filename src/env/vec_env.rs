@@ -302,12 +302,13 @@ impl VecEnv {
     }
 
     /// Shape of one observation as the environment defines it (`[obs_dim]`
-    /// for native envs; e.g. `[4, 84, 84]` for a bridged Atari game).
+    /// for vectors; e.g. `[4, 84, 84]` for a bridged Atari game, `[96, 96,
+    /// 3]` for CarRacing).
     /// Observations are that array flattened in C order.
     #[must_use]
     pub fn observation_shape(&self) -> Vec<usize> {
         match &self.backend {
-            Backend::Native(_) => vec![self.obs_dim],
+            Backend::Native(envs) => envs[0].observation_shape(),
             Backend::Gym(b) => b.obs_shape().to_vec(),
         }
     }
@@ -315,7 +316,10 @@ impl VecEnv {
     /// Whether observations are uint8 images (values 0..=255 as f32).
     #[must_use]
     pub fn observation_is_u8(&self) -> bool {
-        matches!(&self.backend, Backend::Gym(b) if b.obs_is_u8())
+        match &self.backend {
+            Backend::Native(envs) => envs[0].observation_is_u8(),
+            Backend::Gym(b) => b.obs_is_u8(),
+        }
     }
 
     /// Whether the copies run in Python workers (the Gymnasium bridge).

@@ -1,5 +1,5 @@
 //! Shared helpers of the pixel-agent tests: an image environment's spec,
-//! with no environment behind it.
+//! with no environment behind it, and a `hirl train` run's CSV.
 #![allow(dead_code)]
 
 use hirl::env::{EnvSpec, Physics, Space};
@@ -20,4 +20,24 @@ pub fn image_spec(id: &str, shape: [usize; 3], n_actions: usize, physics: Physic
         reward_threshold: None,
         physics,
     }
+}
+
+/// Runs `hirl train <args> --quiet --out <tmp>` and returns the CSV's
+/// header and rows (the run must succeed).
+pub fn train_csv(tag: &str, args: &[&str]) -> (Vec<String>, Vec<Vec<String>>) {
+    let out = std::env::temp_dir().join(format!("hirl-{tag}-{}.csv", std::process::id()));
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_hirl"))
+        .arg("train")
+        .args(args)
+        .args(["--quiet", "--out"])
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(status.success(), "hirl train failed");
+    let csv = std::fs::read_to_string(&out).unwrap();
+    let _ = std::fs::remove_file(&out);
+    let mut lines = csv.lines();
+    let split = |l: &str| l.split(',').map(str::to_string).collect::<Vec<_>>();
+    let header = split(lines.next().unwrap());
+    (header, lines.map(split).collect())
 }

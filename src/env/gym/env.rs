@@ -95,6 +95,9 @@ impl Env for GymEnv {
     fn observation_shape(&self) -> Vec<usize> {
         GymEnv::observation_shape(self)
     }
+    fn observation_is_u8(&self) -> bool {
+        GymEnv::observation_is_u8(self)
+    }
 
     fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), EnvError> {
         check_buffer(obs, self.observation_space.dim())?;
