@@ -189,20 +189,27 @@ fn greedy_accuracy(a: &mut dyn OffPolicyAgent, rng: &mut ChaCha8Rng) -> f64 {
 }
 
 /// Threshold: a policy that ignores the frame is right half the time; 300
-/// updates of batch 32 put DQN and HI-DQN (concepts on the raw frames) at
-/// 100% on seed 7 (measured), so 0.95 leaves room for another kernel's
-/// rounding but not for an encoder that does not see the image.
+/// updates of batch 32 put DQN and HI-DQN (concepts on the raw frames, or
+/// with `concept_features` on the encoder's 32 features) at 100% on seed 7
+/// (measured), so 0.95 leaves room for another kernel's rounding but not
+/// for an encoder that does not see the image.
 #[test]
 fn dqn_and_hi_dqn_learn_a_pixel_bandit_through_the_encoder() {
     let spec = image_spec("pixels", [20, 20, 3], 2);
     let arr = |v: &[i64]| toml::Value::Array(v.iter().map(|&i| toml::Value::Integer(i)).collect());
-    for algo in ["dqn", "dueling-dqn", "hi-dqn"] {
+    for (algo, features) in [
+        ("dqn", false),
+        ("dueling-dqn", false),
+        ("hi-dqn", false),
+        ("hi-dqn", true),
+    ] {
         let mut set = vec![("net_arch", arr(&[64]))];
         if algo == "hi-dqn" {
             set.extend([
                 ("n_concepts", toml::Value::Integer(2)),
                 ("concept_warmup", toml::Value::Integer(64)),
                 ("concept_standardise", toml::Value::Boolean(false)),
+                ("concept_features", toml::Value::Boolean(features)),
             ]);
         }
         let mut a = off(algo, &spec, &set, 7);
@@ -217,7 +224,7 @@ fn dqn_and_hi_dqn_learn_a_pixel_bandit_through_the_encoder() {
             a.update(&b, step).unwrap();
         }
         let after = greedy_accuracy(a.as_mut(), &mut rng);
-        eprintln!("{algo}: greedy accuracy {before} before, {after} after 300 updates");
+        eprintln!("{algo} (features {features}): greedy accuracy {before} before, {after} after 300 updates");
         assert!(after >= 0.95, "{algo}: accuracy {before} -> {after}");
     }
 }
@@ -273,4 +280,28 @@ fn native_car_racing_gets_car_racings_presets() {
         .unwrap()
         .env_presets("CarRacingContinuous-box2d")
         .is_empty());
+}
+
+/// `concept_features` clusters a CNN encoder's features: refused (naming
+/// the key) for vector observations, where there is no encoder.
+#[test]
+fn concept_features_need_an_encoder() {
+    let image = image_spec("pixels", [20, 20, 3], 2);
+    let vector = EnvSpec {
+        observation_shape: vec![4],
+        observation_space: hirl::env::Space::Box {
+            low: vec![-1.0; 4],
+            high: vec![1.0; 4],
+        },
+        ..image.clone()
+    };
+    let set = [("concept_features".to_string(), toml::Value::Boolean(true))];
+    for algo in ["hi-dqn", "hi-ppo"] {
+        let err = agent::build(algo, &vector, &set, 1000, 0)
+            .err()
+            .expect("refused")
+            .to_string();
+        assert!(err.contains("concept_features"), "{algo}: {err}");
+        assert!(agent::build(algo, &image, &set, 1000, 0).is_ok(), "{algo}");
+    }
 }

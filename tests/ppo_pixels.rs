@@ -210,14 +210,15 @@ fn greedy_accuracy(a: &mut dyn OnPolicyAgent, rng: &mut ChaCha8Rng) -> f64 {
 
 /// Threshold: a policy that ignores the frame is right half the time; 40
 /// rollouts of 8 x 16 steps put PPO and HI-PPO (concepts on the raw frames
-/// after 256 steps, beta up to 0.05) from 0.69 to 1.00 on seed 3
+/// after 256 steps, or with `concept_features` on the 64-wide
+/// representation; beta up to 0.05) from 0.69 to 1.00 on seed 3
 /// (measured), so 0.95 leaves room for another kernel's rounding but not for
 /// an encoder that does not see the image.
 #[test]
 fn ppo_and_hi_ppo_learn_a_pixel_bandit_through_the_encoder() {
     let spec = image_spec("pixels", [4, 20, 20], 2);
     let arr = |v: &[i64]| toml::Value::Array(v.iter().map(|&i| toml::Value::Integer(i)).collect());
-    for algo in ["ppo", "hi-ppo"] {
+    for (algo, features) in [("ppo", false), ("hi-ppo", false), ("hi-ppo", true)] {
         let mut set = vec![
             ("rep_arch", arr(&[64])),
             ("net_arch", arr(&[])),
@@ -234,6 +235,7 @@ fn ppo_and_hi_ppo_learn_a_pixel_bandit_through_the_encoder() {
                 ("n_concepts", toml::Value::Integer(2)),
                 ("concept_warmup", toml::Value::Integer(256)),
                 ("concept_standardise", toml::Value::Boolean(false)),
+                ("concept_features", toml::Value::Boolean(features)),
                 ("beta_steps", toml::Value::Integer(100)),
             ]);
         }

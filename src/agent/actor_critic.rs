@@ -53,6 +53,16 @@ impl SharedActorCritic {
         }
     }
 
+    /// Width of the representation the heads read: the trunk's output, else
+    /// the encoder's, else the observation.
+    pub fn representation_dim(&self) -> usize {
+        match (&self.trunk, &self.encoder) {
+            (Some(t), _) => t.out_dim(),
+            (None, Some(c)) => c.out_dim(),
+            (None, None) => self.actor.in_dim(),
+        }
+    }
+
     /// Logits `(n, n_actions)`.
     pub fn logits<T: Tp>(&self, obs: T2<T>) -> nn::Result<T2<T>> {
         self.actor.forward(self.features(obs)?)
@@ -284,6 +294,12 @@ impl PgPolicy {
     /// Observations as a `(n, obs_dim)` tensor.
     pub fn obs_tensor(&self, obs: &[f32], n: usize) -> Result<nn::T2, AgentError> {
         Ok(nn::tensor2(&self.dev, obs, n, self.obs_dim)?)
+    }
+
+    /// The representation the heads read for `n` observations, without a
+    /// tape: `n` rows of [`SharedActorCritic::representation_dim`] values.
+    pub fn representation(&self, obs: &[f32], n: usize) -> Result<Vec<f32>, AgentError> {
+        Ok(self.net.features(self.obs_tensor(obs, n)?)?.as_vec())
     }
 
     fn std(&self) -> Vec<f32> {

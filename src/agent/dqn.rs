@@ -22,11 +22,11 @@
 //! `cnn_*` keys (defaults: XuanCe's `configs/dqn/box2d/CarRacing-v3.yaml`),
 //! the raw pixels scaled by `cnn_input_scale`; `net_arch` is then the head
 //! on the encoder's features. The HI concepts see the raw observation, as
-//! the authors' code does. For vector observations the `cnn_*` keys are
-//! unused.
+//! the authors' code does, or with `concept_features` the encoder's features.
+//! For vector observations the `cnn_*` keys are unused.
 
 use super::family::{AnyAgent, Family};
-use super::hi_discrete::{ConceptBelief, HiDiscreteParams};
+use super::hi_discrete::{check_concept_features, concept_input, ConceptBelief, HiDiscreteParams};
 use super::pixels::cnn_keys;
 use super::{
     ensure_finite, Actions, AgentError, Metrics, OffPolicyAgent, OffPolicySchedule, Policy,
@@ -109,6 +109,10 @@ pub struct DqnParams {
     /// HI: K-means on standardised features (false: on the raw
     /// observation, the authors' choice for pixels).
     pub concept_standardise: bool,
+    /// HI, pixels only: concepts on the CNN encoder's features instead of
+    /// the raw frame (default false, the authors' raw pixels; see
+    /// [`CONCEPT_FEATURES_DOC`](super::hi_discrete::CONCEPT_FEATURES_DOC)).
+    pub concept_features: bool,
     /// HI: Dirichlet pseudo-count of the belief.
     pub pseudo_count: f64,
     /// HI: per-visit forgetting of the belief (1: none).
@@ -163,6 +167,7 @@ impl Default for DqnParams {
             n_concepts: 10,
             concept_warmup: 1_000,
             concept_standardise: true,
+            concept_features: false,
             pseudo_count: 0.0,
             forgetting: 1.0,
             smoothing: SmoothingName::TopK,
@@ -293,6 +298,7 @@ pub const HI_DQN_KEYS: &[&str] = &[
     "n_concepts",
     "concept_warmup",
     "concept_standardise",
+    "concept_features",
     "pseudo_count",
     "forgetting",
     "beta_start",
@@ -317,7 +323,9 @@ pub(super) const FAMILY: Family<DqnParams> = Family {
             "top_k",
             p.top_k,
             &format!("1..={n} (the number of actions)"),
-        )
+        )?;
+        let image = env.observation_shape.len() > 1;
+        check_concept_features(p.hi && p.concept_features, image)
     },
     build: |p, env, total_steps, seed| {
         let n = env.action_space.n().unwrap_or(0);
@@ -396,6 +404,17 @@ impl QNet {
             Some(cnn) => self.head.forward(cnn.forward(obs)?),
             None => self.head.forward(obs),
         }
+    }
+
+    /// The encoder's features of a flat batch of `n` observations, without a
+    /// tape (HI-DQN's `concept_features`; `Dqn::new` refuses it without an
+    /// encoder).
+    fn features(&self, obs: &[f32], n: usize) -> Result<Vec<f32>, AgentError> {
+        let cnn = self
+            .encoder
+            .as_ref()
+            .expect("concept_features needs an encoder");
+        Ok(cnn.forward_slice(obs, n)?)
     }
 
     /// Q values of a flat batch of `n` observations, without a tape
@@ -514,6 +533,7 @@ impl Dqn {
             Some(shape) => Some(Cnn::new(&dev, shape, &p.cnn_spec()?, &mut init_rng)?),
             None => None,
         };
+        check_concept_features(p.hi && p.concept_features, encoder.is_some())?;
         let head_in = encoder.as_ref().map_or(obs_dim, Cnn::out_dim);
         let head = if p.dueling {
             QHead::Dueling(DuelingQNetwork::new(
@@ -540,7 +560,7 @@ impl Dqn {
         let hi = if p.hi {
             Some(ConceptBelief::new(
                 p.hi_params(),
-                obs_dim,
+                if p.concept_features { head_in } else { obs_dim },
                 n_actions,
                 seed ^ super::KMEANS_STREAM,
             )?)
@@ -628,7 +648,9 @@ impl OffPolicyAgent for Dqn {
     fn observe(&mut self, obs: &[f32], actions: &Actions, _step: u64) -> Result<(), AgentError> {
         // HI: counts N(c(s), a) on every env step (eq. 3).
         if let (Some(hi), Actions::Discrete(a)) = (self.hi.as_mut(), actions) {
-            hi.observe(obs, a)?;
+            let n = obs.len() / self.obs_dim;
+            let input = concept_input(obs, self.p.concept_features, |o| self.q.features(o, n))?;
+            hi.observe(&input, a)?;
         }
         Ok(())
     }
@@ -649,7 +671,10 @@ impl OffPolicyAgent for Dqn {
             self.metrics.set("inv_temp", inv_temp);
             self.metrics.set("beta", f64::from(beta));
             let mut belief = vec![0.0f32; n * na];
-            hi.belief_batch(&batch.next_obs, &mut belief)?;
+            let input = concept_input(&batch.next_obs, self.p.concept_features, |o| {
+                self.q.features(o, n)
+            })?;
+            hi.belief_batch(&input, &mut belief)?;
             let q_online;
             let q_smooth: &[f32] = if self.p.double {
                 q_online = self.q.values(&self.dev, &batch.next_obs, n)?;
@@ -730,8 +755,10 @@ impl super::Learner for Dqn {
     }
 
     fn fit_concepts(&mut self, states: &[f32]) -> Result<(), AgentError> {
+        let n = states.len() / self.obs_dim;
+        let input = concept_input(states, self.p.concept_features, |o| self.q.features(o, n))?;
         match self.hi.as_mut() {
-            Some(hi) => hi.fit_now(states),
+            Some(hi) => hi.fit_now(&input),
             None => Err(AgentError::Other(
                 "DQN without HI has no concepts to fit".into(),
             )),

@@ -9,8 +9,11 @@
 //!
 //! Concepts are fitted on the observations the agent's networks see (after
 //! observation normalisation where it is on); K-means standardises features
-//! itself unless `concept_standardise` is off (the authors' raw pixels). K-means uses its own seed stream, so the HI layer never perturbs
-//! the random numbers of the baseline agent it is added to.
+//! itself unless `concept_standardise` is off (the authors' raw pixels).
+//! With `concept_features` (pixels only) the agent passes its network's
+//! representation of each state instead (see [`CONCEPT_FEATURES_DOC`]).
+//! K-means uses its own seed stream, so the HI layer never perturbs the
+//! random numbers of the baseline agent it is added to.
 
 use super::concepts::WarmupConcepts;
 use crate::belief::{DiscreteBelief, DiscreteBeliefParams};
@@ -24,12 +27,45 @@ pub const HI_KEYS: &[&str] = &[
     "n_concepts",
     "concept_warmup",
     "concept_standardise",
+    "concept_features",
     "pseudo_count",
     "forgetting",
     "beta_start",
     "beta_end",
     "beta_steps",
 ];
+
+/// What `concept_features = true` means, for the agents' docs and errors.
+pub const CONCEPT_FEATURES_DOC: &str = "concepts cluster the network's representation of each \
+    state (the features its heads read: the CNN encoder's output, after PPO's fc trunk where it \
+    has one) instead of the raw pixels. Each state is represented by the network as it is when \
+    the agent sees it: the warm-up sample mixes the encoder's versions of the warm-up period, and \
+    later states are assigned with the encoder of their time, so concepts drift as it learns. \
+    Pixels only; the default (false) is the authors' raw-pixel concepts";
+
+/// Refuses `concept_features` without a CNN encoder (vector observations).
+pub fn check_concept_features(on: bool, has_encoder: bool) -> Result<(), ConfigError> {
+    check(
+        !on || has_encoder,
+        "concept_features",
+        on,
+        &format!("false for vector observations ({CONCEPT_FEATURES_DOC})"),
+    )
+}
+
+/// The input of the concepts: `obs` itself, or the network's representation
+/// of its rows (`concept_features`), computed by `represent`.
+pub fn concept_input<'a>(
+    obs: &'a [f32],
+    features: bool,
+    represent: impl FnOnce(&[f32]) -> Result<Vec<f32>, AgentError>,
+) -> Result<std::borrow::Cow<'a, [f32]>, AgentError> {
+    Ok(if features {
+        std::borrow::Cow::Owned(represent(obs)?)
+    } else {
+        std::borrow::Cow::Borrowed(obs)
+    })
+}
 
 /// Concept and belief settings of a discrete HI agent.
 #[derive(Debug, Clone, Copy, PartialEq)]

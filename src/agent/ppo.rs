@@ -16,8 +16,8 @@
 //! is PPO's, bit for bit.
 
 use super::actor_critic::PgPolicy;
-use super::family::{no_env_check, AnyAgent, Family};
-use super::hi_discrete::HI_KEYS;
+use super::family::{AnyAgent, Family};
+use super::hi_discrete::{check_concept_features, concept_input, HI_KEYS};
 use super::hi_discrete::{ConceptBelief, HiDiscreteParams};
 use super::pixels::cnn_keys;
 use super::{
@@ -141,6 +141,11 @@ pub struct PpoParams {
     pub concept_warmup: u64,
     /// HI: K-means on standardised features (false: on the raw observation).
     pub concept_standardise: bool,
+    /// HI, pixels only: concepts on the network's representation (the
+    /// encoder, then the fc trunk: AC_CNN_Atari's 512 features) instead of
+    /// the raw frames (default false, the authors'; see
+    /// [`CONCEPT_FEATURES_DOC`](super::hi_discrete::CONCEPT_FEATURES_DOC)).
+    pub concept_features: bool,
     /// HI: Dirichlet pseudo-count of the belief.
     pub pseudo_count: f64,
     /// HI: per-visit forgetting of the belief.
@@ -189,6 +194,7 @@ impl Default for PpoParams {
             n_concepts: 10,
             concept_warmup: 2_560,
             concept_standardise: true,
+            concept_features: false,
             pseudo_count: 0.0,
             forgetting: 1.0,
             beta_start: 0.0,
@@ -265,7 +271,10 @@ impl Validate for PpoParams {
 pub(super) const FAMILY: Family<PpoParams> = Family {
     flags: &["hi"],
     hi_keys: HI_KEYS,
-    check_env: no_env_check,
+    check_env: |p, env| {
+        let image = env.observation_shape.len() > 1;
+        check_concept_features(p.hi && p.concept_features, image)
+    },
     build: |p, env, total_steps, seed| {
         let agent = Ppo::new(
             p,
@@ -343,10 +352,15 @@ impl Ppo {
             AdamConfig::new(p.learning_rate as f32)?.eps(p.adam_eps as f32),
             &policy.net,
         );
+        check_concept_features(p.hi && p.concept_features, policy.net.encoder.is_some())?;
         let hi = if p.hi {
             Some(ConceptBelief::new(
                 p.hi_params(),
-                obs_dim,
+                if p.concept_features {
+                    policy.net.representation_dim()
+                } else {
+                    obs_dim
+                },
                 n_actions,
                 seed ^ super::KMEANS_STREAM,
             )?)
@@ -422,7 +436,11 @@ impl OnPolicyAgent for Ppo {
 
     fn observe(&mut self, obs: &[f32], actions: &Actions, _step: u64) -> Result<(), AgentError> {
         if let (Some(hi), Actions::Discrete(a)) = (self.hi.as_mut(), actions) {
-            hi.observe(obs, a)?;
+            let n = obs.len() / self.policy.obs_dim;
+            let input = concept_input(obs, self.p.concept_features, |o| {
+                self.policy.representation(o, n)
+            })?;
+            hi.observe(&input, a)?;
         }
         Ok(())
     }
@@ -459,7 +477,10 @@ impl OnPolicyAgent for Ppo {
                     let na = self.policy.n_actions().expect("HI-PPO is discrete");
                     let (logits, values) = self.policy.net.logits_and_value(obs.leaky_trace())?;
                     let mut belief = vec![0.0f32; n * na];
-                    hi.belief_batch(&b.obs, &mut belief)?;
+                    let input = concept_input(&b.obs, self.p.concept_features, |o| {
+                        self.policy.representation(o, n)
+                    })?;
+                    hi.belief_batch(&input, &mut belief)?;
                     let (ratio, entropy) =
                         hi_ratio(logits, &belief, beta, &b.actions_discrete, old_logp)?;
                     (ratio, entropy, values)
@@ -551,8 +572,12 @@ impl super::Learner for Ppo {
     }
 
     fn fit_concepts(&mut self, states: &[f32]) -> Result<(), AgentError> {
+        let n = states.len() / self.policy.obs_dim;
+        let input = concept_input(states, self.p.concept_features, |o| {
+            self.policy.representation(o, n)
+        })?;
         match self.hi.as_mut() {
-            Some(hi) => hi.fit_now(states),
+            Some(hi) => hi.fit_now(&input),
             None => Err(AgentError::Other(
                 "PPO without HI has no concepts to fit".into(),
             )),

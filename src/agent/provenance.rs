@@ -67,6 +67,9 @@ const CNN_CARRACING: Origin = XuanCeDerived(
 const CONCEPTS_STANDARDISED: Origin = Suite(
     "K-means on standardised states for vector observations (the authors' code does not say); their pixel runs cluster raw frames (the CarRacing preset sets false)",
 );
+const CONCEPTS_RAW: Origin = Suite(
+    "false: the authors' concepts cluster raw observations; true (pixels only) clusters the network's features, an option of this suite",
+);
 const BELIEF_PLAIN: Origin = Suite("the paper's belief has no pseudo-count and no forgetting");
 
 /// (family, key, origin); the algorithm-specific rows of [`origin`] come first.
@@ -98,6 +101,7 @@ static ROWS: &[(&str, &str, Origin)] = &[
     ("dqn", "n_concepts", Authors("K = 10 (n_clusters in the authors' configs)")),
     ("dqn", "concept_warmup", CONCEPTS_OWN),
     ("dqn", "concept_standardise", CONCEPTS_STANDARDISED),
+    ("dqn", "concept_features", CONCEPTS_RAW),
     ("dqn", "pseudo_count", BELIEF_PLAIN),
     ("dqn", "forgetting", BELIEF_PLAIN),
     ("dqn", "smoothing", Authors("clipped (top-k) softmax of Q_target")),
@@ -141,6 +145,7 @@ static ROWS: &[(&str, &str, Origin)] = &[
     ("ppo", "n_concepts", Authors("K = 10")),
     ("ppo", "concept_warmup", CONCEPTS_OWN),
     ("ppo", "concept_standardise", CONCEPTS_STANDARDISED),
+    ("ppo", "concept_features", CONCEPTS_RAW),
     ("ppo", "pseudo_count", BELIEF_PLAIN),
     ("ppo", "forgetting", BELIEF_PLAIN),
     ("ppo", "beta_start", Authors("beta = min(t / 49000, 0.05), t in minibatch updates")),

@@ -169,9 +169,13 @@ pub struct EnvSpec {
 
 impl std::fmt::Display for EnvSpec {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let image = match self.observation_shape.as_slice() {
+            [_] => String::new(),
+            shape => format!(" as {shape:?}"),
+        };
         write!(
             f,
-            "{}  obs {}  action {}  max_episode_steps {}  reward_threshold {}  [{}]",
+            "{}  obs {}{image}  action {}  max_episode_steps {}  reward_threshold {}  [{}]",
             self.id,
             self.observation_space,
             self.action_space,

@@ -139,13 +139,49 @@ impl Space {
     }
 }
 
+/// The one value of `v`, if all of its values are the same.
+fn uniform(v: &[f32]) -> Option<f32> {
+    let first = *v.first()?;
+    v.iter()
+        .all(|x| x.to_bits() == first.to_bits())
+        .then_some(first)
+}
+
 impl std::fmt::Display for Space {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             Space::Discrete { n } => write!(f, "Discrete({n})"),
-            Space::Box { low, high } => {
-                write!(f, "Box({low:?}, {high:?}, ({},), float32)", low.len())
-            }
+            // Gymnasium's repr: scalar bounds when they are uniform (an
+            // image's 27,648 bounds would fill a screen), else the vectors.
+            Space::Box { low, high } => match (uniform(low), uniform(high)) {
+                (Some(l), Some(h)) if low.len() > 1 => {
+                    write!(f, "Box({l:?}, {h:?}, ({},), float32)", low.len())
+                }
+                _ => write!(f, "Box({low:?}, {high:?}, ({},), float32)", low.len()),
+            },
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Space;
+
+    #[test]
+    fn display_is_gymnasiums_repr() {
+        let image = Space::Box {
+            low: vec![0.0; 27_648],
+            high: vec![255.0; 27_648],
+        };
+        assert_eq!(image.to_string(), "Box(0.0, 255.0, (27648,), float32)");
+        let mixed = Space::Box {
+            low: vec![-1.0, 0.0],
+            high: vec![1.0, 1.0],
+        };
+        assert_eq!(
+            mixed.to_string(),
+            "Box([-1.0, 0.0], [1.0, 1.0], (2,), float32)"
+        );
+        assert_eq!(Space::Discrete { n: 5 }.to_string(), "Discrete(5)");
     }
 }

@@ -204,8 +204,15 @@ pub const PAPER_CELLS: &[PaperCell] = &[
     cell("Table 2", "HI-RL for TD3 Variants", "Mujoco - Walker2d", "HI-TD3", "Walker2d-v5", "hi-td3", 6194.91, 319.83),
 ];
 
-/// The paper's cell for (env, algo) in our ids, if it has one.
+/// The paper's cell for (env, algo) in our ids, if it has one. A native
+/// rebuild of a paper simulator shares its Gymnasium id's cells
+/// (`CarRacing-box2d` is CarRacing-v3 on the same Box2D).
 pub fn lookup(env: &str, algo: &str) -> Option<&'static PaperCell> {
+    let env = if env == crate::env::car_racing::ID_DISCRETE {
+        "CarRacing-v3"
+    } else {
+        env
+    };
     PAPER_CELLS.iter().find(|c| c.env == env && c.algo == algo)
 }
 
@@ -231,6 +238,11 @@ mod tests {
 
     #[test]
     fn spot_checks() {
+        assert_eq!(
+            lookup("CarRacing-box2d", "hi-dqn"),
+            lookup("CarRacing-v3", "hi-dqn")
+        );
+        assert!(lookup("CarRacing-box2d", "hi-dqn").is_some());
         let c = lookup("Hopper-v5", "hi-sac").unwrap();
         assert_eq!((c.mean, c.std, c.table), (3121.56, 573.84, "Table 1"));
         let c = lookup("Swimmer-v5", "td3").unwrap();
