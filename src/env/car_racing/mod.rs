@@ -19,6 +19,7 @@ mod car;
 #[cfg(feature = "box2d")]
 mod env;
 pub mod render;
+mod text;
 pub mod track;
 
 #[cfg(feature = "box2d")]
