@@ -219,40 +219,7 @@ fn car_racing_trains_hi_dqn_from_pixels() {
     if !need_python("car racing hi-dqn") {
         return;
     }
-    let (header, rows) = train_csv(
-        "carracing",
-        &[
-            "--env",
-            "CarRacing-v3",
-            "--algo",
-            "hi-dqn",
-            "--steps",
-            "300",
-            "--seed",
-            "1",
-            "--eval-every",
-            "300",
-            "--eval-episodes",
-            "1",
-            "--set",
-            "learning_starts=100",
-            "--set",
-            "concept_warmup=100",
-            "--set",
-            "batch_size=8",
-        ],
-    );
-    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
-    let last = rows.last().unwrap();
-    assert_eq!(last[col("step")], "300");
-    let ret: f64 = last[col("eval_return_mean")].parse().unwrap();
-    let loss: f64 = last[col("loss")].parse().unwrap();
-    assert!(ret.is_finite() && loss.is_finite(), "{last:?}");
-    let updates: f64 = last[col("updates")].parse().unwrap();
-    assert_eq!(
-        updates, 101.0,
-        "one update per iteration of 2 envs from step 100 to 300"
-    );
+    pixels_common::car_racing_hi_dqn_trains("CarRacing-v3");
 }
 
 /// The paper's Atari PPO settings (the ALE/* task preset: AC_CNN_Atari, 8

@@ -288,37 +288,5 @@ fn leaving_the_playfield_ends_alike() {
 /// concepts; a short budget (learning and K-means start after 100 steps).
 #[test]
 fn native_car_racing_trains_hi_dqn_from_pixels() {
-    let (header, rows) = pixels_common::train_csv(
-        "carracing-native",
-        &[
-            "--env",
-            "CarRacing-box2d",
-            "--algo",
-            "hi-dqn",
-            "--steps",
-            "300",
-            "--seed",
-            "1",
-            "--eval-every",
-            "300",
-            "--eval-episodes",
-            "1",
-            "--set",
-            "learning_starts=100",
-            "--set",
-            "concept_warmup=100",
-            "--set",
-            "batch_size=8",
-        ],
-    );
-    let col = |name: &str| header.iter().position(|h| h == name).expect(name);
-    let last = rows.last().expect("rows");
-    assert_eq!(last[col("step")], "300");
-    let ret: f64 = last[col("eval_return_mean")].parse().expect("return");
-    assert!(ret.is_finite() && ret < 1000.0, "{last:?}");
-    let updates: f64 = last[col("updates")].parse().expect("updates");
-    assert_eq!(
-        updates, 101.0,
-        "one update per iteration of 2 envs from step 100 to 300"
-    );
+    pixels_common::car_racing_hi_dqn_trains("CarRacing-box2d");
 }
