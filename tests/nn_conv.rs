@@ -486,6 +486,144 @@ fn cnn_encoder_shapes_bits_and_end_to_end_gradient() {
     }
 }
 
+/// The encoder's single tape op (layers passing plain values) is the chain
+/// of its layers' own ops, bit for bit: outputs and every weight and bias
+/// gradient, on an Atari-sized batch that each layer unfolds in several
+/// chunks, with the input scale, a pool, frozen weights and a second
+/// consumer of the features.
+#[test]
+fn cnn_single_op_is_its_layers_chained_bit_for_bit() {
+    let dev = Cpu::default();
+    let cases = [
+        (
+            ImageShape::new(4, 84, 84, ImageLayout::Chw).unwrap(),
+            CnnSpec::new(&[32, 64, 64], &[8, 4, 3], &[4, 2, 1], &[2, 1, 1]).unwrap(),
+            40,
+        ),
+        (
+            ImageShape::new(3, 96, 96, ImageLayout::Hwc).unwrap(),
+            CnnSpec::new(&[16, 16, 32], &[8, 4, 3], &[4, 2, 1], &[2, 1, 1])
+                .unwrap()
+                .pool(1, 1),
+            70,
+        ),
+    ];
+    for (input, spec, batch) in cases {
+        let spec = spec.input_scale(1.0 / 255.0);
+        let cnn = Cnn::new(&dev, input, &spec, &mut nn::seeded_rng(11)).unwrap();
+        assert!(
+            batch
+                * cnn.convs[0].output_shape().height.pow(2)
+                * cnn.convs[0].spec().kernel.pow(2)
+                * input.channels
+                > 2 * COL_CHUNK,
+            "the first layer unfolds in several chunks"
+        );
+        let x: Vec<f32> = values(batch * input.len(), 5)
+            .iter()
+            .map(|v| ((v + 1.0) * 127.5).floor())
+            .collect();
+        let xt: T2 = dev.tensor_from_vec(x, (batch, input.len()));
+        let d = cnn.out_dim();
+        let head: T2 = dev.tensor_from_vec(values(batch * d, 6), (batch, d));
+        // A loss that reads the features twice (two consumers, as the
+        // actor and critic heads do).
+        let loss = |f: T2<OwnedTape<f32, Cpu>>| {
+            let g = f.with_empty_tape().square().mean();
+            (f * head.clone()).sum() + g
+        };
+        // The same layers as stand-alone ops with the encoder's weights.
+        let mut layers = Vec::new();
+        let mut shape = input;
+        for (i, c) in cnn.convs.iter().enumerate() {
+            let mut l = Conv2d::new(
+                &dev,
+                shape,
+                c.spec(),
+                Init::default(),
+                &mut nn::seeded_rng(i as u64),
+            )
+            .unwrap();
+            for (to, from) in l.params_mut().iter_mut().zip(c.params()) {
+                to.copy_from(&from.to_vec());
+            }
+            shape = l.output_shape();
+            layers.push(l);
+        }
+        for weights in [Weights::Train, Weights::Frozen] {
+            let fused = cnn.forward_with(xt.leaky_trace(), weights).unwrap();
+            let mut h = (xt.clone() * cnn.input_scale).leaky_trace();
+            for (i, layer) in layers.iter().enumerate() {
+                let ig = if i == 0 {
+                    InputGrad::Skipped
+                } else {
+                    InputGrad::Needed
+                };
+                h = layer.forward_with(h, cnn.activation, weights, ig).unwrap();
+            }
+            let chained = match &cnn.pool {
+                Some(p) => p.forward(h).unwrap(),
+                None => h,
+            };
+            assert_eq!(fused.as_vec(), chained.as_vec(), "outputs ({weights:?})");
+            let (g1, g2) = (loss(fused).backward(), loss(chained).backward());
+            if weights == Weights::Frozen {
+                continue; // no gradient entries at all (the input gets none)
+            }
+            for (layer, alone) in cnn.convs.iter().zip(&layers) {
+                let (a, b) = (
+                    g1.get(layer.weight()).as_vec(),
+                    g2.get(alone.weight()).as_vec(),
+                );
+                assert_eq!(a, b, "weight gradient");
+                assert!(a.iter().any(|&v| v != 0.0), "a weight gradient");
+                let (a, b) = (g1.get(layer.bias()).as_vec(), g2.get(alone.bias()).as_vec());
+                assert_eq!(a, b, "bias gradient");
+            }
+        }
+    }
+}
+
+/// A conv layer's forward values do not depend on how the batch is cut
+/// into chunks (forward passes cut small batches finer, to use every
+/// thread): a batch gives, bit for bit, its images' values one at a time,
+/// on the paper's first layers and an odd geometry.
+#[test]
+fn conv_forward_bits_do_not_depend_on_the_batch_cut() {
+    let dev = Cpu::default();
+    let cases = [
+        (
+            ImageShape::new(4, 84, 84, ImageLayout::Chw).unwrap(),
+            Conv2dSpec::new(32, 8, 4),
+        ),
+        (
+            ImageShape::new(3, 96, 96, ImageLayout::Hwc).unwrap(),
+            Conv2dSpec::new(16, 8, 4).padding(2),
+        ),
+        (
+            ImageShape::new(32, 20, 20, ImageLayout::Hwc).unwrap(),
+            Conv2dSpec::new(64, 4, 2),
+        ),
+        (
+            ImageShape::new(5, 13, 9, ImageLayout::Chw).unwrap(),
+            Conv2dSpec::new(7, 3, 2).padding(1),
+        ),
+    ];
+    for (input, spec) in cases {
+        let layer =
+            Conv2d::new(&dev, input, spec, Init::default(), &mut nn::seeded_rng(3)).unwrap();
+        for batch in [2, 8, 37] {
+            let x = values(batch * input.len(), 8);
+            let all = layer.forward_values(&x, batch, Activation::ReLU).unwrap();
+            let one_by_one: Vec<f32> = x
+                .chunks(input.len())
+                .flat_map(|img| layer.forward_values(img, 1, Activation::ReLU).unwrap())
+                .collect();
+            assert_eq!(all, one_by_one, "{input:?} {spec:?} batch {batch}");
+        }
+    }
+}
+
 /// The exported CNN is PyTorch's: conv weights `[out, in, k, k]` holding
 /// [`Conv2d::weight_torch_order`] (which the direct-loop tests above pin to
 /// PyTorch's convolution), biases as they are; a file written from one

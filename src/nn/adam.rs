@@ -63,6 +63,11 @@ impl AdamConfig {
     }
 }
 
+/// Values per thread's share of a large tensor's update (tensors of at
+/// least twice this many values, a CNN's weights, update on rayon's
+/// threads; smaller ones on the caller's).
+const PAR_CHUNK: usize = 1 << 16;
+
 /// Subnormal moments (left behind by parameters whose gradient stays exactly
 /// zero, e.g. dead ReLU units) make `sqrt`/`div` an order of magnitude
 /// slower on x86; flushing them to zero changes the update by less than
@@ -187,16 +192,30 @@ impl Adam {
             p.as_ref().copy_into(&mut self.scratch);
             let g = p.as_ref().grad(grads)?;
             let x = &mut self.scratch[..n];
-            let (g, m, v) = (&g[..n], &mut m[..n], &mut v[..n]);
             let inv_bc2_sqrt = 1.0 / bc2_sqrt;
-            // Index loop over equal-length slices so that LLVM vectorises it.
-            for j in 0..n {
-                let gj = g[j];
-                let mj = flush_subnormal(beta1 * m[j] + (1.0 - beta1) * gj);
-                let vj = flush_subnormal(beta2 * v[j] + (1.0 - beta2) * gj * gj);
-                m[j] = mj;
-                v[j] = vj;
-                x[j] -= step_size * mj / (vj.sqrt() * inv_bc2_sqrt + eps);
+            let update = |x: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32]| {
+                let n = x.len();
+                let (g, m, v) = (&g[..n], &mut m[..n], &mut v[..n]);
+                // Index loop over equal-length slices so that LLVM vectorises it.
+                for j in 0..n {
+                    let gj = g[j];
+                    let mj = flush_subnormal(beta1 * m[j] + (1.0 - beta1) * gj);
+                    let vj = flush_subnormal(beta2 * v[j] + (1.0 - beta2) * gj * gj);
+                    m[j] = mj;
+                    v[j] = vj;
+                    x[j] -= step_size * mj / (vj.sqrt() * inv_bc2_sqrt + eps);
+                }
+            };
+            if n >= 2 * PAR_CHUNK && rayon::current_num_threads() > 1 {
+                // Element-wise: the same values whatever the split.
+                use rayon::prelude::*;
+                x.par_chunks_mut(PAR_CHUNK)
+                    .zip(g[..n].par_chunks(PAR_CHUNK))
+                    .zip(m[..n].par_chunks_mut(PAR_CHUNK))
+                    .zip(v[..n].par_chunks_mut(PAR_CHUNK))
+                    .for_each(|(((x, g), m), v)| update(x, g, m, v));
+            } else {
+                update(x, &g[..n], &mut m[..n], &mut v[..n]);
             }
             p.copy_from(&self.scratch);
         }

@@ -3,11 +3,11 @@
 //! then the flattened (channels-last) features that an [`super::Mlp`] head
 //! reads.
 
-use super::conv::{Conv2d, Conv2dSpec, InputGrad};
+use super::conv::{Conv2d, Conv2dSpec};
 use super::image::ImageShape;
 use super::pool::AdaptiveMaxPool2d;
 use super::{Activation, HasParams, Init, NnError, ParamMut, ParamRef, Result, Tp, Weights, T2};
-use dfdx::prelude::{Cpu, PutTape, SplitTape};
+use dfdx::prelude::*;
 use rand::Rng;
 
 /// Layers of a [`Cnn`]: one [`Conv2dSpec`] per conv layer, the activation
@@ -161,46 +161,101 @@ impl Cnn {
         self.forward_with(x, Weights::Train)
     }
 
-    /// Forward pass with the conv weights trained or frozen.
+    /// Forward pass with the conv weights trained or frozen, as one tape
+    /// operation for the whole encoder: the layers pass plain values to
+    /// each other (no tensor, tape entry or gradient entry per layer), and
+    /// the backward pass runs each layer's [`Conv2d::backward_values`] in
+    /// turn. The arithmetic is that of the layers' own ops chained (the
+    /// same bits; `tests/nn_conv.rs` checks both).
     pub fn forward_with<T: Tp>(&self, x: T2<T>, weights: Weights) -> Result<T2<T>> {
-        // The scaling is off the tape: the observation gets no gradient.
-        let mut h = if self.input_scale == 1.0 {
-            x
-        } else {
-            let (x, tape) = x.split_tape();
-            (x * self.input_scale).put_tape(tape)
+        let (x, mut tape) = x.split_tape();
+        let (batch, in_dim) = *x.shape();
+        if in_dim != self.in_dim() {
+            return Err(NnError::shape("Cnn input columns", self.in_dim(), in_dim));
+        }
+        let mut xs = vec![0.0f32; batch * in_dim];
+        x.copy_into(&mut xs);
+        self.scale_input(&mut xs);
+        let zs = self.conv_values(&xs, batch)?;
+        let last = &zs[zs.len() - 1];
+        let (out, arg) = match &self.pool {
+            Some(p) => {
+                let (out, arg) = p.forward_values(last, batch)?;
+                (out, Some(arg))
+            }
+            None => (last.clone(), None),
         };
-        for (i, layer) in self.convs.iter().enumerate() {
-            let input_grad = if i == 0 {
-                InputGrad::Skipped
-            } else {
-                InputGrad::Needed
-            };
-            h = layer.forward_with(h, self.activation, weights, input_grad)?;
+        let z = x.device().tensor_from_vec(out, (batch, self.out_dim()));
+        if !T::OWNS_TAPE {
+            return Ok(z.put_tape(tape));
         }
-        match &self.pool {
-            Some(p) => p.forward(h),
-            None => Ok(h),
+        let net = self.clone();
+        let z_key = z.clone();
+        tape.add_backward_op(move |grads| {
+            let mut g: Vec<f32> = std::mem::take(&mut **grads.get_or_alloc_mut(&z_key)?);
+            if let (Some(p), Some(arg)) = (&net.pool, &arg) {
+                let mut gl = vec![0.0f32; zs[zs.len() - 1].len()];
+                p.backward_values(&g, arg, &mut gl);
+                g = gl;
+            }
+            for (i, layer) in net.convs.iter().enumerate().rev() {
+                let input = if i == 0 { &xs } else { &zs[i - 1] };
+                // The observation gets no gradient.
+                let mut gx = (i > 0).then(|| vec![0.0f32; input.len()]);
+                layer.backward_values(
+                    input,
+                    &zs[i],
+                    net.activation,
+                    &mut g,
+                    grads,
+                    weights,
+                    gx.as_deref_mut(),
+                )?;
+                if let Some(gx) = gx {
+                    g = gx;
+                }
+            }
+            Ok(())
+        });
+        Ok(z.put_tape(tape))
+    }
+
+    /// Multiplies the input by the input scale (the same product as dfdx's
+    /// `x * scale`).
+    fn scale_input(&self, x: &mut [f32]) {
+        if self.input_scale != 1.0 {
+            let s = self.input_scale;
+            x.iter_mut().for_each(|v| *v *= s);
         }
+    }
+
+    /// Every conv layer's output for an (already scaled) input batch, input
+    /// to output.
+    fn conv_values(&self, x: &[f32], batch: usize) -> Result<Vec<Vec<f32>>> {
+        let mut zs: Vec<Vec<f32>> = Vec::with_capacity(self.convs.len());
+        for layer in &self.convs {
+            let input = zs.last().map_or(x, Vec::as_slice);
+            zs.push(layer.forward_values(input, batch, self.activation)?);
+        }
+        Ok(zs)
     }
 
     /// Inference on a flat row-major batch, with no tape (same bits as
     /// [`Cnn::forward`]).
     pub fn forward_slice(&self, x: &[f32], batch: usize) -> Result<Vec<f32>> {
-        let scaled: Vec<f32>;
+        let mut scaled: Vec<f32>;
         let x = if self.input_scale == 1.0 {
             x
         } else {
-            scaled = x.iter().map(|&v| v * self.input_scale).collect();
+            scaled = x.to_vec();
+            self.scale_input(&mut scaled);
             &scaled
         };
-        let mut h = self.convs[0].forward_values(x, batch, self.activation)?;
-        for layer in &self.convs[1..] {
-            h = layer.forward_values(&h, batch, self.activation)?;
-        }
+        let mut zs = self.conv_values(x, batch)?;
+        let last = zs.pop().expect("a Cnn has at least one layer");
         match &self.pool {
-            Some(p) => Ok(p.forward_values(&h, batch)?.0),
-            None => Ok(h),
+            Some(p) => Ok(p.forward_values(&last, batch)?.0),
+            None => Ok(last),
         }
     }
 }

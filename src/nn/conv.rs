@@ -206,6 +206,21 @@ impl Conv2d {
         (COL_CHUNK / (self.positions() * self.field())).max(1)
     }
 
+    /// Images per chunk of a forward pass over `batch` images: at most
+    /// [`Conv2d::chunk_images`], and a number of chunks that is a multiple
+    /// of rayon's threads (a rollout's 8 frames on both cores; no thread
+    /// idle for the last chunk). Forward values do not depend on the cut
+    /// (each output row is its own dot products; `tests/nn_conv.rs`); the
+    /// backward pass keeps [`Conv2d::chunk_images`], whose cut the weight
+    /// gradient's sum follows.
+    fn forward_chunk_images(&self, batch: usize) -> usize {
+        let threads = rayon::current_num_threads().max(1);
+        let chunks = batch
+            .div_ceil(self.chunk_images())
+            .next_multiple_of(threads);
+        batch.div_ceil(chunks).max(1)
+    }
+
     /// Calls `f(col, pixel, len)` for every run of taps inside the image:
     /// for each output position and kernel row `ky`, the taps `kx0..kx1`
     /// that fall inside the image are `len = (kx1 - kx0) * C` consecutive
@@ -265,7 +280,7 @@ impl Conv2d {
             col.fill(0.0);
         }
         self.for_each_run(|at, pixel, len| {
-            col[at..at + len].copy_from_slice(&x[pixel..pixel + len]);
+            copy_run(&mut col[at..at + len], &x[pixel..pixel + len]);
         });
     }
 
@@ -313,7 +328,7 @@ impl Conv2d {
         let (npos, field, c_out) = (self.positions(), self.field(), self.spec.out_channels);
         let in_dim = self.in_dim();
         let mut z = vec![0.0f32; batch * npos * c_out];
-        let chunk = self.chunk_images();
+        let chunk = self.forward_chunk_images(batch);
         let jobs: Vec<_> = x
             .chunks(chunk * in_dim)
             .zip(z.chunks_mut(chunk * npos * c_out))
@@ -333,8 +348,8 @@ impl Conv2d {
                 let shape = (n * npos, field, c_out);
                 kernel::matmul(shape, col, Layout::Plain, w, Layout::Plain, zs, true);
             });
+            act.apply_in_place(zs);
         });
-        act.apply_in_place(&mut z);
         Ok(z)
     }
 
@@ -373,56 +388,66 @@ impl Conv2d {
         let z_key = z.clone();
         tape.add_backward_op(move |grads| {
             let mut g: Vec<f32> = std::mem::take(&mut **grads.get_or_alloc_mut(&z_key)?);
-            act.backprop_in_place(&z_values, &mut g);
-            layer.backward(&xs, &mut g, grads, weights, input_grad, &x)
+            let mut gx = (input_grad == InputGrad::Needed).then(|| vec![0.0f32; xs.len()]);
+            layer.backward_values(
+                &xs,
+                &z_values,
+                act,
+                &mut g,
+                grads,
+                weights,
+                gx.as_deref_mut(),
+            )?;
+            if let Some(gx) = gx {
+                let to = grads.get_or_alloc_mut(&x)?;
+                to.iter_mut().zip(&gx).for_each(|(a, &v)| *a += v);
+            }
+            Ok(())
         });
         Ok(z.put_tape(tape))
     }
 
-    /// The backward pass of [`Conv2d::forward_with`], given `g = dL/dz *
-    /// act'(z)`: `db += sum g`, `dW += col^T g`, `dx += col2im(g W^T)`.
-    /// Chunks run on rayon's threads; each chunk's `col^T g` is its own
-    /// product, added to `dW` in chunk order, so the bits do not depend on
-    /// the number of threads.
-    fn backward(
+    /// The backward pass on plain values, given the layer's input `xs`,
+    /// its output `z = act(conv(xs) + b)` and `g = dL/dz`: `g` becomes
+    /// `dL/dz * act'(z)` (in place), then `db += sum g`, `dW += col^T g`
+    /// (both with [`Weights::Train`]) and, when `gx` is given, `gx +=
+    /// col2im(g W^T)`. Chunks of images run on rayon's threads; each
+    /// chunk's `col^T g` is its own product, added to `dW` in chunk order,
+    /// so the bits do not depend on the number of threads.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn backward_values(
         &self,
         xs: &[f32],
+        z: &[f32],
+        act: Activation,
         g: &mut [f32],
         grads: &mut super::Grads,
         weights: Weights,
-        input_grad: InputGrad,
-        x: &T2,
+        gx: Option<&mut [f32]>,
     ) -> std::result::Result<(), dfdx::tensor::CpuError> {
         let values = self.p.values();
         let (npos, field, c_out) = (self.positions(), self.field(), self.spec.out_channels);
         let in_dim = self.in_dim();
         let train = weights == Weights::Train;
-        if train {
-            let gb = grads.get_or_alloc_mut(self.p.bias())?;
-            for row in g.chunks_exact(c_out) {
-                gb.iter_mut().zip(row).for_each(|(a, &v)| *a += v);
-            }
-        }
         let chunk = self.chunk_images();
         let n_chunks = xs.len().div_ceil(chunk * in_dim);
         let mut parts = vec![0.0f32; if train { n_chunks * field * c_out } else { 0 }];
         {
-            let gx = match input_grad {
-                InputGrad::Needed => Some(&mut grads.get_or_alloc_mut(x)?[..]),
-                InputGrad::Skipped => None,
-            };
             let mut gw_parts = parts.chunks_mut(field * c_out);
             let mut gx_parts = gx.map(|gx| gx.chunks_mut(chunk * in_dim));
             let jobs: Vec<_> = xs
                 .chunks(chunk * in_dim)
-                .zip(g.chunks(chunk * npos * c_out))
-                .map(|(xc, gc)| {
+                .zip(g.chunks_mut(chunk * npos * c_out))
+                .zip(z.chunks(chunk * npos * c_out))
+                .map(|((xc, gc), zc)| {
                     let gw = gw_parts.next();
                     let gx = gx_parts.as_mut().and_then(Iterator::next);
-                    (xc, gc, gw, gx)
+                    (xc, gc, zc, gw, gx)
                 })
                 .collect();
-            run_chunks(jobs, |(xc, gc, gw, gx)| {
+            run_chunks(jobs, |(xc, gc, zc, gw, gx)| {
+                act.backprop_in_place(zc, gc);
+                let gc = &*gc;
                 let n = xc.len() / in_dim;
                 with_scratch(n * npos * field, |col, image| {
                     if let Some(gw) = gw {
@@ -467,12 +492,32 @@ impl Conv2d {
             });
         }
         if train {
+            let gb = grads.get_or_alloc_mut(self.p.bias())?;
+            for row in g.chunks_exact(c_out) {
+                gb.iter_mut().zip(row).for_each(|(a, &v)| *a += v);
+            }
             let gw = grads.get_or_alloc_mut(self.p.weight())?;
             for part in parts.chunks_exact(field * c_out) {
                 gw.iter_mut().zip(part).for_each(|(a, &v)| *a += v);
             }
         }
         Ok(())
+    }
+}
+
+/// Copies one run of taps (`k * C` values: 32 for Atari's first layer)
+/// in 16-value blocks: a call to `memcpy` per run costs more than the copy.
+#[inline(always)]
+fn copy_run(dst: &mut [f32], src: &[f32]) {
+    let mut d = dst.chunks_exact_mut(16);
+    let mut s = src.chunks_exact(16);
+    for (d, s) in (&mut d).zip(&mut s) {
+        let d: &mut [f32; 16] = d.try_into().expect("16 values");
+        let s: &[f32; 16] = s.try_into().expect("16 values");
+        *d = *s;
+    }
+    for (d, &s) in d.into_remainder().iter_mut().zip(s.remainder()) {
+        *d = s;
     }
 }
 

@@ -103,6 +103,12 @@ impl Linear {
     }
 }
 
+/// Multiply-adds of a layer's backward product from which its two products
+/// (weight and input gradient) run on two threads: a CNN's dense layer
+/// (PPO's 3136 x 512 at batch 256: 4e8), not the MLPs of SAC or TD3 (256 x
+/// 256 at batch 256: 1.7e7, where a second thread did not pay).
+const PAR_WORK: usize = 1 << 26;
+
 /// Whether a layer's backward pass computes its weight and bias gradients.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Weights {
@@ -159,34 +165,44 @@ fn dense<T: Tp>(x: T2<T>, layer: &Linear, act: Activation, weights: Weights) -> 
         // in the store (take it instead of copying it).
         let mut g: Vec<f32> = std::mem::take(&mut **grads.get_or_alloc_mut(&z_key)?);
         act.backprop_in_place(&z_values, &mut g);
-        if weights == Weights::Train {
+        let train = weights == Weights::Train;
+        if train {
             let gb = grads.get_or_alloc_mut(&bias)?;
             for row in g.chunks_exact(out_dim) {
                 gb.iter_mut().zip(row).for_each(|(a, &v)| *a += v);
             }
-            let gw = grads.get_or_alloc_mut(&weight)?;
-            // dW (in, out) += x^T (in, rows) g (rows, out)
+        }
+        // dW (in, out) += x^T (in, rows) g (rows, out)
+        let weight_grad = |gw: &mut [f32]| {
+            let shape = (in_dim, rows, out_dim);
+            kernel::matmul(shape, &xs, Layout::Transposed, &g, Layout::Plain, gw, true);
+        };
+        // dx (rows, in) += g (rows, out) W^T (out, in)
+        let input_grad = |gx: &mut [f32]| {
+            let shape = (rows, out_dim, in_dim);
             kernel::matmul(
-                (in_dim, rows, out_dim),
-                &xs,
-                Layout::Transposed,
+                shape,
                 &g,
                 Layout::Plain,
-                gw,
+                &values.0,
+                Layout::Transposed,
+                gx,
                 true,
             );
+        };
+        if train && rows * in_dim * out_dim >= PAR_WORK && rayon::current_num_threads() > 1 {
+            // The two products on two threads (each the same product as
+            // alone): the weight's gradient leaves the store meanwhile.
+            let mut gw: Vec<f32> = std::mem::take(&mut **grads.get_or_alloc_mut(&weight)?);
+            let gx = grads.get_or_alloc_mut(&x)?;
+            rayon::join(|| weight_grad(&mut gw), || input_grad(gx));
+            **grads.get_or_alloc_mut(&weight)? = gw;
+        } else {
+            if train {
+                weight_grad(grads.get_or_alloc_mut(&weight)?);
+            }
+            input_grad(grads.get_or_alloc_mut(&x)?);
         }
-        let gx = grads.get_or_alloc_mut(&x)?;
-        // dx (rows, in) += g (rows, out) W^T (out, in)
-        kernel::matmul(
-            (rows, out_dim, in_dim),
-            &g,
-            Layout::Plain,
-            &values.0,
-            Layout::Transposed,
-            gx,
-            true,
-        );
         Ok(())
     });
     Ok(z.put_tape(tape))

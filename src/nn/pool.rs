@@ -113,21 +113,28 @@ impl AdaptiveMaxPool2d {
             return Ok(z.put_tape(tape));
         }
         let z_key = z.clone();
+        let pool = *self;
         tape.add_backward_op(move |grads| {
             let g: Vec<f32> = std::mem::take(&mut **grads.get_or_alloc_mut(&z_key)?);
-            let gx = grads.get_or_alloc_mut(&x)?;
-            for (r, (grow, arow)) in g
-                .chunks_exact(out_dim)
-                .zip(arg.chunks_exact(out_dim))
-                .enumerate()
-            {
-                let gxr = &mut gx[r * in_dim..(r + 1) * in_dim];
-                grow.iter()
-                    .zip(arow)
-                    .for_each(|(&v, &a)| gxr[a as usize] += v);
-            }
+            pool.backward_values(&g, &arg, grads.get_or_alloc_mut(&x)?);
             Ok(())
         });
         Ok(z.put_tape(tape))
+    }
+
+    /// The backward pass on plain values: adds each output's gradient in
+    /// `g` to its maximum's input in `gx`, with `arg` from
+    /// [`AdaptiveMaxPool2d::forward_values`].
+    pub fn backward_values(&self, g: &[f32], arg: &[u32], gx: &mut [f32]) {
+        let (in_dim, out_dim) = (self.input.len(), self.output.len());
+        for ((grow, arow), gxr) in g
+            .chunks_exact(out_dim)
+            .zip(arg.chunks_exact(out_dim))
+            .zip(gx.chunks_exact_mut(in_dim))
+        {
+            grow.iter()
+                .zip(arow)
+                .for_each(|(&v, &a)| gxr[a as usize] += v);
+        }
     }
 }
