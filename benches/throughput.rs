@@ -13,11 +13,13 @@
 //!
 //! `cargo bench --bench throughput` prints the median of `HIRL_BENCH_RUNS`
 //! (default 3) runs per variant, baseline and HI interleaved so both see the
-//! same machine load, the layers' products on one thread each; for
-//! SAC and TD3 the GFLOP/s achieved (the baseline's
-//! work per update times updates per second) and its share of the kernel's
-//! single-thread peak, measured first; and the heap allocations per env
-//! step. `HIRL_BENCH_ONLY=ppo` (any algorithm name) runs one case; the
+//! same machine load, each run on its own pool of `RAYON_NUM_THREADS`
+//! threads (default all cores) as `hirl train` runs, where products of at
+//! least `nn::kernel::SPLIT_MACS` multiply-adds run as two halves; for SAC
+//! and TD3 the GFLOP/s achieved (the baseline's work per update times
+//! updates per second) and its share of the kernel's single-thread peak,
+//! measured first (above 100% when both cores work); and the heap
+//! allocations per env step. `HIRL_BENCH_ONLY=ppo` (any algorithm name) runs one case; the
 //! Atari cases (through the Gymnasium bridge) run only when named
 //! (`HIRL_BENCH_ONLY=atari-ppo`). The conv layers split their image chunks
 //! over rayon's threads (`RAYON_NUM_THREADS`, default all cores), as
@@ -200,12 +202,15 @@ fn main() {
             env: "Pendulum-v1",
             algos: &["td3", "hi-td3"],
             steps: 2_000,
+            // SB3's actor maximises Q1 (`critic.q1_forward`); hirl's default
+            // is the paper's min(Q1, Q2).
             sets: &[
                 "n_envs=1",
                 "learning_rate=1e-3",
                 "critic_learning_rate=1e-3",
                 "adam_eps=1e-8",
                 "learning_starts=100",
+                "actor_q=q1",
             ],
             hi_sets: &["concept_warmup=100", "n_concepts=10"],
             flops_per_step: Some(td3),

@@ -246,7 +246,7 @@ pub struct OffPolicySchedule {
 /// An off-policy agent: the loop owns the replay buffer and calls
 /// [`observe`](Self::observe) after every vector step and
 /// [`update`](Self::update) on the schedule.
-pub trait OffPolicyAgent: Policy + Learner {
+pub trait OffPolicyAgent: Policy + Learner + Send {
     /// The driving schedule.
     fn schedule(&self) -> OffPolicySchedule;
 
@@ -289,7 +289,7 @@ pub struct RolloutStep {
 }
 
 /// An on-policy agent: the loop owns the rollout buffer.
-pub trait OnPolicyAgent: Policy + Learner {
+pub trait OnPolicyAgent: Policy + Learner + Send {
     /// The driving schedule.
     fn schedule(&self) -> OnPolicySchedule;
 

@@ -555,7 +555,7 @@ impl OffPolicyAgent for Sac {
         );
         let obs = nn::tensor2(&self.dev, &b.obs, n, self.obs_dim)?;
         let act_t = self.dev.tensor_from_vec(actions, (n, d));
-        // mean((Q1 - y)^2) + mean((Q2 - y)^2); the two critics on two threads.
+        // mean((Q1 - y)^2) + mean((Q2 - y)^2).
         let critic_step = self.critic.regression(&obs, &act_t, &y, true)?;
         let q_mean = critic_step.q1.iter().map(|&x| f64::from(x)).sum::<f64>() / n as f64;
         let cl = ensure_finite(critic_step.loss, "SAC critic loss", step)?;

@@ -439,8 +439,8 @@ impl OffPolicyAgent for Td3 {
             .collect();
         let obs = nn::tensor2(&self.dev, &b.obs, n, self.obs_dim)?;
         let act_t = self.dev.tensor_from_vec(actions, (n, d));
-        // mean((Q1 - y)^2) (+ mean((Q2 - y)^2) with twin critics, on two
-        // threads; DDPG's Q2 is neither evaluated nor trained).
+        // mean((Q1 - y)^2) (+ mean((Q2 - y)^2) with twin critics; DDPG's
+        // Q2 is neither evaluated nor trained).
         let critic_step = self
             .critic
             .regression(&obs, &act_t, &y, self.p.twin_critic)?;

@@ -346,7 +346,15 @@ impl Conv2d {
                     row.copy_from_slice(b);
                 }
                 let shape = (n * npos, field, c_out);
-                kernel::matmul(shape, col, Layout::Plain, w, Layout::Plain, zs, true);
+                kernel::matmul_on_this_thread(
+                    shape,
+                    col,
+                    Layout::Plain,
+                    w,
+                    Layout::Plain,
+                    zs,
+                    true,
+                );
             });
             act.apply_in_place(zs);
         });
@@ -459,7 +467,7 @@ impl Conv2d {
                         }
                         // dW_chunk (field, out) = col^T (field, n * npos) g (n * npos, out)
                         let shape = (field, n * npos, c_out);
-                        kernel::matmul(
+                        kernel::matmul_on_this_thread(
                             shape,
                             col,
                             Layout::Transposed,
@@ -472,7 +480,7 @@ impl Conv2d {
                     if let Some(gx) = gx {
                         // dcol (n * npos, field) = g (n * npos, out) W^T (out, field)
                         let shape = (n * npos, c_out, field);
-                        kernel::matmul(
+                        kernel::matmul_on_this_thread(
                             shape,
                             gc,
                             Layout::Plain,

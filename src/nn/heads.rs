@@ -380,11 +380,11 @@ impl TwinQ {
     /// loss `mean((Q1 - y)^2) + mean((Q2 - y)^2)` (Q1's term alone when
     /// `!twin`), Q1's values and the gradients of both critics' parameters.
     ///
-    /// Measured on this 2-core machine: the two critics on two threads (a
+    /// The critics run in turn, in one backward pass; their wide products
+    /// split over two threads inside (`nn::kernel::SPLIT_MACS`). Measured on
+    /// an earlier 2-core machine: the two critics on two threads (a
     /// persistent pool, each with its own backward pass) were no faster for
-    /// SAC and 5-10% faster for TD3, since moving the critics' weights and
-    /// gradients between the cores costs about what the split saves; so they
-    /// run in turn, in one backward pass.
+    /// SAC and 5-10% faster for TD3.
     pub fn regression(&self, obs: &T2, act: &T2, y: &[f32], twin: bool) -> Result<CriticStep> {
         let x = Self::concat(obs.leaky_trace(), act.clone().retaped())?;
         let q1 = column_to_vec(self.q1.forward(x.with_empty_tape())?);
@@ -418,10 +418,13 @@ impl TwinQ {
             x.extend_from_slice(&obs[i * od..(i + 1) * od]);
             x.extend_from_slice(&act[i * ad..(i + 1) * ad]);
         }
-        Ok((
-            self.q1.forward_slice(&x, batch)?,
-            self.q2.forward_slice(&x, batch)?,
-        ))
+        // The two critics on two of rayon's threads (plain values: no tape
+        // to share), each the same products as alone.
+        let (q1, q2) = rayon::join(
+            || self.q1.forward_slice(&x, batch),
+            || self.q2.forward_slice(&x, batch),
+        );
+        Ok((q1?, q2?))
     }
 }
 

@@ -11,19 +11,23 @@
 //! 86 against 164 (input and weight gradients 155, 156). The value head's
 //! thin 256x256x1 product goes from 6 to 38.
 //!
-//! One thread: gemm's rayon mode, which splits a product's output blocks
-//! over threads, was measured and left out (its `rayon` feature is off). On
-//! this 2-core machine the split was slower at every shape the agents use (one bench run of SAC 7.5 s with one thread, 10.5 s
-//! with two; PPO and DQN over twice as slow): waking the other core costs
-//! more than a 256-wide product takes. Whole critics on two threads did
-//! not pay either (see `TwinQ::regression`).
-//!
-//! Products of at least [`PARALLEL_MACS`] multiply-adds (a pixel
-//! network's first fc layer: 256 x 3136 x 512 for SB3's NatureCNN at batch
-//! 256) are the exception: gemm splits them over rayon's threads
-//! (`RAYON_NUM_THREADS`; `hirl reproduce` gives each run cores / jobs). Each
-//! output element is still summed by one thread in the same order, so the
-//! bits do not depend on the thread count (`tests/nn_kernel.rs`).
+//! Threads. On the machine these figures come from (an AVX-512 CPU whose
+//! two cores shared their units), a second thread did not pay at any shape
+//! the agents use: gemm's own rayon split made one bench run of SAC take
+//! 10.5 s instead of 7.5 s. On an AMD EPYC (Zen 2, AVX2, 2 cores) measured
+//! 2026-12-23, a 256x400x300 product on one thread takes 0.72 ms (86
+//! GFLOP/s) and as two halves of rows on two threads 0.39 ms (158 GFLOP/s),
+//! where gemm's own split reaches 95. So products of at least
+//! [`SPLIT_MACS`] multiply-adds run as two halves (rows, or columns when
+//! rows are few) on rayon's threads: a SAC or TD3 step's 256- and 400-wide
+//! layers, not the 64-wide ones of DQN and PPO on classic control. The run
+//! loop sits on its own pool's thread (`run::train`), so the second half
+//! goes to a thread that is awake. Products of at least [`PARALLEL_MACS`]
+//! (a pixel network's first fc layer: 256 x 3136 x 512 for SB3's NatureCNN
+//! at batch 256) go to gemm's own split. Either way each output element is
+//! summed by one thread in the same order, so the bits do not depend on
+//! the thread count (the tests below); `RAYON_NUM_THREADS=1` runs all on
+//! one thread (`hirl reproduce` gives each run cores / jobs).
 
 /// Storage of an operand: as the row-major matrix itself, or as the
 /// row-major matrix of its transpose.
@@ -45,18 +49,93 @@ impl Layout {
     }
 }
 
-/// Multiply-adds from which a product is split over rayon's threads: above
-/// every MLP product of the agents (a SAC critic's 256x256x256 is 16.8M)
-/// and a conv layer's image chunks (those run on threads of their own).
+/// Multiply-adds from which gemm splits a product over rayon's threads
+/// itself: above every MLP product of the agents and a conv layer's image
+/// chunks (a pixel network's first fc layer: 256 x 3136 x 512).
 pub const PARALLEL_MACS: usize = 1 << 26;
+
+/// Multiply-adds from which a product whose depth fits one of gemm's depth
+/// blocks ([`ONE_DEPTH_BLOCK`]) runs as two halves on two of rayon's
+/// threads: the 256- and 400-wide layers of SAC and TD3 (256 x 256 x 256 is
+/// 16.8M), not the 64-wide ones of DQN and PPO on classic control (256 x 64
+/// x 64 is 1M, where waking the second thread costs about what it saves).
+pub const SPLIT_MACS: usize = 1 << 21;
+
+/// gemm sums a product's depth in blocks of at most 512 (`kernel_params`
+/// and its small-matrix path agree up to there); below it every element is
+/// one block summed in order, whatever the rows and columns of the call, so
+/// two halves give the bits of the whole (`a_split_product_has_the_bits_of_one_call`).
+pub const ONE_DEPTH_BLOCK: usize = 512;
 
 /// `c = op(a) op(b)` (or `c += op(a) op(b)` with `accumulate`), where op(a)
 /// is `(m, k)`, op(b) is `(k, n)` and `c` is `(m, n)` row-major.
+///
+/// Products of at least [`SPLIT_MACS`] with `k <= ONE_DEPTH_BLOCK` run as
+/// two halves (rows, or columns when there are few rows) on two threads
+/// when rayon's pool has more than one; products of at least
+/// [`PARALLEL_MACS`] go to gemm's own split. Every output element is summed
+/// in the same order either way: the bits do not depend on the threads.
 ///
 /// # Panics
 /// If a slice's length is not its shape's (a caller's bug: every caller in
 /// this crate checks shapes first and returns an `NnError`).
 pub fn matmul(
+    shape: (usize, usize, usize),
+    a: &[f32],
+    a_layout: Layout,
+    b: &[f32],
+    b_layout: Layout,
+    c: &mut [f32],
+    accumulate: bool,
+) {
+    product(
+        shape,
+        a,
+        a_layout,
+        b,
+        b_layout,
+        c,
+        accumulate,
+        Threads::Pool,
+    );
+}
+
+/// [`matmul`] on the calling thread only, never waiting on rayon's: for
+/// callers that are themselves one of several parallel jobs and hold a
+/// thread-local buffer meanwhile (the conv layers' image chunks), where a
+/// wait could run another job of theirs on this thread. The same bits.
+pub fn matmul_on_this_thread(
+    shape: (usize, usize, usize),
+    a: &[f32],
+    a_layout: Layout,
+    b: &[f32],
+    b_layout: Layout,
+    c: &mut [f32],
+    accumulate: bool,
+) {
+    product(
+        shape,
+        a,
+        a_layout,
+        b,
+        b_layout,
+        c,
+        accumulate,
+        Threads::This,
+    );
+}
+
+/// Which threads a product may use.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Threads {
+    /// Rayon's pool: two halves from [`SPLIT_MACS`], gemm's split from [`PARALLEL_MACS`].
+    Pool,
+    /// The calling thread.
+    This,
+}
+
+#[allow(clippy::too_many_arguments)]
+fn product(
     (m, k, n): (usize, usize, usize),
     a: &[f32],
     a_layout: Layout,
@@ -64,6 +143,7 @@ pub fn matmul(
     b_layout: Layout,
     c: &mut [f32],
     accumulate: bool,
+    threads: Threads,
 ) {
     assert_eq!(a.len(), m * k, "matmul: lhs length");
     assert_eq!(b.len(), k * n, "matmul: rhs length");
@@ -79,30 +159,127 @@ pub fn matmul(
     }
     let (a_rs, a_cs) = a_layout.strides(m, k);
     let (b_rs, b_cs) = b_layout.strides(k, n);
-    // SAFETY: the three lengths are checked above against the shapes, and
-    // the strides describe exactly those row-major buffers, so every index
-    // gemm forms is in bounds; `c` does not alias `a` or `b` (`&mut`).
-    unsafe {
+    let whole = Block {
+        m,
+        n,
+        k,
+        c: c.as_mut_ptr(),
+        c_rs: n as isize,
+        a: a.as_ptr(),
+        a_rs,
+        a_cs,
+        b: b.as_ptr(),
+        b_rs,
+        b_cs,
+        accumulate,
+        threads,
+    };
+    match whole.halves() {
+        // SAFETY: the two halves cover disjoint rows (or columns) of `c`
+        // and read `a` and `b` only; both end before `c`'s borrow does.
+        Some((lo, hi)) => {
+            rayon::join(|| unsafe { lo.run() }, || unsafe { hi.run() });
+        }
+        // SAFETY: the three lengths are checked above against the shapes,
+        // and the strides describe exactly those row-major buffers.
+        None => unsafe { whole.run() },
+    };
+}
+
+/// One product `c (m, n) (+)= a (m, k) b (k, n)` on raw strided operands,
+/// a whole call of [`matmul`] or one of its halves.
+#[derive(Clone, Copy)]
+struct Block {
+    m: usize,
+    n: usize,
+    k: usize,
+    c: *mut f32,
+    c_rs: isize,
+    a: *const f32,
+    a_rs: isize,
+    a_cs: isize,
+    b: *const f32,
+    b_rs: isize,
+    b_cs: isize,
+    accumulate: bool,
+    threads: Threads,
+}
+
+// SAFETY: a `Block` is only sent to another thread by `matmul`, whose two
+// halves write disjoint parts of `c` while the caller's borrows are alive.
+unsafe impl Send for Block {}
+unsafe impl Sync for Block {}
+
+/// Fewest rows (or columns) to cut in two: each half keeps at least 16
+/// (and a column cut at least 16 rows), so that no half falls to gemm's
+/// vector paths (one row or column) or its small-output path (at most
+/// 16 x 16 outputs), whose sums run in another order.
+const MIN_HALF: usize = 32;
+
+impl Block {
+    /// The two halves of a product worth splitting on this pool, rows
+    /// first (contiguous in `c`), columns when there are too few rows.
+    fn halves(&self) -> Option<(Block, Block)> {
+        let macs = self.m * self.n * self.k;
+        if !(SPLIT_MACS..PARALLEL_MACS).contains(&macs)
+            || self.k > ONE_DEPTH_BLOCK
+            || self.k < 3
+            || self.threads == Threads::This
+            || rayon::current_num_threads() < 2
+        {
+            return None;
+        }
+        // Cut at a multiple of 16 rows (or columns): whole tiles in the first half.
+        let cut = |len: usize| (len / 2).div_ceil(16) * 16;
+        if self.m >= 2 * MIN_HALF {
+            let h = cut(self.m);
+            let (mut lo, mut hi) = (*self, *self);
+            lo.m = h;
+            hi.m = self.m - h;
+            hi.c = self.c.wrapping_offset(h as isize * self.c_rs);
+            hi.a = self.a.wrapping_offset(h as isize * self.a_rs);
+            Some((lo, hi))
+        } else if self.n >= 2 * MIN_HALF && self.m >= 16 {
+            let h = cut(self.n);
+            let (mut lo, mut hi) = (*self, *self);
+            lo.n = h;
+            hi.n = self.n - h;
+            hi.c = self.c.wrapping_add(h);
+            hi.b = self.b.wrapping_offset(h as isize * self.b_cs);
+            Some((lo, hi))
+        } else {
+            None
+        }
+    }
+
+    /// # Safety
+    /// The pointers and strides must describe in-bounds operands, with `c`
+    /// written by no one else meanwhile.
+    unsafe fn run(&self) {
+        let macs = self.m * self.n * self.k;
         gemm::gemm(
-            m,
-            n,
-            k,
-            c.as_mut_ptr(),
+            self.m,
+            self.n,
+            self.k,
+            self.c,
             1,
-            n as isize,
-            accumulate,
-            a.as_ptr(),
-            a_cs,
-            a_rs,
-            b.as_ptr(),
-            b_cs,
-            b_rs,
-            if accumulate { 1.0 } else { 0.0 },
+            self.c_rs,
+            self.accumulate,
+            self.a,
+            self.a_cs,
+            self.a_rs,
+            self.b,
+            self.b_cs,
+            self.b_rs,
+            if self.accumulate { 1.0 } else { 0.0 },
             1.0,
             false,
             false,
             false,
-            parallelism(m * n * k),
+            match self.threads {
+                Threads::Pool => parallelism(macs),
+                Threads::This => gemm::Parallelism::None,
+            },
         );
     }
 }
@@ -201,6 +378,77 @@ mod tests {
                                 (x - (y + 1.0)).abs() <= 1e-4 * (2.0 + y.abs()),
                                 "accumulate: {x} vs {y} + 1"
                             );
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_split_product_has_the_bits_of_one_call() {
+        // From SPLIT_MACS (depth up to one block) the product runs as two
+        // halves on two threads: by rows, or by columns when rows are few.
+        // Every element must come out as one call sums it, and be the product.
+        let shapes = [
+            (256, 400, 300), // TD3 forward
+            (400, 256, 300), // its weight gradient
+            (256, 300, 400), // its input gradient
+            (256, 256, 256), // SAC
+            (257, 301, 403),
+            (70, 512, 97),
+            (32, 400, 300), // column cut
+            (17, 512, 401), // column cut, odd
+        ];
+        for &(m, k, n) in &shapes {
+            assert!(m * k * n >= SPLIT_MACS && k <= ONE_DEPTH_BLOCK);
+            let whole = Block {
+                m,
+                n,
+                k,
+                c: std::ptr::null_mut(),
+                c_rs: n as isize,
+                a: std::ptr::null(),
+                a_rs: k as isize,
+                a_cs: 1,
+                b: std::ptr::null(),
+                b_rs: n as isize,
+                b_cs: 1,
+                accumulate: false,
+                threads: Threads::Pool,
+            };
+            let pool2 = rayon::ThreadPoolBuilder::new()
+                .num_threads(2)
+                .build()
+                .unwrap();
+            assert!(
+                pool2.install(|| whole.halves()).is_some(),
+                "{m}x{k}x{n} is cut"
+            );
+            for ta in [Layout::Plain, Layout::Transposed] {
+                for tb in [Layout::Plain, Layout::Transposed] {
+                    for accumulate in [false, true] {
+                        let (a, b) = (values(m * k, 3), values(k * n, 5));
+                        let run = |threads: usize| {
+                            let pool = rayon::ThreadPoolBuilder::new()
+                                .num_threads(threads)
+                                .build()
+                                .unwrap();
+                            let mut c = values(m * n, 9);
+                            pool.install(|| matmul((m, k, n), &a, ta, &b, tb, &mut c, accumulate));
+                            c
+                        };
+                        let one = run(1);
+                        let two = run(2);
+                        assert!(
+                            one.iter().zip(&two).all(|(x, y)| x.to_bits() == y.to_bits()),
+                            "{m}x{k}x{n} {ta:?} {tb:?} accumulate {accumulate}: halves differ from one call"
+                        );
+                        let want = naive(m, k, n, &a, ta, &b, tb);
+                        let base = values(m * n, 9);
+                        for ((x, y), c0) in two.iter().zip(&want).zip(&base) {
+                            let y = if accumulate { y + c0 } else { *y };
+                            assert!((x - y).abs() <= 1e-3 * (1.0 + y.abs()), "{x} vs {y}");
                         }
                     }
                 }

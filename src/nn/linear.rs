@@ -77,6 +77,11 @@ impl Linear {
 }
 
 impl Linear {
+    /// The plain `(weight, bias)` values the kernel reads.
+    pub(crate) fn values(&self) -> std::sync::Arc<(Vec<f32>, Vec<f32>)> {
+        self.p.values()
+    }
+
     /// `act(x W + b)` on plain row-major values: inference with no tape and
     /// no tensors (the same kernel and formulas as the taped op, so the
     /// values are the same bits).
@@ -158,54 +163,153 @@ fn dense<T: Tp>(x: T2<T>, layer: &Linear, act: Activation, weights: Weights) -> 
     let z_values = z.clone();
     let z = x.device().tensor_from_vec(z, (rows, out_dim));
     let z_key = z.clone();
-    let (weight, bias) = (layer.weight().clone(), layer.bias().clone());
+    let layer = layer.clone();
     tape.add_backward_op(move |grads| {
         // z is this op's own output: every op that used it has run its
         // backward already, so its gradient is complete and no longer needed
         // in the store (take it instead of copying it).
         let mut g: Vec<f32> = std::mem::take(&mut **grads.get_or_alloc_mut(&z_key)?);
-        act.backprop_in_place(&z_values, &mut g);
-        let train = weights == Weights::Train;
-        if train {
-            let gb = grads.get_or_alloc_mut(&bias)?;
-            for row in g.chunks_exact(out_dim) {
-                gb.iter_mut().zip(row).for_each(|(a, &v)| *a += v);
-            }
-        }
-        // dW (in, out) += x^T (in, rows) g (rows, out)
-        let weight_grad = |gw: &mut [f32]| {
-            let shape = (in_dim, rows, out_dim);
-            kernel::matmul(shape, &xs, Layout::Transposed, &g, Layout::Plain, gw, true);
-        };
-        // dx (rows, in) += g (rows, out) W^T (out, in)
-        let input_grad = |gx: &mut [f32]| {
-            let shape = (rows, out_dim, in_dim);
-            kernel::matmul(
-                shape,
-                &g,
-                Layout::Plain,
-                &values.0,
-                Layout::Transposed,
-                gx,
-                true,
-            );
-        };
-        if train && rows * in_dim * out_dim >= PAR_WORK && rayon::current_num_threads() > 1 {
-            // The two products on two threads (each the same product as
-            // alone): the weight's gradient leaves the store meanwhile.
-            let mut gw: Vec<f32> = std::mem::take(&mut **grads.get_or_alloc_mut(&weight)?);
-            let gx = grads.get_or_alloc_mut(&x)?;
-            rayon::join(|| weight_grad(&mut gw), || input_grad(gx));
-            **grads.get_or_alloc_mut(&weight)? = gw;
-        } else {
-            if train {
-                weight_grad(grads.get_or_alloc_mut(&weight)?);
-            }
-            input_grad(grads.get_or_alloc_mut(&x)?);
-        }
-        Ok(())
+        let mut gx = take_grad(grads, &x)?;
+        let mut params = layer.take_grads(grads, weights)?;
+        let sums = DenseGrads::new(&mut params, Some(&mut gx));
+        dense_backward(&values, &xs, &z_values, act, &mut g, sums);
+        put_grad(grads, &x, gx)?;
+        layer.put_grads(grads, params)
     });
     Ok(z.put_tape(tape))
+}
+
+/// Takes a tensor's gradient out of the store (allocated as zeros when it
+/// has none yet), to be summed into and put back by [`put_grad`].
+pub(crate) fn take_grad<S: Shape>(
+    grads: &mut Gradients<f32, Cpu>,
+    t: &Tensor<S, f32, Cpu>,
+) -> std::result::Result<Vec<f32>, dfdx::tensor::CpuError> {
+    Ok(std::mem::take(&mut **grads.get_or_alloc_mut(t)?))
+}
+
+/// Puts back a gradient taken by [`take_grad`].
+pub(crate) fn put_grad<S: Shape>(
+    grads: &mut Gradients<f32, Cpu>,
+    t: &Tensor<S, f32, Cpu>,
+    g: Vec<f32>,
+) -> std::result::Result<(), dfdx::tensor::CpuError> {
+    **grads.get_or_alloc_mut(t)? = g;
+    Ok(())
+}
+
+/// A trained layer's `(weight, bias)` gradients, out of the store while
+/// [`dense_backward`] sums into them (`None` for a layer held fixed).
+pub(crate) type ParamGrads = Option<(Vec<f32>, Vec<f32>)>;
+
+impl Linear {
+    /// Takes the weight's and bias's gradients out of the store when the
+    /// layer is trained.
+    pub(crate) fn take_grads(
+        &self,
+        grads: &mut Gradients<f32, Cpu>,
+        weights: Weights,
+    ) -> std::result::Result<ParamGrads, dfdx::tensor::CpuError> {
+        Ok(match weights {
+            Weights::Train => Some((
+                take_grad(grads, self.weight())?,
+                take_grad(grads, self.bias())?,
+            )),
+            Weights::Frozen => None,
+        })
+    }
+
+    /// Puts back what [`Linear::take_grads`] took.
+    pub(crate) fn put_grads(
+        &self,
+        grads: &mut Gradients<f32, Cpu>,
+        taken: ParamGrads,
+    ) -> std::result::Result<(), dfdx::tensor::CpuError> {
+        if let Some((w, b)) = taken {
+            put_grad(grads, self.weight(), w)?;
+            put_grad(grads, self.bias(), b)?;
+        }
+        Ok(())
+    }
+}
+
+/// Where [`dense_backward`] sums its gradients: the weight's and bias's
+/// (`None` for a layer held fixed) and the input's (`None` when no one
+/// needs it).
+pub(crate) struct DenseGrads<'a> {
+    /// `(dW, db)`, `(in, out)` and `(out,)`, summed into.
+    pub weight_bias: Option<(&'a mut [f32], &'a mut [f32])>,
+    /// `dx`, `(rows, in)`, summed into.
+    pub input: Option<&'a mut [f32]>,
+}
+
+impl<'a> DenseGrads<'a> {
+    /// Sums into the taken parameter gradients and `input`.
+    pub(crate) fn new(params: &'a mut ParamGrads, input: Option<&'a mut [f32]>) -> Self {
+        Self {
+            weight_bias: params
+                .as_mut()
+                .map(|(w, b)| (w.as_mut_slice(), b.as_mut_slice())),
+            input,
+        }
+    }
+}
+
+/// The backward pass of `z = act(x W + b)` on plain values, for the layer
+/// whose `(W, b)` values are `values`, input `xs` `(rows, in)` and output
+/// `z` `(rows, out)`. `g` is `dL/dz` and becomes `dL/d(x W + b)`; then
+/// `db += colsum(g)`, `dW += x^T g`, `dx += g W^T` into `sums`.
+pub(crate) fn dense_backward(
+    values: &(Vec<f32>, Vec<f32>),
+    xs: &[f32],
+    z: &[f32],
+    act: Activation,
+    g: &mut [f32],
+    sums: DenseGrads<'_>,
+) {
+    let out_dim = values.1.len();
+    let in_dim = values.0.len() / out_dim;
+    let rows = z.len() / out_dim;
+    act.backprop_in_place(z, g);
+    let g = &*g;
+    let mut weight_grad = None;
+    if let Some((gw, gb)) = sums.weight_bias {
+        for row in g.chunks_exact(out_dim) {
+            gb.iter_mut().zip(row).for_each(|(a, &v)| *a += v);
+        }
+        weight_grad = Some(gw);
+    }
+    // dW (in, out) += x^T (in, rows) g (rows, out)
+    let weight_grad = weight_grad.map(|gw| {
+        move || {
+            let shape = (in_dim, rows, out_dim);
+            kernel::matmul(shape, xs, Layout::Transposed, g, Layout::Plain, gw, true);
+        }
+    });
+    // dx (rows, in) += g (rows, out) W^T (out, in)
+    let input_grad = sums.input.map(|gx| {
+        move || {
+            let shape = (rows, out_dim, in_dim);
+            let w = &values.0;
+            kernel::matmul(shape, g, Layout::Plain, w, Layout::Transposed, gx, true);
+        }
+    });
+    match (weight_grad, input_grad) {
+        // The two products on two threads (each the same product as alone).
+        (Some(w), Some(x))
+            if rows * in_dim * out_dim >= PAR_WORK && rayon::current_num_threads() > 1 =>
+        {
+            rayon::join(w, x);
+        }
+        (w, x) => {
+            if let Some(mut w) = w {
+                w();
+            }
+            if let Some(mut x) = x {
+                x();
+            }
+        }
+    }
 }
 
 impl HasParams for Linear {

@@ -1,5 +1,6 @@
 //! Multi-layer perceptron with configurable hidden sizes and activations.
 
+use super::linear::{dense_backward, put_grad, take_grad, DenseGrads};
 use super::{
     Activation, HasParams, Init, Linear, NnError, ParamMut, ParamRef, Result, Tp, Weights, T2,
 };
@@ -136,18 +137,71 @@ impl Mlp {
         self.forward_with(x, Weights::Frozen)
     }
 
+    /// The whole network as one tape operation: the forward pass keeps
+    /// every layer's output as plain values, the backward pass runs the
+    /// layers' [`dense_backward`] from the last to the first. The same
+    /// products and sums in the same order as the layers' own ops chained
+    /// (`tests/nn_mlp.rs`), without a tensor, copy or gradient entry per
+    /// layer.
     fn forward_with<T: Tp>(&self, x: T2<T>, weights: Weights) -> Result<T2<T>> {
-        let last = self.layers.len() - 1;
-        let mut h = x;
-        for (i, layer) in self.layers.iter().enumerate() {
-            let act = if i == last {
-                self.output_activation
-            } else {
-                self.activation
-            };
-            h = layer.forward_with(h, act, weights)?;
+        let (x, mut tape) = x.split_tape();
+        let (rows, in_dim) = *x.shape();
+        if in_dim != self.in_dim() {
+            return Err(NnError::shape("Mlp input columns", self.in_dim(), in_dim));
         }
-        Ok(h)
+        let mut xs = vec![0.0f32; rows * in_dim];
+        x.copy_into(&mut xs);
+        // acts[0] = x, acts[l + 1] = layer l's output.
+        let mut acts = Vec::with_capacity(self.layers.len() + 1);
+        acts.push(xs);
+        for (i, layer) in self.layers.iter().enumerate() {
+            let z = layer.forward_values(&acts[i], rows, self.layer_activation(i))?;
+            acts.push(z);
+        }
+        let dev = x.device().clone();
+        if !T::OWNS_TAPE {
+            let out = acts.pop().unwrap_or_default();
+            return Ok(dev
+                .tensor_from_vec(out, (rows, self.out_dim()))
+                .put_tape(tape));
+        }
+        let z = dev.tensor_from_vec(acts[acts.len() - 1].clone(), (rows, self.out_dim()));
+        let z_key = z.clone();
+        let net = self.clone();
+        tape.add_backward_op(move |grads| {
+            let mut g: Vec<f32> = std::mem::take(&mut **grads.get_or_alloc_mut(&z_key)?);
+            for (i, layer) in net.layers.iter().enumerate().rev() {
+                // The first layer sums into the input's gradient in the
+                // store, the others into a new buffer: the next layer's g.
+                let mut gx = if i == 0 {
+                    take_grad(grads, &x)?
+                } else {
+                    vec![0.0f32; acts[i].len()]
+                };
+                let mut params = layer.take_grads(grads, weights)?;
+                let sums = DenseGrads::new(&mut params, Some(&mut gx));
+                let values = layer.values();
+                let act = net.layer_activation(i);
+                dense_backward(&values, &acts[i], &acts[i + 1], act, &mut g, sums);
+                layer.put_grads(grads, params)?;
+                if i == 0 {
+                    put_grad(grads, &x, gx)?;
+                } else {
+                    g = gx;
+                }
+            }
+            Ok(())
+        });
+        Ok(z.put_tape(tape))
+    }
+
+    /// Layer `i`'s activation: the hidden one, the output one after the last.
+    fn layer_activation(&self, i: usize) -> Activation {
+        if i + 1 == self.layers.len() {
+            self.output_activation
+        } else {
+            self.activation
+        }
     }
 
     /// Inference on a flat row-major batch; returns `(batch * out_dim)` values

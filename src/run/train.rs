@@ -17,13 +17,33 @@ use rand_chacha::ChaCha8Rng;
 /// Seed offset of the replay-sampling stream.
 const SAMPLING_STREAM: u64 = 0x2545_F491;
 
-/// Trains `agent` as `cfg` says.
+/// Trains `agent` as `cfg` says, on a rayon pool of its own
+/// (`RAYON_NUM_THREADS` threads, default all cores; `hirl reproduce` sets
+/// cores / jobs). The loop runs on one of the pool's threads, so a layer's
+/// product cut in two halves (`nn::kernel::SPLIT_MACS`) hands its second
+/// half to the pool's other thread, still awake from the last one, instead
+/// of sending both halves from outside the pool and sleeping until they are
+/// done; each run of `hirl reproduce` keeps its threads to itself. The
+/// threads change no value: the layers' splits keep every sum's order.
 pub fn train(cfg: &RunConfig, agent: AnyAgent) -> Result<Summary, RunError> {
-    match agent {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .thread_name(|i| format!("hirl-run-{i}"))
+        .stack_size(RUN_STACK_BYTES)
+        .build()
+        .map_err(|e| {
+            RunError::Io(std::io::Error::other(format!(
+                "starting the run's threads: {e}"
+            )))
+        })?;
+    pool.install(|| match agent {
         AnyAgent::Off(mut a) => train_off_policy(cfg, a.as_mut()),
         AnyAgent::On(mut a) => train_on_policy(cfg, a.as_mut()),
-    }
+    })
 }
+
+/// Stack of the run's threads: a main thread's 8 MiB (rayon's default is
+/// 2 MiB), since the training loop now runs on one of them.
+const RUN_STACK_BYTES: usize = 8 << 20;
 
 fn make_venv(
     cfg: &RunConfig,
