@@ -62,20 +62,27 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-/// The kernel's single-thread GFLOP/s at 256x256x256 (best of 5 timings).
+/// The kernel's single-thread GFLOP/s at 256x256x256 (best of 5 timings),
+/// on a pool of one thread (on more, the product runs as two halves).
 fn kernel_peak() -> f64 {
     use hirl::nn::kernel::{matmul, Layout as L};
     let n = 256;
     let (a, b) = (vec![0.5f32; n * n], vec![0.25f32; n * n]);
     let mut c = vec![0.0f32; n * n];
     let mut best = f64::MAX;
-    for _ in 0..5 {
-        let t = Instant::now();
-        for _ in 0..50 {
-            matmul((n, n, n), &a, L::Plain, &b, L::Plain, &mut c, false);
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("a one-thread pool");
+    one.install(|| {
+        for _ in 0..5 {
+            let t = Instant::now();
+            for _ in 0..50 {
+                matmul((n, n, n), &a, L::Plain, &b, L::Plain, &mut c, false);
+            }
+            best = best.min(t.elapsed().as_secs_f64() / 50.0);
         }
-        best = best.min(t.elapsed().as_secs_f64() / 50.0);
-    }
+    });
     2.0 * (n * n * n) as f64 / best / 1e9
 }
 
