@@ -11,8 +11,8 @@
 //! 86 against 164 (input and weight gradients 155, 156). The value head's
 //! thin 256x256x1 product goes from 6 to 38.
 //!
-//! Threads. On the machine these figures come from (an AVX-512 CPU whose
-//! two cores shared their units), a second thread did not pay at any shape
+//! Threads. On the machine these figures come from (an AVX-512 CPU with two
+//! vCPUs), a second thread did not pay at any shape
 //! the agents use: gemm's own rayon split made one bench run of SAC take
 //! 10.5 s instead of 7.5 s. On an AMD EPYC (Zen 2, AVX2, 2 cores) measured
 //! 2026-12-23, a 256x400x300 product on one thread takes 0.72 ms (86
@@ -58,7 +58,7 @@ pub const PARALLEL_MACS: usize = 1 << 26;
 /// blocks ([`ONE_DEPTH_BLOCK`]) runs as two halves on two of rayon's
 /// threads: the 256- and 400-wide layers of SAC and TD3 (256 x 256 x 256 is
 /// 16.8M), not the 64-wide ones of DQN and PPO on classic control (256 x 64
-/// x 64 is 1M, where waking the second thread costs about what it saves).
+/// x 64 is 1M; their runs were not measured split).
 pub const SPLIT_MACS: usize = 1 << 21;
 
 /// gemm sums a product's depth in blocks of at most 512 (`kernel_params`
