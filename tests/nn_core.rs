@@ -601,3 +601,75 @@ fn tanh_activation_matches_f32_tanh() {
         assert_eq!(Activation::Tanh.apply_scalar(xi), t);
     }
 }
+
+/// Adam and Polyak averaging on a network wide enough that its tensors
+/// update on rayon's threads (a TD3 critic, 1.2e5 values): one thread and
+/// two give the same bits, and every tensor follows the formulas (Adam's
+/// first step, `tau * source + (1 - tau) * target`).
+#[test]
+fn adam_and_polyak_on_two_threads_are_the_one_thread_bits() {
+    let dev = dev();
+    let spec = NetSpec::new(vec![400, 300]);
+    let net = |seed| {
+        Mlp::new(
+            &dev,
+            4,
+            1,
+            &spec,
+            Activation::Identity,
+            &mut nn::seeded_rng(seed),
+        )
+        .unwrap()
+    };
+    let x = nn::tensor2(&dev, &vec![0.5f32; 32 * 4], 32, 4).unwrap();
+    let (lr, tau) = (1e-3f32, 0.005f32);
+    let mut results = Vec::new();
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let (mut online, mut target) = (net(1), net(2));
+        let before = params_flat(&online);
+        let target_before = params_flat(&target);
+        let mut opt = Adam::new(AdamConfig::new(lr).unwrap().eps(1e-8), &online);
+        let mut g = online
+            .forward(x.leaky_trace())
+            .unwrap()
+            .square()
+            .mean()
+            .backward();
+        let grads: Vec<Vec<f32>> = online
+            .params()
+            .iter()
+            .map(|p| p.grad(&mut g).unwrap().to_vec())
+            .collect();
+        pool.install(|| {
+            opt.step(&mut online, &mut g).unwrap();
+            nn::polyak_update(&mut target, &online, tau).unwrap();
+        });
+        let (after, target_after) = (params_flat(&online), params_flat(&target));
+        for (i, (a, (b, g))) in after.iter().zip(before.iter().zip(&grads)).enumerate() {
+            for ((&a, &b), &g) in a.iter().zip(b).zip(g) {
+                // First step: m_hat = g, v_hat = g^2, so the move is lr * g / (|g| + eps).
+                let expected =
+                    f64::from(b) - f64::from(lr) * f64::from(g) / (f64::from(g.abs()) + 1e-8);
+                assert!(
+                    (f64::from(a) - expected).abs() < 1e-6,
+                    "tensor {i}: {a} vs {expected}"
+                );
+            }
+            let blended: Vec<f32> = a
+                .iter()
+                .zip(&target_before[i])
+                .map(|(&s, &t)| tau * s + (1.0 - tau) * t)
+                .collect();
+            assert_eq!(target_after[i], blended, "target tensor {i}");
+        }
+        assert!(grads.iter().all(|g| g.iter().any(|&v| v != 0.0)));
+        results.push((after, target_after));
+    }
+    let bits = |v: &[Vec<f32>]| -> Vec<u32> { v.iter().flatten().map(|x| x.to_bits()).collect() };
+    assert_eq!(bits(&results[0].0), bits(&results[1].0), "Adam");
+    assert_eq!(bits(&results[0].1), bits(&results[1].1), "Polyak");
+}

@@ -1,7 +1,7 @@
 //! Adam optimiser over a network's parameter list (PyTorch's formulation,
 //! bias-corrected), with readable/writable state for checkpoints.
 
-use super::{Grads, HasParams, NnError, Result};
+use super::{Grads, HasParams, NnError, ParamMut, Result};
 use serde::{Deserialize, Serialize};
 
 /// Adam hyperparameters.
@@ -68,6 +68,11 @@ impl AdamConfig {
 /// threads; smaller ones on the caller's).
 const PAR_CHUNK: usize = 1 << 16;
 
+/// Values of a network from which its tensors update on rayon's threads
+/// (the twin critics and actors of SAC and TD3: 1.2e5 to 2.4e5 values; not
+/// the 64-wide networks of DQN and PPO).
+const PAR_PARAMS: usize = 1 << 16;
+
 /// Subnormal moments (left behind by parameters whose gradient stays exactly
 /// zero, e.g. dead ReLU units) make `sqrt`/`div` an order of magnitude
 /// slower on x86; flushing them to zero changes the update by less than
@@ -98,7 +103,8 @@ pub struct AdamState {
 pub struct Adam {
     cfg: AdamConfig,
     state: AdamState,
-    scratch: Vec<f32>,
+    /// One buffer per tensor for its new values.
+    scratch: Vec<Vec<f32>>,
 }
 
 impl Adam {
@@ -159,6 +165,11 @@ impl Adam {
     }
 
     /// One Adam step on `net` using the gradients in `grads`.
+    ///
+    /// Element-wise, so the values do not depend on the threads: networks of
+    /// at least `PAR_PARAMS` values update their tensors on rayon's threads
+    /// (each tensor on one), and tensors of at least `2 * PAR_CHUNK` values
+    /// in chunks on them.
     pub fn step<N: HasParams + ?Sized>(&mut self, net: &mut N, grads: &mut Grads) -> Result<()> {
         let mut params = net.params_mut();
         if params.len() != self.state.m.len() {
@@ -167,6 +178,14 @@ impl Adam {
                 self.state.m.len(),
                 params.len()
             )));
+        }
+        for (i, p) in params.iter().enumerate() {
+            let (n, m) = (p.as_ref().len(), self.state.m[i].len());
+            if m != n {
+                return Err(NnError::Layout(format!(
+                    "tensor {i}: optimiser size {m}, parameter size {n}"
+                )));
+            }
         }
         self.state.step += 1;
         let AdamConfig {
@@ -179,45 +198,63 @@ impl Adam {
         let bc1 = 1.0 - beta1.powi(t);
         let bc2_sqrt = (1.0 - beta2.powi(t)).sqrt();
         let step_size = lr / bc1;
-        for (i, p) in params.iter_mut().enumerate() {
-            let n = p.as_ref().len();
-            let (m, v) = (&mut self.state.m[i], &mut self.state.v[i]);
-            if m.len() != n {
-                return Err(NnError::Layout(format!(
-                    "tensor {i}: optimiser size {}, parameter size {n}",
-                    m.len()
-                )));
+        let inv_bc2_sqrt = 1.0 / bc2_sqrt;
+        let update = |x: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32]| {
+            let n = x.len();
+            let (g, m, v) = (&g[..n], &mut m[..n], &mut v[..n]);
+            // Index loop over equal-length slices so that LLVM vectorises it.
+            for j in 0..n {
+                let gj = g[j];
+                let mj = flush_subnormal(beta1 * m[j] + (1.0 - beta1) * gj);
+                let vj = flush_subnormal(beta2 * v[j] + (1.0 - beta2) * gj * gj);
+                m[j] = mj;
+                v[j] = vj;
+                x[j] -= step_size * mj / (vj.sqrt() * inv_bc2_sqrt + eps);
             }
-            self.scratch.resize(n, 0.0);
-            p.as_ref().copy_into(&mut self.scratch);
-            let g = p.as_ref().grad(grads)?;
-            let x = &mut self.scratch[..n];
-            let inv_bc2_sqrt = 1.0 / bc2_sqrt;
-            let update = |x: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32]| {
-                let n = x.len();
-                let (g, m, v) = (&g[..n], &mut m[..n], &mut v[..n]);
-                // Index loop over equal-length slices so that LLVM vectorises it.
-                for j in 0..n {
-                    let gj = g[j];
-                    let mj = flush_subnormal(beta1 * m[j] + (1.0 - beta1) * gj);
-                    let vj = flush_subnormal(beta2 * v[j] + (1.0 - beta2) * gj * gj);
-                    m[j] = mj;
-                    v[j] = vj;
-                    x[j] -= step_size * mj / (vj.sqrt() * inv_bc2_sqrt + eps);
-                }
-            };
-            if n >= 2 * PAR_CHUNK && rayon::current_num_threads() > 1 {
-                // Element-wise: the same values whatever the split.
+        };
+        let parallel = rayon::current_num_threads() > 1;
+        let tensor = |(p, g, m, v, x): (
+            &mut ParamMut<'_>,
+            &[f32],
+            &mut Vec<f32>,
+            &mut Vec<f32>,
+            &mut Vec<f32>,
+        )| {
+            let n = m.len();
+            x.resize(n, 0.0);
+            p.as_ref().copy_into(x);
+            if n >= 2 * PAR_CHUNK && parallel {
                 use rayon::prelude::*;
                 x.par_chunks_mut(PAR_CHUNK)
                     .zip(g[..n].par_chunks(PAR_CHUNK))
-                    .zip(m[..n].par_chunks_mut(PAR_CHUNK))
-                    .zip(v[..n].par_chunks_mut(PAR_CHUNK))
+                    .zip(m.par_chunks_mut(PAR_CHUNK))
+                    .zip(v.par_chunks_mut(PAR_CHUNK))
                     .for_each(|(((x, g), m), v)| update(x, g, m, v));
             } else {
-                update(x, &g[..n], &mut m[..n], &mut v[..n]);
+                update(x, &g[..n], m, v);
             }
-            p.copy_from(&self.scratch);
+            p.copy_from(x);
+        };
+        let total: usize = self.state.m.iter().map(Vec::len).sum();
+        let mut gs = Vec::with_capacity(params.len());
+        for p in &params {
+            gs.push(p.as_ref().take_grad(grads)?);
+        }
+        self.scratch.resize_with(params.len(), Vec::new);
+        let jobs = params
+            .iter_mut()
+            .zip(&gs)
+            .zip(self.state.m.iter_mut().zip(self.state.v.iter_mut()))
+            .zip(self.scratch.iter_mut())
+            .map(|(((p, g), (m, v)), x)| (p, g.as_slice(), m, v, x));
+        if total >= PAR_PARAMS && parallel {
+            use rayon::prelude::*;
+            jobs.collect::<Vec<_>>().into_par_iter().for_each(tensor);
+        } else {
+            jobs.for_each(tensor);
+        }
+        for (p, g) in params.iter().zip(gs) {
+            p.as_ref().put_grad(grads, g)?;
         }
         Ok(())
     }

@@ -2,6 +2,7 @@
 //! categorical actor-critic, squashed-Gaussian and deterministic actors,
 //! and (twin) Q critics on `concat(obs, action)`.
 
+use super::linear::ParamGrads;
 use super::{
     Activation, HasParams, Linear, Mlp, NetSpec, NnError, ParamMut, ParamRef, Result, Tp, Weights,
     T1, T2,
@@ -380,34 +381,82 @@ impl TwinQ {
     /// loss `mean((Q1 - y)^2) + mean((Q2 - y)^2)` (Q1's term alone when
     /// `!twin`), Q1's values and the gradients of both critics' parameters.
     ///
-    /// The critics run in turn, in one backward pass; their wide products
-    /// split over two threads inside (`nn::kernel::SPLIT_MACS`). Measured on
-    /// an earlier 2-core machine: the two critics on two threads (a
-    /// persistent pool, each with its own backward pass) were no faster for
-    /// SAC and 5-10% faster for TD3.
+    /// The two critics run on two of rayon's threads, each its forward and
+    /// backward pass on plain values ([`Mlp::forward_kept`],
+    /// [`Mlp::backward_kept`]); the loss's gradient comes from dfdx's own
+    /// `mse_to_target`. The values and gradients are the bits of the one
+    /// taped graph `Q1(x) -> mse + Q2(x) -> mse` (`tests/nn_twin_q.rs`); the
+    /// inputs get no gradient (a batch from the buffer).
     pub fn regression(&self, obs: &T2, act: &T2, y: &[f32], twin: bool) -> Result<CriticStep> {
-        let x = Self::concat(obs.leaky_trace(), act.clone().retaped())?;
-        let q1 = column_to_vec(self.q1.forward(x.with_empty_tape())?);
-        let q1_values = q1.as_vec();
-        let mut loss = super::mse_to_target(q1, y)?;
-        if twin {
-            let q2 = column_to_vec(self.q2.forward(x)?);
-            loss = loss + super::mse_to_target(q2, y)?;
+        let n = obs.shape().0;
+        if act.shape().0 != n || y.len() != n {
+            return Err(NnError::shape(
+                "TwinQ::regression action rows and targets",
+                n,
+                format!("{} and {}", act.shape().0, y.len()),
+            ));
         }
-        Ok(CriticStep {
-            loss: loss.array(),
-            q1: q1_values,
-            grads: loss.backward(),
-        })
+        let plain = |t: &T2| {
+            let mut v = vec![0.0f32; t.shape().0 * t.shape().1];
+            t.copy_into(&mut v);
+            v
+        };
+        let x = self.rows(&plain(obs), &plain(act), n)?;
+        let dev = obs.device();
+        let mut grads = super::Grads::leaky();
+        let taken = |q: &Mlp, grads: &mut super::Grads| -> Result<Vec<ParamGrads>> {
+            q.layers
+                .iter()
+                .map(|l| {
+                    l.take_grads(grads, Weights::Train)
+                        .map_err(|e| NnError::Layout(format!("gradient allocation failed: {e:?}")))
+                })
+                .collect()
+        };
+        let mut p1 = taken(&self.q1, &mut grads)?;
+        let mut p2 = if twin {
+            taken(&self.q2, &mut grads)?
+        } else {
+            Vec::new()
+        };
+        let (first, second) = rayon::join(
+            || critic_regression(dev, &self.q1, &x, n, y, &mut p1),
+            || twin.then(|| critic_regression(dev, &self.q2, &x, n, y, &mut p2)),
+        );
+        let (mut loss, q1) = first?;
+        if let Some(second) = second {
+            // As dfdx's `l1 + l2`.
+            loss += second?.0;
+        }
+        let layers = self.q1.layers.iter().zip(p1);
+        for (layer, p) in layers.chain(self.q2.layers.iter().zip(p2)) {
+            layer
+                .put_grads(&mut grads, p)
+                .map_err(|e| NnError::Layout(format!("gradient store failed: {e:?}")))?;
+        }
+        Ok(CriticStep { loss, q1, grads })
     }
 
     /// `(Q1, Q2)` on plain rows, no tape (the target critics), each
     /// `(batch,)`.
     pub fn values(&self, obs: &[f32], act: &[f32], batch: usize) -> Result<(Vec<f32>, Vec<f32>)> {
+        let x = self.rows(obs, act, batch)?;
+        // The two critics on two of rayon's threads (plain values: no tape
+        // to share), each the same products as alone.
+        let (q1, q2) = rayon::join(
+            || self.q1.forward_slice(&x, batch),
+            || self.q2.forward_slice(&x, batch),
+        );
+        Ok((q1?, q2?))
+    }
+
+    /// The critics' input rows `concat(obs, act)` from plain row-major
+    /// values, `batch` rows of each.
+    fn rows(&self, obs: &[f32], act: &[f32], batch: usize) -> Result<Vec<f32>> {
         let d = self.q1.in_dim();
         if batch == 0 || obs.len() + act.len() != batch * d || !obs.len().is_multiple_of(batch) {
             return Err(NnError::shape(
-                "TwinQ::values obs + act lengths",
+                "TwinQ obs + act lengths",
                 format!("{batch} rows of {d} values, split evenly"),
                 format!("{} + {}", obs.len(), act.len()),
             ));
@@ -418,14 +467,29 @@ impl TwinQ {
             x.extend_from_slice(&obs[i * od..(i + 1) * od]);
             x.extend_from_slice(&act[i * ad..(i + 1) * ad]);
         }
-        // The two critics on two of rayon's threads (plain values: no tape
-        // to share), each the same products as alone.
-        let (q1, q2) = rayon::join(
-            || self.q1.forward_slice(&x, batch),
-            || self.q2.forward_slice(&x, batch),
-        );
-        Ok((q1?, q2?))
+        Ok(x)
     }
+}
+
+/// One critic's `mean((Q(x) - y)^2)` and `Q(x)` on plain rows `x` `(n, d)`,
+/// its parameter gradients summed into `params` (one entry per layer).
+fn critic_regression(
+    dev: &Cpu,
+    q: &Mlp,
+    x: &[f32],
+    n: usize,
+    y: &[f32],
+    params: &mut [ParamGrads],
+) -> Result<(f32, Vec<f32>)> {
+    let acts = q.forward_kept(x.to_vec(), n)?;
+    let values = acts[acts.len() - 1].clone();
+    // dL/dQ from dfdx's own loss and its backward pass (n values).
+    let leaf: T1 = dev.tensor_from_vec(values.clone(), (n,));
+    let loss = super::mse_to_target(leaf.leaky_trace(), y)?;
+    let value = loss.array();
+    let g = loss.backward().get(&leaf).as_vec();
+    q.backward_kept(&acts, g, params, None);
+    Ok((value, values))
 }
 
 impl HasParams for TwinQ {

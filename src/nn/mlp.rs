@@ -1,6 +1,6 @@
 //! Multi-layer perceptron with configurable hidden sizes and activations.
 
-use super::linear::{dense_backward, put_grad, take_grad, DenseGrads};
+use super::linear::{dense_backward, put_grad, take_grad, DenseGrads, ParamGrads};
 use super::{
     Activation, HasParams, Init, Linear, NnError, ParamMut, ParamRef, Result, Tp, Weights, T2,
 };
@@ -138,11 +138,11 @@ impl Mlp {
     }
 
     /// The whole network as one tape operation: the forward pass keeps
-    /// every layer's output as plain values, the backward pass runs the
-    /// layers' [`dense_backward`] from the last to the first. The same
-    /// products and sums in the same order as the layers' own ops chained
-    /// (`tests/nn_mlp.rs`), without a tensor, copy or gradient entry per
-    /// layer.
+    /// every layer's output as plain values ([`Mlp::forward_kept`]), the
+    /// backward pass runs the layers' [`dense_backward`] from the last to
+    /// the first ([`Mlp::backward_kept`]). The same products and sums in the
+    /// same order as the layers' own ops chained (`tests/nn_mlp.rs`),
+    /// without a tensor, copy or gradient entry per layer.
     fn forward_with<T: Tp>(&self, x: T2<T>, weights: Weights) -> Result<T2<T>> {
         let (x, mut tape) = x.split_tape();
         let (rows, in_dim) = *x.shape();
@@ -151,13 +151,7 @@ impl Mlp {
         }
         let mut xs = vec![0.0f32; rows * in_dim];
         x.copy_into(&mut xs);
-        // acts[0] = x, acts[l + 1] = layer l's output.
-        let mut acts = Vec::with_capacity(self.layers.len() + 1);
-        acts.push(xs);
-        for (i, layer) in self.layers.iter().enumerate() {
-            let z = layer.forward_values(&acts[i], rows, self.layer_activation(i))?;
-            acts.push(z);
-        }
+        let mut acts = self.forward_kept(xs, rows)?;
         let dev = x.device().clone();
         if !T::OWNS_TAPE {
             let out = acts.pop().unwrap_or_default();
@@ -169,30 +163,61 @@ impl Mlp {
         let z_key = z.clone();
         let net = self.clone();
         tape.add_backward_op(move |grads| {
-            let mut g: Vec<f32> = std::mem::take(&mut **grads.get_or_alloc_mut(&z_key)?);
-            for (i, layer) in net.layers.iter().enumerate().rev() {
-                // The first layer sums into the input's gradient in the
-                // store, the others into a new buffer: the next layer's g.
-                let mut gx = if i == 0 {
-                    take_grad(grads, &x)?
-                } else {
-                    vec![0.0f32; acts[i].len()]
-                };
-                let mut params = layer.take_grads(grads, weights)?;
-                let sums = DenseGrads::new(&mut params, Some(&mut gx));
-                let values = layer.values();
-                let act = net.layer_activation(i);
-                dense_backward(&values, &acts[i], &acts[i + 1], act, &mut g, sums);
-                layer.put_grads(grads, params)?;
-                if i == 0 {
-                    put_grad(grads, &x, gx)?;
-                } else {
-                    g = gx;
-                }
+            let g: Vec<f32> = std::mem::take(&mut **grads.get_or_alloc_mut(&z_key)?);
+            let mut params = Vec::with_capacity(net.layers.len());
+            for layer in &net.layers {
+                params.push(layer.take_grads(grads, weights)?);
+            }
+            let mut gx = take_grad(grads, &x)?;
+            net.backward_kept(&acts, g, &mut params, Some(&mut gx));
+            put_grad(grads, &x, gx)?;
+            for (layer, p) in net.layers.iter().zip(params) {
+                layer.put_grads(grads, p)?;
             }
             Ok(())
         });
         Ok(z.put_tape(tape))
+    }
+
+    /// The forward pass on plain row-major values `xs` `(rows, in_dim)`,
+    /// keeping what the backward pass reads: `acts[0]` is `xs`, `acts[l +
+    /// 1]` layer `l`'s output (the last is the network's output).
+    pub(crate) fn forward_kept(&self, xs: Vec<f32>, rows: usize) -> Result<Vec<Vec<f32>>> {
+        let mut acts = Vec::with_capacity(self.layers.len() + 1);
+        acts.push(xs);
+        for (i, layer) in self.layers.iter().enumerate() {
+            let z = layer.forward_values(&acts[i], rows, self.layer_activation(i))?;
+            acts.push(z);
+        }
+        Ok(acts)
+    }
+
+    /// The backward pass of [`Mlp::forward_kept`]'s `acts` for `g`, the
+    /// gradient of the output: layer `l`'s weight and bias gradients are
+    /// summed into `params[l]` (`None`: held fixed), the input's into
+    /// `input` (`None`: not computed).
+    pub(crate) fn backward_kept(
+        &self,
+        acts: &[Vec<f32>],
+        mut g: Vec<f32>,
+        params: &mut [ParamGrads],
+        mut input: Option<&mut [f32]>,
+    ) {
+        for (i, layer) in self.layers.iter().enumerate().rev() {
+            // The first layer sums into the input's gradient, the others
+            // into a new buffer: the next layer's g.
+            let mut gx = Vec::new();
+            let sums = if i == 0 {
+                DenseGrads::new(&mut params[i], input.take())
+            } else {
+                gx.resize(acts[i].len(), 0.0);
+                DenseGrads::new(&mut params[i], Some(&mut gx))
+            };
+            let values = layer.values();
+            let act = self.layer_activation(i);
+            dense_backward(&values, &acts[i], &acts[i + 1], act, &mut g, sums);
+            g = gx;
+        }
     }
 
     /// Layer `i`'s activation: the hidden one, the output one after the last.

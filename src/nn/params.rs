@@ -64,11 +64,30 @@ impl ParamRef<'_> {
     /// Gradient of this parameter in `grads` (zeros are allocated if the
     /// parameter took no part in the graph).
     pub fn grad<'g>(&self, grads: &'g mut Grads) -> Result<&'g mut [f32]> {
+        self.grad_vec(grads).map(|v| v.as_mut_slice())
+    }
+}
+
+impl ParamRef<'_> {
+    /// Takes this parameter's gradient out of `grads` (zeros when it took
+    /// no part in the graph), to be put back by [`ParamRef::put_grad`]: a
+    /// move, so that several gradients can be worked on at once.
+    pub fn take_grad(&self, grads: &mut Grads) -> Result<Vec<f32>> {
+        Ok(std::mem::take(self.grad_vec(grads)?))
+    }
+
+    /// Puts back a gradient taken by [`ParamRef::take_grad`].
+    pub fn put_grad(&self, grads: &mut Grads, g: Vec<f32>) -> Result<()> {
+        *self.grad_vec(grads)? = g;
+        Ok(())
+    }
+
+    fn grad_vec<'g>(&self, grads: &'g mut Grads) -> Result<&'g mut Vec<f32>> {
         let g = match self {
             ParamRef::Matrix(t) => grads.get_or_alloc_mut(*t),
             ParamRef::Vector(t) => grads.get_or_alloc_mut(*t),
         };
-        g.map(|v| v.as_mut_slice())
+        g.map(|v| &mut **v)
             .map_err(|e| NnError::Layout(format!("gradient allocation failed: {e:?}")))
     }
 }
@@ -200,23 +219,35 @@ pub fn hard_update<N: HasParams + ?Sized>(target: &mut N, source: &N) -> Result<
     Ok(())
 }
 
+/// Parameters per update from which [`polyak_update`] blends its tensors on
+/// rayon's threads (the twin critics of SAC and TD3: 2.4e5; not DQN's or
+/// PPO's 64-wide networks).
+const PAR_PARAMS: usize = 1 << 16;
+
 /// Polyak averaging `target <- tau * source + (1 - tau) * target`, with
-/// `tau` in `(0, 1]` (`tau = 1` is a hard copy).
+/// `tau` in `(0, 1]` (`tau = 1` is a hard copy). Element-wise: the same
+/// values whichever thread blends a tensor.
 pub fn polyak_update<N: HasParams + ?Sized>(target: &mut N, source: &N, tau: f32) -> Result<()> {
     if !(tau > 0.0 && tau <= 1.0) {
         return Err(NnError::param("tau", tau, "(0, 1]"));
     }
     let src = source.params();
     check_layout(&target.params(), &src)?;
-    let mut buf = Vec::new();
-    for (mut t, s) in target.params_mut().into_iter().zip(src) {
+    let total: usize = src.iter().map(|p| p.len()).sum();
+    let blend = |(mut t, s): (ParamMut<'_>, ParamRef<'_>)| {
         let sv = s.to_vec();
-        buf.resize(sv.len(), 0.0);
-        t.as_ref().copy_into(&mut buf);
-        for (b, &x) in buf.iter_mut().zip(&sv) {
+        let mut b = t.as_ref().to_vec();
+        for (b, &x) in b.iter_mut().zip(&sv) {
             *b = tau * x + (1.0 - tau) * *b;
         }
-        t.copy_from(&buf);
+        t.copy_from(&b);
+    };
+    let pairs: Vec<_> = target.params_mut().into_iter().zip(src).collect();
+    if total >= PAR_PARAMS && rayon::current_num_threads() > 1 {
+        use rayon::prelude::*;
+        pairs.into_par_iter().for_each(blend);
+    } else {
+        pairs.into_iter().for_each(blend);
     }
     Ok(())
 }
