@@ -346,7 +346,7 @@ impl Conv2d {
                     row.copy_from_slice(b);
                 }
                 let shape = (n * npos, field, c_out);
-                kernel::matmul_on_this_thread(
+                kernel::product(
                     shape,
                     col,
                     Layout::Plain,
@@ -354,6 +354,7 @@ impl Conv2d {
                     Layout::Plain,
                     zs,
                     true,
+                    kernel::Threads::This,
                 );
             });
             act.apply_in_place(zs);
@@ -467,7 +468,7 @@ impl Conv2d {
                         }
                         // dW_chunk (field, out) = col^T (field, n * npos) g (n * npos, out)
                         let shape = (field, n * npos, c_out);
-                        kernel::matmul_on_this_thread(
+                        kernel::product(
                             shape,
                             col,
                             Layout::Transposed,
@@ -475,12 +476,13 @@ impl Conv2d {
                             Layout::Plain,
                             gw,
                             false,
+                            kernel::Threads::This,
                         );
                     }
                     if let Some(gx) = gx {
                         // dcol (n * npos, field) = g (n * npos, out) W^T (out, field)
                         let shape = (n * npos, c_out, field);
-                        kernel::matmul_on_this_thread(
+                        kernel::product(
                             shape,
                             gc,
                             Layout::Plain,
@@ -488,6 +490,7 @@ impl Conv2d {
                             Layout::Transposed,
                             col,
                             false,
+                            kernel::Threads::This,
                         );
                         for (c, gimg) in col
                             .chunks_exact(npos * field)

@@ -100,42 +100,21 @@ pub fn matmul(
     );
 }
 
-/// [`matmul`] on the calling thread only, never waiting on rayon's: for
-/// callers that are themselves one of several parallel jobs and hold a
-/// thread-local buffer meanwhile (the conv layers' image chunks), where a
-/// wait could run another job of theirs on this thread. The same bits.
-pub fn matmul_on_this_thread(
-    shape: (usize, usize, usize),
-    a: &[f32],
-    a_layout: Layout,
-    b: &[f32],
-    b_layout: Layout,
-    c: &mut [f32],
-    accumulate: bool,
-) {
-    product(
-        shape,
-        a,
-        a_layout,
-        b,
-        b_layout,
-        c,
-        accumulate,
-        Threads::This,
-    );
-}
-
-/// Which threads a product may use.
+/// Which threads a product may use ([`matmul`] uses the pool).
 #[derive(Clone, Copy, PartialEq, Eq)]
-enum Threads {
+pub(crate) enum Threads {
     /// Rayon's pool: two halves from [`SPLIT_MACS`], gemm's split from [`PARALLEL_MACS`].
     Pool,
-    /// The calling thread.
+    /// The calling thread only, never waiting on rayon's: for callers that
+    /// are themselves one of several parallel jobs and hold a thread-local
+    /// buffer meanwhile (the conv layers' image chunks), where a wait could
+    /// run another job of theirs on this thread. The same bits.
     This,
 }
 
+/// [`matmul`] on the given threads.
 #[allow(clippy::too_many_arguments)]
-fn product(
+pub(crate) fn product(
     (m, k, n): (usize, usize, usize),
     a: &[f32],
     a_layout: Layout,
