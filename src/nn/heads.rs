@@ -385,7 +385,7 @@ impl TwinQ {
     /// backward pass on plain values ([`Mlp::forward_kept`],
     /// [`Mlp::backward_kept`]); the loss's gradient comes from dfdx's own
     /// `mse_to_target`. The values and gradients are the bits of the one
-    /// taped graph `Q1(x) -> mse + Q2(x) -> mse` (`tests/nn_twin_q.rs`); the
+    /// taped graph `Q1(x) -> mse + Q2(x) -> mse` (`tests/nn_mlp.rs`); the
     /// inputs get no gradient (a batch from the buffer).
     pub fn regression(&self, obs: &T2, act: &T2, y: &[f32], twin: bool) -> Result<CriticStep> {
         let n = obs.shape().0;
