@@ -382,8 +382,8 @@ impl TwinQ {
     /// `!twin`), Q1's values and the gradients of both critics' parameters.
     ///
     /// The two critics run on two of rayon's threads, each its forward and
-    /// backward pass on plain values ([`Mlp::forward_kept`],
-    /// [`Mlp::backward_kept`]); the loss's gradient comes from dfdx's own
+    /// backward pass on plain values (`Mlp::forward_kept`,
+    /// `Mlp::backward_kept`); the loss's gradient comes from dfdx's own
     /// `mse_to_target`. The values and gradients are the bits of the one
     /// taped graph `Q1(x) -> mse + Q2(x) -> mse` (`tests/nn_mlp.rs`); the
     /// inputs get no gradient (a batch from the buffer).
