@@ -364,6 +364,26 @@ mod tests {
         }
     }
 
+    /// `values(m * n, 9)`, then the product (summed into it with
+    /// `accumulate`) on a pool of `threads` threads.
+    fn on_threads(
+        threads: usize,
+        (m, k, n): (usize, usize, usize),
+        a: &[f32],
+        ta: Layout,
+        b: &[f32],
+        tb: Layout,
+        accumulate: bool,
+    ) -> Vec<f32> {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let mut c = values(m * n, 9);
+        pool.install(|| matmul((m, k, n), a, ta, b, tb, &mut c, accumulate));
+        c
+    }
+
     #[test]
     fn a_split_product_has_the_bits_of_one_call() {
         // From SPLIT_MACS (depth up to one block) the product runs as two
@@ -408,15 +428,8 @@ mod tests {
                 for tb in [Layout::Plain, Layout::Transposed] {
                     for accumulate in [false, true] {
                         let (a, b) = (values(m * k, 3), values(k * n, 5));
-                        let run = |threads: usize| {
-                            let pool = rayon::ThreadPoolBuilder::new()
-                                .num_threads(threads)
-                                .build()
-                                .unwrap();
-                            let mut c = values(m * n, 9);
-                            pool.install(|| matmul((m, k, n), &a, ta, &b, tb, &mut c, accumulate));
-                            c
-                        };
+                        let run =
+                            |threads| on_threads(threads, (m, k, n), &a, ta, &b, tb, accumulate);
                         let one = run(1);
                         let two = run(2);
                         assert!(
@@ -446,15 +459,7 @@ mod tests {
         ] {
             assert!(m * k * n >= PARALLEL_MACS);
             let (a, b) = (values(m * k, 3), values(k * n, 5));
-            let run = |threads: usize| {
-                let pool = rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads)
-                    .build()
-                    .unwrap();
-                let mut c = values(m * n, 9);
-                pool.install(|| matmul((m, k, n), &a, ta, &b, tb, &mut c, true));
-                c
-            };
+            let run = |threads| on_threads(threads, (m, k, n), &a, ta, &b, tb, true);
             let one = run(1);
             for threads in [2, 3] {
                 let split = run(threads);
