@@ -56,5 +56,12 @@ impl NnError {
     }
 }
 
+/// dfdx failed to allocate a gradient in its store (out of memory).
+impl From<dfdx::tensor::CpuError> for NnError {
+    fn from(e: dfdx::tensor::CpuError) -> Self {
+        Self::Layout(format!("gradient allocation failed: {e:?}"))
+    }
+}
+
 /// Result alias of this module.
 pub type Result<T> = std::result::Result<T, NnError>;

@@ -407,10 +407,7 @@ impl TwinQ {
         let taken = |q: &Mlp, grads: &mut super::Grads| -> Result<Vec<ParamGrads>> {
             q.layers
                 .iter()
-                .map(|l| {
-                    l.take_grads(grads, Weights::Train)
-                        .map_err(|e| NnError::Layout(format!("gradient allocation failed: {e:?}")))
-                })
+                .map(|l| Ok(l.take_grads(grads, Weights::Train)?))
                 .collect()
         };
         let mut p1 = taken(&self.q1, &mut grads)?;
@@ -430,9 +427,7 @@ impl TwinQ {
         }
         let layers = self.q1.layers.iter().zip(p1);
         for (layer, p) in layers.chain(self.q2.layers.iter().zip(p2)) {
-            layer
-                .put_grads(&mut grads, p)
-                .map_err(|e| NnError::Layout(format!("gradient store failed: {e:?}")))?;
+            layer.put_grads(&mut grads, p)?;
         }
         Ok(CriticStep { loss, q1, grads })
     }

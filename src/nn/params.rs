@@ -87,8 +87,7 @@ impl ParamRef<'_> {
             ParamRef::Matrix(t) => grads.get_or_alloc_mut(*t),
             ParamRef::Vector(t) => grads.get_or_alloc_mut(*t),
         };
-        g.map(|v| &mut **v)
-            .map_err(|e| NnError::Layout(format!("gradient allocation failed: {e:?}")))
+        Ok(&mut **g?)
     }
 }
 
