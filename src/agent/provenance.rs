@@ -213,6 +213,7 @@ static ROWS: &[(&str, &str, Origin)] = &[
     ("td3", "policy_delay", XuanCe("actor_update_delay")),
     ("td3", "exploration_noise_start", XuanCe("start_noise")),
     ("td3", "exploration_noise_end", XuanCe("end_noise")),
+    ("td3", "exploration_noise_steps", XuanCeDerived("XuanCe's linear decay reaches end_noise after running_steps / parallels env steps; 0 (the whole run) is the same on its MuJoCo file, where start_noise = end_noise; the BipedalWalker-v3 row sets 2M / 10 = 200,000")),
     ("td3", "target_policy_noise", XuanCeDerived("0.2, fixed in XuanCe's TD3 learner")),
     ("td3", "target_noise_clip", XuanCeDerived("0.5, fixed in XuanCe's TD3 learner")),
     ("td3", "actor_q", Suite("the paper's TD3 actor loss on min(Q1, Q2); q1 is TD3's original")),

@@ -75,8 +75,12 @@ pub struct Td3Params {
     pub policy_delay: u64,
     /// Std of the Gaussian exploration noise at the start (in [-1, 1] action units).
     pub exploration_noise_start: f64,
-    /// Std of the exploration noise at the end of the run (linear decay over the run).
+    /// Std of the exploration noise at the end of its decay.
     pub exploration_noise_end: f64,
+    /// Env steps over which the noise decays linearly from start to end
+    /// (0: the whole run). XuanCe reaches `end_noise` after
+    /// `running_steps / parallels` env steps.
+    pub exploration_noise_steps: u64,
     /// Std of the target-policy smoothing noise (0: none).
     pub target_policy_noise: f64,
     /// Clip of the smoothing noise.
@@ -127,6 +131,7 @@ impl Default for Td3Params {
             policy_delay: 2,
             exploration_noise_start: 0.1,
             exploration_noise_end: 0.1,
+            exploration_noise_steps: 0,
             target_policy_noise: 0.2,
             target_noise_clip: 0.5,
             twin_critic: true,
@@ -344,7 +349,11 @@ impl Td3 {
     }
 
     fn noise_std(&self, step: u64) -> f64 {
-        let frac = (step as f64 / self.total_steps.max(1) as f64).min(1.0);
+        let horizon = match self.p.exploration_noise_steps {
+            0 => self.total_steps,
+            n => n,
+        };
+        let frac = (step as f64 / horizon.max(1) as f64).min(1.0);
         self.p.exploration_noise_start
             + frac * (self.p.exploration_noise_end - self.p.exploration_noise_start)
     }
@@ -569,5 +578,47 @@ impl super::Learner for Td3 {
                 "TD3 without HI has no concepts to fit".into(),
             )),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn agent(noise_steps: u64, total_steps: u64) -> Td3 {
+        let p = Td3Params {
+            net_arch: vec![4],
+            critic_arch: vec![4],
+            exploration_noise_start: 0.25,
+            exploration_noise_end: 0.05,
+            exploration_noise_steps: noise_steps,
+            ..Td3Params::default()
+        };
+        let space = Space::Box {
+            low: vec![-1.0; 2],
+            high: vec![1.0; 2],
+        };
+        Td3::new(p, 3, &space, total_steps, 1).unwrap()
+    }
+
+    #[test]
+    fn exploration_noise_decays_over_its_horizon_then_holds() {
+        // XuanCe: start - step * (start - end) / horizon, held at end after.
+        let direct = |step: f64, horizon: f64| 0.25 - (step / horizon).min(1.0) * 0.2;
+        let short = agent(200_000, 1_000_000);
+        let whole = agent(0, 1_000_000);
+        for step in [0_u64, 50_000, 100_000, 200_000, 600_000, 1_000_000] {
+            let s = step as f64;
+            assert!(
+                (short.noise_std(step) - direct(s, 2e5)).abs() < 1e-12,
+                "{step}"
+            );
+            assert!(
+                (whole.noise_std(step) - direct(s, 1e6)).abs() < 1e-12,
+                "{step}"
+            );
+        }
+        assert!((short.noise_std(100_000) - 0.15).abs() < 1e-12);
+        assert!((whole.noise_std(100_000) - 0.23).abs() < 1e-12);
     }
 }

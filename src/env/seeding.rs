@@ -153,6 +153,25 @@ impl Pcg64 {
             .wrapping_add(self.inc);
     }
 
+    /// The generator NumPy's state dict `{state, inc, has_uint32,
+    /// uinteger}` describes: `buffered` is NumPy's `uinteger` when
+    /// `has_uint32` is set. NumPy's 64-bit draws leave that buffer alone,
+    /// so it need not be the high half of the last draw.
+    #[must_use]
+    pub fn from_parts(state: u128, inc: u128, buffered: Option<u32>) -> Self {
+        Self {
+            state,
+            inc,
+            buffered_u32: buffered,
+        }
+    }
+
+    /// NumPy's `uinteger` while `has_uint32` is set, else `None`.
+    #[must_use]
+    pub fn buffered(&self) -> Option<u32> {
+        self.buffered_u32
+    }
+
     /// Current LCG state.
     #[must_use]
     pub fn state(&self) -> u128 {

@@ -72,26 +72,8 @@ fn u64_at(b: &[u8], at: usize) -> u64 {
     u64::from_le_bytes(w)
 }
 
-/// `M^-1 mod 2^128` for the PCG multiplier (Newton iteration; M is odd).
-fn inverse_multiplier() -> u128 {
-    let m = Pcg64::MULTIPLIER;
-    let mut x: u128 = 1;
-    for _ in 0..7 {
-        x = x.wrapping_mul(2u128.wrapping_sub(m.wrapping_mul(x)));
-    }
-    x
-}
-
-/// The LCG state one step before `state`.
-fn step_back(state: u128, inc: u128) -> u128 {
-    state.wrapping_sub(inc).wrapping_mul(inverse_multiplier())
-}
-
-/// Builds the crate's `Pcg64` holding exactly NumPy's `{state, inc,
-/// has_uint32, uinteger}`. `Pcg64::new(initstate, initseq)` runs
-/// `state = ((inc) + initstate) * M + inc`, so `initstate` is solved for;
-/// a buffered half is recreated by stepping back once and drawing a u32
-/// (NumPy's `uinteger` is always the high half of the last draw).
+/// The crate's `Pcg64` holding exactly NumPy's `{state, inc, has_uint32,
+/// uinteger}` (`buffered`: `uinteger` when `has_uint32` is set).
 pub(crate) fn pcg_from_numpy(
     state: u128,
     inc: u128,
@@ -100,34 +82,12 @@ pub(crate) fn pcg_from_numpy(
     if inc & 1 == 0 {
         return Err(format!("PCG64 increment {inc:#x} is even"));
     }
-    let target = match buffered {
-        Some(_) => step_back(state, inc),
-        None => state,
-    };
-    let s1 = step_back(target, inc);
-    let initstate = s1.wrapping_sub(inc);
-    let mut rng = Pcg64::new(initstate, inc >> 1);
-    debug_assert_eq!(rng.state(), target);
-    if let Some(want) = buffered {
-        let _ = rand::RngCore::next_u32(&mut rng);
-        let mut probe = rng.clone();
-        let got = rand::RngCore::next_u32(&mut probe);
-        if got != want || probe.state() != rng.state() {
-            return Err(format!(
-                "PCG64 buffered uint32 {want:#x} is not the high half of the last draw"
-            ));
-        }
-    }
-    Ok(rng)
+    Ok(Pcg64::from_parts(state, inc, buffered))
 }
 
 /// `(state, inc, buffered u32)` of a `Pcg64`, as NumPy's state dict holds them.
 pub(crate) fn pcg_to_numpy(rng: &Pcg64) -> (u128, u128, Option<u32>) {
-    let mut probe = rng.clone();
-    let v = rand::RngCore::next_u32(&mut probe);
-    // A buffered half is returned without advancing the LCG.
-    let buffered = (probe.state() == rng.state()).then_some(v);
-    (rng.state(), rng.increment(), buffered)
+    (rng.state(), rng.increment(), rng.buffered())
 }
 
 /// Decodes one record.
@@ -185,6 +145,27 @@ mod tests {
             assert_eq!(decode_rng(&out).unwrap(), RngRecord::Pcg(rng.clone()));
             let _ = rand::RngCore::next_u32(&mut rng);
         }
+        // NumPy's 64-bit draws keep a buffered half from an earlier 32-bit
+        // draw (BipedalWalker-v3's reset mixes both): still the same state.
+        while rng.buffered().is_none() {
+            let _ = rand::RngCore::next_u32(&mut rng);
+        }
+        let _ = rng.next_f64();
+        let (s, i, b) = pcg_to_numpy(&rng);
+        assert!(b.is_some());
+        let back = pcg_from_numpy(s, i, b).unwrap();
+        assert_eq!(back, rng);
+        let mut out = Vec::new();
+        encode_rng(Some(&rng), &mut out);
+        let RngRecord::Pcg(mut decoded) = decode_rng(&out).unwrap() else {
+            panic!("not a PCG64 record");
+        };
+        assert_eq!(
+            rand::RngCore::next_u32(&mut decoded),
+            rand::RngCore::next_u32(&mut rng)
+        );
+        assert_eq!(decoded, rng);
+        assert!(pcg_from_numpy(s, i & !1, b).is_err());
         let mut out = Vec::new();
         encode_rng(None, &mut out);
         assert_eq!(decode_rng(&out).unwrap(), RngRecord::Unseeded);
