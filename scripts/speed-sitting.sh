@@ -7,8 +7,8 @@
 #   scripts/speed-sitting.sh            # RUNS=3, all four cases
 #   RUNS=5 CASES="sac td3" scripts/speed-sitting.sh
 #
-# SB3 runs from .venv-sb3 (made here on first use: stable-baselines3 2.9.2
-# and its torch from PyPI, about 5 GB with torch's CUDA libraries) with
+# SB3 runs from .venv-sb3 (made on first use by scripts/setup-sb3.sh:
+# stable-baselines3 2.9.2 and its torch from PyPI, about 5 GB) with
 # torch's default threads, as a user runs it. hirl runs with its defaults
 # for one job (HIRL_THREADS unset: all cores; set HIRL_THREADS=1 for one).
 set -euo pipefail
@@ -16,10 +16,7 @@ cd "$(dirname "$0")/.."
 RUNS=${RUNS:-3}
 CASES=${CASES:-"dqn ppo sac td3"}
 VENV=${HIRL_SB3_VENV:-.venv-sb3}
-if [ ! -x "$VENV/bin/python" ]; then
-    python3.11 -m venv "$VENV"
-    "$VENV/bin/pip" install -q "stable-baselines3==2.9.2"
-fi
+HIRL_SB3_VENV="$VENV" scripts/setup-sb3.sh
 out=$(mktemp -d)
 date -u +"sitting: %Y-%m-%d %H:%M UTC" | tee "$out/date"
 nproc | sed 's/^/cores: /'

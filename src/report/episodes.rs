@@ -1,9 +1,9 @@
 //! The `eval_return_std` column of a run's CSV: the standard deviation of
 //! the returns of that evaluation's episodes (the ± XuanCe prints beside its
-//! "best model score"). Read here, beside [`super::load`], whose parser
-//! keeps only the columns the curves need.
+//! "best model score"), read through [`super::load::parse_table`], the one
+//! CSV reader of the report (so quoted fields read back as written).
 
-use super::load::Run;
+use super::load::{parse_table, Run};
 use super::ReportError;
 
 /// Column name in the CSV header (see `run::csv_log`).
@@ -22,23 +22,21 @@ fn parse(run: &Run, text: &str) -> Result<Vec<f64>, ReportError> {
         line,
         msg,
     };
-    let mut lines = text.lines().map(|l| l.trim_end_matches('\r'));
-    let header = lines.next().ok_or_else(|| bad(1, "no header".into()))?;
-    let col = header
-        .split(',')
-        .position(|c| c == COLUMN)
+    let table = parse_table(&run.path, text)?;
+    let col = table
+        .column(COLUMN)
         .ok_or_else(|| bad(1, format!("no `{COLUMN}` column")))?;
-    lines
-        .filter(|l| !l.is_empty())
-        .enumerate()
-        .map(|(i, l)| {
-            let field = l.split(',').nth(col).unwrap_or("");
+    table
+        .rows
+        .iter()
+        .map(|(line, fields)| {
+            let field = fields[col].as_str();
             if field.is_empty() {
                 Ok(f64::NAN)
             } else {
                 field
                     .parse::<f64>()
-                    .map_err(|_| bad(i + 2, format!("`{COLUMN}` = `{field}` is not a number")))
+                    .map_err(|_| bad(*line, format!("`{COLUMN}` = `{field}` is not a number")))
             }
         })
         .collect()
@@ -67,5 +65,10 @@ mod tests {
         assert_eq!(v[0], 0.5);
         assert!(v[1].is_nan());
         assert!(parse(&run, "a,b\n1,2\n").is_err());
+        // A quoted label with a comma stays one field.
+        let quoted =
+            "experiment,env,algo,seed,step,wall_s,eval_return_mean,eval_return_std,episodes\n\
+                    \"x, y\",CartPole-v1,dqn,1,0,0,9.5,0.25,0\n";
+        assert_eq!(parse(&run, quoted).unwrap(), vec![0.25]);
     }
 }

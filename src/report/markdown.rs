@@ -134,13 +134,15 @@ fn subset_name(headline: &[u64]) -> String {
 /// The whole RESULTS.md text. `source` is the folder the CSVs were read
 /// from, as shown to the reader; `spec` what the experiment's spec says
 /// (headline seeds, pairs, budgets: runs shorter than their budget are
-/// flagged as predating it); `figure_links` are paths (relative to the file
-/// where possible) of the PNG figures.
+/// flagged as predating it); `diagnostics` the HI section of
+/// [`super::diagnostics::section`] (empty: none); `figure_links` are paths
+/// (relative to the file where possible) of the PNG figures.
 pub fn render(
     experiment: &str,
     source: &str,
     groups: &[Group],
     spec: &SpecFacts,
+    diagnostics: &str,
     figure_links: &[String],
 ) -> String {
     let (headline, compare) = (spec.headline.as_slice(), spec.compare.as_slice());
@@ -158,6 +160,7 @@ pub fn render(
     scores(&mut s, groups, headline, &sub, &spec.budgets);
     pairs(&mut s, groups, headline, &sub, compare);
     across(&mut s, groups);
+    s.push_str(diagnostics);
     let _ = writeln!(s, "\n## Figures\n");
     if figure_links.is_empty() {
         let _ = writeln!(s, "(none)");

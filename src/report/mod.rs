@@ -6,6 +6,7 @@
 //!   (the format of [`crate::run::csv_log`]) into [`load::Run`]s.
 //! - [`episodes`]: the per-evaluation episode std column (the ± of the best
 //!   score).
+//! - [`diagnostics`]: the HI agents' fusion weight beta during the runs.
 //! - [`aggregate`]: group runs by (env, algo), align them by step, mean and
 //!   sample std over seeds, final and best returns, area under the curve
 //!   over a common window, wall-clock time.
@@ -20,6 +21,7 @@
 //! [`generate`] runs all of it for every experiment folder.
 
 pub mod aggregate;
+pub mod diagnostics;
 pub mod episodes;
 pub mod estimate;
 pub mod load;
@@ -150,6 +152,7 @@ pub fn generate(dirs: &Dirs) -> Result<Vec<ExperimentReport>, ReportError> {
             &format!("{}/", source.display()),
             &groups,
             &facts,
+            &diagnostics::section(&runs)?,
             &figure_links(&md_dir, &figures),
         );
         write_atomically(&results_md, text.as_bytes())?;
