@@ -265,7 +265,7 @@ fn pair_rows(
     b: &Group,
     headline: &[u64],
     first: &str,
-    paper: &str,
+    paper: Option<&PaperPair>,
 ) {
     for m in Metric::ALL {
         let diff = |seeds: Option<&[u64]>| {
@@ -281,6 +281,7 @@ fn pair_rows(
                 word(stats::verdict_of(&x, &y), first),
                 x.len(),
                 y.len(),
+                d,
             )
         };
         // "All" seeds: those both sides ran, so that two runs of the same
@@ -292,11 +293,17 @@ fn pair_rows(
             .map(|r| r.seed)
             .filter(|x| b.runs.iter().any(|r| r.seed == *x))
             .collect();
-        let (dh, vh, _, _) = diff(Some(headline));
-        let (da, va, na, nb) = diff(Some(&common));
-        let _ = writeln!(
+        let (dh, vh, _, _, _) = diff(Some(headline));
+        let (da, va, na, nb, interval_all) = diff(Some(&common));
+        let (paper_text, gap) = match (paper, m) {
+            (Some(p), Metric::Final) => (p.text.as_str(), paper_gap(p.gap, interval_all)),
+            (Some(p), Metric::Best) => ("", paper_gap(p.gap, interval_all)),
+            _ => ("", String::new()),
+        };
+        let _ =
+            writeln!(
             s,
-            "| {env} | {} | {} | {} | {dh} | {vh} | {da} ({na} vs {nb}) | {va} | {} |",
+            "| {env} | {} | {} | {} | {dh} | {vh} | {da} ({na} vs {nb}) | {va} | {paper_text} |{}",
             a.algo,
             b.algo,
             if m == Metric::Auc {
@@ -304,18 +311,43 @@ fn pair_rows(
             } else {
                 m.name().to_string()
             },
-            if m == Metric::Final { paper } else { "" },
+            if paper.is_some() { format!(" {gap} |") } else { String::new() },
         );
     }
 }
 
+/// The paper's two cells of an HI-vs-baseline pair: their text and the
+/// printed gap (HI minus baseline).
+struct PaperPair {
+    text: String,
+    gap: Option<f64>,
+}
+
+/// Whether the paper's printed gap lies inside our 95% interval of the
+/// difference (all common seeds): the sharpest check this suite can make of
+/// a cell pair whose per-seed numbers are not published.
+fn paper_gap(gap: Option<f64>, ours: Interval) -> String {
+    match gap {
+        None => "no paper cell".to_string(),
+        Some(g) if !ours.is_finite() => format!("{}: no interval", num(g)),
+        Some(g) if g < ours.lo => format!("{}: outside, below", num(g)),
+        Some(g) if g > ours.hi => format!("{}: outside, above", num(g)),
+        Some(g) => format!("{}: inside", num(g)),
+    }
+}
+
 fn pairs(s: &mut String, groups: &[Group], headline: &[u64], sub: &str, compare: &[[String; 2]]) {
-    let header = |s: &mut String, first: &str| {
+    let header = |s: &mut String, first: &str, gap: bool| {
         let _ = writeln!(
             s,
-            "| env | {first} | second | score | difference, {sub} [95%] | verdict, {sub} | difference, all common seeds [95%] (n) | verdict, all common seeds | paper |"
+            "| env | {first} | second | score | difference, {sub} [95%] | verdict, {sub} | difference, all common seeds [95%] (n) | verdict, all common seeds | paper |{}",
+            if gap { " paper's gap inside our interval (all common seeds)? |" } else { "" }
         );
-        let _ = writeln!(s, "| --- | --- | --- | --- | --- | --- | --- | --- | --- |");
+        let _ = writeln!(
+            s,
+            "| --- | --- | --- | --- | --- | --- | --- | --- | --- |{}",
+            if gap { " --- |" } else { "" }
+        );
     };
     let mut envs: Vec<&str> = groups.iter().map(|g| g.env.as_str()).collect();
     envs.dedup();
@@ -324,9 +356,11 @@ fn pairs(s: &mut String, groups: &[Group], headline: &[u64], sub: &str, compare:
         s,
         "Differences are HI minus baseline. \"paper\" gives the paper's two cells and whether it \
          printed the higher mean for HI (it bolds HI in every row); its per-seed numbers are not \
-         published, so it gets no interval.\n"
+         published, so it gets no interval. The last column gives the paper's printed gap (HI cell \
+         minus baseline cell) and whether it lies inside our 95% interval of the difference, for the \
+         final and the best score (the paper's cells are most likely best scores).\n"
     );
-    header(s, "HI");
+    header(s, "HI", true);
     let mut any = false;
     for env in &envs {
         let find = |algo: &str| groups.iter().find(|g| g.env == *env && g.algo == algo);
@@ -336,21 +370,27 @@ fn pairs(s: &mut String, groups: &[Group], headline: &[u64], sub: &str, compare:
             };
             any = true;
             let paper = match (lookup(env, hi), lookup(env, base)) {
-                (Some(h), Some(b)) => format!(
-                    "{} vs {}: HI higher: {}",
-                    paper_cell_text(h),
-                    paper_cell_text(b),
-                    if h.mean > b.mean { "yes" } else { "no" }
-                ),
-                _ => "no paper cell".to_string(),
+                (Some(h), Some(b)) => PaperPair {
+                    text: format!(
+                        "{} vs {}: HI higher: {}",
+                        paper_cell_text(h),
+                        paper_cell_text(b),
+                        if h.mean > b.mean { "yes" } else { "no" }
+                    ),
+                    gap: Some(h.mean - b.mean),
+                },
+                _ => PaperPair {
+                    text: "no paper cell".to_string(),
+                    gap: None,
+                },
             };
-            pair_rows(s, env, gh, gb, headline, "HI", &paper);
+            pair_rows(s, env, gh, gb, headline, "HI", Some(&paper));
         }
     }
     if !any {
         let _ = writeln!(
             s,
-            "| (no HI agent with its baseline in this experiment) | | | | | | | | |"
+            "| (no HI agent with its baseline in this experiment) | | | | | | | | | |"
         );
     }
     if compare.is_empty() {
@@ -358,14 +398,14 @@ fn pairs(s: &mut String, groups: &[Group], headline: &[u64], sub: &str, compare:
     }
     let _ = writeln!(s, "\n## Comparisons named in the spec\n");
     let _ = writeln!(s, "Differences are first minus second.\n");
-    header(s, "first");
+    header(s, "first", false);
     for env in &envs {
         let find = |label: &str| groups.iter().find(|g| g.env == *env && g.algo == label);
         for [a, b] in compare {
             let (Some(ga), Some(gb)) = (find(a), find(b)) else {
                 continue;
             };
-            pair_rows(s, env, ga, gb, headline, "first", "");
+            pair_rows(s, env, ga, gb, headline, "first", None);
         }
     }
 }
@@ -476,5 +516,24 @@ fn across(s: &mut String, groups: &[Group]) {
                 interval(cb)
             );
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_gap_is_placed_against_our_interval() {
+        let ours = Interval {
+            lo: -10.0,
+            hi: 20.0,
+        };
+        assert_eq!(paper_gap(Some(82.39), ours), "82.39: outside, above");
+        assert_eq!(paper_gap(Some(-12.0), ours), "-12.00: outside, below");
+        assert_eq!(paper_gap(Some(20.0), ours), "20.00: inside");
+        assert_eq!(paper_gap(Some(-10.0), ours), "-10.00: inside");
+        assert_eq!(paper_gap(None, ours), "no paper cell");
+        assert_eq!(paper_gap(Some(1.0), Interval::NAN), "1.00: no interval");
     }
 }

@@ -55,7 +55,7 @@ pub struct Interval {
 }
 
 impl Interval {
-    const NAN: Interval = Interval {
+    pub const NAN: Interval = Interval {
         lo: f64::NAN,
         hi: f64::NAN,
     };
