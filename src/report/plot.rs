@@ -7,8 +7,10 @@
 //!   each evaluation step, with a band of ± one sample std over seeds clipped
 //!   to the task's possible returns ([`super::ranges`]); runs whose budget is
 //!   under a third of the longest go to a second panel on the left, and
-//!   warm-started runs are shifted right by their source's steps; a caption
-//!   line says what the band is and n;
+//!   warm-started runs are shifted right by their source's steps; the
+//!   paper's cell of an algorithm, where it has one, is a cross with a bar
+//!   (its mean ± its printed ±) at the run's budget; a caption line says
+//!   what the band is and n;
 //! - `<env>__final_return.{png,svg}`: one bar per algorithm from the axis
 //!   minimum to the mean over seeds of the final return, each seed a point,
 //!   with a ± one sample std error bar.
@@ -18,6 +20,7 @@
 //! is needed.
 
 use super::aggregate::{algo_rank, Group};
+use super::paper_values::lookup;
 use super::ranges::return_range;
 use super::ReportError;
 use plotters::coord::Shift;
@@ -271,8 +274,17 @@ impl Curves<'_> {
             (12, 4),
             (FONT, 14),
         ))?;
+        let paper = if self
+            .groups
+            .iter()
+            .any(|g| lookup(&g.env, &g.algo).is_some())
+        {
+            " Cross with bar at a run's budget: the paper's cell (mean ± its printed ±)."
+        } else {
+            ""
+        };
         foot.draw(&Text::new(
-            format!("Band: ± 1 sample std over seeds{clip}{shifted}."),
+            format!("Band: ± 1 sample std over seeds{clip}{shifted}.{paper}"),
             (12, 24),
             (FONT, 14),
         ))?;
@@ -310,6 +322,10 @@ impl Curves<'_> {
                         y1 = y1.max(v);
                     }
                 }
+            }
+            if let Some(c) = lookup(&self.groups[i].env, &self.groups[i].algo) {
+                y0 = y0.min(clip(c.mean - c.std));
+                y1 = y1.max(clip(c.mean + c.std));
             }
         }
         let x0 = x0.min(0.0);
@@ -380,6 +396,20 @@ impl Curves<'_> {
                 .legend(move |(x, y)| {
                     PathElement::new(vec![(x, y), (x + 22, y)], color.stroke_width(3))
                 });
+            // The paper's cell for this algorithm, at the run's budget.
+            if let Some(c) = lookup(&g.env, &g.algo) {
+                let x = g.budget() as f64 + off;
+                let (lo, hi) = (clip(c.mean - c.std), clip(c.mean + c.std));
+                chart.draw_series(std::iter::once(PathElement::new(
+                    vec![(x, lo), (x, hi)],
+                    color.stroke_width(2),
+                )))?;
+                chart.draw_series(std::iter::once(Cross::new(
+                    (x, c.mean),
+                    9,
+                    color.stroke_width(3),
+                )))?;
+            }
         }
         chart
             .configure_series_labels()
