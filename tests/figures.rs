@@ -442,3 +442,51 @@ fn every_line_of_a_figure_has_its_own_colour() {
     }
     assert_eq!(colors[1], algo_color("dqn"));
 }
+
+#[test]
+fn a_best_that_is_the_untrained_score_is_flagged_with_the_best_after_step_0() {
+    use hirl::report::markdown::{render, SpecFacts};
+    let runs = vec![
+        // Seed 1: nothing after step 0 reaches its untrained 50.
+        run(
+            "CartPole-v1",
+            "dqn",
+            1,
+            &[(0, 0.0, 50.0), (10, 1.0, 20.0), (20, 2.0, 30.0)],
+        ),
+        // Seed 2: a tie with step 0 is not flagged.
+        run(
+            "CartPole-v1",
+            "dqn",
+            2,
+            &[(0, 0.0, 40.0), (10, 1.0, 40.0), (20, 2.0, 10.0)],
+        ),
+    ];
+    let md = render(
+        "e",
+        "results/e/",
+        &group_runs(&runs),
+        &SpecFacts::of(None),
+        "",
+        &[],
+    );
+    assert!(
+        md.contains("best is the untrained step-0 score for seed 1; best after step 0: 35.00 (mean of 2 seeds)"),
+        "{md}"
+    );
+    let later = vec![run(
+        "CartPole-v1",
+        "dqn",
+        1,
+        &[(0, 0.0, 5.0), (10, 1.0, 20.0)],
+    )];
+    let md = render(
+        "e",
+        "results/e/",
+        &group_runs(&later),
+        &SpecFacts::of(None),
+        "",
+        &[],
+    );
+    assert!(!md.contains("untrained step-0"), "{md}");
+}

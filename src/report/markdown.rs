@@ -107,6 +107,32 @@ fn notes(g: &Group, expected: Option<u64>) -> String {
             )
         })
         .collect();
+    // XuanCe's best counts the untrained step-0 evaluation; say where that
+    // is what "best" is, and give the best of the trained evaluations.
+    let best_after_0 = |r: &super::aggregate::RunSummary| {
+        r.points
+            .iter()
+            .filter(|(s, v)| *s > 0 && v.is_finite())
+            .map(|p| p.1)
+            .max_by(f64::total_cmp)
+    };
+    let untrained: Vec<String> = g
+        .runs
+        .iter()
+        .filter(|r| r.best_step == Some(0) && best_after_0(r).is_some_and(|b| b < r.best_return))
+        .map(|r| r.seed.to_string())
+        .collect();
+    if !untrained.is_empty() {
+        let after: Vec<f64> = g.runs.iter().filter_map(best_after_0).collect();
+        parts.push(format!(
+            "best is the untrained step-0 score for seed{} {}; best after step 0: {} (mean of {} seed{})",
+            if untrained.len() == 1 { "" } else { "s" },
+            untrained.join(", "),
+            num(stats::mean(&after)),
+            after.len(),
+            if after.len() == 1 { "" } else { "s" }
+        ));
+    }
     if let Some(steps) = expected.filter(|&e| g.budget() < e) {
         parts.push(format!(
             "ran {} steps, the spec now says {steps}: these runs predate the spec",
@@ -176,7 +202,8 @@ fn definitions(s: &mut String, sub: &str) {
     let lines = [
         "**Final**: a run's last evaluation (`eval_return_mean`: mean undiscounted return of \
          the evaluation episodes with the deterministic policy). **Best**: its highest \
-         evaluation during training, XuanCe's \"best model score\"."
+         evaluation during training, XuanCe's \"best model score\", which counts the untrained \
+         evaluation at step 0 (the notes say where no later evaluation reaches it, with the best after step 0)."
             .to_string(),
         format!(
             "Cells read `mean ± sd [lo, hi]` over seeds: sd is the sample std (n − 1; n/a for one \
