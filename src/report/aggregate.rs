@@ -200,6 +200,21 @@ impl Group {
             .collect()
     }
 
+    /// The AUC of each run in `seeds` (all for `None`) over steps 0..`window`,
+    /// finite values only, in seed order: a pair's own common window, where
+    /// [`Metric::Auc`] uses the env's.
+    pub fn auc_values(&self, window: u64, seeds: Option<&[u64]>) -> Vec<f64> {
+        self.runs
+            .iter()
+            .filter(|r| seeds.is_none_or(|s| s.contains(&r.seed)))
+            .map(|r| {
+                let pts: Vec<(f64, f64)> = r.points.iter().map(|&(s, v)| (s as f64, v)).collect();
+                window_auc(&pts, window as f64)
+            })
+            .filter(|x| x.is_finite())
+            .collect()
+    }
+
     /// Mean over the runs in `seeds` of the episode std at each run's best
     /// evaluation (the paper's kind of ±).
     pub fn best_episode_std(&self, seeds: Option<&[u64]>) -> f64 {

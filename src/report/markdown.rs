@@ -218,8 +218,9 @@ fn definitions(s: &mut String, sub: &str) {
          docs/evaluation.md."
             .to_string(),
         "**AUC to W**: the average return over env steps 0..W (trapezoid rule, cut at W with \
-         linear interpolation), W the shortest budget among the runs of that env, so runs of \
-         different budgets are compared over the same window."
+         linear interpolation). In the scores table W is the shortest budget among the runs of \
+         that env, so runs of different budgets are compared over the same window; in a \
+         comparison of two labels it is the shorter of their two budgets."
             .to_string(),
         "**Verdicts**: \"better\" / \"worse\" only when the 95% bootstrap interval of the \
          difference of means (each side's seeds resampled on their own) excludes 0, else \"no \
@@ -294,9 +295,15 @@ fn pair_rows(
     first: &str,
     paper: Option<&PaperPair>,
 ) {
+    // The pair's own common window: the shorter of the two budgets (the
+    // env's window can be a third label's shorter budget).
+    let window = a.budget().min(b.budget());
     for m in Metric::ALL {
         let diff = |seeds: Option<&[u64]>| {
-            let (x, y) = (a.values(m, seeds), b.values(m, seeds));
+            let (x, y) = match m {
+                Metric::Auc => (a.auc_values(window, seeds), b.auc_values(window, seeds)),
+                _ => (a.values(m, seeds), b.values(m, seeds)),
+            };
             let d = stats::difference_interval(&x, &y);
             let text = if x.is_empty() || y.is_empty() {
                 "—".to_string()
@@ -334,7 +341,7 @@ fn pair_rows(
             a.algo,
             b.algo,
             if m == Metric::Auc {
-                format!("AUC to {}", a.auc_window)
+                format!("AUC to {window}")
             } else {
                 m.name().to_string()
             },
