@@ -490,3 +490,44 @@ fn a_best_that_is_the_untrained_score_is_flagged_with_the_best_after_step_0() {
     );
     assert!(!md.contains("untrained step-0"), "{md}");
 }
+
+#[test]
+fn the_algorithms_have_fixed_colours_far_apart() {
+    use hirl::report::plot::{algo_color, figure_colors};
+    let algos = [
+        "hi-dqn",
+        "dqn",
+        "ddqn",
+        "dueling-dqn",
+        "hi-ppo",
+        "ppo",
+        "a2c",
+        "hi-sac",
+        "sac",
+        "hi-td3",
+        "td3",
+        "ddpg",
+    ];
+    // One colour per algorithm whatever else a figure holds.
+    assert_eq!(
+        figure_colors(&algos[7..9]),
+        vec![algo_color("hi-sac"), algo_color("sac")]
+    );
+    assert_eq!(figure_colors(&["x", "sac"])[1], algo_color("sac"));
+    // No two algorithms look alike: RGB distance at least 80.
+    let dist = |a: plotters::style::RGBColor, b: plotters::style::RGBColor| {
+        let d = |x: u8, y: u8| (f64::from(x) - f64::from(y)).powi(2);
+        (d(a.0, b.0) + d(a.1, b.1) + d(a.2, b.2)).sqrt()
+    };
+    for i in 0..algos.len() {
+        for j in i + 1..algos.len() {
+            let (a, b) = (algo_color(algos[i]), algo_color(algos[j]));
+            assert!(
+                dist(a, b) >= 80.0,
+                "{} and {}: {a:?} vs {b:?}",
+                algos[i],
+                algos[j]
+            );
+        }
+    }
+}

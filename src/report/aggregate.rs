@@ -108,6 +108,9 @@ pub struct CurvePoint {
     pub std: f64,
     /// Seeds with a finite value at this step.
     pub n: usize,
+    /// 95% percentile-bootstrap interval of the mean over those seeds
+    /// ([`stats::mean_interval`]; one point for one seed).
+    pub mean_interval: stats::Interval,
 }
 
 /// Per-run numbers.
@@ -367,6 +370,7 @@ pub fn group_runs_with(runs: &[Run], episode_stds: &[Vec<f64>]) -> Vec<Group> {
                         mean: ms.mean,
                         std: ms.std,
                         n: ms.n,
+                        mean_interval: stats::mean_interval(&values),
                     }
                 })
                 .collect();

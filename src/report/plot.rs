@@ -4,16 +4,18 @@
 //!
 //! - `<env>__learning_curve.{png,svg}`: x = env steps, y = eval return; per
 //!   algorithm a thin line per seed under the mean over the seeds present at
-//!   each evaluation step, with a band of ± one sample std over seeds clipped
-//!   to the task's possible returns ([`super::ranges`]); runs whose budget is
-//!   under a third of the longest go to a second panel on the left, and
-//!   warm-started runs are shifted right by their source's steps; the
-//!   paper's cell of an algorithm, where it has one, is a cross with a bar
-//!   (its mean ± its printed ±) at the run's budget; a caption line says
-//!   what the band is and n;
-//! - `<env>__final_return.{png,svg}`: one bar per algorithm from the axis
-//!   minimum to the mean over seeds of the final return, each seed a point,
-//!   with a ± one sample std error bar.
+//!   each evaluation step (a dot per evaluation), with a band of the 95%
+//!   bootstrap interval of that mean, clipped to the task's possible returns
+//!   ([`super::ranges`]); a mean curve equal to an earlier one at every step
+//!   is drawn dashed and named so in the legend, which sits beside the
+//!   panels; runs whose budget is under a third of the longest go to a
+//!   second panel on the left, and warm-started runs are shifted right by
+//!   their source's steps; the paper's cell of an algorithm, where it has
+//!   one, is a cross with a bar (its mean ± its printed ±) at the run's
+//!   budget; a caption says what is drawn;
+//! - `<env>__final_return.{png,svg}`: per algorithm the mean final return
+//!   over seeds (a thick stroke), each seed a point, the 95% bootstrap
+//!   interval of the mean as a whisker, and the paper's cell as a cross.
 //!
 //! Text is drawn with DejaVu Sans, bundled in `assets/fonts/` and registered
 //! as the `sans-serif` family by [`register_bundled_font`], so no system font
@@ -22,6 +24,7 @@
 use super::aggregate::{algo_rank, Group};
 use super::paper_values::lookup;
 use super::ranges::return_range;
+use super::stats;
 use super::ReportError;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -38,6 +41,9 @@ const SIZE: (u32, u32) = (1100, 660);
 
 /// Height of the caption line under a figure.
 const FOOT: u32 = 46;
+
+/// Width of the legend strip right of a learning-curve figure's panels.
+const LEGEND_W: u32 = 230;
 
 /// Registers the bundled font as [`FONT`]; safe to call more than once.
 pub fn register_bundled_font() -> Result<(), ReportError> {
@@ -62,10 +68,10 @@ pub fn algo_color(algo: &str) -> RGBColor {
         RGBColor(44, 160, 44),   // ppo: green
         RGBColor(0, 0, 128),     // a2c: navy
         RGBColor(227, 119, 194), // hi-sac: pink
-        RGBColor(23, 190, 207),  // sac: cyan
-        RGBColor(140, 86, 75),   // hi-td3: brown
-        RGBColor(148, 103, 189), // td3: purple
-        RGBColor(0, 128, 128),   // ddpg: teal
+        RGBColor(0, 200, 200),   // sac: cyan
+        RGBColor(120, 70, 0),    // hi-td3: brown
+        RGBColor(118, 42, 200),  // td3: purple
+        RGBColor(20, 20, 20),    // ddpg: black
     ];
     let (rank, _) = algo_rank(algo);
     COLORS.get(rank).copied().unwrap_or(RGBColor(80, 80, 80))
@@ -235,10 +241,28 @@ impl Curves<'_> {
         (0..self.groups.len()).partition(|&i| end(i) * 3 < longest)
     }
 
+    /// Per group: the earlier group whose mean curve it equals exactly
+    /// (drawn dashed over it and named in the legend), if any.
+    fn identical_to(&self) -> Vec<Option<usize>> {
+        (0..self.groups.len())
+            .map(|i| {
+                (0..i).find(|&j| {
+                    let (a, b) = (&self.groups[i].curve, &self.groups[j].curve);
+                    self.offsets[i] == self.offsets[j]
+                        && a.len() == b.len()
+                        && a.iter()
+                            .zip(b)
+                            .all(|(p, q)| p.step == q.step && p.mean == q.mean)
+                })
+            })
+            .collect()
+    }
+
     fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> DrawResult<DB> {
         root.fill(&WHITE)?;
         let (body, foot) = root.split_vertically(SIZE.1 - FOOT);
         let body = body.titled(&self.title, (FONT, 24))?;
+        let (body, legend) = body.split_horizontally(SIZE.0 - LEGEND_W);
         let (short, long) = self.panels();
         let colors = figure_colors(
             &self
@@ -247,13 +271,15 @@ impl Curves<'_> {
                 .map(|g| g.algo.as_str())
                 .collect::<Vec<_>>(),
         );
+        let same = self.identical_to();
         if short.is_empty() {
-            self.panel(&body, &long, &colors, "")?;
+            self.panel(&body, &long, &colors, &same, "")?;
         } else {
-            let (left, right) = body.split_horizontally(SIZE.0 * 2 / 5);
-            self.panel(&left, &short, &colors, "short budgets")?;
-            self.panel(&right, &long, &colors, "long budgets")?;
+            let (left, right) = body.split_horizontally((SIZE.0 - LEGEND_W) * 2 / 5);
+            self.panel(&left, &short, &colors, &same, "short budgets")?;
+            self.panel(&right, &long, &colors, &same, "long budgets")?;
         }
+        self.legend(&legend, &colors, &same)?;
         let range = self.groups.first().and_then(|g| return_range(&g.env));
         let clip = match range.and_then(|r| r.min.zip(r.max)) {
             Some((lo, hi)) => format!(
@@ -269,7 +295,7 @@ impl Curves<'_> {
             ""
         };
         foot.draw(&Text::new(
-            "Thick line: mean over the seeds present at each step (n in the legend); thin lines: single seeds."
+            "Thick line: mean over the seeds present at each step (n in the legend), a dot per evaluation; thin lines: single seeds; dashed: equal to an earlier line."
                 .to_string(),
             (12, 4),
             (FONT, 14),
@@ -284,11 +310,63 @@ impl Curves<'_> {
             ""
         };
         foot.draw(&Text::new(
-            format!("Band: ± 1 sample std over seeds{clip}{shifted}.{paper}"),
+            format!("Band: 95% bootstrap interval of the mean over seeds{clip}{shifted}.{paper}"),
             (12, 24),
             (FONT, 14),
         ))?;
         root.present()
+    }
+
+    /// The legend, beside the panels (never over the data).
+    fn legend<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        colors: &[RGBColor],
+        same: &[Option<usize>],
+    ) -> DrawResult<DB> {
+        let mut y = 60;
+        for (i, g) in self.groups.iter().enumerate() {
+            let color = colors[i];
+            if same[i].is_some() {
+                area.draw(&PathElement::new(
+                    vec![(8, y + 8), (18, y + 8)],
+                    color.stroke_width(3),
+                ))?;
+                area.draw(&PathElement::new(
+                    vec![(26, y + 8), (36, y + 8)],
+                    color.stroke_width(3),
+                ))?;
+            } else {
+                area.draw(&PathElement::new(
+                    vec![(8, y + 8), (36, y + 8)],
+                    color.stroke_width(3),
+                ))?;
+            }
+            let mut label = format!("{} (n={})", g.algo, g.runs.len());
+            if self.offsets[i] > 0 {
+                label.push_str(&format!(", from {}", format_steps(self.offsets[i] as f64)));
+            }
+            area.draw(&Text::new(label, (42, y), (FONT, 14)))?;
+            y += 20;
+            if let Some(j) = same[i] {
+                area.draw(&Text::new(
+                    format!("= {} at every step", self.groups[j].algo),
+                    (42, y),
+                    (FONT, 12),
+                ))?;
+                y += 18;
+            }
+        }
+        if self
+            .groups
+            .iter()
+            .any(|g| lookup(&g.env, &g.algo).is_some())
+        {
+            y += 6;
+            area.draw(&Cross::new((22, y + 8), 7, BLACK.stroke_width(2)))?;
+            area.draw(&Text::new("paper's cell", (42, y), (FONT, 14)))?;
+        }
+        Ok(())
     }
 
     fn panel<DB: DrawingBackend>(
@@ -296,10 +374,15 @@ impl Curves<'_> {
         area: &DrawingArea<DB, Shift>,
         members: &[usize],
         colors: &[RGBColor],
+        same: &[Option<usize>],
         label: &str,
     ) -> DrawResult<DB> {
         let range = self.groups.first().and_then(|g| return_range(&g.env));
         let clip = |y: f64| range.map_or(y, |r| r.clip(y));
+        let band = |p: &super::aggregate::CurvePoint| {
+            (p.n >= 2 && p.mean_interval.is_finite())
+                .then(|| (clip(p.mean_interval.lo), clip(p.mean_interval.hi)))
+        };
         let (mut x0, mut x1, mut y0, mut y1) = (
             f64::INFINITY,
             f64::NEG_INFINITY,
@@ -311,9 +394,9 @@ impl Curves<'_> {
             for p in &self.groups[i].curve {
                 x0 = x0.min(p.step as f64 + off);
                 x1 = x1.max(p.step as f64 + off);
-                let sd = if p.std.is_finite() { p.std } else { 0.0 };
-                y0 = y0.min(clip(p.mean - sd));
-                y1 = y1.max(clip(p.mean + sd));
+                let (lo, hi) = band(p).unwrap_or((p.mean, p.mean));
+                y0 = y0.min(lo);
+                y1 = y1.max(hi);
             }
             for r in &self.groups[i].runs {
                 for &(_, v) in &r.points {
@@ -360,16 +443,14 @@ impl Curves<'_> {
                     .collect();
                 chart.draw_series(LineSeries::new(line, color.mix(0.35).stroke_width(1)))?;
             }
-            let band: Vec<&super::aggregate::CurvePoint> =
-                g.curve.iter().filter(|p| p.std.is_finite()).collect();
-            if !band.is_empty() {
-                let upper = band
-                    .iter()
-                    .map(|p| (p.step as f64 + off, clip(p.mean + p.std)));
-                let lower = band
-                    .iter()
-                    .rev()
-                    .map(|p| (p.step as f64 + off, clip(p.mean - p.std)));
+            let banded: Vec<(f64, (f64, f64))> = g
+                .curve
+                .iter()
+                .filter_map(|p| band(p).map(|b| (p.step as f64 + off, b)))
+                .collect();
+            if !banded.is_empty() && same[i].is_none() {
+                let upper = banded.iter().map(|&(x, (_, hi))| (x, hi));
+                let lower = banded.iter().rev().map(|&(x, (lo, _))| (x, lo));
                 chart.draw_series(std::iter::once(Polygon::new(
                     upper.chain(lower).collect::<Vec<_>>(),
                     color.mix(0.15).filled(),
@@ -380,22 +461,20 @@ impl Curves<'_> {
                 .iter()
                 .map(|p| (p.step as f64 + off, p.mean))
                 .collect();
-            let seeds = g.runs.len();
-            chart
-                .draw_series(LineSeries::new(line, color.stroke_width(3)))?
-                .label(format!(
-                    "{} (n={}{})",
-                    g.algo,
-                    seeds,
-                    if off > 0.0 {
-                        format!(", from {}", format_steps(off))
-                    } else {
-                        String::new()
-                    }
-                ))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 22, y)], color.stroke_width(3))
-                });
+            if same[i].is_some() {
+                chart.draw_series(DashedLineSeries::new(
+                    line.clone(),
+                    10,
+                    8,
+                    color.stroke_width(3),
+                ))?;
+            } else {
+                chart.draw_series(LineSeries::new(line.clone(), color.stroke_width(3)))?;
+            }
+            // A dot at each evaluation, where they are few enough to see.
+            if line.len() <= 60 {
+                chart.draw_series(line.iter().map(|&p| Circle::new(p, 3, color.filled())))?;
+            }
             // The paper's cell for this algorithm, at the run's budget.
             if let Some(c) = lookup(&g.env, &g.algo) {
                 let x = g.budget() as f64 + off;
@@ -411,13 +490,6 @@ impl Curves<'_> {
                 )))?;
             }
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(150, 150, 150))
-            .label_font((FONT, 14))
-            .draw()?;
         Ok(())
     }
 }
@@ -452,13 +524,21 @@ fn draw_bars<DB: DrawingBackend>(
 ) -> DrawResult<DB> {
     root.fill(&WHITE)?;
     let (body, foot) = root.split_vertically(SIZE.1 - FOOT);
+    // Per group: the 95% bootstrap interval of the mean final return.
+    let intervals: Vec<stats::Interval> = groups
+        .iter()
+        .map(|g| stats::mean_interval(&g.values(super::aggregate::Metric::Final, None)))
+        .collect();
     let (mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY);
-    for g in groups {
-        let (m, s) = (g.final_return.mean, g.final_return.std);
-        let s = if s.is_finite() { s } else { 0.0 };
+    for (g, ci) in groups.iter().zip(&intervals) {
+        let m = g.final_return.mean;
         if m.is_finite() {
-            y0 = y0.min(m - s);
-            y1 = y1.max(m + s);
+            y0 = y0.min(m);
+            y1 = y1.max(m);
+        }
+        if ci.is_finite() {
+            y0 = y0.min(ci.lo);
+            y1 = y1.max(ci.hi);
         }
         for r in &g.runs {
             if r.final_return.is_finite() {
@@ -466,14 +546,14 @@ fn draw_bars<DB: DrawingBackend>(
                 y1 = y1.max(r.final_return);
             }
         }
+        if let Some(c) = lookup(&g.env, &g.algo) {
+            y0 = y0.min(c.mean);
+            y1 = y1.max(c.mean);
+        }
     }
-    // Bars start at 0 when every value is positive, else at the axis
-    // minimum (never hanging from 0 into negative returns).
-    let (y0, y1) = if y0 >= 0.0 {
-        (0.0, padded(0.0, y1).1)
-    } else {
-        padded(y0, y1.max(y0 + 1.0))
-    };
+    // Points and whiskers, not bars: a bar from an arbitrary axis minimum
+    // would give its length no meaning.
+    let (y0, y1) = padded(y0, y1);
     // n after each name, or once in the caption when every bar has the same.
     let same_n = groups
         .first()
@@ -517,24 +597,18 @@ fn draw_bars<DB: DrawingBackend>(
         .draw()?;
     let colors = figure_colors(&groups.iter().map(|g| g.algo.as_str()).collect::<Vec<_>>());
     for (i, g) in groups.iter().enumerate() {
-        let (m, s) = (g.final_return.mean, g.final_return.std);
+        let m = g.final_return.mean;
         if !m.is_finite() {
             continue;
         }
         let color = colors[i];
-        // The bar spans its segment: from its left edge to the next
-        // segment's left edge (or the axis end), less a 12-pixel margin.
-        let right = names
-            .get(i + 1)
-            .map_or(SegmentValue::Last, SegmentValue::Exact);
-        let mut bar = Rectangle::new(
-            [(SegmentValue::Exact(&names[i]), y0), (right, m)],
-            color.mix(0.55).filled(),
-        );
-        bar.set_margin(0, 0, 12, 12);
-        chart.draw_series(std::iter::once(bar))?;
-        // Each seed's final return, spread across the bar.
         let x = SegmentValue::CenterOf(&names[i]);
+        // The mean: a thick 40-pixel stroke across the group's slot.
+        chart.draw_series(std::iter::once(
+            EmptyElement::at((x.clone(), m))
+                + PathElement::new(vec![(-20, 0), (20, 0)], color.stroke_width(5)),
+        ))?;
+        // Each seed's final return, spread across the slot.
         let k = g.runs.len();
         chart.draw_series(
             g.runs
@@ -548,14 +622,23 @@ fn draw_bars<DB: DrawingBackend>(
                         0
                     };
                     EmptyElement::at((x.clone(), r.final_return))
-                        + Circle::new((dx, 0), 3, BLACK.mix(0.75).filled())
+                        + Circle::new((dx, 0), 3, color.mix(0.8).filled())
                 }),
         )?;
-        // Error bar: ± one sample std, with 14-pixel caps (drawn by hand:
-        // plotters' ErrorBar needs a feature we do not enable).
-        if s.is_finite() {
+        // The paper's cell, right of the slot's centre.
+        if let Some(c) = lookup(&g.env, &g.algo) {
+            chart.draw_series(std::iter::once(
+                EmptyElement::at((x.clone(), c.mean))
+                    + Cross::new((34, 0), 7, BLACK.stroke_width(2)),
+            ))?;
+        }
+        // Whisker: the 95% bootstrap interval of the mean, with 14-pixel
+        // caps (drawn by hand: plotters' ErrorBar needs a feature we do not
+        // enable).
+        let ci = intervals[i];
+        if k >= 2 && ci.is_finite() {
             let style = BLACK.stroke_width(2);
-            let (lo, hi) = (clip(m - s), clip(m + s));
+            let (lo, hi) = (clip(ci.lo), clip(ci.hi));
             chart.draw_series(std::iter::once(PathElement::new(
                 vec![(x.clone(), lo), (x.clone(), hi)],
                 style,
@@ -571,9 +654,14 @@ fn draw_bars<DB: DrawingBackend>(
         ""
     };
     let n = same_n.map_or("n after each name".to_string(), |n| format!("n = {n} each"));
+    let paper = if groups.iter().any(|g| lookup(&g.env, &g.algo).is_some()) {
+        "; cross: the paper's cell"
+    } else {
+        ""
+    };
     foot.draw(&Text::new(
         format!(
-            "Bar: mean final return over seeds ({n}); points: single seeds; error bar: ± 1 sample std over seeds{clipped}."
+            "Thick stroke: mean final return over seeds ({n}); points: single seeds; whisker: 95% bootstrap interval of the mean{clipped}{paper}."
         ),
         (12, 12),
         (FONT, 14),
