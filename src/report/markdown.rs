@@ -142,10 +142,21 @@ fn notes(g: &Group, expected: Option<u64>) -> String {
     parts.join("; ")
 }
 
-fn word(v: Verdict, first: &str) -> String {
+/// Seeds a side below which a "better" / "worse" carries a warning: a
+/// percentile-bootstrap interval of a mean over so few seeds is too narrow
+/// (it covers the true difference less often than 95%).
+pub const FEW_SEEDS: usize = 5;
+
+/// The verdict in words; `n` is the smaller side's number of seeds.
+fn word(v: Verdict, first: &str, n: usize) -> String {
+    let caveat = if n < FEW_SEEDS {
+        format!(" (n = {n}: the interval under-covers)")
+    } else {
+        String::new()
+    };
     match v {
-        Verdict::Better => format!("{first} better"),
-        Verdict::Worse => format!("{first} worse"),
+        Verdict::Better => format!("{first} better{caveat}"),
+        Verdict::Worse => format!("{first} worse{caveat}"),
         Verdict::NoClearDifference => "no clear difference".to_string(),
         Verdict::TooFewSeeds => "one seed: no verdict".to_string(),
     }
@@ -225,7 +236,9 @@ fn definitions(s: &mut String, sub: &str) {
         "**Verdicts**: \"better\" / \"worse\" only when the 95% bootstrap interval of the \
          difference of means (each side's seeds resampled on their own) excludes 0, else \"no \
          clear difference\" (also when a side has no runs); with a single run on a side, \
-         \"one seed: no verdict\" (its interval is one point)."
+         \"one seed: no verdict\" (its interval is one point). A \"better\" or \"worse\" from fewer \
+         than five seeds a side says \"the interval under-covers\": a percentile bootstrap over so \
+         few seeds is too narrow, so such a verdict is a hint, not evidence."
             .to_string(),
         "**Paper**: the paper's Table 1/2 cell for the same environment and algorithm, as \
          printed. Environments named `*-rapier` run on rapier physics: comparable only within \
@@ -312,7 +325,7 @@ fn pair_rows(
             };
             (
                 text,
-                word(stats::verdict_of(&x, &y), first),
+                word(stats::verdict_of(&x, &y), first, x.len().min(y.len())),
                 x.len(),
                 y.len(),
                 d,
