@@ -6,6 +6,7 @@
 //! the paper's tables (`report::paper_values`), each to the precision the
 //! notebook prints. A rerun that changes a table then fails
 //! here until the prose is updated, instead of leaving a stale sentence.
+//! The top-level README's quotes are checked against every experiment's.
 
 use std::path::Path;
 
@@ -236,6 +237,23 @@ fn every_notebook_quote_is_in_its_results() {
         for p in stale(&nb_text, &res_text, &evals) {
             problems.push(format!("experiments/{name}/README.md {p}"));
         }
+    }
+    // The README's summaries quote the experiments' tables.
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let all_results: String = std::fs::read_dir(root.join("experiments"))
+        .unwrap()
+        .flatten()
+        .filter_map(|e| std::fs::read_to_string(e.path().join("RESULTS.md")).ok())
+        .collect::<Vec<_>>()
+        .join("\n");
+    let all_evals: Vec<[f64; 2]> = std::fs::read_dir(root.join("results"))
+        .unwrap()
+        .flatten()
+        .flat_map(|e| evaluations(&e.path()))
+        .collect();
+    checked += triples(&readme).len();
+    for p in stale(&readme, &all_results, &all_evals) {
+        problems.push(format!("README.md {p}"));
     }
     assert!(
         checked > 100,

@@ -218,9 +218,11 @@ fn definitions(s: &mut String, sub: &str) {
             .to_string(),
         format!(
             "Cells read `mean ± sd [lo, hi]` over seeds: sd is the sample std (n − 1; n/a for one \
-             seed), [lo, hi] a 95% percentile-bootstrap interval of the mean ({} resamples of the \
-             seeds, fixed stream). Columns \"{sub}\" use the paper's seeds only (the headline \
-             subset); \"all\" every seed present, n of them.",
+             seed), [lo, hi] a 95% percentile-bootstrap interval of the mean: the exact bootstrap \
+             distribution for up to {} seeds (every distinct resample with its probability), {} \
+             resamples of the seeds (fixed stream) above. Columns \"{sub}\" use the paper's seeds \
+             only (the headline subset); \"all\" every seed present, n of them.",
+            stats::EXACT_MAX_N,
             stats::RESAMPLES
         ),
         "**Episode ±**: the mean over those seeds of the std over the episodes of each run's \

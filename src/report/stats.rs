@@ -101,11 +101,91 @@ fn resample_mean(xs: &[f64], rng: &mut ChaCha8Rng) -> f64 {
     (0..n).map(|_| xs[rng.gen_range(0..n)]).sum::<f64>() / n as f64
 }
 
-/// 95% percentile-bootstrap interval of the mean of `xs` (NaN when empty).
+/// Seeds up to which the bootstrap distribution of a mean is enumerated
+/// exactly (C(2n - 1, n) distinct resamples: 6,435 for n = 8) instead of
+/// sampled: at a few seeds 4000 resamples leave its tails uneven.
+pub const EXACT_MAX_N: usize = 8;
+
+/// Atoms (value, probability) of a difference's exact bootstrap enumerated
+/// at most; above, the difference is resampled.
+const EXACT_MAX_PAIRS: usize = 1 << 21;
+
+/// The exact bootstrap distribution of the mean of `xs`: each distinct
+/// resample (a multiset of n draws with replacement, counts c_i) with its
+/// multinomial probability n! / prod c_i! / n^n.
+fn exact_means(xs: &[f64]) -> Vec<(f64, f64)> {
+    let n = xs.len();
+    let ln_fact = |k: usize| (1..=k).map(|i| (i as f64).ln()).sum::<f64>();
+    let base = ln_fact(n) - n as f64 * (n as f64).ln();
+    let mut out = Vec::new();
+    let mut counts = vec![0usize; n];
+    fn walk(
+        i: usize,
+        left: usize,
+        counts: &mut [usize],
+        xs: &[f64],
+        base: f64,
+        ln_fact: &dyn Fn(usize) -> f64,
+        out: &mut Vec<(f64, f64)>,
+    ) {
+        if i + 1 == counts.len() {
+            counts[i] = left;
+            let n = xs.len() as f64;
+            let mean = counts
+                .iter()
+                .zip(xs)
+                .map(|(&c, &x)| c as f64 * x)
+                .sum::<f64>()
+                / n;
+            let lp = base - counts.iter().map(|&c| ln_fact(c)).sum::<f64>();
+            out.push((mean, lp.exp()));
+            return;
+        }
+        for c in 0..=left {
+            counts[i] = c;
+            walk(i + 1, left - c, counts, xs, base, ln_fact, out);
+        }
+    }
+    walk(0, n, &mut counts, xs, base, &ln_fact, &mut out);
+    out
+}
+
+/// The 2.5% and 97.5% quantiles of a discrete distribution (inverse CDF:
+/// the smallest value whose cumulative probability reaches the level).
+fn exact_interval(mut atoms: Vec<(f64, f64)>) -> Interval {
+    atoms.retain(|a| a.0.is_finite());
+    if atoms.is_empty() {
+        return Interval::NAN;
+    }
+    atoms.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let total: f64 = atoms.iter().map(|a| a.1).sum();
+    let at = |q: f64| {
+        let mut cum = 0.0;
+        for &(v, p) in &atoms {
+            cum += p / total;
+            if cum >= q - 1e-12 {
+                return v;
+            }
+        }
+        atoms[atoms.len() - 1].0
+    };
+    let a = (1.0 - LEVEL) / 2.0;
+    Interval {
+        lo: at(a),
+        hi: at(1.0 - a),
+    }
+}
+
+/// 95% percentile-bootstrap interval of the mean of `xs` (NaN when empty):
+/// exact for up to [`EXACT_MAX_N`] values, else from [`RESAMPLES`]
+/// resamples.
 #[must_use]
 pub fn mean_interval(xs: &[f64]) -> Interval {
     if xs.is_empty() {
         return Interval::NAN;
+    }
+    if xs.len() <= EXACT_MAX_N {
+        return exact_interval(exact_means(xs));
     }
     let mut rng = ChaCha8Rng::seed_from_u64(SEED);
     percentile_interval(
@@ -116,11 +196,23 @@ pub fn mean_interval(xs: &[f64]) -> Interval {
 }
 
 /// 95% percentile-bootstrap interval of `mean(a) - mean(b)`, each sample
-/// resampled on its own (NaN when either is empty).
+/// resampled on its own (NaN when either is empty): exact when both have at
+/// most [`EXACT_MAX_N`] values and their resample pairs are few enough
+/// (three or five seeds a side), else from [`RESAMPLES`] resamples.
 #[must_use]
 pub fn difference_interval(a: &[f64], b: &[f64]) -> Interval {
     if a.is_empty() || b.is_empty() {
         return Interval::NAN;
+    }
+    if a.len() <= EXACT_MAX_N && b.len() <= EXACT_MAX_N {
+        let (ea, eb) = (exact_means(a), exact_means(b));
+        if ea.len() * eb.len() <= EXACT_MAX_PAIRS {
+            let atoms = ea
+                .iter()
+                .flat_map(|&(x, p)| eb.iter().map(move |&(y, q)| (x - y, p * q)))
+                .collect();
+            return exact_interval(atoms);
+        }
     }
     let mut rng = ChaCha8Rng::seed_from_u64(SEED);
     percentile_interval(
@@ -259,6 +351,53 @@ pub fn improvement_with_interval(x: &[Vec<f64>], y: &[Vec<f64>]) -> (f64, Interv
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn small_samples_have_the_exact_bootstrap_interval() {
+        // n = 2: resample means 0 (1/4), 0.5 (1/2), 1 (1/4).
+        assert_eq!(mean_interval(&[0.0, 1.0]), Interval { lo: 0.0, hi: 1.0 });
+        let atoms = exact_means(&[0.0, 1.0]);
+        assert_eq!(atoms.len(), 3);
+        assert!((atoms.iter().map(|a| a.1).sum::<f64>() - 1.0).abs() < 1e-12);
+        // n = 3 with one outlier: the mean is (c1 * 0 + c2 * 0 + c3 * 9) / 3;
+        // P(c3 = 0) = (2/3)^3 = 8/27 > 2.5%, P(c3 = 3) = 1/27 > 2.5%.
+        assert_eq!(
+            mean_interval(&[0.0, 0.0, 9.0]),
+            Interval { lo: 0.0, hi: 9.0 }
+        );
+        // n = 4, values 0, 0, 0, 8: P(mean = 0) = (3/4)^4 = 0.316; the upper
+        // tail P(c4 >= 3) = 13/256 = 0.051 > 2.5%, P(c4 = 4) = 1/256 < 2.5%,
+        // so the 97.5% quantile is 3 * 8 / 4 = 6.
+        assert_eq!(
+            mean_interval(&[0.0, 0.0, 0.0, 8.0]),
+            Interval { lo: 0.0, hi: 6.0 }
+        );
+        // Multisets: C(2n - 1, n) of them.
+        assert_eq!(exact_means(&[1.0; 5]).len(), 126);
+        assert_eq!(exact_means(&[1.0; 8]).len(), 6435);
+        // The difference of two exact distributions: n = 1 against n = 2.
+        assert_eq!(
+            difference_interval(&[1.0], &[0.0, 1.0]),
+            Interval { lo: 0.0, hi: 1.0 }
+        );
+    }
+
+    #[test]
+    fn the_exact_interval_is_what_many_resamples_approach() {
+        let xs = [3.0, -1.0, 4.0, 1.0, 5.0, -9.0, 2.0];
+        let exact = mean_interval(&xs);
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let sampled =
+            percentile_interval((0..400_000).map(|_| resample_mean(&xs, &mut rng)).collect());
+        assert!(
+            (exact.lo - sampled.lo).abs() < 0.05,
+            "{exact:?} vs {sampled:?}"
+        );
+        assert!(
+            (exact.hi - sampled.hi).abs() < 0.05,
+            "{exact:?} vs {sampled:?}"
+        );
+    }
 
     fn close(a: f64, b: f64) -> bool {
         (a - b).abs() < 1e-12
