@@ -466,7 +466,7 @@ fn a_best_that_is_the_untrained_score_is_flagged_with_the_best_after_step_0() {
         "e",
         "results/e/",
         &group_runs(&runs),
-        &SpecFacts::of(None),
+        &SpecFacts::of(None, false),
         "",
         &[],
     );
@@ -484,7 +484,7 @@ fn a_best_that_is_the_untrained_score_is_flagged_with_the_best_after_step_0() {
         "e",
         "results/e/",
         &group_runs(&later),
-        &SpecFacts::of(None),
+        &SpecFacts::of(None, false),
         "",
         &[],
     );
@@ -530,4 +530,52 @@ fn the_algorithms_have_fixed_colours_far_apart() {
             );
         }
     }
+}
+
+#[test]
+fn quick_results_carry_the_banner_and_are_measured_against_the_quick_budgets() {
+    use hirl::report::markdown::{render, SpecFacts};
+    let spec: hirl::run::experiment::Spec = toml::from_str(
+        r#"
+        description = "x"
+        [[env]]
+        id = "CartPole-v1"
+        full = { default = 200000 }
+        quick = { default = 20 }
+        eval_every = { full = 10000, quick = 10 }
+        [[run]]
+        algo = "dqn"
+        "#,
+    )
+    .unwrap();
+    let runs = vec![run(
+        "CartPole-v1",
+        "dqn",
+        123,
+        &[(0, 0.0, 9.0), (20, 1.0, 10.0)],
+    )];
+    let groups = group_runs(&runs);
+    let quick = render(
+        "e",
+        "r/",
+        &groups,
+        &SpecFacts::of(Some(&spec), true),
+        "",
+        &[],
+    );
+    assert!(quick.contains("**Quick budgets.**"), "{quick}");
+    assert!(!quick.contains("predate the spec"), "{quick}");
+    let full = render(
+        "e",
+        "r/",
+        &groups,
+        &SpecFacts::of(Some(&spec), false),
+        "",
+        &[],
+    );
+    assert!(!full.contains("**Quick budgets.**"));
+    assert!(
+        full.contains("ran 20 steps, the spec now says 200000"),
+        "{full}"
+    );
 }

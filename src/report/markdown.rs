@@ -27,24 +27,29 @@ pub struct SpecFacts {
     pub headline: Vec<u64>,
     /// Pairs `[first, second]` to compare.
     pub compare: Vec<[String; 2]>,
-    /// Full budget per (env, label).
+    /// Budget per (env, label): the quick ones for quick results.
     pub budgets: BTreeMap<(String, String), u64>,
+    /// Whether the results ran the quick budgets (their manifest says so).
+    pub quick: bool,
 }
 
 impl SpecFacts {
-    /// From a spec, or the defaults (the paper's seeds, nothing else).
-    pub fn of(spec: Option<&crate::run::experiment::Spec>) -> Self {
+    /// From a spec, or the defaults (the paper's seeds, nothing else), for
+    /// results of its quick or its full budgets.
+    pub fn of(spec: Option<&crate::run::experiment::Spec>, quick: bool) -> Self {
         let Some(spec) = spec else {
             return SpecFacts {
                 headline: PAPER_SEEDS.to_vec(),
+                quick,
                 ..SpecFacts::default()
             };
         };
         let mut budgets = BTreeMap::new();
         for e in &spec.env {
+            let table = if quick { &e.quick } else { &e.full };
             for r in &spec.run {
                 let label = r.label();
-                if let Some(&b) = e.full.0.get(label).or_else(|| e.full.0.get("default")) {
+                if let Some(&b) = table.0.get(label).or_else(|| table.0.get("default")) {
                     budgets.insert((e.id.clone(), label.to_string()), b);
                 }
             }
@@ -53,6 +58,7 @@ impl SpecFacts {
             headline: spec.seeds.clone(),
             compare: spec.compare.clone(),
             budgets,
+            quick,
         }
     }
 }
@@ -193,6 +199,15 @@ pub fn render(
          ({runs} CSV files); every edit is overwritten. Notes belong in this folder's README or notebook."
     );
     let _ = writeln!(s, "\n# Results: {experiment}\n");
+    if spec.quick {
+        let _ = writeln!(
+            s,
+            "**Quick budgets.** These runs used the experiment's quick budgets (the results \
+             folder's manifest says so), which check that every part of the pipeline runs. They are \
+             far too short to compare algorithms: no verdict below is evidence for or against the \
+             paper.\n"
+        );
+    }
     definitions(&mut s, &sub);
     scores(&mut s, groups, headline, &sub, &spec.budgets);
     pairs(&mut s, groups, headline, &sub, compare);

@@ -139,7 +139,12 @@ pub fn generate(dirs: &Dirs) -> Result<Vec<ExperimentReport>, ReportError> {
         let spec = [dirs.experiments.as_path(), Path::new("experiments")]
             .iter()
             .find_map(|d| crate::run::experiment::load(d, &experiment).ok());
-        let facts = markdown::SpecFacts::of(spec.as_ref());
+        // Quick results are compared with the quick budgets and say so.
+        let quick = crate::run::manifest::Manifest::read(&source)
+            .ok()
+            .flatten()
+            .is_some_and(|m| m.budgets == "quick");
+        let facts = markdown::SpecFacts::of(spec.as_ref(), quick);
         let shift = warm_start_shifts(spec.as_ref(), &groups);
         let fig_dir = dirs.figures.join(&experiment);
         std::fs::create_dir_all(&fig_dir).map_err(|e| ReportError::io(&fig_dir, e))?;
