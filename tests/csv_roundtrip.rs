@@ -105,7 +105,7 @@ fn awkward_labels_survive_a_resume_cut() {
     let mut log = CsvLog::create(&path, awkward_id(), awkward_metrics()).unwrap();
     log.write(&row(0)).unwrap();
     log.write(&row(100)).unwrap();
-    let at = log.bytes_written().unwrap();
+    let at = log.digest().unwrap();
     log.write(&row(200)).unwrap();
     drop(log);
     // Resumed from the checkpoint at 100: the row at 200 is cut and rewritten.

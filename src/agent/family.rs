@@ -72,6 +72,16 @@ pub trait FamilyOps: Sync {
         hidden: &[&str],
         env: &EnvSpec,
     ) -> Result<(), ConfigError>;
+    /// Resolves and checks `overrides`; returns every hyperparameter's
+    /// value (the run's identity in its checkpoints).
+    fn resolved_table(
+        &self,
+        algo: &str,
+        presets: &[(&str, toml::Value)],
+        overrides: &[(String, toml::Value)],
+        hidden: &[&str],
+        env: &EnvSpec,
+    ) -> Result<toml::Table, ConfigError>;
     /// Resolves, checks and builds.
     #[allow(clippy::too_many_arguments)]
     fn build(
@@ -140,6 +150,21 @@ where
     ) -> Result<(), ConfigError> {
         self.resolved(algo, presets, overrides, hidden, env)
             .map(|_| ())
+    }
+
+    fn resolved_table(
+        &self,
+        algo: &str,
+        presets: &[(&str, toml::Value)],
+        overrides: &[(String, toml::Value)],
+        hidden: &[&str],
+        env: &EnvSpec,
+    ) -> Result<toml::Table, ConfigError> {
+        let p = self.resolved(algo, presets, overrides, hidden, env)?;
+        toml::Table::try_from(&p).map_err(|e| ConfigError::Build {
+            algo: algo.to_string(),
+            message: format!("its hyperparameters as a table: {e}"),
+        })
     }
 
     fn build(

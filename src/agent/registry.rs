@@ -272,6 +272,23 @@ impl Algorithm {
         )
     }
 
+    /// Every hyperparameter's value on `env` with `overrides` (checked as
+    /// [`Algorithm::check`] does).
+    pub fn resolved(
+        &self,
+        env: &EnvSpec,
+        overrides: &[(String, toml::Value)],
+    ) -> Result<toml::Table, ConfigError> {
+        self.check(env, overrides)?;
+        self.family.resolved_table(
+            self.name,
+            &self.presets_on(&env.id),
+            overrides,
+            &self.hidden(),
+            env,
+        )
+    }
+
     /// Builds the agent for `env` with `overrides`; `total_steps` is the run
     /// budget (epsilon and learning-rate schedules), `seed` decides everything.
     pub fn build(

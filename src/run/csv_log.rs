@@ -4,7 +4,9 @@
 //!
 //! Rows go to `<out>.partial` as they are produced (flushed each row) and the
 //! file is renamed to `<out>` when the run completes, so a complete CSV is
-//! never half-written.
+//! never half-written. The log keeps the CRC-32C of what it has written
+//! ([`CsvLog::digest`], part of a checkpoint), so a resumed `.partial` whose
+//! first bytes are not the ones the checkpoint saw is refused.
 //!
 //! Records go through the `csv` crate ([`csv_writer`]): a field is quoted
 //! only when it holds a comma, a quote or a line break (so a label or metric
@@ -67,7 +69,33 @@ pub struct CsvLog {
     metric_names: Vec<String>,
     partial: PathBuf,
     path: PathBuf,
-    out: csv::Writer<File>,
+    out: csv::Writer<Digested>,
+}
+
+/// The length and CRC-32C of the bytes a [`CsvLog`] has written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Digest {
+    pub len: u64,
+    pub crc32c: u32,
+}
+
+/// A file that keeps the [`Digest`] of everything written to it.
+struct Digested {
+    file: File,
+    digest: Digest,
+}
+
+impl Write for Digested {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.file.write(buf)?;
+        self.digest.crc32c = crc32c::crc32c_append(self.digest.crc32c, &buf[..n]);
+        self.digest.len += n as u64;
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.file.flush()
+    }
 }
 
 /// The CSV dialect of every results file: comma-separated, `\n`-terminated,
@@ -115,7 +143,10 @@ impl CsvLog {
             metric_names,
             partial,
             path: path.to_path_buf(),
-            out: csv_writer(file),
+            out: csv_writer(Digested {
+                file,
+                digest: Digest::default(),
+            }),
         };
         let header: Vec<&str> = FIXED_COLUMNS
             .iter()
@@ -129,48 +160,69 @@ impl CsvLog {
         Ok(log)
     }
 
-    /// Reopens `<path>.partial` of an interrupted run and cuts it to its
-    /// first `len` bytes (its length at the checkpoint), dropping any rows
-    /// written after it; new rows are appended.
+    /// Reopens `<path>.partial` of an interrupted run, checks that its
+    /// first `at.len` bytes are the ones the checkpoint saw (`at`, from
+    /// [`CsvLog::digest`]) and cuts it there, dropping any rows written
+    /// after it; new rows are appended.
     pub fn resume(
         path: &Path,
         id: RunId,
         metric_names: Vec<String>,
-        len: u64,
+        at: Digest,
     ) -> std::io::Result<Self> {
         let partial = partial_path(path);
-        let file = std::fs::OpenOptions::new()
+        let mut file = std::fs::OpenOptions::new()
             .read(true)
             .write(true)
             .open(&partial)
             .map_err(|e| io_err(&partial, e))?;
         let found = file.metadata()?.len();
-        if found < len {
-            return Err(io_err(
+        let refuse = |kind, what: String| {
+            Err(io_err(
                 &partial,
                 std::io::Error::new(
-                    std::io::ErrorKind::UnexpectedEof,
-                    format!("{found} bytes, the checkpoint expects at least {len}"),
+                    kind,
+                    format!(
+                        "{what}: the file is not the one its checkpoint was written with \
+                         (delete it and the checkpoint to start the run again)"
+                    ),
                 ),
-            ));
+            ))
+        };
+        if found < at.len {
+            return refuse(
+                std::io::ErrorKind::UnexpectedEof,
+                format!("{found} bytes, the checkpoint expects at least {}", at.len),
+            );
         }
-        file.set_len(len)?;
-        let mut file = file;
+        let mut kept = vec![0u8; at.len as usize];
+        std::io::Read::read_exact(&mut file, &mut kept).map_err(|e| io_err(&partial, e))?;
+        let crc = crc32c::crc32c(&kept);
+        if crc != at.crc32c {
+            return refuse(
+                std::io::ErrorKind::InvalidData,
+                format!(
+                    "its first {} bytes have CRC-32C {crc:08x}, the checkpoint recorded {:08x}",
+                    at.len, at.crc32c
+                ),
+            );
+        }
+        file.set_len(at.len)?;
         file.seek(std::io::SeekFrom::End(0))?;
         Ok(Self {
             id,
             metric_names,
             partial,
             path: path.to_path_buf(),
-            out: csv_writer(file),
+            out: csv_writer(Digested { file, digest: at }),
         })
     }
 
-    /// Bytes written so far (everything is flushed after each row).
-    pub fn bytes_written(&mut self) -> std::io::Result<u64> {
+    /// The length and CRC-32C of everything written so far (each row is
+    /// flushed as it is written).
+    pub fn digest(&mut self) -> std::io::Result<Digest> {
         self.out.flush()?;
-        let mut file: &File = self.out.get_ref();
-        file.stream_position()
+        Ok(self.out.get_ref().digest)
     }
 
     /// Appends one row and flushes it.
@@ -264,9 +316,18 @@ mod tests {
         };
         let mut log = CsvLog::create(&path, id.clone(), vec![]).unwrap();
         log.write(&row(1)).unwrap();
-        let at = log.bytes_written().unwrap();
+        let at = log.digest().unwrap();
         log.write(&row(2)).unwrap();
         drop(log);
+        // A changed byte before the checkpoint's length is refused.
+        let partial = partial_path(&path);
+        let good = std::fs::read(&partial).unwrap();
+        let mut bad = good.clone();
+        bad[at.len as usize - 3] ^= 1;
+        std::fs::write(&partial, &bad).unwrap();
+        let e = CsvLog::resume(&path, id.clone(), vec![], at).err().unwrap();
+        assert!(e.to_string().contains(".partial"), "{e}");
+        std::fs::write(&partial, &good).unwrap();
         let mut log = CsvLog::resume(&path, id.clone(), vec![], at).unwrap();
         log.write(&row(3)).unwrap();
         log.finish().unwrap();
@@ -277,7 +338,7 @@ mod tests {
             .collect();
         assert_eq!(steps, ["1", "3"]);
         assert!(
-            CsvLog::resume(&path, id, vec![], 1).is_err(),
+            CsvLog::resume(&path, id, vec![], at).is_err(),
             "no partial file left"
         );
         std::fs::remove_dir_all(dir).unwrap();

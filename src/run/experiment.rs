@@ -276,6 +276,7 @@ pub fn plan_envs(
     seeds: Option<&[u64]>,
     keep: impl Fn(&EnvEntry) -> bool,
 ) -> Result<Vec<PlannedRun>, ConfigError> {
+    check_names(spec)?;
     let chosen = seeds;
     let seeds = seeds.unwrap_or(&spec.seeds);
     if seeds.is_empty() {
@@ -317,9 +318,13 @@ pub fn plan_envs(
             .find(|(i, s)| env_seeds[..*i].contains(s))
         {
             return Err(ConfigError::OutOfRange {
-                field: "extra_seeds",
+                field: if chosen.is_some() {
+                    "--seeds"
+                } else {
+                    "seeds/extra_seeds"
+                },
                 value: format!("{} twice on {}", dup.1, e.id),
-                allowed: "seeds that differ from each other and from `seeds`".into(),
+                allowed: "seeds that differ from each other".into(),
             });
         }
         if !keep(e) {
@@ -434,6 +439,55 @@ pub fn plan_envs(
         }
     }
     Ok(runs)
+}
+
+/// Each (env, label) names one run, and every label a budget map or `skip`
+/// names is a run label (a typo would silently use the default).
+fn check_names(spec: &Spec) -> Result<(), ConfigError> {
+    let labels: Vec<&str> = spec.run.iter().map(RunEntry::label).collect();
+    let known = || labels.join(", ");
+    if let Some(dup) = labels
+        .iter()
+        .enumerate()
+        .find(|(i, l)| labels[..*i].contains(l))
+    {
+        return Err(ConfigError::OutOfRange {
+            field: "[[run]] label",
+            value: format!("`{}` twice", dup.1),
+            allowed: "one [[run]] per label (two would write one CSV); give one a `label`".into(),
+        });
+    }
+    for (i, e) in spec.env.iter().enumerate() {
+        if spec.env[..i].iter().any(|o| o.id == e.id) {
+            return Err(ConfigError::OutOfRange {
+                field: "[[env]] id",
+                value: format!("`{}` twice", e.id),
+                allowed: "one [[env]] per environment".into(),
+            });
+        }
+        let budgets = [("full", &e.full), ("quick", &e.quick)];
+        for (which, budget) in budgets {
+            if let Some(k) = budget
+                .0
+                .keys()
+                .find(|k| *k != "default" && !labels.contains(&k.as_str()))
+            {
+                return Err(ConfigError::Unknown {
+                    what: "run label in a budget",
+                    value: format!("{k} (`{which}` of env {})", e.id),
+                    known: format!("default, {}", known()),
+                });
+            }
+        }
+        if let Some(k) = e.skip.iter().find(|k| !labels.contains(&k.as_str())) {
+            return Err(ConfigError::Unknown {
+                what: "run label in skip",
+                value: format!("{k} (env {})", e.id),
+                known: known(),
+            });
+        }
+    }
+    Ok(())
 }
 
 fn run_overrides(e: &EnvEntry, r: &RunEntry) -> Vec<(String, toml::Value)> {
@@ -629,5 +683,24 @@ set = { beta_end = 0.0 }
         let e = plan(&toml::from_str(&bad_key).unwrap(), false, None).unwrap_err();
         assert!(e.to_string().contains("beta_ende"), "{e}");
         assert!(toml::from_str::<Spec>(&SPEC.replace("seeds", "sedes")).is_err());
+    }
+
+    #[test]
+    fn duplicate_runs_and_unknown_budget_labels_are_refused() {
+        let plan_of = |text: &str| plan(&toml::from_str(text).unwrap(), true, None);
+        let typo = SPEC.replace(
+            "quick = { default = 100 }",
+            "quick = { default = 100, dqm = 10 }",
+        );
+        let e = plan_of(&typo).unwrap_err();
+        assert!(e.to_string().contains("dqm"), "{e}");
+        let twice = format!("{SPEC}[[run]]\nalgo = \"ppo\"\n");
+        let e = plan_of(&twice).unwrap_err();
+        assert!(e.to_string().contains("`ppo` twice"), "{e}");
+        let skip = SPEC.replace("eval_every = {", "skip = [\"dqnn\"]\neval_every = {");
+        let e = plan_of(&skip).unwrap_err();
+        assert!(e.to_string().contains("dqnn"), "{e}");
+        let e = plan(&toml::from_str(SPEC).unwrap(), true, Some(&[1, 1])).unwrap_err();
+        assert!(e.to_string().contains("--seeds"), "{e}");
     }
 }

@@ -11,6 +11,7 @@
 //! println!("{}", summary.eval_return_mean);
 //! ```
 
+use super::lock::RunLock;
 use super::progress::ProgressMode;
 use super::resume::expert_states;
 use super::setup::{fingerprint, CheckpointOptions, RunConfig, RunError, Summary, WarmStart};
@@ -18,7 +19,7 @@ use super::train::train;
 use crate::agent::{self, AgentError, AnyAgent, BuildError};
 use crate::config::ConfigError;
 use crate::env::{self, EnvError, EnvOptions};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// HI concepts fitted on another policy's states (`concept_source = "expert"`).
 #[derive(Debug, Clone)]
@@ -62,7 +63,8 @@ pub struct RunRequest {
     pub tensorboard: Option<PathBuf>,
     /// Where progress goes.
     pub progress: ProgressMode,
-    /// Checkpoints (the fingerprint is set from the overrides).
+    /// Checkpoints (the fingerprint is set from the resolved
+    /// hyperparameters and the warm-start inputs).
     pub checkpoint: CheckpointOptions,
     /// Start from these networks (another run's `save_networks`).
     pub init_from: Option<PathBuf>,
@@ -126,13 +128,25 @@ pub struct PreparedRun {
     pub config: RunConfig,
     /// The agent, warm-started if the request said so.
     pub agent: AnyAgent,
+    /// The run's lock (a run with an output file), held until training ends.
+    lock: Option<RunLock>,
 }
 
 impl PreparedRun {
-    /// Trains to the end (or to `stop_at`).
+    /// Trains to the end (or to `stop_at`), then releases the run's lock.
     pub fn train(self) -> Result<Summary, RunError> {
-        train(&self.config, self.agent)
+        let summary = train(&self.config, self.agent);
+        drop(self.lock);
+        summary
     }
+}
+
+/// Takes the lock of the run writing `output`, or says who holds it.
+pub fn lock_run(output: &Path) -> Result<RunLock, RunError> {
+    RunLock::try_acquire(output)?.ok_or_else(|| RunError::Busy {
+        output: output.to_path_buf(),
+        pid: RunLock::holder(output),
+    })
 }
 
 /// The environment's spec; an unknown id or bad kwargs is a configuration
@@ -163,8 +177,47 @@ fn at_least_one(field: &'static str, value: u64) -> Result<(), ConfigError> {
     crate::config::check(value >= 1, field, value, ">= 1")
 }
 
-/// Checks `req` and builds its agent; nothing trains yet.
+/// What, beyond the [`RunConfig`], decides a run's result: every resolved
+/// hyperparameter, and the warm-start inputs (the CRC-32C of each networks
+/// file, the expert's algorithm, overrides and state count).
+fn identity(
+    algo: &agent::Algorithm,
+    spec: &env::EnvSpec,
+    req: &RunRequest,
+) -> Result<String, ConfigError> {
+    let digest = |what: &str, path: &std::path::Path| {
+        std::fs::read(path)
+            .map(|b| format!("{what}=crc32c:{:08x}", crc32c::crc32c(&b)))
+            .map_err(|e| ConfigError::File {
+                path: path.display().to_string(),
+                message: format!("{what}: {e}"),
+            })
+    };
+    let mut parts = vec![fingerprint(&algo.resolved(spec, &req.overrides)?)];
+    if let Some(f) = &req.init_from {
+        parts.push(digest("init_from", f)?);
+    }
+    if let Some(c) = &req.concepts_from {
+        parts.push(digest("concepts_from", &c.networks)?);
+        parts.push(format!(
+            "concepts_algo={} concepts_set=[{}] concepts_states={}",
+            c.algo,
+            fingerprint(c.overrides.iter().map(|(k, v)| (k, v))),
+            c.states
+        ));
+    }
+    Ok(parts.join(" "))
+}
+
+/// Checks `req`, takes its run's lock ([`lock_run`]; an output file only)
+/// and builds its agent; nothing trains yet.
 pub fn prepare(req: RunRequest) -> Result<PreparedRun, LaunchError> {
+    prepare_holding(req, None)
+}
+
+/// [`prepare`] of a run whose lock the caller holds already (`lock`;
+/// `None`: take it here).
+pub fn prepare_holding(req: RunRequest, lock: Option<RunLock>) -> Result<PreparedRun, LaunchError> {
     let env_options = EnvOptions {
         kwargs: req.env_kwargs.clone(),
         evaluation: false,
@@ -183,21 +236,6 @@ pub fn prepare(req: RunRequest) -> Result<PreparedRun, LaunchError> {
         }
         .into());
     }
-    let checkpoint = CheckpointOptions {
-        fingerprint: fingerprint(&req.overrides),
-        ..req.checkpoint.clone()
-    };
-    let ckpt_file = checkpoint.file(req.out.as_deref());
-    if (checkpoint.every > 0 || checkpoint.resume || checkpoint.stop_at.is_some())
-        && ckpt_file.is_none()
-    {
-        return Err(ConfigError::OutOfRange {
-            field: "checkpoint",
-            value: "no file".into(),
-            allowed: "--checkpoint FILE or --out FILE (the checkpoint goes to FILE.ckpt)".into(),
-        }
-        .into());
-    }
     let concept_file = req.concepts_from.as_ref().map(|c| &c.networks);
     for (what, file) in [
         ("init_from", &req.init_from),
@@ -210,6 +248,21 @@ pub fn prepare(req: RunRequest) -> Result<PreparedRun, LaunchError> {
             }
             .into());
         }
+    }
+    let checkpoint = CheckpointOptions {
+        fingerprint: identity(algo, &spec, &req)?,
+        ..req.checkpoint.clone()
+    };
+    let ckpt_file = checkpoint.file(req.out.as_deref());
+    if (checkpoint.every > 0 || checkpoint.resume || checkpoint.stop_at.is_some())
+        && ckpt_file.is_none()
+    {
+        return Err(ConfigError::OutOfRange {
+            field: "checkpoint",
+            value: "no file".into(),
+            allowed: "--checkpoint FILE or --out FILE (the checkpoint goes to FILE.ckpt)".into(),
+        }
+        .into());
     }
     if let Some(c) = &req.concepts_from {
         if !algo.is_hi() {
@@ -235,6 +288,13 @@ pub fn prepare(req: RunRequest) -> Result<PreparedRun, LaunchError> {
         concept_states: None,
         save_networks: req.save_networks.clone(),
     };
+    // From here on the run's files are read: one process at a time.
+    let output = req.out.clone().or_else(|| ckpt_file.clone());
+    let lock = match (lock, output) {
+        (Some(l), _) => Some(l),
+        (None, Some(out)) => Some(lock_run(&out)?),
+        (None, None) => None,
+    };
     // A resumed run has its concepts in the checkpoint already.
     let resuming = checkpoint.resume && ckpt_file.is_some_and(|f| f.is_file());
     if let (Some(c), false) = (&req.concepts_from, resuming) {
@@ -257,5 +317,9 @@ pub fn prepare(req: RunRequest) -> Result<PreparedRun, LaunchError> {
         checkpoint,
         warm_start,
     };
-    Ok(PreparedRun { config, agent })
+    Ok(PreparedRun {
+        config,
+        agent,
+        lock,
+    })
 }

@@ -6,6 +6,7 @@ pub mod csv_log;
 pub mod eval;
 pub mod experiment;
 pub mod launch;
+pub mod lock;
 pub mod manifest;
 pub mod networks;
 pub mod plan;

@@ -13,9 +13,17 @@
 //! experiment; the results folder's [`Manifest`] keeps builds and specs
 //! from mixing ([`claim`]). After a SIGTERM or SIGUSR1 ([`super::signal`])
 //! the runs in progress checkpoint and stop, and no further run starts.
+//!
+//! Each run is done under its lock ([`super::lock`]): a run another process
+//! holds (a second `reproduce` on the same folder, or a Slurm task given the
+//! same run) is left to it while this one goes on with the others; at the
+//! end of each phase it waits for those runs, finds them complete (or
+//! resumes one whose process died), so that the runs that start from them
+//! find their networks. Two processes on one folder share its work.
 
 use super::experiment::{load_text, plan_envs, PlannedRun, Source, Spec};
-use super::launch::{prepare, ConceptsFrom, RunRequest};
+use super::launch::{prepare_holding, ConceptsFrom, RunRequest};
+use super::lock::RunLock;
 use super::manifest::{Manifest, ManifestError};
 pub use super::plan::Selection;
 use super::setup::{CheckpointOptions, RunError, Summary};
@@ -119,7 +127,16 @@ pub fn check(opts: &Options) -> Result<Plan, ConfigError> {
         }),
     }
     let kept = |e: &super::experiment::EnvEntry| spec.env.iter().any(|k| k.id == e.id);
-    let mut runs = plan_envs(&full, opts.quick, opts.seeds.as_deref(), kept)?;
+    let spec_file = opts
+        .experiments_dir
+        .join(&opts.experiment)
+        .join("spec.toml");
+    let mut runs = plan_envs(&full, opts.quick, opts.seeds.as_deref(), kept).map_err(|e| {
+        ConfigError::File {
+            path: spec_file.display().to_string(),
+            message: e.to_string(),
+        }
+    })?;
     opts.selection.check(&runs)?;
     runs.retain(|r| opts.selection.contains(r.index));
     let manifest = Manifest::ours(&opts.experiment, &text, opts.quick);
@@ -153,8 +170,10 @@ impl From<String> for Failure {
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn run_one(
     run: &PlannedRun,
+    lock: RunLock,
     experiment: &str,
     dir: &Path,
     episodes: usize,
@@ -206,11 +225,25 @@ fn run_one(
         save_networks: run.save_networks.then(|| run.networks_path(dir)),
         concepts_from,
     };
-    let prepared = prepare(request).map_err(|e| e.to_string())?;
+    let prepared = prepare_holding(request, Some(lock)).map_err(|e| e.to_string())?;
     prepared.train().map_err(|e| Failure {
         interrupted: matches!(e, RunError::Interrupted { .. }),
         message: e.to_string(),
     })
+}
+
+/// Waits until this process holds the lock of the run writing `csv`
+/// (`None`: a signal asked to stop first).
+fn wait_for_lock(csv: &Path) -> std::io::Result<Option<RunLock>> {
+    loop {
+        if super::signal::pending().is_some() {
+            return Ok(None);
+        }
+        if let Some(lock) = RunLock::try_acquire(csv)? {
+            return Ok(Some(lock));
+        }
+        std::thread::sleep(std::time::Duration::from_millis(200));
+    }
 }
 
 /// Runs a checked experiment ([`check`]); returns one outcome per planned run.
@@ -237,19 +270,48 @@ pub fn reproduce(opts: &Options, plan: Plan) -> Vec<Outcome> {
         runs.into_iter().partition(|r| !r.depends());
     for phase in [first, second] {
         let queue: Mutex<VecDeque<PlannedRun>> = Mutex::new(phase.into_iter().collect());
+        // Runs another process holds, taken up once the queue is empty.
+        let held: Mutex<Vec<PlannedRun>> = Mutex::new(Vec::new());
         std::thread::scope(|scope| {
             for _ in 0..opts.jobs {
-                scope.spawn(|| {
+                scope.spawn(|| loop {
                     // No run starts once a signal asked to stop.
-                    while let Some(run) = queue
-                        .lock()
-                        .ok()
-                        .filter(|_| super::signal::pending().is_none())
-                        .and_then(|mut q| q.pop_front())
-                    {
-                        let result = if run.complete(&dir) {
-                            Ok(None)
-                        } else {
+                    if super::signal::pending().is_some() {
+                        break;
+                    }
+                    let next = queue.lock().ok().and_then(|mut q| q.pop_front());
+                    let (run, lock) = match next {
+                        Some(run) => match RunLock::try_acquire(&run.csv_path(&dir)) {
+                            Ok(Some(lock)) => (run, Ok(lock)),
+                            Ok(None) => {
+                                eprintln!(
+                                    "{}: another hirl process{} is writing it; this one goes on \
+                                     with the other runs and comes back to it",
+                                    run.csv_path(&dir).display(),
+                                    RunLock::holder(&run.csv_path(&dir))
+                                        .map_or_else(String::new, |p| format!(" (pid {p})"))
+                                );
+                                if let Ok(mut h) = held.lock() {
+                                    h.push(run);
+                                }
+                                continue;
+                            }
+                            Err(e) => (run, Err(e)),
+                        },
+                        None => match held.lock().ok().and_then(|mut h| h.pop()) {
+                            Some(run) => match wait_for_lock(&run.csv_path(&dir)) {
+                                Ok(Some(lock)) => (run, Ok(lock)),
+                                // A signal asked to stop while waiting.
+                                Ok(None) => break,
+                                Err(e) => (run, Err(e)),
+                            },
+                            None => break,
+                        },
+                    };
+                    let result = match lock {
+                        Err(e) => Err(Failure::from(e.to_string())),
+                        Ok(_) if run.complete(&dir) => Ok(None),
+                        Ok(lock) => {
                             let mode = if show {
                                 ProgressMode::Group(multi.clone())
                             } else {
@@ -257,19 +319,28 @@ pub fn reproduce(opts: &Options, plan: Plan) -> Vec<Outcome> {
                             };
                             let (episodes, expert) = (run.eval_episodes, spec.expert_states);
                             let tb = opts.tensorboard.as_deref();
-                            run_one(&run, &opts.experiment, &dir, episodes, expert, mode, tb)
-                                .map(Some)
-                        };
-                        overall.inc(1);
-                        let interrupted = result.as_ref().is_err_and(|f| f.interrupted);
-                        let result = result.map_err(|f| f.message);
-                        if let Ok(mut o) = outcomes.lock() {
-                            o.push(Outcome {
-                                run,
-                                result,
-                                interrupted,
-                            });
+                            run_one(
+                                &run,
+                                lock,
+                                &opts.experiment,
+                                &dir,
+                                episodes,
+                                expert,
+                                mode,
+                                tb,
+                            )
+                            .map(Some)
                         }
+                    };
+                    overall.inc(1);
+                    let interrupted = result.as_ref().is_err_and(|f| f.interrupted);
+                    let result = result.map_err(|f| f.message);
+                    if let Ok(mut o) = outcomes.lock() {
+                        o.push(Outcome {
+                            run,
+                            result,
+                            interrupted,
+                        });
                     }
                 });
             }

@@ -88,12 +88,13 @@ impl Checkpointer {
     }
 
     /// Restores `state` from the checkpoint and schedules the next save.
-    pub(super) fn load(&mut self, state: &mut LoopState) -> Result<(), CheckpointError> {
+    pub(super) fn load(&mut self, state: &mut LoopState) -> Result<(), super::RunError> {
         let file = self
             .resume_file()
             .ok_or_else(|| CheckpointError::invalid("resume", "no checkpoint file"))?
             .to_path_buf();
-        Archive::load_file(state, &file)?;
+        Archive::load_file(state, &file)
+            .map_err(|source| super::RunError::Resume { file, source })?;
         self.schedule_after(*state.step);
         Ok(())
     }

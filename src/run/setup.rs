@@ -70,8 +70,15 @@ impl RunConfig {
 
     /// What a checkpoint of this run must match.
     pub(super) fn header(&self, kind: &str) -> String {
+        let kwargs = self
+            .env_options
+            .kwargs
+            .as_ref()
+            .map_or_else(|| "none".to_string(), |k| k.to_string());
         format!(
-            "{kind} env={} algo={} seed={} steps={} eval_every={} eval_episodes={} {}",
+            "{kind} experiment={} env={} env_kwargs={kwargs} algo={} seed={} steps={} \
+             eval_every={} eval_episodes={} {}",
+            self.experiment,
             self.env,
             self.label,
             self.seed,
@@ -133,6 +140,27 @@ pub enum RunError {
     Io(#[from] std::io::Error),
     #[error("{0}")]
     Checkpoint(#[from] CheckpointError),
+    /// The checkpoint a run was to resume from was refused (damaged, of
+    /// another run or version, or its CSV does not match it).
+    #[error(
+        "cannot resume: {source}\n  resume it with the command that wrote it, or delete {} \
+         (and the CSV's .partial beside it) to start the run again from step 0",
+        file.display()
+    )]
+    Resume {
+        file: PathBuf,
+        source: CheckpointError,
+    },
+    /// Another process holds the run's lock ([`super::lock`]): it is
+    /// writing the same output.
+    #[error(
+        "another hirl process{} is writing {}: it holds {}; wait for it to end, \
+         or write this run to another --out",
+        pid.map_or_else(String::new, |p| format!(" (pid {p})")),
+        output.display(),
+        super::lock::lock_path(output).display()
+    )]
+    Busy { output: PathBuf, pid: Option<u32> },
     /// The run reached `stop_at` and left a checkpoint to resume from.
     #[error("paused at env step {step}; resume from {}", checkpoint.display())]
     Paused { step: u64, checkpoint: PathBuf },
@@ -170,8 +198,12 @@ pub struct CheckpointOptions {
     /// resume from (a budget in pieces, e.g. under a cluster's time limit);
     /// the run returns [`RunError::Paused`](super::RunError::Paused).
     pub stop_at: Option<u64>,
-    /// Anything else that must match for a resume (e.g. the hyperparameter
-    /// overrides); checked with the env, algorithm, seed and budget.
+    /// Anything else that must match for a resume ([`launch::prepare`]
+    /// sets every resolved hyperparameter and the warm-start inputs);
+    /// checked with the experiment, env, env kwargs, algorithm, seed and
+    /// budget.
+    ///
+    /// [`launch::prepare`]: super::launch::prepare
     pub fingerprint: String,
 }
 
@@ -182,10 +214,10 @@ impl CheckpointOptions {
     }
 }
 
-/// The overrides of a run as one `key=value` string (in order), for
+/// Key-value pairs as one `key=value` string (in order), for
 /// [`CheckpointOptions::fingerprint`].
-pub fn fingerprint(overrides: &[(String, toml::Value)]) -> String {
-    let kv: Vec<String> = overrides.iter().map(|(k, v)| format!("{k}={v}")).collect();
+pub fn fingerprint<'a>(pairs: impl IntoIterator<Item = (&'a String, &'a toml::Value)>) -> String {
+    let kv: Vec<String> = pairs.into_iter().map(|(k, v)| format!("{k}={v}")).collect();
     kv.join(" ")
 }
 

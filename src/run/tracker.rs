@@ -4,7 +4,7 @@
 //! its CSV and schedule (and starts a new TensorBoard session after the
 //! checkpoint's last evaluation).
 
-use super::csv_log::{CsvLog, Row, RunId};
+use super::csv_log::{CsvLog, Digest, Row, RunId};
 use super::eval::Evaluator;
 use super::progress::Progress;
 use super::setup::{RunConfig, RunError, Summary};
@@ -211,19 +211,20 @@ impl Persist for Tracker<'_> {
         let mut elapsed = self.elapsed();
         ar.val("elapsed", &mut elapsed)?;
         ar.section("evaluator", &mut self.eval)?;
-        let mut csv_len = match self.log.as_mut() {
+        let mut csv = match self.log.as_mut() {
             Some(log) => log
-                .bytes_written()
+                .digest()
                 .map_err(|e| CheckpointError::invalid("csv", e))?,
-            None => 0,
+            None => Digest::default(),
         };
-        ar.val("csv_len", &mut csv_len)?;
+        ar.val("csv_len", &mut csv.len)?;
+        ar.val("csv_crc32c", &mut csv.crc32c)?;
         if ar.is_loading() {
             self.time_offset = elapsed;
             self.start = Instant::now();
             if let Some(path) = &self.cfg.out {
                 self.log = Some(
-                    CsvLog::resume(path, run_id(self.cfg), self.metric_names.clone(), csv_len)
+                    CsvLog::resume(path, run_id(self.cfg), self.metric_names.clone(), csv)
                         .map_err(|e| CheckpointError::invalid("csv", e))?,
                 );
             }

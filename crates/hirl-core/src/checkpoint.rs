@@ -28,14 +28,21 @@
 //! assert_eq!(a, b);
 //! ```
 //!
-//! File layout: magic `b"HIRLCKP1"`, then records `u8` type tag, `u16` name
-//! length, name, payload (scalars: little-endian bits; vectors: `u64` length,
-//! then elements). Sections are `begin`/`end` records around nested values.
+//! File layout: magic `b"HIRLCKP2"`, the CRC-32C of everything after it
+//! (`u32`, little-endian), then records `u8` type tag, `u16` name length,
+//! name, payload (scalars: little-endian bits; vectors: `u64` length, then
+//! elements). Sections are `begin`/`end` records around nested values. The
+//! checksum is verified before any record is read, so a damaged file
+//! restores nothing.
 
 use rand_chacha::ChaCha8Rng;
 use std::path::Path;
 
-const MAGIC: &[u8; 8] = b"HIRLCKP1";
+const MAGIC: &[u8; 8] = b"HIRLCKP2";
+/// The magic of the format before checksums, refused by name.
+const MAGIC_V1: &[u8; 8] = b"HIRLCKP1";
+/// Bytes before the first record: the magic and the checksum.
+const HEADER: usize = MAGIC.len() + 4;
 
 /// Why a checkpoint could not be written or read.
 #[derive(Debug, thiserror::Error)]
@@ -46,6 +53,18 @@ pub enum CheckpointError {
     /// The bytes are not a checkpoint of this version.
     #[error("not a hirl checkpoint (bad magic or truncated)")]
     Format,
+    /// A checkpoint of the format before checksums.
+    #[error("written in hirl's checkpoint format 1 (no checksum); this build reads format 2 only")]
+    OldFormat,
+    /// The content does not match its checksum: the file is damaged.
+    #[error("damaged: its CRC-32C is {found:08x}, the checkpoint recorded {stored:08x}")]
+    Checksum { stored: u32, found: u32 },
+    /// An error reading the file `path`.
+    #[error("checkpoint file {path}: {error}")]
+    InFile {
+        path: String,
+        error: Box<CheckpointError>,
+    },
     /// The checkpoint has another record here than the object expects:
     /// it was written by a different configuration or version.
     #[error("checkpoint mismatch at `{at}`: expected {expected}, found {found}")]
@@ -169,13 +188,18 @@ pub struct Archive {
 impl Archive {
     /// Saves `value` and returns the bytes.
     pub fn save<P: Persist + ?Sized>(value: &mut P) -> Result<Vec<u8>> {
+        let mut buf = Vec::with_capacity(HEADER);
+        buf.extend_from_slice(MAGIC);
+        buf.extend_from_slice(&[0; 4]);
         let mut ar = Archive {
             loading: false,
-            buf: MAGIC.to_vec(),
+            buf,
             pos: 0,
             path: Vec::new(),
         };
         value.persist(&mut ar)?;
+        let crc = crc32c::crc32c(&ar.buf[HEADER..]);
+        ar.buf[MAGIC.len()..HEADER].copy_from_slice(&crc.to_le_bytes());
         Ok(ar.buf)
     }
 
@@ -187,13 +211,21 @@ impl Archive {
 
     /// [`Archive::load`] taking the bytes (no copy of a large checkpoint).
     fn load_owned<P: Persist + ?Sized>(value: &mut P, bytes: Vec<u8>) -> Result<()> {
-        if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
+        if bytes.starts_with(MAGIC_V1) {
+            return Err(CheckpointError::OldFormat);
+        }
+        if bytes.len() < HEADER || &bytes[..MAGIC.len()] != MAGIC {
             return Err(CheckpointError::Format);
+        }
+        let stored = u32::get(&bytes[MAGIC.len()..HEADER]);
+        let found = crc32c::crc32c(&bytes[HEADER..]);
+        if stored != found {
+            return Err(CheckpointError::Checksum { stored, found });
         }
         let mut ar = Archive {
             loading: true,
             buf: bytes,
-            pos: MAGIC.len(),
+            pos: HEADER,
             path: Vec::new(),
         };
         value.persist(&mut ar)?;
@@ -204,7 +236,8 @@ impl Archive {
         Ok(())
     }
 
-    /// Saves `value` to `path` atomically (a temporary file, then a rename).
+    /// Saves `value` to `path` atomically (a temporary file, then a rename;
+    /// the temporary file is removed if writing it fails).
     pub fn save_file<P: Persist + ?Sized>(value: &mut P, path: &Path) -> Result<()> {
         let bytes = Self::save(value)?;
         let io = |e: std::io::Error| CheckpointError::Io {
@@ -216,17 +249,24 @@ impl Archive {
         }
         let mut tmp = path.as_os_str().to_owned();
         tmp.push(".tmp");
-        std::fs::write(&tmp, &bytes).map_err(io)?;
-        std::fs::rename(&tmp, path).map_err(io)
+        let written = std::fs::write(&tmp, &bytes).and_then(|()| std::fs::rename(&tmp, path));
+        if written.is_err() {
+            let _ = std::fs::remove_file(&tmp);
+        }
+        written.map_err(io)
     }
 
-    /// Loads `value` from a file written by [`Archive::save_file`].
+    /// Loads `value` from a file written by [`Archive::save_file`]; every
+    /// error but an I/O one comes as [`CheckpointError::InFile`] naming it.
     pub fn load_file<P: Persist + ?Sized>(value: &mut P, path: &Path) -> Result<()> {
         let bytes = std::fs::read(path).map_err(|e| CheckpointError::Io {
             path: path.display().to_string(),
             message: e.to_string(),
         })?;
-        Self::load_owned(value, bytes)
+        Self::load_owned(value, bytes).map_err(|error| CheckpointError::InFile {
+            path: path.display().to_string(),
+            error: Box::new(error),
+        })
     }
 
     /// True when restoring, false when saving.
@@ -543,6 +583,10 @@ mod tests {
         assert!(e.to_string().contains("items"), "{e}");
         assert!(matches!(
             Archive::load(&mut sample(), &bytes[..bytes.len() - 3]),
+            Err(CheckpointError::Checksum { .. })
+        ));
+        assert!(matches!(
+            Archive::load(&mut sample(), &bytes[..5]),
             Err(CheckpointError::Format)
         ));
         assert!(matches!(
@@ -553,8 +597,42 @@ mod tests {
         extra.push(0);
         assert!(matches!(
             Archive::load(&mut sample(), &extra),
-            Err(CheckpointError::TrailingBytes(1))
+            Err(CheckpointError::Checksum { .. })
         ));
+    }
+
+    #[test]
+    fn every_flipped_byte_is_refused_before_restoring() {
+        let bytes = Archive::save(&mut sample()).unwrap();
+        for i in MAGIC.len()..bytes.len() {
+            let mut bad = bytes.clone();
+            bad[i] ^= 0x10;
+            let mut into = Outer::default();
+            let e = Archive::load(&mut into, &bad).unwrap_err();
+            assert!(
+                matches!(e, CheckpointError::Checksum { .. }),
+                "byte {i}: {e}"
+            );
+            assert_eq!(
+                into,
+                Outer::default(),
+                "byte {i}: restored before the check"
+            );
+        }
+    }
+
+    #[test]
+    fn format_1_is_refused_by_name_and_files_are_named() {
+        let mut old = Archive::save(&mut sample()).unwrap();
+        old[..8].copy_from_slice(MAGIC_V1);
+        let e = Archive::load(&mut sample(), &old).unwrap_err();
+        assert!(matches!(e, CheckpointError::OldFormat), "{e}");
+        let path = std::env::temp_dir().join(format!("hirl-ckpt-{}.ckpt", std::process::id()));
+        std::fs::write(&path, &old).unwrap();
+        let e = Archive::load_file(&mut sample(), &path).unwrap_err();
+        assert!(e.to_string().contains(&path.display().to_string()), "{e}");
+        assert!(e.to_string().contains("format 1"), "{e}");
+        std::fs::remove_file(&path).unwrap();
     }
 
     #[test]
