@@ -117,9 +117,15 @@ pub fn check_range(field: &'static str, value: f64, lo: f64, hi: f64) -> Result<
     )
 }
 
-/// A value `> 0`.
+/// A value `> 0` that stays finite as the `f32` the networks and
+/// optimisers compute in.
 pub fn check_positive(field: &'static str, value: f64) -> Result<(), ConfigError> {
-    check(value.is_finite() && value > 0.0, field, value, "> 0")
+    check(
+        value > 0.0 && (value as f32).is_finite(),
+        field,
+        value,
+        &format!("> 0 and at most {:e} (a finite f32)", f32::MAX),
+    )
 }
 
 /// A count `>= 1`.

@@ -268,7 +268,7 @@ fn bad_checkpoint_and_warm_start_options() {
     );
     assert_config_error(
         &with(&["--algo", "dueling-dqn", "--init-from", n]),
-        "layout mismatch",
+        "mismatch at `architecture`",
     );
     assert_config_error(
         &with(&["--algo", "dqn", "--concepts-from", n]),

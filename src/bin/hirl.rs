@@ -415,6 +415,15 @@ fn train_cmd(args: TrainArgs) -> Result<ExitCode, ConfigError> {
         }
         Err(e) => {
             eprintln!("error: run stopped: {e}");
+            let last = cfg.checkpoint.file(cfg.out.as_deref());
+            if let Some(f) = last.filter(|f| f.is_file()) {
+                if !matches!(e, RunError::Resume { .. } | RunError::Busy { .. }) {
+                    eprintln!(
+                        "the last checkpoint is {}: the same command with --resume continues from it",
+                        f.display()
+                    );
+                }
+            }
             Ok(ExitCode::from(1))
         }
     }

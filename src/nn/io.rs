@@ -164,12 +164,7 @@ pub fn load_params<N: HasParams + ?Sized>(net: &mut N, path: &Path) -> Result<()
 }
 
 pub(super) fn atomic_write(path: &Path, bytes: &[u8]) -> Result<()> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = std::path::PathBuf::from(tmp);
-    std::fs::write(&tmp, bytes)?;
-    std::fs::rename(&tmp, path)?;
-    Ok(())
+    Ok(crate::checkpoint::write_atomic(path, bytes)?)
 }
 
 impl Adam {

@@ -3,9 +3,11 @@
 //! A file is `<env>__<algo>__<seed>.csv` inside `results/<experiment>/`. Its
 //! header starts with [`FIXED_COLUMNS`]; training-metric columns after those
 //! are read past and ignored. Empty fields are NaN. The env, algo and seed
-//! columns must agree with the file name and the steps must strictly
-//! increase; anything else is a [`ReportError::MalformedCsv`] naming the file
-//! and line. `*.csv.partial` files (runs still writing) are not read.
+//! columns must agree with the file name, the experiment column must be
+//! the same in every row, the steps must strictly increase and every
+//! `eval_return_mean` must be a finite number (a run never writes anything
+//! else, so an empty, NaN or infinite score is damage); anything else is a
+//! [`ReportError::MalformedCsv`] naming the file and line. `*.csv.partial` files (runs still writing) are not read.
 //! Records are read with the `csv` crate ([`parse_table`]), so quoted fields
 //! (a label or metric name with a comma, quote or line break) read back as
 //! they were written.
@@ -223,12 +225,29 @@ pub fn parse_run(experiment: &str, path: &Path, text: &str) -> Result<Run, Repor
         }
         let wall_s = parse_f64(&fields[5])
             .ok_or_else(|| bad(line, format!("wall_s `{}` is not a number", fields[5])))?;
-        let eval_return_mean = parse_f64(&fields[6]).ok_or_else(|| {
-            bad(
+        if fields[0] != table.rows[0].1[0] {
+            return Err(bad(
                 line,
-                format!("eval_return_mean `{}` is not a number", fields[6]),
-            )
-        })?;
+                format!(
+                    "experiment is `{}` but the first row says `{}`",
+                    fields[0], table.rows[0].1[0]
+                ),
+            ));
+        }
+        let finite = |col: usize| {
+            parse_f64(&fields[col])
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| {
+                    bad(
+                        line,
+                        format!(
+                            "{} `{}` is not a finite number",
+                            FIXED_COLUMNS[col], fields[col]
+                        ),
+                    )
+                })
+        };
+        let eval_return_mean = finite(6)?;
         points.push(Point {
             step,
             wall_s,
@@ -255,12 +274,29 @@ mod tests {
     #[test]
     fn parses_rows_and_empty_fields() {
         let text = format!(
-            "{HEADER}\ne,CartPole-v1,dqn,1,10,0.5,9.5,0.5,3,\ne,CartPole-v1,dqn,1,20,1.0,,,4,0.1\n"
+            "{HEADER}\ne,CartPole-v1,dqn,1,10,,9.5,0.5,3,\ne,CartPole-v1,dqn,1,20,1.0,8,0,4,0.1\n"
         );
         let run = parse_run("e", Path::new("r/CartPole-v1__dqn__1.csv"), &text).unwrap();
         assert_eq!(run.points.len(), 2);
         assert_eq!(run.points[0].eval_return_mean, 9.5);
-        assert!(run.points[1].eval_return_mean.is_nan());
+        assert!(run.points[0].wall_s.is_nan());
+    }
+
+    #[test]
+    fn non_finite_evaluations_and_mixed_experiments_are_refused() {
+        for (mean, std) in [("", "0"), ("NaN", "0"), ("inf", "0"), ("-inf", "0")] {
+            let text = format!(
+                "{HEADER}\ne,CartPole-v1,dqn,1,10,0.5,9.5,0.5,3,\ne,CartPole-v1,dqn,1,20,1.0,{mean},{std},4,\n"
+            );
+            let err = parse_run("e", Path::new("CartPole-v1__dqn__1.csv"), &text).unwrap_err();
+            assert!(err.to_string().contains(":3:"), "{mean}/{std}: {err}");
+            assert!(err.to_string().contains("not a finite number"), "{err}");
+        }
+        let text = format!(
+            "{HEADER}\ne,CartPole-v1,dqn,1,10,0.5,9.5,0.5,3,\nee,CartPole-v1,dqn,1,20,1.0,9,0,4,\n"
+        );
+        let err = parse_run("e", Path::new("CartPole-v1__dqn__1.csv"), &text).unwrap_err();
+        assert!(err.to_string().contains("experiment is `ee`"), "{err}");
     }
 
     #[test]

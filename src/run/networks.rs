@@ -13,13 +13,27 @@ use crate::nn::{safetensors, Exportable};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-/// An agent's networks as a [`Persist`] value (warm starts, hirl's format).
+/// An agent's networks as a [`Persist`] value (warm starts, hirl's format):
+/// their architecture (kinds, layer sizes, activations), which loading
+/// must match, then their parameters.
 pub struct Networks<'a>(pub &'a mut dyn Learner);
 
 impl Persist for Networks<'_> {
     fn persist(&mut self, ar: &mut Archive) -> Result<(), CheckpointError> {
+        ar.expect("architecture", &architecture(self.0).to_string())?;
         self.0.persist_networks(ar)
     }
+}
+
+/// The architecture of every network of `agent`, by name (the
+/// `networks` entry of a `.safetensors` file's metadata).
+fn architecture(agent: &mut dyn Learner) -> serde_json::Value {
+    agent
+        .networks()
+        .iter()
+        .map(|(name, net)| (name.to_string(), net.architecture()))
+        .collect::<serde_json::Map<_, _>>()
+        .into()
 }
 
 /// True for a `.safetensors` path.
@@ -43,9 +57,26 @@ pub fn load(agent: &mut dyn Learner, path: &Path) -> Result<(), CheckpointError>
     if !is_safetensors(path) {
         return Archive::load_file(&mut Networks(agent), path);
     }
-    let mut nets = agent.networks();
-    safetensors::load(path, &mut nets).map_err(|e| nets_err(path, e))?;
-    Ok(())
+    let bytes = std::fs::read(path).map_err(|e| nets_err(path, e))?;
+    let meta = safetensors::metadata(&bytes).map_err(|e| nets_err(path, e))?;
+    // Shapes first (the error names the tensor), then what shapes do not
+    // show (activations, kinds); on an error the agent is not to be used.
+    safetensors::decode_into(&mut agent.networks(), &bytes).map_err(|e| nets_err(path, e))?;
+    let ours = architecture(agent);
+    match meta
+        .get("networks")
+        .map(|n| serde_json::from_str::<serde_json::Value>(n))
+    {
+        Some(Ok(theirs)) if theirs == ours => Ok(()),
+        Some(Ok(theirs)) => Err(nets_err(
+            path,
+            format!(
+                "networks of another architecture: the file records {theirs}, \
+                 this run has {ours}"
+            ),
+        )),
+        _ => Err(nets_err(path, "no `networks` architecture in its metadata")),
+    }
 }
 
 /// The metadata of a run's `.safetensors`: `env`, `run` (label), `seed`,

@@ -236,8 +236,7 @@ impl Archive {
         Ok(())
     }
 
-    /// Saves `value` to `path` atomically (a temporary file, then a rename;
-    /// the temporary file is removed if writing it fails).
+    /// Saves `value` to `path` atomically ([`write_atomic`]).
     pub fn save_file<P: Persist + ?Sized>(value: &mut P, path: &Path) -> Result<()> {
         let bytes = Self::save(value)?;
         let io = |e: std::io::Error| CheckpointError::Io {
@@ -247,13 +246,7 @@ impl Archive {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(io)?;
         }
-        let mut tmp = path.as_os_str().to_owned();
-        tmp.push(".tmp");
-        let written = std::fs::write(&tmp, &bytes).and_then(|()| std::fs::rename(&tmp, path));
-        if written.is_err() {
-            let _ = std::fs::remove_file(&tmp);
-        }
-        written.map_err(io)
+        write_atomic(path, &bytes).map_err(io)
     }
 
     /// Loads `value` from a file written by [`Archive::save_file`]; every
@@ -493,6 +486,19 @@ impl Archive {
     }
 }
 
+/// Writes `bytes` to `path` through `<path>.tmp` and a rename, so `path`
+/// holds either its old content or all of `bytes`; the temporary file is
+/// removed if writing it fails (e.g. a full disk).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    let written = std::fs::write(&tmp, bytes).and_then(|()| std::fs::rename(&tmp, path));
+    if written.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    written
+}
+
 impl Persist for ChaCha8Rng {
     fn persist(&mut self, ar: &mut Archive) -> Result<()> {
         let mut seed = self.get_seed().to_vec();
@@ -633,6 +639,18 @@ mod tests {
         assert!(e.to_string().contains(&path.display().to_string()), "{e}");
         assert!(e.to_string().contains("format 1"), "{e}");
         std::fs::remove_file(&path).unwrap();
+    }
+
+    #[test]
+    fn a_failed_atomic_write_leaves_no_temporary_file() {
+        // The rename onto a non-empty folder fails after the write.
+        let dir = std::env::temp_dir().join(format!("hirl-atomic-{}", std::process::id()));
+        std::fs::create_dir_all(dir.join("inside")).unwrap();
+        assert!(write_atomic(&dir, b"bytes").is_err());
+        let mut tmp = dir.as_os_str().to_owned();
+        tmp.push(".tmp");
+        assert!(!Path::new(&tmp).exists());
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

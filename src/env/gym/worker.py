@@ -12,14 +12,13 @@
 # Library output must never reach the protocol stream: fd 1 is pointed at
 # stderr before anything is imported, and fd 0 at /dev/null.
 import os
-import signal
 import struct
 import sys
 
-# Ctrl-C goes to the whole process group: the Rust parent decides what an
-# interrupt means (e.g. checkpoint at the next step); the worker keeps
+# SIGINT, SIGTERM and SIGUSR1 go to the whole process group: the Rust
+# parent decides what they mean (checkpoint at the next step) and starts
+# this worker with them ignored (src/env/gym/worker.rs); the worker keeps
 # serving and exits when its stdin closes.
-signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 _IN = os.fdopen(os.dup(0), "rb")
 _OUT = os.fdopen(os.dup(1), "wb")

@@ -5,6 +5,7 @@
 
 use std::collections::VecDeque;
 use std::io::{BufRead, BufReader, BufWriter};
+use std::os::unix::process::CommandExt;
 use std::path::Path;
 use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
 use std::sync::{Arc, Mutex};
@@ -59,19 +60,36 @@ impl Worker {
         kwargs: &str,
         core: Option<usize>,
     ) -> Result<Self, EnvError> {
-        let mut child = Command::new(python)
+        let mut command = Command::new(python);
+        command
             .arg("-u")
             .arg("-c")
             .arg(WORKER_PY)
             .env("PYTHONUNBUFFERED", "1")
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .map_err(|e| EnvError::PythonNotFound {
-                python: python.display().to_string(),
-                reason: e.to_string(),
-            })?;
+            .stderr(Stdio::piped());
+        // Signals to the whole process group (Ctrl-C; Slurm's SIGTERM on
+        // scancel, a time limit or preemption; `kill -TERM -PGID`) are the
+        // parent's to act on: it checkpoints at its next safe step, which
+        // needs its workers. The worker ignores them from before Python
+        // starts and exits when its stdin closes (the parent ended, however).
+        // SAFETY: between fork and exec only signal(2), async-signal-safe,
+        // is called.
+        unsafe {
+            command.pre_exec(|| {
+                for sig in [libc::SIGINT, libc::SIGTERM, libc::SIGUSR1] {
+                    if libc::signal(sig, libc::SIG_IGN) == libc::SIG_ERR {
+                        return Err(std::io::Error::last_os_error());
+                    }
+                }
+                Ok(())
+            });
+        }
+        let mut child = command.spawn().map_err(|e| EnvError::PythonNotFound {
+            python: python.display().to_string(),
+            reason: e.to_string(),
+        })?;
         if let Some(core) = core {
             super::pin::pin(child.id() as i32, core);
         }
