@@ -458,3 +458,104 @@ fn init_from_networks_of_another_activation_is_refused() {
     }
     std::fs::remove_dir_all(d).unwrap();
 }
+
+/// The bridged CartPole-v1 of [`train_args`].
+fn bridged(args: Vec<String>) -> Vec<String> {
+    args.into_iter()
+        .map(|a| match a.as_str() {
+            "CartPole-v1" => "gym:CartPole-v1".to_string(),
+            _ => a,
+        })
+        .collect()
+}
+
+#[test]
+fn a_resume_with_other_env_kwargs_is_refused() {
+    if !bridge_common::need_python("a_resume_with_other_env_kwargs_is_refused") {
+        return;
+    }
+    let d = dir("kwargs");
+    let out = d.join("run.csv");
+    let kwargs = ["--env-kwargs", r#"{"max_episode_steps": 15}"#];
+    let mut first = bridged(train_args(&out, &["--stop-at", "1500"]));
+    first.extend(strings(&kwargs));
+    let o = hirl(&first);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = hirl(&bridged(train_args(&out, &["--resume"])));
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains(&ckpt(&out).display().to_string()) && err.contains("max_episode_steps"),
+        "{err}"
+    );
+    assert!(!out.exists());
+    std::fs::remove_dir_all(d).unwrap();
+}
+
+/// The pids whose parent is `pid`.
+fn children(pid: u32) -> Vec<i32> {
+    std::fs::read_dir("/proc")
+        .unwrap()
+        .filter_map(|e| e.ok()?.file_name().to_str()?.parse::<i32>().ok())
+        .filter(|p| {
+            std::fs::read_to_string(format!("/proc/{p}/stat")).is_ok_and(|s| {
+                // `pid (comm) state ppid ...`; comm may hold spaces.
+                s.rsplit_once(')')
+                    .and_then(|(_, rest)| rest.split_whitespace().nth(1)?.parse::<u32>().ok())
+                    == Some(pid)
+            })
+        })
+        .collect()
+}
+
+#[test]
+fn a_stopped_worker_is_a_named_error_after_the_timeout() {
+    if !bridge_common::need_python("a_stopped_worker_is_a_named_error_after_the_timeout") {
+        return;
+    }
+    let d = dir("sigstop");
+    let out = d.join("run.csv");
+    let mut args = bridged(train_args(&out, &["--checkpoint-every", "500"]));
+    let i = args.iter().position(|x| x == "--steps").unwrap();
+    args[i + 1] = "200000".into();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_hirl"))
+        .args(&args)
+        .env("HIRL_WORKER_TIMEOUT_S", "2")
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    while !ckpt(&out).exists() {
+        assert!(child.try_wait().unwrap().is_none(), "ended early");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let workers = children(child.id());
+    assert!(!workers.is_empty(), "no worker processes");
+    for &w in &workers {
+        // SAFETY: kill(2) of this test's own grandchildren.
+        unsafe { libc::kill(w, libc::SIGSTOP) };
+    }
+    let started = std::time::Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        assert!(
+            started.elapsed() < Duration::from_secs(60),
+            "hirl hangs on a stopped worker"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    for &w in &workers {
+        // SAFETY: as above; the stopped workers that were not timed out.
+        unsafe { libc::kill(w, libc::SIGKILL) };
+    }
+    let mut err = String::new();
+    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+    assert_eq!(status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("no reply within 2 s") && err.contains("--resume"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(d).unwrap();
+}

@@ -5,6 +5,7 @@
 
 use std::collections::VecDeque;
 use std::io::{BufRead, BufReader, BufWriter};
+use std::os::unix::io::AsRawFd;
 use std::os::unix::process::CommandExt;
 use std::path::Path;
 use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
@@ -50,6 +51,31 @@ pub(crate) struct Worker {
     dead: Option<String>,
     /// The last reply's payload.
     buf: Vec<u8>,
+    /// How long a reply may take ([`reply_timeout`]; `None`: forever).
+    timeout: Option<Duration>,
+}
+
+/// Seconds a worker may take to answer one request before it counts as
+/// hung (stopped, deadlocked) and is killed with a named error.
+pub const REPLY_TIMEOUT_VAR: &str = "HIRL_WORKER_TIMEOUT_S";
+
+/// Its default: generous for the slowest first reset (MetaDrive's maps).
+const DEFAULT_REPLY_TIMEOUT_S: u64 = 600;
+
+/// The reply timeout from [`REPLY_TIMEOUT_VAR`] (whole seconds, `0`: none).
+fn reply_timeout() -> Result<Option<Duration>, EnvError> {
+    let secs = match std::env::var(REPLY_TIMEOUT_VAR) {
+        Err(_) => DEFAULT_REPLY_TIMEOUT_S,
+        Ok(v) => v
+            .trim()
+            .parse::<u64>()
+            .map_err(|_| EnvError::InvalidConfig {
+                field: REPLY_TIMEOUT_VAR,
+                value: v,
+                allowed: "whole seconds (0: wait forever)",
+            })?,
+    };
+    Ok((secs > 0).then(|| Duration::from_secs(secs)))
 }
 
 impl Worker {
@@ -60,6 +86,7 @@ impl Worker {
         kwargs: &str,
         core: Option<usize>,
     ) -> Result<Self, EnvError> {
+        let timeout = reply_timeout()?;
         let mut command = Command::new(python);
         command
             .arg("-u")
@@ -134,6 +161,7 @@ impl Worker {
             python: python.display().to_string(),
             dead: None,
             buf: Vec::new(),
+            timeout,
         })
     }
 
@@ -161,10 +189,41 @@ impl Worker {
         if let Some(d) = &self.dead {
             return Err(self.died_error(d.clone()));
         }
+        if let Some(t) = self.timeout.filter(|_| self.stdout.buffer().is_empty()) {
+            if !self.readable_within(t) {
+                return Err(self.broken(&format!(
+                    "no reply within {} s ({REPLY_TIMEOUT_VAR}): the worker is stopped or hung",
+                    t.as_secs()
+                )));
+            }
+        }
         match read_frame(&mut self.stdout, &mut self.buf) {
             Ok(STATUS_OK) => Ok(()),
             Ok(_) => Err(self.python_error()),
             Err(e) => Err(self.died(format!("reading reply: {e}"))),
+        }
+    }
+
+    /// Whether the worker's stdout has bytes (or its end) within `t`.
+    fn readable_within(&self, t: Duration) -> bool {
+        let deadline = Instant::now() + t;
+        loop {
+            let left = deadline.saturating_duration_since(Instant::now());
+            let mut fd = libc::pollfd {
+                fd: self.stdout.get_ref().as_raw_fd(),
+                events: libc::POLLIN,
+                revents: 0,
+            };
+            let ms = left.as_millis().min(i32::MAX as u128) as i32;
+            // SAFETY: poll(2) on one valid pollfd this function owns.
+            match unsafe { libc::poll(&mut fd, 1, ms) } {
+                0 => return false,
+                n if n > 0 => return true,
+                // EINTR (a signal to this process): wait out the rest.
+                _ if std::io::Error::last_os_error().kind() == std::io::ErrorKind::Interrupted => {}
+                // Any other poll error: let the read report it.
+                _ => return true,
+            }
         }
     }
 
