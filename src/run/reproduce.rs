@@ -232,6 +232,56 @@ fn run_one(
     })
 }
 
+/// One phase's runs: those not tried yet, and those another process held
+/// when tried (taken up once none is left untried, waiting for their lock).
+struct Phase {
+    untried: Mutex<VecDeque<PlannedRun>>,
+    held: Mutex<Vec<PlannedRun>>,
+}
+
+impl Phase {
+    fn new(runs: Vec<PlannedRun>) -> Self {
+        Self {
+            untried: Mutex::new(runs.into()),
+            held: Mutex::new(Vec::new()),
+        }
+    }
+
+    /// The next run for this process, with its lock (or why the lock could
+    /// not be taken); `None` when none is left or a signal asked to stop.
+    fn next(&self, dir: &Path) -> Option<(PlannedRun, std::io::Result<RunLock>)> {
+        loop {
+            // No run starts once a signal asked to stop.
+            if super::signal::pending().is_some() {
+                return None;
+            }
+            let Some(run) = self.untried.lock().ok().and_then(|mut q| q.pop_front()) else {
+                break;
+            };
+            let csv = run.csv_path(dir);
+            match RunLock::try_acquire(&csv) {
+                Ok(Some(lock)) => return Some((run, Ok(lock))),
+                Ok(None) => {
+                    eprintln!(
+                        "{}: another hirl process{} is writing it; this one goes on with the \
+                         other runs and comes back to it",
+                        csv.display(),
+                        RunLock::holder(&csv).map_or_else(String::new, |p| format!(" (pid {p})"))
+                    );
+                    self.held.lock().ok()?.push(run);
+                }
+                Err(e) => return Some((run, Err(e))),
+            }
+        }
+        let run = self.held.lock().ok().and_then(|mut h| h.pop())?;
+        match wait_for_lock(&run.csv_path(dir)) {
+            Ok(Some(lock)) => Some((run, Ok(lock))),
+            Ok(None) => None,
+            Err(e) => Some((run, Err(e))),
+        }
+    }
+}
+
 /// Waits until this process holds the lock of the run writing `csv`
 /// (`None`: a signal asked to stop first).
 fn wait_for_lock(csv: &Path) -> std::io::Result<Option<RunLock>> {
@@ -269,78 +319,45 @@ pub fn reproduce(opts: &Options, plan: Plan) -> Vec<Outcome> {
     let (first, second): (Vec<PlannedRun>, Vec<PlannedRun>) =
         runs.into_iter().partition(|r| !r.depends());
     for phase in [first, second] {
-        let queue: Mutex<VecDeque<PlannedRun>> = Mutex::new(phase.into_iter().collect());
-        // Runs another process holds, taken up once the queue is empty.
-        let held: Mutex<Vec<PlannedRun>> = Mutex::new(Vec::new());
+        let phase = Phase::new(phase);
         std::thread::scope(|scope| {
             for _ in 0..opts.jobs {
-                scope.spawn(|| loop {
-                    // No run starts once a signal asked to stop.
-                    if super::signal::pending().is_some() {
-                        break;
-                    }
-                    let next = queue.lock().ok().and_then(|mut q| q.pop_front());
-                    let (run, lock) = match next {
-                        Some(run) => match RunLock::try_acquire(&run.csv_path(&dir)) {
-                            Ok(Some(lock)) => (run, Ok(lock)),
-                            Ok(None) => {
-                                eprintln!(
-                                    "{}: another hirl process{} is writing it; this one goes on \
-                                     with the other runs and comes back to it",
-                                    run.csv_path(&dir).display(),
-                                    RunLock::holder(&run.csv_path(&dir))
-                                        .map_or_else(String::new, |p| format!(" (pid {p})"))
-                                );
-                                if let Ok(mut h) = held.lock() {
-                                    h.push(run);
-                                }
-                                continue;
+                scope.spawn(|| {
+                    while let Some((run, lock)) = phase.next(&dir) {
+                        let result = match lock {
+                            Err(e) => Err(Failure::from(e.to_string())),
+                            Ok(_) if run.complete(&dir) => Ok(None),
+                            Ok(lock) => {
+                                let mode = if show {
+                                    ProgressMode::Group(multi.clone())
+                                } else {
+                                    ProgressMode::Off
+                                };
+                                let (episodes, expert) = (run.eval_episodes, spec.expert_states);
+                                let tb = opts.tensorboard.as_deref();
+                                run_one(
+                                    &run,
+                                    lock,
+                                    &opts.experiment,
+                                    &dir,
+                                    episodes,
+                                    expert,
+                                    mode,
+                                    tb,
+                                )
+                                .map(Some)
                             }
-                            Err(e) => (run, Err(e)),
-                        },
-                        None => match held.lock().ok().and_then(|mut h| h.pop()) {
-                            Some(run) => match wait_for_lock(&run.csv_path(&dir)) {
-                                Ok(Some(lock)) => (run, Ok(lock)),
-                                // A signal asked to stop while waiting.
-                                Ok(None) => break,
-                                Err(e) => (run, Err(e)),
-                            },
-                            None => break,
-                        },
-                    };
-                    let result = match lock {
-                        Err(e) => Err(Failure::from(e.to_string())),
-                        Ok(_) if run.complete(&dir) => Ok(None),
-                        Ok(lock) => {
-                            let mode = if show {
-                                ProgressMode::Group(multi.clone())
-                            } else {
-                                ProgressMode::Off
-                            };
-                            let (episodes, expert) = (run.eval_episodes, spec.expert_states);
-                            let tb = opts.tensorboard.as_deref();
-                            run_one(
-                                &run,
-                                lock,
-                                &opts.experiment,
-                                &dir,
-                                episodes,
-                                expert,
-                                mode,
-                                tb,
-                            )
-                            .map(Some)
+                        };
+                        overall.inc(1);
+                        let interrupted = result.as_ref().is_err_and(|f| f.interrupted);
+                        let result = result.map_err(|f| f.message);
+                        if let Ok(mut o) = outcomes.lock() {
+                            o.push(Outcome {
+                                run,
+                                result,
+                                interrupted,
+                            });
                         }
-                    };
-                    overall.inc(1);
-                    let interrupted = result.as_ref().is_err_and(|f| f.interrupted);
-                    let result = result.map_err(|f| f.message);
-                    if let Ok(mut o) = outcomes.lock() {
-                        o.push(Outcome {
-                            run,
-                            result,
-                            interrupted,
-                        });
                     }
                 });
             }
