@@ -346,9 +346,14 @@ fn malformed_specs_are_spec_errors_naming_the_file() {
 }
 
 #[test]
-fn figures_refuses_a_non_finite_evaluation() {
+fn figures_refuses_a_non_finite_or_impossible_evaluation() {
     let header = "experiment,env,algo,seed,step,wall_s,eval_return_mean,eval_return_std,episodes";
-    for bad in ["inf", "NaN", ""] {
+    for (bad, why) in [
+        ("inf", "not a finite number"),
+        ("NaN", "not a finite number"),
+        ("", "not a finite number"),
+        ("1e300", "[0, 500]"),
+    ] {
         let d = dir(&format!("figures-{}", bad.len()));
         let res = d.join("results").join("exp");
         std::fs::create_dir_all(&res).unwrap();
@@ -372,7 +377,7 @@ fn figures_refuses_a_non_finite_evaluation() {
         let err = stderr(&o);
         assert_eq!(o.status.code(), Some(2), "`{bad}`: {err}");
         assert!(
-            err.contains("CartPole-v1__dqn__1.csv:3:") && err.contains("not a finite number"),
+            err.contains("CartPole-v1__dqn__1.csv:3:") && err.contains(why),
             "`{bad}`: {err}"
         );
         std::fs::remove_dir_all(d).unwrap();

@@ -6,12 +6,14 @@
 //! columns must agree with the file name, the experiment column must be
 //! the same in every row, the steps must strictly increase and every
 //! `eval_return_mean` must be a finite number (a run never writes anything
-//! else, so an empty, NaN or infinite score is damage); anything else is a
+//! else, so an empty, NaN or infinite score is damage) within the task's
+//! possible returns where [`return_range`] knows them; anything else is a
 //! [`ReportError::MalformedCsv`] naming the file and line. `*.csv.partial` files (runs still writing) are not read.
 //! Records are read with the `csv` crate ([`parse_table`]), so quoted fields
 //! (a label or metric name with a comma, quote or line break) read back as
 //! they were written.
 
+use super::ranges::return_range;
 use super::ReportError;
 use crate::run::csv_log::{env_in_file_name, FIXED_COLUMNS};
 use std::path::{Path, PathBuf};
@@ -248,6 +250,21 @@ pub fn parse_run(experiment: &str, path: &Path, text: &str) -> Result<Run, Repor
                 })
         };
         let eval_return_mean = finite(6)?;
+        if let Some(r) = return_range(&fields[1]) {
+            // A score no episode of the task can have is damage too.
+            let slack = |b: f64| 1e-6 * b.abs().max(1.0);
+            let below = r.min.is_some_and(|m| eval_return_mean < m - slack(m));
+            let above = r.max.is_some_and(|m| eval_return_mean > m + slack(m));
+            if below || above {
+                return Err(bad(
+                    line,
+                    format!(
+                        "eval_return_mean {eval_return_mean} is not a return of {} ({})",
+                        fields[1], r.note
+                    ),
+                ));
+            }
+        }
         points.push(Point {
             step,
             wall_s,
@@ -297,6 +314,9 @@ mod tests {
         );
         let err = parse_run("e", Path::new("CartPole-v1__dqn__1.csv"), &text).unwrap_err();
         assert!(err.to_string().contains("experiment is `ee`"), "{err}");
+        let text = format!("{HEADER}\ne,CartPole-v1,dqn,1,10,0.5,1e300,0.5,3,\n");
+        let err = parse_run("e", Path::new("CartPole-v1__dqn__1.csv"), &text).unwrap_err();
+        assert!(err.to_string().contains("[0, 500]"), "{err}");
     }
 
     #[test]
