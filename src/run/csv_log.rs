@@ -182,10 +182,7 @@ impl CsvLog {
                 &partial,
                 std::io::Error::new(
                     kind,
-                    format!(
-                        "{what}: the file is not the one its checkpoint was written with \
-                         (delete it and the checkpoint to start the run again)"
-                    ),
+                    format!("{what}: the file is not the one its checkpoint was written with"),
                 ),
             ))
         };

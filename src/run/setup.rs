@@ -142,11 +142,7 @@ pub enum RunError {
     Checkpoint(#[from] CheckpointError),
     /// The checkpoint a run was to resume from was refused (damaged, of
     /// another run or version, or its CSV does not match it).
-    #[error(
-        "cannot resume: {source}\n  resume it with the command that wrote it, or delete {} \
-         (and the CSV's .partial beside it) to start the run again from step 0",
-        file.display()
-    )]
+    #[error("cannot resume: {source}\n  {}", resume_way_on(source, file))]
     Resume {
         file: PathBuf,
         source: CheckpointError,
@@ -175,6 +171,26 @@ pub enum RunError {
         step: u64,
         checkpoint: Option<PathBuf>,
     },
+}
+
+/// What to do about a refused resume: a checkpoint of other settings
+/// resumes with those; anything else (damage, another format) only starts
+/// again.
+fn resume_way_on(source: &CheckpointError, file: &Path) -> String {
+    let cause = match source {
+        CheckpointError::InFile { error, .. } => error.as_ref(),
+        other => other,
+    };
+    let again = format!(
+        "delete {} (and the CSV's .partial beside it) to start the run again from step 0",
+        file.display()
+    );
+    match cause {
+        CheckpointError::Mismatch { .. } => {
+            format!("resume it with the settings that wrote it, or {again}")
+        }
+        _ => again,
+    }
 }
 
 impl From<EnvError> for RunError {
