@@ -16,8 +16,13 @@
 # The daemons it started are stopped by PID at exit, and the temporary
 # folder removed (KEEP=1 keeps it). It refuses to run when a Slurm daemon it
 # did not start is running. Needs root (apt-get, daemons as SlurmUser=root).
-# Also checks that sbatch --test-only accepts the scripts generated for
-# table1-continuous as a user would submit them (--partition only).
+#   3. sbatch --test-only accepts the scripts generated for table1-continuous
+#      as a user would submit them (--partition only);
+#   4. bridged: a run on a Gymnasium env (Python workers) whose every process
+#      gets SIGTERM (`scancel --signal=TERM --full`, as on preemption)
+#      checkpoints, exits 75, is requeued and ends with the CSV of an
+#      uninterrupted run (skipped without scripts/setup-python-envs.sh).
+# ONLY="2 4" runs only those checks.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 REPO=$(pwd)
@@ -132,6 +137,8 @@ sinfo -h -o %T | grep -q idle || fail "the one-node cluster did not come up (sin
 say "one-node Slurm up (slurmctld port $CTLD_PORT)"
 
 # ---- helpers ----
+# Whether check $1 is to run (ONLY: a space-separated list; default all).
+want() { [ -z "${ONLY:-}" ] || [[ " $ONLY " == *" $1 "* ]]; }
 # Waits until no job of ours is left (at most $1 seconds).
 wait_idle() {
   local limit=$1 t=0
@@ -207,6 +214,7 @@ set = { $SAC }
 EOF
 
 # ---- 1. the array and its figures job against a local reproduce ----
+if want 1; then
 say "1. array: local reference run"
 "$HIRL" reproduce slurm-array --quick --experiments "$EXP" --out "$T/local/results" --jobs 2 --quiet >/dev/null
 say "1. array: hirl slurm --submit"
@@ -218,8 +226,10 @@ n=$(same_csvs "$T/local/results/slurm-array" "$C1/results/slurm-array")
 ls "$C1"/figures/slurm-array/*__learning_curve.png >/dev/null 2>&1 || fail "the figures job drew no figure"
 [ -s "$C1/experiments/slurm-array/RESULTS.md" ] || fail "the figures job wrote no RESULTS.md"
 say "1. array: $n CSVs equal the local ones; figures and RESULTS.md written"
+fi
 
 # ---- 2. a run longer than its time limit: signalled, requeued, resumed ----
+if want 2; then
 say "2. requeue: uninterrupted reference run"
 "$HIRL" reproduce slurm-requeue --experiments "$EXP" --out "$T/local/results" --jobs 1 --quiet >/dev/null
 say "2. requeue: hirl slurm --time 00:01:00 --signal-before 30 --submit"
@@ -234,11 +244,54 @@ requeues=$(grep -c "hirl exited with status 75" "$log" || true)
 grep -q "stopped by SIGUSR1" "$log" || fail "no SIGUSR1 stop in $log"
 ls "$C2"/figures/slurm-requeue/*__learning_curve.png >/dev/null 2>&1 || fail "the figures job after the requeued run drew no figure"
 say "2. requeue: requeued $requeues time(s); the CSV equals the uninterrupted one"
+fi
 
 # ---- 3. the paper's continuous table: the generated script as a user gets it ----
+if want 3; then
 C3=$T/cluster/table1
 (cd "$REPO" && "$HIRL" slurm table1-continuous --partition test --out "$C3/results" >/dev/null)
 (cd "$C3/results/table1-continuous/slurm" && sbatch --test-only runs.sbatch 2>&1 && sbatch --test-only figures.sbatch 2>&1) \
   | sed 's/^/  /' || fail "sbatch --test-only refused the table1-continuous scripts"
 say "3. table1-continuous: sbatch --test-only accepts the generated scripts"
+fi
+
+# ---- 4. a bridged run whose whole job gets SIGTERM: checkpointed, requeued ----
+if want 4 && { [ -n "${HIRL_PYTHON:-}" ] || [ -x "$REPO/.venv-envs/bin/python" ]; }; then
+  mkdir -p "$EXP/slurm-bridged"
+  cat >"$EXP/slurm-bridged/spec.toml" <<'EOF'
+description = "slurm-test: a bridged run stopped by SIGTERM to every process of its job"
+seeds = [3]
+eval_episodes = 2
+[[env]]
+id = "gym:CartPole-v1"
+full = { default = 20000 }
+quick = { default = 20000 }
+eval_every = { full = 2000, quick = 2000 }
+checkpoint_every = { full = 1000, quick = 1000 }
+[[run]]
+algo = "dqn"
+set = { learning_starts = 500, net_arch = [64, 64] }
+EOF
+  say "4. bridged: uninterrupted reference run"
+  "$HIRL" reproduce slurm-bridged --experiments "$EXP" --out "$T/local/results" --jobs 1 --quiet >/dev/null
+  C4=$T/cluster/bridged
+  (cd "$REPO" && "$HIRL" slurm slurm-bridged --experiments "$EXP" --out "$C4/results" \
+    --time 00:10:00 --signal-before 60 --mem 800M --submit)
+  ckpt=$C4/results/slurm-bridged/gym:CartPole-v1__dqn__3.csv.ckpt
+  for _ in $(seq 600); do [ -f "$ckpt" ] && break; sleep 0.5; done
+  [ -f "$ckpt" ] || fail "the bridged run wrote no checkpoint in 300 s"
+  task=$(squeue -h -o %i | grep _ | head -1)
+  [ -n "$task" ] || fail "no running array task to signal"
+  say "4. bridged: scancel --signal=TERM --full $task"
+  scancel --signal=TERM --full "$task"
+  wait_idle 900
+  same_csvs "$T/local/results/slurm-bridged" "$C4/results/slurm-bridged" >/dev/null
+  log=$(ls "$C4"/results/slurm-bridged/slurm/logs/*_0.out)
+  grep -q "stopped by SIGTERM" "$log" || fail "no SIGTERM stop in $log"
+  grep -q "hirl exited with status 75" "$log" || fail "the bridged run was not requeued (log $log)"
+  say "4. bridged: stopped by SIGTERM with its workers alive, requeued; the CSV equals the uninterrupted one"
+elif want 4; then
+  say "4. bridged: skipped (no bridge Python: scripts/setup-python-envs.sh)"
+fi
 say "passed"
+
