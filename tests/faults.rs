@@ -221,14 +221,15 @@ fn a_second_train_on_the_same_output_refuses() {
     };
     let mut first = start_until(&long, &hirl::run::csv_log::partial_path(&out));
     let o = hirl(&train_args(&out, &["--resume"]));
+    let pid = first.id();
+    first.kill().unwrap();
+    first.wait().unwrap();
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(
-        err.contains(&format!("(pid {})", first.id())) && err.contains("run.csv.lock"),
+        err.contains(&format!("(pid {pid})")) && err.contains("run.csv.lock"),
         "{err}"
     );
-    first.kill().unwrap();
-    first.wait().unwrap();
     // The OS released the killed process's lock: the output is free again.
     let o = hirl(&train_args(&out, &[]));
     assert!(o.status.success(), "{}", stderr(&o));
@@ -543,18 +544,22 @@ fn a_stopped_worker_is_a_named_error_after_the_timeout() {
     let started = std::time::Instant::now();
     let status = loop {
         if let Some(s) = child.try_wait().unwrap() {
-            break s;
+            break Some(s);
         }
-        assert!(
-            started.elapsed() < Duration::from_secs(60),
-            "hirl hangs on a stopped worker"
-        );
+        if started.elapsed() > Duration::from_secs(60) {
+            break None;
+        }
         std::thread::sleep(Duration::from_millis(20));
     };
     for &w in &workers {
         // SAFETY: as above; the stopped workers that were not timed out.
         unsafe { libc::kill(w, libc::SIGKILL) };
     }
+    let Some(status) = status else {
+        child.kill().unwrap();
+        child.wait().unwrap();
+        panic!("hirl hangs on a stopped worker");
+    };
     let mut err = String::new();
     std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
     assert_eq!(status.code(), Some(1), "{err}");
