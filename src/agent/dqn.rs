@@ -602,6 +602,74 @@ impl Dqn {
         self.p.exploration_initial_eps
             + frac * (self.p.exploration_final_eps - self.p.exploration_initial_eps)
     }
+
+    /// The TD target of each transition of `batch`:
+    /// `y = r + gamma (1 - terminated) V(s')`, with `V(s')` DQN's max, Double
+    /// DQN's `Q_target(s', argmax Q)` or HI-Q's expectation under `B`
+    /// ([`Self::hi_next_value`]).
+    fn td_target(&mut self, batch: &Batch) -> Result<Vec<f32>, AgentError> {
+        let (n, na) = (batch.len, self.n_actions);
+        let gamma = self.p.gamma as f32;
+        let q_next_target = self.q_target.values(&self.dev, &batch.next_obs, n)?;
+        let next_value = if self.hi.is_some() {
+            self.hi_next_value(batch, &q_next_target)?
+        } else if self.p.double {
+            let q_next_online = self.q.values(&self.dev, &batch.next_obs, n)?;
+            let a_star = nn::argmax_rows(&q_next_online, na)?;
+            (0..n).map(|i| q_next_target[i * na + a_star[i]]).collect()
+        } else {
+            q_next_target
+                .chunks_exact(na)
+                .map(|row| row.iter().cloned().fold(f32::NEG_INFINITY, f32::max))
+                .collect()
+        };
+        // Terminated transitions do not bootstrap; truncated ones were stored with terminated = 0.
+        Ok((0..n)
+            .map(|i| batch.rewards[i] + gamma * (1.0 - batch.terminated[i]) * next_value[i])
+            .collect())
+    }
+
+    /// HI-Q's bootstrap value (eq. 4-7) of each `s'` of `batch`:
+    /// `sum_a B(a|s') Q_target(s', a)` with
+    /// `B = (1 - beta_t) q_t(.|s') + beta_t b(.|c(s'))`, `q_t` the smoothing
+    /// of `Q_target(s', .)` (of the online `Q(s', .)` under `double`) at
+    /// temperature `1 / inv_temp_t`, and `beta_t`, `inv_temp_t` at the update count.
+    fn hi_next_value(
+        &mut self,
+        batch: &Batch,
+        q_next_target: &[f32],
+    ) -> Result<Vec<f32>, AgentError> {
+        let (n, na) = (batch.len, self.n_actions);
+        let hi = self.hi.as_mut().expect("hi_next_value needs HI");
+        let t = self.updates;
+        let inv_temp =
+            (self.p.inv_temp_start + self.p.inv_temp_slope * t as f64).min(self.p.inv_temp_max);
+        let beta = self.p.beta().value(t) as f32;
+        self.metrics.set("inv_temp", inv_temp);
+        self.metrics.set("beta", f64::from(beta));
+        let mut belief = vec![0.0f32; n * na];
+        let input = concept_input(&batch.next_obs, self.p.concept_features, |o| {
+            self.q.features(o, n)
+        })?;
+        hi.belief_batch(&input, &mut belief)?;
+        let q_online;
+        let q_smooth: &[f32] = if self.p.double {
+            q_online = self.q.values(&self.dev, &batch.next_obs, n)?;
+            &q_online
+        } else {
+            q_next_target
+        };
+        let (mut z, mut fused) = (vec![0.0f32; na], vec![0.0f32; na]);
+        let mut next_value = vec![0.0f32; n];
+        for (i, v) in next_value.iter_mut().enumerate() {
+            let rows = i * na..(i + 1) * na;
+            self.smoothing
+                .apply(&q_smooth[rows.clone()], (1.0 / inv_temp) as f32, &mut z)?;
+            fuse_into(&z, &belief[rows.clone()], beta, &mut fused)?;
+            *v = crate::fusion::expectation(&fused, &q_next_target[rows]);
+        }
+        Ok(next_value)
+    }
 }
 
 impl Policy for Dqn {
@@ -656,55 +724,8 @@ impl OffPolicyAgent for Dqn {
     }
 
     fn update(&mut self, batch: &Batch, step: u64) -> Result<(), AgentError> {
-        let (n, na) = (batch.len, self.n_actions);
-        let gamma = self.p.gamma as f32;
-
-        // ---- bootstrap value of s' ----
-        let q_next_target = self.q_target.values(&self.dev, &batch.next_obs, n)?;
-        let mut next_value = vec![0.0f32; n];
-        if let Some(hi) = self.hi.as_mut() {
-            // HI-Q (eq. 4-7): B = (1 - beta) q_t(.|s') + beta b(.|c(s')).
-            let t = self.updates;
-            let inv_temp =
-                (self.p.inv_temp_start + self.p.inv_temp_slope * t as f64).min(self.p.inv_temp_max);
-            let beta = self.p.beta().value(t) as f32;
-            self.metrics.set("inv_temp", inv_temp);
-            self.metrics.set("beta", f64::from(beta));
-            let mut belief = vec![0.0f32; n * na];
-            let input = concept_input(&batch.next_obs, self.p.concept_features, |o| {
-                self.q.features(o, n)
-            })?;
-            hi.belief_batch(&input, &mut belief)?;
-            let q_online;
-            let q_smooth: &[f32] = if self.p.double {
-                q_online = self.q.values(&self.dev, &batch.next_obs, n)?;
-                &q_online
-            } else {
-                &q_next_target
-            };
-            let (mut z, mut fused) = (vec![0.0f32; na], vec![0.0f32; na]);
-            for (i, v) in next_value.iter_mut().enumerate() {
-                let rows = i * na..(i + 1) * na;
-                self.smoothing
-                    .apply(&q_smooth[rows.clone()], (1.0 / inv_temp) as f32, &mut z)?;
-                fuse_into(&z, &belief[rows.clone()], beta, &mut fused)?;
-                *v = crate::fusion::expectation(&fused, &q_next_target[rows]);
-            }
-        } else if self.p.double {
-            let q_next_online = self.q.values(&self.dev, &batch.next_obs, n)?;
-            let a_star = nn::argmax_rows(&q_next_online, na)?;
-            for i in 0..n {
-                next_value[i] = q_next_target[i * na + a_star[i]];
-            }
-        } else {
-            for (v, row) in next_value.iter_mut().zip(q_next_target.chunks_exact(na)) {
-                *v = row.iter().cloned().fold(f32::NEG_INFINITY, f32::max);
-            }
-        }
-        // Terminated transitions do not bootstrap; truncated ones were stored with terminated = 0.
-        let target: Vec<f32> = (0..n)
-            .map(|i| batch.rewards[i] + gamma * (1.0 - batch.terminated[i]) * next_value[i])
-            .collect();
+        let n = batch.len;
+        let target = self.td_target(batch)?;
 
         // ---- TD regression on Q(s, a) ----
         let obs = nn::tensor2(&self.dev, &batch.obs, n, self.obs_dim)?;
@@ -765,3 +786,6 @@ impl super::Learner for Dqn {
         }
     }
 }
+
+#[cfg(test)]
+mod hi_target_tests;

@@ -151,6 +151,12 @@ impl ConceptBelief {
         &self.belief
     }
 
+    /// The concept `c(s)` of each row of `obs`; `None` before the fit.
+    pub fn concepts_of(&self, obs: &[f32]) -> Result<Option<Vec<usize>>, AgentError> {
+        let mut labels = Vec::new();
+        Ok(self.concepts.assign(obs, &mut labels)?.then_some(labels))
+    }
+
     /// Fits the concepts on `states` now (see [`WarmupConcepts::fit_now`]);
     /// the beliefs then count the agent's own actions from the next step on.
     pub fn fit_now(&mut self, states: &[f32]) -> Result<(), AgentError> {
@@ -207,3 +213,6 @@ impl crate::checkpoint::Persist for ConceptBelief {
         ar.section("belief", &mut self.belief)
     }
 }
+
+#[cfg(test)]
+mod count_tests;

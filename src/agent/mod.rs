@@ -17,6 +17,8 @@ pub mod dqn;
 pub mod env_presets;
 mod family;
 pub mod hi_discrete;
+#[cfg(test)]
+mod hi_fixtures;
 mod pixels;
 pub mod ppo;
 mod preset;
