@@ -381,6 +381,36 @@ impl Ppo {
     }
 }
 
+impl Ppo {
+    /// HI-PPO's `beta_t` at the minibatch update count `t` (0 without HI).
+    fn hi_beta(&self) -> f32 {
+        self.hi
+            .as_ref()
+            .map_or(0.0, |_| self.p.beta().value(self.minibatch_updates) as f32)
+    }
+}
+
+/// HI-PPO's ratio `B(a|s) / pi_old(a|s)`, the entropy of `B` and `V(s)` of a
+/// minibatch (eq. 9-10), with `b(.|c(s))` of each row's concept.
+fn hi_minibatch<T: nn::Tp>(
+    hi: &mut ConceptBelief,
+    policy: &PgPolicy,
+    concept_features: bool,
+    obs: nn::T2<T>,
+    b: &RolloutBatch,
+    beta: f32,
+    old_log_probs: nn::T1,
+) -> Result<(nn::T1<T>, nn::T1<T>, nn::T1<T>), AgentError> {
+    let n = b.len;
+    let na = policy.n_actions().expect("HI-PPO is discrete");
+    let (logits, values) = policy.net.logits_and_value(obs)?;
+    let mut belief = vec![0.0f32; n * na];
+    let input = concept_input(&b.obs, concept_features, |o| policy.representation(o, n))?;
+    hi.belief_batch(&input, &mut belief)?;
+    let (ratio, entropy) = hi_ratio(logits, &belief, beta, &b.actions_discrete, old_log_probs)?;
+    Ok((ratio, entropy, values))
+}
+
 impl Policy for Ppo {
     fn act(
         &mut self,
@@ -465,25 +495,14 @@ impl OnPolicyAgent for Ppo {
                 let obs = self.policy.obs_tensor(&b.obs, n)?;
                 let adv = dev.tensor_from_vec(b.advantages.clone(), (n,));
                 let old_logp = dev.tensor_from_vec(b.log_probs.clone(), (n,));
-                let beta = self
-                    .hi
-                    .as_ref()
-                    .map_or(0.0, |_| self.p.beta().value(self.minibatch_updates) as f32);
+                let beta = self.hi_beta();
                 self.metrics.set("beta", f64::from(beta));
 
                 // ---- ratio and entropy: PPO, or HI-PPO with the fused B ----
                 let (ratio, entropy, values) = if beta > 0.0 {
                     let hi = self.hi.as_mut().expect("beta > 0 only with HI");
-                    let na = self.policy.n_actions().expect("HI-PPO is discrete");
-                    let (logits, values) = self.policy.net.logits_and_value(obs.leaky_trace())?;
-                    let mut belief = vec![0.0f32; n * na];
-                    let input = concept_input(&b.obs, self.p.concept_features, |o| {
-                        self.policy.representation(o, n)
-                    })?;
-                    hi.belief_batch(&input, &mut belief)?;
-                    let (ratio, entropy) =
-                        hi_ratio(logits, &belief, beta, &b.actions_discrete, old_logp)?;
-                    (ratio, entropy, values)
+                    let features = self.p.concept_features;
+                    hi_minibatch(hi, &self.policy, features, obs.leaky_trace(), b, beta, old_logp)?
                 } else {
                     let (logp, entropy, values) = self.policy.evaluate(obs.leaky_trace(), b)?;
                     ((logp - old_logp).exp(), entropy, values)
@@ -584,3 +603,6 @@ impl super::Learner for Ppo {
         }
     }
 }
+
+#[cfg(test)]
+mod hi_surrogate_tests;
