@@ -24,6 +24,13 @@ pub fn fitting_sample() -> Vec<f32> {
     states(&[0, 1].repeat(12))
 }
 
+/// `states` times `s` (for the continuous agents, whose tanh outputs
+/// saturate on the far-apart clusters; K-means standardises, so the
+/// concepts are the same).
+pub fn scaled(states: Vec<f32>, s: f32) -> Vec<f32> {
+    states.into_iter().map(|x| x * s).collect()
+}
+
 /// `v / |v|` in f64.
 pub fn unit(v: &[f64]) -> Vec<f64> {
     let n = v.iter().map(|x| x * x).sum::<f64>().sqrt();

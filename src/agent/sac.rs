@@ -470,6 +470,55 @@ impl Sac {
             _ => Ok((mean, log_std)),
         }
     }
+
+    /// The critic target of a batch (eq. 14): `a' ~ B(.|s')` with the
+    /// belief of `c(s')` (the actor's own distribution without HI), drawn
+    /// with the agent's noise, and [`soft_target`] with `log B(a'|s')`.
+    fn critic_target(&mut self, b: &Batch, alpha: f32) -> Result<Vec<f32>, AgentError> {
+        let (n, d) = (b.len, self.scale.dim());
+        let next_obs = nn::tensor2(&self.dev, &b.next_obs, n, self.obs_dim)?;
+        let (mean_n, log_std_n) = self.dist(next_obs, &b.next_obs, n, true)?;
+        let eps_n = self
+            .dev
+            .tensor_from_vec(normal(&mut self.rng, n * d), (n, d));
+        let (a_next, logp_next) = nn::squashed_gaussian(mean_n, log_std_n, &eps_n)?;
+        let (q1_t, q2_t) = self
+            .critic_target
+            .values(&b.next_obs, &a_next.as_vec(), n)?;
+        let logp_next = logp_next.as_vec();
+        Ok(soft_target(
+            &b.rewards,
+            &b.terminated,
+            &q1_t,
+            &q2_t,
+            &logp_next,
+            self.p.gamma as f32,
+            alpha,
+        ))
+    }
+
+    /// Eq. 11 after a gradient step: for each concept of the batch states
+    /// `states` (`obs` as a tensor), the product of its Gaussian belief with
+    /// the updated actor's mean and variance `exp(2 log_std)` averaged over
+    /// those states. Sets `belief_var`; nothing without HI.
+    fn hi_belief_update(&mut self, obs: T2, states: &[f32]) -> Result<(), AgentError> {
+        let d = self.scale.dim();
+        if let Some(hi) = self.hi.as_mut() {
+            if hi.concepts.assign(states, &mut hi.labels)? {
+                let (mean, log_std) = self.actor.mean_log_std(obs)?;
+                let var: Vec<f32> = log_std.as_vec().iter().map(|&l| (2.0 * l).exp()).collect();
+                hi.belief
+                    .update_from_batch(&hi.labels, &mean.as_vec(), &var)?;
+            }
+            let k = hi.belief.n_concepts();
+            let mean_var = (0..k)
+                .map(|c| hi.belief.var(c).iter().sum::<f64>() / d as f64)
+                .sum::<f64>()
+                / k as f64;
+            self.metrics.set("belief_var", mean_var);
+        }
+        Ok(())
+    }
 }
 
 impl Policy for Sac {
@@ -526,7 +575,6 @@ impl OffPolicyAgent for Sac {
 
     fn update(&mut self, b: &Batch, step: u64) -> Result<(), AgentError> {
         let (n, d) = (b.len, self.scale.dim());
-        let gamma = self.p.gamma as f32;
         let alpha = self.log_alpha.exp() as f32;
         let beta = self.beta();
         self.metrics.set("beta", f64::from(beta));
@@ -534,25 +582,7 @@ impl OffPolicyAgent for Sac {
         self.scale.from_env(&mut actions);
 
         // ---- critic: y = r + gamma (1 - d) (min Q_target(s', a') - alpha log B(a'|s')), a' ~ B(.|s') ----
-        let next_obs = nn::tensor2(&self.dev, &b.next_obs, n, self.obs_dim)?;
-        let (mean_n, log_std_n) = self.dist(next_obs.clone(), &b.next_obs, n, true)?;
-        let eps_n = self
-            .dev
-            .tensor_from_vec(normal(&mut self.rng, n * d), (n, d));
-        let (a_next, logp_next) = nn::squashed_gaussian(mean_n, log_std_n, &eps_n)?;
-        let (q1_t, q2_t) = self
-            .critic_target
-            .values(&b.next_obs, &a_next.as_vec(), n)?;
-        let logp_next = logp_next.as_vec();
-        let y = soft_target(
-            &b.rewards,
-            &b.terminated,
-            &q1_t,
-            &q2_t,
-            &logp_next,
-            gamma,
-            alpha,
-        );
+        let y = self.critic_target(b, alpha)?;
         let obs = nn::tensor2(&self.dev, &b.obs, n, self.obs_dim)?;
         let act_t = self.dev.tensor_from_vec(actions, (n, d));
         // mean((Q1 - y)^2) + mean((Q2 - y)^2).
@@ -586,20 +616,7 @@ impl OffPolicyAgent for Sac {
         self.updates += 1;
 
         // ---- HI: eq. 11 with the updated actor's batch moments, per concept ----
-        if let Some(hi) = self.hi.as_mut() {
-            if hi.concepts.assign(&b.obs, &mut hi.labels)? {
-                let (mean, log_std) = self.actor.mean_log_std(obs)?;
-                let var: Vec<f32> = log_std.as_vec().iter().map(|&l| (2.0 * l).exp()).collect();
-                hi.belief
-                    .update_from_batch(&hi.labels, &mean.as_vec(), &var)?;
-            }
-            let k = hi.belief.n_concepts();
-            let mean_var = (0..k)
-                .map(|c| hi.belief.var(c).iter().sum::<f64>() / d as f64)
-                .sum::<f64>()
-                / k as f64;
-            self.metrics.set("belief_var", mean_var);
-        }
+        self.hi_belief_update(obs, &b.obs)?;
         self.metrics.set("critic_loss", f64::from(cl));
         self.metrics.set("actor_loss", f64::from(al));
         self.metrics.set("alpha", self.log_alpha.exp());
@@ -672,3 +689,6 @@ impl super::Learner for Sac {
         }
     }
 }
+
+#[cfg(test)]
+mod hi_sac_tests;
