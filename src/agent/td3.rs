@@ -250,6 +250,58 @@ struct HiTd3 {
     labels: Vec<usize>,
 }
 
+impl HiTd3 {
+    /// The perturbations `B` of a batch (rows of `obs`, actions `a = pi(s)`
+    /// with the concepts in `labels`) and their mean `beta`, then one EMA
+    /// step of each concept of the batch (appendix "HI-TD3"): with
+    /// `g = grad_a Q(s, a)` and `g_hat = g / |g|`,
+    /// `beta = clamp(b_{c(s)} . g_hat, 0, 1)`,
+    /// `B = c normalise((1 - beta) g_hat + beta b_{c(s)})`, and
+    /// `b_k <- normalise((1 - eta) b_k + eta g_k)` with `g_k` the normalised
+    /// sum of the `g_hat` of concept `k`'s rows.
+    fn perturbation(
+        &mut self,
+        critic: &TwinQ,
+        use_min: bool,
+        c: f32,
+        obs: &T2,
+        a: &[f32],
+    ) -> Result<(Vec<f32>, f64), AgentError> {
+        let (n, d) = (obs.shape().0, self.belief.dim());
+        // g = grad_a Q_min(s, a) at a = pi(s).
+        let a0 = obs.device().tensor_from_vec(a.to_vec(), (n, d));
+        let a_leaf = a0.leaky_trace();
+        let q_sum = actor_value(critic, use_min, obs.clone().retaped(), a_leaf)?.sum();
+        let grads = q_sum.backward();
+        let g = grads.get(&a0).as_vec();
+        let (mut step_b, mut betas) = (vec![0.0f32; n * d], 0.0f64);
+        let k = self.belief.n_concepts();
+        let (mut g_sum, mut counts) = (vec![0.0f32; k * d], vec![0usize; k]);
+        for (i, &concept) in self.labels.iter().enumerate() {
+            let gi = &g[i * d..(i + 1) * d];
+            betas += f64::from(directional_step(
+                gi,
+                self.belief.direction(concept),
+                c,
+                &mut step_b[i * d..(i + 1) * d],
+            ));
+            let mut g_hat = gi.to_vec();
+            normalise_in_place(&mut g_hat);
+            g_sum[concept * d..(concept + 1) * d]
+                .iter_mut()
+                .zip(&g_hat)
+                .for_each(|(s, x)| *s += x);
+            counts[concept] += 1;
+        }
+        // One EMA step per concept towards its batch-mean gradient direction.
+        for concept in (0..k).filter(|&c| counts[c] > 0) {
+            self.belief
+                .update(concept, &g_sum[concept * d..(concept + 1) * d])?;
+        }
+        Ok((step_b, betas / n as f64))
+    }
+}
+
 const METRICS: &[&str] = &[
     "critic_loss",
     "actor_loss",
@@ -475,37 +527,10 @@ impl OffPolicyAgent for Td3 {
         let a = self.actor.forward(obs.clone().leaky_trace())?;
         let perturbation = match self.hi.as_mut() {
             Some(hi) if fitted => {
-                // g = grad_a Q_min(s, a) at a = pi(s).
-                let a0 = self.dev.tensor_from_vec(a.as_vec(), (n, d));
-                let a_leaf = a0.leaky_trace();
-                let q_sum =
-                    actor_value(&self.critic, use_min, obs.clone().retaped(), a_leaf)?.sum();
-                let grads = q_sum.backward();
-                let g = grads.get(&a0).as_vec();
-                let (mut step_b, mut betas) = (vec![0.0f32; n * d], 0.0f64);
-                let k = hi.belief.n_concepts();
-                let (mut g_sum, mut counts) = (vec![0.0f32; k * d], vec![0usize; k]);
-                for (i, &c) in hi.labels.iter().enumerate() {
-                    let gi = &g[i * d..(i + 1) * d];
-                    betas += f64::from(directional_step(
-                        gi,
-                        hi.belief.direction(c),
-                        self.p.perturbation as f32,
-                        &mut step_b[i * d..(i + 1) * d],
-                    ));
-                    let mut g_hat = gi.to_vec();
-                    normalise_in_place(&mut g_hat);
-                    g_sum[c * d..(c + 1) * d]
-                        .iter_mut()
-                        .zip(&g_hat)
-                        .for_each(|(s, x)| *s += x);
-                    counts[c] += 1;
-                }
-                // One EMA step per concept towards its batch-mean gradient direction.
-                for c in (0..k).filter(|&c| counts[c] > 0) {
-                    hi.belief.update(c, &g_sum[c * d..(c + 1) * d])?;
-                }
-                self.metrics.set("beta_mean", betas / n as f64);
+                let c = self.p.perturbation as f32;
+                let (step_b, beta_mean) =
+                    hi.perturbation(&self.critic, use_min, c, &obs, &a.as_vec())?;
+                self.metrics.set("beta_mean", beta_mean);
                 Some(self.dev.tensor_from_vec(step_b, (n, d)))
             }
             _ => None,
@@ -622,3 +647,6 @@ mod tests {
         assert!((whole.noise_std(100_000) - 0.23).abs() < 1e-12);
     }
 }
+
+#[cfg(test)]
+mod hi_td3_tests;
