@@ -243,6 +243,12 @@ fn actor_value<T: nn::Tp>(
     }
 }
 
+/// HI-TD3's blended action `a_blend = clamp(pi(s) + B, -1, 1)`, with the
+/// perturbation `B` held constant (no gradient through it).
+fn hi_blend<T: nn::Tp>(a: T2<T>, perturbation: T2) -> T2<T> {
+    (a + perturbation).clamp(-1.0, 1.0)
+}
+
 /// HI-TD3 state: concepts and their unit directions.
 struct HiTd3 {
     concepts: WarmupConcepts,
@@ -536,8 +542,7 @@ impl OffPolicyAgent for Td3 {
             _ => None,
         };
         let a = match perturbation {
-            // a_blend = clamp(pi(s) + B, -1, 1), B held constant.
-            Some(bt) => (a + bt).clamp(-1.0, 1.0),
+            Some(bt) => hi_blend(a, bt),
             None => a,
         };
         let actor_loss = actor_value(&self.critic, use_min, obs.retaped(), a)?

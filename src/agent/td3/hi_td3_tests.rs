@@ -108,10 +108,16 @@ fn direct_ema(g: &[Vec<f64>], dirs: &[Vec<f64>; 2], clusters: &[usize], j: usize
     unit(&(0..D).map(|k| (1.0 - ETA) * dirs[j][k] + ETA * g[k]).collect::<Vec<_>>())
 }
 
-/// Fits the concepts and sets the direction of cluster 0 at about 40 degrees
-/// from its rows' mean `g_hat` (beta > 0 there) and that of cluster 1 against
-/// its rows' mean `g_hat` (beta = 0). Returns the concepts and the directions.
-fn with_beliefs(a: &mut Td3) -> ([usize; 2], [Vec<f64>; 2]) {
+/// `v` rotated by `angle` radians.
+fn rotate(v: &[f64], angle: f64) -> Vec<f64> {
+    let (s, c) = angle.sin_cos();
+    vec![c * v[0] - s * v[1], s * v[0] + c * v[1]]
+}
+
+/// Fits the concepts and sets the direction of each cluster at `angles` from
+/// its rows' mean `g_hat` (beta is about the cosine, or 0 past 90 degrees).
+/// Returns the concepts and the directions.
+fn with_beliefs(a: &mut Td3, angles: [f64; 2]) -> ([usize; 2], [Vec<f64>; 2]) {
     super::super::Learner::fit_concepts(a, &fitting_sample()).unwrap();
     let b = batch();
     let g = g_hat(&a.critic, &b.obs, &pi(&a.actor, &b.obs));
@@ -122,11 +128,7 @@ fn with_beliefs(a: &mut Td3) -> ([usize; 2], [Vec<f64>; 2]) {
         }
         unit(&m)
     };
-    let (m0, m1) = (mean(0), mean(1));
-    let dirs = [
-        unit(&[m0[0] - 0.8 * m0[1], m0[1] + 0.8 * m0[0]]),
-        unit(&[-m1[0] - 0.3 * m1[1], -m1[1] + 0.3 * m1[0]]),
-    ];
+    let dirs = [rotate(&mean(0), angles[0]), rotate(&mean(1), angles[1])];
     let hi = a.hi.as_mut().unwrap();
     let mut k = [0; 2];
     for j in 0..2 {
@@ -147,13 +149,17 @@ fn direction(a: &Td3, k: usize) -> Vec<f64> {
 #[test]
 fn hi_td3_perturbation_uses_each_samples_concept_and_steps_each_concepts_ema() {
     let mut a = agent();
-    let (k, dirs) = with_beliefs(&mut a);
+    // beta about cos(40 deg) in cluster 0 and cos(69 deg) in cluster 1.
+    let (k, dirs) = with_beliefs(&mut a, [0.7, -1.2]);
     let b = batch();
     let act = pi(&a.actor, &b.obs);
     let g = g_hat(&a.critic, &b.obs, &act);
     let (want, betas) = direct_steps(&g, &dirs, &CLUSTERS);
-    assert!(betas.iter().any(|&x| x > 0.05 && x < 1.0), "no beta in (0, 1): {betas:?}");
-    assert!(betas.iter().any(|&x| x == 0.0), "no beta clamped to 0: {betas:?}");
+    assert!(betas.iter().all(|&x| x > 0.2 && x < 0.9), "betas: {betas:?}");
+    // The fixture tells each sample's own concept from the first sample's.
+    let (first, _) = direct_steps(&g, &dirs, &[CLUSTERS[0]; 6]);
+    let far = want.iter().flatten().zip(first.iter().flatten()).any(|(w, f)| (w - f).abs() > 1e-2);
+    assert!(far, "the two concepts' directions give the same steps");
 
     let hi = a.hi.as_mut().unwrap();
     assert!(hi.concepts.assign(&b.obs, &mut hi.labels).unwrap());
@@ -176,7 +182,8 @@ fn hi_td3_perturbation_uses_each_samples_concept_and_steps_each_concepts_ema() {
 #[test]
 fn hi_td3_actor_step_maximises_q_of_the_clamped_blended_action() {
     let mut a = agent();
-    let (k, dirs) = with_beliefs(&mut a);
+    // beta about cos(40 deg) in cluster 0 and 0 in cluster 1 (195 degrees).
+    let (k, dirs) = with_beliefs(&mut a, [0.7, 3.4]);
     let b = batch();
     let actor_before = a.actor.clone();
     OffPolicyAgent::update(&mut a, &b, 30_000).unwrap();
@@ -184,6 +191,8 @@ fn hi_td3_actor_step_maximises_q_of_the_clamped_blended_action() {
     let act = pi(&actor_before, &b.obs);
     let g = g_hat(&a.critic, &b.obs, &act);
     let (steps, betas) = direct_steps(&g, &dirs, &CLUSTERS);
+    assert!(betas.iter().any(|&x| x > 0.2 && x < 1.0), "no beta in (0, 1): {betas:?}");
+    assert!(betas.iter().any(|&x| x == 0.0), "no beta clamped to 0: {betas:?}");
     let raw: Vec<f32> = (0..b.len * D)
         .map(|x| (f64::from(act[x]) + steps[x / D][x % D]) as f32)
         .collect();
