@@ -91,7 +91,11 @@ pub fn check_counts(
         let k1 = concept_of(&state(1, 0)).unwrap();
         assert_ne!(k0, k1, "the two clusters share a concept");
         for (j, k) in [(0, k0), (1, k1)] {
-            assert_eq!(counts(k), want[j], "N(c, .) of cluster {j} after step {step}");
+            assert_eq!(
+                counts(k),
+                want[j],
+                "N(c, .) of cluster {j} after step {step}"
+            );
         }
     }
     assert_eq!(want, direct_counts());

@@ -390,6 +390,10 @@ impl Ppo {
     }
 }
 
+/// Per row of a minibatch, on the tape: the ratio, the entropy of the
+/// distribution the surrogate optimises, and `V(s)`.
+type RatioEntropyValue<T> = (nn::T1<T>, nn::T1<T>, nn::T1<T>);
+
 /// HI-PPO's ratio `B(a|s) / pi_old(a|s)`, the entropy of `B` and `V(s)` of a
 /// minibatch (eq. 9-10), with `b(.|c(s))` of each row's concept.
 fn hi_minibatch<T: nn::Tp>(
@@ -400,7 +404,7 @@ fn hi_minibatch<T: nn::Tp>(
     b: &RolloutBatch,
     beta: f32,
     old_log_probs: nn::T1,
-) -> Result<(nn::T1<T>, nn::T1<T>, nn::T1<T>), AgentError> {
+) -> Result<RatioEntropyValue<T>, AgentError> {
     let n = b.len;
     let na = policy.n_actions().expect("HI-PPO is discrete");
     let (logits, values) = policy.net.logits_and_value(obs)?;
@@ -502,7 +506,15 @@ impl OnPolicyAgent for Ppo {
                 let (ratio, entropy, values) = if beta > 0.0 {
                     let hi = self.hi.as_mut().expect("beta > 0 only with HI");
                     let features = self.p.concept_features;
-                    hi_minibatch(hi, &self.policy, features, obs.leaky_trace(), b, beta, old_logp)?
+                    hi_minibatch(
+                        hi,
+                        &self.policy,
+                        features,
+                        obs.leaky_trace(),
+                        b,
+                        beta,
+                        old_logp,
+                    )?
                 } else {
                     let (logp, entropy, values) = self.policy.evaluate(obs.leaky_trace(), b)?;
                     ((logp - old_logp).exp(), entropy, values)

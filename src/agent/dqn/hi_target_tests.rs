@@ -34,7 +34,13 @@ fn top_k_softmax(q: &[f64], k: usize, tau: f64) -> Vec<f64> {
     let top = &order[..k];
     let m = top.iter().map(|&i| q[i]).fold(f64::NEG_INFINITY, f64::max);
     let e: Vec<f64> = (0..q.len())
-        .map(|i| if top.contains(&i) { ((q[i] - m) / tau).exp() } else { 0.0 })
+        .map(|i| {
+            if top.contains(&i) {
+                ((q[i] - m) / tau).exp()
+            } else {
+                0.0
+            }
+        })
         .collect();
     let s: f64 = e.iter().sum();
     e.iter().map(|x| x / s).collect()
@@ -92,8 +98,13 @@ fn agent_with_beliefs() -> (Dqn, [Vec<f64>; 2]) {
         ([0, 1, 1], [0, 2, 2]),
     ];
     for (clusters, actions) in steps {
-        OffPolicyAgent::observe(&mut a, &states(&clusters), &Actions::Discrete(actions.to_vec()), 0)
-            .unwrap();
+        OffPolicyAgent::observe(
+            &mut a,
+            &states(&clusters),
+            &Actions::Discrete(actions.to_vec()),
+            0,
+        )
+        .unwrap();
     }
     let beliefs = [vec![0.75, 0.25, 0.0], vec![0.0, 0.2, 0.8]];
     let b = beliefs.clone();
@@ -120,13 +131,39 @@ fn hi_dqn_target_is_eq4_7_with_the_belief_of_c_next_state_at_the_update_count() 
         assert_close(f64::from(g), w, 1e-5, &format!("y[{i}]"));
     }
     assert_close(a.metrics.get("beta").unwrap(), beta, 1e-6, "beta metric");
-    assert_close(a.metrics.get("inv_temp").unwrap(), inv_temp, 1e-12, "inv_temp metric");
+    assert_close(
+        a.metrics.get("inv_temp").unwrap(),
+        inv_temp,
+        1e-12,
+        "inv_temp metric",
+    );
     // The fixture tells the readings apart: the belief of c(s), the inverse
     // temperature used as a temperature, or 1 - beta for beta give other targets.
     let far = |other: Vec<f64>| want.iter().zip(&other).any(|(w, o)| (w - o).abs() > 1e-3);
-    assert!(far(direct_targets(&a, &b, &[0, 1, 0, 1], &beliefs, beta, 1.0 / inv_temp)));
-    assert!(far(direct_targets(&a, &b, &[1, 0, 1, 0], &beliefs, beta, inv_temp)));
-    assert!(far(direct_targets(&a, &b, &[1, 0, 1, 0], &beliefs, 1.0 - beta, 1.0 / inv_temp)));
+    assert!(far(direct_targets(
+        &a,
+        &b,
+        &[0, 1, 0, 1],
+        &beliefs,
+        beta,
+        1.0 / inv_temp
+    )));
+    assert!(far(direct_targets(
+        &a,
+        &b,
+        &[1, 0, 1, 0],
+        &beliefs,
+        beta,
+        inv_temp
+    )));
+    assert!(far(direct_targets(
+        &a,
+        &b,
+        &[1, 0, 1, 0],
+        &beliefs,
+        1.0 - beta,
+        1.0 / inv_temp
+    )));
 }
 
 #[test]
@@ -158,7 +195,15 @@ fn hi_dqn_observe_counts_every_env_copy_in_its_own_concept() {
             )
             .unwrap()
         },
-        |s| a.borrow().hi.as_ref().unwrap().concepts_of(s).unwrap().map(|l| l[0]),
+        |s| {
+            a.borrow()
+                .hi
+                .as_ref()
+                .unwrap()
+                .concepts_of(s)
+                .unwrap()
+                .map(|l| l[0])
+        },
         |k| a.borrow().hi.as_ref().unwrap().belief().counts(k).to_vec(),
     );
 }

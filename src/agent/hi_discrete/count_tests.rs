@@ -26,8 +26,8 @@ fn hi_belief_counts_every_env_copy_in_its_own_concept_after_the_warmup() {
     for (j, s) in [(0, [-3.0f32, 2.0]), (1, [3.0, -2.5])] {
         let k = cb.concepts_of(&s).unwrap().unwrap()[0];
         let total: f64 = n[j].iter().sum();
-        for a in 0..3 {
-            assert_eq!(cb.belief().prob(k, a), n[j][a] / total);
+        for (a, &count) in n[j].iter().enumerate() {
+            assert_eq!(cb.belief().prob(k, a), count / total);
         }
     }
 }

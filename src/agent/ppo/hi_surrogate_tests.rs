@@ -60,9 +60,19 @@ fn hi_ppo_ratio_and_surrogate_at_theta_old_are_eq8_10_at_the_minibatch_count() {
     let mut a = agent();
     super::super::Learner::fit_concepts(&mut a, &fitting_sample()).unwrap();
     // Cluster 0 took action 0 three times and action 1 once; cluster 1 action 2 four times.
-    for (clusters, actions) in [([0, 1], [0, 2]), ([1, 0], [2, 0]), ([0, 1], [1, 2]), ([1, 0], [2, 0])] {
-        OnPolicyAgent::observe(&mut a, &states(&clusters), &Actions::Discrete(actions.to_vec()), 0)
-            .unwrap();
+    for (clusters, actions) in [
+        ([0, 1], [0, 2]),
+        ([1, 0], [2, 0]),
+        ([0, 1], [1, 2]),
+        ([1, 0], [2, 0]),
+    ] {
+        OnPolicyAgent::observe(
+            &mut a,
+            &states(&clusters),
+            &Actions::Discrete(actions.to_vec()),
+            0,
+        )
+        .unwrap();
     }
     let beliefs = [[0.75, 0.25, 0.0], [0.0, 0.0, 1.0]];
     let hi = a.hi.as_ref().unwrap();
@@ -74,8 +84,14 @@ fn hi_ppo_ratio_and_surrogate_at_theta_old_are_eq8_10_at_the_minibatch_count() {
 
     let buf = rollout(&mut a);
     let mut all = RolloutBatch::default();
-    buf.fill_batch(&(0..8).collect::<Vec<_>>(), &mut all).unwrap();
-    let labels = a.hi.as_ref().unwrap().concepts_of(&all.obs).unwrap().unwrap();
+    buf.fill_batch(&(0..8).collect::<Vec<_>>(), &mut all)
+        .unwrap();
+    let labels =
+        a.hi.as_ref()
+            .unwrap()
+            .concepts_of(&all.obs)
+            .unwrap()
+            .unwrap();
     let logits = a
         .policy
         .net
@@ -89,17 +105,31 @@ fn hi_ppo_ratio_and_surrogate_at_theta_old_are_eq8_10_at_the_minibatch_count() {
     let beta = 0.8 * t as f64 / 2_000.0;
     let (mut ratios, mut surr, mut entropy) = (Vec::new(), Vec::new(), 0.0);
     for i in 0..all.len {
-        let row: Vec<f64> = logits[i * 3..(i + 1) * 3].iter().map(|&x| f64::from(x)).collect();
+        let row: Vec<f64> = logits[i * 3..(i + 1) * 3]
+            .iter()
+            .map(|&x| f64::from(x))
+            .collect();
         let m = row.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
         let z: f64 = row.iter().map(|x| (x - m).exp()).sum();
         let pi: Vec<f64> = row.iter().map(|x| (x - m).exp() / z).collect();
-        let belief = if labels[i] == k0 { beliefs[0] } else { beliefs[1] };
-        let fused: Vec<f64> = (0..3).map(|k| (1.0 - beta) * pi[k] + beta * belief[k]).collect();
+        let belief = if labels[i] == k0 {
+            beliefs[0]
+        } else {
+            beliefs[1]
+        };
+        let fused: Vec<f64> = (0..3)
+            .map(|k| (1.0 - beta) * pi[k] + beta * belief[k])
+            .collect();
         let act = all.actions_discrete[i];
         let pi_old = f64::from(all.log_probs[i]).exp();
         let rho = fused[act] / pi_old;
         // At theta_old: rho = (1 - beta) + beta b(a|c(s)) / pi_old(a|s).
-        assert_close(rho, (1.0 - beta) + beta * belief[act] / pi_old, 1e-5, "rho at theta_old");
+        assert_close(
+            rho,
+            (1.0 - beta) + beta * belief[act] / pi_old,
+            1e-5,
+            "rho at theta_old",
+        );
         let adv = f64::from(all.advantages[i]);
         surr.push((rho * adv).min(rho.clamp(1.0 - CLIP, 1.0 + CLIP) * adv));
         entropy -= fused.iter().map(|p| p * (p + 1e-8).ln()).sum::<f64>();
@@ -107,14 +137,31 @@ fn hi_ppo_ratio_and_surrogate_at_theta_old_are_eq8_10_at_the_minibatch_count() {
     }
     let n = all.len as f64;
     let clipped = ratios.iter().filter(|r| (*r - 1.0).abs() > CLIP).count() as f64 / n;
-    assert!(clipped > 0.0 && clipped < 1.0, "clip fraction {clipped}: the fixture should clip some rows");
+    assert!(
+        clipped > 0.0 && clipped < 1.0,
+        "clip fraction {clipped}: the fixture should clip some rows"
+    );
 
     OnPolicyAgent::update(&mut a, &buf, 40_000).unwrap();
     let m = |name: &str| a.metrics.get(name).unwrap();
     assert_close(m("beta"), beta, 1e-6, "beta");
-    assert_close(m("ratio_mean"), ratios.iter().sum::<f64>() / n, 1e-5, "mean ratio");
-    assert_eq!(m("clip_fraction_old"), clipped, "clip fraction at theta_old");
-    assert_close(m("policy_loss"), -surr.iter().sum::<f64>() / n, 1e-5, "policy loss");
+    assert_close(
+        m("ratio_mean"),
+        ratios.iter().sum::<f64>() / n,
+        1e-5,
+        "mean ratio",
+    );
+    assert_eq!(
+        m("clip_fraction_old"),
+        clipped,
+        "clip fraction at theta_old"
+    );
+    assert_close(
+        m("policy_loss"),
+        -surr.iter().sum::<f64>() / n,
+        1e-5,
+        "policy loss",
+    );
     assert_close(m("entropy"), entropy / n, 1e-5, "entropy of B");
     assert_eq!(a.minibatch_updates, t + 1);
 }
@@ -132,7 +179,15 @@ fn hi_ppo_observe_counts_every_env_copy_in_its_own_concept() {
             )
             .unwrap()
         },
-        |s| a.borrow().hi.as_ref().unwrap().concepts_of(s).unwrap().map(|l| l[0]),
+        |s| {
+            a.borrow()
+                .hi
+                .as_ref()
+                .unwrap()
+                .concepts_of(s)
+                .unwrap()
+                .map(|l| l[0])
+        },
         |k| a.borrow().hi.as_ref().unwrap().belief().counts(k).to_vec(),
     );
 }

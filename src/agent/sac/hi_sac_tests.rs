@@ -46,7 +46,10 @@ fn agent() -> (Sac, [usize; 2]) {
     let hi = a.hi.as_mut().unwrap();
     let concept = |j: usize| {
         let mut l = Vec::new();
-        assert!(hi.concepts.assign(&scaled(state(j, 0).to_vec(), 0.25), &mut l).unwrap());
+        assert!(hi
+            .concepts
+            .assign(&scaled(state(j, 0).to_vec(), 0.25), &mut l)
+            .unwrap());
         l[0]
     };
     let k = [concept(0), concept(1)];
@@ -146,8 +149,22 @@ fn hi_sac_critic_target_is_eq14_with_log_b_of_c_next_state() {
     // The fixture tells the readings apart: the belief of c(s), or the
     // actor's own pi (beta = 0), give other targets.
     let far = |other: Vec<f64>| want.iter().zip(&other).any(|(w, o)| (w - o).abs() > 1e-2);
-    assert!(far(direct_targets(&a, &b, &beliefs, &[0, 1, 0, 1], BETA, &eps_n)));
-    assert!(far(direct_targets(&a, &b, &beliefs, &[1, 0, 1, 0], 0.0, &eps_n)));
+    assert!(far(direct_targets(
+        &a,
+        &b,
+        &beliefs,
+        &[0, 1, 0, 1],
+        BETA,
+        &eps_n
+    )));
+    assert!(far(direct_targets(
+        &a,
+        &b,
+        &beliefs,
+        &[1, 0, 1, 0],
+        0.0,
+        &eps_n
+    )));
 }
 
 #[test]
@@ -196,12 +213,17 @@ fn hi_sac_update_is_eq11_14_with_b_of_c_state_in_the_actor_and_temperature() {
         .mean_log_std(nn::tensor2(&a.dev, &b.obs, n, 2).unwrap())
         .unwrap();
     let (mean, log_std) = (mean.as_vec(), log_std.as_vec());
-    assert!(log_std.iter().all(|l| l.abs() > 0.02), "variance and std coincide: {log_std:?}");
+    assert!(
+        log_std.iter().all(|l| l.abs() > 0.02),
+        "variance and std coincide: {log_std:?}"
+    );
     let belief = &a.hi.as_ref().unwrap().belief;
     for (j, (bm, bv)) in beliefs.iter().enumerate() {
         let rows: Vec<usize> = (0..n).filter(|&i| clusters[i] == j).collect();
         for dim in 0..D {
-            let avg = |f: &dyn Fn(usize) -> f64| rows.iter().map(|&i| f(i)).sum::<f64>() / rows.len() as f64;
+            let avg = |f: &dyn Fn(usize) -> f64| {
+                rows.iter().map(|&i| f(i)).sum::<f64>() / rows.len() as f64
+            };
             let mu_c = avg(&|i| f64::from(mean[i * D + dim]));
             let var_c = avg(&|i| (2.0 * f64::from(log_std[i * D + dim])).exp());
             let mu = (var_c * bm[dim] + bv[dim] * mu_c) / (var_c + bv[dim]);

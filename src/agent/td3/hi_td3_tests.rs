@@ -42,7 +42,9 @@ fn batch() -> Batch {
     Batch {
         len: 6,
         obs: states(&CLUSTERS),
-        actions: vec![0.2, -0.4, -0.6, 0.1, 0.9, 0.3, -0.2, -0.8, 0.5, 0.5, -0.1, 0.7],
+        actions: vec![
+            0.2, -0.4, -0.6, 0.1, 0.9, 0.3, -0.2, -0.8, 0.5, 0.5, -0.1, 0.7,
+        ],
         rewards: vec![0.5, -1.0, 0.25, 2.0, 0.0, 1.0],
         next_obs: states(&[1, 0, 1, 0, 0, 1]),
         terminated: vec![0.0, 1.0, 0.0, 0.0, 0.0, 0.0],
@@ -62,7 +64,10 @@ fn pi(actor: &DeterministicActor, obs: &[f32]) -> Vec<f32> {
 
 fn q_min(critic: &TwinQ, obs: &[f32], act: &[f32]) -> Vec<f64> {
     let (q1, q2) = critic.values(obs, act, obs.len() / 2).unwrap();
-    q1.iter().zip(&q2).map(|(a, b)| f64::from(a.min(*b))).collect()
+    q1.iter()
+        .zip(&q2)
+        .map(|(a, b)| f64::from(a.min(*b)))
+        .collect()
 }
 
 /// `g_hat = g / |g|`, `g = grad_a Q_min(s, a)` by central differences, per row.
@@ -73,7 +78,10 @@ fn g_hat(critic: &TwinQ, obs: &[f32], a: &[f32]) -> Vec<Vec<f64>> {
             let s = &obs[i * 2..i * 2 + 2];
             let g: Vec<f64> = (0..D)
                 .map(|j| {
-                    let (mut up, mut down) = (a[i * D..(i + 1) * D].to_vec(), a[i * D..(i + 1) * D].to_vec());
+                    let (mut up, mut down) = (
+                        a[i * D..(i + 1) * D].to_vec(),
+                        a[i * D..(i + 1) * D].to_vec(),
+                    );
                     up[j] += h;
                     down[j] -= h;
                     let q = |x: &[f32]| q_min(critic, s, x)[0];
@@ -86,7 +94,11 @@ fn g_hat(critic: &TwinQ, obs: &[f32], a: &[f32]) -> Vec<Vec<f64>> {
 }
 
 /// The direct perturbations of each row and their betas, with `dirs[cluster]`.
-fn direct_steps(g: &[Vec<f64>], dirs: &[Vec<f64>; 2], clusters: &[usize]) -> (Vec<Vec<f64>>, Vec<f64>) {
+fn direct_steps(
+    g: &[Vec<f64>],
+    dirs: &[Vec<f64>; 2],
+    clusters: &[usize],
+) -> (Vec<Vec<f64>>, Vec<f64>) {
     g.iter()
         .zip(clusters)
         .map(|(g, &j)| {
@@ -105,7 +117,11 @@ fn direct_ema(g: &[Vec<f64>], dirs: &[Vec<f64>; 2], clusters: &[usize], j: usize
         sum.iter_mut().zip(g).for_each(|(s, x)| *s += x);
     }
     let g = unit(&sum);
-    unit(&(0..D).map(|k| (1.0 - ETA) * dirs[j][k] + ETA * g[k]).collect::<Vec<_>>())
+    unit(
+        &(0..D)
+            .map(|k| (1.0 - ETA) * dirs[j][k] + ETA * g[k])
+            .collect::<Vec<_>>(),
+    )
 }
 
 /// `v` rotated by `angle` radians.
@@ -143,7 +159,23 @@ fn with_beliefs(a: &mut Td3, angles: [f64; 2]) -> ([usize; 2], [Vec<f64>; 2]) {
 }
 
 fn direction(a: &Td3, k: usize) -> Vec<f64> {
-    a.hi.as_ref().unwrap().belief.direction(k).iter().map(|&x| f64::from(x)).collect()
+    a.hi.as_ref()
+        .unwrap()
+        .belief
+        .direction(k)
+        .iter()
+        .map(|&x| f64::from(x))
+        .collect()
+}
+
+/// Each concept's direction after the update against [`direct_ema`].
+fn check_ema(a: &Td3, k: [usize; 2], g: &[Vec<f64>], dirs: &[Vec<f64>; 2]) {
+    for (j, &kj) in k.iter().enumerate() {
+        let want = direct_ema(g, dirs, &CLUSTERS, j);
+        for (got, want) in direction(a, kj).iter().zip(&want) {
+            assert_close(*got, *want, 1e-3, &format!("EMA direction of cluster {j}"));
+        }
+    }
 }
 
 #[test]
@@ -155,28 +187,42 @@ fn hi_td3_perturbation_uses_each_samples_concept_and_steps_each_concepts_ema() {
     let act = pi(&a.actor, &b.obs);
     let g = g_hat(&a.critic, &b.obs, &act);
     let (want, betas) = direct_steps(&g, &dirs, &CLUSTERS);
-    assert!(betas.iter().all(|&x| x > 0.2 && x < 0.9), "betas: {betas:?}");
+    assert!(
+        betas.iter().all(|&x| x > 0.2 && x < 0.9),
+        "betas: {betas:?}"
+    );
     // The fixture tells each sample's own concept from the first sample's.
     let (first, _) = direct_steps(&g, &dirs, &[CLUSTERS[0]; 6]);
-    let far = want.iter().flatten().zip(first.iter().flatten()).any(|(w, f)| (w - f).abs() > 1e-2);
+    let far = want
+        .iter()
+        .flatten()
+        .zip(first.iter().flatten())
+        .any(|(w, f)| (w - f).abs() > 1e-2);
     assert!(far, "the two concepts' directions give the same steps");
 
     let hi = a.hi.as_mut().unwrap();
     assert!(hi.concepts.assign(&b.obs, &mut hi.labels).unwrap());
     let obs = nn::tensor2(&a.dev, &b.obs, b.len, 2).unwrap();
-    let (got, beta_mean) = hi.perturbation(&a.critic, true, C as f32, &obs, &act).unwrap();
+    let (got, beta_mean) = hi
+        .perturbation(&a.critic, true, C as f32, &obs, &act)
+        .unwrap();
     for (i, w) in want.iter().enumerate() {
         for j in 0..D {
-            assert_close(f64::from(got[i * D + j]), w[j], 1e-3, &format!("B[{i}][{j}]"));
+            assert_close(
+                f64::from(got[i * D + j]),
+                w[j],
+                1e-3,
+                &format!("B[{i}][{j}]"),
+            );
         }
     }
-    assert_close(beta_mean, betas.iter().sum::<f64>() / b.len as f64, 1e-3, "mean beta");
-    for j in 0..2 {
-        let (got, want) = (direction(&a, k[j]), direct_ema(&g, &dirs, &CLUSTERS, j));
-        for d in 0..D {
-            assert_close(got[d], want[d], 1e-3, &format!("EMA direction of cluster {j}"));
-        }
-    }
+    assert_close(
+        beta_mean,
+        betas.iter().sum::<f64>() / b.len as f64,
+        1e-3,
+        "mean beta",
+    );
+    check_ema(&a, k, &g, &dirs);
 }
 
 #[test]
@@ -191,23 +237,34 @@ fn hi_td3_actor_step_maximises_q_of_the_clamped_blended_action() {
     let act = pi(&actor_before, &b.obs);
     let g = g_hat(&a.critic, &b.obs, &act);
     let (steps, betas) = direct_steps(&g, &dirs, &CLUSTERS);
-    assert!(betas.iter().any(|&x| x > 0.2 && x < 1.0), "no beta in (0, 1): {betas:?}");
-    assert!(betas.iter().any(|&x| x == 0.0), "no beta clamped to 0: {betas:?}");
+    assert!(
+        betas.iter().any(|&x| x > 0.2 && x < 1.0),
+        "no beta in (0, 1): {betas:?}"
+    );
+    assert!(betas.contains(&0.0), "no beta clamped to 0: {betas:?}");
     let raw: Vec<f32> = (0..b.len * D)
         .map(|x| (f64::from(act[x]) + steps[x / D][x % D]) as f32)
         .collect();
     let blended: Vec<f32> = raw.iter().map(|x| x.clamp(-1.0, 1.0)).collect();
-    assert!(raw.iter().any(|x| x.abs() > 1.0), "the clamp is never active: {raw:?}");
+    assert!(
+        raw.iter().any(|x| x.abs() > 1.0),
+        "the clamp is never active: {raw:?}"
+    );
     assert!(raw.iter().any(|x| x.abs() < 1.0));
     let loss = |act: &[f32]| -q_min(&a.critic, &b.obs, act).iter().sum::<f64>() / b.len as f64;
     let m = |name: &str| a.metrics.get(name).unwrap();
     assert_close(m("actor_loss"), loss(&blended), 1e-4, "actor loss");
-    assert!((loss(&blended) - loss(&raw)).abs() > 1e-3, "the clamp does not change the loss: {} vs {}", loss(&blended), loss(&raw));
-    assert_close(m("beta_mean"), betas.iter().sum::<f64>() / b.len as f64, 1e-3, "mean beta");
-    for j in 0..2 {
-        let (got, want) = (direction(&a, k[j]), direct_ema(&g, &dirs, &CLUSTERS, j));
-        for d in 0..D {
-            assert_close(got[d], want[d], 1e-3, &format!("EMA direction of cluster {j}"));
-        }
-    }
+    assert!(
+        (loss(&blended) - loss(&raw)).abs() > 1e-3,
+        "the clamp does not change the loss: {} vs {}",
+        loss(&blended),
+        loss(&raw)
+    );
+    assert_close(
+        m("beta_mean"),
+        betas.iter().sum::<f64>() / b.len as f64,
+        1e-3,
+        "mean beta",
+    );
+    check_ema(&a, k, &g, &dirs);
 }
