@@ -218,6 +218,7 @@ fn hi_sac_update_is_eq11_14_with_b_of_c_state_in_the_actor_and_temperature() {
         "variance and std coincide: {log_std:?}"
     );
     let belief = &a.hi.as_ref().unwrap().belief;
+    let mut var_sum = 0.0;
     for (j, (bm, bv)) in beliefs.iter().enumerate() {
         let rows: Vec<usize> = (0..n).filter(|&i| clusters[i] == j).collect();
         for dim in 0..D {
@@ -230,6 +231,14 @@ fn hi_sac_update_is_eq11_14_with_b_of_c_state_in_the_actor_and_temperature() {
             let var = 1.0 / (1.0 / var_c + 1.0 / bv[dim]);
             assert_close(belief.mean(k[j])[dim], mu, 1e-5, "eq. 11 mean");
             assert_close(belief.var(k[j])[dim], var, 1e-5, "eq. 11 variance");
+            var_sum += var;
         }
     }
+    // belief_var: the mean over the concepts and dimensions of var_k.
+    assert_close(
+        m("belief_var"),
+        var_sum / (2 * D) as f64,
+        1e-5,
+        "belief_var",
+    );
 }
