@@ -569,3 +569,26 @@ fn a_stopped_worker_is_a_named_error_after_the_timeout() {
     );
     std::fs::remove_dir_all(d).unwrap();
 }
+
+#[test]
+fn a_checkpoint_of_other_declared_numerics_is_refused() {
+    let d = dir("numerics");
+    let out = d.join("run.csv");
+    paused(&out, &[]);
+    // The same checkpoint as if another build's numerics had written it:
+    // its identity's `numerics=` changed, the checksum made valid again.
+    let file = ckpt(&out);
+    let mut bytes = std::fs::read(&file).unwrap();
+    let ours = format!("numerics={}", hirl::run::setup::NUMERICS);
+    let other = format!("numerics={}", "x".repeat(hirl::run::setup::NUMERICS.len()));
+    let at = bytes
+        .windows(ours.len())
+        .position(|w| w == ours.as_bytes())
+        .expect("the checkpoint records the build's numerics");
+    bytes[at..at + ours.len()].copy_from_slice(other.as_bytes());
+    let crc = crc32c::crc32c(&bytes[12..]);
+    bytes[8..12].copy_from_slice(&crc.to_le_bytes());
+    std::fs::write(&file, &bytes).unwrap();
+    refused_resume(&out, &[], &file, &ours);
+    std::fs::remove_dir_all(d).unwrap();
+}

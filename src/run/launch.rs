@@ -177,7 +177,8 @@ fn at_least_one(field: &'static str, value: u64) -> Result<(), ConfigError> {
     crate::config::check(value >= 1, field, value, ">= 1")
 }
 
-/// What, beyond the [`RunConfig`], decides a run's result: every resolved
+/// What, beyond the [`RunConfig`], decides a run's result: the build's
+/// declared numerics ([`super::setup::NUMERICS`]), every resolved
 /// hyperparameter, and the warm-start inputs (the CRC-32C of each networks
 /// file, the expert's algorithm, overrides and state count).
 fn identity(
@@ -193,7 +194,10 @@ fn identity(
                 message: format!("{what}: {e}"),
             })
     };
-    let mut parts = vec![fingerprint(&algo.resolved(spec, &req.overrides)?)];
+    let mut parts = vec![
+        format!("numerics={}", super::setup::NUMERICS),
+        fingerprint(&algo.resolved(spec, &req.overrides)?),
+    ];
     if let Some(f) = &req.init_from {
         parts.push(digest("init_from", f)?);
     }

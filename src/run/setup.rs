@@ -230,6 +230,16 @@ impl CheckpointOptions {
     }
 }
 
+/// The numerics of this build, a declared compatibility for resumes: a
+/// checkpoint resumes only in a build with the same value (it is part of
+/// every run's checkpoint identity). Change it with any change that moves a
+/// run's numbers (a matrix kernel, a layer op, an environment's dynamics,
+/// an agent's update); a change shown to keep every CSV bit for bit (a run
+/// recomputed by both builds) leaves it, so that rebuilding to fix a typo
+/// does not strand a checkpoint. `hirl reproduce` also checks the build
+/// itself through the results folder's manifest.
+pub const NUMERICS: &str = "2026-12-24";
+
 /// Key-value pairs as one `key=value` string (in order), for
 /// [`CheckpointOptions::fingerprint`].
 pub fn fingerprint<'a>(pairs: impl IntoIterator<Item = (&'a String, &'a toml::Value)>) -> String {
