@@ -575,7 +575,7 @@ fn quick_results_carry_the_banner_and_are_measured_against_the_quick_budgets() {
     );
     assert!(!full.contains("**Quick budgets.**"));
     assert!(
-        full.contains("ran 20 steps, the spec now says 200000"),
+        full.contains("short: ran 20 of the spec's 200000 steps"),
         "{full}"
     );
 }

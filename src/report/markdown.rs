@@ -31,6 +31,9 @@ pub struct SpecFacts {
     pub budgets: BTreeMap<(String, String), u64>,
     /// Whether the results ran the quick budgets (their manifest says so).
     pub quick: bool,
+    /// The experiment whose spec the runs come from, when it is not this
+    /// folder's own (the manifest's `source`).
+    pub source: Option<String>,
 }
 
 impl SpecFacts {
@@ -59,6 +62,7 @@ impl SpecFacts {
             compare: spec.compare.clone(),
             budgets,
             quick,
+            source: None,
         }
     }
 }
@@ -141,7 +145,7 @@ fn notes(g: &Group, expected: Option<u64>) -> String {
     }
     if let Some(steps) = expected.filter(|&e| g.budget() < e) {
         parts.push(format!(
-            "ran {} steps, the spec now says {steps}: these runs predate the spec",
+            "short: ran {} of the spec's {steps} steps (stopped early, or run before the budget changed)",
             g.budget()
         ));
     }
@@ -199,6 +203,13 @@ pub fn render(
          ({runs} CSV files); every edit is overwritten. Notes belong in this folder's README or notebook."
     );
     let _ = writeln!(s, "\n# Results: {experiment}\n");
+    if let Some(src) = &spec.source {
+        let _ = writeln!(
+            s,
+            "**Source.** These runs come from the spec of [{src}](../{src}/spec.toml) and were copied \
+             here from its results (the results folder's manifest names the builds).\n"
+        );
+    }
     if spec.quick {
         let _ = writeln!(
             s,

@@ -132,19 +132,24 @@ pub fn generate(dirs: &Dirs) -> Result<Vec<ExperimentReport>, ReportError> {
             .map(episodes::episode_stds)
             .collect::<Result<Vec<_>, _>>()?;
         let groups = aggregate::group_runs_with(&runs, &stds);
+        // The results folder's manifest: whether the runs used the quick
+        // budgets, and, for runs copied from another experiment's results,
+        // whose spec they come from.
+        let manifest = crate::run::manifest::Manifest::read(&source).ok().flatten();
+        let quick = manifest.as_ref().is_some_and(|m| m.budgets == "quick");
+        let spec_name = manifest
+            .as_ref()
+            .and_then(|m| m.source.clone())
+            .unwrap_or_else(|| experiment.clone());
         // The spec, when there is one: next to RESULTS.md, else in
         // `experiments/` (quick runs write their RESULTS.md to a scratch
         // folder without specs). It names the headline seeds, the pairs to
         // compare and the warm starts.
         let spec = [dirs.experiments.as_path(), Path::new("experiments")]
             .iter()
-            .find_map(|d| crate::run::experiment::load(d, &experiment).ok());
-        // Quick results are compared with the quick budgets and say so.
-        let quick = crate::run::manifest::Manifest::read(&source)
-            .ok()
-            .flatten()
-            .is_some_and(|m| m.budgets == "quick");
-        let facts = markdown::SpecFacts::of(spec.as_ref(), quick);
+            .find_map(|d| crate::run::experiment::load(d, &spec_name).ok());
+        let mut facts = markdown::SpecFacts::of(spec.as_ref(), quick);
+        facts.source = manifest.and_then(|m| m.source);
         let shift = warm_start_shifts(spec.as_ref(), &groups);
         let fig_dir = dirs.figures.join(&experiment);
         std::fs::create_dir_all(&fig_dir).map_err(|e| ReportError::io(&fig_dir, e))?;

@@ -50,6 +50,11 @@ pub struct Manifest {
     /// before `--allow-mixed` changed it.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub mixed_with: Vec<String>,
+    /// The experiment whose spec the runs come from, when they were copied
+    /// here from its results (a quick or partial run kept apart, so that
+    /// the full-budget folder cannot mistake it for complete runs).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub source: Option<String>,
 }
 
 /// FNV-1a (64 bit) of the spec's bytes, as `fnv1a64:<16 hex digits>`:
@@ -72,6 +77,7 @@ impl Manifest {
             spec_hash: spec_hash(spec),
             budgets: if quick { "quick" } else { "full" }.to_string(),
             mixed_with: Vec::new(),
+            source: None,
         }
     }
 
