@@ -56,7 +56,7 @@ cmd_start() {
 
 cmd_loop() {
   local child=""
-  trap '[ -n "$child" ] && kill -TERM "$child" 2>/dev/null; wait "$child" 2>/dev/null; echo "stopped $(date -u +%FT%TZ)" >> "$state/driver.log"; rm -f "$state/driver.pid"; exit 75' TERM INT
+  trap '[ -n "$child" ] && kill -TERM "$child" 2>/dev/null; wait "$child" 2>/dev/null || true; echo "stopped $(date -u +%FT%TZ)" >> "$state/driver.log"; rm -f "$state/driver.pid"; exit 75' TERM INT
   echo "start build $SHA $(date -u +%FT%TZ) cpu: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs) avx512f: $(grep -qw avx512f /proc/cpuinfo && echo yes || echo no)" >> "$state/driver.log"
   cd "$state/tree"
   # The simulators the tree's set-up scripts installed, whichever folder the
