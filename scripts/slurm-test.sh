@@ -258,14 +258,24 @@ fi
 # ---- 4. a bridged run whose whole job gets SIGTERM: checkpointed, requeued ----
 if want 4 && { [ -n "${HIRL_PYTHON:-}" ] || [ -x "$REPO/.venv-envs/bin/python" ]; }; then
   mkdir -p "$EXP/slurm-bridged"
-  cat >"$EXP/slurm-bridged/spec.toml" <<'EOF'
+  # A budget of about BRIDGED_SECONDS (default 30) on this machine as
+  # measured now, so that the SIGTERM lands while the run is under way (a
+  # fixed budget can finish in under a second on a fast machine).
+  t0=$(date +%s%N)
+  "$HIRL" train --env gym:CartPole-v1 --algo dqn --steps 5000 --eval-every 5000 --eval-episodes 1 --quiet \
+    --set learning_starts=500 --set net_arch=[64,64] >/dev/null
+  ms=$((($(date +%s%N) - t0) / 1000000))
+  BBUDGET=$(( (5000 * ${BRIDGED_SECONDS:-30} * 1000 / (ms > 1 ? ms : 1)) / 2000 * 2000 ))
+  [ "$BBUDGET" -ge 20000 ] || BBUDGET=20000
+  say "DQN on gym:CartPole-v1: 5000 steps in ${ms} ms here; the bridged run's budget is $BBUDGET steps"
+  cat >"$EXP/slurm-bridged/spec.toml" <<EOF
 description = "slurm-test: a bridged run stopped by SIGTERM to every process of its job"
 seeds = [3]
 eval_episodes = 2
 [[env]]
 id = "gym:CartPole-v1"
-full = { default = 20000 }
-quick = { default = 20000 }
+full = { default = $BBUDGET }
+quick = { default = $BBUDGET }
 eval_every = { full = 2000, quick = 2000 }
 checkpoint_every = { full = 1000, quick = 1000 }
 [[run]]
