@@ -1,23 +1,29 @@
 #!/usr/bin/env bash
-# Runs long tables in the background, row by row, with one frozen hirl build,
-# so that every row of a table comes from the same binary whatever the
-# working tree does meanwhile.
+# Runs long tables in the background, row by row, each row with a frozen
+# hirl build, so that every row of a table comes from the same binary
+# whatever the working tree does meanwhile.
 #
-#   scripts/run-tables.sh queue EXP ENV... # append rows "<EXP> <ENV>" to the queue
-#   scripts/run-tables.sh start [COMMIT]   # build COMMIT (default HEAD) once, then work the queue
+#   scripts/run-tables.sh queue [--build COMMIT] EXP ENV...
+#                                          # append rows "<EXP> <ENV> <COMMIT>" (default COMMIT: HEAD)
+#   scripts/run-tables.sh start [COMMIT]   # work the queue (rows without a COMMIT use this one, default HEAD)
 #   scripts/run-tables.sh stop             # SIGTERM: the runs checkpoint, the queue stops
 #   scripts/run-tables.sh status           # the queue, what is done, the runs in progress
 #   scripts/run-tables.sh collect          # copy finished CSVs and manifests into results/
 #
 # The state lives in $HIRL_TABLES (default: <repo>/../hirl-tables), outside
-# the working tree: tree/ (a git worktree at the build's commit, whose
-# experiments/ the runs read), bin/hirl-<commit>, results/<experiment>/ (the
-# runs' --out), queue.txt (one "<experiment> <env>" per line, worked top to
-# bottom; edit it while the queue runs), done.txt, driver.log (each start
-# records the CPU, since gemm picks its kernels by CPU feature), reproduce.log.
-# Each row runs `hirl reproduce <experiment> --envs <env> --seeds $SEEDS
-# --jobs $JOBS` under nice; `hirl reproduce` skips finished runs and resumes
-# checkpointed ones, so `start` after `stop` (or after a reboot) continues.
+# the working tree: trees/<commit>/ (a git worktree at a build's commit, whose
+# experiments/ that build's rows read; an older layout's tree/ is used for its
+# own commit), bin/hirl-<commit> (built once, the first time a row needs it),
+# results/<experiment>/ (the runs' --out), queue.txt (one "<experiment> <env>
+# [<commit>]" per line, worked top to bottom; edit it while the queue runs),
+# done.txt ("<experiment> <env>" per finished row), driver.log (each start and
+# each build records the CPU, since gemm picks its kernels by CPU feature),
+# reproduce.log. Each row runs `hirl reproduce <experiment> --envs <env>
+# --seeds $SEEDS --jobs $JOBS` under nice; `hirl reproduce` skips finished
+# runs and resumes checkpointed ones, so `start` after `stop` (or after a
+# reboot) continues. A table whose rows name two builds stops at the first
+# row of the second: `hirl reproduce` refuses to add to results another build
+# wrote (the results manifest).
 # Environment: SEEDS (default 123,321,666), JOBS (default 2), NICE (default 10).
 set -euo pipefail
 repo="$(cd "$(dirname "$0")/.." && pwd)"
@@ -28,51 +34,74 @@ SEEDS="${SEEDS:-123,321,666}"
 JOBS="${JOBS:-2}"
 NICE="${NICE:-10}"
 
-usage() { sed -n '2,22p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
+usage() { sed -n '2,29p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
 
-pending() { grep -v '^[[:space:]]*$' "$state/queue.txt" | grep -vxF -f "$state/done.txt" || true; }
+# Queue lines whose "<experiment> <env>" is not in done.txt.
+pending() {
+  awk 'NR == FNR { if (NF) done[$1 " " $2] = 1; next } NF && !(($1 " " $2) in done)' \
+    "$state/done.txt" "$state/queue.txt"
+}
+
+# The worktree of build $1 (an older layout's tree/ when it is at $1).
+tree_of() {
+  if [ -e "$state/tree" ] && [ "$(git -C "$state/tree" rev-parse --short HEAD)" = "$1" ]; then
+    echo "$state/tree"
+  else
+    echo "$state/trees/$1"
+  fi
+}
+
+# Makes build $1 ready: its worktree, its binary, the simulators its set-up
+# scripts install.
+ensure_build() {
+  local sha="$1" tree
+  tree="$(tree_of "$sha")"
+  [ -e "$tree" ] || { mkdir -p "$state/trees"; git -C "$repo" worktree add --detach "$tree" "$sha" >/dev/null; }
+  if [ ! -x "$state/bin/hirl-$sha" ]; then
+    echo "build $sha $(date -u +%FT%TZ)" >> "$state/driver.log"
+    (cd "$tree" && nice -n "$NICE" cargo build --release --bin hirl -q)
+    mkdir -p "$state/bin" && cp "$tree/target/release/hirl" "$state/bin/hirl-$sha"
+  fi
+  (cd "$tree" && scripts/setup-mujoco.sh >/dev/null && scripts/setup-python-envs.sh >/dev/null)
+}
 
 cmd_start() {
-  local rev="${1:-HEAD}" sha
-  sha="$(git -C "$repo" rev-parse --short "$rev")"
+  local sha
+  sha="$(git -C "$repo" rev-parse --short "${1:-HEAD}")"
   if [ -f "$state/driver.pid" ] && kill -0 "$(cat "$state/driver.pid")" 2>/dev/null; then
     echo "run-tables: already running (pid $(cat "$state/driver.pid"))" >&2; exit 1
   fi
-  if [ -e "$state/tree" ] && [ "$(git -C "$state/tree" rev-parse --short HEAD)" != "$sha" ]; then
-    echo "run-tables: $state/tree is at $(git -C "$state/tree" rev-parse --short HEAD), not $sha: a table must come from one build (stop, collect, then remove $state/tree to change builds)" >&2
-    exit 1
-  fi
-  [ -e "$state/tree" ] || git -C "$repo" worktree add --detach "$state/tree" "$sha" >/dev/null
-  if [ ! -x "$state/bin/hirl-$sha" ]; then
-    (cd "$state/tree" && cargo build --release --bin hirl -q)
-    mkdir -p "$state/bin" && cp "$state/tree/target/release/hirl" "$state/bin/hirl-$sha"
-  fi
-  (cd "$state/tree" && scripts/setup-mujoco.sh >/dev/null && scripts/setup-python-envs.sh >/dev/null)
   [ -n "$(pending)" ] || { echo "run-tables: $state/queue.txt has nothing left to run" >&2; exit 1; }
+  # The first pending row's build now, so that a failing build or set-up
+  # shows here rather than in the log.
+  local first
+  first="$(pending | head -n 1 | awk '{print $3}')"
+  ensure_build "${first:-$sha}"
   SHA="$sha" setsid nohup "$0" _loop >/dev/null 2>&1 &
   echo $! > "$state/driver.pid"
-  echo "run-tables: started (build $sha, pid $!); log: $state/driver.log"
+  echo "run-tables: started (rows without a build: $sha; pid $!); log: $state/driver.log"
 }
 
 cmd_loop() {
   local child=""
   trap '[ -n "$child" ] && kill -TERM "$child" 2>/dev/null; wait "$child" 2>/dev/null || true; echo "stopped $(date -u +%FT%TZ)" >> "$state/driver.log"; rm -f "$state/driver.pid"; exit 75' TERM INT
-  echo "start build $SHA $(date -u +%FT%TZ) cpu: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs) avx512f: $(grep -qw avx512f /proc/cpuinfo && echo yes || echo no)" >> "$state/driver.log"
-  cd "$state/tree"
-  # The simulators the tree's set-up scripts installed, whichever folder the
-  # binary was built in.
-  export HIRL_MUJOCO_DIR="$state/tree/.mujoco" HIRL_PYTHON="$state/tree/.venv-envs/bin/python"
+  echo "start $(date -u +%FT%TZ) default build $SHA cpu: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs) avx512f: $(grep -qw avx512f /proc/cpuinfo && echo yes || echo no)" >> "$state/driver.log"
   while next="$(pending | head -n 1)"; [ -n "$next" ]; do
     set -- $next
-    echo "row $next: start $(date -u +%FT%TZ)" >> "$state/driver.log"
-    nice -n "$NICE" "$state/bin/hirl-$SHA" reproduce "$1" --envs "$2" --seeds "$SEEDS" --jobs "$JOBS" \
-      --out "$state/results" >> "$state/reproduce.log" 2>&1 &
+    local exp="$1" env="$2" sha="${3:-$SHA}" tree rc=0
+    ensure_build "$sha" || { echo "row $exp $env: build $sha failed $(date -u +%FT%TZ)" >> "$state/driver.log"; rm -f "$state/driver.pid"; exit 1; }
+    tree="$(tree_of "$sha")"
+    echo "row $exp $env: start build $sha $(date -u +%FT%TZ)" >> "$state/driver.log"
+    # The simulators the tree's set-up scripts installed, whichever folder
+    # the binary was built in.
+    (cd "$tree" && HIRL_MUJOCO_DIR="$tree/.mujoco" HIRL_PYTHON="$tree/.venv-envs/bin/python" \
+      exec nice -n "$NICE" "$state/bin/hirl-$sha" reproduce "$exp" --envs "$env" --seeds "$SEEDS" \
+      --jobs "$JOBS" --out "$state/results") >> "$state/reproduce.log" 2>&1 &
     child=$!
-    local rc=0
     wait "$child" || rc=$?
-    echo "row $next: exit $rc $(date -u +%FT%TZ)" >> "$state/driver.log"
+    echo "row $exp $env: exit $rc $(date -u +%FT%TZ)" >> "$state/driver.log"
     [ "$rc" -eq 0 ] || { rm -f "$state/driver.pid"; exit "$rc"; }
-    echo "$next" >> "$state/done.txt"
+    echo "$exp $env" >> "$state/done.txt"
   done
   echo "queue empty $(date -u +%FT%TZ)" >> "$state/driver.log"
   rm -f "$state/driver.pid"
@@ -108,11 +137,15 @@ cmd_collect() {
 }
 
 cmd_queue() {
+  local rev=HEAD
+  if [ "${1:-}" = "--build" ]; then rev="${2:?--build needs a commit}"; shift 2; fi
   [ $# -ge 2 ] || usage
-  local exp="$1"; shift
+  local exp="$1" sha; shift
+  sha="$(git -C "$repo" rev-parse --short "$rev")"
   [ -f "$repo/experiments/$exp/spec.toml" ] || { echo "run-tables: no experiments/$exp/spec.toml" >&2; exit 2; }
   for env in "$@"; do
-    grep -qxF "$exp $env" "$state/queue.txt" || echo "$exp $env" >> "$state/queue.txt"
+    awk -v k="$exp $env" '($1 " " $2) == k { found = 1 } END { exit !found }' "$state/queue.txt" \
+      || echo "$exp $env $sha" >> "$state/queue.txt"
   done
   pending | sed 's/^/pending: /'
 }
