@@ -38,8 +38,9 @@ usage() { sed -n '2,29p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
 
 # Queue lines whose "<experiment> <env>" is not in done.txt.
 pending() {
-  awk 'NR == FNR { if (NF) done[$1 " " $2] = 1; next } NF && !(($1 " " $2) in done)' \
-    "$state/done.txt" "$state/queue.txt"
+  awk -v done_file="$state/done.txt" \
+    'BEGIN { while ((getline line < done_file) > 0) { split(line, f); if (f[2] != "") done[f[1] " " f[2]] = 1 } }
+     NF && !(($1 " " $2) in done)' "$state/queue.txt"
 }
 
 # The worktree of build $1 (an older layout's tree/ when it is at $1).
