@@ -1,13 +1,14 @@
 """Stable-Baselines3 on the configurations of benches/throughput.rs, for a
-side-by-side speed comparison in one sitting (`scripts/speed-sitting.sh`
-runs both). Prints one line per run: case, steps, seconds, env steps/s.
+side-by-side speed comparison on one machine, one after the other
+(`scripts/speed-compare.sh` runs both). Prints one line per run: case,
+steps, seconds, env steps/s.
 
 SB3 runs as a user runs it: default torch threads (all cores), CPU device,
 no evaluation during `learn` (hirl's figure excludes its evaluations too).
 
     python benches/sb3_throughput.py [dqn ppo sac td3 atari-ppo] [--runs 3]
 
-(atari-ppo needs ale-py and opencv: scripts/speed-sitting.sh installs them.)
+(atari-ppo needs ale-py and opencv: scripts/speed-compare.sh installs them.)
 """
 
 import argparse

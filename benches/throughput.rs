@@ -24,7 +24,7 @@
 //! (`HIRL_BENCH_ONLY=atari-ppo`). The conv layers split their image chunks
 //! over rayon's threads (`RAYON_NUM_THREADS`, default all cores), as
 //! `hirl train` does.
-//! `scripts/speed-sitting.sh` runs this and SB3 side by side.
+//! `scripts/speed-compare.sh` runs this and SB3 side by side.
 
 use hirl::agent::build;
 use hirl::config::parse_set;

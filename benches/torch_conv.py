@@ -1,9 +1,10 @@
 """torch's nn.Conv2d + ReLU on the shapes of `cargo bench --bench nn -- conv`
-(XuanCe's Atari and CarRacing encoders), for a side-by-side figure in one
-sitting. Default torch threads (all cores, as a user runs it), CPU, fp32,
-NCHW. Prints one line per case: name, forward ms, forward+backward ms
-(medians over --runs timings of --iters calls each), and GFLOP/s counted as
-the Rust bench counts them (the first layer computes no input gradient);
+(XuanCe's Atari and CarRacing encoders), for a side-by-side figure measured
+on the same machine one after the other. Default torch threads (all cores,
+as a user runs it), CPU, fp32, NCHW. Prints one line per case: name,
+forward ms, forward+backward ms (medians over --runs timings of --iters
+calls each), and GFLOP/s counted as the Rust bench counts them (the first
+layer computes no input gradient);
 then the whole Atari encoder and head (`cargo bench --bench nn -- encoder`).
 
     python benches/torch_conv.py [--runs 5] [--iters 20]

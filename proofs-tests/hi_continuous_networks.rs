@@ -1,4 +1,4 @@
-//! The HI-SAC and HI-TD3 pieces that touch networks (issue 5): the fused
+//! The HI-SAC and HI-TD3 pieces that touch networks: the fused
 //! Gaussian of paper eq. 12-13, built on dfdx tapes, has finite
 //! log-probabilities equal to a direct f64 computation of
 //! `log N(u; mu_B, var_B) - sum log(1 - tanh(u)^2)`; and the HI-TD3 blended

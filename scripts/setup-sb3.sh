@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Creates the Stable-Baselines3 venv that the side-by-side comparisons run:
-# benches/sb3_throughput.py (scripts/speed-sitting.sh) and
+# benches/sb3_throughput.py (scripts/speed-compare.sh) and
 # experiments/sb3-check/sb3_runs.py. Python 3.11 with stable-baselines3 2.9.2,
 # gymnasium 1.4.0 and mujoco 3.17.0 (Hopper-v5), torch from PyPI (about 5 GB
 # with its CUDA libraries; it runs on the CPU here).

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# `hirl slurm` on a real one-node Slurm (issue 16), started and stopped here.
+# `hirl slurm` on a real one-node Slurm, started and stopped here.
 #
 # Installs slurmctld, slurmd, slurm-client and munge with apt-get when they
 # are missing (Debian bookworm: Slurm 22.05), writes a slurm.conf for this

@@ -1,6 +1,6 @@
 //! Learning tests: quick budgets, fixed seed 123, thresholds a broken agent
 //! misses. CartPole-v1's random policy scores about 22 (SPEC section 10);
-//! 195 is the classic "solved" bar of CartPole-v0, the threshold.
+//! 195, the threshold here, is the classic "solved" bar of CartPole-v0.
 //! HI agents use exactly their baseline's configuration.
 
 use hirl::agent::build;

@@ -2,8 +2,8 @@
 //! seed 123. The random policy scores about -1195 (SPEC section 10); SB3's
 //! SAC reaches about -120 at 10k steps with its defaults. To keep CI short
 //! the off-policy agents use [64, 64] networks, the same for HI and
-//! baseline; thresholds: -300 for SAC/TD3 and their HI versions (the issue's
-//! bar), "learning" (above -1000, clear of the random -1195) for DDPG, PPO, A2C.
+//! baseline; thresholds: -300 for SAC/TD3 and their HI versions,
+//! "learning" (above -1000, clear of the random -1195) for DDPG, PPO, A2C.
 
 use hirl::agent::build;
 use hirl::config::parse_set;

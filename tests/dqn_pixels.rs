@@ -1,4 +1,4 @@
-//! The DQN family on pixels (issue 19 item 2): an image observation shape
+//! The DQN family on pixels: an image observation shape
 //! gives the Q network a CNN encoder (XuanCe's CarRacing Basic_CNN by
 //! default), CarRacing-v3 gets XuanCe's CarRacing-v3 settings, the network
 //! exports in PyTorch's layout, and the encoder learns from pixels.
@@ -265,7 +265,7 @@ fn pixel_networks_round_trip_through_safetensors() {
     );
 }
 
-/// The native CarRacing (`CarRacing-box2d`, issue 20) is the same task as
+/// The native CarRacing (`CarRacing-box2d`, docs/environments.md) is the same task as
 /// the bridged CarRacing-v3, so it gets the same XuanCe presets, for every
 /// algorithm of the table's CarRacing row.
 #[test]

@@ -1,4 +1,4 @@
-//! Convolutions, adaptive max-pooling and the CNN encoder (issue 19): each
+//! Convolutions, adaptive max-pooling and the CNN encoder: each
 //! op's values and gradients against a direct loop implementation in f64
 //! that uses PyTorch's conventions (weight `(out, c, ky, kx)`, zero padding,
 //! `AdaptiveMaxPool2d`'s bins), and against central finite differences of

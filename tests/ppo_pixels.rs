@@ -1,4 +1,4 @@
-//! PPO and HI-PPO on pixels (issue 19 item 2): an image observation gives
+//! PPO and HI-PPO on pixels: an image observation gives
 //! the shared actor-critic a CNN encoder (XuanCe's AC_CNN_Atari by default),
 //! the ALE games get XuanCe's ppo/atari.yaml and CarRacing-v3 its
 //! ppo/box2d/CarRacing-v3.yaml, the network exports in PyTorch's layout, and

@@ -135,7 +135,7 @@ fn resumed_run_shows_what_its_csv_holds() {
     let d = dir("resume");
     let (csv, tb) = (d.join("run.csv"), d.join("tb"));
     let ckpt = hirl::run::setup::checkpoint_path(&csv);
-    let session = |stop_at| {
+    let run_part = |stop_at| {
         let mut r = request(&csv, &tb);
         r.checkpoint = CheckpointOptions {
             every: 500,
@@ -148,19 +148,19 @@ fn resumed_run_shows_what_its_csv_holds() {
             Err(e) => panic!("{e}"),
         }
     };
-    // Session 1 pauses at 1200 (evaluations 0, 500, 1000). Session 2 goes
-    // on to 2200 (1500, 2000), then "dies": its checkpoint is replaced by
-    // session 1's, as if it had been killed before saving one. Session 3
-    // resumes from 1200 to the end; TensorBoard must drop session 2's rows.
-    session(Some(1200));
+    // The run in three processes, A, B and C. A pauses at 1200 (evaluations
+    // 0, 500, 1000). B goes on to 2200 (1500, 2000), then "dies": its
+    // checkpoint is replaced by A's, as if it had been killed before saving
+    // one. C resumes from 1200 to the end; TensorBoard must drop B's rows.
+    run_part(Some(1200));
     let saved = d.join("at-1200.ckpt");
     std::fs::copy(&ckpt, &saved).unwrap();
-    session(Some(2200));
+    run_part(Some(2200));
     std::fs::copy(&saved, &ckpt).unwrap();
-    session(None);
+    run_part(None);
     let run = run_dir(&tb, "CartPole-v1", "dqn", 5);
     let files = events(&run);
-    assert_eq!(files.len(), 3, "one event file per session");
+    assert_eq!(files.len(), 3, "one event file per process");
     let start = |f: &[Event]| {
         f.iter()
             .find(|e| matches!(e.what, Some(What::SessionLog(_))))

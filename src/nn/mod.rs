@@ -6,7 +6,7 @@
 //! provides its own layer op, matrix kernel, parameter list, [`Adam`],
 //! gradient clipping, target-network updates and checkpoints.
 //!
-//! # The layer op (issue 13; `benches/throughput.rs`, `tests/nn_dense.rs`)
+//! # The layer op (`benches/throughput.rs`, `tests/nn_dense.rs`)
 //!
 //! Each layer is one tape entry, `act(x W + b)` with a hand-written backward
 //! ([`Linear::forward_with`]), on gemm 0.19's AVX-512 kernels chosen at run
@@ -20,7 +20,7 @@
 //! (dfdx matmul, broadcast bias op, dfdx activations) to this one: see the
 //! README's speed section.
 //!
-//! # Pixels (issue 19)
+//! # Pixels
 //!
 //! [`Conv2d`] is the same kind of tape op for a convolution: each image is
 //! unfolded (im2col) and multiplied by the `(k * k * C, filters)` weight on

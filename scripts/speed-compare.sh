@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
-# One speed sitting: hirl's throughput bench and Stable-Baselines3 on the same
+# One speed comparison: hirl's throughput bench and Stable-Baselines3 on the same
 # configurations, on this machine, one after the other (nothing else should
 # run meanwhile), medians of RUNS runs each. Prints both outputs and a
 # markdown table with the ratios (the README's speed table comes from it).
 #
-#   scripts/speed-sitting.sh            # RUNS=3, all four cases
-#   RUNS=5 CASES="sac td3" scripts/speed-sitting.sh
+#   scripts/speed-compare.sh            # RUNS=3, all four cases
+#   RUNS=5 CASES="sac td3" scripts/speed-compare.sh
 #
 # SB3 runs from .venv-sb3 (made on first use by scripts/setup-sb3.sh:
 # stable-baselines3 2.9.2 and its torch from PyPI, about 5 GB) with
@@ -18,7 +18,7 @@ CASES=${CASES:-"dqn ppo sac td3"}
 VENV=${HIRL_SB3_VENV:-.venv-sb3}
 HIRL_SB3_VENV="$VENV" scripts/setup-sb3.sh
 out=$(mktemp -d)
-date -u +"sitting: %Y-%m-%d %H:%M UTC" | tee "$out/date"
+date -u +"measured: %Y-%m-%d %H:%M UTC" | tee "$out/date"
 nproc | sed 's/^/cores: /'
 cargo build --release --bench throughput -q 2>/dev/null || true
 for c in $CASES; do
