@@ -3,8 +3,10 @@
 # hirl build, so that every row of a table comes from the same binary
 # whatever the working tree does meanwhile.
 #
-#   scripts/run-tables.sh queue [--build COMMIT] EXP ENV...
-#                                          # append rows "<EXP> <ENV> <COMMIT>" (default COMMIT: HEAD)
+#   scripts/run-tables.sh queue [--build COMMIT] [--runs LABELS] EXP ENV...
+#                                          # append rows "<EXP> <ENV> <COMMIT> [<LABELS>]"
+#                                          # (default COMMIT: HEAD; LABELS: all the spec's runs, else
+#                                          # e.g. hi-sac,sac for `hirl reproduce --runs`)
 #   scripts/run-tables.sh start [COMMIT]   # work the queue (rows without a COMMIT use this one, default HEAD)
 #   scripts/run-tables.sh stop             # SIGTERM: the runs checkpoint, the queue stops
 #   scripts/run-tables.sh status           # the queue, what is done, the runs in progress
@@ -15,8 +17,9 @@
 # experiments/ that build's rows read; an older layout's tree/ is used for its
 # own commit), bin/hirl-<commit> (built once, the first time a row needs it),
 # results/<experiment>/ (the runs' --out), queue.txt (one "<experiment> <env>
-# [<commit>]" per line, worked top to bottom; edit it while the queue runs),
-# done.txt ("<experiment> <env>" per finished row), driver.log (each start and
+# [<commit> [<labels>]]" per line, worked top to bottom; edit it while the
+# queue runs), done.txt ("<experiment> <env> [<labels>]" per finished row),
+# driver.log (each start and
 # each build records the CPU, since gemm picks its kernels by CPU feature),
 # reproduce.log. Each row runs `hirl reproduce <experiment> --envs <env>
 # --seeds $SEEDS --jobs $JOBS` under nice; `hirl reproduce` skips finished
@@ -34,13 +37,13 @@ SEEDS="${SEEDS:-123,321,666}"
 JOBS="${JOBS:-2}"
 NICE="${NICE:-10}"
 
-usage() { sed -n '2,29p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
+usage() { sed -n '2,30p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
 
-# Queue lines whose "<experiment> <env>" is not in done.txt.
+# Queue lines whose "<experiment> <env> [<labels>]" is not in done.txt.
 pending() {
   awk -v done_file="$state/done.txt" \
-    'BEGIN { while ((getline line < done_file) > 0) { split(line, f); if (f[2] != "") done[f[1] " " f[2]] = 1 } }
-     NF && !(($1 " " $2) in done)' "$state/queue.txt"
+    'BEGIN { while ((getline line < done_file) > 0) { n = split(line, f); if (n >= 2) done[f[1] " " f[2] (n >= 3 ? " " f[3] : "")] = 1 } }
+     NF && !(($1 " " $2 (NF >= 4 ? " " $4 : "")) in done)' "$state/queue.txt"
 }
 
 # The worktree of build $1 (an older layout's tree/ when it is at $1).
@@ -89,20 +92,21 @@ cmd_loop() {
   echo "start $(date -u +%FT%TZ) default build $SHA cpu: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs) avx512f: $(grep -qw avx512f /proc/cpuinfo && echo yes || echo no)" >> "$state/driver.log"
   while next="$(pending | head -n 1)"; [ -n "$next" ]; do
     set -- $next
-    local exp="$1" env="$2" sha="${3:-$SHA}" tree rc=0
+    local exp="$1" env="$2" sha="${3:-$SHA}" labels="${4:-}" tree rc=0
     ensure_build "$sha" || { echo "row $exp $env: build $sha failed $(date -u +%FT%TZ)" >> "$state/driver.log"; rm -f "$state/driver.pid"; exit 1; }
     tree="$(tree_of "$sha")"
-    echo "row $exp $env: start build $sha $(date -u +%FT%TZ)" >> "$state/driver.log"
+    local row="$exp $env${labels:+ $labels}"
+    echo "row $row: start build $sha $(date -u +%FT%TZ)" >> "$state/driver.log"
     # The simulators the tree's set-up scripts installed, whichever folder
     # the binary was built in.
     (cd "$tree" && HIRL_MUJOCO_DIR="$tree/.mujoco" HIRL_PYTHON="$tree/.venv-envs/bin/python" \
       exec nice -n "$NICE" "$state/bin/hirl-$sha" reproduce "$exp" --envs "$env" --seeds "$SEEDS" \
-      --jobs "$JOBS" --out "$state/results") >> "$state/reproduce.log" 2>&1 &
+      --jobs "$JOBS" --out "$state/results" ${labels:+--runs "$labels"}) >> "$state/reproduce.log" 2>&1 &
     child=$!
     wait "$child" || rc=$?
-    echo "row $exp $env: exit $rc $(date -u +%FT%TZ)" >> "$state/driver.log"
+    echo "row $row: exit $rc $(date -u +%FT%TZ)" >> "$state/driver.log"
     [ "$rc" -eq 0 ] || { rm -f "$state/driver.pid"; exit "$rc"; }
-    echo "$exp $env" >> "$state/done.txt"
+    echo "$row" >> "$state/done.txt"
   done
   echo "queue empty $(date -u +%FT%TZ)" >> "$state/driver.log"
   rm -f "$state/driver.pid"
@@ -138,15 +142,21 @@ cmd_collect() {
 }
 
 cmd_queue() {
-  local rev=HEAD
-  if [ "${1:-}" = "--build" ]; then rev="${2:?--build needs a commit}"; shift 2; fi
+  local rev=HEAD labels=""
+  while [ $# -gt 0 ]; do
+    case "$1" in
+      --build) rev="${2:?--build needs a commit}"; shift 2 ;;
+      --runs) labels="${2:?--runs needs labels, e.g. hi-sac,sac}"; shift 2 ;;
+      *) break ;;
+    esac
+  done
   [ $# -ge 2 ] || usage
   local exp="$1" sha; shift
   sha="$(git -C "$repo" rev-parse --short "$rev")"
   [ -f "$repo/experiments/$exp/spec.toml" ] || { echo "run-tables: no experiments/$exp/spec.toml" >&2; exit 2; }
   for env in "$@"; do
-    awk -v k="$exp $env" '($1 " " $2) == k { found = 1 } END { exit !found }' "$state/queue.txt" \
-      || echo "$exp $env $sha" >> "$state/queue.txt"
+    awk -v k="$exp $env${labels:+ $labels}" '($1 " " $2 (NF >= 4 ? " " $4 : "")) == k { found = 1 } END { exit !found }' \
+      "$state/queue.txt" || echo "$exp $env $sha${labels:+ $labels}" >> "$state/queue.txt"
   done
   pending | sed 's/^/pending: /'
 }

@@ -30,6 +30,8 @@ pub struct DdpgParams {
     pub learning_rate: f64,
     /// Critic learning rate.
     pub critic_learning_rate: f64,
+    /// Adam's epsilon (actor and critic).
+    pub adam_eps: f64,
     /// Discount.
     pub gamma: f64,
     /// Polyak coefficient of the targets.
@@ -42,8 +44,12 @@ pub struct DdpgParams {
     pub learning_starts: u64,
     /// Gaussian exploration noise std at the start.
     pub exploration_noise_start: f64,
-    /// Gaussian exploration noise std at the end of the run.
+    /// Gaussian exploration noise std at the end of its decay.
     pub exploration_noise_end: f64,
+    /// Env steps over which the noise decays linearly from start to end
+    /// (0: the whole run). XuanCe reaches `end_noise` after
+    /// `running_steps / parallels` env steps.
+    pub exploration_noise_steps: u64,
 }
 
 impl Default for DdpgParams {
@@ -55,6 +61,7 @@ impl Default for DdpgParams {
             n_envs: 4,
             learning_rate: 1e-3,
             critic_learning_rate: 1e-3,
+            adam_eps: 1e-5,
             gamma: 0.99,
             tau: 0.005,
             buffer_size: 200_000,
@@ -62,6 +69,7 @@ impl Default for DdpgParams {
             learning_starts: 10_000,
             exploration_noise_start: 0.5,
             exploration_noise_end: 0.1,
+            exploration_noise_steps: 0,
         }
     }
 }
@@ -76,6 +84,7 @@ impl DdpgParams {
             n_envs: self.n_envs,
             learning_rate: self.learning_rate,
             critic_learning_rate: self.critic_learning_rate,
+            adam_eps: self.adam_eps,
             gamma: self.gamma,
             tau: self.tau,
             buffer_size: self.buffer_size,
@@ -83,6 +92,7 @@ impl DdpgParams {
             learning_starts: self.learning_starts,
             exploration_noise_start: self.exploration_noise_start,
             exploration_noise_end: self.exploration_noise_end,
+            exploration_noise_steps: self.exploration_noise_steps,
             policy_delay: 1,
             target_policy_noise: 0.0,
             twin_critic: false,

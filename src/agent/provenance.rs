@@ -51,7 +51,19 @@ fn family(algo: &str) -> &'static str {
 
 use Origin::{Authors, Deviation, Suite, XuanCe, XuanCeDerived};
 
-const ADAM_EPS: Origin = XuanCeDerived("torch.optim.Adam(eps=1e-5) in XuanCe's learners");
+const ADAM_EPS: Origin = XuanCeDerived("torch.optim.Adam(eps=1e-5) in XuanCe's DQN, PPO and A2C learners");
+const ADAM_EPS_OFF: Origin = Deviation(
+    "XuanCe's SAC, TD3 and DDPG learners build torch.optim.Adam with its default eps = 1e-8; 1e-5 is kept as the default so that the committed Pendulum and table2-td3 rows stay reproducible; table1-continuous's MuJoCo and BipedalWalker-v3 rows set 1e-8",
+);
+const NORM_OBS: Origin = XuanCeDerived(
+    "use_obsnorm (same switch, different arithmetic), computed as SB3's VecNormalize does, (x - mean) / sqrt(var + 1e-8) with statistics from training steps only; XuanCe divides by std + 1e-8 and also updates the statistics during its test episodes",
+);
+const NORM_REWARD: Origin = XuanCeDerived(
+    "use_rewnorm (same switch, different arithmetic), computed as SB3's VecNormalize does (the running discounted return updates the statistics at every step); XuanCe adds one sample per finished episode and clips the return std to [0.1, 100] before dividing",
+);
+const WARMUP_UNIFORM: Origin = XuanCeDerived(
+    "start_training (same count, different actions): before it XuanCe already acts with its policy (SAC sampling, TD3 and DDPG with noise); here the first learning_starts env steps act uniformly at random (SB3's and the TD3 paper's warm-up)",
+);
 const ONE_STEP: Origin =
     XuanCeDerived("one gradient step per loop iteration (XuanCe's off-policy runner)");
 const NO_CLIP: Origin = XuanCeDerived("use_grad_clip: False (0 = no clipping)");
@@ -131,8 +143,8 @@ static ROWS: &[(&str, &str, Origin)] = &[
     ("ppo", "vf_coef", XuanCe("vf_coef")),
     ("ppo", "max_grad_norm", XuanCe("grad_clip_norm")),
     ("ppo", "normalize_advantage", XuanCe("use_advnorm")),
-    ("ppo", "normalize_obs", XuanCe("use_obsnorm")),
-    ("ppo", "normalize_reward", XuanCe("use_rewnorm")),
+    ("ppo", "normalize_obs", NORM_OBS),
+    ("ppo", "normalize_reward", NORM_REWARD),
     ("ppo", "norm_clip", XuanCe("obsnorm_range")),
     ("ppo", "cnn_filters", CNN_ATARI),
     ("ppo", "cnn_kernels", CNN_ATARI),
@@ -141,7 +153,7 @@ static ROWS: &[(&str, &str, Origin)] = &[
     ("ppo", "cnn_pool", XuanCeDerived("pixels only: AC_CNN_Atari flattens the last conv layer, no pool")),
     ("ppo", "cnn_input_scale", XuanCeDerived("pixels only: AC_CNN_Atari divides the observation by 255")),
     ("ppo", "cnn_init_gain", XuanCeDerived("pixels only: AC_CNN_Atari's _init_layer: orthogonal gain sqrt(2) on the conv layers and the fc layers (rep_arch)")),
-    ("ppo", "init_log_std", Suite("Gaussian heads only (continuous actions): log std starts at 0")),
+    ("ppo", "init_log_std", Deviation("Gaussian heads only (continuous actions): log std starts at 0; XuanCe's Gaussian_AC starts it at -1 (table1-continuous's MuJoCo and BipedalWalker-v3 rows set -1). XuanCe also squashes the mean with tanh, here the mean is linear")),
     ("ppo", "n_concepts", Authors("K = 10")),
     ("ppo", "concept_warmup", CONCEPTS_OWN),
     ("ppo", "concept_standardise", CONCEPTS_STANDARDISED),
@@ -166,10 +178,10 @@ static ROWS: &[(&str, &str, Origin)] = &[
     ("a2c", "vf_coef", XuanCe("vf_coef")),
     ("a2c", "max_grad_norm", XuanCe("grad_clip_norm")),
     ("a2c", "normalize_advantage", XuanCe("use_advnorm")),
-    ("a2c", "normalize_obs", XuanCe("use_obsnorm")),
-    ("a2c", "normalize_reward", XuanCe("use_rewnorm")),
+    ("a2c", "normalize_obs", NORM_OBS),
+    ("a2c", "normalize_reward", NORM_REWARD),
     ("a2c", "norm_clip", XuanCe("obsnorm_range")),
-    ("a2c", "init_log_std", Suite("Gaussian heads only: log std starts at 0")),
+    ("a2c", "init_log_std", Deviation("Gaussian heads only: log std starts at 0; XuanCe's Gaussian_AC starts it at -1 (table1-continuous's MuJoCo and BipedalWalker-v3 rows set -1). XuanCe also squashes the mean with tanh, here the mean is linear")),
     // Off-policy continuous families.
     ("sac", "net_arch", XuanCe("actor_hidden_size")),
     ("sac", "critic_arch", XuanCe("critic_hidden_size")),
@@ -177,12 +189,12 @@ static ROWS: &[(&str, &str, Origin)] = &[
     ("sac", "n_envs", XuanCe("parallels")),
     ("sac", "learning_rate", XuanCe("learning_rate_actor")),
     ("sac", "critic_learning_rate", XuanCe("learning_rate_critic")),
-    ("sac", "adam_eps", ADAM_EPS),
+    ("sac", "adam_eps", ADAM_EPS_OFF),
     ("sac", "gamma", XuanCe("gamma")),
     ("sac", "tau", XuanCe("tau")),
     ("sac", "buffer_size", XuanCe("buffer_size")),
     ("sac", "batch_size", XuanCe("batch_size")),
-    ("sac", "learning_starts", XuanCe("start_training")),
+    ("sac", "learning_starts", WARMUP_UNIFORM),
     ("sac", "train_freq", XuanCe("training_frequency")),
     ("sac", "gradient_steps", ONE_STEP),
     ("sac", "auto_alpha", XuanCe("use_automatic_entropy_tuning")),
@@ -202,12 +214,12 @@ static ROWS: &[(&str, &str, Origin)] = &[
     ("td3", "n_envs", XuanCe("parallels")),
     ("td3", "learning_rate", XuanCe("learning_rate_actor")),
     ("td3", "critic_learning_rate", XuanCe("learning_rate_critic")),
-    ("td3", "adam_eps", ADAM_EPS),
+    ("td3", "adam_eps", ADAM_EPS_OFF),
     ("td3", "gamma", XuanCe("gamma")),
     ("td3", "tau", XuanCe("tau")),
     ("td3", "buffer_size", XuanCe("buffer_size")),
     ("td3", "batch_size", XuanCe("batch_size")),
-    ("td3", "learning_starts", XuanCe("start_training")),
+    ("td3", "learning_starts", WARMUP_UNIFORM),
     ("td3", "train_freq", XuanCe("training_frequency")),
     ("td3", "gradient_steps", ONE_STEP),
     ("td3", "policy_delay", XuanCe("actor_update_delay")),
@@ -227,13 +239,15 @@ static ROWS: &[(&str, &str, Origin)] = &[
     ("ddpg", "n_envs", XuanCe("parallels")),
     ("ddpg", "learning_rate", XuanCe("learning_rate_actor")),
     ("ddpg", "critic_learning_rate", XuanCe("learning_rate_critic")),
+    ("ddpg", "adam_eps", ADAM_EPS_OFF),
     ("ddpg", "gamma", XuanCe("gamma")),
     ("ddpg", "tau", XuanCe("tau")),
     ("ddpg", "buffer_size", XuanCe("buffer_size")),
     ("ddpg", "batch_size", XuanCe("batch_size")),
-    ("ddpg", "learning_starts", XuanCe("start_training")),
+    ("ddpg", "learning_starts", WARMUP_UNIFORM),
     ("ddpg", "exploration_noise_start", XuanCe("start_noise")),
     ("ddpg", "exploration_noise_end", XuanCe("end_noise")),
+    ("ddpg", "exploration_noise_steps", XuanCeDerived("XuanCe's linear decay reaches end_noise after running_steps / parallels env steps; 0 (the whole run) is the default, table1-continuous's MuJoCo rows set 1M / 4 = 250,000 and its BipedalWalker-v3 row 2M / 10 = 200,000")),
 ];
 
 /// Where the default of `key` for `algo` comes from (`None`: not recorded).

@@ -87,6 +87,9 @@ struct SlurmArgs {
     /// Only these environments of the spec.
     #[arg(long, value_delimiter = ',')]
     envs: Option<Vec<String>>,
+    /// Only the runs with these labels, e.g. --runs hi-sac,sac.
+    #[arg(long, value_delimiter = ',')]
+    runs: Option<Vec<String>>,
     /// Slurm partition (default: the cluster's default partition).
     #[arg(long)]
     partition: Option<String>,
@@ -132,6 +135,11 @@ struct ReproduceArgs {
     /// Only these environments of the spec, e.g. --envs Pendulum-v1,CartPole-v1.
     #[arg(long, value_delimiter = ',')]
     envs: Option<Vec<String>>,
+    /// Only the runs with these labels, e.g. --runs hi-sac,sac (a run's label is
+    /// its [[run]] `label`, else its algo; see --plan). Run indices stay those of
+    /// the whole spec.
+    #[arg(long, value_delimiter = ',')]
+    runs: Option<Vec<String>>,
     /// Runs at a time (default: the number of cores); RAYON_NUM_THREADS, unless set, becomes cores / jobs.
     #[arg(long)]
     jobs: Option<usize>,
@@ -473,6 +481,7 @@ fn reproduce_cmd(args: ReproduceArgs) -> Result<ExitCode, ConfigError> {
             .map(experiment::parse_seeds)
             .transpose()?,
         envs: args.envs.clone(),
+        runs: args.runs.clone(),
         jobs,
         out: out.clone(),
         experiments_dir: args.experiments.clone(),
@@ -583,6 +592,7 @@ fn slurm_cmd(args: SlurmArgs) -> Result<ExitCode, ConfigError> {
         quick: args.quick,
         seeds: seeds.clone(),
         envs: args.envs.clone(),
+        runs: args.runs.clone(),
         jobs: 1,
         out: out.clone(),
         experiments_dir: args.experiments.clone(),

@@ -45,6 +45,8 @@ pub struct Options {
     pub seeds: Option<Vec<u64>>,
     /// Only these environments of the spec (None: all).
     pub envs: Option<Vec<String>>,
+    /// Only the runs with these labels (None: all).
+    pub runs: Option<Vec<String>>,
     /// Runs at a time.
     pub jobs: usize,
     /// Results root; CSVs go to `<out>/<experiment>/`.
@@ -137,6 +139,9 @@ pub fn check(opts: &Options) -> Result<Plan, ConfigError> {
             message: e.to_string(),
         }
     })?;
+    if let Some(labels) = &opts.runs {
+        keep_labels(&mut runs, labels, &full)?;
+    }
     opts.selection.check(&runs)?;
     runs.retain(|r| opts.selection.contains(r.index));
     let manifest = Manifest::ours(&opts.experiment, &text, opts.quick);
@@ -145,6 +150,26 @@ pub fn check(opts: &Options) -> Result<Plan, ConfigError> {
         runs,
         manifest,
     })
+}
+
+/// Keeps the runs labelled one of `labels` (`--runs`), after checking that
+/// each label is one of the spec's. A kept run whose warm-start source is
+/// left out needs that source complete (as with `--run-index`).
+fn keep_labels(
+    runs: &mut Vec<PlannedRun>,
+    labels: &[String],
+    spec: &Spec,
+) -> Result<(), ConfigError> {
+    let known: Vec<&str> = spec.run.iter().map(|r| r.label()).collect();
+    if let Some(bad) = labels.iter().find(|l| !known.contains(&l.as_str())) {
+        return Err(ConfigError::Unknown {
+            what: "run label of this experiment",
+            value: bad.clone(),
+            known: known.join(", "),
+        });
+    }
+    runs.retain(|r| labels.contains(&r.label));
+    Ok(())
 }
 
 /// Claims the results folder of a checked experiment for this build and
