@@ -154,12 +154,18 @@ fn plan_numbers_runs_stably() {
     // --runs keeps those labels' runs, with their indices.
     assert_eq!(
         json_plan(&case, &["--runs", "dqn-warm"]),
-        vec![all[2].clone(), all[3].clone(), all[6].clone(), all[7].clone()]
+        vec![
+            all[2].clone(),
+            all[3].clone(),
+            all[6].clone(),
+            all[7].clone()
+        ]
     );
     let bad = case.reproduce("res", &["--plan", "--runs", "dqn,ppo"]);
     assert_eq!(bad.status.code(), Some(2));
     assert!(
-        String::from_utf8_lossy(&bad.stderr).contains("unknown run label of this experiment `ppo`; known: dqn, dqn-warm"),
+        String::from_utf8_lossy(&bad.stderr)
+            .contains("unknown run label of this experiment `ppo`; known: dqn, dqn-warm"),
         "{}",
         String::from_utf8_lossy(&bad.stderr)
     );

@@ -51,7 +51,8 @@ fn family(algo: &str) -> &'static str {
 
 use Origin::{Authors, Deviation, Suite, XuanCe, XuanCeDerived};
 
-const ADAM_EPS: Origin = XuanCeDerived("torch.optim.Adam(eps=1e-5) in XuanCe's DQN, PPO and A2C learners");
+const ADAM_EPS: Origin =
+    XuanCeDerived("torch.optim.Adam(eps=1e-5) in XuanCe's DQN, PPO and A2C learners");
 const ADAM_EPS_OFF: Origin = Deviation(
     "XuanCe's SAC, TD3 and DDPG learners build torch.optim.Adam with its default eps = 1e-8; 1e-5 is kept as the default so that the committed Pendulum and table2-td3 rows stay reproducible; table1-continuous's MuJoCo and BipedalWalker-v3 rows set 1e-8",
 );
