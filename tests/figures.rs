@@ -423,7 +423,7 @@ fn help_explains_inputs_outputs_and_options() {
 /// not algorithm names (ablation variants), and known algorithms keep theirs.
 #[test]
 fn every_line_of_a_figure_has_its_own_colour() {
-    use hirl::report::plot::{algo_color, figure_colors};
+    use hirl::report::plot::{algo_color, color_distance, figure_colors, MIN_DISTANCE};
     let algos = [
         "hi-dqn",
         "dqn",
@@ -434,13 +434,33 @@ fn every_line_of_a_figure_has_its_own_colour() {
         "hi-dqn-expert",
         "dueling-dqn",
     ];
-    let colors = figure_colors(&algos);
-    for i in 0..colors.len() {
-        for j in i + 1..colors.len() {
-            assert_ne!(colors[i], colors[j], "{} and {}", algos[i], algos[j]);
+    // And the fourteen series of the K ablation.
+    let k: Vec<String> = ["dqn", "ppo"]
+        .into_iter()
+        .map(String::from)
+        .chain(
+            ["dqn", "ppo"]
+                .iter()
+                .flat_map(|a| [1, 2, 5, 10, 20, 40].map(|k| format!("hi-{a}-k{k}"))),
+        )
+        .collect();
+    let k: Vec<&str> = k.iter().map(String::as_str).collect();
+    for algos in [&algos[..], &k[..]] {
+        let colors = figure_colors(algos);
+        for i in 0..colors.len() {
+            for j in i + 1..colors.len() {
+                assert!(
+                    color_distance(colors[i], colors[j]) >= MIN_DISTANCE,
+                    "{} and {}: {:?} vs {:?}",
+                    algos[i],
+                    algos[j],
+                    colors[i],
+                    colors[j]
+                );
+            }
         }
+        assert_eq!(colors[1], algo_color(algos[1]));
     }
-    assert_eq!(colors[1], algo_color("dqn"));
 }
 
 #[test]

@@ -21,6 +21,7 @@
 //! [`generate`] runs all of it for every experiment folder.
 
 pub mod aggregate;
+pub mod curves;
 pub mod diagnostics;
 pub mod episodes;
 pub mod estimate;

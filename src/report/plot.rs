@@ -2,7 +2,7 @@
 //!
 //! Per environment of an experiment, in `figures/<experiment>/`:
 //!
-//! - `<env>__learning_curve.{png,svg}`: x = env steps, y = eval return; per
+//! - `<env>__learning_curve.{png,svg}` ([`super::curves`]): x = env steps, y = eval return; per
 //!   algorithm a thin line per seed under the mean over the seeds present at
 //!   each evaluation step (a dot per evaluation), with a band of the 95%
 //!   bootstrap interval of that mean, clipped to the task's possible returns
@@ -22,6 +22,7 @@
 //! is needed.
 
 use super::aggregate::{algo_rank, Group};
+use super::curves::Curves;
 use super::paper_values::lookup;
 use super::ranges::return_range;
 use super::stats;
@@ -37,13 +38,13 @@ pub static FONT_BYTES: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf
 /// The font family every figure uses.
 pub const FONT: &str = "sans-serif";
 
-const SIZE: (u32, u32) = (1100, 660);
+pub(super) const SIZE: (u32, u32) = (1100, 660);
 
 /// Height of the caption line under a figure.
-const FOOT: u32 = 46;
+pub(super) const FOOT: u32 = 46;
 
 /// Width of the legend strip right of a learning-curve figure's panels.
-const LEGEND_W: u32 = 230;
+pub(super) const LEGEND_W: u32 = 230;
 
 /// Registers the bundled font as [`FONT`]; safe to call more than once.
 pub fn register_bundled_font() -> Result<(), ReportError> {
@@ -77,10 +78,21 @@ pub fn algo_color(algo: &str) -> RGBColor {
     COLORS.get(rank).copied().unwrap_or(RGBColor(80, 80, 80))
 }
 
+/// Least RGB distance between a figure's colours for spec variants and any
+/// other colour of the figure.
+pub const MIN_DISTANCE: f64 = 60.0;
+
+/// Euclidean distance of two colours in RGB.
+pub fn color_distance(a: RGBColor, b: RGBColor) -> f64 {
+    let d = |x: u8, y: u8| (f64::from(x) - f64::from(y)).powi(2);
+    (d(a.0, b.0) + d(a.1, b.1) + d(a.2, b.2)).sqrt()
+}
+
 /// Colours of one figure's lines, in the order of `algos`: each known
 /// algorithm keeps its fixed colour ([`algo_color`]); other labels (spec
 /// variants such as `dqn-from-pretrain`) take, in order, colours of a second
-/// palette that no line of the figure uses yet, so no two lines share one.
+/// palette at least [`MIN_DISTANCE`] from every colour the figure uses
+/// already, so no two lines look alike.
 pub fn figure_colors(algos: &[&str]) -> Vec<RGBColor> {
     const OTHERS: [RGBColor; 20] = [
         RGBColor(80, 80, 80),
@@ -120,7 +132,7 @@ pub fn figure_colors(algos: &[&str]) -> Vec<RGBColor> {
             let c = next
                 .by_ref()
                 .take(OTHERS.len())
-                .find(|c| !used.contains(c))
+                .find(|c| used.iter().all(|u| color_distance(**c, *u) >= MIN_DISTANCE))
                 .copied()
                 .unwrap_or(RGBColor(80, 80, 80));
             used.push(c);
@@ -175,11 +187,12 @@ pub fn draw_experiment(
         };
         let png = dir.join(format!("{stem}__learning_curve.png"));
         let svg = dir.join(format!("{stem}__learning_curve.svg"));
+        let size = curves.size();
         curves
-            .draw(BitMapBackend::new(&png, SIZE).into_drawing_area())
+            .draw(BitMapBackend::new(&png, size).into_drawing_area())
             .map_err(plot_err(&png))?;
         curves
-            .draw(SVGBackend::new(&svg, SIZE).into_drawing_area())
+            .draw(SVGBackend::new(&svg, size).into_drawing_area())
             .map_err(plot_err(&svg))?;
         written.push(png);
         written.push(svg);
@@ -206,7 +219,7 @@ pub fn draw_experiment(
 }
 
 /// `lo..hi` widened by 5 % (or by 1 when empty or flat).
-fn padded(lo: f64, hi: f64) -> (f64, f64) {
+pub(super) fn padded(lo: f64, hi: f64) -> (f64, f64) {
     if !(lo.is_finite() && hi.is_finite()) {
         return (0.0, 1.0);
     }
@@ -218,284 +231,15 @@ fn padded(lo: f64, hi: f64) -> (f64, f64) {
     }
 }
 
-type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
+pub(super) type DrawResult<DB> =
+    Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
 /// Light major grid, lighter minor grid.
-const GRID: RGBColor = RGBColor(205, 205, 205);
-const MINOR_GRID: RGBColor = RGBColor(238, 238, 238);
-
-/// The learning-curve figure of one env.
-struct Curves<'a> {
-    title: String,
-    groups: &'a [&'a Group],
-    /// Per group: steps its curve is shifted right by.
-    offsets: &'a [u64],
-}
-
-impl Curves<'_> {
-    /// Indices of the groups in the short-budget panel (budget under a
-    /// third of the longest) and in the main one.
-    fn panels(&self) -> (Vec<usize>, Vec<usize>) {
-        let end = |i: usize| self.groups[i].budget() + self.offsets[i];
-        let longest = (0..self.groups.len()).map(end).max().unwrap_or(0);
-        (0..self.groups.len()).partition(|&i| end(i) * 3 < longest)
-    }
-
-    /// Per group: the earlier group whose mean curve it equals exactly
-    /// (drawn dashed over it and named in the legend), if any.
-    fn identical_to(&self) -> Vec<Option<usize>> {
-        (0..self.groups.len())
-            .map(|i| {
-                (0..i).find(|&j| {
-                    let (a, b) = (&self.groups[i].curve, &self.groups[j].curve);
-                    self.offsets[i] == self.offsets[j]
-                        && a.len() == b.len()
-                        && a.iter()
-                            .zip(b)
-                            .all(|(p, q)| p.step == q.step && p.mean == q.mean)
-                })
-            })
-            .collect()
-    }
-
-    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> DrawResult<DB> {
-        root.fill(&WHITE)?;
-        let (body, foot) = root.split_vertically(SIZE.1 - FOOT);
-        let body = body.titled(&self.title, (FONT, 24))?;
-        let (body, legend) = body.split_horizontally(SIZE.0 - LEGEND_W);
-        let (short, long) = self.panels();
-        let colors = figure_colors(
-            &self
-                .groups
-                .iter()
-                .map(|g| g.algo.as_str())
-                .collect::<Vec<_>>(),
-        );
-        let same = self.identical_to();
-        if short.is_empty() {
-            self.panel(&body, &long, &colors, &same, "")?;
-        } else {
-            let (left, right) = body.split_horizontally((SIZE.0 - LEGEND_W) * 2 / 5);
-            self.panel(&left, &short, &colors, &same, "short budgets")?;
-            self.panel(&right, &long, &colors, &same, "long budgets")?;
-        }
-        self.legend(&legend, &colors, &same)?;
-        let range = self.groups.first().and_then(|g| return_range(&g.env));
-        let clip = match range.and_then(|r| r.min.zip(r.max)) {
-            Some((lo, hi)) => format!(
-                ", clipped to the possible returns [{}, {}]",
-                trim(lo),
-                trim(hi)
-            ),
-            None => String::new(),
-        };
-        let shifted = if self.offsets.iter().any(|&o| o > 0) {
-            "; warm-started runs start at their source's last step"
-        } else {
-            ""
-        };
-        foot.draw(&Text::new(
-            "Thick line: mean over the seeds present at each step (n in the legend), a dot per evaluation; thin lines: single seeds; dashed: equal to an earlier line."
-                .to_string(),
-            (12, 4),
-            (FONT, 14),
-        ))?;
-        let paper = if self
-            .groups
-            .iter()
-            .any(|g| lookup(&g.env, &g.algo).is_some())
-        {
-            " Cross with bar at a run's budget: the paper's cell (mean ± its printed ±)."
-        } else {
-            ""
-        };
-        foot.draw(&Text::new(
-            format!("Band: 95% bootstrap interval of the mean over seeds{clip}{shifted}.{paper}"),
-            (12, 24),
-            (FONT, 14),
-        ))?;
-        root.present()
-    }
-
-    /// The legend, beside the panels (never over the data).
-    fn legend<DB: DrawingBackend>(
-        &self,
-        area: &DrawingArea<DB, Shift>,
-        colors: &[RGBColor],
-        same: &[Option<usize>],
-    ) -> DrawResult<DB> {
-        let mut y = 60;
-        for (i, g) in self.groups.iter().enumerate() {
-            let color = colors[i];
-            if same[i].is_some() {
-                area.draw(&PathElement::new(
-                    vec![(8, y + 8), (18, y + 8)],
-                    color.stroke_width(3),
-                ))?;
-                area.draw(&PathElement::new(
-                    vec![(26, y + 8), (36, y + 8)],
-                    color.stroke_width(3),
-                ))?;
-            } else {
-                area.draw(&PathElement::new(
-                    vec![(8, y + 8), (36, y + 8)],
-                    color.stroke_width(3),
-                ))?;
-            }
-            let mut label = format!("{} (n={})", g.algo, g.runs.len());
-            if self.offsets[i] > 0 {
-                label.push_str(&format!(", from {}", format_steps(self.offsets[i] as f64)));
-            }
-            area.draw(&Text::new(label, (42, y), (FONT, 14)))?;
-            y += 20;
-            if let Some(j) = same[i] {
-                area.draw(&Text::new(
-                    format!("= {} at every step", self.groups[j].algo),
-                    (42, y),
-                    (FONT, 12),
-                ))?;
-                y += 18;
-            }
-        }
-        if self
-            .groups
-            .iter()
-            .any(|g| lookup(&g.env, &g.algo).is_some())
-        {
-            y += 6;
-            area.draw(&Cross::new((22, y + 8), 7, BLACK.stroke_width(2)))?;
-            area.draw(&Text::new("paper's cell", (42, y), (FONT, 14)))?;
-        }
-        Ok(())
-    }
-
-    fn panel<DB: DrawingBackend>(
-        &self,
-        area: &DrawingArea<DB, Shift>,
-        members: &[usize],
-        colors: &[RGBColor],
-        same: &[Option<usize>],
-        label: &str,
-    ) -> DrawResult<DB> {
-        let range = self.groups.first().and_then(|g| return_range(&g.env));
-        let clip = |y: f64| range.map_or(y, |r| r.clip(y));
-        let band = |p: &super::aggregate::CurvePoint| {
-            (p.n >= 2 && p.mean_interval.is_finite())
-                .then(|| (clip(p.mean_interval.lo), clip(p.mean_interval.hi)))
-        };
-        let (mut x0, mut x1, mut y0, mut y1) = (
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-        );
-        for &i in members {
-            let off = self.offsets[i] as f64;
-            for p in &self.groups[i].curve {
-                x0 = x0.min(p.step as f64 + off);
-                x1 = x1.max(p.step as f64 + off);
-                let (lo, hi) = band(p).unwrap_or((p.mean, p.mean));
-                y0 = y0.min(lo);
-                y1 = y1.max(hi);
-            }
-            for r in &self.groups[i].runs {
-                for &(_, v) in &r.points {
-                    if v.is_finite() {
-                        y0 = y0.min(v);
-                        y1 = y1.max(v);
-                    }
-                }
-            }
-            if let Some(c) = lookup(&self.groups[i].env, &self.groups[i].algo) {
-                y0 = y0.min(clip(c.mean - c.std));
-                y1 = y1.max(clip(c.mean + c.std));
-            }
-        }
-        let x0 = x0.min(0.0);
-        let (x0, x1) = if x0 < x1 { (x0, x1) } else { padded(x0, x1) };
-        let (y0, y1) = padded(y0, y1);
-        let mut chart = ChartBuilder::on(area)
-            .caption(label, (FONT, 16))
-            .margin(12)
-            .x_label_area_size(48)
-            .y_label_area_size(70)
-            .build_cartesian_2d(x0..x1, y0..y1)?;
-        chart
-            .configure_mesh()
-            .bold_line_style(GRID)
-            .light_line_style(MINOR_GRID)
-            .max_light_lines(1)
-            .x_desc("env steps")
-            .y_desc("eval return")
-            .label_style((FONT, 15))
-            .axis_desc_style((FONT, 16))
-            .x_label_formatter(&|x| format_steps(*x))
-            .y_label_formatter(&|y| trim(*y))
-            .draw()?;
-        for &i in members {
-            let (g, color, off) = (self.groups[i], colors[i], self.offsets[i] as f64);
-            for r in &g.runs {
-                let line: Vec<(f64, f64)> = r
-                    .points
-                    .iter()
-                    .filter(|p| p.1.is_finite())
-                    .map(|&(s, v)| (s as f64 + off, v))
-                    .collect();
-                chart.draw_series(LineSeries::new(line, color.mix(0.35).stroke_width(1)))?;
-            }
-            let banded: Vec<(f64, (f64, f64))> = g
-                .curve
-                .iter()
-                .filter_map(|p| band(p).map(|b| (p.step as f64 + off, b)))
-                .collect();
-            if !banded.is_empty() && same[i].is_none() {
-                let upper = banded.iter().map(|&(x, (_, hi))| (x, hi));
-                let lower = banded.iter().rev().map(|&(x, (lo, _))| (x, lo));
-                chart.draw_series(std::iter::once(Polygon::new(
-                    upper.chain(lower).collect::<Vec<_>>(),
-                    color.mix(0.15).filled(),
-                )))?;
-            }
-            let line: Vec<(f64, f64)> = g
-                .curve
-                .iter()
-                .map(|p| (p.step as f64 + off, p.mean))
-                .collect();
-            if same[i].is_some() {
-                chart.draw_series(DashedLineSeries::new(
-                    line.clone(),
-                    10,
-                    8,
-                    color.stroke_width(3),
-                ))?;
-            } else {
-                chart.draw_series(LineSeries::new(line.clone(), color.stroke_width(3)))?;
-            }
-            // A dot at each evaluation, where they are few enough to see.
-            if line.len() <= 60 {
-                chart.draw_series(line.iter().map(|&p| Circle::new(p, 3, color.filled())))?;
-            }
-            // The paper's cell for this algorithm, at the run's budget.
-            if let Some(c) = lookup(&g.env, &g.algo) {
-                let x = g.budget() as f64 + off;
-                let (lo, hi) = (clip(c.mean - c.std), clip(c.mean + c.std));
-                chart.draw_series(std::iter::once(PathElement::new(
-                    vec![(x, lo), (x, hi)],
-                    color.stroke_width(2),
-                )))?;
-                chart.draw_series(std::iter::once(Cross::new(
-                    (x, c.mean),
-                    9,
-                    color.stroke_width(3),
-                )))?;
-            }
-        }
-        Ok(())
-    }
-}
+pub(super) const GRID: RGBColor = RGBColor(205, 205, 205);
+pub(super) const MINOR_GRID: RGBColor = RGBColor(238, 238, 238);
 
 /// Steps as `12k`, `1.5M`.
-fn format_steps(x: f64) -> String {
+pub(super) fn format_steps(x: f64) -> String {
     let a = x.abs();
     if a >= 1e6 {
         format!("{}M", trim(x / 1e6))
@@ -507,7 +251,7 @@ fn format_steps(x: f64) -> String {
 }
 
 /// A tick value without trailing zeros (`500`, not `500.0`).
-fn trim(x: f64) -> String {
+pub(super) fn trim(x: f64) -> String {
     let s = format!("{x:.2}");
     let s = s.trim_end_matches('0').trim_end_matches('.');
     if s == "-0" {
