@@ -3,10 +3,10 @@
 # hirl build, so that every row of a table comes from the same binary
 # whatever the working tree does meanwhile.
 #
-#   scripts/run-tables.sh queue [--build COMMIT] [--runs LABELS] EXP ENV...
-#                                          # append rows "<EXP> <ENV> <COMMIT> [<LABELS>]"
-#                                          # (default COMMIT: HEAD; LABELS: all the spec's runs, else
-#                                          # e.g. hi-sac,sac for `hirl reproduce --runs`)
+#   scripts/run-tables.sh queue [--build COMMIT] [--runs LABELS] [--seeds SEEDS] EXP ENV...
+#                                          # append rows "<EXP> <ENV> <COMMIT> [runs=LABELS] [seeds=SEEDS]"
+#                                          # (default COMMIT: HEAD; runs: all the spec's, else e.g.
+#                                          # hi-sac,sac for `hirl reproduce --runs`; seeds: $SEEDS)
 #   scripts/run-tables.sh start [COMMIT]   # work the queue (rows without a COMMIT use this one, default HEAD)
 #   scripts/run-tables.sh stop             # SIGTERM: the runs checkpoint, the queue stops
 #   scripts/run-tables.sh status           # the queue, what is done, the runs in progress
@@ -17,12 +17,12 @@
 # experiments/ that build's rows read; an older layout's tree/ is used for its
 # own commit), bin/hirl-<commit> (built once, the first time a row needs it),
 # results/<experiment>/ (the runs' --out), queue.txt (one "<experiment> <env>
-# [<commit> [<labels>]]" per line, worked top to bottom; edit it while the
-# queue runs), done.txt ("<experiment> <env> [<labels>]" per finished row),
-# driver.log (each start and
-# each build records the CPU, since gemm picks its kernels by CPU feature),
-# reproduce.log. Each row runs `hirl reproduce <experiment> --envs <env>
-# --seeds $SEEDS --jobs $JOBS` under nice; `hirl reproduce` skips finished
+# [<commit> [runs=<labels>] [seeds=<seeds>]]" per line, worked top to bottom;
+# edit it while the queue runs), done.txt (each finished row's line without
+# its commit), driver.log (each start and each build records the CPU, since
+# gemm picks its kernels by CPU feature), reproduce.log. Each row runs
+# `hirl reproduce <experiment> --envs <env> --seeds <seeds> [--runs
+# <labels>] --jobs $JOBS` under nice; `hirl reproduce` skips finished
 # runs and resumes checkpointed ones, so `start` after `stop` (or after a
 # reboot) continues. A table whose rows name two builds stops at the first
 # row of the second: `hirl reproduce` refuses to add to results another build
@@ -39,11 +39,14 @@ NICE="${NICE:-10}"
 
 usage() { sed -n '2,30p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
 
-# Queue lines whose "<experiment> <env> [<labels>]" is not in done.txt.
+# A queue line without its commit (field 3): the row's key in done.txt.
+row_key() { awk '{ k = $1 " " $2; for (i = 4; i <= NF; i++) k = k " " $i; print k }'; }
+
+# Queue lines whose key is not in done.txt.
 pending() {
   awk -v done_file="$state/done.txt" \
-    'BEGIN { while ((getline line < done_file) > 0) { n = split(line, f); if (n >= 2) done[f[1] " " f[2] (n >= 3 ? " " f[3] : "")] = 1 } }
-     NF && !(($1 " " $2 (NF >= 4 ? " " $4 : "")) in done)' "$state/queue.txt"
+    'BEGIN { while ((getline line < done_file) > 0) if (line != "") done[line] = 1 }
+     NF { k = $1 " " $2; for (i = 4; i <= NF; i++) k = k " " $i; if (!(k in done)) print }' "$state/queue.txt"
 }
 
 # The worktree of build $1 (an older layout's tree/ when it is at $1).
@@ -92,15 +95,23 @@ cmd_loop() {
   echo "start $(date -u +%FT%TZ) default build $SHA cpu: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs) avx512f: $(grep -qw avx512f /proc/cpuinfo && echo yes || echo no)" >> "$state/driver.log"
   while next="$(pending | head -n 1)"; [ -n "$next" ]; do
     set -- $next
-    local exp="$1" env="$2" sha="${3:-$SHA}" labels="${4:-}" tree rc=0
+    local exp="$1" env="$2" sha="${3:-$SHA}" labels="" seeds="$SEEDS" opt tree rc=0
+    for opt in "${@:4}"; do
+      case "$opt" in
+        runs=*) labels="${opt#runs=}" ;;
+        seeds=*) seeds="${opt#seeds=}" ;;
+        *) echo "row $next: unknown option $opt $(date -u +%FT%TZ)" >> "$state/driver.log"; rm -f "$state/driver.pid"; exit 2 ;;
+      esac
+    done
     ensure_build "$sha" || { echo "row $exp $env: build $sha failed $(date -u +%FT%TZ)" >> "$state/driver.log"; rm -f "$state/driver.pid"; exit 1; }
     tree="$(tree_of "$sha")"
-    local row="$exp $env${labels:+ $labels}"
+    local row
+    row="$(echo "$next" | row_key)"
     echo "row $row: start build $sha $(date -u +%FT%TZ)" >> "$state/driver.log"
     # The simulators the tree's set-up scripts installed, whichever folder
     # the binary was built in.
     (cd "$tree" && HIRL_MUJOCO_DIR="$tree/.mujoco" HIRL_PYTHON="$tree/.venv-envs/bin/python" \
-      exec nice -n "$NICE" "$state/bin/hirl-$sha" reproduce "$exp" --envs "$env" --seeds "$SEEDS" \
+      exec nice -n "$NICE" "$state/bin/hirl-$sha" reproduce "$exp" --envs "$env" --seeds "$seeds" \
       --jobs "$JOBS" --out "$state/results" ${labels:+--runs "$labels"}) >> "$state/reproduce.log" 2>&1 &
     child=$!
     wait "$child" || rc=$?
@@ -142,11 +153,12 @@ cmd_collect() {
 }
 
 cmd_queue() {
-  local rev=HEAD labels=""
+  local rev=HEAD opts=""
   while [ $# -gt 0 ]; do
     case "$1" in
       --build) rev="${2:?--build needs a commit}"; shift 2 ;;
-      --runs) labels="${2:?--runs needs labels, e.g. hi-sac,sac}"; shift 2 ;;
+      --runs) opts="$opts runs=${2:?--runs needs labels, e.g. hi-sac,sac}"; shift 2 ;;
+      --seeds) opts="$opts seeds=${2:?--seeds needs seeds, e.g. 1000,2000}"; shift 2 ;;
       *) break ;;
     esac
   done
@@ -155,8 +167,8 @@ cmd_queue() {
   sha="$(git -C "$repo" rev-parse --short "$rev")"
   [ -f "$repo/experiments/$exp/spec.toml" ] || { echo "run-tables: no experiments/$exp/spec.toml" >&2; exit 2; }
   for env in "$@"; do
-    awk -v k="$exp $env${labels:+ $labels}" '($1 " " $2 (NF >= 4 ? " " $4 : "")) == k { found = 1 } END { exit !found }' \
-      "$state/queue.txt" || echo "$exp $env $sha${labels:+ $labels}" >> "$state/queue.txt"
+    row_key < "$state/queue.txt" | grep -qxF "$exp $env$opts" \
+      || echo "$exp $env $sha$opts" >> "$state/queue.txt"
   done
   pending | sed 's/^/pending: /'
 }
