@@ -12,7 +12,7 @@ pub enum Origin {
     XuanCe(&'static str),
     /// Computed from XuanCe's config or learner (how).
     XuanCeDerived(&'static str),
-    /// The authors' HI-RL code (docs/method.md, DESIGN section 3.11).
+    /// The authors' HI-RL code (docs/method.md §3.11).
     Authors(&'static str),
     /// This suite's own choice where XuanCe has no such setting.
     Suite(&'static str),
