@@ -35,10 +35,7 @@ use crate::buffer::Batch;
 use crate::config::{check, check_count, check_positive, check_range, ConfigError, Validate};
 use crate::fusion::{fuse_into, BetaSchedule, Smoothing};
 use crate::nn::ActivationName;
-use crate::nn::{
-    self, Adam, AdamConfig, Cnn, CnnSpec, DuelingQNetwork, HasParams, NetSpec, ParamMut, ParamRef,
-    QNetwork, Tp, T2,
-};
+use crate::nn::{self, Adam, AdamConfig, Cnn, CnnSpec, NetSpec};
 use dfdx::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -351,146 +348,6 @@ impl DqnParams {
     }
 }
 
-/// The head of the Q network: plain MLP or dueling.
-#[allow(clippy::large_enum_variant)] // one per agent; boxing buys nothing
-#[derive(Debug, Clone)]
-enum QHead {
-    Plain(QNetwork),
-    Dueling(DuelingQNetwork),
-}
-
-impl QHead {
-    fn forward<T: Tp>(&self, x: T2<T>) -> nn::Result<T2<T>> {
-        match self {
-            QHead::Plain(q) => q.forward(x),
-            QHead::Dueling(q) => q.forward(x),
-        }
-    }
-
-    fn exportable(&self) -> &dyn nn::Exportable {
-        match self {
-            QHead::Plain(q) => q,
-            QHead::Dueling(q) => q,
-        }
-    }
-}
-
-impl HasParams for QHead {
-    fn params(&self) -> Vec<ParamRef<'_>> {
-        match self {
-            QHead::Plain(q) => q.params(),
-            QHead::Dueling(q) => q.params(),
-        }
-    }
-    fn params_mut(&mut self) -> Vec<ParamMut<'_>> {
-        match self {
-            QHead::Plain(q) => q.params_mut(),
-            QHead::Dueling(q) => q.params_mut(),
-        }
-    }
-}
-
-/// The Q network: the head on the observation, or on a CNN encoder's
-/// features for pixels.
-#[derive(Debug, Clone)]
-struct QNet {
-    encoder: Option<Cnn>,
-    head: QHead,
-}
-
-impl QNet {
-    fn forward<T: Tp>(&self, obs: T2<T>) -> nn::Result<T2<T>> {
-        match &self.encoder {
-            Some(cnn) => self.head.forward(cnn.forward(obs)?),
-            None => self.head.forward(obs),
-        }
-    }
-
-    /// The encoder's features of a flat batch of `n` observations, without a
-    /// tape (HI-DQN's `concept_features`; `Dqn::new` refuses it without an
-    /// encoder).
-    fn features(&self, obs: &[f32], n: usize) -> Result<Vec<f32>, AgentError> {
-        let cnn = self
-            .encoder
-            .as_ref()
-            .expect("concept_features needs an encoder");
-        Ok(cnn.forward_slice(obs, n)?)
-    }
-
-    /// Q values of a flat batch of `n` observations, without a tape
-    /// (acting and bootstrapping).
-    fn values(&self, dev: &Cpu, obs: &[f32], n: usize) -> nn::Result<Vec<f32>> {
-        let features;
-        let x = match &self.encoder {
-            Some(cnn) => {
-                features = cnn.forward_slice(obs, n)?;
-                &features[..]
-            }
-            None => obs,
-        };
-        match &self.head {
-            QHead::Plain(q) => q.mlp.forward_slice(x, n),
-            QHead::Dueling(q) => {
-                let x = nn::tensor2(dev, x, n, q.trunk.in_dim())?;
-                Ok(q.forward(x)?.as_vec())
-            }
-        }
-    }
-}
-
-impl HasParams for QNet {
-    fn params(&self) -> Vec<ParamRef<'_>> {
-        let mut p = self.encoder.as_ref().map_or_else(Vec::new, Cnn::params);
-        p.extend(self.head.params());
-        p
-    }
-    fn params_mut(&mut self) -> Vec<ParamMut<'_>> {
-        let mut p = self
-            .encoder
-            .as_mut()
-            .map_or_else(Vec::new, HasParams::params_mut);
-        p.extend(self.head.params_mut());
-        p
-    }
-}
-
-/// Exported as the head it is (`mlp` or `dueling_q`); with an encoder as
-/// `{"kind": "encoded", "encoder": cnn, "head": mlp or dueling_q}`, whose
-/// parameters are `encoder.*` and `head.*` (names inside each part
-/// relative to its prefix); output: the Q-values, `n_actions` per row.
-impl nn::Exportable for QNet {
-    fn param_names(&self) -> Vec<String> {
-        let head = self.head.exportable().param_names();
-        match &self.encoder {
-            None => head,
-            Some(cnn) => {
-                let mut n = nn::cnn_names(cnn, "encoder");
-                n.extend(head.into_iter().map(|h| format!("head.{h}")));
-                n
-            }
-        }
-    }
-    fn architecture(&self) -> serde_json::Value {
-        let head = self.head.exportable().architecture();
-        match &self.encoder {
-            None => head,
-            Some(cnn) => serde_json::json!({
-                "kind": "encoded",
-                "encoder": nn::cnn_architecture(cnn, ""),
-                "head": head,
-            }),
-        }
-    }
-    fn infer(&self, input: &[f32], batch: usize) -> nn::Result<Vec<f32>> {
-        self.values(&Cpu::default(), input, batch)
-    }
-    fn layouts(&self) -> Vec<nn::TensorLayout> {
-        let mut l = self.encoder.as_ref().map_or_else(Vec::new, nn::cnn_layouts);
-        l.extend(self.head.exportable().layouts());
-        l
-    }
-}
-
 const METRICS: &[&str] = &["loss", "q_mean", "epsilon", "beta", "inv_temp", "updates"];
 
 /// A DQN-family agent.
@@ -535,24 +392,15 @@ impl Dqn {
         };
         check_concept_features(p.hi && p.concept_features, encoder.is_some())?;
         let head_in = encoder.as_ref().map_or(obs_dim, Cnn::out_dim);
-        let head = if p.dueling {
-            QHead::Dueling(DuelingQNetwork::new(
-                &dev,
-                head_in,
-                n_actions,
-                &spec,
-                &mut init_rng,
-            )?)
-        } else {
-            QHead::Plain(QNetwork::new(
-                &dev,
-                head_in,
-                n_actions,
-                &spec,
-                &mut init_rng,
-            )?)
-        };
-        let q = QNet { encoder, head };
+        let q = QNet::new(
+            &dev,
+            encoder,
+            head_in,
+            n_actions,
+            &spec,
+            p.dueling,
+            &mut init_rng,
+        )?;
         let opt = Adam::new(
             AdamConfig::new(p.learning_rate as f32)?.eps(p.adam_eps as f32),
             &q,
@@ -786,6 +634,9 @@ impl super::Learner for Dqn {
         }
     }
 }
+
+mod q_net;
+use q_net::QNet;
 
 #[cfg(test)]
 mod hi_target_tests;
