@@ -545,15 +545,20 @@ fn quick_results_carry_the_banner_and_are_measured_against_the_quick_budgets() {
         eval_every = { full = 10000, quick = 10 }
         [[run]]
         algo = "dqn"
+        [[run]]
+        algo = "hi-dqn"
         "#,
     )
     .unwrap();
-    let runs = vec![run(
-        "CartPole-v1",
-        "dqn",
-        123,
-        &[(0, 0.0, 9.0), (20, 1.0, 10.0)],
-    )];
+    let runs: Vec<Run> = [
+        ("dqn", 123, 10.0),
+        ("dqn", 321, 11.0),
+        ("hi-dqn", 123, 30.0),
+        ("hi-dqn", 321, 31.0),
+    ]
+    .iter()
+    .map(|&(algo, seed, last)| run("CartPole-v1", algo, seed, &[(0, 0.0, 9.0), (20, 1.0, last)]))
+    .collect();
     let groups = group_runs(&runs);
     let quick = render(
         "e",
@@ -565,6 +570,27 @@ fn quick_results_carry_the_banner_and_are_measured_against_the_quick_budgets() {
     );
     assert!(quick.contains("**Quick budgets.**"), "{quick}");
     assert!(!quick.contains("predate the spec"), "{quick}");
+    assert!(!quick.contains("short: ran"), "{quick}");
+    // Every verdict of the HI-vs-baseline table says it is no evidence.
+    let verdicts: Vec<&str> = quick
+        .lines()
+        .filter(|l| l.starts_with("| CartPole-v1 | hi-dqn | dqn |"))
+        .collect();
+    assert_eq!(verdicts.len(), 3, "{quick}");
+    for row in &verdicts {
+        assert_eq!(
+            row.matches("quick budgets: not evidence)").count(),
+            2,
+            "{row}"
+        );
+    }
+    assert!(
+        verdicts[0].contains(
+            "| HI better (n = 2: the interval under-covers; quick budgets: not evidence) |"
+        ),
+        "{}",
+        verdicts[0]
+    );
     let full = render(
         "e",
         "r/",
@@ -574,6 +600,7 @@ fn quick_results_carry_the_banner_and_are_measured_against_the_quick_budgets() {
         &[],
     );
     assert!(!full.contains("**Quick budgets.**"));
+    assert!(!full.contains("not evidence)"), "{full}");
     assert!(
         full.contains("short: ran 20 of the spec's 200000 steps"),
         "{full}"

@@ -420,28 +420,36 @@ fn killed_reproduce_resumes_from_the_checkpoint() {
     std::fs::remove_dir_all(dir).unwrap();
 }
 
-#[test]
-fn environments_without_their_set_up_are_skipped_unless_named() {
-    let dir = temp("setup");
-    let d = dir.to_str().unwrap();
-    let out = dir.join("out");
-    let o = out.to_str().unwrap();
+/// TINY with a MetaDrive row (it needs scripts/setup-python-envs.sh).
+fn with_metadrive(dir: &Path) {
     let spec = format!(
         "{TINY}\n[[env]]\nid = \"MetaDrive-XTSC\"\nfull = {{ default = 2000 }}\nquick = {{ default = 600 }}\neval_every = {{ full = 1000, quick = 300 }}\n"
     );
-    write_spec(&dir, "mixed", &spec);
-    let run = |extra: &[&str]| {
-        let mut args = vec!["reproduce", "mixed", "--quick", "--seeds", "1", "--quiet"];
-        args.extend_from_slice(&["--experiments", d, "--out", o]);
-        args.extend_from_slice(extra);
-        Command::new(env!("CARGO_BIN_EXE_hirl"))
-            .args(&args)
-            .env("HIRL_PYTHON", "/nonexistent/python")
-            .output()
-            .unwrap()
-    };
-    // Without the bridge's Python the MetaDrive row is left out, the rest runs.
-    let all = run(&[]);
+    write_spec(dir, "mixed", &spec);
+}
+
+/// `hirl reproduce mixed --seeds 1 ...` with the bridge's Python at `python`.
+fn run_mixed(dir: &Path, python: &str, extra: &[&str]) -> Output {
+    let out = dir.join("out");
+    let mut args = vec!["reproduce", "mixed", "--seeds", "1", "--quiet"];
+    args.extend_from_slice(&["--experiments", dir.to_str().unwrap()]);
+    args.extend_from_slice(&["--out", out.to_str().unwrap()]);
+    args.extend_from_slice(extra);
+    Command::new(env!("CARGO_BIN_EXE_hirl"))
+        .args(&args)
+        .env("HIRL_PYTHON", python)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn environments_without_their_set_up_are_skipped_unless_named() {
+    let dir = temp("setup");
+    let out = dir.join("out");
+    with_metadrive(&dir);
+    // Full budgets without the bridge's Python: the MetaDrive row is left
+    // out, the rest runs.
+    let all = run_mixed(&dir, "/nonexistent/python", &[]);
     let err = String::from_utf8_lossy(&all.stderr);
     assert_eq!(all.status.code(), Some(0), "{err}");
     assert!(
@@ -451,8 +459,60 @@ fn environments_without_their_set_up_are_skipped_unless_named() {
     assert!(out.join("mixed/CartPole-v1__dqn__1.csv").is_file());
     assert!(!out.join("mixed/MetaDrive-XTSC__dqn__1.csv").exists());
     // Named in --envs, the missing set-up is a configuration error naming the script.
-    let named = run(&["--envs", "MetaDrive-XTSC"]);
+    let named = run_mixed(
+        &dir,
+        "/nonexistent/python",
+        &["--quick", "--envs", "MetaDrive-XTSC"],
+    );
     let err = String::from_utf8_lossy(&named.stderr);
     assert_eq!(named.status.code(), Some(2), "{err}");
     assert!(err.contains("scripts/setup-python-envs.sh"), "{err}");
+}
+
+#[test]
+fn a_quick_run_is_the_same_whatever_is_installed() {
+    let dir = temp("quick-envs");
+    with_metadrive(&dir);
+    // /bin/sh stands in for an installed Python (the bridge checks that
+    // its interpreter exists): were the MetaDrive row kept, checking it
+    // would start /bin/sh as the bridge's worker and fail.
+    let plan = |python: &str| {
+        let out = run_mixed(&dir, python, &["--quick", "--plan"]);
+        let err = String::from_utf8_lossy(&out.stderr).into_owned();
+        assert_eq!(out.status.code(), Some(0), "{err}");
+        assert!(
+            err.contains(
+                "MetaDrive-XTSC: not in a --quick run without --envs (it needs \
+                 scripts/setup-python-envs.sh; --envs MetaDrive-XTSC runs it)"
+            ),
+            "{err}"
+        );
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    };
+    let installed = plan("/bin/sh");
+    assert_eq!(installed, plan("/nonexistent/python"));
+    assert!(installed.contains("CartPole-v1"), "{installed}");
+    assert!(!installed.contains("MetaDrive"), "{installed}");
+    // Full budgets take every row set up here.
+    let full = run_mixed(&dir, "/nonexistent/python", &["--plan"]);
+    assert!(String::from_utf8_lossy(&full.stderr).contains("MetaDrive-XTSC: skipped"));
+    // An experiment whose every env needs a set-up runs those set up here
+    // at quick budgets too.
+    write_spec(
+        &dir,
+        "bridged",
+        "description = \"x\"\n[[env]]\nid = \"MetaDrive-XTSC\"\nfull = { default = 2000 }\nquick = { default = 600 }\neval_every = { full = 1000, quick = 300 }\n[[run]]\nalgo = \"dqn\"\n",
+    );
+    let only = Command::new(env!("CARGO_BIN_EXE_hirl"))
+        .args(["reproduce", "bridged", "--quick", "--plan", "--experiments"])
+        .arg(&dir)
+        .env("HIRL_PYTHON", "/nonexistent/python")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&only.stderr);
+    assert!(
+        err.contains("MetaDrive-XTSC: skipped (run scripts/setup-python-envs.sh"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(dir).unwrap();
 }

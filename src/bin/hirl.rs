@@ -4,6 +4,9 @@
 //! (reported before any training starts), 1 for a failure during a run, 75
 //! when SIGTERM or SIGUSR1 stopped `train` or `reproduce` after a checkpoint.
 
+#[path = "hirl/finish.rs"]
+mod finish;
+
 use clap::{Parser, Subcommand};
 use hirl::agent;
 use hirl::config::{parse_set, read_table, show_value, ConfigError};
@@ -58,6 +61,15 @@ enum Command {
     /// from its last checkpoint and writes the CSV it would have written anyway.
     /// Runs that others warm-start from (`init_from`, `concepts_from`) run first.
     ///
+    /// Without --envs it runs every env set up on this machine (the others are named
+    /// with the script they need); with --quick, the same envs on every machine: those
+    /// that need no optional set-up (unless every env of the experiment needs one).
+    /// When every run is done it prints the finding (per env, each HI agent minus its
+    /// baseline: final, best and AUC with 95% bootstrap intervals, the verdict, the
+    /// paper's gap) and writes figures to <out>/../figures/<NAME>/ and RESULTS.md to
+    /// <out>/../experiments/<NAME>/, or, where that folder holds the spec (full budgets
+    /// in results/), prints the `figures` command that rewrites the committed files.
+    ///
     /// --plan lists the runs with their index; --run-index and --shard do some of
     /// them (e.g. one per cluster task). On SIGTERM or SIGUSR1 the runs in progress
     /// checkpoint and stop, no further run starts, and the exit status is 75. The
@@ -78,7 +90,7 @@ enum Command {
 struct SlurmArgs {
     /// Experiment name, e.g. table1-continuous (see `hirl list`).
     experiment: String,
-    /// Use the quick budgets.
+    /// Use the quick budgets (without --envs, only the envs that need no optional set-up).
     #[arg(long)]
     quick: bool,
     /// Seeds to run, e.g. --seeds 123,321 (default: the spec's).
@@ -126,13 +138,15 @@ struct SlurmArgs {
 struct ReproduceArgs {
     /// Experiment name, e.g. table1-discrete (see `hirl list`).
     experiment: String,
-    /// Use the quick budgets (minutes on 2 cores) instead of the paper-scale ones.
+    /// Use the quick budgets (minutes on 2 cores) instead of the paper-scale ones;
+    /// without --envs, only the envs that need no optional set-up.
     #[arg(long)]
     quick: bool,
     /// Seeds to run, e.g. --seeds 123,321 (default: the spec's, 123,321,666).
     #[arg(long)]
     seeds: Option<String>,
-    /// Only these environments of the spec, e.g. --envs Pendulum-v1,CartPole-v1.
+    /// Only these environments of the spec, e.g. --envs Pendulum-v1,CartPole-v1
+    /// (with --quick too, whatever set-up they need).
     #[arg(long, value_delimiter = ',')]
     envs: Option<Vec<String>>,
     /// Only the runs with these labels, e.g. --runs hi-sac,sac (a run's label is
@@ -285,11 +299,7 @@ fn list(algo: Option<&str>, experiments: &Path) -> Result<(), ConfigError> {
     }
     println!("Environments (--env ID; also gym:<any installed Gymnasium id>):");
     for r in env::registrations() {
-        let setup = match r.physics {
-            env::Physics::Mujoco => "scripts/setup-mujoco.sh",
-            env::Physics::Box2d => "scripts/setup-box2d.sh and --features box2d",
-            _ => "scripts/setup-python-envs.sh",
-        };
+        let setup = r.physics.setup_script().unwrap_or("nothing");
         match r.make {
             env::Maker::Rust(_) => match env::spec(r.id) {
                 Ok(spec) => println!("  {spec}"),
@@ -560,16 +570,24 @@ fn reproduce_cmd(args: ReproduceArgs) -> Result<ExitCode, ConfigError> {
             planned - outcomes.len()
         );
     }
-    let figures = if opts.quick {
-        format!(
-            "cargo run --release --bin figures -- --results {} --figures scratch/figures --experiments scratch/experiments",
-            out.display()
-        )
-    } else {
-        "cargo run --release --bin figures".to_string()
-    };
-    println!("figures and RESULTS.md: {figures}");
-    Ok(if failed > 0 {
+    // The finding, once every run of the experiment was tried: not after
+    // a signal (the same command continues), nor for one index or shard
+    // (a cluster's array task; its figures job draws the whole).
+    let mut report_failed = false;
+    match (stopped, &opts.selection) {
+        (Some(_), _) => {}
+        (None, Selection::All) => {
+            if let Err(e) = finish::finish(&out, &opts.experiment, &args.experiments, opts.quick) {
+                eprintln!("error: the summary of {}: {e}", dir.display());
+                report_failed = true;
+            }
+        }
+        (None, _) => println!(
+            "figures and RESULTS.md, once every run is done: {}",
+            finish::figures_command(&out)
+        ),
+    }
+    Ok(if failed > 0 || report_failed {
         ExitCode::from(1)
     } else if stopped.is_some() {
         ExitCode::from(signal::EXIT_INTERRUPTED)

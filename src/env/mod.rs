@@ -50,7 +50,7 @@ pub use normalize::{NormalizeConfig, NormalizeStats, RunningMeanStd, VecNormaliz
 pub use registration::{Maker, Physics, Registration};
 pub use registry::{
     check as check_env, ids, make, make_vec, make_with, missing_setup, registration, registrations,
-    spec, spec_with, specs, EnvOptions, EnvSpec,
+    setup_script, spec, spec_with, specs, EnvOptions, EnvSpec,
 };
 pub use seeding::{Pcg64, SeedSequence};
 pub use space::Space;

@@ -46,6 +46,18 @@ impl Physics {
     pub fn is_paper_simulator(self) -> bool {
         !matches!(self, Physics::Rapier2d | Physics::Rapier3d)
     }
+
+    /// The set-up script this simulator needs on any machine (`None`: it
+    /// is built in: native Rust and rapier).
+    #[must_use]
+    pub fn setup_script(self) -> Option<&'static str> {
+        match self {
+            Physics::Gymnasium(_) => Some("scripts/setup-python-envs.sh"),
+            Physics::Mujoco => Some("scripts/setup-mujoco.sh"),
+            Physics::Box2d => Some("scripts/setup-box2d.sh and build with --features box2d"),
+            Physics::Native | Physics::Rapier2d | Physics::Rapier3d => None,
+        }
+    }
 }
 
 /// How a registered environment is built.

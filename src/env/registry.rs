@@ -255,22 +255,29 @@ impl VecEnv {
     }
 }
 
+/// The set-up script environment `id` needs on any machine, installed or
+/// not (`None`: it is built in, or the id is not registered); `gym:<id>`
+/// needs the Python-envs venv.
+#[must_use]
+pub fn setup_script(id: &str) -> Option<&'static str> {
+    if id.starts_with("gym:") {
+        return Physics::Gymnasium("gym").setup_script();
+    }
+    registration(id).ok()?.physics.setup_script()
+}
+
 /// The set-up script a registered environment needs and this machine
 /// lacks (`None`: it can run here, or the id is not registered).
 #[must_use]
 pub fn missing_setup(id: &str) -> Option<&'static str> {
-    match registration(id).ok()?.physics {
-        Physics::Gymnasium(_) if !super::gym::python::python_available() => {
-            Some("scripts/setup-python-envs.sh")
-        }
-        Physics::Mujoco if super::mujoco::native::available().is_err() => {
-            Some("scripts/setup-mujoco.sh")
-        }
-        Physics::Box2d if !cfg!(feature = "box2d") => {
-            Some("scripts/setup-box2d.sh and build with --features box2d")
-        }
-        _ => None,
-    }
+    let physics = registration(id).ok()?.physics;
+    let installed = match physics {
+        Physics::Gymnasium(_) => super::gym::python::python_available(),
+        Physics::Mujoco => super::mujoco::native::available().is_ok(),
+        Physics::Box2d => cfg!(feature = "box2d"),
+        Physics::Native | Physics::Rapier2d | Physics::Rapier3d => true,
+    };
+    physics.setup_script().filter(|_| !installed)
 }
 
 /// Checks `id` and `opts` without starting a simulator where it can: a

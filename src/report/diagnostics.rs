@@ -6,7 +6,7 @@
 //! is not the belief's doing; this table says how small.
 
 use super::load::{read_table, Run};
-use super::markdown::num;
+use super::text::num;
 use super::ReportError;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;

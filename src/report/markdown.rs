@@ -6,14 +6,16 @@
 //! intervals and n, beside the paper's cell; the AUC over the env's common
 //! window; per HI-vs-baseline pair (and per pair the spec names) the
 //! difference with its interval and the interval verdict
-//! ([`super::stats::verdict`]); across environments the IQM and the
+//! ([`super::pairs`]); across environments the IQM and the
 //! probability of improvement with stratified bootstrap intervals; then
 //! links to the figures.
 
 use super::aggregate::{Group, Metric};
-use super::paper_values::{lookup, PaperCell};
+use super::pairs::{paper_cell_text, Pair};
+use super::paper_values::lookup;
 use super::ranges::return_range;
-use super::stats::{self, Interval, Verdict};
+use super::stats;
+use super::text::{interval, num};
 use std::collections::BTreeMap;
 use std::fmt::Write;
 
@@ -34,6 +36,9 @@ pub struct SpecFacts {
     /// The experiment whose spec the runs come from, when it is not this
     /// folder's own (the manifest's `source`).
     pub source: Option<String>,
+    /// The command that writes the file, for its first line (`None`:
+    /// `cargo run --release --bin figures`).
+    pub written_by: Option<String>,
 }
 
 impl SpecFacts {
@@ -62,25 +67,8 @@ impl SpecFacts {
             compare: spec.compare.clone(),
             budgets,
             quick,
-            source: None,
+            ..SpecFacts::default()
         }
-    }
-}
-
-/// A number with two decimals, or `n/a` when not finite.
-pub fn num(x: f64) -> String {
-    if x.is_finite() {
-        format!("{x:.2}")
-    } else {
-        "n/a".to_string()
-    }
-}
-
-fn interval(i: Interval) -> String {
-    if i.is_finite() {
-        format!("[{}, {}]", num(i.lo), num(i.hi))
-    } else {
-        "[n/a]".to_string()
     }
 }
 
@@ -96,10 +84,6 @@ fn cell(xs: &[f64]) -> String {
         num(stats::sample_std(xs)),
         interval(stats::mean_interval(xs))
     )
-}
-
-fn paper_cell_text(c: &PaperCell) -> String {
-    format!("{} ± {} ({})", num(c.mean), num(c.std), c.table)
 }
 
 fn notes(g: &Group, expected: Option<u64>) -> String {
@@ -152,26 +136,6 @@ fn notes(g: &Group, expected: Option<u64>) -> String {
     parts.join("; ")
 }
 
-/// Seeds a side below which a "better" / "worse" carries a warning: a
-/// percentile-bootstrap interval of a mean over so few seeds is too narrow
-/// (it covers the true difference less often than 95%).
-pub const FEW_SEEDS: usize = 5;
-
-/// The verdict in words; `n` is the smaller side's number of seeds.
-fn word(v: Verdict, first: &str, n: usize) -> String {
-    let caveat = if n < FEW_SEEDS {
-        format!(" (n = {n}: the interval under-covers)")
-    } else {
-        String::new()
-    };
-    match v {
-        Verdict::Better => format!("{first} better{caveat}"),
-        Verdict::Worse => format!("{first} worse{caveat}"),
-        Verdict::NoClearDifference => "no clear difference".to_string(),
-        Verdict::TooFewSeeds => "one seed: no verdict".to_string(),
-    }
-}
-
 /// What the headline subset is called in a table.
 fn subset_name(headline: &[u64]) -> String {
     let s: Vec<String> = headline.iter().map(u64::to_string).collect();
@@ -199,8 +163,9 @@ pub fn render(
     // Writing to a String cannot fail; the results are ignored below.
     let _ = writeln!(
         s,
-        "Generated file: written by `cargo run --release --bin figures` from `{source}` \
-         ({runs} CSV files); every edit is overwritten. Notes belong in this folder's README or notebook."
+        "Generated file: written by `{}` from `{source}` \
+         ({runs} CSV files); every edit is overwritten. Notes belong in this folder's README or notebook.",
+        spec.written_by.as_deref().unwrap_or("cargo run --release --bin figures")
     );
     let _ = writeln!(s, "\n# Results: {experiment}\n");
     if let Some(src) = &spec.source {
@@ -221,7 +186,7 @@ pub fn render(
     }
     definitions(&mut s, &sub);
     scores(&mut s, groups, headline, &sub, &spec.budgets);
-    pairs(&mut s, groups, headline, &sub, compare);
+    pairs(&mut s, groups, headline, &sub, compare, spec.quick);
     across(&mut s, groups);
     s.push_str(diagnostics);
     let _ = writeln!(s, "\n## Figures\n");
@@ -325,93 +290,43 @@ fn scores(
     }
 }
 
-/// One line per metric of "first minus second".
-#[allow(clippy::too_many_arguments)]
-fn pair_rows(
-    s: &mut String,
-    env: &str,
-    a: &Group,
-    b: &Group,
-    headline: &[u64],
-    first: &str,
-    paper: Option<&PaperPair>,
-) {
-    // The pair's own common window: the shorter of the two budgets (the
-    // env's window can be a third label's shorter budget).
-    let window = a.budget().min(b.budget());
-    for m in Metric::ALL {
-        let diff = |seeds: Option<&[u64]>| {
-            let (x, y) = match m {
-                Metric::Auc => (a.auc_values(window, seeds), b.auc_values(window, seeds)),
-                _ => (a.values(m, seeds), b.values(m, seeds)),
-            };
-            let d = stats::difference_interval(&x, &y);
-            let text = if x.is_empty() || y.is_empty() {
-                "—".to_string()
-            } else {
-                format!("{} {}", num(stats::mean(&x) - stats::mean(&y)), interval(d))
-            };
-            (
-                text,
-                word(stats::verdict_of(&x, &y), first, x.len().min(y.len())),
-                x.len(),
-                y.len(),
-                d,
-            )
+/// One table line per metric of a pair; `gap`: with the paper's-gap column.
+fn pair_rows(s: &mut String, p: &Pair, gap: bool) {
+    for r in &p.rows {
+        let paper_text = match (&p.paper, r.metric) {
+            (Some(pp), Metric::Final) => pp.text(),
+            _ => String::new(),
         };
-        // "All" seeds: those both sides ran, so that two runs of the same
-        // configuration differ by exactly 0 and unequal seed sets do not
-        // pass for a difference.
-        let common: Vec<u64> = a
-            .runs
-            .iter()
-            .map(|r| r.seed)
-            .filter(|x| b.runs.iter().any(|r| r.seed == *x))
-            .collect();
-        let (dh, vh, _, _, _) = diff(Some(headline));
-        let (da, va, na, nb, interval_all) = diff(Some(&common));
-        let (paper_text, gap) = match (paper, m) {
-            (Some(p), Metric::Final) => (p.text.as_str(), paper_gap(p.gap, interval_all)),
-            (Some(p), Metric::Best) => ("", paper_gap(p.gap, interval_all)),
-            _ => ("", String::new()),
-        };
-        let _ =
-            writeln!(
+        let _ = writeln!(
             s,
-            "| {env} | {} | {} | {} | {dh} | {vh} | {da} ({na} vs {nb}) | {va} | {paper_text} |{}",
-            a.algo,
-            b.algo,
-            if m == Metric::Auc {
-                format!("AUC to {window}")
+            "| {} | {} | {} | {} | {} | {} | {} ({} vs {}) | {} | {paper_text} |{}",
+            p.env,
+            p.first.algo,
+            p.second.algo,
+            r.label(),
+            r.headline.text,
+            r.headline.verdict,
+            r.common.text,
+            r.common.n[0],
+            r.common.n[1],
+            r.common.verdict,
+            if gap {
+                format!(" {} |", r.gap)
             } else {
-                m.name().to_string()
+                String::new()
             },
-            if paper.is_some() { format!(" {gap} |") } else { String::new() },
         );
     }
 }
 
-/// The paper's two cells of an HI-vs-baseline pair: their text and the
-/// printed gap (HI minus baseline).
-struct PaperPair {
-    text: String,
-    gap: Option<f64>,
-}
-
-/// Whether the paper's printed gap lies inside our 95% interval of the
-/// difference (all common seeds): the sharpest check this suite can make of
-/// a cell pair whose per-seed numbers are not published.
-fn paper_gap(gap: Option<f64>, ours: Interval) -> String {
-    match gap {
-        None => "no paper cell".to_string(),
-        Some(g) if !ours.is_finite() => format!("{}: no interval", num(g)),
-        Some(g) if g < ours.lo => format!("{}: outside, below", num(g)),
-        Some(g) if g > ours.hi => format!("{}: outside, above", num(g)),
-        Some(g) => format!("{}: inside", num(g)),
-    }
-}
-
-fn pairs(s: &mut String, groups: &[Group], headline: &[u64], sub: &str, compare: &[[String; 2]]) {
+fn pairs(
+    s: &mut String,
+    groups: &[Group],
+    headline: &[u64],
+    sub: &str,
+    compare: &[[String; 2]],
+    quick: bool,
+) {
     let header = |s: &mut String, first: &str, gap: bool| {
         let _ = writeln!(
             s,
@@ -424,8 +339,6 @@ fn pairs(s: &mut String, groups: &[Group], headline: &[u64], sub: &str, compare:
             if gap { " --- |" } else { "" }
         );
     };
-    let mut envs: Vec<&str> = groups.iter().map(|g| g.env.as_str()).collect();
-    envs.dedup();
     let _ = writeln!(s, "\n## HI vs baseline\n");
     let _ = writeln!(
         s,
@@ -436,33 +349,11 @@ fn pairs(s: &mut String, groups: &[Group], headline: &[u64], sub: &str, compare:
          final and the best score (the paper's cells are most likely best scores).\n"
     );
     header(s, "HI", true);
-    let mut any = false;
-    for env in &envs {
-        let find = |algo: &str| groups.iter().find(|g| g.env == *env && g.algo == algo);
-        for (hi, base) in crate::agent::hi_pairs() {
-            let (Some(gh), Some(gb)) = (find(hi), find(base)) else {
-                continue;
-            };
-            any = true;
-            let paper = match (lookup(env, hi), lookup(env, base)) {
-                (Some(h), Some(b)) => PaperPair {
-                    text: format!(
-                        "{} vs {}: HI higher: {}",
-                        paper_cell_text(h),
-                        paper_cell_text(b),
-                        if h.mean > b.mean { "yes" } else { "no" }
-                    ),
-                    gap: Some(h.mean - b.mean),
-                },
-                _ => PaperPair {
-                    text: "no paper cell".to_string(),
-                    gap: None,
-                },
-            };
-            pair_rows(s, env, gh, gb, headline, "HI", Some(&paper));
-        }
+    let hi = super::pairs::hi_pairs(groups, headline, quick);
+    for p in &hi {
+        pair_rows(s, p, true);
     }
-    if !any {
+    if hi.is_empty() {
         let _ = writeln!(
             s,
             "| (no HI agent with its baseline in this experiment) | | | | | | | | | |"
@@ -474,14 +365,8 @@ fn pairs(s: &mut String, groups: &[Group], headline: &[u64], sub: &str, compare:
     let _ = writeln!(s, "\n## Comparisons named in the spec\n");
     let _ = writeln!(s, "Differences are first minus second.\n");
     header(s, "first", false);
-    for env in &envs {
-        let find = |label: &str| groups.iter().find(|g| g.env == *env && g.algo == label);
-        for [a, b] in compare {
-            let (Some(ga), Some(gb)) = (find(a), find(b)) else {
-                continue;
-            };
-            pair_rows(s, env, ga, gb, headline, "first", None);
-        }
+    for p in &super::pairs::named_pairs(groups, headline, compare, quick) {
+        pair_rows(s, p, false);
     }
 }
 
@@ -591,24 +476,5 @@ fn across(s: &mut String, groups: &[Group]) {
                 interval(cb)
             );
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn paper_gap_is_placed_against_our_interval() {
-        let ours = Interval {
-            lo: -10.0,
-            hi: 20.0,
-        };
-        assert_eq!(paper_gap(Some(82.39), ours), "82.39: outside, above");
-        assert_eq!(paper_gap(Some(-12.0), ours), "-12.00: outside, below");
-        assert_eq!(paper_gap(Some(20.0), ours), "20.00: inside");
-        assert_eq!(paper_gap(Some(-10.0), ours), "-10.00: inside");
-        assert_eq!(paper_gap(None, ours), "no paper cell");
-        assert_eq!(paper_gap(Some(1.0), Interval::NAN), "1.00: no interval");
     }
 }

@@ -14,11 +14,18 @@
 //!   and probability of improvement with stratified bootstrap intervals.
 //! - [`ranges`]: the tasks' return ranges (band clipping, normalisation).
 //! - [`paper_values`]: the paper's Tables 1 and 2, typed in.
+//! - [`pairs`]: HI variant minus baseline (and the spec's pairs): per
+//!   metric the difference, its interval, the verdict, the paper's gap.
+//! - [`text`]: numbers and intervals as the reports print them.
 //! - [`markdown`]: writes `experiments/<experiment>/RESULTS.md`.
+//! - [`summary`]: the finding `hirl reproduce` ends with.
 //! - [`plot`]: learning curves and final-return bar charts (PNG and SVG).
 //! - [`estimate`]: CPU-hours of planned runs from measured ones (`hirl reproduce --plan`).
 //!
-//! [`generate`] runs all of it for every experiment folder.
+//! [`Results::read`] reads one experiment's folder, [`Results::write`]
+//! draws its figures and writes its RESULTS.md, [`Results::summary`] is
+//! its summary; [`generate`] does the first two for every experiment
+//! folder.
 
 pub mod aggregate;
 pub mod diagnostics;
@@ -26,10 +33,13 @@ pub mod episodes;
 pub mod estimate;
 pub mod load;
 pub mod markdown;
+pub mod pairs;
 pub mod paper_values;
 pub mod plot;
 pub mod ranges;
 pub mod stats;
+pub mod summary;
+pub mod text;
 
 use std::path::{Path, PathBuf};
 
@@ -118,15 +128,27 @@ pub fn experiment_folders(results: &Path) -> Result<Vec<String>, ReportError> {
     Ok(names)
 }
 
-/// Reads every experiment under `dirs.results` and writes its figures and
-/// RESULTS.md. Returns one report per experiment (empty when there are no
-/// results yet).
-pub fn generate(dirs: &Dirs) -> Result<Vec<ExperimentReport>, ReportError> {
-    plot::register_bundled_font()?;
-    let mut reports = Vec::new();
-    for experiment in experiment_folders(&dirs.results)? {
-        let source = dirs.results.join(&experiment);
-        let runs = load::load_experiment(&source)?;
+/// One experiment's results folder as the report reads it.
+#[derive(Debug, Clone)]
+pub struct Results {
+    pub experiment: String,
+    /// The folder of its CSVs.
+    pub source: PathBuf,
+    pub runs: Vec<load::Run>,
+    pub groups: Vec<aggregate::Group>,
+    /// What the spec and the folder's manifest say about the runs.
+    pub facts: markdown::SpecFacts,
+    /// The spec, where one was found.
+    pub spec: Option<crate::run::experiment::Spec>,
+}
+
+impl Results {
+    /// Reads the CSVs and the manifest of `source`, the folder of
+    /// `experiment`'s results, and its spec: the first of `spec_dirs` that
+    /// holds it (the spec of the manifest's `source` experiment for runs
+    /// copied from another experiment's results).
+    pub fn read(source: &Path, experiment: &str, spec_dirs: &[&Path]) -> Result<Self, ReportError> {
+        let runs = load::load_experiment(source)?;
         let stds = runs
             .iter()
             .map(episodes::episode_stds)
@@ -135,43 +157,74 @@ pub fn generate(dirs: &Dirs) -> Result<Vec<ExperimentReport>, ReportError> {
         // The results folder's manifest: whether the runs used the quick
         // budgets, and, for runs copied from another experiment's results,
         // whose spec they come from.
-        let manifest = crate::run::manifest::Manifest::read(&source).ok().flatten();
+        let manifest = crate::run::manifest::Manifest::read(source).ok().flatten();
         let quick = manifest.as_ref().is_some_and(|m| m.budgets == "quick");
         let spec_name = manifest
             .as_ref()
             .and_then(|m| m.source.clone())
-            .unwrap_or_else(|| experiment.clone());
-        // The spec, when there is one: next to RESULTS.md, else in
-        // `experiments/` (quick runs write their RESULTS.md to a scratch
-        // folder without specs). It names the headline seeds, the pairs to
-        // compare and the warm starts.
-        let spec = [dirs.experiments.as_path(), Path::new("experiments")]
+            .unwrap_or_else(|| experiment.to_string());
+        // The spec names the headline seeds, the pairs to compare and the
+        // warm starts.
+        let spec = spec_dirs
             .iter()
             .find_map(|d| crate::run::experiment::load(d, &spec_name).ok());
         let mut facts = markdown::SpecFacts::of(spec.as_ref(), quick);
         facts.source = manifest.and_then(|m| m.source);
-        let shift = warm_start_shifts(spec.as_ref(), &groups);
-        let fig_dir = dirs.figures.join(&experiment);
-        std::fs::create_dir_all(&fig_dir).map_err(|e| ReportError::io(&fig_dir, e))?;
-        let figures = plot::draw_experiment(&experiment, &groups, &shift, &fig_dir)?;
-        let md_dir = dirs.experiments.join(&experiment);
-        std::fs::create_dir_all(&md_dir).map_err(|e| ReportError::io(&md_dir, e))?;
+        Ok(Self {
+            experiment: experiment.to_string(),
+            source: source.to_path_buf(),
+            runs,
+            groups,
+            facts,
+            spec,
+        })
+    }
+
+    /// Draws the figures into `fig_dir` and writes `<md_dir>/RESULTS.md`.
+    pub fn write(&self, fig_dir: &Path, md_dir: &Path) -> Result<ExperimentReport, ReportError> {
+        plot::register_bundled_font()?;
+        let shift = warm_start_shifts(self.spec.as_ref(), &self.groups);
+        std::fs::create_dir_all(fig_dir).map_err(|e| ReportError::io(fig_dir, e))?;
+        let figures = plot::draw_experiment(&self.experiment, &self.groups, &shift, fig_dir)?;
+        std::fs::create_dir_all(md_dir).map_err(|e| ReportError::io(md_dir, e))?;
         let results_md = md_dir.join("RESULTS.md");
         let text = markdown::render(
-            &experiment,
-            &format!("{}/", source.display()),
-            &groups,
-            &facts,
-            &diagnostics::section(&runs)?,
-            &figure_links(&md_dir, &figures),
+            &self.experiment,
+            &format!("{}/", self.source.display()),
+            &self.groups,
+            &self.facts,
+            &diagnostics::section(&self.runs)?,
+            &figure_links(md_dir, &figures),
         );
         write_atomically(&results_md, text.as_bytes())?;
-        reports.push(ExperimentReport {
-            experiment,
-            runs: runs.len(),
+        Ok(ExperimentReport {
+            experiment: self.experiment.clone(),
+            runs: self.runs.len(),
             figures,
             results_md,
-        });
+        })
+    }
+
+    /// The summary `hirl reproduce` prints ([`summary::render`]).
+    pub fn summary(&self) -> String {
+        summary::render(&self.experiment, &self.groups, &self.facts)
+    }
+}
+
+/// Reads every experiment under `dirs.results` and writes its figures and
+/// RESULTS.md. Returns one report per experiment (empty when there are no
+/// results yet). Specs are read from `dirs.experiments`, else from
+/// `experiments/` (quick runs write their RESULTS.md to a scratch folder
+/// without specs).
+pub fn generate(dirs: &Dirs) -> Result<Vec<ExperimentReport>, ReportError> {
+    let spec_dirs = [dirs.experiments.as_path(), Path::new("experiments")];
+    let mut reports = Vec::new();
+    for experiment in experiment_folders(&dirs.results)? {
+        let results = Results::read(&dirs.results.join(&experiment), &experiment, &spec_dirs)?;
+        reports.push(results.write(
+            &dirs.figures.join(&experiment),
+            &dirs.experiments.join(&experiment),
+        )?);
     }
     Ok(reports)
 }

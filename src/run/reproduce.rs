@@ -118,15 +118,15 @@ pub fn check(opts: &Options) -> Result<Plan, ConfigError> {
             }
             spec.env.retain(|e| envs.contains(&e.id));
         }
-        // Environments whose simulator is not set up here are left out, and
-        // the rest of the table runs.
-        None => spec.env.retain(|e| match crate::env::missing_setup(&e.id) {
-            Some(script) => {
-                eprintln!("{}: skipped (run {script} to include it)", e.id);
-                false
-            }
-            None => true,
-        }),
+        None => spec
+            .env
+            .retain(|e| match default_env(&full, &e.id, opts.quick) {
+                Ok(()) => true,
+                Err(why) => {
+                    eprintln!("{}: {why}", e.id);
+                    false
+                }
+            }),
     }
     let kept = |e: &super::experiment::EnvEntry| spec.env.iter().any(|k| k.id == e.id);
     let spec_file = opts
@@ -150,6 +150,28 @@ pub fn check(opts: &Options) -> Result<Plan, ConfigError> {
         runs,
         manifest,
     })
+}
+
+/// Whether an experiment run without `--envs` includes its env `id`
+/// (`Err`: why not, and how to include it). A quick run is the same on
+/// every machine: it runs the envs that need no optional set-up (native
+/// Rust and rapier), and one named with `--envs` runs whatever it needs;
+/// an experiment whose every env needs a set-up runs those set up here.
+/// Full budgets run every env set up here. Either way an env whose
+/// simulator is missing here is left out, naming the script.
+fn default_env(spec: &Spec, id: &str, quick: bool) -> Result<(), String> {
+    let built_in = |e: &super::experiment::EnvEntry| crate::env::setup_script(&e.id).is_none();
+    if quick && spec.env.iter().any(built_in) {
+        if let Some(script) = crate::env::setup_script(id) {
+            return Err(format!(
+                "not in a --quick run without --envs (it needs {script}; --envs {id} runs it)"
+            ));
+        }
+    }
+    match crate::env::missing_setup(id) {
+        Some(script) => Err(format!("skipped (run {script} to include it)")),
+        None => Ok(()),
+    }
 }
 
 /// Keeps the runs labelled one of `labels` (`--runs`), after checking that
