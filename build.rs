@@ -3,6 +3,16 @@
 //! refuses to mix results of different builds). `<sha>-dirty` when the
 //! sources differ from that commit; `unknown` outside a git checkout; a
 //! `HIRL_GIT_COMMIT` set in the environment wins (builds from a tarball).
+//!
+//! Also sets `cfg(hirl_python)` and `cfg(hirl_mujoco)` when the optional
+//! set-ups are there (`scripts/setup-python-envs.sh`,
+//! `scripts/setup-mujoco.sh`), found where `hirl` looks for them at run
+//! time: the tests that need one carry
+//! `#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]`,
+//! so that `cargo test` lists them as ignored with the reason.
+//! `HIRL_REQUIRE_SETUP=1` (CI) sets both whatever is installed: the tests
+//! run, and a missing set-up fails them. The set-up scripts touch this
+//! file, so the next build looks again.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -21,7 +31,35 @@ fn watch(path: &Path) {
     }
 }
 
+/// The `cfg`s of the optional set-ups found (see the module doc).
+fn setups() {
+    for var in ["HIRL_PYTHON", "HIRL_MUJOCO_DIR", "HIRL_REQUIRE_SETUP"] {
+        println!("cargo:rerun-if-env-changed={var}");
+    }
+    let root = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").unwrap_or_default());
+    let var = |v: &str| {
+        std::env::var_os(v)
+            .filter(|p| !p.is_empty())
+            .map(PathBuf::from)
+    };
+    // `hirl::env::gym::python::python_path` and
+    // `hirl::env::mujoco::native::library_path` (layout::VERSION_STRING).
+    let python = var("HIRL_PYTHON").unwrap_or_else(|| root.join(".venv-envs/bin/python"));
+    let mujoco = var("HIRL_MUJOCO_DIR")
+        .unwrap_or_else(|| root.join(".mujoco"))
+        .join("lib/libmujoco.so.3.17.0");
+    let require = std::env::var("HIRL_REQUIRE_SETUP").is_ok_and(|v| v == "1");
+    for (cfg, path) in [("hirl_python", python), ("hirl_mujoco", mujoco)] {
+        println!("cargo:rustc-check-cfg=cfg({cfg})");
+        watch(&path);
+        if require || path.exists() {
+            println!("cargo:rustc-cfg={cfg}");
+        }
+    }
+}
+
 fn main() {
+    setups();
     println!("cargo:rerun-if-env-changed=HIRL_GIT_COMMIT");
     for p in ["src", "crates", "Cargo.toml", "Cargo.lock", "build.rs"] {
         watch(Path::new(p));

@@ -56,4 +56,7 @@ cp -r "$TMP/unpacked/mujoco/include/mujoco" "$DEST.new/include/"
 echo "$VERSION" > "$DEST.new/VERSION"
 rm -rf "$DEST"
 mv "$DEST.new" "$DEST"
+# The build looks for the library (build.rs: the tests that need it stop
+# being ignored); touching build.rs makes the next cargo build look again.
+touch "$ROOT/build.rs"
 echo "setup-mujoco: MuJoCo $VERSION installed in $DEST (library $LIB, headers $DEST/include/mujoco)"

@@ -115,6 +115,9 @@ if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
     || fail "pip upgrade failed"
   "$venv/bin/python" -m pip install -q --disable-pip-version-check -r "$log.req" >>"$log" 2>&1 \
     || fail "pip install failed"
+  # The build looks for the venv (build.rs: the tests that need it stop
+  # being ignored); touching build.rs makes the next cargo build look again.
+  touch "$repo/build.rs"
 fi
 
 # MetaDrive offline step. MetaDrive 0.4.3 downloads its asset pack (models,

@@ -5,8 +5,9 @@
 //! checkpoint RNG round trip, named errors for crashes, kills, Python
 //! exceptions and bad kwargs.
 //!
-//! Skips (one line) when the bridge's Python is missing, unless
-//! `HIRL_REQUIRE_SETUP=1`.
+//! Without the bridge's Python the tests are listed as ignored (needs
+//! scripts/setup-python-envs.sh; see tests/setup_skips.rs); with
+//! `HIRL_REQUIRE_SETUP=1` they run and fail.
 
 mod bridge_common;
 mod common;
@@ -81,6 +82,7 @@ fn replay_golden(env: &mut dyn Env, path: &str) -> usize {
     steps_checked
 }
 
+#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]
 #[test]
 fn cartpole_through_the_bridge_matches_golden_and_native_bit_for_bit() {
     if !need_python("cartpole golden") {
@@ -119,6 +121,7 @@ fn cartpole_through_the_bridge_matches_golden_and_native_bit_for_bit() {
     }
 }
 
+#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]
 #[test]
 fn hopper_v5_through_the_bridge_matches_mujoco_golden() {
     if !need_python("hopper golden") {
@@ -135,6 +138,7 @@ fn hopper_v5_through_the_bridge_matches_mujoco_golden() {
     assert!(n > 100, "only {n} steps checked");
 }
 
+#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]
 #[test]
 fn vec_env_on_the_bridge_equals_native_vec_env_with_autoreset() {
     if !need_python("vec cartpole") {
@@ -163,6 +167,7 @@ fn vec_env_on_the_bridge_equals_native_vec_env_with_autoreset() {
     assert_eq!(bridged.episodes_done(), native.episodes_done());
 }
 
+#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]
 #[test]
 fn same_seed_same_trajectory_across_two_workers() {
     if !need_python("determinism") {
@@ -185,6 +190,7 @@ fn same_seed_same_trajectory_across_two_workers() {
     assert_eq!(run(), run());
 }
 
+#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]
 #[test]
 fn rng_state_round_trips_and_resumes_exactly() {
     if !need_python("rng round trip") {
@@ -207,6 +213,7 @@ fn rng_state_round_trips_and_resumes_exactly() {
     }
 }
 
+#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]
 #[test]
 fn vec_env_checkpoint_restores_bridged_copies_exactly() {
     use hirl::checkpoint::Archive;
@@ -230,6 +237,7 @@ fn vec_env_checkpoint_restores_bridged_copies_exactly() {
     }
 }
 
+#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]
 #[test]
 fn order_rules_and_action_checks_are_enforced() {
     if !need_python("order rules") {
@@ -263,6 +271,7 @@ fn order_rules_and_action_checks_are_enforced() {
     ));
 }
 
+#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]
 #[test]
 fn crashed_worker_is_a_named_error_not_a_hang() {
     if !need_python("crash") {
@@ -279,6 +288,7 @@ fn crashed_worker_is_a_named_error_not_a_hang() {
     assert!(matches!(e, EnvError::GymWorkerDied { .. }), "{e}");
 }
 
+#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]
 #[test]
 fn killed_worker_is_a_named_error_not_a_hang() {
     if !need_python("kill") {
@@ -299,6 +309,7 @@ fn killed_worker_is_a_named_error_not_a_hang() {
     assert!(e.to_string().contains("signal: 9"), "{e}");
 }
 
+#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]
 #[test]
 fn python_exception_is_a_named_error() {
     if !need_python("python exception") {
@@ -318,6 +329,7 @@ fn python_exception_is_a_named_error() {
     }
 }
 
+#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]
 #[test]
 fn invalid_kwargs_and_ids_are_typed_errors_up_front() {
     // Not a JSON object: no Python needed.
@@ -362,6 +374,7 @@ fn missing_python_names_the_setup_script() {
     );
 }
 
+#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]
 #[test]
 fn dropping_the_env_ends_its_worker() {
     if !need_python("drop") {
@@ -379,6 +392,7 @@ fn dropping_the_env_ends_its_worker() {
     assert!(!alive, "worker {pid} still running after drop");
 }
 
+#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]
 #[test]
 fn discrete_observations_cross_as_one_value() {
     if !need_python("discrete obs") {
@@ -422,6 +436,7 @@ fn registry_ids_resolve_to_bridge_configs() {
     ));
 }
 
+#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]
 #[test]
 fn vec_env_make_routes_gym_ids_to_the_bridge() {
     if !need_python("VecEnv::make gym:") {

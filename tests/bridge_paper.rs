@@ -6,8 +6,9 @@
 //! game and CarRacing make, reset and step with the documented spaces;
 //! MetaDrive is deterministic across two workers.
 //!
-//! Skips (one line) when the bridge's Python is missing, unless
-//! `HIRL_REQUIRE_SETUP=1`.
+//! Without the bridge's Python the tests are listed as ignored (needs
+//! scripts/setup-python-envs.sh; see tests/setup_skips.rs); with
+//! `HIRL_REQUIRE_SETUP=1` they run and fail.
 
 mod bridge_common;
 mod pixels_common;
@@ -64,6 +65,7 @@ fn compare(env: &mut GymEnv, seed: u64, actions: &[Action<'_>], want: &str, u8_o
     assert_eq!(actions.len() + 1, want.len());
 }
 
+#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]
 #[test]
 fn lunar_lander_equals_direct_python_replay() {
     if !need_python("lunar lander replay") {
@@ -105,6 +107,7 @@ fn lunar_lander_equals_direct_python_replay() {
     compare(&mut env, 5, &a, &want, false);
 }
 
+#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]
 #[test]
 fn atari_preset_equals_gymnasium_wrappers_where_they_coincide() {
     if !need_python("atari wrappers") {
@@ -136,6 +139,7 @@ fn atari_preset_equals_gymnasium_wrappers_where_they_coincide() {
     compare(&mut env, 3, &a, &want, true);
 }
 
+#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]
 #[test]
 fn atari_training_variant_clips_rewards_and_ends_at_life_loss() {
     if !need_python("atari training") {
@@ -170,6 +174,7 @@ fn atari_training_variant_clips_rewards_and_ends_at_life_loss() {
     env.step(Action::Discrete(1)).unwrap();
 }
 
+#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]
 #[test]
 fn metadrive_map_makes_resets_steps_and_is_deterministic() {
     if !need_python("metadrive") {
@@ -195,6 +200,7 @@ fn metadrive_map_makes_resets_steps_and_is_deterministic() {
     assert_eq!(a, run(), "same seed, same MetaDrive trajectories");
 }
 
+#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]
 #[test]
 fn car_racing_is_discrete_with_uint8_images() {
     if !need_python("car racing") {
@@ -214,6 +220,7 @@ fn car_racing_is_discrete_with_uint8_images() {
 /// end to end on Gymnasium's task; a short budget (its settings for speed
 /// only: learning and K-means start after 100 steps, one evaluation
 /// episode at 0 and at 300 steps).
+#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]
 #[test]
 fn car_racing_trains_hi_dqn_from_pixels() {
     if !need_python("car racing hi-dqn") {
@@ -228,6 +235,7 @@ fn car_racing_trains_hi_dqn_from_pixels() {
 /// rollout, one whole-game evaluation episode at 0 and at the end). ALE
 /// has no checkpoints: periodic ones (as `hirl reproduce` asks for) are
 /// dropped with a note instead of failing the run.
+#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]
 #[test]
 fn amidar_trains_hi_ppo_from_pixels() {
     if !need_python("amidar hi-ppo") {
@@ -287,6 +295,7 @@ fn metadata_table_lists_every_paper_id() {
     assert!(paper_config("MetaDrive-Nope").is_err());
 }
 
+#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]
 #[test]
 fn metadrive_checkpoint_restores_exactly() {
     use hirl::checkpoint::Archive;
@@ -310,6 +319,7 @@ fn metadrive_checkpoint_restores_exactly() {
     }
 }
 
+#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]
 #[test]
 fn bipedal_walker_equals_direct_python_replay() {
     if !need_python("bipedal walker replay") {
@@ -338,6 +348,7 @@ fn bipedal_walker_equals_direct_python_replay() {
     compare(&mut env, 21, &a, &want, false);
 }
 
+#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]
 #[test]
 fn one_killed_metadrive_worker_fails_the_batch_cleanly() {
     use hirl::env::EnvError;

@@ -4,8 +4,8 @@
 //! step by step, tiles, rewards, termination and frames.
 //!
 //! Built only with `--features box2d` (`scripts/setup-box2d.sh`); the
-//! Gymnasium half skips (one line) without the Python-envs venv unless
-//! `HIRL_REQUIRE_SETUP=1`.
+//! Gymnasium half is listed as ignored without the Python-envs venv, failing
+//! under `HIRL_REQUIRE_SETUP=1`.
 #![cfg(feature = "box2d")]
 
 mod carracing_common;
@@ -185,6 +185,7 @@ fn assert_same_episode(seed: u64, actions: &[Action<'_>]) -> usize {
     gym.len() - 1
 }
 
+#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]
 #[test]
 fn continuous_drive_is_gymnasiums_bit_for_bit() {
     if !python::need_modules(
@@ -200,6 +201,7 @@ fn continuous_drive_is_gymnasiums_bit_for_bit() {
     }
 }
 
+#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]
 #[test]
 fn discrete_drive_is_gymnasiums_bit_for_bit() {
     if !python::need_modules(
@@ -220,6 +222,7 @@ fn discrete_drive_is_gymnasiums_bit_for_bit() {
 /// Frames of the native env against Gymnasium's under the same drive
 /// (the renderer's bounds of `tests/carracing_render.rs`, here end to end:
 /// the native physics, tile colours and HUD feed the renderer).
+#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]
 #[test]
 fn frames_follow_gymnasiums() {
     if !python::need_modules("frames_follow_gymnasiums", &["gymnasium", "Box2D"]) {
@@ -268,6 +271,7 @@ fn frames_follow_gymnasiums() {
 /// Gas 0.2 straight ahead (full gas spins the car) leaves the road and then
 /// the playfield: the episode ends with -100 on the same step (Gymnasium:
 /// step 273 on seed 8).
+#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]
 #[test]
 fn leaving_the_playfield_ends_alike() {
     if !python::need_modules("leaving_the_playfield_ends_alike", &["gymnasium", "Box2D"]) {

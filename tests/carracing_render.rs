@@ -11,8 +11,9 @@
 //! must be bit-identical, and the view must stay within the bounds below,
 //! set a little above what the renderer reaches (mean 0.18, max 72, 0.47%
 //! of values off by more than 8; a renderer without the car, with the zoom
-//! 10% off, or unflipped fails them). Skips (one line) when the Python-envs
-//! venv or its packages are missing, unless `HIRL_REQUIRE_SETUP=1`.
+//! 10% off, or unflipped fails them). Listed as ignored without the
+//! Python-envs venv; skips (one line) when its packages are missing, unless
+//! `HIRL_REQUIRE_SETUP=1`.
 //!
 //! The second test needs no Python: a scene on an empty playfield whose
 //! pixels are known (flat areas are exact).
@@ -120,6 +121,7 @@ impl Frame {
     }
 }
 
+#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]
 #[test]
 fn frames_match_gymnasium() {
     if !python::need_modules(

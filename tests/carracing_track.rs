@@ -6,8 +6,9 @@
 //! same number of tiles and of `_create_track` attempts. Plus Python-free
 //! checks of the track's shape and of how it uses the random stream.
 //!
-//! The Python half skips (one line) when the venv or its `gymnasium` /
-//! `Box2D` packages are missing, unless `HIRL_REQUIRE_SETUP=1`.
+//! The Python half is listed as ignored without the venv, and skips
+//! (one line) when its `gymnasium` / `Box2D` packages are missing, unless
+//! `HIRL_REQUIRE_SETUP=1`.
 
 mod carracing_common;
 #[path = "python/mod.rs"]
@@ -58,6 +59,7 @@ fn float_hex_reads_pythons_text() {
     }
 }
 
+#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]
 #[test]
 fn tracks_match_gymnasium_bit_for_bit() {
     if !python::need_modules("carracing_track", &["gymnasium", "Box2D"]) {

@@ -1,35 +1,18 @@
 //! Error cases of the Env interface and registry.
 
-use hirl::env::{make, Action, CartPoleEnv, Env, EnvError, TimeLimit};
+use hirl::env::{make, Action, CartPoleEnv, Env, EnvError, Physics, TimeLimit};
 
-#[test]
-fn step_before_reset_is_an_error() {
-    for id in hirl::env::ids() {
-        // Bridged and MuJoCo ids need their optional set-up scripts: without
-        // them `make` names the missing piece, and the id is skipped (unless
-        // HIRL_REQUIRE_SETUP=1, as in CI, where every id must be checked).
-        let mut env = match make(id) {
-            Ok(env) => env,
-            Err(
-                e @ (EnvError::PythonNotFound { .. }
-                | EnvError::PythonPackageMissing { .. }
-                | EnvError::MujocoUnavailable { .. }),
-            ) => {
-                assert!(
-                    std::env::var("HIRL_REQUIRE_SETUP").as_deref() != Ok("1"),
-                    "HIRL_REQUIRE_SETUP=1 but {id}: {e}"
-                );
-                eprintln!("skipped {id}: {e}");
-                continue;
-            }
-            // Box2D tasks exist only in builds with `--features box2d`
-            // (CI checks them in that build).
-            Err(e @ EnvError::Box2dUnavailable { .. }) => {
-                eprintln!("skipped {id}: {e}");
-                continue;
-            }
-            Err(e) => panic!("{id}: {e}"),
-        };
+/// `step` before `reset` is `ResetNeeded` on every registered id whose
+/// simulator needs `physics`'s set-up (`Physics::Native`: none).
+fn step_before_reset_fails_where_the_set_up_is(physics: Physics) {
+    let setup = physics.setup_script();
+    let ids: Vec<&str> = hirl::env::ids()
+        .into_iter()
+        .filter(|id| hirl::env::setup_script(id) == setup)
+        .collect();
+    assert!(!ids.is_empty(), "no id needs {setup:?}");
+    for id in ids {
+        let mut env = make(id).unwrap_or_else(|e| panic!("{id}: {e}"));
         let a = if env.action_space().is_discrete() {
             Action::Discrete(0)
         } else {
@@ -38,6 +21,32 @@ fn step_before_reset_is_an_error() {
         let e = env.step(a).unwrap_err();
         assert!(matches!(e, EnvError::ResetNeeded { .. }), "{id}: {e}");
     }
+}
+
+#[test]
+fn step_before_reset_is_an_error() {
+    step_before_reset_fails_where_the_set_up_is(Physics::Native);
+}
+
+#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]
+#[test]
+fn step_before_reset_is_an_error_on_the_bridged_ids() {
+    step_before_reset_fails_where_the_set_up_is(Physics::Gymnasium("gym"));
+}
+
+#[cfg_attr(not(hirl_mujoco), ignore = "needs scripts/setup-mujoco.sh")]
+#[test]
+fn step_before_reset_is_an_error_on_the_mujoco_ids() {
+    step_before_reset_fails_where_the_set_up_is(Physics::Mujoco);
+}
+
+#[cfg_attr(
+    not(feature = "box2d"),
+    ignore = "needs scripts/setup-box2d.sh and a build with --features box2d"
+)]
+#[test]
+fn step_before_reset_is_an_error_on_the_box2d_ids() {
+    step_before_reset_fails_where_the_set_up_is(Physics::Box2d);
 }
 
 #[test]

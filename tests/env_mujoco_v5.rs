@@ -1,8 +1,8 @@
 //! The MuJoCo v5 tasks beyond the golden replays: Gymnasium's registrations
 //! (ids, time limits, reward thresholds), spaces, the order and action
 //! errors, `set_state`, and the checkpoint contract (RNG before a reset plus
-//! replayed actions restore an env). Needs `scripts/setup-mujoco.sh`; skipped
-//! without it unless `HIRL_REQUIRE_SETUP=1`.
+//! replayed actions restore an env). Needs `scripts/setup-mujoco.sh`: listed
+//! as ignored without it, failing under `HIRL_REQUIRE_SETUP=1`.
 
 use hirl::env::mujoco::{native, V5_REGISTRATIONS};
 use hirl::env::{Action, Env, EnvError, TimeLimit};
@@ -66,6 +66,7 @@ fn registrations_are_gymnasiums() {
     }
 }
 
+#[cfg_attr(not(hirl_mujoco), ignore = "needs scripts/setup-mujoco.sh")]
 #[test]
 fn order_and_action_errors() {
     if !ready() {
@@ -108,6 +109,7 @@ fn order_and_action_errors() {
     ));
 }
 
+#[cfg_attr(not(hirl_mujoco), ignore = "needs scripts/setup-mujoco.sh")]
 #[test]
 fn time_limit_truncates_reacher_at_50() {
     if !ready() {
@@ -123,6 +125,7 @@ fn time_limit_truncates_reacher_at_50() {
     }
 }
 
+#[cfg_attr(not(hirl_mujoco), ignore = "needs scripts/setup-mujoco.sh")]
 #[test]
 fn set_state_reproduces_a_state_and_its_future() {
     if !ready() {
@@ -147,6 +150,7 @@ fn set_state_reproduces_a_state_and_its_future() {
     }
 }
 
+#[cfg_attr(not(hirl_mujoco), ignore = "needs scripts/setup-mujoco.sh")]
 #[test]
 fn rng_state_and_replayed_actions_restore_an_env() {
     if !ready() {

@@ -405,6 +405,7 @@ fn a_learning_rate_beyond_f32_is_a_configuration_error() {
 /// process group gets SIGTERM, as Slurm signals a job step: the workers
 /// outlive the signal, the run checkpoints and exits 75, and the same
 /// command resumes to the CSV of an uninterrupted run.
+#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]
 #[test]
 fn a_bridged_run_survives_a_process_group_sigterm() {
     if !bridge_common::need_python("a_bridged_run_survives_a_process_group_sigterm") {
@@ -475,6 +476,7 @@ fn bridged(args: Vec<String>) -> Vec<String> {
         .collect()
 }
 
+#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]
 #[test]
 fn a_resume_with_other_env_kwargs_is_refused() {
     if !bridge_common::need_python("a_resume_with_other_env_kwargs_is_refused") {
@@ -514,6 +516,7 @@ fn children(pid: u32) -> Vec<i32> {
         .collect()
 }
 
+#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]
 #[test]
 fn a_stopped_worker_is_a_named_error_after_the_timeout() {
     if !bridge_common::need_python("a_stopped_worker_is_a_named_error_after_the_timeout") {

@@ -14,8 +14,9 @@
 //! `$HIRL_GOLDEN_DIR` adds every `*.jsonl` below it, recursively, of either
 //! kind. An unknown env id is a failure. A failure names file, episode, step
 //! and the first differing field. The v5 episodes need the MuJoCo library
-//! (`scripts/setup-mujoco.sh`): without it they are skipped with a message,
-//! or fail when `HIRL_REQUIRE_SETUP=1`.
+//! (`scripts/setup-mujoco.sh`): without it their tests are listed as
+//! ignored (the v5 episodes of `$HIRL_GOLDEN_DIR` are skipped with a
+//! message), and fail when `HIRL_REQUIRE_SETUP=1`.
 
 mod common;
 
@@ -485,6 +486,7 @@ fn golden_public_trajectories_match_gymnasium() {
     assert!(t.steps > 9000, "only {} steps", t.steps);
 }
 
+#[cfg_attr(not(hirl_mujoco), ignore = "needs scripts/setup-mujoco.sh")]
 #[test]
 fn golden_mujoco_v5_trajectories_match_gymnasium() {
     let dir = data_dir().join("mujoco");
@@ -533,6 +535,7 @@ fn corrupt(line: &str, key: &str, n: usize) -> Option<String> {
     Some(format!("{}{new:?}{}", &line[..start], &line[start + len..]))
 }
 
+#[cfg_attr(not(hirl_mujoco), ignore = "needs scripts/setup-mujoco.sh")]
 #[test]
 fn golden_detects_a_corrupted_value_in_every_file() {
     let dir = data_dir().join("mujoco");

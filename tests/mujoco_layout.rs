@@ -2,7 +2,7 @@
 //! against the installed MuJoCo 3.17.0 headers: compiles
 //! `scripts/mujoco_layout.c` (`offsetof` on the real structs) with the system C
 //! compiler and compares every printed value. Needs `scripts/setup-mujoco.sh`
-//! (skipped without it unless `HIRL_REQUIRE_SETUP=1`).
+//! (listed as ignored without it, failing under `HIRL_REQUIRE_SETUP=1`).
 
 use hirl::env::mujoco::native::layout;
 use std::path::PathBuf;
@@ -15,6 +15,7 @@ fn mujoco_dir() -> PathBuf {
     )
 }
 
+#[cfg_attr(not(hirl_mujoco), ignore = "needs scripts/setup-mujoco.sh")]
 #[test]
 fn layout_offsets_match_the_3_17_0_headers() {
     let include = mujoco_dir().join("include");
