@@ -423,7 +423,7 @@ fn help_explains_inputs_outputs_and_options() {
 /// not algorithm names (ablation variants), and known algorithms keep theirs.
 #[test]
 fn every_line_of_a_figure_has_its_own_colour() {
-    use hirl::report::plot::{algo_color, color_distance, figure_colors, MIN_DISTANCE};
+    use hirl::report::style::{algo_color, color_distance, figure_colors, MIN_DISTANCE};
     let algos = [
         "hi-dqn",
         "dqn",
@@ -513,7 +513,7 @@ fn a_best_that_is_the_untrained_score_is_flagged_with_the_best_after_step_0() {
 
 #[test]
 fn the_algorithms_have_fixed_colours_far_apart() {
-    use hirl::report::plot::{algo_color, figure_colors};
+    use hirl::report::style::{algo_color, figure_colors};
     let algos = [
         "hi-dqn",
         "dqn",

@@ -17,11 +17,11 @@
 
 use super::aggregate::{CurvePoint, Group};
 use super::paper_values::lookup;
-use super::plot::{
+use super::ranges::return_range;
+use super::style::{
     figure_colors, format_steps, padded, trim, DrawResult, FONT, FOOT, GRID, LEGEND_W, MINOR_GRID,
     SIZE,
 };
-use super::ranges::return_range;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 

@@ -39,6 +39,7 @@ pub mod paper_values;
 pub mod plot;
 pub mod ranges;
 pub mod stats;
+pub mod style;
 pub mod summary;
 pub mod text;
 
@@ -183,7 +184,7 @@ impl Results {
 
     /// Draws the figures into `fig_dir` and writes `<md_dir>/RESULTS.md`.
     pub fn write(&self, fig_dir: &Path, md_dir: &Path) -> Result<ExperimentReport, ReportError> {
-        plot::register_bundled_font()?;
+        style::register_bundled_font()?;
         let shift = warm_start_shifts(self.spec.as_ref(), &self.groups);
         std::fs::create_dir_all(fig_dir).map_err(|e| ReportError::io(fig_dir, e))?;
         let figures = plot::draw_experiment(&self.experiment, &self.groups, &shift, fig_dir)?;
