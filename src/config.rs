@@ -67,6 +67,9 @@ pub enum ConfigError {
     /// A configuration file that cannot be read or parsed.
     #[error("config file {path}: {message}")]
     File { path: String, message: String },
+    /// Saved networks that cannot be read or do not fit the agent.
+    #[error("networks file {path}: {message}")]
+    Networks { path: String, message: String },
     /// A choice (environment, algorithm, experiment) that does not exist.
     #[error("unknown {what} `{value}`; known: {known}")]
     Unknown {

@@ -64,6 +64,17 @@ enum Command {
     /// results folder's manifest.toml records the hirl commit and the spec's hash;
     /// a folder written by another commit or spec is refused (--allow-mixed overrides).
     Reproduce(ReproduceArgs),
+    /// Play episodes of a saved agent (networks from train --save-networks or
+    /// --save-best, or a reproduce run's .networks file).
+    ///
+    /// The agent is rebuilt from what the networks' .safetensors records
+    /// (algorithm, hyperparameters, env, observation statistics); without
+    /// --seed the episodes replay the run's evaluation that scored the
+    /// networks, so the mean equals that CSV row's eval_return_mean. Prints
+    /// each episode's return and length, then the mean +- std. A file that
+    /// does not fit the algorithm or the env's observation/action shapes
+    /// exits with status 2.
+    Eval(EvalArgs),
     /// Write (and with --submit, submit) Slurm jobs that reproduce an experiment.
     ///
     /// Writes <out>/<NAME>/slurm/{runs.sbatch,figures.sbatch,submit.sh}: a job array
@@ -72,6 +83,44 @@ enum Command {
     /// USR1 --signal-before seconds ahead), then the figures and RESULTS.md job
     /// after every run (--dependency=afterok). Task logs: <out>/<NAME>/slurm/logs/.
     Slurm(SlurmArgs),
+}
+
+#[derive(clap::Args)]
+struct EvalArgs {
+    /// Networks saved by a run (hirl's file or its .safetensors copy).
+    #[arg(long, value_name = "FILE")]
+    networks: PathBuf,
+    /// Environment id (default: the run's).
+    #[arg(long)]
+    env: Option<String>,
+    /// gym.make kwargs of a bridged environment, as a JSON object (default: the run's).
+    #[arg(long, value_name = "JSON")]
+    env_kwargs: Option<String>,
+    /// Algorithm of the networks (default: the one recorded with them).
+    #[arg(long)]
+    algo: Option<String>,
+    /// Override one hyperparameter (network shapes of files that record none).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+    /// Episodes (default: the recorded evaluation's, else 10).
+    #[arg(long)]
+    episodes: Option<usize>,
+    /// Act with the deterministic policy (greedy, or the mean action).
+    #[arg(long, conflicts_with = "stochastic")]
+    deterministic: bool,
+    /// Act with the exploration policy (sampled actions; epsilon-greedy for the DQN family).
+    #[arg(long)]
+    stochastic: bool,
+    /// Cut an episode after N env steps (default: the recorded evaluation's, else none).
+    #[arg(long, value_name = "N")]
+    max_steps: Option<u64>,
+    /// Fresh episodes as a run with this seed evaluates (first reset seed + 10000)
+    /// instead of replaying the recorded evaluation.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Write the first episode as an animated GIF into DIR (<env>__<algo>__<seed>.gif).
+    #[arg(long, value_name = "DIR")]
+    video: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -254,6 +303,17 @@ struct TrainArgs {
     /// Number of expert states for --concepts-from (the authors used 10,000).
     #[arg(long, value_name = "N", default_value_t = 10_000)]
     expert_states: usize,
+    /// Keep the networks of the best evaluation so far in FILE (and its
+    /// .safetensors), rewritten when an evaluation beats every earlier one.
+    #[arg(long, value_name = "FILE")]
+    save_best: Option<PathBuf>,
+    /// Evaluate with the exploration policy (its draws come from the agent's
+    /// exploration stream, so the run trains differently from one without).
+    #[arg(long)]
+    eval_stochastic: bool,
+    /// Cut evaluation episodes after N env steps.
+    #[arg(long, value_name = "N")]
+    eval_max_steps: Option<u64>,
 }
 
 fn list(algo: Option<&str>, experiments: &Path) -> Result<(), ConfigError> {
@@ -339,6 +399,54 @@ fn list(algo: Option<&str>, experiments: &Path) -> Result<(), ConfigError> {
     Ok(())
 }
 
+/// `--env-kwargs` as JSON.
+fn parse_env_kwargs(arg: Option<&str>) -> Result<Option<serde_json::Value>, ConfigError> {
+    arg.map(serde_json::from_str::<serde_json::Value>)
+        .transpose()
+        .map_err(|e| ConfigError::BadArgument {
+            flag: "--env-kwargs",
+            value: format!("{} ({e})", arg.unwrap_or_default()),
+            expected: "a JSON object, e.g. '{\"continuous\": true}'",
+        })
+}
+
+fn eval_cmd(args: EvalArgs) -> Result<ExitCode, ConfigError> {
+    use hirl::run::evaluate::{evaluate, EvalRequest};
+    let request = EvalRequest {
+        networks: args.networks,
+        env: args.env,
+        env_kwargs: parse_env_kwargs(args.env_kwargs.as_deref())?,
+        algo: args.algo,
+        overrides: args
+            .sets
+            .iter()
+            .map(|s| parse_set(s))
+            .collect::<Result<_, _>>()?,
+        episodes: args.episodes,
+        stochastic: match (args.stochastic, args.deterministic) {
+            (true, _) => Some(true),
+            (_, true) => Some(false),
+            _ => None,
+        },
+        max_steps: args.max_steps,
+        seed: args.seed,
+        video: args.video,
+    };
+    match evaluate(&request) {
+        Ok(report) => {
+            for line in report.lines() {
+                println!("{line}");
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Err(LaunchError::Config(e)) => Err(e),
+        Err(LaunchError::Run(e)) => {
+            eprintln!("error: {e}");
+            Ok(ExitCode::from(1))
+        }
+    }
+}
+
 fn train_cmd(args: TrainArgs) -> Result<ExitCode, ConfigError> {
     // ---- everything is validated before any training starts ----
     let mut overrides = Vec::new();
@@ -348,16 +456,7 @@ fn train_cmd(args: TrainArgs) -> Result<ExitCode, ConfigError> {
     for s in &args.sets {
         overrides.push(parse_set(s)?);
     }
-    let env_kwargs = args
-        .env_kwargs
-        .as_deref()
-        .map(serde_json::from_str::<serde_json::Value>)
-        .transpose()
-        .map_err(|e| ConfigError::BadArgument {
-            flag: "--env-kwargs",
-            value: format!("{} ({e})", args.env_kwargs.clone().unwrap_or_default()),
-            expected: "a JSON object, e.g. '{\"continuous\": true}'",
-        })?;
+    let env_kwargs = parse_env_kwargs(args.env_kwargs.as_deref())?;
     let request = RunRequest {
         env_kwargs,
         experiment: args.experiment,
@@ -369,6 +468,11 @@ fn train_cmd(args: TrainArgs) -> Result<ExitCode, ConfigError> {
         seed: args.seed,
         eval_every: args.eval_every,
         eval_episodes: args.eval_episodes,
+        evaluation: hirl::run::eval::EvalOptions {
+            stochastic: args.eval_stochastic,
+            max_steps: args.eval_max_steps,
+            save_best: args.save_best,
+        },
         out: args.out,
         tensorboard: args.tensorboard,
         progress: if args.quiet {
@@ -681,6 +785,7 @@ fn main() -> ExitCode {
         }
         Command::Train(args) => install_signals().and_then(|_| train_cmd(*args)),
         Command::Reproduce(args) => install_signals().and_then(|_| reproduce_cmd(args)),
+        Command::Eval(args) => eval_cmd(args),
         Command::Slurm(args) => slurm_cmd(args),
     };
     match result {

@@ -30,6 +30,7 @@ pub mod box2d;
 pub mod car_racing;
 pub mod classic;
 mod error;
+mod frame;
 pub mod gym;
 pub mod mujoco;
 mod normalize;
@@ -46,6 +47,7 @@ pub use classic::{
     MountainCarContinuous, MountainCarContinuousEnv, MountainCarEnv, Pendulum, PendulumEnv,
 };
 pub use error::EnvError;
+pub use frame::Frame;
 pub use normalize::{NormalizeConfig, NormalizeStats, RunningMeanStd, VecNormalize};
 pub use registration::{Maker, Physics, Registration};
 pub use registry::{
@@ -227,6 +229,16 @@ pub trait Env: Send {
             what: "checkpoints",
         })
     }
+
+    /// The current picture of the environment as RGB (Gymnasium's
+    /// `render()` with `render_mode="rgb_array"`), after a reset. Envs that
+    /// draw nothing keep this default error.
+    fn render_rgb(&mut self) -> Result<Frame, EnvError> {
+        Err(EnvError::Unsupported {
+            env: self.id().to_string(),
+            what: "rendering",
+        })
+    }
 }
 
 impl std::fmt::Debug for dyn Env + '_ {
@@ -277,6 +289,9 @@ impl<E: Env + ?Sized> Env for Box<E> {
     }
     fn set_rng_state(&mut self, rng: Option<Pcg64>) -> Result<(), EnvError> {
         (**self).set_rng_state(rng)
+    }
+    fn render_rgb(&mut self) -> Result<Frame, EnvError> {
+        (**self).render_rgb()
     }
 }
 

@@ -268,6 +268,29 @@ impl NormalizeStats {
     }
 }
 
+impl NormalizeStats {
+    /// Normalises observations in place as a [`VecNormalize`] holding these
+    /// statistics does (evaluating saved networks without their env).
+    pub fn normalize_obs(&self, obs: &mut [f32]) {
+        normalize_rows(&self.config, &self.obs_rms, obs);
+    }
+}
+
+/// `clip((obs - mean) / sqrt(var + epsilon))` per row of `rms.dim()`
+/// (nothing when observation normalisation is off).
+fn normalize_rows(config: &NormalizeConfig, rms: &RunningMeanStd, obs: &mut [f32]) {
+    let dim = rms.dim();
+    if !config.norm_obs || dim == 0 {
+        return;
+    }
+    for row in obs.chunks_exact_mut(dim) {
+        for ((x, m), v) in row.iter_mut().zip(&rms.mean).zip(&rms.var) {
+            let z = (f64::from(*x) - m) / (v + config.epsilon).sqrt();
+            *x = z.clamp(-config.clip_obs, config.clip_obs) as f32;
+        }
+    }
+}
+
 /// A [`VecEnv`] whose observations and rewards are normalised (SB3's
 /// `VecNormalize`). [`VecStep::episodes`] keep the raw returns.
 #[derive(Debug)]
@@ -387,20 +410,7 @@ impl VecNormalize {
     /// Normalises observations in place with the current statistics
     /// (rows of `obs_dim`), without updating them.
     pub fn normalize_obs(&self, obs: &mut [f32]) {
-        let dim = self.obs_rms.dim();
-        if !self.config.norm_obs || dim == 0 {
-            return;
-        }
-        for row in obs.chunks_exact_mut(dim) {
-            for ((x, m), v) in row
-                .iter_mut()
-                .zip(&self.obs_rms.mean)
-                .zip(&self.obs_rms.var)
-            {
-                let z = (f64::from(*x) - m) / (v + self.config.epsilon).sqrt();
-                *x = z.clamp(-self.config.clip_obs, self.config.clip_obs) as f32;
-            }
-        }
+        normalize_rows(&self.config, &self.obs_rms, obs);
     }
 
     /// Scales one reward with the current return statistics.

@@ -121,4 +121,8 @@ impl<E: Env> Env for TimeLimit<E> {
     fn set_rng_state(&mut self, rng: Option<super::Pcg64>) -> Result<(), EnvError> {
         self.inner.set_rng_state(rng)
     }
+
+    fn render_rgb(&mut self) -> Result<super::Frame, EnvError> {
+        self.inner.render_rgb()
+    }
 }

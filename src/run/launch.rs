@@ -11,6 +11,7 @@
 //! println!("{}", summary.eval_return_mean);
 //! ```
 
+use super::eval::EvalOptions;
 use super::lock::RunLock;
 use super::progress::ProgressMode;
 use super::resume::expert_states;
@@ -57,6 +58,8 @@ pub struct RunRequest {
     pub eval_every: u64,
     /// Episodes per evaluation.
     pub eval_episodes: usize,
+    /// How evaluation acts, its step cap, and the best networks' file.
+    pub evaluation: EvalOptions,
     /// CSV output.
     pub out: Option<PathBuf>,
     /// TensorBoard root (event files in `<dir>/<env>__<label>__<seed>/`).
@@ -91,6 +94,7 @@ impl RunRequest {
             seed,
             eval_every: 5_000,
             eval_episodes: 10,
+            evaluation: EvalOptions::default(),
             out: None,
             tensorboard: None,
             progress: ProgressMode::Off,
@@ -152,7 +156,7 @@ pub fn lock_run(output: &Path) -> Result<RunLock, RunError> {
 /// The environment's spec; an unknown id or bad kwargs is a configuration
 /// error, a simulator that cannot start (set-up missing, worker crash) a
 /// run error.
-fn env_spec(id: &str, opts: &EnvOptions) -> Result<env::EnvSpec, LaunchError> {
+pub(super) fn env_spec(id: &str, opts: &EnvOptions) -> Result<env::EnvSpec, LaunchError> {
     match env::spec_with(id, opts) {
         Ok(spec) => Ok(spec),
         Err(EnvError::UnknownId { .. } | EnvError::GymUnknownId { .. }) => {
@@ -230,6 +234,7 @@ pub fn prepare_holding(req: RunRequest, lock: Option<RunLock>) -> Result<Prepare
     at_least_one("steps", req.steps)?;
     at_least_one("eval_every", req.eval_every)?;
     at_least_one("eval_episodes", req.eval_episodes as u64)?;
+    req.evaluation.check()?;
     let algo = agent::algorithm(&req.algo)?;
     algo.check(&spec, &req.overrides)?;
     if spec.observation_shape.len() > 1 && !algo.images {
@@ -311,10 +316,13 @@ pub fn prepare_holding(req: RunRequest, lock: Option<RunLock>) -> Result<Prepare
         env: req.env,
         env_options,
         label: req.label.unwrap_or_else(|| algo.name.to_string()),
+        algo: algo.name.to_string(),
+        overrides: req.overrides,
         steps: req.steps,
         seed: req.seed,
         eval_every: req.eval_every,
         eval_episodes: req.eval_episodes,
+        evaluation: req.evaluation,
         out: req.out,
         tensorboard: req.tensorboard,
         progress: req.progress,

@@ -1,9 +1,11 @@
 //! Running experiments: hyperparameter resolution, the shared training loops,
-//! evaluation, CSV logging and progress.
+//! evaluation (and `hirl eval` of saved networks, with videos), CSV logging
+//! and progress.
 
 pub mod allocator;
 pub mod csv_log;
 pub mod eval;
+pub mod evaluate;
 pub mod experiment;
 pub mod launch;
 pub mod lock;
@@ -19,6 +21,7 @@ pub mod slurm;
 pub mod tensorboard;
 mod tracker;
 pub mod train;
+pub mod video;
 
 pub use crate::config::{ConfigError, Validate};
 pub use progress::ProgressMode;

@@ -5,6 +5,7 @@
 //! run and the observation normalisation statistics); `init_from` and
 //! `concepts_from` read either.
 
+use super::eval::SavedEvaluation;
 use super::setup::RunConfig;
 use crate::agent::Learner;
 use crate::checkpoint::{Archive, CheckpointError, Persist};
@@ -80,19 +81,46 @@ pub fn load(agent: &mut dyn Learner, path: &Path) -> Result<(), CheckpointError>
 }
 
 /// The metadata of a run's `.safetensors`: `env`, `run` (label), `seed`,
-/// `steps`, and `obs_normalization` (the JSON of the loop's
-/// `NormalizeStats`: whether observations are normalised, mean, var,
-/// epsilon and clip, applied as `clip((obs - mean) / sqrt(var + epsilon))`).
-pub fn metadata(cfg: &RunConfig, venv: &VecNormalize, step: u64) -> BTreeMap<String, String> {
+/// `steps`, `obs_normalization` (the JSON of the loop's `NormalizeStats`:
+/// whether observations are normalised, mean, var, epsilon and clip,
+/// applied as `clip((obs - mean) / sqrt(var + epsilon))`), and what `hirl
+/// eval` needs to rebuild and replay the agent: `algo`, `overrides` (a JSON
+/// list of `key=value` with TOML values, in the order applied), `budget`,
+/// `env_kwargs` (JSON, if any) and `evaluation` (the evaluation these
+/// networks were scored by, [`SavedEvaluation`] as JSON, if any).
+pub fn metadata(
+    cfg: &RunConfig,
+    venv: &VecNormalize,
+    step: u64,
+    evaluation: Option<&SavedEvaluation>,
+) -> BTreeMap<String, String> {
     let stats =
         serde_json::to_string(&venv.stats()).unwrap_or_else(|e| format!("\"unavailable: {e}\""));
-    BTreeMap::from([
+    let overrides: Vec<String> = cfg
+        .overrides
+        .iter()
+        .map(|(k, v)| format!("{k}={v}"))
+        .collect();
+    let mut meta = BTreeMap::from([
         ("env".to_string(), cfg.env.clone()),
         ("run".to_string(), cfg.label.clone()),
         ("seed".to_string(), cfg.seed.to_string()),
         ("steps".to_string(), step.to_string()),
         ("obs_normalization".to_string(), stats),
-    ])
+        ("algo".to_string(), cfg.algo.clone()),
+        (
+            "overrides".to_string(),
+            serde_json::json!(overrides).to_string(),
+        ),
+        ("budget".to_string(), cfg.steps.to_string()),
+    ]);
+    if let Some(k) = &cfg.env_options.kwargs {
+        meta.insert("env_kwargs".to_string(), k.to_string());
+    }
+    if let Some(e) = evaluation {
+        meta.insert("evaluation".to_string(), e.to_json().to_string());
+    }
+    meta
 }
 
 /// Saves `agent`'s networks to `path` (hirl's format) and to

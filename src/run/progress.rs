@@ -1,4 +1,5 @@
-//! Progress bars for long runs: indicatif on a terminal, nothing otherwise.
+//! Progress bars for long runs: indicatif on a terminal, nothing otherwise;
+//! during an evaluation the message shows its episode and step.
 //! A run draws its own bar, or one line of a shared [`MultiProgress`] when
 //! `hirl reproduce` runs several jobs at once.
 
@@ -51,6 +52,17 @@ impl Progress {
         if let Some(bar) = &self.bar {
             bar.set_position(step);
             bar.set_message(format!("ep {episodes}, eval {last_eval:.1}"));
+        }
+    }
+
+    /// Shows that an evaluation is running: its episode (0-based, of
+    /// `episodes`) and the steps that episode has taken.
+    pub fn evaluating(&self, episode: usize, episodes: usize, t: u64) {
+        if let Some(bar) = &self.bar {
+            bar.set_message(format!(
+                "evaluating: episode {}/{episodes}, step {t}",
+                episode + 1
+            ));
         }
     }
 

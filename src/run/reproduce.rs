@@ -238,6 +238,7 @@ fn run_one(
         seed: run.seed,
         eval_every: run.eval_every,
         eval_episodes: episodes,
+        evaluation: Default::default(),
         out: Some(run.csv_path(dir)),
         tensorboard: tensorboard.map(|d| d.join(experiment)),
         progress: mode,

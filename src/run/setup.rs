@@ -3,7 +3,7 @@
 //! ([`RunError`]). The training loops, the tracker, checkpoints and
 //! `reproduce` all import these from here.
 
-use super::eval::EvalError;
+use super::eval::{EvalError, EvalOptions};
 use super::progress::ProgressMode;
 use crate::agent::AgentError;
 use crate::buffer::BufferError;
@@ -22,6 +22,13 @@ pub struct RunConfig {
     /// train`, a spec's run label for `reproduce`. Written as the CSV's
     /// `algo` column.
     pub label: String,
+    /// The algorithm (as in `hirl list`) the agent was built with, recorded
+    /// with saved networks so that `hirl eval` can rebuild the agent
+    /// ([`RunConfig::new`]: the label).
+    pub algo: String,
+    /// The hyperparameter overrides the agent was built with, recorded
+    /// likewise ([`RunConfig::new`]: none).
+    pub overrides: Vec<(String, toml::Value)>,
     /// How the environments are made (`gym.make` kwargs of a bridged env).
     pub env_options: EnvOptions,
     /// Env-step budget over all environments.
@@ -32,6 +39,8 @@ pub struct RunConfig {
     pub eval_every: u64,
     /// Episodes per evaluation.
     pub eval_episodes: usize,
+    /// How evaluation acts, its step cap, and the best networks' file.
+    pub evaluation: EvalOptions,
     /// CSV output (None: no file).
     pub out: Option<PathBuf>,
     /// TensorBoard root: event files go to `<dir>/<env>__<label>__<seed>/`
@@ -55,11 +64,14 @@ impl RunConfig {
             experiment: "train".into(),
             env: env.into(),
             label: algo.into(),
+            algo: algo.into(),
+            overrides: Vec::new(),
             env_options: EnvOptions::default(),
             steps,
             seed,
             eval_every,
             eval_episodes: 10,
+            evaluation: EvalOptions::default(),
             out: None,
             tensorboard: None,
             progress: ProgressMode::Off,
@@ -75,9 +87,15 @@ impl RunConfig {
             .kwargs
             .as_ref()
             .map_or_else(|| "none".to_string(), |k| k.to_string());
+        // Non-default evaluation options extend the identity; the defaults
+        // add nothing, so earlier checkpoints still match.
+        let eval = match self.evaluation.identity() {
+            e if e.is_empty() => e,
+            e => format!(" {e}"),
+        };
         format!(
             "{kind} experiment={} env={} env_kwargs={kwargs} algo={} seed={} steps={} \
-             eval_every={} eval_episodes={} {}",
+             eval_every={} eval_episodes={}{eval} {}",
             self.experiment,
             self.env,
             self.label,

@@ -1,18 +1,66 @@
 //! The bookkeeping both training loops share: the evaluation schedule, the
-//! CSV log, the TensorBoard log, the progress bar, timing and the recent
-//! training returns. It is part of a checkpoint, so a resumed run continues
-//! its CSV and schedule (and starts a new TensorBoard session after the
-//! checkpoint's last evaluation).
+//! CSV log, the TensorBoard log, the progress bar, timing, the recent
+//! training returns and the best evaluation so far (whose networks
+//! `save_best` keeps). It is part of a checkpoint, so a resumed run
+//! continues its CSV and schedule (and starts a new TensorBoard session
+//! after the checkpoint's last evaluation).
 
 use super::csv_log::{CsvLog, Digest, Row, RunId};
-use super::eval::Evaluator;
+use super::eval::{Evaluator, SavedEvaluation, Watch};
+use super::networks;
 use super::progress::Progress;
 use super::setup::{RunConfig, RunError, Summary};
 use super::tensorboard::{run_dir, TensorBoardLog};
-use crate::agent::Policy;
+use crate::agent::{Learner, OffPolicyAgent, OnPolicyAgent, Policy};
 use crate::checkpoint::{Archive, CheckpointError, Persist};
-use crate::env::{VecNormalize, VecStep};
+use crate::env::{Env, VecNormalize, VecStep};
 use std::time::Instant;
+
+/// An agent as evaluation sees it: the policy that acts, the learner whose
+/// networks a new best evaluation saves.
+pub(super) trait Evaluated {
+    fn policy(&mut self) -> &mut dyn Policy;
+    fn learner(&mut self) -> &mut dyn Learner;
+}
+
+impl Evaluated for dyn OffPolicyAgent + '_ {
+    fn policy(&mut self) -> &mut dyn Policy {
+        self
+    }
+    fn learner(&mut self) -> &mut dyn Learner {
+        self
+    }
+}
+
+impl Evaluated for dyn OnPolicyAgent + '_ {
+    fn policy(&mut self) -> &mut dyn Policy {
+        self
+    }
+    fn learner(&mut self) -> &mut dyn Learner {
+        self
+    }
+}
+
+/// Evaluation progress on the run's bar: the episode and its step count.
+struct ProgressWatch<'p> {
+    progress: &'p Progress,
+    episodes: usize,
+}
+
+impl Watch for ProgressWatch<'_> {
+    fn after(
+        &mut self,
+        episode: usize,
+        t: u64,
+        _env: &mut dyn Env,
+    ) -> Result<(), super::eval::EvalError> {
+        // Every 256 steps: a message costs an allocation and a lock.
+        if t.is_multiple_of(256) {
+            self.progress.evaluating(episode, self.episodes, t);
+        }
+        Ok(())
+    }
+}
 
 /// Loop metrics appended after the agent's.
 const LOOP_METRICS: [&str; 2] = ["train_return", "sps"];
@@ -36,6 +84,10 @@ pub(super) struct Tracker<'a> {
     recent_returns: Vec<f64>,
     last: (f64, f64),
     pub(super) last_eval_step: Option<u64>,
+    /// The latest evaluation, recorded with the final networks.
+    last_evaluation: Option<SavedEvaluation>,
+    /// The best evaluation's mean return so far (kept with `save_best`).
+    best: Option<f64>,
 }
 
 impl<'a> Tracker<'a> {
@@ -62,7 +114,8 @@ impl<'a> Tracker<'a> {
             true => None,
         };
         Ok(Self {
-            eval: Evaluator::new(&cfg.env, &cfg.env_options, cfg.seed)?,
+            eval: Evaluator::new(&cfg.env, &cfg.env_options, cfg.seed)?
+                .with_options(&cfg.evaluation),
             log,
             tensorboard,
             metric_names,
@@ -79,6 +132,8 @@ impl<'a> Tracker<'a> {
             recent_returns: Vec::new(),
             last: (f64::NAN, f64::NAN),
             last_eval_step: None,
+            last_evaluation: None,
+            best: None,
             cfg,
         })
     }
@@ -102,11 +157,13 @@ impl<'a> Tracker<'a> {
         step as f64 / train_time.max(1e-9)
     }
 
-    /// Evaluates and logs if `step` has reached the next evaluation point (or `force`).
-    pub(super) fn maybe_eval(
+    /// Evaluates and logs if `step` has reached the next evaluation point
+    /// (or `force`); with `save_best`, saves the networks of an evaluation
+    /// that beats every earlier one.
+    pub(super) fn maybe_eval<A: Evaluated + ?Sized>(
         &mut self,
         step: u64,
-        policy: &mut dyn Policy,
+        agent: &mut A,
         norm: &VecNormalize,
         force: bool,
     ) -> Result<(), RunError> {
@@ -119,10 +176,40 @@ impl<'a> Tracker<'a> {
             self.next_eval += self.cfg.eval_every;
         }
         let t0 = Instant::now();
-        self.last = self
-            .eval
-            .evaluate(policy, norm, self.cfg.eval_episodes, step)?;
+        let start = self.eval.start();
+        let mut watch = ProgressWatch {
+            progress: &self.progress,
+            episodes: self.cfg.eval_episodes,
+        };
+        self.last = self.eval.evaluate(
+            agent.policy(),
+            &|obs: &mut [f32]| norm.normalize_obs(obs),
+            self.cfg.eval_episodes,
+            step,
+            &mut watch,
+        )?;
         self.last_eval_step = Some(step);
+        let evaluation = SavedEvaluation {
+            step,
+            episodes: self.cfg.eval_episodes,
+            return_mean: self.last.0,
+            return_std: self.last.1,
+            stochastic: self.cfg.evaluation.stochastic,
+            max_steps: self.cfg.evaluation.max_steps,
+            start,
+        };
+        if let Some(path) = &self.cfg.evaluation.save_best {
+            // The first evaluation reaching the best mean keeps its networks.
+            let mean = self.last.0;
+            if !mean.is_nan() && self.best.is_none_or(|b| mean > b) {
+                let meta = networks::metadata(self.cfg, norm, step, Some(&evaluation));
+                networks::save(agent.learner(), path, &meta)?;
+                self.best = Some(mean);
+            }
+        }
+        self.last_evaluation = Some(evaluation);
+        self.progress
+            .set(step.min(self.cfg.steps), self.episodes, self.last.0);
         self.eval_time += t0.elapsed().as_secs_f64();
         let sps = self.sps(step);
         let wall_s = self.elapsed();
@@ -132,7 +219,7 @@ impl<'a> Tracker<'a> {
             } else {
                 self.recent_returns.iter().sum::<f64>() / self.recent_returns.len() as f64
             };
-            let mut metrics = policy.metrics().values().to_vec();
+            let mut metrics = agent.policy().metrics().values().to_vec();
             metrics.push(train_return);
             metrics.push(sps);
             let row = Row {
@@ -151,6 +238,11 @@ impl<'a> Tracker<'a> {
             }
         }
         Ok(())
+    }
+
+    /// The latest evaluation of this session (recorded with the final networks).
+    pub(super) fn last_evaluation(&self) -> Option<&SavedEvaluation> {
+        self.last_evaluation.as_ref()
     }
 
     pub(super) fn finish(self, step: u64) -> Result<Summary, RunError> {
@@ -199,9 +291,14 @@ fn run_id(cfg: &RunConfig) -> RunId {
 
 impl Persist for Tracker<'_> {
     /// The schedule, counters, timing, evaluator RNG and the CSV's length at
-    /// the checkpoint. Loading reopens the CSV cut to that length.
+    /// the checkpoint, and with `save_best` the best evaluation's mean so
+    /// far (only then: checkpoints of runs without it keep their layout).
+    /// Loading reopens the CSV cut to that length.
     fn persist(&mut self, ar: &mut Archive) -> Result<(), CheckpointError> {
         ar.val("next_eval", &mut self.next_eval)?;
+        if self.cfg.evaluation.save_best.is_some() {
+            ar.opt_val("best_mean", &mut self.best)?;
+        }
         ar.val("episodes", &mut self.episodes)?;
         ar.vec("recent_returns", &mut self.recent_returns)?;
         ar.val("last_mean", &mut self.last.0)?;

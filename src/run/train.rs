@@ -275,7 +275,12 @@ fn finish(
     step: u64,
 ) -> Result<Summary, RunError> {
     if let Some(path) = &cfg.warm_start.save_networks {
-        networks::save(agent, path, &networks::metadata(cfg, venv, step))?;
+        let evaluation = tracker.last_evaluation();
+        networks::save(
+            agent,
+            path,
+            &networks::metadata(cfg, venv, step, evaluation),
+        )?;
     }
     let summary = tracker.finish(step)?;
     ckpt.finish()?;

@@ -6,7 +6,9 @@ use super::render::{Hud, Renderer, Scene, STATE_H, STATE_W};
 use super::track::{PolyKind, Track, BG_COLOR, GRASS_COLOR, PLAYFIELD, ROAD_COLOR};
 use super::{ID_CONTINUOUS, ID_DISCRETE};
 use crate::env::box2d::{check_phase, f32_box, Phase};
-use crate::env::{check_buffer, Action, Env, EnvError, Pcg64, Space, StepOutcome, DEFAULT_SEED};
+use crate::env::{
+    check_buffer, Action, Env, EnvError, Frame, Pcg64, Space, StepOutcome, DEFAULT_SEED,
+};
 
 /// `car_racing.FPS`.
 const FPS: f64 = 50.0;
@@ -306,5 +308,15 @@ impl Env for CarRacing {
     fn set_rng_state(&mut self, rng: Option<Pcg64>) -> Result<(), EnvError> {
         self.rng = rng;
         Ok(())
+    }
+
+    /// The 96x96 frame the last reset or step drew (the observation).
+    fn render_rgb(&mut self) -> Result<Frame, EnvError> {
+        if self.episode.is_none() {
+            return Err(EnvError::ResetNeeded {
+                env: self.id().to_string(),
+            });
+        }
+        Frame::new(STATE_W, STATE_H, self.frame.clone())
     }
 }

@@ -9,12 +9,12 @@
 use serde::Deserialize;
 
 use super::wire::{
-    decode_rng, encode_rng, RngRecord, OP_GET_RNG, OP_INIT, OP_REPLAY, OP_RESET, OP_SET_RNG,
-    OP_STEP, OP_STEP_AUTORESET, RNG_LEN,
+    decode_rng, encode_rng, RngRecord, OP_GET_RNG, OP_INIT, OP_RENDER, OP_REPLAY, OP_RESET,
+    OP_SET_RNG, OP_STEP, OP_STEP_AUTORESET, RNG_LEN,
 };
 use super::worker::Worker;
 use super::GymConfig;
-use crate::env::{EnvError, Pcg64, Space, VecActions};
+use crate::env::{EnvError, Frame, Pcg64, Space, VecActions};
 
 /// A space as the worker describes it.
 #[derive(Debug, Deserialize)]
@@ -477,6 +477,33 @@ impl GymBatch {
         self.round(OP_SET_RNG, &ranges, |_, _, _, _| Ok(()))?;
         self.needs_reset = needs;
         Ok(())
+    }
+
+    /// Every copy's current frame (the env must have been made with
+    /// `render_mode="rgb_array"`; the worker says so otherwise). Reply per
+    /// copy: u32 height, u32 width, then `height * width * 3` bytes.
+    pub(crate) fn frames(&mut self) -> Result<Vec<Frame>, EnvError> {
+        let ranges = self.build(|_, _| {});
+        let mut out = Vec::with_capacity(self.n);
+        let needs = self.needs_reset;
+        self.round(OP_RENDER, &ranges, |me, k, _, b| {
+            let mut at = 0;
+            for _ in 0..me.counts[k] {
+                let dims = b.get(at..at + 8).ok_or("short frame reply")?;
+                let h = u32::from_le_bytes([dims[0], dims[1], dims[2], dims[3]]) as usize;
+                let w = u32::from_le_bytes([dims[4], dims[5], dims[6], dims[7]]) as usize;
+                at += 8;
+                let rgb = b.get(at..at + h * w * 3).ok_or("short frame reply")?;
+                at += h * w * 3;
+                out.push(Frame::new(w, h, rgb.to_vec()).map_err(|e| e.to_string())?);
+            }
+            if at != b.len() {
+                return Err(format!("frame reply of {} bytes, expected {at}", b.len()));
+            }
+            Ok(())
+        })?;
+        self.needs_reset = needs;
+        Ok(out)
     }
 
     /// Restores every copy from its tape (RNG, reset seed, actions) in one

@@ -6,7 +6,7 @@ use std::cell::RefCell;
 
 use super::{GymBatch, GymConfig};
 use crate::env::{
-    check_buffer, Action, Env, EnvError, Pcg64, Space, StepOutcome, VecActions, DEFAULT_SEED,
+    check_buffer, Action, Env, EnvError, Frame, Pcg64, Space, StepOutcome, VecActions, DEFAULT_SEED,
 };
 
 /// One bridged environment (see the module doc of [`crate::env::gym`]).
@@ -178,5 +178,17 @@ impl Env for GymEnv {
             .set_rng_states(std::slice::from_ref(&rng))?;
         self.seeded = rng.is_some();
         Ok(())
+    }
+
+    /// Gymnasium's `env.render()`: the env must be made with the kwarg
+    /// `render_mode="rgb_array"` (the worker's error says so otherwise).
+    fn render_rgb(&mut self) -> Result<Frame, EnvError> {
+        if !self.reset_done {
+            return Err(EnvError::ResetNeeded {
+                env: self.name.clone(),
+            });
+        }
+        let mut frames = self.batch.get_mut().frames()?;
+        Ok(frames.remove(0))
     }
 }

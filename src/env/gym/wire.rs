@@ -22,6 +22,8 @@ pub(crate) const OP_GET_RNG: u8 = b'G';
 pub(crate) const OP_SET_RNG: u8 = b'H';
 /// Request: per copy, set the RNG, reset and replay actions (checkpoint restore).
 pub(crate) const OP_REPLAY: u8 = b'P';
+/// Request: every copy's `env.render()` frame (`render_mode="rgb_array"`).
+pub(crate) const OP_RENDER: u8 = b'F';
 /// Request: close the envs and exit.
 pub(crate) const OP_QUIT: u8 = b'Q';
 /// Request (tests only): exit at once with status 3, as a crashing simulator would.

@@ -5,7 +5,8 @@
 # Every message is a 5-byte header (u8 op or status, u32 LE payload length)
 # and a payload. Requests: b'I' init (JSON), b'R' reset, b'S' step,
 # b'A' step with same-step autoreset, b'G' get RNGs, b'H' set RNGs,
-# b'P' replay a checkpoint tape, b'Q' quit (b'K': die at once, for tests).
+# b'P' replay a checkpoint tape, b'F' render frames, b'Q' quit (b'K': die
+# at once, for tests).
 # Replies: status 0 (payload as described at each handler) or 1 (a JSON
 # error {"type", "message", "traceback", "phase"}).
 #
@@ -129,6 +130,14 @@ class GymCopy:
     def set_rng(self, gen):
         self.env.unwrapped._np_random = gen
 
+    def render(self):
+        if getattr(self.env, "render_mode", None) != "rgb_array":
+            raise ValueError(
+                "hirl bridge: this env was made without render_mode='rgb_array' "
+                "(pass it in the env kwargs to get frames)"
+            )
+        return self.env.render()
+
     def close(self):
         self.env.close()
 
@@ -140,9 +149,13 @@ class AtariCopy(GymCopy):
     4 are stacked (shape (4, 84, 84), oldest first); a real reset takes
     0..noop_max-1 NOOPs then FIRE. Training mode ends an episode at a life
     loss (the next reset only steps NOOP, as XuanCe does) and clips rewards by
-    sign; evaluation mode plays whole games with raw rewards."""
+    sign; evaluation mode plays whole games with raw rewards, presses FIRE
+    once after each life loss that leaves the game running (in games with a
+    FIRE action, as SB3's FireResetEnv does at the reset its EpisodicLifeEnv
+    makes after a life loss; `fire_on_life_loss`), and every reset is a real
+    one (an evaluation may cut a game short)."""
 
-    def __init__(self, env, train, noop_max, fire, stack):
+    def __init__(self, env, train, noop_max, fire, stack, fire_on_life_loss):
         super().__init__(env, False)
         import cv2
 
@@ -150,6 +163,7 @@ class AtariCopy(GymCopy):
         self.train = train
         self.noop_max = noop_max
         self.fire = fire and "FIRE" in env.unwrapped.get_action_meanings()
+        self.fire_on_life_loss = self.fire and fire_on_life_loss and not train
         self.stack = stack
         self.frames = []
         self.real_done = True
@@ -163,7 +177,7 @@ class AtariCopy(GymCopy):
 
     def reset(self, seed):
         obs = None
-        if not (self.real_done or seed is not None):
+        if self.train and not (self.real_done or seed is not None):
             # after a life loss (training variant): one NOOP in the same game
             obs, _, term, trunc, _ = self.env.step(0)
             if term or trunc:  # that NOOP ended the game: start a real one
@@ -195,6 +209,14 @@ class AtariCopy(GymCopy):
             if 0 < lives < self.lives:
                 term = True
             r = float(np.sign(r))
+        elif self.fire_on_life_loss and 0 < lives < self.lives and not self.real_done:
+            # evaluation: relaunch after a lost life, so that a policy which
+            # never chooses FIRE still ends its game
+            obs, r2, term, trunc, _ = self.env.step(1)
+            r = float(r) + float(r2)
+            self.frames = self.frames[1:] + [self.frame(obs)]
+            self.real_done = bool(term or trunc)
+            lives = self.env.unwrapped.ale.lives()
         self.lives = lives
         return self.obs(), float(r), bool(term), bool(trunc)
 
@@ -299,7 +321,8 @@ def handle_init(payload):
             env, spec = make_gym(env_id, base)
             COPIES.append(AtariCopy(env, bool(opts.get("train", True)),
                                     int(opts.get("noop_max", 30)), bool(opts.get("fire", True)),
-                                    int(opts.get("stack", 4))))
+                                    int(opts.get("stack", 4)),
+                                    bool(opts.get("fire_on_life_loss", True))))
             max_steps = spec.max_episode_steps
         elif kind == "metadrive":
             config = dict(opts.get("config") or {})
@@ -434,6 +457,19 @@ def handle_replay(payload):
     return b"".join(out)
 
 
+def handle_render(_payload):
+    # per copy: u32 height, u32 width, height * width * 3 RGB bytes
+    out = []
+    for c in COPIES:
+        if not hasattr(c, "render"):
+            raise TypeError("hirl bridge: %s draws no rgb_array frames" % type(c).__name__)
+        frame = np.ascontiguousarray(c.render(), dtype=np.uint8)
+        if frame.ndim != 3 or frame.shape[2] != 3:
+            raise ValueError("hirl bridge: render() gave shape %r, not (h, w, 3)" % (frame.shape,))
+        out.append(struct.pack("<II", frame.shape[0], frame.shape[1]) + frame.tobytes())
+    return b"".join(out)
+
+
 def error_payload(e, phase):
     kind = type(e).__name__
     if isinstance(e, InvalidKwargs):
@@ -459,6 +495,7 @@ def main():
         ord("G"): ("rng", handle_get_rng),
         ord("H"): ("rng", handle_set_rng),
         ord("P"): ("replay", handle_replay),
+        ord("F"): ("render", handle_render),
     }
     while True:
         op, length = struct.unpack("<BI", read_exact(5))
