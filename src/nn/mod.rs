@@ -17,8 +17,8 @@
 //! a plain copy of its parameters, dropped by `params_mut`; tanh and the
 //! sigmoid run on a vectorised `exp`. Measured on this machine (one thread,
 //! CPU time of the throughput bench's runs), from the previous design
-//! (dfdx matmul, broadcast bias op, dfdx activations) to this one: see the
-//! README's speed section.
+//! (dfdx matmul, broadcast bias op, dfdx activations) to this one: see
+//! docs/benchmarks.md.
 //!
 //! # Pixels
 //!
