@@ -9,6 +9,7 @@ mod arrays;
 mod belief;
 mod concept;
 mod fusion;
+mod restore;
 mod rows;
 mod schedule;
 mod smoothing;
@@ -28,6 +29,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<schedule::BetaSchedule>()?;
     fusion::register(m)?;
     smoothing::register(m)?;
-    state::register(m)?;
+    restore::register(m)?;
     Ok(())
 }

@@ -1,7 +1,8 @@
 //! Pickling: an object's state is its JSON form (the serde layout hirl-core's
 //! types derive), and `_restore(kind, state)` rebuilds it, checking that the
 //! per-concept tables have the lengths their sizes imply so that a damaged
-//! state is a `ValueError`, not a panic later. `copy.deepcopy`, `pickle` and
+//! state is a `ValueError`, not a panic later (`_restore` itself is in
+//! `restore.rs`, beside the classes it builds). `copy.deepcopy`, `pickle` and
 //! Stable-Baselines3's `model.save` go through `__reduce__`.
 
 use crate::arrays::value_error;
@@ -128,25 +129,4 @@ pub(crate) fn reduce<'py, T: Serialize>(
     let restore = py.import("hirl_core._native")?.getattr("_restore")?;
     let json = serde_json::to_string(value).map_err(value_error)?;
     Ok((restore, (kind, json)))
-}
-
-/// Rebuilds a pickled object (the inverse of the classes' `__reduce__`).
-#[pyfunction]
-fn _restore<'py>(py: Python<'py>, kind: &str, state: &str) -> PyResult<Bound<'py, PyAny>> {
-    use crate::{belief, concept, schedule};
-    Ok(match kind {
-        "KMeansConcepts" => Bound::new(py, concept::KMeansConcepts::restore(state)?)?.into_any(),
-        "DiscreteBelief" => Bound::new(py, belief::DiscreteBelief::restore(state)?)?.into_any(),
-        "GaussianBelief" => Bound::new(py, belief::GaussianBelief::restore(state)?)?.into_any(),
-        "DirectionalBelief" => {
-            Bound::new(py, belief::DirectionalBelief::restore(state)?)?.into_any()
-        }
-        "BetaSchedule" => Bound::new(py, schedule::BetaSchedule::restore(state)?)?.into_any(),
-        other => return Err(StateError::Kind(other.to_string()).into()),
-    })
-}
-
-/// Adds `_restore` to the module.
-pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_function(wrap_pyfunction!(_restore, m)?)
 }

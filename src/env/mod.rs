@@ -57,7 +57,7 @@ pub use registry::{
 pub use seeding::{Pcg64, SeedSequence};
 pub use space::Space;
 pub use time_limit::TimeLimit;
-pub use vec_env::{EpisodeRecord, VecActions, VecEnv, VecStep};
+pub use vec_env::{EpisodeRecord, Ledger, ReplayTape, VecActions, VecBackend, VecEnv, VecStep};
 pub use ziggurat::standard_normal;
 
 /// Seed used by `reset(None)` on an environment that was never seeded.

@@ -9,12 +9,14 @@
 //! `i` with `seed + i`; autoresets call `reset(None)`, which continues each
 //! copy's own RNG stream.
 //!
-//! Two backends share this API: native copies (`Box<dyn Env>`, stepped one
-//! by one here) and bridged copies living in Python workers
-//! ([`crate::env::gym`]), stepped with one message per step per worker, the
-//! autoreset done worker-side with the same semantics.
+//! Where the copies live is a [`VecBackend`]: in-process copies
+//! (`Box<dyn Env>`, stepped one by one by [`VecEnv::from_envs`]'s backend
+//! below) or any other implementation, such as the Gymnasium bridge's
+//! Python workers (`env/gym/vec.rs`), stepped with one message per step per
+//! worker and autoreset worker-side with the same semantics. The vector env
+//! keeps the episode bookkeeping and the checkpoint tapes in a [`Ledger`]
+//! that the backend reports each step and each episode's end to.
 
-use super::gym::{GymBatch, ReplayTape};
 use super::{Action, Env, EnvError, Pcg64, Space, DEFAULT_SEED};
 use crate::checkpoint::{Archive, CheckpointError, Persist};
 
@@ -26,6 +28,18 @@ pub enum VecActions<'a> {
     /// `num_envs * action_dim` values, row-major (copy `i` owns
     /// `[i * dim, (i + 1) * dim)`).
     Continuous(&'a [f32]),
+}
+
+impl<'a> VecActions<'a> {
+    /// Copy `i`'s action (`act_dim` values per copy if continuous).
+    #[inline]
+    #[must_use]
+    pub fn for_copy(self, i: usize, act_dim: usize) -> Action<'a> {
+        match self {
+            VecActions::Discrete(a) => Action::Discrete(a[i]),
+            VecActions::Continuous(a) => Action::Continuous(&a[i * act_dim..(i + 1) * act_dim]),
+        }
+    }
 }
 
 /// A finished episode, for logging.
@@ -82,17 +96,153 @@ impl VecStep {
     }
 }
 
-/// Where the copies live.
-enum Backend {
-    /// In-process copies.
-    Native(Vec<Box<dyn Env>>),
-    /// Copies in Python workers (the Gymnasium bridge).
-    Gym(Box<GymBatch>),
+/// Where the copies of a [`VecEnv`] live and how they are stepped; a new
+/// kind of copies is a new implementation, the vector env is unchanged.
+///
+/// The backend writes observations and flags into the buffers it is given
+/// and reports to the [`Ledger`], as they happen, each copy's RNG before a
+/// reset ([`Ledger::begin`]), each step ([`Ledger::step`]) and each
+/// episode's end ([`Ledger::end`]).
+pub trait VecBackend: Send {
+    /// Gymnasium id of the copies.
+    fn id(&self) -> &str;
+
+    /// Number of copies (at least one).
+    fn num_envs(&self) -> usize;
+
+    /// Observation space of one copy.
+    fn observation_space(&self) -> &Space;
+
+    /// Action space of one copy.
+    fn action_space(&self) -> &Space;
+
+    /// See [`VecEnv::observation_shape`].
+    fn observation_shape(&self) -> Vec<usize>;
+
+    /// See [`VecEnv::observation_is_u8`].
+    fn observation_is_u8(&self) -> bool;
+
+    /// Time limit of the copies, if any.
+    fn max_episode_steps(&self) -> Option<usize>;
+
+    /// Whether the copies run in Python workers (the Gymnasium bridge).
+    fn is_bridged(&self) -> bool {
+        false
+    }
+
+    /// OS process ids of the workers holding the copies (none in-process).
+    fn worker_pids(&self) -> Vec<u32> {
+        Vec::new()
+    }
+
+    /// The in-process copies (none for copies held elsewhere).
+    fn envs(&self) -> &[Box<dyn Env>] {
+        &[]
+    }
+
+    /// Resets copy `i` with `seeds[i]`, its observation into row `i` of
+    /// `obs`, after `ledger.begin(i, rng, seeds[i])` with its RNG as it was
+    /// before the reset.
+    fn reset(
+        &mut self,
+        seeds: &[Option<u64>],
+        obs: &mut [f32],
+        ledger: &mut Ledger,
+    ) -> Result<(), EnvError>;
+
+    /// Steps every copy (`actions` of the right length) and fills `out`:
+    /// `ledger.step` for each copy; for each copy whose episode ends, its
+    /// final observation into `out.final_obs` and the record of
+    /// `ledger.end` (given the RNG before the autoreset) into
+    /// `out.episodes`, then the reset, its observation into `out.obs`.
+    fn step(
+        &mut self,
+        actions: VecActions<'_>,
+        out: &mut VecStep,
+        ledger: &mut Ledger,
+    ) -> Result<(), EnvError>;
+
+    /// Puts every copy where its tape says (a checkpoint being loaded).
+    fn replay(&mut self, tapes: &[ReplayTape<'_>]) -> Result<(), CheckpointError>;
+}
+
+/// One copy's checkpoint tape, for [`VecBackend::replay`]: its RNG before
+/// the episode's reset, the reset's seed, and the episode's actions so far
+/// (`action_dim` values per step for continuous actions).
+#[derive(Debug, Clone, Copy)]
+pub struct ReplayTape<'a> {
+    pub rng: Option<&'a Pcg64>,
+    pub seed: Option<u64>,
+    pub discrete: &'a [usize],
+    pub continuous: &'a [f32],
+}
+
+/// A [`VecEnv`]'s bookkeeping per copy: the running episode's return and
+/// length, and the tape that rebuilds it for a checkpoint.
+#[derive(Debug, Clone)]
+pub struct Ledger {
+    ep_returns: Vec<f64>,
+    ep_lengths: Vec<usize>,
+    episodes_done: usize,
+    tapes: Vec<Tape>,
+}
+
+impl Ledger {
+    fn new(n: usize) -> Self {
+        Self {
+            ep_returns: vec![0.0; n],
+            ep_lengths: vec![0; n],
+            episodes_done: 0,
+            tapes: vec![Tape::default(); n],
+        }
+    }
+
+    /// Copy `i` is about to be reset with `seed`; `rng` is its RNG now (an
+    /// error: it cannot report one, and the env refuses checkpoints).
+    #[inline]
+    pub fn begin(&mut self, i: usize, rng: Result<Option<Pcg64>, EnvError>, seed: Option<u64>) {
+        self.tapes[i].begin(rng, seed);
+    }
+
+    /// Copy `i` took `action` and got `reward` (raw).
+    #[inline]
+    pub fn step(&mut self, i: usize, action: Action<'_>, reward: f64) {
+        let tape = &mut self.tapes[i];
+        match action {
+            Action::Discrete(a) => tape.discrete.push(a),
+            Action::Continuous(a) => tape.continuous.extend_from_slice(a),
+        }
+        self.ep_returns[i] += reward;
+        self.ep_lengths[i] += 1;
+    }
+
+    /// Copy `i`'s episode ended on the step just reported (`terminated`, or
+    /// else truncated); `rng` is its RNG before the autoreset. Returns the
+    /// episode's record and starts the next episode's tape.
+    #[inline]
+    pub fn end(
+        &mut self,
+        i: usize,
+        terminated: bool,
+        rng: Result<Option<Pcg64>, EnvError>,
+    ) -> EpisodeRecord {
+        let record = EpisodeRecord {
+            env: i,
+            ret: self.ep_returns[i],
+            len: self.ep_lengths[i],
+            terminated,
+        };
+        self.episodes_done += 1;
+        self.ep_returns[i] = 0.0;
+        self.ep_lengths[i] = 0;
+        self.tapes[i].begin(rng, None);
+        record
+    }
 }
 
 /// N copies of one environment, stepped in lockstep.
 pub struct VecEnv {
-    backend: Backend,
+    backend: Box<dyn VecBackend>,
     id: String,
     num_envs: usize,
     observation_space: Space,
@@ -100,10 +250,7 @@ pub struct VecEnv {
     obs_dim: usize,
     act_dim: usize,
     seeded: bool,
-    ep_returns: Vec<f64>,
-    ep_lengths: Vec<usize>,
-    episodes_done: usize,
-    tapes: Vec<Tape>,
+    ledger: Ledger,
 }
 
 /// What rebuilds one copy's state for a checkpoint: its RNG before the
@@ -140,24 +287,13 @@ impl Tape {
         self.continuous.clear();
     }
 
-    /// Replays the tape on `env` (a fresh copy); `obs` receives the current observation.
-    fn replay(&self, env: &mut dyn Env, obs: &mut [f32], act_dim: usize) -> Result<(), EnvError> {
-        env.set_rng_state(self.rng.clone())?;
-        env.reset_into(self.seed, obs)?;
-        let n = if self.discrete.is_empty() {
-            self.continuous.len() / act_dim.max(1)
-        } else {
-            self.discrete.len()
-        };
-        for t in 0..n {
-            let a = if self.discrete.is_empty() {
-                Action::Continuous(&self.continuous[t * act_dim..(t + 1) * act_dim])
-            } else {
-                Action::Discrete(self.discrete[t])
-            };
-            env.step_into(a, obs)?;
+    fn replay_tape(&self) -> ReplayTape<'_> {
+        ReplayTape {
+            rng: self.rng.as_ref(),
+            seed: self.seed,
+            discrete: &self.discrete,
+            continuous: &self.continuous,
         }
-        Ok(())
     }
 }
 
@@ -174,45 +310,22 @@ impl Persist for VecEnv {
     /// Saves the episode bookkeeping and each copy's tape; loading replays
     /// the tapes, so the copies are exactly where they were.
     fn persist(&mut self, ar: &mut Archive) -> Result<(), CheckpointError> {
-        if self.tapes.iter().any(|t| t.unsupported) {
+        let l = &mut self.ledger;
+        if l.tapes.iter().any(|t| t.unsupported) {
             return Err(CheckpointError::Unsupported(format!(
                 "environment {}",
-                self.id()
+                self.id
             )));
         }
-        let id = self.id().to_string();
-        ar.expect("id", &id)?;
+        ar.expect("id", &self.id)?;
         ar.val("seeded", &mut self.seeded)?;
-        ar.slice("ep_returns", &mut self.ep_returns)?;
-        ar.slice("ep_lengths", &mut self.ep_lengths)?;
-        ar.val("episodes_done", &mut self.episodes_done)?;
-        ar.each("tapes", &mut self.tapes)?;
+        ar.slice("ep_returns", &mut l.ep_returns)?;
+        ar.slice("ep_lengths", &mut l.ep_lengths)?;
+        ar.val("episodes_done", &mut l.episodes_done)?;
+        ar.each("tapes", &mut l.tapes)?;
         if ar.is_loading() {
-            match &mut self.backend {
-                Backend::Native(envs) => {
-                    let mut obs = vec![0.0; self.obs_dim];
-                    for (i, (env, tape)) in envs.iter_mut().zip(&self.tapes).enumerate() {
-                        tape.replay(env.as_mut(), &mut obs, self.act_dim)
-                            .map_err(|e| CheckpointError::invalid(&format!("tapes/{i}"), e))?;
-                    }
-                }
-                Backend::Gym(batch) => {
-                    let tapes: Vec<ReplayTape<'_>> = self
-                        .tapes
-                        .iter()
-                        .map(|t| ReplayTape {
-                            rng: t.rng.as_ref(),
-                            seed: t.seed,
-                            discrete: &t.discrete,
-                            continuous: &t.continuous,
-                        })
-                        .collect();
-                    let mut obs = vec![0.0; self.num_envs * self.obs_dim];
-                    batch
-                        .replay(&tapes, &mut obs)
-                        .map_err(|e| CheckpointError::invalid("tapes", e))?;
-                }
-            }
+            let tapes: Vec<ReplayTape<'_>> = l.tapes.iter().map(Tape::replay_tape).collect();
+            self.backend.replay(&tapes)?;
         }
         Ok(())
     }
@@ -223,7 +336,7 @@ impl std::fmt::Debug for VecEnv {
         f.debug_struct("VecEnv")
             .field("id", &self.id())
             .field("num_envs", &self.num_envs)
-            .field("episodes_done", &self.episodes_done)
+            .field("episodes_done", &self.ledger.episodes_done)
             .finish()
     }
 }
@@ -251,41 +364,36 @@ impl VecEnv {
                 allowed: "copies of one environment with identical spaces",
             });
         }
-        let n = envs.len();
-        Ok(Self {
+        Self::from_backend(Box::new(InProcess {
             obs_dim: observation_space.dim(),
             act_dim: action_space.dim(),
-            observation_space,
-            action_space,
-            backend: Backend::Native(envs),
-            id,
-            num_envs: n,
-            seeded: false,
-            ep_returns: vec![0.0; n],
-            ep_lengths: vec![0; n],
-            episodes_done: 0,
-            tapes: vec![Tape::default(); n],
-        })
+            envs,
+        }))
     }
 
-    /// Builds on bridged copies (see [`crate::env::gym::GymConfig::make_vec`]).
-    pub(crate) fn from_gym(batch: GymBatch) -> Result<Self, EnvError> {
-        let n = batch.num_envs();
-        let observation_space = batch.observation_space().clone();
-        let action_space = batch.action_space().clone();
+    /// Builds on copies that live in `backend` (e.g. the Gymnasium bridge's
+    /// workers, see [`crate::env::gym::GymConfig::make_vec`]).
+    pub fn from_backend(backend: Box<dyn VecBackend>) -> Result<Self, EnvError> {
+        let n = backend.num_envs();
+        if n == 0 {
+            return Err(EnvError::InvalidConfig {
+                field: "num_envs",
+                value: "0".into(),
+                allowed: ">= 1",
+            });
+        }
+        let observation_space = backend.observation_space().clone();
+        let action_space = backend.action_space().clone();
         Ok(Self {
             obs_dim: observation_space.dim(),
             act_dim: action_space.dim(),
             observation_space,
             action_space,
-            id: batch.name().to_string(),
+            id: backend.id().to_string(),
             num_envs: n,
-            backend: Backend::Gym(Box::new(batch)),
+            backend,
             seeded: false,
-            ep_returns: vec![0.0; n],
-            ep_lengths: vec![0; n],
-            episodes_done: 0,
-            tapes: vec![Tape::default(); n],
+            ledger: Ledger::new(n),
         })
     }
 
@@ -307,43 +415,31 @@ impl VecEnv {
     /// Observations are that array flattened in C order.
     #[must_use]
     pub fn observation_shape(&self) -> Vec<usize> {
-        match &self.backend {
-            Backend::Native(envs) => envs[0].observation_shape(),
-            Backend::Gym(b) => b.obs_shape().to_vec(),
-        }
+        self.backend.observation_shape()
     }
 
     /// Whether observations are uint8 images (values 0..=255 as f32).
     #[must_use]
     pub fn observation_is_u8(&self) -> bool {
-        match &self.backend {
-            Backend::Native(envs) => envs[0].observation_is_u8(),
-            Backend::Gym(b) => b.obs_is_u8(),
-        }
+        self.backend.observation_is_u8()
     }
 
     /// Whether the copies run in Python workers (the Gymnasium bridge).
     #[must_use]
     pub fn is_bridged(&self) -> bool {
-        matches!(self.backend, Backend::Gym(_))
+        self.backend.is_bridged()
     }
 
     /// Time limit of the copies, if any.
     #[must_use]
     pub fn max_episode_steps(&self) -> Option<usize> {
-        match &self.backend {
-            Backend::Native(envs) => envs[0].max_episode_steps(),
-            Backend::Gym(b) => b.max_episode_steps(),
-        }
+        self.backend.max_episode_steps()
     }
 
     /// OS process ids of the bridge's workers (empty for native copies).
     #[must_use]
     pub fn worker_pids(&self) -> Vec<u32> {
-        match &self.backend {
-            Backend::Native(_) => Vec::new(),
-            Backend::Gym(b) => b.worker_pids(),
-        }
+        self.backend.worker_pids()
     }
 
     /// Observation space of one copy.
@@ -367,16 +463,13 @@ impl VecEnv {
     /// Episodes finished since construction.
     #[must_use]
     pub fn episodes_done(&self) -> usize {
-        self.episodes_done
+        self.ledger.episodes_done
     }
 
     /// The copies (empty for bridged copies, which live in Python workers).
     #[must_use]
     pub fn envs(&self) -> &[Box<dyn Env>] {
-        match &self.backend {
-            Backend::Native(envs) => envs,
-            Backend::Gym(_) => &[],
-        }
+        self.backend.envs()
     }
 
     /// Resets every copy; returns `num_envs * obs_dim` observations.
@@ -402,43 +495,11 @@ impl VecEnv {
             }
         }
         let mut obs = vec![0.0; n * self.obs_dim];
-        match &mut self.backend {
-            Backend::Native(envs) => {
-                for (i, (env, row)) in envs
-                    .iter_mut()
-                    .zip(obs.chunks_exact_mut(self.obs_dim))
-                    .enumerate()
-                {
-                    let seed = base.map(|b| b + i as u64);
-                    self.tapes[i].begin(env.rng_state(), seed);
-                    env.reset_into(seed, row)?;
-                }
-            }
-            Backend::Gym(batch) => {
-                let seeds: Vec<Option<u64>> = (0..n).map(|i| base.map(|b| b + i as u64)).collect();
-                if batch.checkpoints() {
-                    for ((tape, rng), seed) in
-                        self.tapes.iter_mut().zip(batch.rng_states()?).zip(&seeds)
-                    {
-                        tape.begin(rng, *seed);
-                    }
-                } else {
-                    for (tape, seed) in self.tapes.iter_mut().zip(&seeds) {
-                        tape.begin(
-                            Err(EnvError::Unsupported {
-                                env: self.id.clone(),
-                                what: "checkpoints",
-                            }),
-                            *seed,
-                        );
-                    }
-                }
-                batch.reset(&seeds, &mut obs)?;
-            }
-        }
+        let seeds: Vec<Option<u64>> = (0..n).map(|i| base.map(|b| b + i as u64)).collect();
+        self.backend.reset(&seeds, &mut obs, &mut self.ledger)?;
         self.seeded = true;
-        self.ep_returns.iter_mut().for_each(|r| *r = 0.0);
-        self.ep_lengths.iter_mut().for_each(|l| *l = 0);
+        self.ledger.ep_returns.iter_mut().for_each(|r| *r = 0.0);
+        self.ledger.ep_lengths.iter_mut().for_each(|l| *l = 0);
         Ok(obs)
     }
 
@@ -466,95 +527,132 @@ impl VecEnv {
             final_obs: vec![None; n],
             episodes: Vec::new(),
         };
-        let envs = match &mut self.backend {
-            Backend::Native(envs) => envs,
-            Backend::Gym(_) => {
-                self.step_gym(actions, &mut out)?;
-                return Ok(out);
-            }
-        };
-        for (i, (env, row)) in envs
+        self.backend.step(actions, &mut out, &mut self.ledger)?;
+        Ok(out)
+    }
+}
+
+/// The copies of [`VecEnv::from_envs`], in this process, stepped one after
+/// the other.
+struct InProcess {
+    envs: Vec<Box<dyn Env>>,
+    obs_dim: usize,
+    act_dim: usize,
+}
+
+impl VecBackend for InProcess {
+    fn id(&self) -> &str {
+        self.envs[0].id()
+    }
+
+    fn num_envs(&self) -> usize {
+        self.envs.len()
+    }
+
+    fn observation_space(&self) -> &Space {
+        self.envs[0].observation_space()
+    }
+
+    fn action_space(&self) -> &Space {
+        self.envs[0].action_space()
+    }
+
+    fn observation_shape(&self) -> Vec<usize> {
+        self.envs[0].observation_shape()
+    }
+
+    fn observation_is_u8(&self) -> bool {
+        self.envs[0].observation_is_u8()
+    }
+
+    fn max_episode_steps(&self) -> Option<usize> {
+        self.envs[0].max_episode_steps()
+    }
+
+    fn envs(&self) -> &[Box<dyn Env>] {
+        &self.envs
+    }
+
+    fn reset(
+        &mut self,
+        seeds: &[Option<u64>],
+        obs: &mut [f32],
+        ledger: &mut Ledger,
+    ) -> Result<(), EnvError> {
+        for (i, (env, row)) in self
+            .envs
+            .iter_mut()
+            .zip(obs.chunks_exact_mut(self.obs_dim))
+            .enumerate()
+        {
+            ledger.begin(i, env.rng_state(), seeds[i]);
+            env.reset_into(seeds[i], row)?;
+        }
+        Ok(())
+    }
+
+    fn step(
+        &mut self,
+        actions: VecActions<'_>,
+        out: &mut VecStep,
+        ledger: &mut Ledger,
+    ) -> Result<(), EnvError> {
+        for (i, (env, row)) in self
+            .envs
             .iter_mut()
             .zip(out.obs.chunks_exact_mut(self.obs_dim))
             .enumerate()
         {
-            let action = match actions {
-                VecActions::Discrete(a) => Action::Discrete(a[i]),
-                VecActions::Continuous(a) => {
-                    Action::Continuous(&a[i * self.act_dim..(i + 1) * self.act_dim])
-                }
-            };
+            let action = actions.for_copy(i, self.act_dim);
             let o = env.step_into(action, row)?;
-            let tape = &mut self.tapes[i];
-            match action {
-                Action::Discrete(a) => tape.discrete.push(a),
-                Action::Continuous(a) => tape.continuous.extend_from_slice(a),
-            }
+            ledger.step(i, action, o.reward);
             out.rewards[i] = o.reward;
             out.terminated[i] = o.terminated;
             out.truncated[i] = o.truncated;
-            self.ep_returns[i] += o.reward;
-            self.ep_lengths[i] += 1;
             if o.done() {
                 out.final_obs[i] = Some(row.to_vec());
-                out.episodes.push(EpisodeRecord {
-                    env: i,
-                    ret: self.ep_returns[i],
-                    len: self.ep_lengths[i],
-                    terminated: o.terminated,
-                });
-                self.episodes_done += 1;
-                self.ep_returns[i] = 0.0;
-                self.ep_lengths[i] = 0;
-                self.tapes[i].begin(env.rng_state(), None);
+                out.episodes
+                    .push(ledger.end(i, o.terminated, env.rng_state()));
                 env.reset_into(None, row)?;
             }
         }
-        Ok(out)
+        Ok(())
     }
 
-    /// [`VecEnv::step`] on bridged copies: one message per worker, the
-    /// autoreset done worker-side (same semantics as the native loop above).
-    fn step_gym(&mut self, actions: VecActions<'_>, out: &mut VecStep) -> Result<(), EnvError> {
-        let Backend::Gym(batch) = &mut self.backend else {
-            unreachable!("step_gym on a native VecEnv")
-        };
-        let ad = self.act_dim;
-        for i in 0..self.num_envs {
-            let a = match actions {
-                VecActions::Discrete(a) => Action::Discrete(a[i]),
-                VecActions::Continuous(a) => Action::Continuous(&a[i * ad..(i + 1) * ad]),
-            };
-            self.action_space.check_action(&self.id, a)?;
-        }
-        let step = batch.step(actions, true, &mut out.obs)?;
-        for i in 0..self.num_envs {
-            let tape = &mut self.tapes[i];
-            match actions {
-                VecActions::Discrete(a) => tape.discrete.push(a[i]),
-                VecActions::Continuous(a) => {
-                    tape.continuous.extend_from_slice(&a[i * ad..(i + 1) * ad])
-                }
-            }
-            self.ep_returns[i] += step.rewards[i];
-            self.ep_lengths[i] += 1;
-        }
-        out.rewards = step.rewards;
-        out.terminated = step.terminated;
-        out.truncated = step.truncated;
-        for (i, fin, rng) in step.ended {
-            out.final_obs[i] = Some(fin);
-            out.episodes.push(EpisodeRecord {
-                env: i,
-                ret: self.ep_returns[i],
-                len: self.ep_lengths[i],
-                terminated: out.terminated[i],
-            });
-            self.episodes_done += 1;
-            self.ep_returns[i] = 0.0;
-            self.ep_lengths[i] = 0;
-            self.tapes[i].begin(rng, None);
+    /// Replays each tape on its copy (a fresh one: every registered env is
+    /// a deterministic function of its RNG, the reset's seed and the
+    /// actions, and builds its simulation anew at each reset).
+    fn replay(&mut self, tapes: &[ReplayTape<'_>]) -> Result<(), CheckpointError> {
+        let mut obs = vec![0.0; self.obs_dim];
+        for (i, (env, tape)) in self.envs.iter_mut().zip(tapes).enumerate() {
+            replay_on(env.as_mut(), tape, &mut obs, self.act_dim)
+                .map_err(|e| CheckpointError::invalid(&format!("tapes/{i}"), e))?;
         }
         Ok(())
     }
+}
+
+/// Replays `tape` on `env`; `obs` receives the current observation.
+fn replay_on(
+    env: &mut dyn Env,
+    tape: &ReplayTape<'_>,
+    obs: &mut [f32],
+    act_dim: usize,
+) -> Result<(), EnvError> {
+    env.set_rng_state(tape.rng.cloned())?;
+    env.reset_into(tape.seed, obs)?;
+    let n = if tape.discrete.is_empty() {
+        tape.continuous.len() / act_dim.max(1)
+    } else {
+        tape.discrete.len()
+    };
+    for t in 0..n {
+        let a = if tape.discrete.is_empty() {
+            Action::Continuous(&tape.continuous[t * act_dim..(t + 1) * act_dim])
+        } else {
+            Action::Discrete(tape.discrete[t])
+        };
+        env.step_into(a, obs)?;
+    }
+    Ok(())
 }

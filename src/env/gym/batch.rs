@@ -3,8 +3,9 @@
 //! families put every copy in one worker), each stepped with ONE message per
 //! step. Requests go to every worker before any reply is read, so several
 //! workers step in parallel. Used by [`super::GymEnv`] (one copy, no
-//! autoreset) and by `VecEnv`'s bridged backend (same-step autoreset done in
-//! the worker, mirroring Gymnasium 1.4.0 `vector/sync_vector_env.py`).
+//! autoreset) and by [`super::vec`], the bridge's `VecEnv` backend (same-step
+//! autoreset done in the worker, mirroring Gymnasium 1.4.0
+//! `vector/sync_vector_env.py`).
 
 use serde::Deserialize;
 
@@ -14,7 +15,7 @@ use super::wire::{
 };
 use super::worker::Worker;
 use super::GymConfig;
-use crate::env::{EnvError, Frame, Pcg64, Space, VecActions};
+use crate::env::{EnvError, Frame, Pcg64, ReplayTape, Space, VecActions};
 
 /// A space as the worker describes it.
 #[derive(Debug, Deserialize)]
@@ -51,14 +52,6 @@ pub(crate) struct BatchStep {
     /// With autoreset: `(copy, final observation, RNG before the reset)` of
     /// every copy whose episode ended.
     pub ended: Vec<(usize, Vec<f32>, RngResult)>,
-}
-
-/// One checkpoint tape for [`GymBatch::replay`].
-pub(crate) struct ReplayTape<'a> {
-    pub rng: Option<&'a Pcg64>,
-    pub seed: Option<u64>,
-    pub discrete: &'a [usize],
-    pub continuous: &'a [f32],
 }
 
 /// The copies and their workers.

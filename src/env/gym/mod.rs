@@ -27,6 +27,7 @@ mod env;
 pub mod paper;
 mod pin;
 pub mod python;
+mod vec;
 mod wire;
 mod worker;
 
@@ -36,7 +37,7 @@ pub use env::GymEnv;
 pub use paper::{paper_config, paper_envs, PaperEnv};
 pub use pin::Pinning;
 
-pub(crate) use batch::{GymBatch, ReplayTape};
+pub(crate) use batch::GymBatch;
 
 use crate::env::{EnvError, VecEnv};
 
@@ -280,7 +281,7 @@ impl GymConfig {
 
     /// `n` copies as a [`VecEnv`] (one worker for all, or one per copy for MetaDrive).
     pub fn make_vec(&self, n: usize) -> Result<VecEnv, EnvError> {
-        VecEnv::from_gym(GymBatch::start(self, n)?)
+        VecEnv::from_backend(Box::new(vec::Bridged(GymBatch::start(self, n)?)))
     }
 
     /// Starts the env once and closes it: the up-front check for bad ids
