@@ -8,13 +8,13 @@
 //!
 //! Loss: `-mean(log pi(a|s) A) + vf_coef mean((V - R)^2) - ent_coef mean(H[pi])`.
 
-use super::actor_critic::PgPolicy;
+use super::actor_critic::{rollout_keys, PgPolicy};
 use super::family::{no_env_check, AnyAgent, Family};
 use super::{
-    ensure_finite, Actions, AgentError, Metrics, Normalization, OnPolicyAgent, OnPolicySchedule,
-    Policy, RolloutStep,
+    ensure_finite, metric_set, Actions, AgentError, AgentMetrics, Metrics, Normalization,
+    OnPolicyAgent, OnPolicySchedule, Policy, RolloutStep,
 };
-use crate::buffer::{AdvNorm, RolloutBatch, RolloutBuffer};
+use crate::buffer::{RolloutBatch, RolloutBuffer};
 use crate::config::{check, check_count, check_positive, check_range, ConfigError, Validate};
 use crate::env::Space;
 use crate::nn::ActivationName;
@@ -128,7 +128,14 @@ pub(super) const FAMILY: Family<A2cParams> = Family {
     },
 };
 
-const METRICS: &[&str] = &["policy_loss", "value_loss", "entropy"];
+metric_set! {
+    /// A2C's metrics, in CSV column order.
+    enum A2cMetric {
+        PolicyLoss => "policy_loss",
+        ValueLoss => "value_loss",
+        Entropy => "entropy",
+    }
+}
 
 /// An A2C agent.
 pub struct A2c {
@@ -136,7 +143,7 @@ pub struct A2c {
     policy: PgPolicy,
     opt: Adam,
     batch: RolloutBatch,
-    metrics: Metrics,
+    metrics: AgentMetrics<A2cMetric>,
 }
 
 impl A2c {
@@ -167,7 +174,7 @@ impl A2c {
             policy,
             opt,
             batch: RolloutBatch::default(),
-            metrics: Metrics::new(METRICS),
+            metrics: AgentMetrics::new(),
         })
     }
 }
@@ -188,28 +195,13 @@ impl Policy for A2c {
     }
 
     fn normalization(&self) -> Normalization {
-        Normalization {
-            obs: self.p.normalize_obs,
-            reward: self.p.normalize_reward,
-            clip: self.p.norm_clip,
-            gamma: self.p.gamma,
-        }
+        rollout_keys!(self.p).normalization()
     }
 }
 
 impl OnPolicyAgent for A2c {
     fn schedule(&self) -> OnPolicySchedule {
-        OnPolicySchedule {
-            n_envs: self.p.n_envs,
-            n_steps: self.p.n_steps,
-            gamma: self.p.gamma as f32,
-            gae_lambda: self.p.gae_lambda as f32,
-            adv_norm: if self.p.normalize_advantage {
-                AdvNorm::Buffer
-            } else {
-                AdvNorm::None
-            },
-        }
+        rollout_keys!(self.p).schedule()
     }
 
     fn act_rollout(
@@ -246,9 +238,9 @@ impl OnPolicyAgent for A2c {
             nn::clip_grad_norm(&self.policy.net, &mut grads, self.p.max_grad_norm as f32)?;
         }
         self.opt.step(&mut self.policy.net, &mut grads)?;
-        self.metrics.set("policy_loss", f64::from(pl));
-        self.metrics.set("value_loss", f64::from(vl));
-        self.metrics.set("entropy", f64::from(ent));
+        self.metrics.set(A2cMetric::PolicyLoss, f64::from(pl));
+        self.metrics.set(A2cMetric::ValueLoss, f64::from(vl));
+        self.metrics.set(A2cMetric::Entropy, f64::from(ent));
         Ok(())
     }
 }

@@ -1,9 +1,10 @@
 //! The actor-critic that PPO, HI-PPO and A2C share, for discrete actions
 //! (categorical over logits) and continuous ones (Gaussian with a
 //! state-independent log-std, XuanCe's and SB3's default): acting, rollout
-//! sampling with log-probabilities and values, value estimates, and the
-//! log-probability and entropy of stored actions. The losses live in
-//! `ppo.rs` and `a2c.rs`.
+//! sampling with log-probabilities and values, value estimates, the
+//! log-probability and entropy of stored actions, and the rollout schedule
+//! and normalisation of the keys both agents have ([`RolloutKeys`]). The
+//! losses live in `ppo.rs` and `a2c.rs`.
 //!
 //! The network is XuanCe's `Categorical_AC`: a representation MLP shared by
 //! actor and critic (`representation_hidden_size`, activation on its
@@ -15,8 +16,8 @@
 //! encoder's gain.
 
 use super::continuous::normal;
-use super::{Actions, AgentError, RolloutStep};
-use crate::buffer::RolloutBatch;
+use super::{Actions, AgentError, Normalization, OnPolicySchedule, RolloutStep};
+use crate::buffer::{AdvNorm, RolloutBatch};
 use crate::env::Space;
 use crate::nn::{
     self, Activation, Cnn, CnnSpec, HasParams, ImageShape, Mlp, NetSpec, ParamMut, ParamRef, Tp,
@@ -25,6 +26,72 @@ use crate::nn::{
 use dfdx::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+
+/// The rollout and normalisation keys PPO and A2C share (the same names in
+/// both hyperparameter structs; read them with [`rollout_keys!`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RolloutKeys {
+    /// Parallel environments.
+    pub n_envs: usize,
+    /// Steps per environment per rollout.
+    pub n_steps: usize,
+    /// Discount.
+    pub gamma: f64,
+    /// GAE lambda.
+    pub gae_lambda: f64,
+    /// Normalise advantages over the rollout.
+    pub normalize_advantage: bool,
+    /// Running observation normalisation.
+    pub normalize_obs: bool,
+    /// Running return-based reward scaling.
+    pub normalize_reward: bool,
+    /// Clip of normalised observations and rewards.
+    pub norm_clip: f64,
+}
+
+impl RolloutKeys {
+    /// How the on-policy loop drives the agent.
+    pub fn schedule(&self) -> OnPolicySchedule {
+        OnPolicySchedule {
+            n_envs: self.n_envs,
+            n_steps: self.n_steps,
+            gamma: self.gamma as f32,
+            gae_lambda: self.gae_lambda as f32,
+            adv_norm: if self.normalize_advantage {
+                AdvNorm::Buffer
+            } else {
+                AdvNorm::None
+            },
+        }
+    }
+
+    /// The loop's running normalisation of observations and rewards.
+    pub fn normalization(&self) -> Normalization {
+        Normalization {
+            obs: self.normalize_obs,
+            reward: self.normalize_reward,
+            clip: self.norm_clip,
+            gamma: self.gamma,
+        }
+    }
+}
+
+/// The [`RolloutKeys`] of a hyperparameter struct with the eight same-named fields.
+macro_rules! rollout_keys {
+    ($p:expr) => {
+        $crate::agent::actor_critic::RolloutKeys {
+            n_envs: $p.n_envs,
+            n_steps: $p.n_steps,
+            gamma: $p.gamma,
+            gae_lambda: $p.gae_lambda,
+            normalize_advantage: $p.normalize_advantage,
+            normalize_obs: $p.normalize_obs,
+            normalize_reward: $p.normalize_reward,
+            norm_clip: $p.norm_clip,
+        }
+    };
+}
+pub(crate) use rollout_keys;
 
 /// Shared representation, actor head and critic head.
 #[derive(Debug, Clone)]

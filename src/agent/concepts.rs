@@ -7,6 +7,19 @@
 
 use super::AgentError;
 use crate::concept::{ConceptMap, KMeansConceptParams, KMeansConcepts};
+use crate::config::{check, check_count, ConfigError};
+
+/// Checks the concept keys every HI agent has: `n_concepts >= 1` and a
+/// `concept_warmup` of at least `n_concepts` states.
+pub fn validate_concept_keys(n_concepts: usize, concept_warmup: u64) -> Result<(), ConfigError> {
+    check_count("n_concepts", n_concepts)?;
+    check(
+        concept_warmup >= n_concepts as u64,
+        "concept_warmup",
+        concept_warmup,
+        ">= n_concepts",
+    )
+}
 
 /// K-means concepts fitted after a warm-up.
 #[derive(Debug, Clone)]

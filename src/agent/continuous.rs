@@ -23,9 +23,11 @@ impl ActionScale {
                 low: low.clone(),
                 high: high.clone(),
             }),
-            other => Err(AgentError::Other(format!(
-                "a continuous agent needs a bounded Box action space, got {other}"
-            ))),
+            other => Err(AgentError::UnsupportedActionSpace {
+                agent: "a continuous agent",
+                needed: "a bounded Box",
+                got: other.to_string(),
+            }),
         }
     }
 

@@ -26,14 +26,17 @@
 //! For vector observations the `cnn_*` keys are unused.
 
 use super::family::{AnyAgent, Family};
-use super::hi_discrete::{check_concept_features, concept_input, ConceptBelief, HiDiscreteParams};
+use super::hi_discrete::{
+    check_concept_features, concept_input, hi_discrete_params, ConceptBelief,
+};
 use super::pixels::cnn_keys;
 use super::{
-    ensure_finite, Actions, AgentError, Metrics, OffPolicyAgent, OffPolicySchedule, Policy,
+    ensure_finite, linear_beta, metric_set, off_policy_schedule, Actions, AgentError, AgentMetrics,
+    Metrics, OffPolicyAgent, OffPolicySchedule, Policy,
 };
 use crate::buffer::Batch;
 use crate::config::{check, check_count, check_positive, check_range, ConfigError, Validate};
-use crate::fusion::{fuse_into, BetaSchedule, Smoothing};
+use crate::fusion::{fuse_into, Smoothing};
 use crate::nn::ActivationName;
 use crate::nn::{self, Adam, AdamConfig, Cnn, CnnSpec, NetSpec};
 use dfdx::prelude::*;
@@ -208,14 +211,6 @@ impl DqnParams {
     fn cnn_spec(&self) -> Result<CnnSpec, ConfigError> {
         cnn_keys!(self).spec(crate::nn::Activation::from(self.activation))
     }
-
-    fn beta(&self) -> BetaSchedule {
-        BetaSchedule::Linear {
-            start: self.beta_start,
-            end: self.beta_end,
-            steps: self.beta_steps,
-        }
-    }
 }
 
 impl Validate for DqnParams {
@@ -256,7 +251,7 @@ impl Validate for DqnParams {
             ">= 0 (0: no clipping)",
         )?;
         if self.hi {
-            self.hi_params().validate()?;
+            hi_discrete_params!(self).validate()?;
             self.smoothing_op()?;
             check(
                 self.top_k >= 1,
@@ -277,13 +272,7 @@ impl Validate for DqnParams {
                 self.inv_temp_max,
                 ">= inv_temp_start",
             )?;
-            self.beta()
-                .validate()
-                .map_err(|e| ConfigError::OutOfRange {
-                    field: "beta_start/beta_end/beta_steps",
-                    value: e.to_string(),
-                    allowed: "beta in [0, 1], beta_steps >= 1".into(),
-                })?;
+            super::validate_beta(&linear_beta!(self))?;
         }
         Ok(())
     }
@@ -336,19 +325,17 @@ pub(super) const FAMILY: Family<DqnParams> = Family {
     },
 };
 
-impl DqnParams {
-    fn hi_params(&self) -> HiDiscreteParams {
-        HiDiscreteParams {
-            n_concepts: self.n_concepts,
-            concept_warmup: self.concept_warmup,
-            concept_standardise: self.concept_standardise,
-            pseudo_count: self.pseudo_count,
-            forgetting: self.forgetting,
-        }
+metric_set! {
+    /// DQN's metrics, in CSV column order.
+    enum DqnMetric {
+        Loss => "loss",
+        QMean => "q_mean",
+        Epsilon => "epsilon",
+        Beta => "beta",
+        InvTemp => "inv_temp",
+        Updates => "updates",
     }
 }
-
-const METRICS: &[&str] = &["loss", "q_mean", "epsilon", "beta", "inv_temp", "updates"];
 
 /// A DQN-family agent.
 pub struct Dqn {
@@ -364,7 +351,7 @@ pub struct Dqn {
     hi: Option<ConceptBelief>,
     smoothing: Smoothing,
     updates: u64,
-    metrics: Metrics,
+    metrics: AgentMetrics<DqnMetric>,
 }
 
 impl Dqn {
@@ -407,7 +394,7 @@ impl Dqn {
         );
         let hi = if p.hi {
             Some(ConceptBelief::new(
-                p.hi_params(),
+                hi_discrete_params!(p),
                 if p.concept_features { head_in } else { obs_dim },
                 n_actions,
                 seed ^ super::KMEANS_STREAM,
@@ -432,7 +419,7 @@ impl Dqn {
             hi,
             smoothing,
             updates: 0,
-            metrics: Metrics::new(METRICS),
+            metrics: AgentMetrics::new(),
             dev,
             p,
         })
@@ -492,9 +479,9 @@ impl Dqn {
         let t = self.updates;
         let inv_temp =
             (self.p.inv_temp_start + self.p.inv_temp_slope * t as f64).min(self.p.inv_temp_max);
-        let beta = self.p.beta().value(t) as f32;
-        self.metrics.set("inv_temp", inv_temp);
-        self.metrics.set("beta", f64::from(beta));
+        let beta = linear_beta!(self.p).value(t) as f32;
+        self.metrics.set(DqnMetric::InvTemp, inv_temp);
+        self.metrics.set(DqnMetric::Beta, f64::from(beta));
         let mut belief = vec![0.0f32; n * na];
         let input = concept_input(&batch.next_obs, self.p.concept_features, |o| {
             self.q.features(o, n)
@@ -531,7 +518,7 @@ impl Policy for Dqn {
         // XuanCe: one draw per iteration decides whether every env acts randomly.
         if explore {
             let eps = self.epsilon(step);
-            self.metrics.set("epsilon", eps);
+            self.metrics.set(DqnMetric::Epsilon, eps);
             if self.rng.gen::<f64>() < eps {
                 return Ok(Actions::Discrete(
                     (0..n)
@@ -551,14 +538,7 @@ impl Policy for Dqn {
 
 impl OffPolicyAgent for Dqn {
     fn schedule(&self) -> OffPolicySchedule {
-        OffPolicySchedule {
-            n_envs: self.p.n_envs,
-            buffer_size: self.p.buffer_size,
-            batch_size: self.p.batch_size,
-            learning_starts: self.p.learning_starts,
-            train_freq: self.p.train_freq,
-            gradient_steps: self.p.gradient_steps,
-        }
+        off_policy_schedule!(self.p)
     }
 
     fn observe(&mut self, obs: &[f32], actions: &Actions, _step: u64) -> Result<(), AgentError> {
@@ -591,9 +571,9 @@ impl OffPolicyAgent for Dqn {
         if self.updates.is_multiple_of(self.p.target_update_interval) {
             nn::hard_update(&mut self.q_target, &self.q)?;
         }
-        self.metrics.set("loss", f64::from(loss_value));
-        self.metrics.set("q_mean", q_mean);
-        self.metrics.set("updates", self.updates as f64);
+        self.metrics.set(DqnMetric::Loss, f64::from(loss_value));
+        self.metrics.set(DqnMetric::QMean, q_mean);
+        self.metrics.set(DqnMetric::Updates, self.updates as f64);
         Ok(())
     }
 }
@@ -628,9 +608,9 @@ impl super::Learner for Dqn {
         let input = concept_input(states, self.p.concept_features, |o| self.q.features(o, n))?;
         match self.hi.as_mut() {
             Some(hi) => hi.fit_now(&input),
-            None => Err(AgentError::Other(
-                "DQN without HI has no concepts to fit".into(),
-            )),
+            None => Err(AgentError::NoConcepts {
+                agent: "DQN without HI",
+            }),
         }
     }
 }

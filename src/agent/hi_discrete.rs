@@ -17,7 +17,7 @@
 
 use super::concepts::WarmupConcepts;
 use crate::belief::{DiscreteBelief, DiscreteBeliefParams};
-use crate::config::{check, check_count, ConfigError};
+use crate::config::{check, ConfigError};
 
 use super::AgentError;
 
@@ -82,16 +82,25 @@ pub struct HiDiscreteParams {
     pub forgetting: f64,
 }
 
+/// The [`HiDiscreteParams`] of a hyperparameter struct with the five
+/// same-named fields.
+macro_rules! hi_discrete_params {
+    ($p:expr) => {
+        $crate::agent::hi_discrete::HiDiscreteParams {
+            n_concepts: $p.n_concepts,
+            concept_warmup: $p.concept_warmup,
+            concept_standardise: $p.concept_standardise,
+            pseudo_count: $p.pseudo_count,
+            forgetting: $p.forgetting,
+        }
+    };
+}
+pub(crate) use hi_discrete_params;
+
 impl HiDiscreteParams {
     /// Range checks.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        check_count("n_concepts", self.n_concepts)?;
-        check(
-            self.concept_warmup >= self.n_concepts as u64,
-            "concept_warmup",
-            self.concept_warmup,
-            ">= n_concepts",
-        )?;
+        super::concepts::validate_concept_keys(self.n_concepts, self.concept_warmup)?;
         check(
             self.pseudo_count.is_finite() && self.pseudo_count >= 0.0,
             "pseudo_count",

@@ -3,10 +3,11 @@
 //!
 //! Each agent file reads top to bottom like a CleanRL script: one documented
 //! hyperparameter struct with defaults (XuanCe's, the paper's code base), the
-//! networks, then the update in plain view, with metrics set by name. The
-//! environment loop is not in the agent: `run::train` drives off-policy
-//! agents through [`OffPolicyAgent`] and on-policy ones through
-//! [`OnPolicyAgent`], so there is one loop of each kind.
+//! networks, then the update in plain view, with metrics set by their
+//! declared names ([`MetricSet`]). The environment loop is not in the agent:
+//! `run::train` drives off-policy agents through [`OffPolicyAgent`] and
+//! on-policy ones through [`OnPolicyAgent`], so there is one loop of each
+//! kind.
 
 pub mod a2c;
 mod actor_critic;
@@ -19,6 +20,7 @@ mod family;
 pub mod hi_discrete;
 #[cfg(test)]
 mod hi_fixtures;
+mod metrics;
 mod pixels;
 pub mod ppo;
 mod preset;
@@ -28,6 +30,8 @@ pub mod sac;
 pub mod td3;
 
 pub use family::{no_env_check, AnyAgent, BuildError, Family, FamilyOps};
+pub(crate) use metrics::metric_set;
+pub use metrics::{AgentMetrics, MetricSet, Metrics};
 pub use preset::Preset;
 pub use registry::{algorithm, algorithms, build, check, hi_pairs, ActionSupport, Algorithm};
 
@@ -61,6 +65,29 @@ pub fn validate_net_arch(field: &'static str, arch: &[usize]) -> Result<(), Conf
     )
 }
 
+/// The linear beta ramp ([`BetaSchedule::Linear`](crate::fusion::BetaSchedule))
+/// of a hyperparameter struct with `beta_start`, `beta_end` and `beta_steps`.
+macro_rules! linear_beta {
+    ($p:expr) => {
+        $crate::fusion::BetaSchedule::Linear {
+            start: $p.beta_start,
+            end: $p.beta_end,
+            steps: $p.beta_steps,
+        }
+    };
+}
+pub(crate) use linear_beta;
+
+/// The linear beta ramp of an HI agent's `beta_start`, `beta_end` and
+/// `beta_steps` keys, checked: beta in [0, 1], `beta_steps >= 1`.
+pub fn validate_beta(beta: &crate::fusion::BetaSchedule) -> Result<(), ConfigError> {
+    beta.validate().map_err(|e| ConfigError::OutOfRange {
+        field: "beta_start/beta_end/beta_steps",
+        value: e.to_string(),
+        allowed: "beta in [0, 1], beta_steps >= 1".into(),
+    })
+}
+
 /// Errors an agent can raise while acting or learning.
 #[derive(Debug, thiserror::Error)]
 pub enum AgentError {
@@ -86,9 +113,35 @@ pub enum AgentError {
     /// [`check`]; building an agent directly checks them again).
     #[error("configuration: {0}")]
     Config(#[from] ConfigError),
-    /// Anything else, with a message.
-    #[error("{0}")]
-    Other(String),
+    /// Concepts were to be fitted (`concept_source = "expert"`) on an
+    /// agent that forms none.
+    #[error(
+        "{agent} has no concepts to fit: only the HI algorithms (hi-dqn, hi-ppo, hi-sac, \
+         hi-td3) form concepts"
+    )]
+    NoConcepts {
+        /// The agent, e.g. "DQN without HI".
+        agent: &'static str,
+    },
+    /// The environment's action space is not one the agent acts in.
+    #[error("{agent} needs {needed} action space, got {got}")]
+    UnsupportedActionSpace {
+        /// The agent, e.g. "a continuous agent".
+        agent: &'static str,
+        /// The kind of space it needs, e.g. "a Discrete".
+        needed: &'static str,
+        /// The environment's action space.
+        got: String,
+    },
+    /// An observation shape that is neither a vector nor an image.
+    #[error(
+        "observation shape {shape:?} is neither a vector nor an image ([height, width, channels] \
+         or [channels, height, width], at most 4 channels)"
+    )]
+    UnsupportedObservationShape {
+        /// The environment's observation shape.
+        shape: Vec<usize>,
+    },
 }
 
 /// Actions for a batch of environments.
@@ -98,51 +151,6 @@ pub enum Actions {
     Discrete(Vec<usize>),
     /// `n_envs * action_dim` values, row-major, in the env's own bounds.
     Continuous(Vec<f32>),
-}
-
-/// Training metrics, set by name and written to the CSV in a fixed order.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Metrics {
-    names: &'static [&'static str],
-    values: Vec<f64>,
-}
-
-impl Metrics {
-    /// Metrics with these names, all undefined (NaN) until set.
-    pub fn new(names: &'static [&'static str]) -> Self {
-        Self {
-            names,
-            values: vec![f64::NAN; names.len()],
-        }
-    }
-
-    /// Sets a metric. Panics on a name that was not declared (a programming error).
-    pub fn set(&mut self, name: &str, value: f64) {
-        let i = self
-            .names
-            .iter()
-            .position(|n| *n == name)
-            .unwrap_or_else(|| panic!("metric `{name}` not declared in {:?}", self.names));
-        self.values[i] = value;
-    }
-
-    /// The declared names.
-    pub fn names(&self) -> &'static [&'static str] {
-        self.names
-    }
-
-    /// The values, in the order of [`names`](Self::names).
-    pub fn values(&self) -> &[f64] {
-        &self.values
-    }
-
-    /// The value of one metric.
-    pub fn get(&self, name: &str) -> Option<f64> {
-        self.names
-            .iter()
-            .position(|n| *n == name)
-            .map(|i| self.values[i])
-    }
 }
 
 /// Running normalisation the loop applies for an agent.
@@ -222,9 +230,9 @@ pub trait Learner {
     /// without a concept layer return an error.
     fn fit_concepts(&mut self, states: &[f32]) -> Result<(), AgentError> {
         let _ = states;
-        Err(AgentError::Other(
-            "this algorithm has no concept layer to fit".into(),
-        ))
+        Err(AgentError::NoConcepts {
+            agent: "this algorithm",
+        })
     }
 }
 
@@ -244,6 +252,23 @@ pub struct OffPolicySchedule {
     /// Gradient steps per training phase.
     pub gradient_steps: usize,
 }
+
+/// The [`OffPolicySchedule`] of a hyperparameter struct with the six
+/// same-named fields (`n_envs`, `buffer_size`, `batch_size`,
+/// `learning_starts`, `train_freq`, `gradient_steps`).
+macro_rules! off_policy_schedule {
+    ($p:expr) => {
+        $crate::agent::OffPolicySchedule {
+            n_envs: $p.n_envs,
+            buffer_size: $p.buffer_size,
+            batch_size: $p.batch_size,
+            learning_starts: $p.learning_starts,
+            train_freq: $p.train_freq,
+            gradient_steps: $p.gradient_steps,
+        }
+    };
+}
+pub(crate) use off_policy_schedule;
 
 /// An off-policy agent: the loop owns the replay buffer and calls
 /// [`observe`](Self::observe) after every vector step and
@@ -308,17 +333,4 @@ pub trait OnPolicyAgent: Policy + Learner + Send {
 
     /// Learns from a full rollout whose advantages and returns are computed.
     fn update(&mut self, rollout: &RolloutBuffer, step: u64) -> Result<(), AgentError>;
-}
-
-impl crate::checkpoint::Persist for Metrics {
-    fn persist(&mut self, ar: &mut crate::checkpoint::Archive) -> crate::checkpoint::Result<()> {
-        let mut v = self.values().to_vec();
-        ar.slice("values", &mut v)?;
-        if ar.is_loading() {
-            for (name, x) in self.names().iter().zip(v) {
-                self.set(name, x);
-            }
-        }
-        Ok(())
-    }
 }

@@ -111,11 +111,8 @@ pub fn image_shape(obs_shape: &[usize]) -> Result<Option<ImageShape>, AgentError
         1 => Ok(None),
         _ => ImageShape::from_observation_shape(obs_shape)
             .map(Some)
-            .ok_or_else(|| {
-                AgentError::Other(format!(
-                    "observation shape {obs_shape:?} is neither a vector nor an image \
-                     ([height, width, channels] or [channels, height, width], at most 4 channels)"
-                ))
+            .ok_or_else(|| AgentError::UnsupportedObservationShape {
+                shape: obs_shape.to_vec(),
             }),
     }
 }

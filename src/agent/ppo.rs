@@ -15,19 +15,19 @@
 //! `pi_old` disagree). With `beta = 0` the HI path is skipped and the update
 //! is PPO's, bit for bit.
 
-use super::actor_critic::PgPolicy;
+use super::actor_critic::{rollout_keys, PgPolicy};
 use super::family::{AnyAgent, Family};
-use super::hi_discrete::{check_concept_features, concept_input, HI_KEYS};
-use super::hi_discrete::{ConceptBelief, HiDiscreteParams};
+use super::hi_discrete::{
+    check_concept_features, concept_input, hi_discrete_params, ConceptBelief, HI_KEYS,
+};
 use super::pixels::cnn_keys;
 use super::{
-    ensure_finite, Actions, AgentError, Metrics, OnPolicyAgent, OnPolicySchedule, Policy,
-    RolloutStep,
+    ensure_finite, linear_beta, metric_set, Actions, AgentError, AgentMetrics, Metrics,
+    Normalization, OnPolicyAgent, OnPolicySchedule, Policy, RolloutStep,
 };
-use crate::buffer::{AdvNorm, RolloutBatch, RolloutBuffer};
+use crate::buffer::{RolloutBatch, RolloutBuffer};
 use crate::config::{check, check_count, check_positive, check_range, ConfigError, Validate};
 use crate::env::Space;
-use crate::fusion::BetaSchedule;
 use crate::nn::ActivationName;
 use crate::nn::{self, Adam, AdamConfig};
 use dfdx::prelude::*;
@@ -209,24 +209,6 @@ impl PpoParams {
     fn cnn_spec(&self) -> Result<nn::CnnSpec, ConfigError> {
         cnn_keys!(self).spec(crate::nn::Activation::from(self.activation))
     }
-
-    fn hi_params(&self) -> HiDiscreteParams {
-        HiDiscreteParams {
-            n_concepts: self.n_concepts,
-            concept_warmup: self.concept_warmup,
-            concept_standardise: self.concept_standardise,
-            pseudo_count: self.pseudo_count,
-            forgetting: self.forgetting,
-        }
-    }
-
-    fn beta(&self) -> BetaSchedule {
-        BetaSchedule::Linear {
-            start: self.beta_start,
-            end: self.beta_end,
-            steps: self.beta_steps,
-        }
-    }
 }
 
 impl Validate for PpoParams {
@@ -254,14 +236,8 @@ impl Validate for PpoParams {
             ">= 0 (0: no clipping)",
         )?;
         if self.hi {
-            self.hi_params().validate()?;
-            self.beta()
-                .validate()
-                .map_err(|e| ConfigError::OutOfRange {
-                    field: "beta_start/beta_end/beta_steps",
-                    value: e.to_string(),
-                    allowed: "beta in [0, 1], beta_steps >= 1".into(),
-                })?;
+            hi_discrete_params!(self).validate()?;
+            super::validate_beta(&linear_beta!(self))?;
         }
         Ok(())
     }
@@ -287,17 +263,45 @@ pub(super) const FAMILY: Family<PpoParams> = Family {
     },
 };
 
-const METRICS: &[&str] = &[
-    "policy_loss",
-    "value_loss",
-    "entropy",
-    "approx_kl",
-    "clip_fraction",
-    "ratio_mean",
-    "clip_fraction_old",
-    "beta",
-    "learning_rate",
-];
+metric_set! {
+    /// PPO's metrics, in CSV column order.
+    enum PpoMetric {
+        PolicyLoss => "policy_loss",
+        ValueLoss => "value_loss",
+        Entropy => "entropy",
+        ApproxKl => "approx_kl",
+        ClipFraction => "clip_fraction",
+        RatioMean => "ratio_mean",
+        ClipFractionOld => "clip_fraction_old",
+        Beta => "beta",
+        LearningRate => "learning_rate",
+    }
+}
+
+/// Sums over an update's minibatches of the metrics PPO reports as means.
+#[derive(Debug, Default)]
+struct MinibatchSums {
+    policy_loss: f64,
+    value_loss: f64,
+    entropy: f64,
+    approx_kl: f64,
+    clip_fraction: f64,
+    ratio_mean: f64,
+    count: usize,
+}
+
+impl MinibatchSums {
+    /// Sets each metric to its mean over the minibatches (0 without any).
+    fn set_means(&self, metrics: &mut AgentMetrics<PpoMetric>) {
+        let n = self.count.max(1) as f64;
+        metrics.set(PpoMetric::PolicyLoss, self.policy_loss / n);
+        metrics.set(PpoMetric::ValueLoss, self.value_loss / n);
+        metrics.set(PpoMetric::Entropy, self.entropy / n);
+        metrics.set(PpoMetric::ApproxKl, self.approx_kl / n);
+        metrics.set(PpoMetric::ClipFraction, self.clip_fraction / n);
+        metrics.set(PpoMetric::RatioMean, self.ratio_mean / n);
+    }
+}
 
 /// A PPO / HI-PPO agent.
 pub struct Ppo {
@@ -309,7 +313,7 @@ pub struct Ppo {
     hi: Option<ConceptBelief>,
     minibatch_updates: u64,
     batch: RolloutBatch,
-    metrics: Metrics,
+    metrics: AgentMetrics<PpoMetric>,
 }
 
 impl Ppo {
@@ -343,9 +347,11 @@ impl Ppo {
             (Some(n), _) => n,
             (None, false) => 0,
             (None, true) => {
-                return Err(AgentError::Other(
-                    "HI-PPO is defined for discrete actions (paper section 5.2)".into(),
-                ))
+                return Err(AgentError::UnsupportedActionSpace {
+                    agent: "HI-PPO (defined for discrete actions, paper section 5.2)",
+                    needed: "a Discrete",
+                    got: action_space.to_string(),
+                })
             }
         };
         let opt = Adam::new(
@@ -355,7 +361,7 @@ impl Ppo {
         check_concept_features(p.hi && p.concept_features, policy.net.encoder.is_some())?;
         let hi = if p.hi {
             Some(ConceptBelief::new(
-                p.hi_params(),
+                hi_discrete_params!(p),
                 if p.concept_features {
                     policy.net.representation_dim()
                 } else {
@@ -375,7 +381,7 @@ impl Ppo {
             hi,
             minibatch_updates: 0,
             batch: RolloutBatch::default(),
-            metrics: Metrics::new(METRICS),
+            metrics: AgentMetrics::new(),
             p,
         })
     }
@@ -384,9 +390,9 @@ impl Ppo {
 impl Ppo {
     /// HI-PPO's `beta_t` at the minibatch update count `t` (0 without HI).
     fn hi_beta(&self) -> f32 {
-        self.hi
-            .as_ref()
-            .map_or(0.0, |_| self.p.beta().value(self.minibatch_updates) as f32)
+        self.hi.as_ref().map_or(0.0, |_| {
+            linear_beta!(self.p).value(self.minibatch_updates) as f32
+        })
     }
 }
 
@@ -430,29 +436,14 @@ impl Policy for Ppo {
         &self.metrics
     }
 
-    fn normalization(&self) -> super::Normalization {
-        super::Normalization {
-            obs: self.p.normalize_obs,
-            reward: self.p.normalize_reward,
-            clip: self.p.norm_clip,
-            gamma: self.p.gamma,
-        }
+    fn normalization(&self) -> Normalization {
+        rollout_keys!(self.p).normalization()
     }
 }
 
 impl OnPolicyAgent for Ppo {
     fn schedule(&self) -> OnPolicySchedule {
-        OnPolicySchedule {
-            n_envs: self.p.n_envs,
-            n_steps: self.p.n_steps,
-            gamma: self.p.gamma as f32,
-            gae_lambda: self.p.gae_lambda as f32,
-            adv_norm: if self.p.normalize_advantage {
-                AdvNorm::Buffer
-            } else {
-                AdvNorm::None
-            },
-        }
+        rollout_keys!(self.p).schedule()
     }
 
     fn act_rollout(
@@ -488,8 +479,8 @@ impl OnPolicyAgent for Ppo {
         let lr = self.p.learning_rate * progress;
         let clip = (self.p.clip_range * progress) as f32;
         self.opt.set_lr((lr as f32).max(1e-12))?;
-        self.metrics.set("learning_rate", lr);
-        let (mut sums, mut count) = ([0.0f64; 6], 0usize);
+        self.metrics.set(PpoMetric::LearningRate, lr);
+        let mut sums = MinibatchSums::default();
         for _ in 0..self.p.n_epochs {
             for idx in rollout.minibatch_indices(self.p.batch_size, &mut self.shuffle_rng)? {
                 rollout.fill_batch(&idx, &mut self.batch)?;
@@ -500,7 +491,7 @@ impl OnPolicyAgent for Ppo {
                 let adv = dev.tensor_from_vec(b.advantages.clone(), (n,));
                 let old_logp = dev.tensor_from_vec(b.log_probs.clone(), (n,));
                 let beta = self.hi_beta();
-                self.metrics.set("beta", f64::from(beta));
+                self.metrics.set(PpoMetric::Beta, f64::from(beta));
 
                 // ---- ratio and entropy: PPO, or HI-PPO with the fused B ----
                 let (ratio, entropy, values) = if beta > 0.0 {
@@ -529,10 +520,10 @@ impl OnPolicyAgent for Ppo {
                 let clipped =
                     r.iter().filter(|&&x| (x - 1.0).abs() > clip).count() as f64 / n as f64;
                 let ratio_mean = r.iter().map(|&x| f64::from(x)).sum::<f64>() / n as f64;
-                if count == 0 {
+                if sums.count == 0 {
                     // The first minibatch is evaluated at theta = theta_old: PPO's ratio is 1
                     // there, HI-PPO's is (1 - beta) + beta b / pi_old (docs/method.md §3.6).
-                    self.metrics.set("clip_fraction_old", clipped);
+                    self.metrics.set(PpoMetric::ClipFractionOld, clipped);
                 }
 
                 // ---- clipped surrogate + value loss - entropy bonus ----
@@ -553,27 +544,16 @@ impl OnPolicyAgent for Ppo {
                 }
                 self.opt.step(&mut self.policy.net, &mut grads)?;
                 self.minibatch_updates += 1;
-                for (s, v) in sums.iter_mut().zip([
-                    pl as f64, vl as f64, ent as f64, approx_kl, clipped, ratio_mean,
-                ]) {
-                    *s += v;
-                }
-                count += 1;
+                sums.policy_loss += f64::from(pl);
+                sums.value_loss += f64::from(vl);
+                sums.entropy += f64::from(ent);
+                sums.approx_kl += approx_kl;
+                sums.clip_fraction += clipped;
+                sums.ratio_mean += ratio_mean;
+                sums.count += 1;
             }
         }
-        for (name, s) in [
-            "policy_loss",
-            "value_loss",
-            "entropy",
-            "approx_kl",
-            "clip_fraction",
-            "ratio_mean",
-        ]
-        .iter()
-        .zip(sums)
-        {
-            self.metrics.set(name, s / count.max(1) as f64);
-        }
+        sums.set_means(&mut self.metrics);
         Ok(())
     }
 }
@@ -609,9 +589,9 @@ impl super::Learner for Ppo {
         })?;
         match self.hi.as_mut() {
             Some(hi) => hi.fit_now(&input),
-            None => Err(AgentError::Other(
-                "PPO without HI has no concepts to fit".into(),
-            )),
+            None => Err(AgentError::NoConcepts {
+                agent: "PPO without HI",
+            }),
         }
     }
 }

@@ -26,13 +26,13 @@ use super::concepts::WarmupConcepts;
 use super::continuous::{normal, uniform, ActionScale};
 use super::family::{no_env_check, AnyAgent, Family};
 use super::{
-    ensure_finite, Actions, AgentError, Metrics, OffPolicyAgent, OffPolicySchedule, Policy,
+    ensure_finite, linear_beta, metric_set, off_policy_schedule, Actions, AgentError, AgentMetrics,
+    Metrics, OffPolicyAgent, OffPolicySchedule, Policy,
 };
 use crate::belief::{GaussianBelief, VarianceFix};
 use crate::buffer::Batch;
 use crate::config::{check, check_count, check_positive, check_range, ConfigError, Validate};
 use crate::env::Space;
-use crate::fusion::BetaSchedule;
 use crate::nn::ActivationName;
 use crate::nn::{self, Adam, AdamConfig, NetSpec, SquashedGaussianActor, Tp, TwinQ, T1, T2};
 use dfdx::prelude::*;
@@ -178,14 +178,6 @@ impl SacParams {
             }
         }
     }
-
-    fn beta(&self) -> BetaSchedule {
-        BetaSchedule::Linear {
-            start: self.beta_start,
-            end: self.beta_end,
-            steps: self.beta_steps,
-        }
-    }
 }
 
 impl Validate for SacParams {
@@ -210,21 +202,9 @@ impl Validate for SacParams {
             "finite",
         )?;
         if self.hi {
-            check_count("n_concepts", self.n_concepts)?;
-            check(
-                self.concept_warmup >= self.n_concepts as u64,
-                "concept_warmup",
-                self.concept_warmup,
-                ">= n_concepts",
-            )?;
+            super::concepts::validate_concept_keys(self.n_concepts, self.concept_warmup)?;
             self.variance_fix()?;
-            self.beta()
-                .validate()
-                .map_err(|e| ConfigError::OutOfRange {
-                    field: "beta_start/beta_end/beta_steps",
-                    value: e.to_string(),
-                    allowed: "beta in [0, 1], beta_steps >= 1".into(),
-                })?;
+            super::validate_beta(&linear_beta!(self))?;
         }
         Ok(())
     }
@@ -309,7 +289,15 @@ pub fn actor_objective<T: Tp + Merge<T>>(log_b: T1<T>, q1: T1<T>, q2: T1<T>, alp
     log_b * alpha - q1.minimum(q2)
 }
 
-/// Scalar Adam for the log-temperature.
+/// Scalar Adam for the log-temperature, in f64.
+///
+/// Not [`nn::Adam`], which cannot reproduce these numbers: it keeps f32
+/// parameters and moments (`log_alpha` and its moments are f64 here), takes
+/// its gradients from a dfdx tape over a [`nn::HasParams`] network, flushes
+/// subnormal moments to zero and computes
+/// `x -= (lr / (1 - beta1^t)) m / (sqrt(v) (1 / sqrt(1 - beta2^t)) + adam_eps)`,
+/// where this step computes
+/// `x -= lr (m / (1 - beta1^t)) / (sqrt(v / (1 - beta2^t)) + 1e-8)`.
 struct ScalarAdam {
     lr: f64,
     m: f64,
@@ -328,15 +316,18 @@ impl ScalarAdam {
     }
 }
 
-const METRICS: &[&str] = &[
-    "critic_loss",
-    "actor_loss",
-    "alpha",
-    "entropy",
-    "q_mean",
-    "beta",
-    "belief_var",
-];
+metric_set! {
+    /// SAC's metrics, in CSV column order.
+    enum SacMetric {
+        CriticLoss => "critic_loss",
+        ActorLoss => "actor_loss",
+        Alpha => "alpha",
+        Entropy => "entropy",
+        QMean => "q_mean",
+        Beta => "beta",
+        BeliefVar => "belief_var",
+    }
+}
 
 /// A SAC / HI-SAC agent.
 pub struct Sac {
@@ -355,7 +346,7 @@ pub struct Sac {
     rng: ChaCha8Rng,
     hi: Option<HiSac>,
     updates: u64,
-    metrics: Metrics,
+    metrics: AgentMetrics<SacMetric>,
 }
 
 impl Sac {
@@ -395,9 +386,7 @@ impl Sac {
             &critic,
         );
         let hi = if p.hi {
-            let fix = p
-                .variance_fix()
-                .map_err(|e| AgentError::Other(e.to_string()))?;
+            let fix = p.variance_fix()?;
             Some(HiSac {
                 concepts: WarmupConcepts::new(
                     p.n_concepts,
@@ -435,14 +424,14 @@ impl Sac {
             rng: ChaCha8Rng::seed_from_u64(seed.wrapping_add(super::EXPLORATION_STREAM)),
             hi,
             updates: 0,
-            metrics: Metrics::new(METRICS),
+            metrics: AgentMetrics::new(),
             p,
         })
     }
 
     fn beta(&self) -> f32 {
         if self.hi.is_some() {
-            self.p.beta().value(self.updates) as f32
+            linear_beta!(self.p).value(self.updates) as f32
         } else {
             0.0
         }
@@ -515,7 +504,7 @@ impl Sac {
                 .map(|c| hi.belief.var(c).iter().sum::<f64>() / d as f64)
                 .sum::<f64>()
                 / k as f64;
-            self.metrics.set("belief_var", mean_var);
+            self.metrics.set(SacMetric::BeliefVar, mean_var);
         }
         Ok(())
     }
@@ -556,14 +545,7 @@ impl Policy for Sac {
 
 impl OffPolicyAgent for Sac {
     fn schedule(&self) -> OffPolicySchedule {
-        OffPolicySchedule {
-            n_envs: self.p.n_envs,
-            buffer_size: self.p.buffer_size,
-            batch_size: self.p.batch_size,
-            learning_starts: self.p.learning_starts,
-            train_freq: self.p.train_freq,
-            gradient_steps: self.p.gradient_steps,
-        }
+        off_policy_schedule!(self.p)
     }
 
     fn observe(&mut self, obs: &[f32], _actions: &Actions, _step: u64) -> Result<(), AgentError> {
@@ -577,7 +559,7 @@ impl OffPolicyAgent for Sac {
         let (n, d) = (b.len, self.scale.dim());
         let alpha = self.log_alpha.exp() as f32;
         let beta = self.beta();
-        self.metrics.set("beta", f64::from(beta));
+        self.metrics.set(SacMetric::Beta, f64::from(beta));
         let mut actions = b.actions.clone();
         self.scale.from_env(&mut actions);
 
@@ -617,11 +599,11 @@ impl OffPolicyAgent for Sac {
 
         // ---- HI: eq. 11 with the updated actor's batch moments, per concept ----
         self.hi_belief_update(obs, &b.obs)?;
-        self.metrics.set("critic_loss", f64::from(cl));
-        self.metrics.set("actor_loss", f64::from(al));
-        self.metrics.set("alpha", self.log_alpha.exp());
-        self.metrics.set("entropy", -mean_logp);
-        self.metrics.set("q_mean", q_mean);
+        self.metrics.set(SacMetric::CriticLoss, f64::from(cl));
+        self.metrics.set(SacMetric::ActorLoss, f64::from(al));
+        self.metrics.set(SacMetric::Alpha, self.log_alpha.exp());
+        self.metrics.set(SacMetric::Entropy, -mean_logp);
+        self.metrics.set(SacMetric::QMean, q_mean);
         Ok(())
     }
 }
@@ -683,9 +665,9 @@ impl super::Learner for Sac {
     fn fit_concepts(&mut self, states: &[f32]) -> Result<(), AgentError> {
         match self.hi.as_mut() {
             Some(hi) => hi.concepts.fit_now(states),
-            None => Err(AgentError::Other(
-                "SAC without HI has no concepts to fit".into(),
-            )),
+            None => Err(AgentError::NoConcepts {
+                agent: "SAC without HI",
+            }),
         }
     }
 }

@@ -25,7 +25,8 @@ use super::concepts::WarmupConcepts;
 use super::continuous::{normal, uniform, ActionScale};
 use super::family::{no_env_check, AnyAgent, Family};
 use super::{
-    ensure_finite, Actions, AgentError, Metrics, OffPolicyAgent, OffPolicySchedule, Policy,
+    ensure_finite, metric_set, off_policy_schedule, Actions, AgentError, AgentMetrics, Metrics,
+    OffPolicyAgent, OffPolicySchedule, Policy,
 };
 use crate::belief::DirectionalBelief;
 use crate::buffer::Batch;
@@ -193,13 +194,7 @@ impl Validate for Td3Params {
             ">= 0",
         )?;
         if self.hi {
-            check_count("n_concepts", self.n_concepts)?;
-            check(
-                self.concept_warmup >= self.n_concepts as u64,
-                "concept_warmup",
-                self.concept_warmup,
-                ">= n_concepts",
-            )?;
+            super::concepts::validate_concept_keys(self.n_concepts, self.concept_warmup)?;
             check(self.eta > 0.0 && self.eta <= 1.0, "eta", self.eta, "(0, 1]")?;
             check(
                 self.perturbation >= 0.0,
@@ -308,14 +303,17 @@ impl HiTd3 {
     }
 }
 
-const METRICS: &[&str] = &[
-    "critic_loss",
-    "actor_loss",
-    "q_mean",
-    "noise_std",
-    "beta_mean",
-    "updates",
-];
+metric_set! {
+    /// TD3's (and DDPG's) metrics, in CSV column order.
+    enum Td3Metric {
+        CriticLoss => "critic_loss",
+        ActorLoss => "actor_loss",
+        QMean => "q_mean",
+        NoiseStd => "noise_std",
+        BetaMean => "beta_mean",
+        Updates => "updates",
+    }
+}
 
 /// A TD3 / HI-TD3 / DDPG agent.
 pub struct Td3 {
@@ -333,7 +331,7 @@ pub struct Td3 {
     rng: ChaCha8Rng,
     hi: Option<HiTd3>,
     updates: u64,
-    metrics: Metrics,
+    metrics: AgentMetrics<Td3Metric>,
 }
 
 impl Td3 {
@@ -401,7 +399,7 @@ impl Td3 {
             rng: ChaCha8Rng::seed_from_u64(seed.wrapping_add(super::EXPLORATION_STREAM)),
             hi,
             updates: 0,
-            metrics: Metrics::new(METRICS),
+            metrics: AgentMetrics::new(),
             p,
         })
     }
@@ -440,7 +438,7 @@ impl Policy for Td3 {
                 .as_vec();
             if explore {
                 let std = self.noise_std(step) as f32;
-                self.metrics.set("noise_std", f64::from(std));
+                self.metrics.set(Td3Metric::NoiseStd, f64::from(std));
                 for (x, e) in a.iter_mut().zip(normal(&mut self.rng, n * d)) {
                     *x = (*x + std * e).clamp(-1.0, 1.0);
                 }
@@ -458,14 +456,7 @@ impl Policy for Td3 {
 
 impl OffPolicyAgent for Td3 {
     fn schedule(&self) -> OffPolicySchedule {
-        OffPolicySchedule {
-            n_envs: self.p.n_envs,
-            buffer_size: self.p.buffer_size,
-            batch_size: self.p.batch_size,
-            learning_starts: self.p.learning_starts,
-            train_freq: self.p.train_freq,
-            gradient_steps: self.p.gradient_steps,
-        }
+        off_policy_schedule!(self.p)
     }
 
     fn observe(&mut self, obs: &[f32], _actions: &Actions, _step: u64) -> Result<(), AgentError> {
@@ -516,9 +507,9 @@ impl OffPolicyAgent for Td3 {
         let mut grads = critic_step.grads;
         self.critic_opt.step(&mut self.critic, &mut grads)?;
         self.updates += 1;
-        self.metrics.set("critic_loss", f64::from(cl));
-        self.metrics.set("q_mean", q_mean);
-        self.metrics.set("updates", self.updates as f64);
+        self.metrics.set(Td3Metric::CriticLoss, f64::from(cl));
+        self.metrics.set(Td3Metric::QMean, q_mean);
+        self.metrics.set(Td3Metric::Updates, self.updates as f64);
         if !self.updates.is_multiple_of(self.p.policy_delay) {
             return Ok(());
         }
@@ -536,7 +527,7 @@ impl OffPolicyAgent for Td3 {
                 let c = self.p.perturbation as f32;
                 let (step_b, beta_mean) =
                     hi.perturbation(&self.critic, use_min, c, &obs, &a.as_vec())?;
-                self.metrics.set("beta_mean", beta_mean);
+                self.metrics.set(Td3Metric::BetaMean, beta_mean);
                 Some(self.dev.tensor_from_vec(step_b, (n, d)))
             }
             _ => None,
@@ -553,7 +544,7 @@ impl OffPolicyAgent for Td3 {
         self.actor_opt.step(&mut self.actor, &mut grads)?;
         nn::polyak_update(&mut self.actor_target, &self.actor, self.p.tau as f32)?;
         nn::polyak_update(&mut self.critic_target, &self.critic, self.p.tau as f32)?;
-        self.metrics.set("actor_loss", f64::from(al));
+        self.metrics.set(Td3Metric::ActorLoss, f64::from(al));
         Ok(())
     }
 }
@@ -604,9 +595,9 @@ impl super::Learner for Td3 {
     fn fit_concepts(&mut self, states: &[f32]) -> Result<(), AgentError> {
         match self.hi.as_mut() {
             Some(hi) => hi.concepts.fit_now(states),
-            None => Err(AgentError::Other(
-                "TD3 without HI has no concepts to fit".into(),
-            )),
+            None => Err(AgentError::NoConcepts {
+                agent: "TD3 without HI",
+            }),
         }
     }
 }

@@ -6,7 +6,7 @@
 
 use super::*;
 use crate::agent::hi_fixtures::{assert_close, check_counts, fitting_sample, state, states};
-use crate::buffer::{ActionKind, StepData};
+use crate::buffer::{ActionKind, AdvNorm, StepData};
 
 const CLIP: f64 = 0.2;
 
