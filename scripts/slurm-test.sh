@@ -193,7 +193,7 @@ EOF
 SAC="learning_starts = 200, batch_size = 64, n_envs = 1"
 t0=$(date +%s%N)
 "$HIRL" train --env Pendulum-v1 --algo sac --steps 1000 --eval-every 1000 --eval-episodes 1 --quiet \
-  --set learning_starts=200 --set batch_size=64 --set n_envs=1 >/dev/null
+  --set learning_starts=200 --set batch_size=64 --set n_envs=1 --out "$T/timing-sac.csv" >/dev/null
 ms=$((($(date +%s%N) - t0) / 1000000))
 BUDGET=$(( (1000 * ${REQUEUE_SECONDS:-100} * 1000 / (ms > 1 ? ms : 1)) / 500 * 500 ))
 [ "$BUDGET" -ge 4000 ] || BUDGET=4000
@@ -263,7 +263,7 @@ if want 4 && { [ -n "${HIRL_PYTHON:-}" ] || [ -x "$REPO/.venv-envs/bin/python" ]
   # fixed budget can finish in under a second on a fast machine).
   t0=$(date +%s%N)
   "$HIRL" train --env gym:CartPole-v1 --algo dqn --steps 5000 --eval-every 5000 --eval-episodes 1 --quiet \
-    --set learning_starts=500 --set net_arch=[64,64] >/dev/null
+    --set learning_starts=500 --set net_arch=[64,64] --out "$T/timing-bridged.csv" >/dev/null
   ms=$((($(date +%s%N) - t0) / 1000000))
   BBUDGET=$(( (5000 * ${BRIDGED_SECONDS:-30} * 1000 / (ms > 1 ? ms : 1)) / 2000 * 2000 ))
   [ "$BBUDGET" -ge 20000 ] || BBUDGET=20000

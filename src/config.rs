@@ -16,8 +16,13 @@ use std::fmt;
 /// An error in a hyperparameter configuration; the CLI exits with status 2.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ConfigError {
-    /// A key the algorithm does not take.
-    #[error("unknown key `{key}` for algorithm `{algo}`; allowed keys: {allowed}")]
+    /// A key the algorithm does not take (`allowed`: the keys it takes,
+    /// comma-separated).
+    #[error(
+        "unknown key `{key}` for algorithm `{algo}`; {}allowed keys: {allowed} \
+         (`hirl list --algo {algo}` shows each with its default)",
+        did_you_mean(key, allowed.split(", "))
+    )]
     UnknownKey {
         key: String,
         algo: String,
@@ -70,13 +75,41 @@ pub enum ConfigError {
     /// Saved networks that cannot be read or do not fit the agent.
     #[error("networks file {path}: {message}")]
     Networks { path: String, message: String },
-    /// A choice (environment, algorithm, experiment) that does not exist.
-    #[error("unknown {what} `{value}`; known: {known}")]
+    /// A choice (algorithm, experiment, run label) that does not exist;
+    /// `known` lists the choices, comma-separated, `context` (empty, or
+    /// e.g. ` (env CartPole-v1)`) says where `value` was given.
+    #[error(
+        "unknown {what} `{value}`{context}; {}known: {known}",
+        did_you_mean(value, known.split(", "))
+    )]
     Unknown {
         what: &'static str,
         value: String,
+        context: String,
         known: String,
     },
+    /// An environment id that is not registered.
+    #[error(
+        "unknown environment `{id}`; {}`hirl list` shows every id, and gym:<id> runs any \
+         Gymnasium id registered in the bridge's Python",
+        did_you_mean(id, crate::env::ids())
+    )]
+    UnknownEnv { id: String },
+    /// An error in one run of an experiment spec: the run's label, its
+    /// environment and the table of the spec that holds the key, if known.
+    #[error("run `{run}` on {env}{}: {source}", table.as_ref().map_or(String::new(), |t| format!(" (key from {t})")))]
+    InRun {
+        run: String,
+        env: String,
+        table: Option<String>,
+        source: Box<ConfigError>,
+    },
+    /// An output file that exists already (`hirl train` does not write over it).
+    #[error(
+        "{path} exists already; write this run to another --out, add --force to replace \
+         the file, or --resume to continue the run from its checkpoint"
+    )]
+    OutputExists { path: String },
     /// An algorithm that cannot act in the environment's action space.
     #[error("algorithm `{algo}` does not support {space} action spaces (environment `{env}`)")]
     Incompatible {
@@ -84,6 +117,71 @@ pub enum ConfigError {
         env: String,
         space: &'static str,
     },
+}
+
+impl ConfigError {
+    /// [`ConfigError::Unknown`] of `value` among `known`, given without context.
+    pub fn unknown<'a>(
+        what: &'static str,
+        value: &str,
+        known: impl IntoIterator<Item = &'a str>,
+    ) -> Self {
+        Self::Unknown {
+            what,
+            value: value.to_string(),
+            context: String::new(),
+            known: known.into_iter().collect::<Vec<_>>().join(", "),
+        }
+    }
+
+    /// This [`ConfigError::Unknown`] with `context` (e.g. `env CartPole-v1`)
+    /// saying where its value was given; other errors unchanged.
+    #[must_use]
+    pub fn given_in(self, where_: &str) -> Self {
+        match self {
+            Self::Unknown {
+                what, value, known, ..
+            } => Self::Unknown {
+                what,
+                value,
+                context: format!(" ({where_})"),
+                known,
+            },
+            other => other,
+        }
+    }
+
+    /// The key an error names (an unknown or mistyped key, or the field
+    /// of an out-of-range value).
+    #[must_use]
+    pub fn key(&self) -> Option<&str> {
+        match self {
+            Self::UnknownKey { key, .. } | Self::BadType { key, .. } => Some(key),
+            Self::OutOfRange { field, .. } => Some(field),
+            _ => None,
+        }
+    }
+}
+
+/// The choices of `known` closest to `value` in Levenshtein distance,
+/// case ignored (at most three, each at most max(2, a third of `value`'s
+/// length) edits away), as "did you mean `a` or `b`? ", or "" if none is.
+pub fn did_you_mean<'a>(value: &str, known: impl IntoIterator<Item = &'a str>) -> String {
+    let lower = value.to_lowercase();
+    let limit = (value.chars().count() / 3).max(2);
+    let mut close: Vec<(usize, &str)> = known
+        .into_iter()
+        .filter(|k| !k.is_empty() && *k != value)
+        .map(|k| (strsim::levenshtein(&lower, &k.to_lowercase()), k))
+        .filter(|(d, _)| *d <= limit)
+        .collect();
+    close.sort_by_key(|(d, _)| *d);
+    close.truncate(3);
+    if close.is_empty() {
+        return String::new();
+    }
+    let names: Vec<String> = close.iter().map(|(_, k)| format!("`{k}`")).collect();
+    format!("did you mean {}? ", names.join(" or "))
 }
 
 /// Range checks of a hyperparameter struct.

@@ -62,6 +62,11 @@ fn train_writes_csv_and_final_line() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains(&format!("writing {p}")) && !stderr.contains("warning"),
+        "{stderr}"
+    );
     let stdout = String::from_utf8_lossy(&out.stdout);
     let last = stdout.lines().last().unwrap();
     assert!(
@@ -250,17 +255,15 @@ fn killed_train_resumes_to_the_same_csv() {
 #[test]
 fn bad_checkpoint_and_warm_start_options() {
     assert_config_error(
-        &with(&["--algo", "dqn", "--checkpoint-every", "100"]),
-        "--checkpoint FILE or --out FILE",
-    );
-    assert_config_error(
         &with(&["--algo", "dqn", "--init-from", "/nonexistent/dqn.networks"]),
         "no such file",
     );
     let nets = std::env::temp_dir().join(format!("hirl-cli-nets-{}.networks", std::process::id()));
-    // `with` takes 'static strings; one small leak in a test is fine.
+    let csv = nets.with_extension("csv");
+    // `with` takes 'static strings; small leaks in a test are fine.
     let n: &'static str = Box::leak(nets.display().to_string().into_boxed_str());
-    let out = hirl(&with(&["--algo", "dqn", "--save-networks", n]));
+    let c: &'static str = Box::leak(csv.display().to_string().into_boxed_str());
+    let out = hirl(&with(&["--algo", "dqn", "--save-networks", n, "--out", c]));
     assert!(
         out.status.success(),
         "{}",
@@ -275,6 +278,7 @@ fn bad_checkpoint_and_warm_start_options() {
         "an HI algorithm",
     );
     std::fs::remove_file(nets).unwrap();
+    std::fs::remove_file(csv).unwrap();
 }
 
 #[test]

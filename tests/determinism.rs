@@ -110,7 +110,8 @@ fn run_with(algo: &str, out: &Path, sets: &[&str]) {
         "--seed",
         "5",
     ])
-    .args(["--out", out.to_str().unwrap()])
+    // The second hi-dqn run writes over the first one's CSV.
+    .args(["--out", out.to_str().unwrap(), "--force"])
     .env("RAYON_NUM_THREADS", "1");
     for s in sets {
         cmd.args(["--set", s]);

@@ -214,6 +214,8 @@ fn networks_that_do_not_fit_exit_with_status_2() {
         "--quiet",
         "--save-networks",
         nets.to_str().unwrap(),
+        "--out",
+        dir.join("dqn.csv").to_str().unwrap(),
     ]);
     let n = nets.to_str().unwrap();
     for (args, needle) in [

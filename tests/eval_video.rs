@@ -59,6 +59,7 @@ fn frame_sources_are_named() {
     assert!(e.contains("MetaDrive"), "{e}");
 }
 
+#[cfg_attr(not(hirl_python), ignore = "needs scripts/setup-python-envs.sh")]
 #[test]
 fn a_bridged_episode_is_written_as_a_gif() {
     if !need_python("eval video") {
@@ -93,6 +94,8 @@ fn a_bridged_episode_is_written_as_a_gif() {
         "--quiet",
         "--save-networks",
         nets.to_str().unwrap(),
+        "--out",
+        dir.join("dqn.csv").to_str().unwrap(),
     ]);
     let videos = dir.join("videos");
     let out = run(&[

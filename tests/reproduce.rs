@@ -60,7 +60,7 @@ fn bad_experiments_fail_before_running() {
     write_spec(&dir, "tiny", TINY);
     assert_status_2(
         &["reproduce", "nosuch", "--experiments", d, "--out", o],
-        "unknown experiment `nosuch`; known: tiny",
+        &format!("unknown experiment `nosuch` (no {d}/nosuch/spec.toml); known: tiny"),
     );
     write_spec(&dir, "malformed", "description = \"x\"\n[[env]\n");
     assert_status_2(

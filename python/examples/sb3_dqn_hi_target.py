@@ -16,16 +16,25 @@ target updates) is SB3's.
 
     pip install ./python stable-baselines3
     python python/examples/sb3_dqn_hi_target.py --steps 50000   # CartPole-v1
-    python python/examples/sb3_dqn_hi_target.py --smoke         # seconds: 1,000 steps, checks
+    python python/examples/sb3_dqn_hi_target.py --smoke         # seconds, with checks
+
+SB3 collects `train_freq` = 256 env steps between training phases and stops at
+the first multiple of 256 at or past the budget. The 50,000-step run takes
+50,176 steps and 193 training phases of 128 updates (24,704 updates, tens of
+minutes on a CPU), printing a progress line every 5,000 env steps
+(`--log-every`). The smoke run takes 1,024 steps for its budget of 1,000 and,
+past `learning_starts` = 500, three phases of 8 updates: 24 updates.
 """
 
 import argparse
 import tempfile
+import time
 
 import numpy as np
 import torch as th
 import torch.nn.functional as F
 from stable_baselines3 import DQN
+from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.evaluation import evaluate_policy
 
 import hirl_core as hc
@@ -104,12 +113,35 @@ class HIDQN(DQN):
         self.logger.record("train/tau", self.temperature())
 
 
+class Progress(BaseCallback):
+    """A line every `every` env steps: updates so far, the mean return of the
+    last training episodes, beta_t and the seconds since the start."""
+
+    def __init__(self, every: int):
+        super().__init__()
+        self.every, self.next, self.start = every, every, time.monotonic()
+
+    def _on_step(self) -> bool:
+        if self.every > 0 and self.num_timesteps >= self.next:
+            self.next += self.every
+            m = self.model
+            returns = [e["r"] for e in m.ep_info_buffer]
+            ret = f"{np.mean(returns):.1f} (last {len(returns)} episodes)" if returns else "-"
+            print(f"{self.num_timesteps:,} steps, {m._n_updates:,} updates, return {ret}, "
+                  f"beta_t = {m.beta.value(m._n_updates):.4f}, "
+                  f"{time.monotonic() - self.start:.0f} s", flush=True)
+        return True
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--env", default="CartPole-v1")
     p.add_argument("--steps", type=int, default=50_000)
     p.add_argument("--seed", type=int, default=123)
-    p.add_argument("--smoke", action="store_true", help="1,000 steps, 16 updates, checks, no evaluation")
+    p.add_argument("--log-every", type=int, default=5_000,
+                   help="env steps between progress lines (0: none)")
+    p.add_argument("--smoke", action="store_true",
+                   help="a budget of 1,000 steps (1,024 taken), 24 updates, checks, no evaluation")
     args = p.parse_args()
     steps = 1_000 if args.smoke else args.steps
     # SB3 zoo's CartPole-v1 DQN hyperparameters (the smoke run trains little).
@@ -120,10 +152,11 @@ def main() -> None:
         exploration_fraction=0.16, exploration_final_eps=0.04,
         policy_kwargs=dict(net_arch=[256, 256]), verbose=0,
     )
-    model.learn(total_timesteps=steps)
+    model.learn(total_timesteps=steps, callback=Progress(args.log_every))
     assert model.belief is not None
     counted = sum(model.belief.counts(k).sum() for k in range(model.n_concepts))
-    print(f"{args.env}: {steps} steps, {model._n_updates} updates, {counted:.0f} actions counted, "
+    print(f"{args.env}: {model.num_timesteps:,} steps, {model._n_updates} updates, "
+          f"{counted:.0f} actions counted, "
           f"beta_t = {model.beta.value(model._n_updates):.4f}, tau_t = {model.temperature():.3f}")
     if args.smoke:
         assert counted == model.num_timesteps, (counted, model.num_timesteps)

@@ -61,6 +61,36 @@ pub fn validate_net_arch(field: &'static str, arch: &[usize]) -> Result<(), Conf
     )
 }
 
+/// The beta schedule's range checks ([`crate::fusion::BetaSchedule::validate`])
+/// as the configuration error of the key at fault (`beta_end`, ...).
+pub fn validate_beta(schedule: &crate::fusion::BetaSchedule) -> Result<(), ConfigError> {
+    use crate::fusion::FusionError;
+    schedule.validate().map_err(|e| match e {
+        FusionError::BetaOutOfRange { name, value } => ConfigError::OutOfRange {
+            field: name,
+            value: value.to_string(),
+            allowed: "[0, 1]".into(),
+        },
+        FusionError::CountOutOfRange {
+            name, value, min, ..
+        } => ConfigError::OutOfRange {
+            field: name,
+            value: value.to_string(),
+            allowed: format!(">= {min}"),
+        },
+        FusionError::NonPositive { name, value } => ConfigError::OutOfRange {
+            field: name,
+            value: value.to_string(),
+            allowed: "> 0 and finite".into(),
+        },
+        other => ConfigError::OutOfRange {
+            field: "beta schedule",
+            value: other.to_string(),
+            allowed: "beta_start and beta_end in [0, 1], beta_steps >= 1".into(),
+        },
+    })
+}
+
 /// Errors an agent can raise while acting or learning.
 #[derive(Debug, thiserror::Error)]
 pub enum AgentError {

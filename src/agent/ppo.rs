@@ -255,13 +255,7 @@ impl Validate for PpoParams {
         )?;
         if self.hi {
             self.hi_params().validate()?;
-            self.beta()
-                .validate()
-                .map_err(|e| ConfigError::OutOfRange {
-                    field: "beta_start/beta_end/beta_steps",
-                    value: e.to_string(),
-                    allowed: "beta in [0, 1], beta_steps >= 1".into(),
-                })?;
+            super::validate_beta(&self.beta())?;
         }
         Ok(())
     }

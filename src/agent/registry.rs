@@ -322,15 +322,7 @@ pub fn algorithm(name: &str) -> Result<&'static Algorithm, ConfigError> {
     ALGORITHMS
         .iter()
         .find(|a| a.name == name)
-        .ok_or_else(|| ConfigError::Unknown {
-            what: "algorithm",
-            value: name.to_string(),
-            known: ALGORITHMS
-                .iter()
-                .map(|a| a.name)
-                .collect::<Vec<_>>()
-                .join(", "),
-        })
+        .ok_or_else(|| ConfigError::unknown("algorithm", name, ALGORITHMS.iter().map(|a| a.name)))
 }
 
 /// `(hi, baseline)` name pairs, in display order.

@@ -218,13 +218,7 @@ impl Validate for SacParams {
                 ">= n_concepts",
             )?;
             self.variance_fix()?;
-            self.beta()
-                .validate()
-                .map_err(|e| ConfigError::OutOfRange {
-                    field: "beta_start/beta_end/beta_steps",
-                    value: e.to_string(),
-                    allowed: "beta in [0, 1], beta_steps >= 1".into(),
-                })?;
+            super::validate_beta(&self.beta())?;
         }
         Ok(())
     }

@@ -6,29 +6,48 @@
 
 #[path = "hirl/finish.rs"]
 mod finish;
+#[path = "hirl/list.rs"]
+mod list;
+#[path = "hirl/spec_arg.rs"]
+mod spec_arg;
+#[path = "hirl/steps.rs"]
+mod steps;
+#[path = "hirl/train.rs"]
+mod train;
 
 use clap::{Parser, Subcommand};
-use hirl::agent;
-use hirl::config::{parse_set, read_table, show_value, ConfigError};
-use hirl::env;
+use hirl::config::{parse_set, ConfigError};
 use hirl::run::experiment;
-use hirl::run::launch::{prepare, ConceptsFrom, LaunchError, RunRequest};
-use hirl::run::{signal, CheckpointOptions, ProgressMode, RunError};
+use hirl::run::launch::LaunchError;
+use hirl::run::signal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+/// `--help`'s closing text: examples, one a line, and the exit statuses.
+const AFTER_HELP: &str = "\
+Examples:
+  hirl list
+  hirl list --algo hi-dqn
+  hirl train --env CartPole-v1 --algo hi-dqn --steps 50k --seed 123
+  hirl train --env CartPole-v1 --algo hi-dqn --steps 50000 --out runs/hi-dqn.csv
+  hirl train --env CartPole-v1 --algo ppo --set n_envs=8 --set net_arch=[64,64] --set activation=tanh
+  hirl train --env Pendulum-v1 --algo hi-sac --set n_envs=1 --set learning_starts=1000
+  hirl reproduce table1-discrete --quick
+  hirl reproduce table1-discrete --plan
+  hirl reproduce path/to/my-experiment/spec.toml --quick
+  hirl slurm table1-continuous --partition cpu --time 24:00:00
+
+Exit status: 0 success, 2 bad command line or configuration (before any training),
+1 a run failed, 75 stopped by SIGTERM or SIGUSR1 with a checkpoint written (run the
+same command again to continue; train needs --resume).";
+
 /// Research-reproduction suite for Conceptual Belief-Informed RL (HI-RL).
-///
-/// Examples:
-///   hirl list
-///   hirl train --env CartPole-v1 --algo hi-dqn --steps 50000 --seed 123 --out runs/hi-dqn.csv
-///   hirl train --env CartPole-v1 --algo ppo --set n_envs=8 --set net_arch=[64,64] --set activation=tanh
 #[derive(Parser)]
 #[command(
     name = "hirl",
     version = concat!(env!("CARGO_PKG_VERSION"), " (commit ", env!("HIRL_GIT_COMMIT"), ")"),
     about = "Research-reproduction suite for Conceptual Belief-Informed RL (HI-RL)",
-    after_help = "Examples:\n  hirl list\n  hirl list --algo hi-dqn\n  hirl train --env CartPole-v1 --algo hi-dqn --steps 50000 --seed 123 --out runs/hi-dqn.csv\n  hirl train --env Pendulum-v1 --algo hi-sac --set n_envs=1 --set learning_starts=1000\n  hirl reproduce table1-discrete --quick\n  hirl reproduce table1-discrete --plan\n  hirl slurm table1-continuous --partition cpu --time 24:00:00\n\nExit status: 0 success, 2 bad command line or configuration (before any training), 1 a run failed, 75 stopped by SIGTERM or SIGUSR1 with a checkpoint written (run the same command again to continue; train needs --resume)."
+    after_help = AFTER_HELP
 )]
 struct Cli {
     #[command(subcommand)]
@@ -48,10 +67,15 @@ enum Command {
     },
     /// Train one agent on one environment and write its evaluation rows as CSV.
     ///
+    /// The CSV goes to --out, by default runs/<env>__<algo>__<seed>.csv (an
+    /// existing file is refused unless --force or --resume). Progress goes to
+    /// stderr: a bar on a terminal, else a line after an evaluation (at most
+    /// one every 30 s).
+    ///
     /// On SIGTERM or SIGUSR1 the run checkpoints at its next step (to --checkpoint, or
     /// the CSV path with .ckpt appended) and exits with status 75; the same command
     /// with --resume continues it.
-    Train(Box<TrainArgs>),
+    Train(Box<train::TrainArgs>),
     /// Reproduce a paper table or ablation: every (env, algo, seed) of experiments/<NAME>/spec.toml.
     ///
     /// Full budgets write to results/<NAME>/ (what `figures` reads); --quick budgets
@@ -124,7 +148,7 @@ struct EvalArgs {
     #[arg(long)]
     stochastic: bool,
     /// Cut an episode after N env steps (default: the recorded evaluation's, else none).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = steps::parse, allow_negative_numbers = true)]
     max_steps: Option<u64>,
     /// Fresh episodes as a run with this seed evaluates (first reset seed + 10000)
     /// instead of replaying the recorded evaluation.
@@ -137,7 +161,8 @@ struct EvalArgs {
 
 #[derive(clap::Args)]
 struct SlurmArgs {
-    /// Experiment name, e.g. table1-continuous (see `hirl list`).
+    /// Experiment name, e.g. table1-continuous (see `hirl list`), or the path
+    /// of a spec.toml (or of the folder holding it).
     experiment: String,
     /// Use the quick budgets (without --envs, only the envs that need no optional set-up).
     #[arg(long)]
@@ -185,7 +210,9 @@ struct SlurmArgs {
 
 #[derive(clap::Args)]
 struct ReproduceArgs {
-    /// Experiment name, e.g. table1-discrete (see `hirl list`).
+    /// Experiment name, e.g. table1-discrete (see `hirl list`), or the path of
+    /// a spec.toml (or of the folder holding it; its name names the results
+    /// folder).
     experiment: String,
     /// Use the quick budgets (minutes on 2 cores) instead of the paper-scale ones;
     /// without --envs, only the envs that need no optional set-up.
@@ -212,7 +239,7 @@ struct ReproduceArgs {
     /// Folder of experiment specs.
     #[arg(long, default_value = "experiments")]
     experiments: PathBuf,
-    /// No progress bars.
+    /// No progress (bars on a terminal, a line per run now and then elsewhere).
     #[arg(long)]
     quiet: bool,
     /// Also write TensorBoard event files, one folder per run named like its
@@ -237,180 +264,10 @@ struct ReproduceArgs {
     allow_mixed: bool,
 }
 
-#[derive(clap::Args)]
-struct TrainArgs {
-    /// Environment id, e.g. CartPole-v1, Hopper-v5, LunarLander-v3, MetaDrive-XTSC
-    /// (see `hirl list`), or gym:<any installed Gymnasium id>, e.g. gym:Hopper-v5.
-    #[arg(long)]
-    env: String,
-    /// Keyword arguments for gym.make of a bridged environment, as a JSON object,
-    /// e.g. --env-kwargs '{"continuous": true}'.
-    #[arg(long, value_name = "JSON")]
-    env_kwargs: Option<String>,
-    /// Algorithm, e.g. dqn, ddqn, dueling-dqn, hi-dqn, ppo, hi-ppo, a2c.
-    #[arg(long)]
-    algo: String,
-    /// Env-step budget over all parallel environments.
-    #[arg(long, default_value_t = 100_000)]
-    steps: u64,
-    /// The one seed that decides everything (env, exploration, init, K-means).
-    #[arg(long, default_value_t = 123)]
-    seed: u64,
-    /// Evaluate every this many env steps (10 deterministic episodes).
-    #[arg(long, default_value_t = 5_000)]
-    eval_every: u64,
-    /// Episodes per evaluation.
-    #[arg(long, default_value_t = 10)]
-    eval_episodes: usize,
-    /// CSV output file (one row per evaluation).
-    #[arg(long)]
-    out: Option<PathBuf>,
-    /// Also write TensorBoard event files of the evaluation rows (return and
-    /// every training metric) to DIR/<env>__<algo>__<seed>/.
-    #[arg(long, value_name = "DIR")]
-    tensorboard: Option<PathBuf>,
-    /// TOML file of hyperparameters (applied before --set).
-    #[arg(long)]
-    config: Option<PathBuf>,
-    /// Override one hyperparameter, e.g. --set learning_rate=3e-4 (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    sets: Vec<String>,
-    /// Experiment name written in the CSV.
-    #[arg(long, default_value = "train")]
-    experiment: String,
-    /// No progress bar.
-    #[arg(long)]
-    quiet: bool,
-    /// Write a checkpoint every N env steps (to --checkpoint, default <out>.ckpt).
-    #[arg(long, value_name = "N", default_value_t = 0)]
-    checkpoint_every: u64,
-    /// Checkpoint file (default: the CSV path with .ckpt appended).
-    #[arg(long, value_name = "FILE")]
-    checkpoint: Option<PathBuf>,
-    /// Resume from the checkpoint if it exists (else start afresh). The
-    /// resumed run writes the same CSV as an uninterrupted one (wall_s and sps aside).
-    #[arg(long)]
-    resume: bool,
-    /// Keep the checkpoint after the run completes (default: delete it).
-    #[arg(long)]
-    keep_checkpoint: bool,
-    /// Stop after N env steps with a checkpoint; continue later with --resume.
-    #[arg(long, value_name = "N")]
-    stop_at: Option<u64>,
-    /// Warm start: load the networks another run saved with --save-networks
-    /// (hirl's file, or its .safetensors copy).
-    #[arg(long, value_name = "FILE")]
-    init_from: Option<PathBuf>,
-    /// Save the final networks (online and target) to FILE, and as
-    /// safetensors (PyTorch nn.Linear names and shapes, metadata with the
-    /// architecture and observation normalisation) to FILE with the extension
-    /// .safetensors (only that, if FILE ends in .safetensors).
-    #[arg(long, value_name = "FILE")]
-    save_networks: Option<PathBuf>,
-    /// HI agents: fit the concepts on states of the deterministic policy in
-    /// FILE (saved with --save-networks) instead of the agent's own warm-up.
-    #[arg(long, value_name = "FILE")]
-    concepts_from: Option<PathBuf>,
-    /// Algorithm whose networks --concepts-from holds (default: --algo).
-    #[arg(long, value_name = "ALGO")]
-    concepts_algo: Option<String>,
-    /// Number of expert states for --concepts-from (the authors used 10,000).
-    #[arg(long, value_name = "N", default_value_t = 10_000)]
-    expert_states: usize,
-    /// Keep the networks of the best evaluation so far in FILE (and its
-    /// .safetensors), rewritten when an evaluation beats every earlier one.
-    #[arg(long, value_name = "FILE")]
-    save_best: Option<PathBuf>,
-    /// Evaluate with the exploration policy (its draws come from the agent's
-    /// exploration stream, so the run trains differently from one without).
-    #[arg(long)]
-    eval_stochastic: bool,
-    /// Cut evaluation episodes after N env steps.
-    #[arg(long, value_name = "N")]
-    eval_max_steps: Option<u64>,
-}
-
-fn list(algo: Option<&str>, experiments: &Path) -> Result<(), ConfigError> {
-    let algos = agent::algorithms();
-    if let Some(name) = algo {
-        let a = agent::algorithm(name)?;
-        println!("{} ({} actions): {}", a.name, a.actions.as_str(), a.summary);
-        for (k, v) in &a.defaults() {
-            println!(
-                "  {k} = {}    # {}",
-                show_value(v),
-                agent::provenance::describe(a.name, k)
-            );
-        }
-        for preset in agent::env_presets::ENV_PRESETS {
-            if !preset.algos.contains(&a.name) {
-                continue;
-            }
-            let values = a.env_presets(preset.envs[0]);
-            if values.is_empty() {
-                continue;
-            }
-            println!("On {} ({}):", preset.envs.join(", "), preset.source);
-            for (k, v, src) in values {
-                println!("  {k} = {}    # {src}", show_value(&v));
-            }
-        }
-        return Ok(());
-    }
-    println!("Environments (--env ID; also gym:<any installed Gymnasium id>):");
-    for r in env::registrations() {
-        let setup = r.physics.setup_script().unwrap_or("nothing");
-        match r.make {
-            env::Maker::Rust(_) => match env::spec(r.id) {
-                Ok(spec) => println!("  {spec}"),
-                Err(_) => println!("  {}  [{}; needs {setup}]", r.id, r.physics.describe()),
-            },
-            env::Maker::Bridge => println!(
-                "  {}  max_episode_steps {}  [{}; needs {setup}]",
-                r.id,
-                r.max_episode_steps
-                    .map_or("simulator's own".into(), |n| n.to_string()),
-                r.physics.describe()
-            ),
-        }
-    }
-    println!(
-        "\nExperiments (hirl reproduce NAME [--quick]), from {}:",
-        experiments.display()
-    );
-    for name in &experiment::list(experiments) {
-        let desc = experiment::load(experiments, name)
-            .map(|s| s.description)
-            .unwrap_or_else(|e| format!("(spec error: {e})"));
-        println!("  {name:<20} {desc}");
-    }
-    println!("\nAlgorithms (hirl list --algo NAME for all hyperparameters):");
-    for a in algos {
-        let vs = a
-            .baseline
-            .map(|b| format!(" (HI; baseline {b})"))
-            .unwrap_or_default();
-        println!(
-            "  {:<12} {} actions; {}{vs}",
-            a.name,
-            a.actions.as_str(),
-            a.summary
-        );
-    }
-    for a in algos {
-        println!("\n[{}]", a.name);
-        let keys: Vec<String> = a
-            .defaults()
-            .iter()
-            .map(|(k, v)| format!("{k}={}", show_value(v)))
-            .collect();
-        println!("  {}", keys.join("  "));
-    }
-    Ok(())
-}
-
 /// `--env-kwargs` as JSON.
-fn parse_env_kwargs(arg: Option<&str>) -> Result<Option<serde_json::Value>, ConfigError> {
+pub(crate) fn parse_env_kwargs(
+    arg: Option<&str>,
+) -> Result<Option<serde_json::Value>, ConfigError> {
     arg.map(serde_json::from_str::<serde_json::Value>)
         .transpose()
         .map_err(|e| ConfigError::BadArgument {
@@ -457,100 +314,6 @@ fn eval_cmd(args: EvalArgs) -> Result<ExitCode, ConfigError> {
     }
 }
 
-fn train_cmd(args: TrainArgs) -> Result<ExitCode, ConfigError> {
-    // ---- everything is validated before any training starts ----
-    let mut overrides = Vec::new();
-    if let Some(path) = &args.config {
-        overrides.extend(read_table(path)?);
-    }
-    for s in &args.sets {
-        overrides.push(parse_set(s)?);
-    }
-    let env_kwargs = parse_env_kwargs(args.env_kwargs.as_deref())?;
-    let request = RunRequest {
-        env_kwargs,
-        experiment: args.experiment,
-        env: args.env,
-        algo: args.algo.clone(),
-        label: None,
-        overrides,
-        steps: args.steps,
-        seed: args.seed,
-        eval_every: args.eval_every,
-        eval_episodes: args.eval_episodes,
-        evaluation: hirl::run::eval::EvalOptions {
-            stochastic: args.eval_stochastic,
-            max_steps: args.eval_max_steps,
-            save_best: args.save_best,
-        },
-        out: args.out,
-        tensorboard: args.tensorboard,
-        progress: if args.quiet {
-            ProgressMode::Off
-        } else {
-            ProgressMode::Bar
-        },
-        checkpoint: CheckpointOptions {
-            every: args.checkpoint_every,
-            path: args.checkpoint,
-            resume: args.resume,
-            keep: args.keep_checkpoint,
-            stop_at: args.stop_at,
-            fingerprint: String::new(),
-        },
-        init_from: args.init_from,
-        save_networks: args.save_networks,
-        concepts_from: args.concepts_from.map(|networks| ConceptsFrom {
-            networks,
-            algo: args.concepts_algo.unwrap_or(args.algo),
-            overrides: Vec::new(),
-            states: args.expert_states,
-        }),
-    };
-    let run = match prepare(request) {
-        Ok(run) => run,
-        Err(LaunchError::Config(e)) => return Err(e),
-        Err(LaunchError::Run(e)) => {
-            eprintln!("error: {e}");
-            return Ok(ExitCode::from(1));
-        }
-    };
-    let cfg = run.config.clone();
-    match run.train() {
-        Ok(summary) => {
-            if let Some(csv) = &summary.csv {
-                eprintln!("wrote {}", csv.display());
-            }
-            println!("{}", summary.final_line(&cfg));
-            Ok(ExitCode::SUCCESS)
-        }
-        Err(RunError::Paused { step, checkpoint }) => {
-            eprintln!(
-                "paused at env step {step}: checkpoint {}; continue with the same command and --resume",
-                checkpoint.display()
-            );
-            Ok(ExitCode::SUCCESS)
-        }
-        Err(e @ RunError::Interrupted { .. }) => {
-            eprintln!("{e}; continue with the same command and --resume");
-            Ok(ExitCode::from(signal::EXIT_INTERRUPTED))
-        }
-        Err(e) => {
-            eprintln!("error: run stopped: {e}");
-            let last = cfg.checkpoint.file(cfg.out.as_deref());
-            if let Some(f) = last.filter(|f| f.is_file()) {
-                if !matches!(e, RunError::Resume { .. } | RunError::Busy { .. }) {
-                    eprintln!(
-                        "the last checkpoint is {}: the same command with --resume continues from it",
-                        f.display()
-                    );
-                }
-            }
-            Ok(ExitCode::from(1))
-        }
-    }
-}
-
 /// The results root: `--out`, else `results` (or `scratch/results` with --quick).
 fn results_root(out: Option<&Path>, quick: bool) -> PathBuf {
     out.map(Path::to_path_buf)
@@ -567,8 +330,9 @@ fn estimates(runs: &[experiment::PlannedRun], dirs: &[PathBuf]) -> Vec<Option<f6
         .collect()
 }
 
-fn reproduce_cmd(args: ReproduceArgs) -> Result<ExitCode, ConfigError> {
+fn reproduce_cmd(mut args: ReproduceArgs) -> Result<ExitCode, ConfigError> {
     use hirl::run::reproduce::{check, claim, reproduce, Options, Selection};
+    (args.experiments, args.experiment) = spec_arg::resolve(&args.experiment, &args.experiments)?;
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let jobs = args.jobs.unwrap_or(cores);
     // Rayon's pool (the conv layers' image chunks, linfa's K-means
@@ -700,9 +464,10 @@ fn reproduce_cmd(args: ReproduceArgs) -> Result<ExitCode, ConfigError> {
     })
 }
 
-fn slurm_cmd(args: SlurmArgs) -> Result<ExitCode, ConfigError> {
+fn slurm_cmd(mut args: SlurmArgs) -> Result<ExitCode, ConfigError> {
     use hirl::run::reproduce::{check, claim, Options, Selection};
     use hirl::run::slurm::{scripts, SlurmOptions};
+    (args.experiments, args.experiment) = spec_arg::resolve(&args.experiment, &args.experiments)?;
     let out = results_root(args.out.as_deref(), args.quick);
     let seeds = args
         .seeds
@@ -799,9 +564,9 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::List { algo, experiments } => {
-            list(algo.as_deref(), &experiments).map(|_| ExitCode::SUCCESS)
+            list::list(algo.as_deref(), &experiments).map(|_| ExitCode::SUCCESS)
         }
-        Command::Train(args) => install_signals().and_then(|_| train_cmd(*args)),
+        Command::Train(args) => install_signals().and_then(|_| train::train_cmd(*args)),
         Command::Reproduce(args) => install_signals().and_then(|_| reproduce_cmd(args)),
         Command::Eval(args) => eval_cmd(args),
         Command::Slurm(args) => slurm_cmd(args),

@@ -111,6 +111,17 @@ pub enum EnvError {
         /// Allowed range or values.
         allowed: &'static str,
     },
+    /// `gym.make` kwargs for an environment hirl builds itself.
+    #[error(
+        "env kwargs (--env-kwargs) were given for {env}, which hirl builds itself and which \
+         takes none: kwargs go to gym.make of a Gymnasium-bridged environment only (gym:<id> \
+         and the bridged ids of `hirl list`); drop them, or run a Gymnasium env through the \
+         bridge as gym:<id>"
+    )]
+    KwargsNotTaken {
+        /// Environment id.
+        env: String,
+    },
     /// Reading or writing normalisation statistics failed.
     #[error("normalisation statistics file {path}: {source}")]
     Io {

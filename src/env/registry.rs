@@ -136,10 +136,8 @@ fn bridge(id: &str, opts: &EnvOptions) -> Result<Option<GymConfig>, EnvError> {
         id.starts_with("gym:") || registration(id).is_ok_and(|r| matches!(r.make, Maker::Bridge));
     if !bridged {
         if opts.kwargs.is_some() {
-            return Err(EnvError::InvalidConfig {
-                field: "env kwargs",
-                value: id.to_string(),
-                allowed: "kwargs only for Gymnasium-bridged environments (gym:<id> and the bridged paper ids)",
+            return Err(EnvError::KwargsNotTaken {
+                env: id.to_string(),
             });
         }
         return Ok(None);

@@ -235,11 +235,11 @@ pub fn load(dir: &Path, name: &str) -> Result<Spec, ConfigError> {
 pub fn load_text(dir: &Path, name: &str) -> Result<(Spec, String), ConfigError> {
     let path = dir.join(name).join("spec.toml");
     if !path.is_file() {
-        return Err(ConfigError::Unknown {
-            what: "experiment",
-            value: name.to_string(),
-            known: list(dir).join(", "),
-        });
+        let known = list(dir);
+        return Err(
+            ConfigError::unknown("experiment", name, known.iter().map(String::as_str))
+                .given_in(&format!("no {}", path.display())),
+        );
     }
     let text = std::fs::read_to_string(&path).map_err(|e| ConfigError::File {
         path: path.display().to_string(),
@@ -288,16 +288,11 @@ pub fn plan_envs(
     }
     for label in spec.compare.iter().flatten() {
         if !spec.run.iter().any(|r| r.label() == label) {
-            return Err(ConfigError::Unknown {
-                what: "run label in `compare`",
-                value: label.clone(),
-                known: spec
-                    .run
-                    .iter()
-                    .map(RunEntry::label)
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            });
+            return Err(ConfigError::unknown(
+                "run label in `compare`",
+                label,
+                spec.run.iter().map(RunEntry::label),
+            ));
         }
     }
     let mut runs = Vec::new();
@@ -336,24 +331,17 @@ pub fn plan_envs(
             .keys()
             .find(|l| !on_env.iter().any(|r| r.label() == *l))
         {
-            return Err(ConfigError::Unknown {
-                what: "run label in run_set",
-                value: format!("{label} (env {})", e.id),
-                known: on_env
-                    .iter()
-                    .map(|r| r.label())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            });
+            return Err(ConfigError::unknown(
+                "run label in run_set",
+                label,
+                on_env.iter().map(|r| r.label()),
+            )
+            .given_in(&format!("env {}", e.id)));
         }
         // An unknown id, or a simulator whose set-up is missing (the error
         // names the set-up script): either way nothing runs.
         let env_spec = env::spec(&e.id).map_err(|err| match err {
-            env::EnvError::UnknownId { .. } => ConfigError::Unknown {
-                what: "environment",
-                value: e.id.clone(),
-                known: env::ids().join(", "),
-            },
+            env::EnvError::UnknownId { .. } => ConfigError::UnknownEnv { id: e.id.clone() },
             other => ConfigError::Env(other.to_string()),
         })?;
         let eval_every = if quick {
@@ -363,7 +351,7 @@ pub fn plan_envs(
         };
         for r in &on_env {
             let overrides = run_overrides(e, r);
-            agent::check(&r.algo, &env_spec, &overrides)?;
+            agent::check(&r.algo, &env_spec, &overrides).map_err(|err| in_run(err, e, r))?;
             let source = |field: &'static str, label: &Option<String>| {
                 label
                     .as_ref()
@@ -445,7 +433,6 @@ pub fn plan_envs(
 /// names is a run label (a typo would silently use the default).
 fn check_names(spec: &Spec) -> Result<(), ConfigError> {
     let labels: Vec<&str> = spec.run.iter().map(RunEntry::label).collect();
-    let known = || labels.join(", ");
     if let Some(dup) = labels
         .iter()
         .enumerate()
@@ -472,22 +459,41 @@ fn check_names(spec: &Spec) -> Result<(), ConfigError> {
                 .keys()
                 .find(|k| *k != "default" && !labels.contains(&k.as_str()))
             {
-                return Err(ConfigError::Unknown {
-                    what: "run label in a budget",
-                    value: format!("{k} (`{which}` of env {})", e.id),
-                    known: format!("default, {}", known()),
-                });
+                let known = std::iter::once("default").chain(labels.iter().copied());
+                return Err(ConfigError::unknown("run label in a budget", k, known)
+                    .given_in(&format!("`{which}` of env {}", e.id)));
             }
         }
         if let Some(k) = e.skip.iter().find(|k| !labels.contains(&k.as_str())) {
-            return Err(ConfigError::Unknown {
-                what: "run label in skip",
-                value: format!("{k} (env {})", e.id),
-                known: known(),
-            });
+            return Err(
+                ConfigError::unknown("run label in skip", k, labels.iter().copied())
+                    .given_in(&format!("env {}", e.id)),
+            );
         }
     }
     Ok(())
+}
+
+/// `err` of run `r` on `e`, naming the run, the env and the table whose
+/// key it is (the last that sets it: `run_set`, the run's `set`, the env's).
+fn in_run(err: ConfigError, e: &EnvEntry, r: &RunEntry) -> ConfigError {
+    let table = err.key().and_then(|k| {
+        if e.run_set.get(r.label()).is_some_and(|t| t.contains_key(k)) {
+            Some(format!("`run_set.{}` of the [[env]]", r.label()))
+        } else if r.set.contains_key(k) {
+            Some("the [[run]]'s `set`".to_string())
+        } else {
+            e.set
+                .contains_key(k)
+                .then(|| "the [[env]]'s `set`".to_string())
+        }
+    });
+    ConfigError::InRun {
+        run: r.label().to_string(),
+        env: e.id.clone(),
+        table,
+        source: Box::new(err),
+    }
 }
 
 fn run_overrides(e: &EnvEntry, r: &RunEntry) -> Vec<(String, toml::Value)> {
@@ -508,18 +514,13 @@ fn find_source(
     on_env: &[&RunEntry],
     e: &EnvEntry,
 ) -> Result<Source, ConfigError> {
-    let src = on_env
-        .iter()
-        .find(|o| o.label() == label)
-        .ok_or_else(|| ConfigError::Unknown {
-            what: field,
-            value: format!("{label} (in run `{}` on {})", r.label(), e.id),
-            known: on_env
-                .iter()
-                .map(|o| o.label())
-                .collect::<Vec<_>>()
-                .join(", "),
-        })?;
+    let src = on_env.iter().find(|o| o.label() == label).ok_or_else(|| {
+        ConfigError::unknown(field, label, on_env.iter().map(|o| o.label())).given_in(&format!(
+            "in run `{}` on {}",
+            r.label(),
+            e.id
+        ))
+    })?;
     if src.init_from.is_some() || src.concepts_from.is_some() || src.label() == r.label() {
         return Err(ConfigError::OutOfRange {
             field,

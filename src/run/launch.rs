@@ -134,9 +134,19 @@ pub struct PreparedRun {
     pub agent: AnyAgent,
     /// The run's lock (a run with an output file), held until training ends.
     lock: Option<RunLock>,
+    /// What the settings make of the run that the user may not mean.
+    warnings: Vec<String>,
 }
 
 impl PreparedRun {
+    /// Settings that are valid but leave part of the run idle: a budget
+    /// that ends before `learning_starts` (no gradient step) or before the
+    /// HI concept warm-up (concepts never fitted, so never used).
+    #[must_use]
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+
     /// Trains to the end (or to `stop_at`), then releases the run's lock.
     pub fn train(self) -> Result<Summary, RunError> {
         let summary = train(&self.config, self.agent);
@@ -153,28 +163,65 @@ pub fn lock_run(output: &Path) -> Result<RunLock, RunError> {
     })
 }
 
-/// The environment's spec; an unknown id or bad kwargs is a configuration
-/// error, a simulator that cannot start (set-up missing, worker crash) a
-/// run error.
+/// The environment's spec; an unknown id, bad kwargs or a simulator whose
+/// set-up is missing is a configuration error, a simulator that fails to
+/// start (worker crash, model error) a run error.
 pub(super) fn env_spec(id: &str, opts: &EnvOptions) -> Result<env::EnvSpec, LaunchError> {
     match env::spec_with(id, opts) {
         Ok(spec) => Ok(spec),
-        Err(EnvError::UnknownId { .. } | EnvError::GymUnknownId { .. }) => {
-            Err(ConfigError::Unknown {
-                what: "environment",
-                value: id.to_string(),
-                known: format!(
-                    "{}, or gym:<any installed Gymnasium id>",
-                    env::ids().join(", ")
-                ),
-            }
+        Err(EnvError::UnknownId { .. }) => Err(ConfigError::UnknownEnv { id: id.into() }.into()),
+        Err(EnvError::GymUnknownId {
+            id: gym_id,
+            message,
+        }) => {
+            let python = env::gym::python::python_path();
+            let gym_id = gym_id.strip_prefix("gym:").unwrap_or(&gym_id);
+            Err(ConfigError::Env(format!(
+                "the Gymnasium id `{gym_id}` of `{id}` is not registered in the bridge's \
+                 Python {} ({}); list the ids it has with `{} -c \"import gymnasium; \
+                 print(*gymnasium.registry)\"`, or set HIRL_PYTHON to a Python whose \
+                 Gymnasium registers it",
+                python.display(),
+                message.trim_end_matches('.'),
+                python.display()
+            ))
             .into())
         }
-        Err(e @ (EnvError::GymInvalidKwargs { .. } | EnvError::InvalidConfig { .. })) => {
-            Err(ConfigError::Env(e.to_string()).into())
-        }
+        Err(
+            e @ (EnvError::GymInvalidKwargs { .. }
+            | EnvError::InvalidConfig { .. }
+            | EnvError::KwargsNotTaken { .. }
+            | EnvError::PythonNotFound { .. }
+            | EnvError::PythonPackageMissing { .. }
+            | EnvError::MujocoUnavailable { .. }
+            | EnvError::Box2dUnavailable { .. }),
+        ) => Err(ConfigError::Env(e.to_string()).into()),
         Err(e) => Err(RunError::from(e).into()),
     }
+}
+
+/// [`PreparedRun::warnings`] of a budget of `steps` with the resolved
+/// hyperparameters `params`; `warm_up`: the run fits its concepts on its
+/// own first `concept_warmup` steps (an HI agent without an expert).
+fn budget_warnings(steps: u64, params: &toml::Table, warm_up: bool) -> Vec<String> {
+    let count = |key: &str| params.get(key).and_then(toml::Value::as_integer);
+    let mut out = Vec::new();
+    if let Some(starts) = count("learning_starts").filter(|&n| steps as i128 <= n as i128) {
+        out.push(format!(
+            "the budget of {steps} env steps does not go past learning_starts = {starts}: the agent \
+             acts without learning and takes no gradient step (raise --steps, or lower it with \
+             --set learning_starts=N)"
+        ));
+    }
+    let warmup = count("concept_warmup").filter(|_| warm_up);
+    if let Some(warmup) = warmup.filter(|&n| steps as i128 <= n as i128) {
+        out.push(format!(
+            "the budget of {steps} env steps does not go past the HI concept warm-up, \
+             concept_warmup = {warmup}: the concepts are never fitted and the HI target is never \
+             used (raise --steps, or lower it with --set concept_warmup=N)"
+        ));
+    }
+    out
 }
 
 fn at_least_one(field: &'static str, value: u64) -> Result<(), ConfigError> {
@@ -284,6 +331,11 @@ pub fn prepare_holding(req: RunRequest, lock: Option<RunLock>) -> Result<Prepare
         }
         agent::check(&c.algo, &spec, &c.overrides)?;
     }
+    let warnings = budget_warnings(
+        req.steps,
+        &algo.resolved(&spec, &req.overrides)?,
+        algo.is_hi() && req.concepts_from.is_none(),
+    );
     let mut agent = algo.build(&spec, &req.overrides, req.steps, req.seed)?;
     if let Some(file) = &req.init_from {
         // Networks of another shape are a configuration error: check now.
@@ -333,5 +385,6 @@ pub fn prepare_holding(req: RunRequest, lock: Option<RunLock>) -> Result<Prepare
         config,
         agent,
         lock,
+        warnings,
     })
 }

@@ -53,7 +53,8 @@ pub struct Options {
     pub out: PathBuf,
     /// Where the specs are.
     pub experiments_dir: PathBuf,
-    /// Progress bars (on a terminal).
+    /// Progress: bars on a terminal, else a line per run now and then
+    /// ([`super::progress`]).
     pub progress: bool,
     /// TensorBoard root: each run's event files go to
     /// `<dir>/<experiment>/<env>__<label>__<seed>/`, the CSVs' layout under
@@ -105,16 +106,11 @@ pub fn check(opts: &Options) -> Result<Plan, ConfigError> {
         // simulator is not set up is an error naming the script.
         Some(envs) => {
             if let Some(env) = envs.iter().find(|x| !spec.env.iter().any(|e| &e.id == *x)) {
-                return Err(ConfigError::Unknown {
-                    what: "environment of this experiment",
-                    value: env.clone(),
-                    known: spec
-                        .env
-                        .iter()
-                        .map(|e| e.id.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", "),
-                });
+                return Err(ConfigError::unknown(
+                    "environment of this experiment",
+                    env,
+                    spec.env.iter().map(|e| e.id.as_str()),
+                ));
             }
             spec.env.retain(|e| envs.contains(&e.id));
         }
@@ -184,11 +180,11 @@ fn keep_labels(
 ) -> Result<(), ConfigError> {
     let known: Vec<&str> = spec.run.iter().map(|r| r.label()).collect();
     if let Some(bad) = labels.iter().find(|l| !known.contains(&l.as_str())) {
-        return Err(ConfigError::Unknown {
-            what: "run label of this experiment",
-            value: bad.clone(),
-            known: known.join(", "),
-        });
+        return Err(ConfigError::unknown(
+            "run label of this experiment",
+            bad,
+            known.iter().copied(),
+        ));
     }
     runs.retain(|r| labels.contains(&r.label));
     Ok(())
@@ -376,10 +372,10 @@ pub fn reproduce(opts: &Options, plan: Plan) -> Vec<Outcome> {
                             Err(e) => Err(Failure::from(e.to_string())),
                             Ok(_) if run.complete(&dir) => Ok(None),
                             Ok(lock) => {
-                                let mode = if show {
-                                    ProgressMode::Group(multi.clone())
-                                } else {
-                                    ProgressMode::Off
+                                let mode = match (show, opts.progress) {
+                                    (true, _) => ProgressMode::Group(multi.clone()),
+                                    (false, true) => ProgressMode::Lines,
+                                    (false, false) => ProgressMode::Off,
                                 };
                                 let (episodes, expert) = (run.eval_episodes, spec.expert_states);
                                 let tb = opts.tensorboard.as_deref();

@@ -209,7 +209,7 @@ impl<'a> Tracker<'a> {
         }
         self.last_evaluation = Some(evaluation);
         self.progress
-            .set(step.min(self.cfg.steps), self.episodes, self.last.0);
+            .evaluated(step.min(self.cfg.steps), self.episodes, self.last.0);
         self.eval_time += t0.elapsed().as_secs_f64();
         let sps = self.sps(step);
         let wall_s = self.elapsed();

@@ -106,7 +106,14 @@ fn load() -> Result<Api, String> {
     }
 }
 
-/// `mju_user_warning` handler: each distinct message once, on stderr.
+/// Warnings about the embedded Gymnasium models that nobody running hirl
+/// can act on: HalfCheetah's XML sets `settotalmass`, which MuJoCo 3.17.0
+/// still applies but calls deprecated; the XML stays Gymnasium's, byte
+/// for byte, so that the dynamics stay theirs.
+const KNOWN_WARNINGS: &[&str] = &["compiler attribute 'settotalmass' is deprecated"];
+
+/// `mju_user_warning` handler: each distinct message once, on stderr
+/// (never stdout, which holds a command's output), [`KNOWN_WARNINGS`] not.
 unsafe extern "C" fn warning_to_stderr(msg: *const c_char) {
     static SEEN: std::sync::Mutex<Vec<String>> = std::sync::Mutex::new(Vec::new());
     if msg.is_null() {
@@ -116,6 +123,9 @@ unsafe extern "C" fn warning_to_stderr(msg: *const c_char) {
     let text = unsafe { CStr::from_ptr(msg) }
         .to_string_lossy()
         .into_owned();
+    if KNOWN_WARNINGS.iter().any(|w| text.starts_with(w)) {
+        return;
+    }
     if let Ok(mut seen) = SEEN.lock() {
         if !seen.contains(&text) {
             eprintln!("MuJoCo warning: {text}");
