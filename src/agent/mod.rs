@@ -78,13 +78,33 @@ macro_rules! linear_beta {
 }
 pub(crate) use linear_beta;
 
-/// The linear beta ramp of an HI agent's `beta_start`, `beta_end` and
-/// `beta_steps` keys, checked: beta in [0, 1], `beta_steps >= 1`.
-pub fn validate_beta(beta: &crate::fusion::BetaSchedule) -> Result<(), ConfigError> {
-    beta.validate().map_err(|e| ConfigError::OutOfRange {
-        field: "beta_start/beta_end/beta_steps",
-        value: e.to_string(),
-        allowed: "beta in [0, 1], beta_steps >= 1".into(),
+/// The beta schedule's range checks ([`crate::fusion::BetaSchedule::validate`])
+/// as the configuration error of the key at fault (`beta_end`, ...).
+pub fn validate_beta(schedule: &crate::fusion::BetaSchedule) -> Result<(), ConfigError> {
+    use crate::fusion::FusionError;
+    schedule.validate().map_err(|e| match e {
+        FusionError::BetaOutOfRange { name, value } => ConfigError::OutOfRange {
+            field: name,
+            value: value.to_string(),
+            allowed: "[0, 1]".into(),
+        },
+        FusionError::CountOutOfRange {
+            name, value, min, ..
+        } => ConfigError::OutOfRange {
+            field: name,
+            value: value.to_string(),
+            allowed: format!(">= {min}"),
+        },
+        FusionError::NonPositive { name, value } => ConfigError::OutOfRange {
+            field: name,
+            value: value.to_string(),
+            allowed: "> 0 and finite".into(),
+        },
+        other => ConfigError::OutOfRange {
+            field: "beta schedule",
+            value: other.to_string(),
+            allowed: "beta_start and beta_end in [0, 1], beta_steps >= 1".into(),
+        },
     })
 }
 
