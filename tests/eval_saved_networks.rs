@@ -28,8 +28,9 @@ fn ok(args: &[&str]) -> String {
 }
 
 /// CartPole-v1 DQN, 16k steps, 5 episodes every 2k: its best evaluation
-/// (14k) is not its last (16k).
-fn train(dir: &Path, csv: &str, extra: &[&str]) -> String {
+/// (14k) is not its last (16k); the outcome of `train` with those flags,
+/// `--out dir/csv` and `extra`.
+fn train_output(dir: &Path, csv: &str, extra: &[&str]) -> Output {
     let csv = dir.join(csv);
     let mut args = vec![
         "train",
@@ -50,7 +51,18 @@ fn train(dir: &Path, csv: &str, extra: &[&str]) -> String {
         csv.to_str().unwrap(),
     ];
     args.extend_from_slice(extra);
-    ok(&args)
+    hirl(&args)
+}
+
+/// [`train_output`], which must succeed; its stdout.
+fn train(dir: &Path, csv: &str, extra: &[&str]) -> String {
+    let out = train_output(dir, csv, extra);
+    assert!(
+        out.status.success(),
+        "{extra:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
 }
 
 /// (step, eval_return_mean, eval_return_std) of every row.
@@ -168,29 +180,13 @@ fn best_networks_survive_a_resume() {
     assert_eq!(eval(&b, &[]), (top.1, top.2, 5));
 
     // A checkpoint of a run without --save-best does not resume one with it.
-    let c = dir.join("c.csv");
     train(&dir, "c.csv", &["--stop-at", "4000"]);
-    let out = hirl(&[
-        "train",
-        "--env",
-        "CartPole-v1",
-        "--algo",
-        "dqn",
-        "--steps",
-        "16000",
-        "--eval-every",
-        "2000",
-        "--eval-episodes",
-        "5",
-        "--seed",
-        "5",
-        "--quiet",
-        "--out",
-        c.to_str().unwrap(),
-        "--resume",
-        "--save-best",
-        dir.join("c.networks").to_str().unwrap(),
-    ]);
+    let best = dir.join("c.networks");
+    let out = train_output(
+        &dir,
+        "c.csv",
+        &["--resume", "--save-best", best.to_str().unwrap()],
+    );
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{stderr}");
     assert!(
