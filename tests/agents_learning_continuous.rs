@@ -92,3 +92,25 @@ fn a2c_learns_on_pendulum() {
     ];
     assert!(run("a2c", 300_000, &sets).eval_return_mean >= -1000.0);
 }
+
+/// The belief must reach the update: at beta = 1 HI-SAC's actor and
+/// temperature losses use `B(.|s)` = the concept's belief Gaussian alone
+/// (eq. 12-14), which does not depend on the actor, so the actor it acts
+/// with stays untrained; an update that ignored the belief, or weighed it
+/// with 1 - beta, would learn like SAC. Beta = 0 (otherwise the same run)
+/// shows the task is learnt in the budget. Measured on seed 123: beta = 0
+/// -208.5, beta = 1 -1722.6 (below the random policy's -1195).
+#[test]
+fn hi_sac_pendulum_learns_at_beta_0_and_not_at_beta_1() {
+    let at = |b: f64| {
+        let start = format!("beta_start={b}");
+        let end = format!("beta_end={b}");
+        let sets = with(OFF, HI);
+        let mut sets: Vec<&str> = sets.to_vec();
+        sets.extend([start.as_str(), end.as_str()]);
+        run("hi-sac", 10_000, &sets).eval_return_mean
+    };
+    let (zero, one) = (at(0.0), at(1.0));
+    assert!(zero >= -300.0, "beta = 0 should learn Pendulum: {zero}");
+    assert!(one <= -1000.0, "beta = 1 leaves the actor untrained: {one}");
+}
