@@ -266,6 +266,34 @@ fn box2d_and_rapier_envs_resume_exactly() {
     );
 }
 
+/// The paper's MuJoCo rows (the native library): a checkpoint holds the
+/// simulator state and every random stream, so a table run resumed from
+/// one writes the CSV of an uninterrupted run.
+#[test]
+#[cfg_attr(not(hirl_mujoco), ignore = "needs scripts/setup-mujoco.sh")]
+fn mujoco_v5_resumes_exactly() {
+    const HI: &[&str] = &[
+        "net_arch=[32,32]",
+        "critic_arch=[32,32]",
+        "batch_size=32",
+        "learning_starts=200",
+        "n_envs=2",
+        "concept_warmup=200",
+    ];
+    for (algo, sets) in [("td3", SMALL_CONTINUOUS), ("hi-td3", HI)] {
+        check(
+            &Case {
+                env: "Hopper-v5",
+                algo,
+                sets,
+                steps: 600,
+                eval_every: 300,
+            },
+            &[300],
+        );
+    }
+}
+
 #[test]
 fn a_checkpoint_of_another_run_is_refused() {
     let d = dir("mismatch");
