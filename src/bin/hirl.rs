@@ -8,6 +8,8 @@
 mod finish;
 #[path = "hirl/list.rs"]
 mod list;
+#[path = "hirl/select.rs"]
+mod select;
 #[path = "hirl/spec_arg.rs"]
 mod spec_arg;
 #[path = "hirl/steps.rs"]
@@ -161,21 +163,8 @@ struct EvalArgs {
 
 #[derive(clap::Args)]
 struct SlurmArgs {
-    /// Experiment name, e.g. table1-continuous (see `hirl list`), or the path
-    /// of a spec.toml (or of the folder holding it).
-    experiment: String,
-    /// Use the quick budgets (without --envs, only the envs that need no optional set-up).
-    #[arg(long)]
-    quick: bool,
-    /// Seeds to run, e.g. --seeds 123,321 (default: the spec's).
-    #[arg(long)]
-    seeds: Option<String>,
-    /// Only these environments of the spec.
-    #[arg(long, value_delimiter = ',')]
-    envs: Option<Vec<String>>,
-    /// Only the runs with these labels, e.g. --runs hi-sac,sac.
-    #[arg(long, value_delimiter = ',')]
-    runs: Option<Vec<String>>,
+    #[command(flatten)]
+    select: select::SelectArgs,
     /// Slurm partition (default: the cluster's default partition).
     #[arg(long)]
     partition: Option<String>,
@@ -194,51 +183,18 @@ struct SlurmArgs {
     /// Array tasks running at a time (default: as many as the cluster gives).
     #[arg(long, value_name = "N")]
     max_parallel: Option<usize>,
-    /// Results root on the shared filesystem (default: results, or scratch/results with --quick).
-    #[arg(long)]
-    out: Option<PathBuf>,
-    /// Folder of experiment specs.
-    #[arg(long, default_value = "experiments")]
-    experiments: PathBuf,
     /// Submit the jobs (runs submit.sh) instead of only writing them.
     #[arg(long)]
     submit: bool,
-    /// Write into a results folder whose manifest names another commit or spec.
-    #[arg(long)]
-    allow_mixed: bool,
 }
 
 #[derive(clap::Args)]
 struct ReproduceArgs {
-    /// Experiment name, e.g. table1-discrete (see `hirl list`), or the path of
-    /// a spec.toml (or of the folder holding it; its name names the results
-    /// folder).
-    experiment: String,
-    /// Use the quick budgets (minutes on 2 cores) instead of the paper-scale ones;
-    /// without --envs, only the envs that need no optional set-up.
-    #[arg(long)]
-    quick: bool,
-    /// Seeds to run, e.g. --seeds 123,321 (default: the spec's, 123,321,666).
-    #[arg(long)]
-    seeds: Option<String>,
-    /// Only these environments of the spec, e.g. --envs Pendulum-v1,CartPole-v1
-    /// (with --quick too, whatever set-up they need).
-    #[arg(long, value_delimiter = ',')]
-    envs: Option<Vec<String>>,
-    /// Only the runs with these labels, e.g. --runs hi-sac,sac (a run's label is
-    /// its [[run]] `label`, else its algo; see --plan). Run indices stay those of
-    /// the whole spec.
-    #[arg(long, value_delimiter = ',')]
-    runs: Option<Vec<String>>,
+    #[command(flatten)]
+    select: select::SelectArgs,
     /// Runs at a time (default: the number of cores); RAYON_NUM_THREADS, unless set, becomes cores / jobs.
     #[arg(long)]
     jobs: Option<usize>,
-    /// Results root (default: results, or scratch/results with --quick).
-    #[arg(long)]
-    out: Option<PathBuf>,
-    /// Folder of experiment specs.
-    #[arg(long, default_value = "experiments")]
-    experiments: PathBuf,
     /// No progress (bars on a terminal, a line per run now and then elsewhere).
     #[arg(long)]
     quiet: bool,
@@ -259,9 +215,6 @@ struct ReproduceArgs {
     /// Do only the runs whose index is I mod N, e.g. --shard 0/4.
     #[arg(long, value_name = "I/N")]
     shard: Option<String>,
-    /// Write into a results folder whose manifest names another commit or spec.
-    #[arg(long)]
-    allow_mixed: bool,
 }
 
 /// `--env-kwargs` as JSON.
@@ -315,11 +268,6 @@ fn eval_cmd(args: EvalArgs) -> Result<ExitCode, ConfigError> {
 }
 
 /// The results root: `--out`, else `results` (or `scratch/results` with --quick).
-fn results_root(out: Option<&Path>, quick: bool) -> PathBuf {
-    out.map(Path::to_path_buf)
-        .unwrap_or_else(|| PathBuf::from(if quick { "scratch/results" } else { "results" }))
-}
-
 /// Estimated CPU-seconds of each run, from measured runs in `dirs`.
 fn estimates(runs: &[experiment::PlannedRun], dirs: &[PathBuf]) -> Vec<Option<f64>> {
     runs.iter()
@@ -330,9 +278,8 @@ fn estimates(runs: &[experiment::PlannedRun], dirs: &[PathBuf]) -> Vec<Option<f6
         .collect()
 }
 
-fn reproduce_cmd(mut args: ReproduceArgs) -> Result<ExitCode, ConfigError> {
-    use hirl::run::reproduce::{check, claim, reproduce, Options, Selection};
-    (args.experiments, args.experiment) = spec_arg::resolve(&args.experiment, &args.experiments)?;
+fn reproduce_cmd(args: ReproduceArgs) -> Result<ExitCode, ConfigError> {
+    use hirl::run::reproduce::{check, claim, reproduce, Selection};
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let jobs = args.jobs.unwrap_or(cores);
     // Rayon's pool (the conv layers' image chunks, linfa's K-means
@@ -344,30 +291,18 @@ fn reproduce_cmd(mut args: ReproduceArgs) -> Result<ExitCode, ConfigError> {
             (cores / jobs.max(1)).max(1).to_string(),
         );
     }
-    let out = results_root(args.out.as_deref(), args.quick);
     let selection = match (&args.run_index, &args.shard) {
         (Some(i), _) => Selection::Index(*i),
         (None, Some(s)) => Selection::shard(s)?,
         (None, None) => Selection::All,
     };
-    let opts = Options {
-        experiment: args.experiment.clone(),
-        quick: args.quick,
-        seeds: args
-            .seeds
-            .as_deref()
-            .map(experiment::parse_seeds)
-            .transpose()?,
-        envs: args.envs.clone(),
-        runs: args.runs.clone(),
+    let opts = args.select.options(select::Execution {
         jobs,
-        out: out.clone(),
-        experiments_dir: args.experiments.clone(),
         progress: !args.quiet,
         tensorboard: args.tensorboard.clone(),
         selection,
-        allow_mixed: args.allow_mixed,
-    };
+    })?;
+    let out = opts.out.clone();
     let plan = check(&opts)?;
     let dir = out.join(&opts.experiment);
     if args.plan {
@@ -445,7 +380,9 @@ fn reproduce_cmd(mut args: ReproduceArgs) -> Result<ExitCode, ConfigError> {
     match (stopped, &opts.selection) {
         (Some(_), _) => {}
         (None, Selection::All) => {
-            if let Err(e) = finish::finish(&out, &opts.experiment, &args.experiments, opts.quick) {
+            if let Err(e) =
+                finish::finish(&out, &opts.experiment, &opts.experiments_dir, opts.quick)
+            {
                 eprintln!("error: the summary of {}: {e}", dir.display());
                 report_failed = true;
             }
@@ -464,30 +401,15 @@ fn reproduce_cmd(mut args: ReproduceArgs) -> Result<ExitCode, ConfigError> {
     })
 }
 
-fn slurm_cmd(mut args: SlurmArgs) -> Result<ExitCode, ConfigError> {
-    use hirl::run::reproduce::{check, claim, Options, Selection};
+fn slurm_cmd(args: SlurmArgs) -> Result<ExitCode, ConfigError> {
+    use hirl::run::reproduce::{check, claim, Selection};
     use hirl::run::slurm::{scripts, SlurmOptions};
-    (args.experiments, args.experiment) = spec_arg::resolve(&args.experiment, &args.experiments)?;
-    let out = results_root(args.out.as_deref(), args.quick);
-    let seeds = args
-        .seeds
-        .as_deref()
-        .map(experiment::parse_seeds)
-        .transpose()?;
-    let opts = Options {
-        experiment: args.experiment.clone(),
-        quick: args.quick,
-        seeds: seeds.clone(),
-        envs: args.envs.clone(),
-        runs: args.runs.clone(),
+    let opts = args.select.options(select::Execution {
         jobs: 1,
-        out: out.clone(),
-        experiments_dir: args.experiments.clone(),
         progress: false,
         tensorboard: None,
         selection: Selection::All,
-        allow_mixed: args.allow_mixed,
-    };
+    })?;
     let plan = check(&opts)?;
     // Claimed now: the jobs must find this build and spec there.
     if let Err(e) = claim(&opts, &plan) {
@@ -500,7 +422,7 @@ fn slurm_cmd(mut args: SlurmArgs) -> Result<ExitCode, ConfigError> {
             message: e.to_string(),
         })
     };
-    let out = absolute(&out)?;
+    let out = absolute(&opts.out)?;
     let hirl_bin = std::env::current_exe()
         .map_err(|e| ConfigError::File {
             path: "hirl".into(),
@@ -508,16 +430,16 @@ fn slurm_cmd(mut args: SlurmArgs) -> Result<ExitCode, ConfigError> {
         })
         .and_then(|p| absolute(&p))?;
     let slurm = SlurmOptions {
-        experiment: args.experiment.clone(),
-        quick: args.quick,
-        seeds,
+        experiment: opts.experiment.clone(),
+        quick: opts.quick,
+        seeds: opts.seeds.clone(),
         partition: args.partition,
         time: args.time,
         signal_before: args.signal_before,
         cpus_per_task: args.cpus_per_task,
         mem: args.mem,
         max_parallel: args.max_parallel,
-        experiments_dir: absolute(&args.experiments)?,
+        experiments_dir: absolute(&opts.experiments_dir)?,
         figures: hirl_bin.with_file_name("figures"),
         hirl: hirl_bin,
         workdir: absolute(Path::new("."))?,
@@ -532,7 +454,7 @@ fn slurm_cmd(mut args: SlurmArgs) -> Result<ExitCode, ConfigError> {
     })?;
     eprintln!(
         "{}: {} runs (indices {}) as a Slurm job array; wrote {}/{{runs.sbatch,figures.sbatch,submit.sh}}",
-        args.experiment,
+        opts.experiment,
         plan.runs.len(),
         hirl::run::plan::index_ranges(&plan.runs),
         s.dir.display()
