@@ -1,17 +1,10 @@
 //! The CLI: `train` works as documented, and bad input fails before any
 //! training with a message naming what is wrong and exit status 2.
 
+mod common;
 mod interrupt;
 
-use std::process::{Command, Output};
-
-fn hirl(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hirl"))
-        .args(args)
-        .env("RAYON_NUM_THREADS", "1")
-        .output()
-        .unwrap()
-}
+use common::bin::{hirl, hirl_command};
 
 fn assert_config_error(args: &[&str], needle: &str) {
     let out = hirl(args);
@@ -210,22 +203,12 @@ fn killed_train_resumes_to_the_same_csv() {
         .chain([out.display().to_string()])
         .collect()
     };
-    let status = Command::new(env!("CARGO_BIN_EXE_hirl"))
-        .args(args(&full))
-        .env("RAYON_NUM_THREADS", "1")
-        .status()
-        .unwrap();
+    let status = hirl_command(&args(&full)).status().unwrap();
     assert!(status.success());
     let ckpt = dir.join("killed.csv.ckpt");
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_hirl"));
-    cmd.args(args(&killed)).env("RAYON_NUM_THREADS", "1");
-    interrupt::kill_after_checkpoint(cmd, &ckpt);
+    interrupt::kill_after_checkpoint(hirl_command(&args(&killed)), &ckpt);
     assert!(!killed.exists() && ckpt.exists());
-    let out = Command::new(env!("CARGO_BIN_EXE_hirl"))
-        .args(args(&killed))
-        .env("RAYON_NUM_THREADS", "1")
-        .output()
-        .unwrap();
+    let out = hirl(&args(&killed));
     assert!(
         out.status.success(),
         "{}",

@@ -4,21 +4,9 @@
 //! the help and `hirl list` laid out to be read.
 
 mod bridge_common;
+mod common;
 
-use std::process::{Command, Output};
-
-fn hirl_env(args: &[&str], env: &[(&str, &str)]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hirl"))
-        .args(args)
-        .env("RAYON_NUM_THREADS", "1")
-        .envs(env.iter().copied())
-        .output()
-        .unwrap()
-}
-
-fn hirl(args: &[&str]) -> Output {
-    hirl_env(args, &[])
-}
+use common::bin::{hirl, hirl_env};
 
 /// Runs `args`, expects status 2, returns stderr.
 fn refused(args: &[&str]) -> String {

@@ -5,25 +5,9 @@
 
 mod common;
 
+use common::bin::{hirl_in, stderr};
 use common::scratch::scratch_dir;
 use std::path::Path;
-use std::process::{Command, Output};
-
-/// `hirl args` in folder `cwd`, with `env` set.
-fn hirl_in(cwd: &Path, args: &[&str], env: &[(&str, &str)]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hirl"))
-        .args(args)
-        .current_dir(cwd)
-        .env("RAYON_NUM_THREADS", "1")
-        .env_remove("HIRL_PROGRESS_SECS")
-        .envs(env.iter().copied())
-        .output()
-        .unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 /// A CSV without its timing columns (wall_s, the 6th, and sps, the last).
 fn untimed(path: &Path) -> Vec<String> {

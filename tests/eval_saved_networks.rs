@@ -5,17 +5,10 @@
 
 mod common;
 
+use common::bin::hirl;
 use common::scratch::scratch_dir;
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn hirl(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hirl"))
-        .args(args)
-        .env("RAYON_NUM_THREADS", "1")
-        .output()
-        .unwrap()
-}
+use std::process::Output;
 
 fn ok(args: &[&str]) -> String {
     let out = hirl(args);

@@ -11,7 +11,6 @@ use bridge_common::need_python;
 use common::scratch::scratch_dir;
 use std::fs::File;
 use std::path::Path;
-use std::process::Command;
 
 /// Width, height and frame count of a GIF, checking every frame's size.
 fn gif_frames(path: &Path) -> (u16, u16, usize) {
@@ -68,11 +67,7 @@ fn a_bridged_episode_is_written_as_a_gif() {
     let dir = scratch_dir("hirl-eval-video", "cartpole");
     let nets = dir.join("dqn.networks");
     let run = |args: &[&str]| {
-        let out = Command::new(env!("CARGO_BIN_EXE_hirl"))
-            .args(args)
-            .env("RAYON_NUM_THREADS", "1")
-            .output()
-            .unwrap();
+        let out = common::bin::hirl(args);
         let stdout = String::from_utf8(out.stdout).unwrap();
         assert!(
             out.status.success(),

@@ -8,28 +8,14 @@
 mod bridge_common;
 mod common;
 mod interrupt;
+use common::bin::{hirl, stderr, strings};
 use interrupt::untimed_csv;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::time::Duration;
 
 fn dir(name: &str) -> PathBuf {
     common::scratch::scratch_dir("hirl-faults", name)
-}
-
-fn hirl(args: &[String]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hirl"))
-        .args(args)
-        .output()
-        .expect("run hirl")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn strings(args: &[&str]) -> Vec<String> {
-    args.iter().map(|s| s.to_string()).collect()
 }
 
 /// A small DQN run on CartPole-v1 writing `out`, then `extra` flags.
@@ -196,8 +182,7 @@ fn a_resume_from_other_warm_start_networks_is_refused() {
 
 /// Starts `args` and waits for `file` to appear.
 fn start_until(args: &[String], file: &Path) -> std::process::Child {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_hirl"))
-        .args(args)
+    let mut child = common::bin::hirl_command(args)
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
@@ -302,8 +287,7 @@ fn two_reproduce_processes_on_one_folder_share_the_work() {
     assert!(o.status.success(), "{}", stderr(&o));
     let shared = d.join("shared");
     let spawn = || {
-        Command::new(env!("CARGO_BIN_EXE_hirl"))
-            .args(reproduce_args(&e, &shared))
+        common::bin::hirl_command(&reproduce_args(&e, &shared))
             .stdout(Stdio::null())
             .stderr(Stdio::piped())
             .spawn()

@@ -2,17 +2,12 @@
 //! and status 2; a tiny experiment writes one CSV per (env, run, seed) and a
 //! second invocation skips the complete runs.
 
+use common::bin::{hirl, hirl_command, hirl_env};
 use std::path::{Path, PathBuf};
+mod common;
 mod interrupt;
 
-use std::process::{Command, Output};
-
-fn hirl(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hirl"))
-        .args(args)
-        .output()
-        .unwrap()
-}
+use std::process::Output;
 
 fn temp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("hirl-repro-{name}-{}", std::process::id()));
@@ -383,21 +378,13 @@ fn killed_reproduce_resumes_from_the_checkpoint() {
         .collect()
     };
     let (full, killed) = (dir.join("full"), dir.join("killed"));
-    let status = Command::new(env!("CARGO_BIN_EXE_hirl"))
-        .args(args(&full))
-        .status()
-        .unwrap();
+    let status = hirl_command(&args(&full)).status().unwrap();
     assert!(status.success());
     let ckpt = killed.join("one/CartPole-v1__hi-dqn__9.csv.ckpt");
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_hirl"));
-    cmd.args(args(&killed));
-    interrupt::kill_after_checkpoint(cmd, &ckpt);
+    interrupt::kill_after_checkpoint(hirl_command(&args(&killed)), &ckpt);
     let csv = |root: &Path| root.join("one/CartPole-v1__hi-dqn__9.csv");
     assert!(!csv(&killed).exists());
-    let out = Command::new(env!("CARGO_BIN_EXE_hirl"))
-        .args(args(&killed))
-        .output()
-        .unwrap();
+    let out = hirl(&args(&killed));
     assert!(
         out.status.success(),
         "{}",
@@ -435,11 +422,7 @@ fn run_mixed(dir: &Path, python: &str, extra: &[&str]) -> Output {
     args.extend_from_slice(&["--experiments", dir.to_str().unwrap()]);
     args.extend_from_slice(&["--out", out.to_str().unwrap()]);
     args.extend_from_slice(extra);
-    Command::new(env!("CARGO_BIN_EXE_hirl"))
-        .args(&args)
-        .env("HIRL_PYTHON", python)
-        .output()
-        .unwrap()
+    hirl_env(&args, &[("HIRL_PYTHON", python)])
 }
 
 #[test]
@@ -503,8 +486,7 @@ fn a_quick_run_is_the_same_whatever_is_installed() {
         "bridged",
         "description = \"x\"\n[[env]]\nid = \"MetaDrive-XTSC\"\nfull = { default = 2000 }\nquick = { default = 600 }\neval_every = { full = 1000, quick = 300 }\n[[run]]\nalgo = \"dqn\"\n",
     );
-    let only = Command::new(env!("CARGO_BIN_EXE_hirl"))
-        .args(["reproduce", "bridged", "--quick", "--plan", "--experiments"])
+    let only = hirl_command(&["reproduce", "bridged", "--quick", "--plan", "--experiments"])
         .arg(&dir)
         .env("HIRL_PYTHON", "/nonexistent/python")
         .output()

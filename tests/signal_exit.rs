@@ -3,26 +3,17 @@
 //! same command (train: with --resume) then ends with the CSV of an
 //! uninterrupted run, timing columns aside.
 
+mod common;
 mod interrupt;
 
+use common::bin::{hirl_command as hirl, strings};
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 fn temp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("hirl-signal-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
-}
-
-fn hirl(args: &[String]) -> Command {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_hirl"));
-    cmd.args(args).env("RAYON_NUM_THREADS", "1");
-    cmd
-}
-
-fn strings(args: &[&str]) -> Vec<String> {
-    args.iter().map(|s| s.to_string()).collect()
 }
 
 fn run_ok(args: &[String]) {

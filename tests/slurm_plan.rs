@@ -5,18 +5,12 @@
 //! another spec unless `--allow-mixed`, and `hirl slurm` writes scripts that
 //! parse and carry the array, the signal, the requeue and the dependency.
 
+mod common;
 mod interrupt;
 
+use common::bin::hirl;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-
-fn hirl(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hirl"))
-        .args(args)
-        .env("RAYON_NUM_THREADS", "1")
-        .output()
-        .unwrap()
-}
 
 fn ok(args: &[&str]) -> String {
     let out = hirl(args);

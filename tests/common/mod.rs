@@ -4,6 +4,7 @@
 
 #![allow(dead_code)]
 
+pub mod bin;
 pub mod scratch;
 
 /// A JSON value; numbers keep their text.
