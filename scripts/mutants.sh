@@ -75,9 +75,11 @@ case $scope in
         files+=(--re "$AGENT_HI_FUNCTIONS")
         # hirl's unit tests (the agents' equation tests in src/agent/*/) and
         # the claim tests that call agent functions: seconds per mutant.
-        tests=(--cargo-test-arg=--lib)
+        # Given to every cargo call (--cargo-arg), so that a mutant builds
+        # only these four test binaries, not every test target of the crate.
+        tests=(--cargo-arg=--lib)
         for t in hi_ppo_surrogate hi_sac_losses hi_continuous_networks; do
-            tests+=("--cargo-test-arg=--test=$t")
+            tests+=("--cargo-arg=--test=$t")
         done
         ;;
 esac
