@@ -54,18 +54,11 @@ pub use registry::{
     check as check_env, ids, make, make_vec, make_with, missing_setup, registration, registrations,
     setup_script, spec, spec_with, specs, EnvOptions, EnvSpec,
 };
-pub use seeding::{Pcg64, SeedSequence};
+pub use seeding::{Pcg64, SeedSequence, DEFAULT_SEED};
 pub use space::Space;
 pub use time_limit::TimeLimit;
 pub use vec_env::{EpisodeRecord, Ledger, ReplayTape, VecActions, VecBackend, VecEnv, VecStep};
 pub use ziggurat::standard_normal;
-
-/// Seed used by `reset(None)` on an environment that was never seeded.
-///
-/// Gymnasium seeds from OS entropy in that case; this crate chooses a fixed
-/// seed instead so that every run is reproducible (docs/evaluation.md §6: one
-/// seed decides everything). Pass `Some(seed)` to choose the stream.
-pub const DEFAULT_SEED: u64 = 0;
 
 /// An action passed to [`Env::step`].
 #[derive(Debug, Clone, Copy, PartialEq)]

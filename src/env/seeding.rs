@@ -107,6 +107,13 @@ impl SeedSequence {
     }
 }
 
+/// Seed used by `reset(None)` on an environment that was never seeded.
+///
+/// Gymnasium seeds from OS entropy in that case; this crate chooses a fixed
+/// seed instead so that every run is reproducible (docs/evaluation.md §6: one
+/// seed decides everything). Pass `Some(seed)` to choose the stream.
+pub const DEFAULT_SEED: u64 = 0;
+
 /// NumPy's `PCG64` bit generator (PCG XSL-RR 128/64, not DXSM) with
 /// `Generator.random()` doubles.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -143,6 +150,20 @@ impl Pcg64 {
         let initstate = (u128::from(w[0]) << 64) | u128::from(w[1]);
         let initseq = (u128::from(w[2]) << 64) | u128::from(w[3]);
         Self::new(initstate, initseq)
+    }
+
+    /// The generator a `reset(seed)` draws from, given the env's current one
+    /// (`env.unwrapped._np_random`, `None` before the first reset): a fresh
+    /// [`Pcg64::from_seed`] for `Some(seed)`, else the current one, else (an
+    /// env never seeded) one from [`DEFAULT_SEED`]. Every env's reset takes
+    /// its generator from here, so they all follow the same rule.
+    #[must_use]
+    pub fn for_reset(current: Option<Pcg64>, seed: Option<u64>) -> Self {
+        match (seed, current) {
+            (Some(s), _) => Self::from_seed(s),
+            (None, Some(rng)) => rng,
+            (None, None) => Self::from_seed(DEFAULT_SEED),
+        }
     }
 
     #[inline]

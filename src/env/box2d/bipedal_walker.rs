@@ -38,7 +38,7 @@ use super::world::{
 };
 use super::{check_phase, f32_box, Phase};
 use crate::env::seeding::Pcg64;
-use crate::env::{check_buffer, Action, Env, EnvError, Space, StepOutcome, DEFAULT_SEED};
+use crate::env::{check_buffer, Action, Env, EnvError, Space, StepOutcome};
 
 /// `MOTORS_TORQUE`.
 pub const MOTORS_TORQUE: f32 = 80.0;
@@ -366,11 +366,7 @@ impl Env for BipedalWalker {
 
     fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), EnvError> {
         check_buffer(obs, self.observation_space.dim())?;
-        let mut rng = match (seed, self.rng.take()) {
-            (Some(s), _) => Pcg64::from_seed(s),
-            (None, Some(rng)) => rng,
-            (None, None) => Pcg64::from_seed(DEFAULT_SEED),
-        };
+        let mut rng = Pcg64::for_reset(self.rng.take(), seed);
         let sim = Self::build(&mut rng).ok_or_else(|| EnvError::Unsupported {
             env: Self::ID.to_string(),
             what: "building the walker's joint tree",

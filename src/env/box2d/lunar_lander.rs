@@ -34,7 +34,7 @@ use super::world::{
 };
 use super::{check_phase, f32_box, Phase};
 use crate::env::seeding::Pcg64;
-use crate::env::{check_buffer, Action, Env, EnvError, Space, StepOutcome, DEFAULT_SEED};
+use crate::env::{check_buffer, Action, Env, EnvError, Space, StepOutcome};
 
 /// `MAIN_ENGINE_POWER`.
 pub const MAIN_ENGINE_POWER: f64 = 13.0;
@@ -467,11 +467,7 @@ impl Env for LunarLander {
 
     fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), EnvError> {
         check_buffer(obs, self.observation_space.dim())?;
-        let mut rng = match (seed, self.rng.take()) {
-            (Some(s), _) => Pcg64::from_seed(s),
-            (None, Some(rng)) => rng,
-            (None, None) => Pcg64::from_seed(DEFAULT_SEED),
-        };
+        let mut rng = Pcg64::for_reset(self.rng.take(), seed);
         let sim = self.build(&mut rng).ok_or_else(|| EnvError::Unsupported {
             env: self.id().to_string(),
             what: "building the lander's joint tree",

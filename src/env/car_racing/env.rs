@@ -257,11 +257,7 @@ impl Env for CarRacing {
 
     fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), EnvError> {
         check_buffer(obs, OBS_DIM)?;
-        let mut rng = match (seed, self.rng.take()) {
-            (Some(s), _) => Pcg64::from_seed(s),
-            (None, Some(rng)) => rng,
-            (None, None) => Pcg64::from_seed(DEFAULT_SEED),
-        };
+        let mut rng = Pcg64::for_reset(self.rng.take(), seed);
         let track = Track::generate(&mut rng);
         self.rng = Some(rng);
         let polys = track.polys.iter().map(|p| (p.vertices, p.color)).collect();

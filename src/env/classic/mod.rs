@@ -20,7 +20,7 @@ pub use mountain_car::MountainCar;
 pub use mountain_car_continuous::MountainCarContinuous;
 pub use pendulum::Pendulum;
 
-use super::{check_buffer, Action, Env, EnvError, Space, StepOutcome, DEFAULT_SEED};
+use super::{check_buffer, Action, Env, EnvError, Space, StepOutcome};
 use crate::env::seeding::Pcg64;
 
 /// CartPole-v1 without time limit.
@@ -163,11 +163,8 @@ impl<D: Dynamics> Env for Classic<D> {
 
     fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), EnvError> {
         check_buffer(obs, self.observation_space.dim())?;
-        let rng = match (seed, &mut self.rng) {
-            (Some(s), slot) => slot.insert(Pcg64::from_seed(s)),
-            (None, Some(rng)) => rng,
-            (None, slot) => slot.insert(Pcg64::from_seed(DEFAULT_SEED)),
-        };
+        let rng = Pcg64::for_reset(self.rng.take(), seed);
+        let rng = self.rng.insert(rng);
         self.dynamics.sample_initial(rng);
         self.dynamics.write_obs(obs);
         self.phase = Phase::Running;

@@ -355,11 +355,7 @@ impl<T: Task> Env for MujocoEnv<T> {
 
     fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), EnvError> {
         check_buffer(obs, T::OBS_DIM)?;
-        let rng = match (seed, self.rng.take()) {
-            (Some(s), _) => Pcg64::from_seed(s),
-            (None, Some(r)) => r,
-            (None, None) => Pcg64::from_seed(super::DEFAULT_SEED),
-        };
+        let rng = Pcg64::for_reset(self.rng.take(), seed);
         let rng = self.rng.insert(rng);
         let mut qpos = self.spec.qpos0();
         let mut qvel = vec![0.0; self.spec.nv()];

@@ -280,11 +280,7 @@ impl<T: V5Task> Env for V5Env<T> {
 
     fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<(), EnvError> {
         check_buffer(obs, T::OBS_DIM)?;
-        let rng = match (seed, self.rng.take()) {
-            (Some(s), _) => Pcg64::from_seed(s),
-            (None, Some(r)) => r,
-            (None, None) => Pcg64::from_seed(crate::env::DEFAULT_SEED),
-        };
+        let rng = Pcg64::for_reset(self.rng.take(), seed);
         let rng = self.rng.insert(rng);
         self.sim.reset_data();
         self.scratch_q.copy_from_slice(&self.init_qpos);
