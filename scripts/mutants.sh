@@ -12,9 +12,9 @@
 #   HI-PPO, HI-SAC and HI-TD3 updates that compute the paper's equations
 #   (`$AGENT_HI_FUNCTIONS` below) and the concept and belief plumbing of
 #   hi_discrete.rs and concepts.rs, each mutant judged by hirl's unit tests
-#   (the agents' equation tests among them) and the three claim tests that
-#   call agent functions (hi_ppo_surrogate, hi_sac_losses,
-#   hi_continuous_networks).
+#   (the agents' equation tests among them); `MUTANTS_WITH_CLAIMS=1` adds
+#   the three claim tests that call agent functions (hi_ppo_surrogate,
+#   hi_sac_losses, hi_continuous_networks).
 #
 #   scripts/mutants.sh                    # every core mutant, one shard
 #   scripts/mutants.sh agents             # every agents mutant
@@ -73,14 +73,19 @@ case $scope in
             files+=(--file "src/agent/$f.rs")
         done
         files+=(--re "$AGENT_HI_FUNCTIONS")
-        # hirl's unit tests (the agents' equation tests in src/agent/*/) and
-        # the claim tests that call agent functions: seconds per mutant.
-        # Given to every cargo call (--cargo-arg), so that a mutant builds
-        # only these four test binaries, not every test target of the crate.
+        # hirl's unit tests (the agents' equation tests in src/agent/*/):
+        # seconds per mutant. Given to every cargo call (--cargo-arg), so a
+        # mutant builds one test binary, not every test target of the crate.
+        # MUTANTS_WITH_CLAIMS=1 adds the three claim tests that call agent
+        # functions (each links its own copy of the library: about twice the
+        # build per mutant); with --iterate it judges the mutants an
+        # earlier run missed.
         tests=(--cargo-arg=--lib)
-        for t in hi_ppo_surrogate hi_sac_losses hi_continuous_networks; do
-            tests+=("--cargo-arg=--test=$t")
-        done
+        if [ "${MUTANTS_WITH_CLAIMS:-0}" = 1 ]; then
+            for t in hi_ppo_surrogate hi_sac_losses hi_continuous_networks; do
+                tests+=("--cargo-arg=--test=$t")
+            done
+        fi
         ;;
 esac
 mkdir -p "$out"
