@@ -3,11 +3,13 @@
 //! anything runs.
 //!
 //! An algorithm's hyperparameters are one serde struct with defaults (the
-//! struct is the documentation) that implements [`Validate`]. [`resolve`]
-//! turns the defaults into a TOML table, applies the overrides key by key
-//! (an unknown key is an error that lists the allowed ones), deserialises
-//! (a wrong type is an error naming the key), then validates ranges (an
-//! out-of-range value is an error naming the field and the allowed range).
+//! struct is the documentation) that implements [`ParamGuard`]. [`resolve`]
+//! takes the algorithm's keys with their defaults as a TOML table, applies the
+//! overrides key by key (an unknown key is an error that lists the allowed
+//! ones), deserialises (a wrong type is an error naming the key), then checks
+//! ranges once (an out-of-range value is an error naming the field and the
+//! allowed range) and hands out the [`Checked`] parameters, the only kind an
+//! agent's constructor takes.
 
 use serde::de::DeserializeOwned;
 use serde::Serialize;
@@ -184,10 +186,39 @@ pub fn did_you_mean<'a>(value: &str, known: impl IntoIterator<Item = &'a str>) -
     format!("did you mean {}? ", names.join(" or "))
 }
 
-/// Range checks of a hyperparameter struct.
-pub trait Validate {
+/// Range checks of a hyperparameter struct, as linfa's `ParamGuard`
+/// separates unchecked from checked hyperparameters: [`ParamGuard::check`]
+/// is the only way to a [`Checked`] value.
+pub trait ParamGuard: Sized {
     /// Checks every field; the error names the field and the allowed range.
-    fn validate(&self) -> Result<(), ConfigError>;
+    fn check_ref(&self) -> Result<(), ConfigError>;
+
+    /// The parameters, checked.
+    fn check(self) -> Result<Checked<Self>, ConfigError> {
+        self.check_ref()?;
+        Ok(Checked(self))
+    }
+}
+
+/// Hyperparameters that passed [`ParamGuard::check`]: what the agents'
+/// constructors take, so that they never check again. Read through `Deref`;
+/// [`Checked::into_inner`] gives the struct back (unchecked again).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Checked<P>(P);
+
+impl<P> Checked<P> {
+    /// The checked struct itself.
+    pub fn into_inner(self) -> P {
+        self.0
+    }
+}
+
+impl<P> std::ops::Deref for Checked<P> {
+    type Target = P;
+
+    fn deref(&self) -> &P {
+        &self.0
+    }
 }
 
 /// `Err(OutOfRange)` unless `ok`.
@@ -264,42 +295,23 @@ pub fn read_table(path: &std::path::Path) -> Result<toml::Table, ConfigError> {
     })
 }
 
-/// The defaults of `P` as a TOML table (the allowed keys and their values).
-pub fn defaults_table<P: Serialize + Default>() -> toml::Table {
-    toml::Table::try_from(P::default()).expect("hyperparameter defaults serialise to TOML")
+/// `p` as a TOML table of its keys (flattened groups inline).
+pub fn to_table<P: Serialize>(p: &P) -> toml::Table {
+    toml::Table::try_from(p).expect("hyperparameters serialise to TOML")
 }
 
-/// The keys and defaults an algorithm takes: `P`'s defaults with `presets`
-/// applied and the `hidden` keys (fixed by the algorithm's name, or belonging
-/// to a variant) removed.
-pub fn allowed_table<P: Serialize + Default>(
-    presets: &[(&str, toml::Value)],
-    hidden: &[&str],
-) -> toml::Table {
-    let mut table = defaults_table::<P>();
-    for (k, v) in presets {
-        table.insert((*k).to_string(), v.clone());
-    }
-    table.retain(|k, _| !hidden.contains(&k));
-    table
-}
-
-/// Defaults of `P` with the algorithm's `presets`, overridden by `overrides`
-/// in order (a `hidden` key is refused as unknown for this algorithm),
-/// deserialised and validated.
+/// `table` (an algorithm's keys with their defaults) overridden by
+/// `overrides` in order (a key not in `table`, or `hidden`, is refused as
+/// unknown for this algorithm), deserialised and checked.
 pub fn resolve<P>(
     algo: &str,
-    presets: &[(&str, toml::Value)],
+    mut table: toml::Table,
     overrides: &[(String, toml::Value)],
     hidden: &[&str],
-) -> Result<P, ConfigError>
+) -> Result<Checked<P>, ConfigError>
 where
-    P: Serialize + DeserializeOwned + Default + Validate,
+    P: DeserializeOwned + ParamGuard,
 {
-    let mut table = defaults_table::<P>();
-    for (k, v) in presets {
-        table.insert((*k).to_string(), v.clone());
-    }
     for (key, value) in overrides {
         if !table.contains_key(key) || hidden.contains(&key.as_str()) {
             let allowed: Vec<&str> = table
@@ -335,8 +347,7 @@ where
             algo: algo.to_string(),
             message: e.message().to_string(),
         })?;
-    params.validate()?;
-    Ok(params)
+    params.check()
 }
 
 /// Flattens a TOML value for display in `hirl list` and CSV headers.
@@ -372,8 +383,8 @@ mod tests {
         }
     }
 
-    impl Validate for Demo {
-        fn validate(&self) -> Result<(), ConfigError> {
+    impl ParamGuard for Demo {
+        fn check_ref(&self) -> Result<(), ConfigError> {
             check_positive("learning_rate", self.learning_rate)
         }
     }
@@ -384,9 +395,9 @@ mod tests {
 
     #[test]
     fn overrides_apply_in_order() {
-        let p: Demo = resolve(
+        let p: Checked<Demo> = resolve(
             "demo",
-            &[],
+            to_table(&Demo::default()),
             &sets(&[
                 "learning_rate=1",
                 "net_arch=[8, 8, 8]",
@@ -403,8 +414,32 @@ mod tests {
     }
 
     #[test]
+    fn checked_parameters_come_from_check_only() {
+        let bad = Demo {
+            learning_rate: 0.0,
+            ..Demo::default()
+        };
+        assert!(matches!(
+            bad.check(),
+            Err(ConfigError::OutOfRange {
+                field: "learning_rate",
+                ..
+            })
+        ));
+        let good = Demo::default().check().unwrap();
+        assert_eq!(good.learning_rate, 1e-3);
+        assert_eq!(good.into_inner(), Demo::default());
+    }
+
+    #[test]
     fn errors_name_the_key() {
-        let e = resolve::<Demo>("demo", &[], &sets(&["lerning_rate=1"]), &[]).unwrap_err();
+        let e = resolve::<Demo>(
+            "demo",
+            to_table(&Demo::default()),
+            &sets(&["lerning_rate=1"]),
+            &[],
+        )
+        .unwrap_err();
         assert!(
             matches!(&e, ConfigError::UnknownKey { key, .. } if key == "lerning_rate"),
             "{e}"
@@ -413,12 +448,24 @@ mod tests {
             e.to_string().contains("learning_rate"),
             "allowed keys listed: {e}"
         );
-        let e = resolve::<Demo>("demo", &[], &sets(&["double=3"]), &[]).unwrap_err();
+        let e = resolve::<Demo>(
+            "demo",
+            to_table(&Demo::default()),
+            &sets(&["double=3"]),
+            &[],
+        )
+        .unwrap_err();
         assert!(
             matches!(&e, ConfigError::BadType { key, .. } if key == "double"),
             "{e}"
         );
-        let e = resolve::<Demo>("demo", &[], &sets(&["learning_rate=-1"]), &[]).unwrap_err();
+        let e = resolve::<Demo>(
+            "demo",
+            to_table(&Demo::default()),
+            &sets(&["learning_rate=-1"]),
+            &[],
+        )
+        .unwrap_err();
         assert!(
             matches!(
                 &e,
@@ -430,7 +477,13 @@ mod tests {
             "{e}"
         );
         assert!(matches!(parse_set("novalue"), Err(ConfigError::BadSet(_))));
-        let e = resolve::<Demo>("demo", &[], &sets(&["double=true"]), &["double"]).unwrap_err();
+        let e = resolve::<Demo>(
+            "demo",
+            to_table(&Demo::default()),
+            &sets(&["double=true"]),
+            &["double"],
+        )
+        .unwrap_err();
         assert!(
             matches!(&e, ConfigError::UnknownKey { key, allowed, .. } if key == "double" && !allowed.contains("double")),
             "{e}"

@@ -3,10 +3,12 @@
 //! carrying what was given, with a message that says what is needed.
 
 use hirl::agent::a2c::{A2c, A2cParams};
-use hirl::agent::dqn::{Dqn, DqnParams};
-use hirl::agent::ppo::{Ppo, PpoParams};
+use hirl::agent::dqn::{Dqn, DqnParams, HiDqnParams};
+use hirl::agent::hi_discrete::HiDiscreteParams;
+use hirl::agent::ppo::{HiPpoParams, Ppo, PpoParams};
 use hirl::agent::sac::{Sac, SacParams};
 use hirl::agent::{AgentError, Learner};
+use hirl::config::ParamGuard;
 use hirl::env::Space;
 
 fn pendulum_actions() -> Space {
@@ -19,10 +21,10 @@ fn pendulum_actions() -> Space {
 #[test]
 fn hi_ppo_refuses_a_box_action_space_and_names_it() {
     let p = PpoParams {
-        hi: true,
+        hi: Some(HiPpoParams::default()),
         ..PpoParams::default()
     };
-    let e = Ppo::new(p, &[3], &pendulum_actions(), 1000, 1)
+    let e = Ppo::new(p.check().unwrap(), &[3], &pendulum_actions(), 1000, 1)
         .err()
         .expect("HI-PPO on a Box action space must fail");
     let msg = e.to_string();
@@ -39,7 +41,14 @@ fn hi_ppo_refuses_a_box_action_space_and_names_it() {
         "{msg}"
     );
     // Plain PPO takes the same space.
-    assert!(Ppo::new(PpoParams::default(), &[3], &pendulum_actions(), 1000, 1).is_ok());
+    assert!(Ppo::new(
+        PpoParams::default().check().unwrap(),
+        &[3],
+        &pendulum_actions(),
+        1000,
+        1
+    )
+    .is_ok());
 }
 
 #[test]
@@ -49,7 +58,7 @@ fn sac_refuses_a_discrete_or_unbounded_action_space() {
         high: vec![f32::INFINITY],
     };
     for space in [Space::Discrete { n: 2 }, unbounded] {
-        match Sac::new(SacParams::default(), 3, &space, 1).err() {
+        match Sac::new(SacParams::default().check().unwrap(), 3, &space, 1).err() {
             Some(AgentError::UnsupportedActionSpace { needed, got, .. }) => {
                 assert_eq!(needed, "a bounded Box");
                 assert_eq!(got, space.to_string());
@@ -62,7 +71,7 @@ fn sac_refuses_a_discrete_or_unbounded_action_space() {
 #[test]
 fn an_observation_neither_vector_nor_image_is_refused_with_its_shape() {
     for shape in [vec![4, 5], vec![84, 84, 9], vec![2, 3, 4, 5]] {
-        match Dqn::new(DqnParams::default(), &shape, 2, 1000, 1).err() {
+        match Dqn::new(DqnParams::default().check().unwrap(), &shape, 2, 1000, 1).err() {
             Some(e @ AgentError::UnsupportedObservationShape { .. }) => {
                 let msg = e.to_string();
                 assert!(msg.contains(&format!("{shape:?}")), "{msg}");
@@ -71,31 +80,37 @@ fn an_observation_neither_vector_nor_image_is_refused_with_its_shape() {
             other => panic!("{shape:?}: expected UnsupportedObservationShape, got {other:?}"),
         }
     }
-    assert!(Dqn::new(DqnParams::default(), &[4], 2, 1000, 1).is_ok());
+    assert!(Dqn::new(DqnParams::default().check().unwrap(), &[4], 2, 1000, 1).is_ok());
 }
 
 #[test]
 fn fitting_concepts_needs_an_hi_agent() {
     let states: Vec<f32> = (0..40).map(|i| (i as f32 * 0.37).sin()).collect();
-    let mut dqn = Dqn::new(DqnParams::default(), &[4], 2, 1000, 1).unwrap();
+    let mut dqn = Dqn::new(DqnParams::default().check().unwrap(), &[4], 2, 1000, 1).unwrap();
     match dqn.fit_concepts(&states) {
         Err(AgentError::NoConcepts { agent }) => assert_eq!(agent, "DQN without HI"),
         other => panic!("expected NoConcepts, got {other:?}"),
     }
     let discrete = Space::Discrete { n: 2 };
-    let mut a2c = A2c::new(A2cParams::default(), 4, &discrete, 1).unwrap();
+    let mut a2c = A2c::new(A2cParams::default().check().unwrap(), 4, &discrete, 1).unwrap();
     let e = a2c.fit_concepts(&states).unwrap_err();
     assert!(matches!(e, AgentError::NoConcepts { .. }), "{e:?}");
     assert!(
         e.to_string().contains("hi-dqn, hi-ppo, hi-sac, hi-td3"),
         "{e}"
     );
+    let hi = HiDqnParams::default();
     let hi = DqnParams {
-        hi: true,
-        n_concepts: 3,
-        concept_warmup: 3,
+        hi: Some(HiDqnParams {
+            concepts: HiDiscreteParams {
+                n_concepts: 3,
+                concept_warmup: 3,
+                ..hi.concepts
+            },
+            ..hi
+        }),
         ..DqnParams::default()
     };
-    let mut hi_dqn = Dqn::new(hi, &[4], 2, 1000, 1).unwrap();
+    let mut hi_dqn = Dqn::new(hi.check().unwrap(), &[4], 2, 1000, 1).unwrap();
     hi_dqn.fit_concepts(&states).unwrap();
 }

@@ -15,7 +15,9 @@ use super::{
     OnPolicyAgent, OnPolicySchedule, Policy, RolloutStep,
 };
 use crate::buffer::{RolloutBatch, RolloutBuffer};
-use crate::config::{check, check_count, check_positive, check_range, ConfigError, Validate};
+use crate::config::{
+    check, check_count, check_positive, check_range, Checked, ConfigError, ParamGuard,
+};
 use crate::env::Space;
 use crate::nn::ActivationName;
 use crate::nn::{self, Adam, AdamConfig};
@@ -89,8 +91,8 @@ impl Default for A2cParams {
     }
 }
 
-impl Validate for A2cParams {
-    fn validate(&self) -> Result<(), ConfigError> {
+impl ParamGuard for A2cParams {
+    fn check_ref(&self) -> Result<(), ConfigError> {
         super::validate_layer_sizes("rep_arch", &self.rep_arch)?;
         super::validate_net_arch("net_arch", &self.net_arch)?;
         super::validate_net_arch("critic_arch", &self.critic_arch)?;
@@ -114,8 +116,9 @@ impl Validate for A2cParams {
 
 /// The A2C family in the registry: `a2c`.
 pub(super) const FAMILY: Family<A2cParams> = Family {
+    name: "a2c",
     flags: &[],
-    hi_keys: &[],
+    hi: None,
     check_env: no_env_check,
     build: |p, env, _total_steps, seed| {
         let obs = env.observation_space.dim();
@@ -149,12 +152,12 @@ pub struct A2c {
 impl A2c {
     /// Builds the agent.
     pub fn new(
-        p: A2cParams,
+        p: Checked<A2cParams>,
         obs_dim: usize,
         action_space: &Space,
         seed: u64,
     ) -> Result<Self, AgentError> {
-        p.validate()?;
+        let p = p.into_inner();
         let act = crate::nn::Activation::from(p.activation);
         let policy = PgPolicy::new(
             obs_dim,

@@ -9,7 +9,7 @@
 use super::family::{no_env_check, AnyAgent, Family};
 use super::td3::{Td3, Td3Params};
 use super::AgentError;
-use crate::config::{ConfigError, Validate};
+use crate::config::{Checked, ConfigError, ParamGuard};
 use crate::env::Space;
 use crate::nn::ActivationName;
 use serde::{Deserialize, Serialize};
@@ -74,60 +74,63 @@ impl Default for DdpgParams {
     }
 }
 
-impl DdpgParams {
-    /// The TD3 settings that make DDPG.
-    pub fn to_td3(&self) -> Td3Params {
+impl From<DdpgParams> for Td3Params {
+    /// The TD3 settings that make DDPG: one critic, no target-policy
+    /// smoothing, an actor step after every critic step.
+    fn from(p: DdpgParams) -> Self {
         Td3Params {
-            net_arch: self.net_arch.clone(),
-            critic_arch: self.critic_arch.clone(),
-            activation: self.activation,
-            n_envs: self.n_envs,
-            learning_rate: self.learning_rate,
-            critic_learning_rate: self.critic_learning_rate,
-            adam_eps: self.adam_eps,
-            gamma: self.gamma,
-            tau: self.tau,
-            buffer_size: self.buffer_size,
-            batch_size: self.batch_size,
-            learning_starts: self.learning_starts,
-            exploration_noise_start: self.exploration_noise_start,
-            exploration_noise_end: self.exploration_noise_end,
-            exploration_noise_steps: self.exploration_noise_steps,
+            net_arch: p.net_arch,
+            critic_arch: p.critic_arch,
+            activation: p.activation,
+            n_envs: p.n_envs,
+            learning_rate: p.learning_rate,
+            critic_learning_rate: p.critic_learning_rate,
+            adam_eps: p.adam_eps,
+            gamma: p.gamma,
+            tau: p.tau,
+            buffer_size: p.buffer_size,
+            batch_size: p.batch_size,
+            learning_starts: p.learning_starts,
+            exploration_noise_start: p.exploration_noise_start,
+            exploration_noise_end: p.exploration_noise_end,
+            exploration_noise_steps: p.exploration_noise_steps,
             policy_delay: 1,
             target_policy_noise: 0.0,
             twin_critic: false,
             actor_q: super::td3::ActorQ::Q1,
-            hi: false,
+            hi: None,
             ..Td3Params::default()
         }
     }
 }
 
-impl Validate for DdpgParams {
-    fn validate(&self) -> Result<(), ConfigError> {
-        self.to_td3().validate()
+impl ParamGuard for DdpgParams {
+    /// DDPG's parameters are checked as the TD3 settings they make.
+    fn check_ref(&self) -> Result<(), ConfigError> {
+        Td3Params::from(self.clone()).check_ref()
     }
 }
 
 /// The DDPG family in the registry: `ddpg`.
 pub(super) const FAMILY: Family<DdpgParams> = Family {
+    name: "ddpg",
     flags: &[],
-    hi_keys: &[],
+    hi: None,
     check_env: no_env_check,
     build: |p, env, total_steps, seed| {
         let obs = env.observation_space.dim();
-        let agent = ddpg(&p, obs, &env.action_space, total_steps, seed)?;
+        let agent = ddpg(p, obs, &env.action_space, total_steps, seed)?;
         Ok(AnyAgent::Off(Box::new(agent)))
     },
 };
 
-/// Builds a DDPG agent.
+/// Builds a DDPG agent: TD3's update with DDPG's settings.
 pub fn ddpg(
-    p: &DdpgParams,
+    p: Checked<DdpgParams>,
     obs_dim: usize,
     action_space: &Space,
     total_steps: u64,
     seed: u64,
 ) -> Result<Td3, AgentError> {
-    Td3::new(p.to_td3(), obs_dim, action_space, total_steps, seed)
+    Td3::new(p, obs_dim, action_space, total_steps, seed)
 }

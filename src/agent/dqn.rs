@@ -25,20 +25,21 @@
 //! the authors' code does, or with `concept_features` the encoder's features.
 //! For vector observations the `cnn_*` keys are unused.
 
+use super::beta::BetaRamp;
 use super::family::{AnyAgent, Family};
-use super::hi_discrete::{
-    check_concept_features, concept_input, hi_discrete_params, ConceptBelief,
-};
-use super::pixels::cnn_keys;
+use super::hi_discrete::{check_concept_features, concept_input, ConceptBelief, HiDiscreteParams};
+use super::pixels::CnnParams;
 use super::{
-    ensure_finite, linear_beta, metric_set, off_policy_schedule, Actions, AgentError, AgentMetrics,
-    Metrics, OffPolicyAgent, OffPolicySchedule, Policy,
+    ensure_finite, metric_set, off_policy_schedule, Actions, AgentError, AgentMetrics, Metrics,
+    OffPolicyAgent, OffPolicySchedule, Policy,
 };
 use crate::buffer::Batch;
-use crate::config::{check, check_count, check_positive, check_range, ConfigError, Validate};
+use crate::config::{
+    check, check_count, check_positive, check_range, Checked, ConfigError, ParamGuard,
+};
 use crate::fusion::{fuse_into, Smoothing};
 use crate::nn::ActivationName;
-use crate::nn::{self, Adam, AdamConfig, Cnn, CnnSpec, NetSpec};
+use crate::nn::{self, Adam, AdamConfig, Cnn, NetSpec};
 use dfdx::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -46,27 +47,16 @@ use serde::{Deserialize, Serialize};
 
 /// DQN hyperparameters. Defaults: XuanCe's DQN for CartPole-v1 / Acrobot-v1.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(default)]
 pub struct DqnParams {
     /// Hidden layer sizes of the Q network.
     pub net_arch: Vec<usize>,
     /// Hidden activation: relu, tanh, leaky_relu, sigmoid.
     pub activation: ActivationName,
-    /// Pixels only: filters of each conv layer of the encoder.
-    pub cnn_filters: Vec<usize>,
-    /// Pixels only: kernel side of each conv layer.
-    pub cnn_kernels: Vec<usize>,
-    /// Pixels only: stride of each conv layer.
-    pub cnn_strides: Vec<usize>,
-    /// Pixels only: zero padding of each conv layer (XuanCe: `(k - s) // 2`).
-    pub cnn_paddings: Vec<usize>,
-    /// Pixels only: adaptive max-pool of the last conv layer to 1 x 1.
-    pub cnn_pool: bool,
-    /// Pixels only: factor on the raw observation before the encoder.
-    pub cnn_input_scale: f64,
-    /// Pixels only: orthogonal gain of the conv layers (XuanCe's
-    /// `Basic_CNN`: `nn.init.orthogonal_`, gain 1).
-    pub cnn_init_gain: f64,
+    /// Pixels only: the CNN encoder, the `cnn_*` keys (XuanCe's `Basic_CNN`
+    /// of `configs/dqn/box2d/CarRacing-v3.yaml`: `nn.init.orthogonal_`, gain 1).
+    #[serde(flatten)]
+    pub cnn: CnnParams,
     /// Parallel environments (one loop iteration steps each once).
     pub n_envs: usize,
     /// Adam learning rate.
@@ -100,39 +90,9 @@ pub struct DqnParams {
     pub double: bool,
     /// Dueling head.
     pub dueling: bool,
-    /// HI-Q target (the HI keys below are only accepted by `hi-dqn`).
-    pub hi: bool,
-    /// HI: number of concepts K.
-    pub n_concepts: usize,
-    /// HI: env steps of own behaviour before K-means is fitted.
-    pub concept_warmup: u64,
-    /// HI: K-means on standardised features (false: on the raw
-    /// observation, the authors' choice for pixels).
-    pub concept_standardise: bool,
-    /// HI, pixels only: concepts on the CNN encoder's features instead of
-    /// the raw frame (default false, the authors' raw pixels; see
-    /// [`CONCEPT_FEATURES_DOC`](super::hi_discrete::CONCEPT_FEATURES_DOC)).
-    pub concept_features: bool,
-    /// HI: Dirichlet pseudo-count of the belief.
-    pub pseudo_count: f64,
-    /// HI: per-visit forgetting of the belief (1: none).
-    pub forgetting: f64,
-    /// HI: smoothing of Q(s', .): greedy, softmax, top_k, clipped_max.
-    pub smoothing: SmoothingName,
-    /// HI: k of the top-k softmax.
-    pub top_k: usize,
-    /// HI: inverse temperature at update 0.
-    pub inv_temp_start: f64,
-    /// HI: inverse temperature increase per update.
-    pub inv_temp_slope: f64,
-    /// HI: inverse temperature cap.
-    pub inv_temp_max: f64,
-    /// HI: beta at update 0.
-    pub beta_start: f64,
-    /// HI: beta after `beta_steps` updates (the limit beta_star).
-    pub beta_end: f64,
-    /// HI: updates of the linear beta ramp (authors: 0.25 * 199000).
-    pub beta_steps: u64,
+    /// HI-Q target (`hi-dqn`): its keys exist on the HI variant only.
+    #[serde(flatten, with = "crate::agent::hi_option")]
+    pub hi: Option<HiDqnParams>,
 }
 
 impl Default for DqnParams {
@@ -140,13 +100,15 @@ impl Default for DqnParams {
         Self {
             net_arch: vec![128, 128],
             activation: ActivationName::Relu,
-            cnn_filters: vec![16, 16, 32],
-            cnn_kernels: vec![8, 4, 3],
-            cnn_strides: vec![4, 2, 1],
-            cnn_paddings: vec![2, 1, 1],
-            cnn_pool: true,
-            cnn_input_scale: 1.0 / 255.0,
-            cnn_init_gain: 1.0,
+            cnn: CnnParams {
+                filters: vec![16, 16, 32],
+                kernels: vec![8, 4, 3],
+                strides: vec![4, 2, 1],
+                paddings: vec![2, 1, 1],
+                pool: true,
+                input_scale: 1.0 / 255.0,
+                init_gain: 1.0,
+            },
             n_envs: 10,
             learning_rate: 1e-3,
             adam_eps: 1e-5,
@@ -163,21 +125,59 @@ impl Default for DqnParams {
             max_grad_norm: 0.0,
             double: false,
             dueling: false,
-            hi: false,
-            n_concepts: 10,
-            concept_warmup: 1_000,
-            concept_standardise: true,
+            hi: None,
+        }
+    }
+}
+
+/// HI-DQN's keys: the concepts and belief, the beta ramp and the smoothing
+/// of the target. Defaults: the authors'.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HiDqnParams {
+    /// HI: concepts and their belief (K, warm-up, pseudo-count, forgetting).
+    #[serde(flatten)]
+    pub concepts: HiDiscreteParams,
+    /// HI, pixels only: concepts on the CNN encoder's features instead of
+    /// the raw frame (default false, the authors' raw pixels; see
+    /// [`CONCEPT_FEATURES_DOC`](super::hi_discrete::CONCEPT_FEATURES_DOC)).
+    pub concept_features: bool,
+    /// HI: beta at update 0, after `beta_steps` updates (the limit
+    /// beta_star), and the updates of the linear ramp (authors: 0.25 * 199000).
+    #[serde(flatten)]
+    pub beta: BetaRamp,
+    /// HI: smoothing of Q(s', .): greedy, softmax, top_k, clipped_max.
+    pub smoothing: SmoothingName,
+    /// HI: k of the top-k softmax.
+    pub top_k: usize,
+    /// HI: inverse temperature at update 0.
+    pub inv_temp_start: f64,
+    /// HI: inverse temperature increase per update.
+    pub inv_temp_slope: f64,
+    /// HI: inverse temperature cap.
+    pub inv_temp_max: f64,
+}
+
+impl Default for HiDqnParams {
+    fn default() -> Self {
+        Self {
+            concepts: HiDiscreteParams {
+                n_concepts: 10,
+                concept_warmup: 1_000,
+                concept_standardise: true,
+                pseudo_count: 0.0,
+                forgetting: 1.0,
+            },
             concept_features: false,
-            pseudo_count: 0.0,
-            forgetting: 1.0,
+            beta: BetaRamp {
+                beta_start: 0.0,
+                beta_end: 0.25,
+                beta_steps: 49_750,
+            },
             smoothing: SmoothingName::TopK,
             top_k: 2,
             inv_temp_start: 0.1,
             inv_temp_slope: 1e-4,
             inv_temp_max: 10.0,
-            beta_start: 0.0,
-            beta_end: 0.25,
-            beta_steps: 49_750,
         }
     }
 }
@@ -197,26 +197,53 @@ pub enum SmoothingName {
     ClippedMax,
 }
 
-impl DqnParams {
-    fn smoothing_op(&self) -> Result<Smoothing, ConfigError> {
-        Ok(match self.smoothing {
+impl HiDqnParams {
+    fn smoothing_op(&self) -> Smoothing {
+        match self.smoothing {
             SmoothingName::Greedy => Smoothing::Greedy,
             SmoothingName::Softmax => Smoothing::Softmax,
             SmoothingName::TopK => Smoothing::TopKSoftmax { k: self.top_k },
             SmoothingName::ClippedMax => Smoothing::ClippedMax,
-        })
+        }
     }
 
-    /// The pixel encoder the `cnn_*` keys describe (checked here).
-    fn cnn_spec(&self) -> Result<CnnSpec, ConfigError> {
-        cnn_keys!(self).spec(crate::nn::Activation::from(self.activation))
+    /// Range checks of the HI keys.
+    fn check_ref(&self) -> Result<(), ConfigError> {
+        self.concepts.check_ref()?;
+        check(
+            self.top_k >= 1,
+            "top_k",
+            self.top_k,
+            ">= 1 and <= number of actions",
+        )?;
+        check_positive("inv_temp_start", self.inv_temp_start)?;
+        check(
+            self.inv_temp_slope >= 0.0,
+            "inv_temp_slope",
+            self.inv_temp_slope,
+            ">= 0",
+        )?;
+        check(
+            self.inv_temp_max >= self.inv_temp_start,
+            "inv_temp_max",
+            self.inv_temp_max,
+            ">= inv_temp_start",
+        )?;
+        self.beta.check_ref()
     }
 }
 
-impl Validate for DqnParams {
-    fn validate(&self) -> Result<(), ConfigError> {
+impl DqnParams {
+    /// Whether the HI concepts read the encoder's features.
+    fn concept_features(&self) -> bool {
+        self.hi.as_ref().is_some_and(|h| h.concept_features)
+    }
+}
+
+impl ParamGuard for DqnParams {
+    fn check_ref(&self) -> Result<(), ConfigError> {
         super::validate_net_arch("net_arch", &self.net_arch)?;
-        self.cnn_spec()?;
+        self.cnn.spec(self.activation.into())?;
         check_count("n_envs", self.n_envs)?;
         check_positive("learning_rate", self.learning_rate)?;
         check_positive("adam_eps", self.adam_eps)?;
@@ -250,68 +277,35 @@ impl Validate for DqnParams {
             self.max_grad_norm,
             ">= 0 (0: no clipping)",
         )?;
-        if self.hi {
-            hi_discrete_params!(self).validate()?;
-            self.smoothing_op()?;
-            check(
-                self.top_k >= 1,
-                "top_k",
-                self.top_k,
-                ">= 1 and <= number of actions",
-            )?;
-            check_positive("inv_temp_start", self.inv_temp_start)?;
-            check(
-                self.inv_temp_slope >= 0.0,
-                "inv_temp_slope",
-                self.inv_temp_slope,
-                ">= 0",
-            )?;
-            check(
-                self.inv_temp_max >= self.inv_temp_start,
-                "inv_temp_max",
-                self.inv_temp_max,
-                ">= inv_temp_start",
-            )?;
-            super::validate_beta(&linear_beta!(self))?;
+        match &self.hi {
+            Some(hi) => hi.check_ref(),
+            None => Ok(()),
         }
-        Ok(())
     }
 }
 
-/// HI-DQN's keys: the shared concept and belief keys
-/// ([`HI_KEYS`](super::hi_discrete::HI_KEYS)) and the smoothing of the target.
-pub const HI_DQN_KEYS: &[&str] = &[
-    "n_concepts",
-    "concept_warmup",
-    "concept_standardise",
-    "concept_features",
-    "pseudo_count",
-    "forgetting",
-    "beta_start",
-    "beta_end",
-    "beta_steps",
-    "top_k",
-    "inv_temp_start",
-    "inv_temp_slope",
-    "inv_temp_max",
-    "smoothing",
-];
+/// What the environment adds to the checks: `top_k` at most the number of
+/// actions, and `concept_features` only on images (where there is an encoder).
+fn check_env(p: &DqnParams, obs_shape: &[usize], n_actions: usize) -> Result<(), ConfigError> {
+    let Some(hi) = &p.hi else { return Ok(()) };
+    check(
+        hi.top_k <= n_actions,
+        "top_k",
+        hi.top_k,
+        &format!("1..={n_actions} (the number of actions)"),
+    )?;
+    check_concept_features(hi.concept_features, obs_shape.len() > 1)
+}
 
 /// The DQN family in the registry: `dqn`, `ddqn`, `dueling-dqn`, `hi-dqn`
 /// (and any combination of the three flags).
 pub(super) const FAMILY: Family<DqnParams> = Family {
+    name: "dqn",
     flags: &["hi", "double", "dueling"],
-    hi_keys: HI_DQN_KEYS,
+    hi: Some(|p| p.hi = Some(HiDqnParams::default())),
     check_env: |p, env| {
         let n = env.action_space.n().unwrap_or(0);
-        check(
-            !p.hi || p.top_k <= n,
-            "top_k",
-            p.top_k,
-            &format!("1..={n} (the number of actions)"),
-        )?;
-        let image = env.observation_shape.len() > 1;
-        check_concept_features(p.hi && p.concept_features, image)
+        check_env(p, &env.observation_shape, n)
     },
     build: |p, env, total_steps, seed| {
         let n = env.action_space.n().unwrap_or(0);
@@ -360,24 +354,24 @@ impl Dqn {
     /// `total_steps` sets the epsilon decay; `seed` decides init and
     /// exploration.
     pub fn new(
-        p: DqnParams,
+        p: Checked<DqnParams>,
         obs_shape: &[usize],
         n_actions: usize,
         total_steps: u64,
         seed: u64,
     ) -> Result<Self, AgentError> {
-        p.validate()?;
+        check_env(&p, obs_shape, n_actions)?;
+        let p = p.into_inner();
         let obs_dim: usize = obs_shape.iter().product();
         let image = super::pixels::image_shape(obs_shape)?;
         let dev = Cpu::seed_from_u64(seed);
         let mut init_rng = ChaCha8Rng::seed_from_u64(seed);
-        let spec =
-            NetSpec::new(p.net_arch.clone()).activation(crate::nn::Activation::from(p.activation));
+        let act = crate::nn::Activation::from(p.activation);
+        let spec = NetSpec::new(p.net_arch.clone()).activation(act);
         let encoder = match image {
-            Some(shape) => Some(Cnn::new(&dev, shape, &p.cnn_spec()?, &mut init_rng)?),
+            Some(shape) => Some(Cnn::new(&dev, shape, &p.cnn.spec(act)?, &mut init_rng)?),
             None => None,
         };
-        check_concept_features(p.hi && p.concept_features, encoder.is_some())?;
         let head_in = encoder.as_ref().map_or(obs_dim, Cnn::out_dim);
         let q = QNet::new(
             &dev,
@@ -392,21 +386,22 @@ impl Dqn {
             AdamConfig::new(p.learning_rate as f32)?.eps(p.adam_eps as f32),
             &q,
         );
-        let hi = if p.hi {
-            Some(ConceptBelief::new(
-                hi_discrete_params!(p),
-                if p.concept_features { head_in } else { obs_dim },
+        let hi = match &p.hi {
+            Some(hp) => Some(ConceptBelief::new(
+                hp.concepts,
+                if hp.concept_features {
+                    head_in
+                } else {
+                    obs_dim
+                },
                 n_actions,
                 seed ^ super::KMEANS_STREAM,
-            )?)
-        } else {
-            None
+            )?),
+            None => None,
         };
-        let smoothing = if p.hi {
-            p.smoothing_op()?
-        } else {
-            Smoothing::Greedy
-        };
+        let smoothing =
+            p.hi.as_ref()
+                .map_or(Smoothing::Greedy, HiDqnParams::smoothing_op);
         smoothing.validate(n_actions)?;
         Ok(Self {
             total_steps,
@@ -476,14 +471,14 @@ impl Dqn {
     ) -> Result<Vec<f32>, AgentError> {
         let (n, na) = (batch.len, self.n_actions);
         let hi = self.hi.as_mut().expect("hi_next_value needs HI");
+        let hp = self.p.hi.as_ref().expect("hi_next_value needs HI");
         let t = self.updates;
-        let inv_temp =
-            (self.p.inv_temp_start + self.p.inv_temp_slope * t as f64).min(self.p.inv_temp_max);
-        let beta = linear_beta!(self.p).value(t) as f32;
+        let inv_temp = (hp.inv_temp_start + hp.inv_temp_slope * t as f64).min(hp.inv_temp_max);
+        let beta = hp.beta.value(t) as f32;
         self.metrics.set(DqnMetric::InvTemp, inv_temp);
         self.metrics.set(DqnMetric::Beta, f64::from(beta));
         let mut belief = vec![0.0f32; n * na];
-        let input = concept_input(&batch.next_obs, self.p.concept_features, |o| {
+        let input = concept_input(&batch.next_obs, hp.concept_features, |o| {
             self.q.features(o, n)
         })?;
         hi.belief_batch(&input, &mut belief)?;
@@ -545,7 +540,8 @@ impl OffPolicyAgent for Dqn {
         // HI: counts N(c(s), a) on every env step (eq. 3).
         if let (Some(hi), Actions::Discrete(a)) = (self.hi.as_mut(), actions) {
             let n = obs.len() / self.obs_dim;
-            let input = concept_input(obs, self.p.concept_features, |o| self.q.features(o, n))?;
+            let features = self.p.concept_features();
+            let input = concept_input(obs, features, |o| self.q.features(o, n))?;
             hi.observe(&input, a)?;
         }
         Ok(())
@@ -605,7 +601,7 @@ impl super::Learner for Dqn {
 
     fn fit_concepts(&mut self, states: &[f32]) -> Result<(), AgentError> {
         let n = states.len() / self.obs_dim;
-        let input = concept_input(states, self.p.concept_features, |o| self.q.features(o, n))?;
+        let input = concept_input(states, self.p.concept_features(), |o| self.q.features(o, n))?;
         match self.hi.as_mut() {
             Some(hi) => hi.fit_now(&input),
             None => Err(AgentError::NoConcepts {

@@ -4,6 +4,10 @@
 //! defaults come from ([`super::provenance`]), those values apply on that
 //! task, over the algorithm's own presets and under `--set`. Each value
 //! names its source. `hirl list --algo NAME` prints them.
+//!
+//! A preset names baselines; an HI algorithm gets its baseline's presets
+//! (with the HI keys among them, which no baseline takes), and a preset
+//! naming the HI algorithm itself would replace them key by key.
 
 use super::preset::Preset;
 
@@ -13,7 +17,7 @@ pub struct EnvPreset {
     /// The environment ids they apply to; a trailing `*` matches any rest
     /// (`ALE/*`: every Atari game).
     pub envs: &'static [&'static str],
-    /// The algorithms they apply to.
+    /// The algorithms they apply to (and those algorithms' HI variants).
     pub algos: &'static [&'static str],
     /// The config file(s) the values come from.
     pub source: &'static str,
@@ -38,7 +42,7 @@ const CAR_RACING: &[&str] = &["CarRacing-v3", crate::env::car_racing::ID_DISCRET
 /// Every task preset.
 pub static ENV_PRESETS: &[EnvPreset] = &[EnvPreset {
     envs: CAR_RACING,
-    algos: &["dqn", "ddqn", "dueling-dqn", "hi-dqn"],
+    algos: &["dqn", "ddqn", "dueling-dqn"],
     source: "XuanCe 1.4.4 {dqn,ddqn,dueldqn}/box2d/CarRacing-v3.yaml (the three files hold the same values)",
     values: &[
         // The CNN itself (filters [16, 16, 32], kernels [8, 4, 3], strides
@@ -92,7 +96,7 @@ EnvPreset {
 },
 EnvPreset {
     envs: &["ALE/*"],
-    algos: &["ppo", "hi-ppo"],
+    algos: &["ppo"],
     source: "XuanCe 1.4.4 ppo/atari.yaml (representation AC_CNN_Atari; the paper's Atari runs)",
     values: &[
         // The CNN itself (filters [32, 64, 64], kernels [8, 4, 3], strides
@@ -122,14 +126,3 @@ EnvPreset {
         ),
     ],
 }];
-
-/// The presets of `algo` on `env`, in table order.
-pub fn env_presets<'a>(
-    algo: &'a str,
-    env: &'a str,
-) -> impl Iterator<Item = &'static (&'static str, Preset, &'static str)> + 'a {
-    ENV_PRESETS
-        .iter()
-        .filter(move |p| p.applies_to(env) && p.algos.contains(&algo))
-        .flat_map(|p| p.values.iter())
-}

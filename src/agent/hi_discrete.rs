@@ -18,22 +18,9 @@
 use super::concepts::WarmupConcepts;
 use crate::belief::{DiscreteBelief, DiscreteBeliefParams};
 use crate::config::{check, ConfigError};
+use serde::{Deserialize, Serialize};
 
 use super::AgentError;
-
-/// Keys of the concept and belief hyperparameters shared by HI-DQN and
-/// HI-PPO (refused by DQN and PPO).
-pub const HI_KEYS: &[&str] = &[
-    "n_concepts",
-    "concept_warmup",
-    "concept_standardise",
-    "concept_features",
-    "pseudo_count",
-    "forgetting",
-    "beta_start",
-    "beta_end",
-    "beta_steps",
-];
 
 /// What `concept_features = true` means, for the agents' docs and errors.
 pub const CONCEPT_FEATURES_DOC: &str = "concepts cluster the network's representation of each \
@@ -67,39 +54,27 @@ pub fn concept_input<'a>(
     })
 }
 
-/// Concept and belief settings of a discrete HI agent.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Concept and belief settings of a discrete HI agent, keys HI-DQN and
+/// HI-PPO share (flattened into their HI options, each agent with its own
+/// defaults).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct HiDiscreteParams {
-    /// K, the number of concepts.
+    /// HI: number of concepts K.
     pub n_concepts: usize,
-    /// Env steps (over all envs) of own behaviour before K-means is fitted.
+    /// HI: env steps (over all envs) of own behaviour before K-means is fitted.
     pub concept_warmup: u64,
-    /// K-means on standardised features (false: on the raw observation).
+    /// HI: K-means on standardised features (false: on the raw
+    /// observation, the authors' choice for pixels).
     pub concept_standardise: bool,
-    /// Dirichlet pseudo-count of the belief (0: eq. 3 as written).
+    /// HI: Dirichlet pseudo-count of the belief (0: eq. 3 as written).
     pub pseudo_count: f64,
-    /// Per-visit forgetting factor of the belief (1: none).
+    /// HI: per-visit forgetting factor of the belief (1: none).
     pub forgetting: f64,
 }
 
-/// The [`HiDiscreteParams`] of a hyperparameter struct with the five
-/// same-named fields.
-macro_rules! hi_discrete_params {
-    ($p:expr) => {
-        $crate::agent::hi_discrete::HiDiscreteParams {
-            n_concepts: $p.n_concepts,
-            concept_warmup: $p.concept_warmup,
-            concept_standardise: $p.concept_standardise,
-            pseudo_count: $p.pseudo_count,
-            forgetting: $p.forgetting,
-        }
-    };
-}
-pub(crate) use hi_discrete_params;
-
 impl HiDiscreteParams {
     /// Range checks.
-    pub fn validate(&self) -> Result<(), ConfigError> {
+    pub fn check_ref(&self) -> Result<(), ConfigError> {
         super::concepts::validate_concept_keys(self.n_concepts, self.concept_warmup)?;
         check(
             self.pseudo_count.is_finite() && self.pseudo_count >= 0.0,

@@ -11,6 +11,7 @@
 
 pub mod a2c;
 mod actor_critic;
+pub mod beta;
 pub mod concepts;
 pub mod continuous;
 pub mod ddpg;
@@ -20,8 +21,9 @@ mod family;
 pub mod hi_discrete;
 #[cfg(test)]
 mod hi_fixtures;
+mod hi_option;
 mod metrics;
-mod pixels;
+pub mod pixels;
 pub mod ppo;
 mod preset;
 pub mod provenance;
@@ -65,49 +67,6 @@ pub fn validate_net_arch(field: &'static str, arch: &[usize]) -> Result<(), Conf
     )
 }
 
-/// The linear beta ramp ([`BetaSchedule::Linear`](crate::fusion::BetaSchedule))
-/// of a hyperparameter struct with `beta_start`, `beta_end` and `beta_steps`.
-macro_rules! linear_beta {
-    ($p:expr) => {
-        $crate::fusion::BetaSchedule::Linear {
-            start: $p.beta_start,
-            end: $p.beta_end,
-            steps: $p.beta_steps,
-        }
-    };
-}
-pub(crate) use linear_beta;
-
-/// The beta schedule's range checks ([`crate::fusion::BetaSchedule::validate`])
-/// as the configuration error of the key at fault (`beta_end`, ...).
-pub fn validate_beta(schedule: &crate::fusion::BetaSchedule) -> Result<(), ConfigError> {
-    use crate::fusion::FusionError;
-    schedule.validate().map_err(|e| match e {
-        FusionError::BetaOutOfRange { name, value } => ConfigError::OutOfRange {
-            field: name,
-            value: value.to_string(),
-            allowed: "[0, 1]".into(),
-        },
-        FusionError::CountOutOfRange {
-            name, value, min, ..
-        } => ConfigError::OutOfRange {
-            field: name,
-            value: value.to_string(),
-            allowed: format!(">= {min}"),
-        },
-        FusionError::NonPositive { name, value } => ConfigError::OutOfRange {
-            field: name,
-            value: value.to_string(),
-            allowed: "> 0 and finite".into(),
-        },
-        other => ConfigError::OutOfRange {
-            field: "beta schedule",
-            value: other.to_string(),
-            allowed: "beta_start and beta_end in [0, 1], beta_steps >= 1".into(),
-        },
-    })
-}
-
 /// Errors an agent can raise while acting or learning.
 #[derive(Debug, thiserror::Error)]
 pub enum AgentError {
@@ -129,8 +88,10 @@ pub enum AgentError {
     /// A loss or value became NaN or infinite: the run stops here.
     #[error("{what} is not finite at env step {step}")]
     Diverged { what: &'static str, step: u64 },
-    /// The hyperparameters are invalid (normally caught before a run by
-    /// [`check`]; building an agent directly checks them again).
+    /// The hyperparameters do not fit the environment (an agent's
+    /// constructor checks its [`Checked`](crate::config::Checked)
+    /// parameters against the observation and action shapes it is given;
+    /// [`check`] does the same before a run).
     #[error("configuration: {0}")]
     Config(#[from] ConfigError),
     /// Concepts were to be fitted (`concept_source = "expert"`) on an

@@ -2,34 +2,45 @@
 //! describes, and the CNN encoder their `cnn_*` keys describe (XuanCe's
 //! four lists `filters`, `kernels`, `strides` and the padding, plus the pool,
 //! the input scale and the conv layers' orthogonal gain), checked before
-//! training starts.
+//! training starts. Each agent sets its own defaults (DQN's Basic_CNN,
+//! PPO's AC_CNN_Atari); for vector observations the keys are unused.
 
 use super::AgentError;
 use crate::config::{check, ConfigError};
 use crate::nn::{Activation, CnnSpec, ImageShape, Init};
+use serde::{Deserialize, Serialize};
 
-/// The `cnn_*` keys of an agent's hyperparameters.
-#[derive(Debug, Clone, Copy)]
-pub struct CnnKeys<'a> {
-    /// `cnn_filters`: filters of each conv layer.
-    pub filters: &'a [usize],
-    /// `cnn_kernels`: kernel side of each conv layer.
-    pub kernels: &'a [usize],
-    /// `cnn_strides`: stride of each conv layer.
-    pub strides: &'a [usize],
-    /// `cnn_paddings`: zero padding of each conv layer.
-    pub paddings: &'a [usize],
-    /// `cnn_pool`: adaptive max-pool of the last conv layer to 1 x 1.
+/// The CNN encoder of an agent that reads pixels: its `cnn_*` keys,
+/// flattened into the agent's hyperparameters.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CnnParams {
+    /// Pixels only: filters of each conv layer of the encoder.
+    #[serde(rename = "cnn_filters")]
+    pub filters: Vec<usize>,
+    /// Pixels only: kernel side of each conv layer.
+    #[serde(rename = "cnn_kernels")]
+    pub kernels: Vec<usize>,
+    /// Pixels only: stride of each conv layer.
+    #[serde(rename = "cnn_strides")]
+    pub strides: Vec<usize>,
+    /// Pixels only: zero padding of each conv layer (XuanCe: `(k - s) // 2`).
+    #[serde(rename = "cnn_paddings")]
+    pub paddings: Vec<usize>,
+    /// Pixels only: adaptive max-pool of the last conv layer to 1 x 1.
+    #[serde(rename = "cnn_pool")]
     pub pool: bool,
-    /// `cnn_input_scale`: factor on the raw observation.
+    /// Pixels only: factor on the raw observation before the encoder.
+    #[serde(rename = "cnn_input_scale")]
     pub input_scale: f64,
-    /// `cnn_init_gain`: orthogonal gain of the conv layers.
+    /// Pixels only: orthogonal gain of the conv layers (and, in PPO, of the
+    /// representation layers `rep_arch` on their features).
+    #[serde(rename = "cnn_init_gain")]
     pub init_gain: f64,
 }
 
-impl CnnKeys<'_> {
+impl CnnParams {
     /// The encoder these keys describe, with `activation` after every conv
-    /// layer; every key is checked here.
+    /// layer; every key is checked here (the agents' `check_ref` calls it).
     pub fn spec(&self, activation: Activation) -> Result<CnnSpec, ConfigError> {
         let bad = |field: &'static str, value: &[usize], allowed: &str| {
             Err(ConfigError::OutOfRange {
@@ -40,18 +51,18 @@ impl CnnKeys<'_> {
         };
         let n = self.filters.len();
         for (field, list) in [
-            ("cnn_filters", self.filters),
-            ("cnn_kernels", self.kernels),
-            ("cnn_strides", self.strides),
+            ("cnn_filters", &self.filters),
+            ("cnn_kernels", &self.kernels),
+            ("cnn_strides", &self.strides),
         ] {
             if list.is_empty() || list.contains(&0) {
                 return bad(field, list, "at least one layer, every entry >= 1");
             }
         }
         for (field, list) in [
-            ("cnn_kernels", self.kernels),
-            ("cnn_strides", self.strides),
-            ("cnn_paddings", self.paddings),
+            ("cnn_kernels", &self.kernels),
+            ("cnn_strides", &self.strides),
+            ("cnn_paddings", &self.paddings),
         ] {
             if list.len() != n {
                 return bad(
@@ -73,7 +84,7 @@ impl CnnKeys<'_> {
             self.init_gain,
             "finite and >= 0",
         )?;
-        let spec = CnnSpec::new(self.filters, self.kernels, self.strides, self.paddings)
+        let spec = CnnSpec::new(&self.filters, &self.kernels, &self.strides, &self.paddings)
             .map_err(|e| ConfigError::OutOfRange {
                 field: "cnn_filters",
                 value: e.to_string(),
@@ -87,22 +98,6 @@ impl CnnKeys<'_> {
         Ok(if self.pool { spec.pool(1, 1) } else { spec })
     }
 }
-
-/// The [`CnnKeys`] of a hyperparameter struct with the seven `cnn_*` fields.
-macro_rules! cnn_keys {
-    ($p:expr) => {
-        $crate::agent::pixels::CnnKeys {
-            filters: &$p.cnn_filters,
-            kernels: &$p.cnn_kernels,
-            strides: &$p.cnn_strides,
-            paddings: &$p.cnn_paddings,
-            pool: $p.cnn_pool,
-            input_scale: $p.cnn_input_scale,
-            init_gain: $p.cnn_init_gain,
-        }
-    };
-}
-pub(crate) use cnn_keys;
 
 /// The image an observation of shape `obs_shape` is (`None` for a vector);
 /// any other shape is refused with the shapes that are read.

@@ -16,17 +16,18 @@
 //! is PPO's, bit for bit.
 
 use super::actor_critic::{rollout_keys, PgPolicy};
+use super::beta::BetaRamp;
 use super::family::{AnyAgent, Family};
-use super::hi_discrete::{
-    check_concept_features, concept_input, hi_discrete_params, ConceptBelief, HI_KEYS,
-};
-use super::pixels::cnn_keys;
+use super::hi_discrete::{check_concept_features, concept_input, ConceptBelief, HiDiscreteParams};
+use super::pixels::CnnParams;
 use super::{
-    ensure_finite, linear_beta, metric_set, Actions, AgentError, AgentMetrics, Metrics,
-    Normalization, OnPolicyAgent, OnPolicySchedule, Policy, RolloutStep,
+    ensure_finite, metric_set, Actions, AgentError, AgentMetrics, Metrics, Normalization,
+    OnPolicyAgent, OnPolicySchedule, Policy, RolloutStep,
 };
 use crate::buffer::{RolloutBatch, RolloutBuffer};
-use crate::config::{check, check_count, check_positive, check_range, ConfigError, Validate};
+use crate::config::{
+    check, check_count, check_positive, check_range, Checked, ConfigError, ParamGuard,
+};
 use crate::env::Space;
 use crate::nn::ActivationName;
 use crate::nn::{self, Adam, AdamConfig};
@@ -71,7 +72,7 @@ pub fn clipped_surrogate<T: nn::Tp>(ratio: nn::T1<T>, advantages: nn::T1, clip: 
 
 /// PPO hyperparameters. Defaults: XuanCe's PPO for CartPole-v1.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(default)]
 pub struct PpoParams {
     /// Hidden sizes of the representation shared by actor and critic (XuanCe's
     /// `representation_hidden_size`; empty: none).
@@ -118,44 +119,13 @@ pub struct PpoParams {
     pub norm_clip: f64,
     /// Initial log-std of the Gaussian policy (continuous actions).
     pub init_log_std: f64,
-    /// Pixels only: filters of each conv layer of the encoder.
-    pub cnn_filters: Vec<usize>,
-    /// Pixels only: kernel side of each conv layer.
-    pub cnn_kernels: Vec<usize>,
-    /// Pixels only: stride of each conv layer.
-    pub cnn_strides: Vec<usize>,
-    /// Pixels only: zero padding of each conv layer (XuanCe: `(k - s) // 2`).
-    pub cnn_paddings: Vec<usize>,
-    /// Pixels only: adaptive max-pool of the last conv layer to 1 x 1.
-    pub cnn_pool: bool,
-    /// Pixels only: factor on the raw observation before the encoder.
-    pub cnn_input_scale: f64,
-    /// Pixels only: orthogonal gain of the conv layers and of the
-    /// representation layers (`rep_arch`) on their features.
-    pub cnn_init_gain: f64,
-    /// HI-PPO (the HI keys below are only accepted by `hi-ppo`).
-    pub hi: bool,
-    /// HI: number of concepts K.
-    pub n_concepts: usize,
-    /// HI: env steps of own behaviour before K-means is fitted (default: one rollout).
-    pub concept_warmup: u64,
-    /// HI: K-means on standardised features (false: on the raw observation).
-    pub concept_standardise: bool,
-    /// HI, pixels only: concepts on the network's representation (the
-    /// encoder, then the fc trunk: AC_CNN_Atari's 512 features) instead of
-    /// the raw frames (default false, the authors'; see
-    /// [`CONCEPT_FEATURES_DOC`](super::hi_discrete::CONCEPT_FEATURES_DOC)).
-    pub concept_features: bool,
-    /// HI: Dirichlet pseudo-count of the belief.
-    pub pseudo_count: f64,
-    /// HI: per-visit forgetting of the belief.
-    pub forgetting: f64,
-    /// HI: beta at minibatch update 0.
-    pub beta_start: f64,
-    /// HI: beta after `beta_steps` minibatch updates.
-    pub beta_end: f64,
-    /// HI: minibatch updates of the linear beta ramp (authors: 0.05 * 49000).
-    pub beta_steps: u64,
+    /// Pixels only: the CNN encoder, the `cnn_*` keys (XuanCe's
+    /// `AC_CNN_Atari`: orthogonal gain sqrt 2, also on `rep_arch`).
+    #[serde(flatten)]
+    pub cnn: CnnParams,
+    /// HI-PPO (`hi-ppo`): its keys exist on the HI variant only.
+    #[serde(flatten, with = "crate::agent::hi_option")]
+    pub hi: Option<HiPpoParams>,
 }
 
 impl Default for PpoParams {
@@ -183,40 +153,71 @@ impl Default for PpoParams {
             normalize_reward: true,
             norm_clip: 5.0,
             init_log_std: 0.0,
-            cnn_filters: vec![32, 64, 64],
-            cnn_kernels: vec![8, 4, 3],
-            cnn_strides: vec![4, 2, 1],
-            cnn_paddings: vec![2, 1, 1],
-            cnn_pool: false,
-            cnn_input_scale: 1.0 / 255.0,
-            cnn_init_gain: std::f64::consts::SQRT_2,
-            hi: false,
-            n_concepts: 10,
-            concept_warmup: 2_560,
-            concept_standardise: true,
+            cnn: CnnParams {
+                filters: vec![32, 64, 64],
+                kernels: vec![8, 4, 3],
+                strides: vec![4, 2, 1],
+                paddings: vec![2, 1, 1],
+                pool: false,
+                input_scale: 1.0 / 255.0,
+                init_gain: std::f64::consts::SQRT_2,
+            },
+            hi: None,
+        }
+    }
+}
+
+/// HI-PPO's keys: the concepts and belief and the beta ramp. Defaults: the
+/// authors' (K = 10, `beta = min(t / 49000, 0.05)`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HiPpoParams {
+    /// HI: concepts and their belief; the warm-up defaults to one rollout.
+    #[serde(flatten)]
+    pub concepts: HiDiscreteParams,
+    /// HI, pixels only: concepts on the network's representation (the
+    /// encoder, then the fc trunk: AC_CNN_Atari's 512 features) instead of
+    /// the raw frames (default false, the authors'; see
+    /// [`CONCEPT_FEATURES_DOC`](super::hi_discrete::CONCEPT_FEATURES_DOC)).
+    pub concept_features: bool,
+    /// HI: beta at minibatch update 0, after `beta_steps` minibatch
+    /// updates, and the length of the ramp (authors: 0.05 * 49000).
+    #[serde(flatten)]
+    pub beta: BetaRamp,
+}
+
+impl Default for HiPpoParams {
+    fn default() -> Self {
+        Self {
+            concepts: HiDiscreteParams {
+                n_concepts: 10,
+                concept_warmup: 2_560,
+                concept_standardise: true,
+                pseudo_count: 0.0,
+                forgetting: 1.0,
+            },
             concept_features: false,
-            pseudo_count: 0.0,
-            forgetting: 1.0,
-            beta_start: 0.0,
-            beta_end: 0.05,
-            beta_steps: 2_450,
+            beta: BetaRamp {
+                beta_start: 0.0,
+                beta_end: 0.05,
+                beta_steps: 2_450,
+            },
         }
     }
 }
 
 impl PpoParams {
-    /// The pixel encoder the `cnn_*` keys describe (checked here).
-    fn cnn_spec(&self) -> Result<nn::CnnSpec, ConfigError> {
-        cnn_keys!(self).spec(crate::nn::Activation::from(self.activation))
+    /// Whether the HI concepts read the network's representation.
+    fn concept_features(&self) -> bool {
+        self.hi.as_ref().is_some_and(|h| h.concept_features)
     }
 }
 
-impl Validate for PpoParams {
-    fn validate(&self) -> Result<(), ConfigError> {
+impl ParamGuard for PpoParams {
+    fn check_ref(&self) -> Result<(), ConfigError> {
         super::validate_layer_sizes("rep_arch", &self.rep_arch)?;
         super::validate_layer_sizes("net_arch", &self.net_arch)?;
         super::validate_layer_sizes("critic_arch", &self.critic_arch)?;
-        self.cnn_spec()?;
+        self.cnn.spec(self.activation.into())?;
         check_count("n_envs", self.n_envs)?;
         check_positive("norm_clip", self.norm_clip)?;
         check_count("n_steps", self.n_steps)?;
@@ -235,22 +236,26 @@ impl Validate for PpoParams {
             self.max_grad_norm,
             ">= 0 (0: no clipping)",
         )?;
-        if self.hi {
-            hi_discrete_params!(self).validate()?;
-            super::validate_beta(&linear_beta!(self))?;
+        if let Some(hi) = &self.hi {
+            hi.concepts.check_ref()?;
+            hi.beta.check_ref()?;
         }
         Ok(())
     }
 }
 
+/// What the environment adds to the checks: `concept_features` only on
+/// images (where there is an encoder).
+fn check_env(p: &PpoParams, obs_shape: &[usize]) -> Result<(), ConfigError> {
+    check_concept_features(p.concept_features(), obs_shape.len() > 1)
+}
+
 /// The PPO family in the registry: `ppo`, `hi-ppo`.
 pub(super) const FAMILY: Family<PpoParams> = Family {
+    name: "ppo",
     flags: &["hi"],
-    hi_keys: HI_KEYS,
-    check_env: |p, env| {
-        let image = env.observation_shape.len() > 1;
-        check_concept_features(p.hi && p.concept_features, image)
-    },
+    hi: Some(|p| p.hi = Some(HiPpoParams::default())),
+    check_env: |p, env| check_env(p, &env.observation_shape),
     build: |p, env, total_steps, seed| {
         let agent = Ppo::new(
             p,
@@ -321,17 +326,18 @@ impl Ppo {
     /// an image read through the CNN encoder); `total_steps` is the run's
     /// env-step budget (for linear decay).
     pub fn new(
-        p: PpoParams,
+        p: Checked<PpoParams>,
         obs_shape: &[usize],
         action_space: &Space,
         total_steps: u64,
         seed: u64,
     ) -> Result<Self, AgentError> {
-        p.validate()?;
+        check_env(&p, obs_shape)?;
+        let p = p.into_inner();
         let act = crate::nn::Activation::from(p.activation);
         let obs_dim: usize = obs_shape.iter().product();
         let encoder = match super::pixels::image_shape(obs_shape)? {
-            Some(image) => Some((image, p.cnn_spec()?)),
+            Some(image) => Some((image, p.cnn.spec(act)?)),
             None => None,
         };
         let policy = PgPolicy::new(
@@ -343,10 +349,10 @@ impl Ppo {
             p.init_log_std as f32,
             seed,
         )?;
-        let n_actions = match (policy.n_actions(), p.hi) {
+        let n_actions = match (policy.n_actions(), &p.hi) {
             (Some(n), _) => n,
-            (None, false) => 0,
-            (None, true) => {
+            (None, None) => 0,
+            (None, Some(_)) => {
                 return Err(AgentError::UnsupportedActionSpace {
                     agent: "HI-PPO (defined for discrete actions, paper section 5.2)",
                     needed: "a Discrete",
@@ -358,20 +364,18 @@ impl Ppo {
             AdamConfig::new(p.learning_rate as f32)?.eps(p.adam_eps as f32),
             &policy.net,
         );
-        check_concept_features(p.hi && p.concept_features, policy.net.encoder.is_some())?;
-        let hi = if p.hi {
-            Some(ConceptBelief::new(
-                hi_discrete_params!(p),
-                if p.concept_features {
+        let hi = match &p.hi {
+            Some(hp) => Some(ConceptBelief::new(
+                hp.concepts,
+                if hp.concept_features {
                     policy.net.representation_dim()
                 } else {
                     obs_dim
                 },
                 n_actions,
                 seed ^ super::KMEANS_STREAM,
-            )?)
-        } else {
-            None
+            )?),
+            None => None,
         };
         Ok(Self {
             total_steps,
@@ -390,9 +394,10 @@ impl Ppo {
 impl Ppo {
     /// HI-PPO's `beta_t` at the minibatch update count `t` (0 without HI).
     fn hi_beta(&self) -> f32 {
-        self.hi.as_ref().map_or(0.0, |_| {
-            linear_beta!(self.p).value(self.minibatch_updates) as f32
-        })
+        match (&self.hi, &self.p.hi) {
+            (Some(_), Some(hp)) => hp.beta.value(self.minibatch_updates) as f32,
+            _ => 0.0,
+        }
     }
 }
 
@@ -462,7 +467,7 @@ impl OnPolicyAgent for Ppo {
     fn observe(&mut self, obs: &[f32], actions: &Actions, _step: u64) -> Result<(), AgentError> {
         if let (Some(hi), Actions::Discrete(a)) = (self.hi.as_mut(), actions) {
             let n = obs.len() / self.policy.obs_dim;
-            let input = concept_input(obs, self.p.concept_features, |o| {
+            let input = concept_input(obs, self.p.concept_features(), |o| {
                 self.policy.representation(o, n)
             })?;
             hi.observe(&input, a)?;
@@ -496,7 +501,7 @@ impl OnPolicyAgent for Ppo {
                 // ---- ratio and entropy: PPO, or HI-PPO with the fused B ----
                 let (ratio, entropy, values) = if beta > 0.0 {
                     let hi = self.hi.as_mut().expect("beta > 0 only with HI");
-                    let features = self.p.concept_features;
+                    let features = self.p.concept_features();
                     hi_minibatch(
                         hi,
                         &self.policy,
@@ -584,7 +589,7 @@ impl super::Learner for Ppo {
 
     fn fit_concepts(&mut self, states: &[f32]) -> Result<(), AgentError> {
         let n = states.len() / self.policy.obs_dim;
-        let input = concept_input(states, self.p.concept_features, |o| {
+        let input = concept_input(states, self.p.concept_features(), |o| {
             self.policy.representation(o, n)
         })?;
         match self.hi.as_mut() {

@@ -21,32 +21,11 @@ pub enum Origin {
 }
 
 /// The XuanCe 1.4.4 config file (under `xuance/configs/`) an algorithm's
-/// defaults are transcribed from.
+/// defaults are transcribed from (its registry row's; an HI algorithm's is
+/// its baseline's).
 #[must_use]
 pub fn config_file(algo: &str) -> Option<&'static str> {
-    Some(match algo {
-        "dqn" | "hi-dqn" => "dqn/classic_control/CartPole-v1.yaml",
-        "ddqn" => "ddqn/classic_control/CartPole-v1.yaml",
-        "dueling-dqn" => "dueldqn/classic_control/CartPole-v1.yaml",
-        "ppo" | "hi-ppo" => "ppo/classic_control/CartPole-v1.yaml",
-        "a2c" => "a2c/classic_control/CartPole-v1.yaml",
-        "sac" | "hi-sac" => "sac/mujoco.yaml",
-        "td3" | "hi-td3" => "td3/mujoco.yaml",
-        "ddpg" => "ddpg/mujoco.yaml",
-        _ => return None,
-    })
-}
-
-fn family(algo: &str) -> &'static str {
-    match algo {
-        "dqn" | "hi-dqn" | "ddqn" | "dueling-dqn" => "dqn",
-        "ppo" | "hi-ppo" => "ppo",
-        "sac" | "hi-sac" => "sac",
-        "td3" | "hi-td3" => "td3",
-        "a2c" => "a2c",
-        "ddpg" => "ddpg",
-        _ => "",
-    }
+    super::algorithm(algo).ok().map(|a| a.config_file())
 }
 
 use Origin::{Authors, Deviation, Suite, XuanCe, XuanCeDerived};
@@ -254,7 +233,7 @@ static ROWS: &[(&str, &str, Origin)] = &[
 /// Where the default of `key` for `algo` comes from (`None`: not recorded).
 #[must_use]
 pub fn origin(algo: &str, key: &str) -> Option<Origin> {
-    let fam = family(algo);
+    let fam = super::algorithm(algo).ok()?.family();
     ROWS.iter()
         .find(|(f, k, _)| *f == fam && *k == key)
         .map(|&(_, _, o)| o)

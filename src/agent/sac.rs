@@ -22,16 +22,19 @@
 //! the un-fused actor (the pseudocode's `a_t ~ pi_theta(.|s_t)`) unless
 //! `act_fused` is set.
 
+use super::beta::BetaRamp;
 use super::concepts::WarmupConcepts;
 use super::continuous::{normal, uniform, ActionScale};
 use super::family::{no_env_check, AnyAgent, Family};
 use super::{
-    ensure_finite, linear_beta, metric_set, off_policy_schedule, Actions, AgentError, AgentMetrics,
-    Metrics, OffPolicyAgent, OffPolicySchedule, Policy,
+    ensure_finite, metric_set, off_policy_schedule, Actions, AgentError, AgentMetrics, Metrics,
+    OffPolicyAgent, OffPolicySchedule, Policy,
 };
 use crate::belief::{GaussianBelief, VarianceFix};
 use crate::buffer::Batch;
-use crate::config::{check, check_count, check_positive, check_range, ConfigError, Validate};
+use crate::config::{
+    check, check_count, check_positive, check_range, Checked, ConfigError, ParamGuard,
+};
 use crate::env::Space;
 use crate::nn::ActivationName;
 use crate::nn::{self, Adam, AdamConfig, NetSpec, SquashedGaussianActor, Tp, TwinQ, T1, T2};
@@ -42,7 +45,7 @@ use serde::{Deserialize, Serialize};
 
 /// SAC hyperparameters. Defaults: XuanCe's MuJoCo SAC.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(default)]
 pub struct SacParams {
     /// Hidden sizes of the actor.
     pub net_arch: Vec<usize>,
@@ -78,24 +81,9 @@ pub struct SacParams {
     pub alpha: f64,
     /// Entropy target (0: the usual `-action_dim`).
     pub target_entropy: f64,
-    /// HI-SAC (the HI keys below are only accepted by `hi-sac`).
-    pub hi: bool,
-    /// HI: number of concepts K.
-    pub n_concepts: usize,
-    /// HI: env steps before K-means is fitted.
-    pub concept_warmup: u64,
-    /// HI: beta at update 0.
-    pub beta_start: f64,
-    /// HI: beta after `beta_steps` updates.
-    pub beta_end: f64,
-    /// HI: updates of the linear beta ramp (authors: 1e6).
-    pub beta_steps: u64,
-    /// HI: eq. 11 as written ("none"), "precision_decay" or "floor".
-    pub variance_fix: VarianceFixName,
-    /// HI: rho of the precision decay, or the floor of the variance.
-    pub variance_fix_value: f64,
-    /// HI: act with the fused distribution instead of the actor's.
-    pub act_fused: bool,
+    /// HI-SAC (`hi-sac`): its keys exist on the HI variant only.
+    #[serde(flatten, with = "crate::agent::hi_option")]
+    pub hi: Option<HiSacParams>,
 }
 
 impl Default for SacParams {
@@ -118,30 +106,47 @@ impl Default for SacParams {
             auto_alpha: true,
             alpha: 1.0,
             target_entropy: 0.0,
-            hi: false,
+            hi: None,
+        }
+    }
+}
+
+/// HI-SAC's keys: the concepts, the beta ramp of the Gaussian fusion and
+/// the variance fix of eq. 11.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HiSacParams {
+    /// HI: number of concepts K.
+    pub n_concepts: usize,
+    /// HI: env steps before K-means is fitted.
+    pub concept_warmup: u64,
+    /// HI: beta at update 0, after `beta_steps` updates, and the updates of
+    /// the linear ramp (authors: 1e6).
+    #[serde(flatten)]
+    pub beta: BetaRamp,
+    /// HI: eq. 11 as written ("none"), "precision_decay" or "floor".
+    pub variance_fix: VarianceFixName,
+    /// HI: rho of the precision decay, or the floor of the variance.
+    pub variance_fix_value: f64,
+    /// HI: act with the fused distribution instead of the actor's.
+    pub act_fused: bool,
+}
+
+impl Default for HiSacParams {
+    fn default() -> Self {
+        Self {
             n_concepts: 10,
             concept_warmup: 10_000,
-            beta_start: 0.5,
-            beta_end: 1.0,
-            beta_steps: 1_000_000,
+            beta: BetaRamp {
+                beta_start: 0.5,
+                beta_end: 1.0,
+                beta_steps: 1_000_000,
+            },
             variance_fix: VarianceFixName::None,
             variance_fix_value: 0.99,
             act_fused: false,
         }
     }
 }
-
-/// HI keys of SAC (refused by plain `sac`).
-pub const HI_SAC_KEYS: &[&str] = &[
-    "n_concepts",
-    "concept_warmup",
-    "beta_start",
-    "beta_end",
-    "beta_steps",
-    "variance_fix",
-    "variance_fix_value",
-    "act_fused",
-];
 
 /// How HI-SAC's Gaussian belief avoids eq. 11's variance collapse, by name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -155,7 +160,7 @@ pub enum VarianceFixName {
     Floor,
 }
 
-impl SacParams {
+impl HiSacParams {
     fn variance_fix(&self) -> Result<VarianceFix, ConfigError> {
         match self.variance_fix {
             VarianceFixName::None => Ok(VarianceFix::None),
@@ -180,8 +185,8 @@ impl SacParams {
     }
 }
 
-impl Validate for SacParams {
-    fn validate(&self) -> Result<(), ConfigError> {
+impl ParamGuard for SacParams {
+    fn check_ref(&self) -> Result<(), ConfigError> {
         super::validate_net_arch("net_arch", &self.net_arch)?;
         super::validate_net_arch("critic_arch", &self.critic_arch)?;
         check_count("n_envs", self.n_envs)?;
@@ -201,10 +206,10 @@ impl Validate for SacParams {
             self.target_entropy,
             "finite",
         )?;
-        if self.hi {
-            super::concepts::validate_concept_keys(self.n_concepts, self.concept_warmup)?;
-            self.variance_fix()?;
-            super::validate_beta(&linear_beta!(self))?;
+        if let Some(hi) = &self.hi {
+            super::concepts::validate_concept_keys(hi.n_concepts, hi.concept_warmup)?;
+            hi.variance_fix()?;
+            hi.beta.check_ref()?;
         }
         Ok(())
     }
@@ -212,8 +217,9 @@ impl Validate for SacParams {
 
 /// The SAC family in the registry: `sac`, `hi-sac`.
 pub(super) const FAMILY: Family<SacParams> = Family {
+    name: "sac",
     flags: &["hi"],
-    hi_keys: HI_SAC_KEYS,
+    hi: Some(|p| p.hi = Some(HiSacParams::default())),
     check_env: no_env_check,
     build: |p, env, _total_steps, seed| {
         let obs = env.observation_space.dim();
@@ -352,12 +358,12 @@ pub struct Sac {
 impl Sac {
     /// Builds the agent for a `Box` action space.
     pub fn new(
-        p: SacParams,
+        p: Checked<SacParams>,
         obs_dim: usize,
         action_space: &Space,
         seed: u64,
     ) -> Result<Self, AgentError> {
-        p.validate()?;
+        let p = p.into_inner();
         let scale = ActionScale::from_space(action_space)?;
         let d = scale.dim();
         let dev = Cpu::seed_from_u64(seed);
@@ -385,20 +391,18 @@ impl Sac {
             AdamConfig::new(p.critic_learning_rate as f32)?.eps(p.adam_eps as f32),
             &critic,
         );
-        let hi = if p.hi {
-            let fix = p.variance_fix()?;
-            Some(HiSac {
+        let hi = match &p.hi {
+            Some(hp) => Some(HiSac {
                 concepts: WarmupConcepts::new(
-                    p.n_concepts,
-                    p.concept_warmup,
+                    hp.n_concepts,
+                    hp.concept_warmup,
                     obs_dim,
                     seed ^ super::KMEANS_STREAM,
                 ),
-                belief: GaussianBelief::new(p.n_concepts, d, fix)?,
+                belief: GaussianBelief::new(hp.n_concepts, d, hp.variance_fix()?)?,
                 labels: Vec::new(),
-            })
-        } else {
-            None
+            }),
+            None => None,
         };
         Ok(Self {
             target_entropy: if p.target_entropy == 0.0 {
@@ -430,10 +434,9 @@ impl Sac {
     }
 
     fn beta(&self) -> f32 {
-        if self.hi.is_some() {
-            linear_beta!(self.p).value(self.updates) as f32
-        } else {
-            0.0
+        match (&self.hi, &self.p.hi) {
+            (Some(_), Some(hp)) => hp.beta.value(self.updates) as f32,
+            _ => 0.0,
         }
     }
 
@@ -523,7 +526,7 @@ impl Policy for Sac {
             uniform(&mut self.rng, n * d)
         } else {
             let x = nn::tensor2(&self.dev, obs, n, self.obs_dim)?;
-            let fused = self.p.act_fused;
+            let fused = self.p.hi.as_ref().is_some_and(|h| h.act_fused);
             let (mean, log_std) = self.dist(x, obs, n, fused)?;
             if explore {
                 let eps = self

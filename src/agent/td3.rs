@@ -30,7 +30,9 @@ use super::{
 };
 use crate::belief::DirectionalBelief;
 use crate::buffer::Batch;
-use crate::config::{check, check_count, check_positive, check_range, ConfigError, Validate};
+use crate::config::{
+    check, check_count, check_positive, check_range, Checked, ConfigError, ParamGuard,
+};
 use crate::env::Space;
 use crate::fusion::directional::{directional_step, normalise_in_place};
 use crate::nn::ActivationName;
@@ -42,7 +44,7 @@ use serde::{Deserialize, Serialize};
 
 /// TD3 hyperparameters. Defaults: XuanCe's MuJoCo TD3.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(default)]
 pub struct Td3Params {
     /// Hidden sizes of the actor.
     pub net_arch: Vec<usize>,
@@ -90,8 +92,15 @@ pub struct Td3Params {
     pub twin_critic: bool,
     /// Critic value in the actor loss: "min" (paper) or "q1" (Fujimoto et al.).
     pub actor_q: ActorQ,
-    /// HI-TD3 (the HI keys below are only accepted by `hi-td3`).
-    pub hi: bool,
+    /// HI-TD3 (`hi-td3`): its keys exist on the HI variant only.
+    #[serde(flatten, with = "crate::agent::hi_option")]
+    pub hi: Option<HiTd3Params>,
+}
+
+/// HI-TD3's keys: the concepts and their directional belief. Defaults: the
+/// authors' (K = 40, eta = 0.05, c = 0.05).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HiTd3Params {
     /// HI: number of concepts K.
     pub n_concepts: usize,
     /// HI: env steps before K-means is fitted.
@@ -100,6 +109,17 @@ pub struct Td3Params {
     pub eta: f64,
     /// HI: length c of the belief-informed action perturbation.
     pub perturbation: f64,
+}
+
+impl Default for HiTd3Params {
+    fn default() -> Self {
+        Self {
+            n_concepts: 40,
+            concept_warmup: 25_000,
+            eta: 0.05,
+            perturbation: 0.05,
+        }
+    }
 }
 
 /// The critic value the actor maximises, by name.
@@ -137,20 +157,13 @@ impl Default for Td3Params {
             target_noise_clip: 0.5,
             twin_critic: true,
             actor_q: ActorQ::Min,
-            hi: false,
-            n_concepts: 40,
-            concept_warmup: 25_000,
-            eta: 0.05,
-            perturbation: 0.05,
+            hi: None,
         }
     }
 }
 
-/// HI keys of TD3 (refused by plain `td3` and `ddpg`).
-pub const HI_TD3_KEYS: &[&str] = &["n_concepts", "concept_warmup", "eta", "perturbation"];
-
-impl Validate for Td3Params {
-    fn validate(&self) -> Result<(), ConfigError> {
+impl ParamGuard for Td3Params {
+    fn check_ref(&self) -> Result<(), ConfigError> {
         super::validate_net_arch("net_arch", &self.net_arch)?;
         super::validate_net_arch("critic_arch", &self.critic_arch)?;
         check_count("n_envs", self.n_envs)?;
@@ -193,13 +206,13 @@ impl Validate for Td3Params {
             self.target_noise_clip,
             ">= 0",
         )?;
-        if self.hi {
-            super::concepts::validate_concept_keys(self.n_concepts, self.concept_warmup)?;
-            check(self.eta > 0.0 && self.eta <= 1.0, "eta", self.eta, "(0, 1]")?;
+        if let Some(hi) = &self.hi {
+            super::concepts::validate_concept_keys(hi.n_concepts, hi.concept_warmup)?;
+            check(hi.eta > 0.0 && hi.eta <= 1.0, "eta", hi.eta, "(0, 1]")?;
             check(
-                self.perturbation >= 0.0,
+                hi.perturbation >= 0.0,
                 "perturbation",
-                self.perturbation,
+                hi.perturbation,
                 ">= 0",
             )?;
         }
@@ -209,8 +222,9 @@ impl Validate for Td3Params {
 
 /// The TD3 family in the registry: `td3`, `hi-td3`.
 pub(super) const FAMILY: Family<Td3Params> = Family {
+    name: "td3",
     flags: &["hi", "twin_critic"],
-    hi_keys: HI_TD3_KEYS,
+    hi: Some(|p| p.hi = Some(HiTd3Params::default())),
     check_env: no_env_check,
     build: |p, env, total_steps, seed| {
         let obs = env.observation_space.dim();
@@ -335,15 +349,17 @@ pub struct Td3 {
 }
 
 impl Td3 {
-    /// Builds the agent for a `Box` action space; `total_steps` sets the noise decay.
-    pub fn new(
-        p: Td3Params,
+    /// Builds the agent for a `Box` action space; `total_steps` sets the
+    /// noise decay. `p` is TD3's parameters, or those of an algorithm that
+    /// is TD3 with other settings and is checked as them (DDPG's).
+    pub fn new<P: ParamGuard + Into<Td3Params>>(
+        p: Checked<P>,
         obs_dim: usize,
         action_space: &Space,
         total_steps: u64,
         seed: u64,
     ) -> Result<Self, AgentError> {
-        p.validate()?;
+        let p: Td3Params = p.into_inner().into();
         let scale = ActionScale::from_space(action_space)?;
         let d = scale.dim();
         let dev = Cpu::seed_from_u64(seed);
@@ -371,19 +387,18 @@ impl Td3 {
             AdamConfig::new(p.critic_learning_rate as f32)?.eps(p.adam_eps as f32),
             &critic,
         );
-        let hi = if p.hi {
-            Some(HiTd3 {
+        let hi = match &p.hi {
+            Some(hp) => Some(HiTd3 {
                 concepts: WarmupConcepts::new(
-                    p.n_concepts,
-                    p.concept_warmup,
+                    hp.n_concepts,
+                    hp.concept_warmup,
                     obs_dim,
                     seed ^ super::KMEANS_STREAM,
                 ),
-                belief: DirectionalBelief::new(p.n_concepts, d, p.eta as f32)?,
+                belief: DirectionalBelief::new(hp.n_concepts, d, hp.eta as f32)?,
                 labels: Vec::new(),
-            })
-        } else {
-            None
+            }),
+            None => None,
         };
         Ok(Self {
             total_steps,
@@ -522,9 +537,9 @@ impl OffPolicyAgent for Td3 {
         };
         // pi(s) on the actor's tape; HI reads its values too (one actor pass).
         let a = self.actor.forward(obs.clone().leaky_trace())?;
-        let perturbation = match self.hi.as_mut() {
-            Some(hi) if fitted => {
-                let c = self.p.perturbation as f32;
+        let perturbation = match (self.hi.as_mut(), &self.p.hi) {
+            (Some(hi), Some(hp)) if fitted => {
+                let c = hp.perturbation as f32;
                 let (step_b, beta_mean) =
                     hi.perturbation(&self.critic, use_min, c, &obs, &a.as_vec())?;
                 self.metrics.set(Td3Metric::BetaMean, beta_mean);
@@ -619,7 +634,7 @@ mod tests {
             low: vec![-1.0; 2],
             high: vec![1.0; 2],
         };
-        Td3::new(p, 3, &space, total_steps, 1).unwrap()
+        Td3::new(p.check().unwrap(), 3, &space, total_steps, 1).unwrap()
     }
 
     #[test]

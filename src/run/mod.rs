@@ -23,7 +23,7 @@ mod tracker;
 pub mod train;
 pub mod video;
 
-pub use crate::config::{ConfigError, Validate};
+pub use crate::config::{ConfigError, ParamGuard};
 pub use progress::ProgressMode;
 pub use setup::{CheckpointOptions, RunConfig, RunError, Summary, WarmStart};
 pub use train::train;

@@ -11,20 +11,28 @@ use crate::agent::hi_fixtures::{assert_close, check_counts, fitting_sample, stat
 const N_ACTIONS: usize = 3;
 
 fn agent() -> Dqn {
+    let hi = HiDqnParams::default();
     let p = DqnParams {
         net_arch: vec![16],
         n_envs: 3,
-        hi: true,
-        n_concepts: 2,
-        concept_warmup: 6,
-        inv_temp_start: 0.5,
-        inv_temp_slope: 0.05,
-        beta_start: 0.1,
-        beta_end: 0.9,
-        beta_steps: 100,
+        hi: Some(HiDqnParams {
+            concepts: HiDiscreteParams {
+                n_concepts: 2,
+                concept_warmup: 6,
+                ..hi.concepts
+            },
+            inv_temp_start: 0.5,
+            inv_temp_slope: 0.05,
+            beta: BetaRamp {
+                beta_start: 0.1,
+                beta_end: 0.9,
+                beta_steps: 100,
+            },
+            ..hi
+        }),
         ..DqnParams::default()
     };
-    Dqn::new(p, &[2], N_ACTIONS, 10_000, 7).unwrap()
+    Dqn::new(p.check().unwrap(), &[2], N_ACTIONS, 10_000, 7).unwrap()
 }
 
 /// `softmax(q / tau)` over the `k` largest entries of `q` (ties to the lower index).

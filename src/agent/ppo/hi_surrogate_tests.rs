@@ -19,15 +19,29 @@ fn agent() -> Ppo {
         n_steps: 4,
         n_epochs: 1,
         batch_size: 8,
-        hi: true,
-        n_concepts: 2,
-        concept_warmup: 6,
-        beta_start: 0.0,
-        beta_end: 0.8,
-        beta_steps: 2_000,
+        hi: Some(HiPpoParams {
+            concepts: HiDiscreteParams {
+                n_concepts: 2,
+                concept_warmup: 6,
+                ..HiPpoParams::default().concepts
+            },
+            concept_features: false,
+            beta: BetaRamp {
+                beta_start: 0.0,
+                beta_end: 0.8,
+                beta_steps: 2_000,
+            },
+        }),
         ..PpoParams::default()
     };
-    Ppo::new(p, &[2], &Space::Discrete { n: 3 }, 100_000, 5).unwrap()
+    Ppo::new(
+        p.check().unwrap(),
+        &[2],
+        &Space::Discrete { n: 3 },
+        100_000,
+        5,
+    )
+    .unwrap()
 }
 
 /// A rollout of 4 steps of 2 copies, one in each cluster, from the agent's own policy.

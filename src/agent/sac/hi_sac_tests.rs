@@ -28,12 +28,16 @@ fn agent() -> (Sac, [usize; 2]) {
         net_arch: vec![8],
         critic_arch: vec![8],
         n_envs: 1,
-        hi: true,
-        n_concepts: 2,
-        concept_warmup: 6,
-        beta_start: 0.3,
-        beta_end: 0.9,
-        beta_steps: 100,
+        hi: Some(HiSacParams {
+            n_concepts: 2,
+            concept_warmup: 6,
+            beta: BetaRamp {
+                beta_start: 0.3,
+                beta_end: 0.9,
+                beta_steps: 100,
+            },
+            ..HiSacParams::default()
+        }),
         alpha: ALPHA,
         ..SacParams::default()
     };
@@ -41,7 +45,7 @@ fn agent() -> (Sac, [usize; 2]) {
         low: vec![-1.0; D],
         high: vec![1.0; D],
     };
-    let mut a = Sac::new(p, 2, &space, 3).unwrap();
+    let mut a = Sac::new(p.check().unwrap(), 2, &space, 3).unwrap();
     super::super::Learner::fit_concepts(&mut a, &scaled(fitting_sample(), 0.25)).unwrap();
     let hi = a.hi.as_mut().unwrap();
     let concept = |j: usize| {

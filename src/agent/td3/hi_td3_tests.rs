@@ -22,18 +22,19 @@ fn agent() -> Td3 {
         critic_arch: vec![32],
         n_envs: 1,
         policy_delay: 1,
-        hi: true,
-        n_concepts: 2,
-        concept_warmup: 6,
-        eta: ETA,
-        perturbation: C,
+        hi: Some(HiTd3Params {
+            n_concepts: 2,
+            concept_warmup: 6,
+            eta: ETA,
+            perturbation: C,
+        }),
         ..Td3Params::default()
     };
     let space = Space::Box {
         low: vec![-1.0; D],
         high: vec![1.0; D],
     };
-    Td3::new(p, 2, &space, 10_000, 9).unwrap()
+    Td3::new(p.check().unwrap(), 2, &space, 10_000, 9).unwrap()
 }
 
 const CLUSTERS: [usize; 6] = [0, 1, 0, 1, 1, 0];

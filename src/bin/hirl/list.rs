@@ -61,7 +61,7 @@ fn algorithm(name: &str) -> Result<(), ConfigError> {
         println!("{}", wrap_text(&head, &why, "      # "));
     }
     for preset in agent::env_presets::ENV_PRESETS {
-        if !preset.algos.contains(&a.name) {
+        if !a.uses_env_preset(preset) {
             continue;
         }
         let values = a.env_presets(preset.envs[0]);
@@ -131,7 +131,7 @@ pub fn list(algo: Option<&str>, experiments: &Path) -> Result<(), ConfigError> {
     println!("\nAlgorithms (hirl list --algo NAME for all hyperparameters):");
     for a in algos {
         let vs = a
-            .baseline
+            .baseline()
             .map(|b| format!(" (HI; baseline {b})"))
             .unwrap_or_default();
         let text = format!("{} actions; {}{vs}", a.actions.as_str(), a.summary);
