@@ -290,11 +290,18 @@ impl Algorithm {
         preset.algos.contains(&self.name) || self.base.is_some_and(|b| b.uses_env_preset(preset))
     }
 
-    /// The task presets on `env` under its baseline's name, then under its
-    /// own, a later value of a key replacing an earlier one.
-    fn env_values(&self, env: &str) -> Vec<(&'static str, Preset, &'static str)> {
-        let mut values = self.base.map(|b| b.env_values(env)).unwrap_or_default();
-        let own = ENV_PRESETS
+    /// The task presets of `table` on `env` under its baseline's name, then
+    /// under its own, a later value of a key replacing an earlier one.
+    fn env_values(
+        &self,
+        table: &'static [EnvPreset],
+        env: &str,
+    ) -> Vec<(&'static str, Preset, &'static str)> {
+        let mut values = self
+            .base
+            .map(|b| b.env_values(table, env))
+            .unwrap_or_default();
+        let own = table
             .iter()
             .filter(|p| p.applies_to(env) && p.algos.contains(&self.name));
         for &(key, value, source) in own.flat_map(|p| p.values.iter()) {
@@ -312,7 +319,7 @@ impl Algorithm {
         keys: &toml::Table,
     ) -> Vec<(&'static str, toml::Value, &'static str)> {
         let flags = self.family.flags();
-        self.env_values(env)
+        self.env_values(ENV_PRESETS, env)
             .into_iter()
             .filter(|(k, _, _)| keys.contains_key(*k) && !flags.contains(k))
             .map(|(k, v, src)| (k, v.value(), src))
@@ -473,10 +480,42 @@ mod tests {
         }
         for preset in ENV_PRESETS {
             for name in preset.algos {
-                let a = algorithm(name).unwrap();
-                assert!(!a.is_hi(), "{name}: task presets name baselines");
+                assert!(algorithm(name).is_ok(), "task preset for unknown `{name}`");
             }
         }
+    }
+
+    /// An HI algorithm gets its baseline's task presets; one that names the
+    /// HI algorithm replaces them key by key.
+    #[test]
+    fn an_hi_algorithms_own_task_presets_replace_its_baselines() {
+        static TABLE: &[EnvPreset] = &[
+            EnvPreset {
+                envs: &["Task-v0"],
+                algos: &["hi-dqn"],
+                source: "test",
+                values: &[("batch_size", Preset::Int(7), "hi")],
+            },
+            EnvPreset {
+                envs: &["Task-v0"],
+                algos: &["dqn"],
+                source: "test",
+                values: &[
+                    ("batch_size", Preset::Int(3), "base"),
+                    ("n_envs", Preset::Int(2), "base"),
+                ],
+            },
+        ];
+        let keys = |a: &Algorithm| -> Vec<(&str, &str)> {
+            a.env_values(TABLE, "Task-v0")
+                .into_iter()
+                .map(|(k, _, src)| (k, src))
+                .collect()
+        };
+        assert_eq!(keys(&DQN), [("batch_size", "base"), ("n_envs", "base")]);
+        assert_eq!(keys(&HI_DQN), [("n_envs", "base"), ("batch_size", "hi")]);
+        assert_eq!(keys(&DDQN), []);
+        assert!(DQN.env_values(TABLE, "Other-v0").is_empty());
     }
 
     /// An HI row's own presets apply after its baseline's, and to it only.
