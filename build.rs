@@ -42,8 +42,8 @@ fn setups() {
             .filter(|p| !p.is_empty())
             .map(PathBuf::from)
     };
-    // `hirl::env::gym::python::python_path` and
-    // `hirl::env::mujoco::native::library_path` (layout::VERSION_STRING).
+    // `hirl::env::backends::gym::python::python_path` and
+    // `hirl::env::backends::mujoco::library_path` (layout::VERSION_STRING).
     let python = var("HIRL_PYTHON").unwrap_or_else(|| root.join(".venv-envs/bin/python"));
     let mujoco = var("HIRL_MUJOCO_DIR")
         .unwrap_or_else(|| root.join(".mujoco"))

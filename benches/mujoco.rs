@@ -7,7 +7,8 @@
 //! `python benches/gymnasium_mujoco_speed.py` in the golden venv.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use hirl::env::mujoco::{native, RAPIER_REGISTRATIONS, V5_REGISTRATIONS};
+use hirl::env::backends;
+use hirl::env::mujoco::{RAPIER_REGISTRATIONS, V5_REGISTRATIONS};
 use hirl::env::Registration;
 use hirl::env::{Action, Env};
 use rand::{rngs::StdRng, SeedableRng};
@@ -41,7 +42,7 @@ fn bench_steps(c: &mut Criterion) {
     for r in &RAPIER_REGISTRATIONS {
         bench_one(c, "mujoco_step", r);
     }
-    match native::available() {
+    match backends::mujoco::available() {
         Ok(()) => {
             for r in &V5_REGISTRATIONS {
                 bench_one(c, "mujoco_v5_step", r);

@@ -1,6 +1,6 @@
 /* Prints the byte offsets of the mjModel / mjData fields hirl reads, one
    "struct.field offset" per line, from the real MuJoCo headers. Compiled and
-   compared with src/env/mujoco/native/layout.rs by tests/mujoco_layout.rs. */
+   compared with src/env/backends/mujoco/layout.rs by tests/mujoco_layout.rs. */
 #include <stddef.h>
 #include <stdio.h>
 #include <mujoco/mujoco.h>

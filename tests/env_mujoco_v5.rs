@@ -4,11 +4,12 @@
 //! replayed actions restore an env). Needs `scripts/setup-mujoco.sh`: listed
 //! as ignored without it, failing under `HIRL_REQUIRE_SETUP=1`.
 
-use hirl::env::mujoco::{native, V5_REGISTRATIONS};
+use hirl::env::backends;
+use hirl::env::mujoco::V5_REGISTRATIONS;
 use hirl::env::{Action, Env, EnvError, TimeLimit};
 
 fn ready() -> bool {
-    match native::available() {
+    match backends::mujoco::available() {
         Ok(()) => true,
         Err(e) => {
             assert!(

@@ -21,8 +21,9 @@
 mod common;
 
 use common::Json;
+use hirl::env::backends;
 use hirl::env::mujoco::v5::make_with_state;
-use hirl::env::mujoco::{native, V5_REGISTRATIONS};
+use hirl::env::mujoco::V5_REGISTRATIONS;
 use hirl::env::{make, Action, Env, TimeLimit};
 use std::path::{Path, PathBuf};
 
@@ -345,7 +346,7 @@ fn check_v5_episode(ep: &Json, id: &str) -> Result<usize, String> {
 
 /// Whether the v5 episodes can run; `Err` is the skip / failure message.
 fn mujoco_ready() -> Result<(), String> {
-    native::available().map_err(|e| e.to_string())
+    backends::mujoco::available().map_err(|e| e.to_string())
 }
 
 fn require_setup() -> bool {

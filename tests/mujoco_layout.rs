@@ -1,10 +1,10 @@
-//! The `mjModel` / `mjData` offsets of `hirl::env::mujoco::native::layout`
+//! The `mjModel` / `mjData` offsets of `hirl::env::backends::mujoco::layout`
 //! against the installed MuJoCo 3.17.0 headers: compiles
 //! `scripts/mujoco_layout.c` (`offsetof` on the real structs) with the system C
 //! compiler and compares every printed value. Needs `scripts/setup-mujoco.sh`
 //! (listed as ignored without it, failing under `HIRL_REQUIRE_SETUP=1`).
 
-use hirl::env::mujoco::native::layout;
+use hirl::env::backends::mujoco::layout;
 use std::path::PathBuf;
 use std::process::Command;
 

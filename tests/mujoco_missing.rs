@@ -2,7 +2,8 @@
 //! set-up script (this test points `HIRL_MUJOCO_DIR` at an empty folder, in
 //! its own process so the library is never loaded here).
 
-use hirl::env::mujoco::{native, V5_REGISTRATIONS};
+use hirl::env::backends;
+use hirl::env::mujoco::V5_REGISTRATIONS;
 use hirl::env::EnvError;
 
 #[test]
@@ -21,6 +22,6 @@ fn v5_without_the_library_names_the_setup_script() {
             Ok(_) => panic!("{}: built without the library", r.id),
         }
     }
-    assert!(native::available().is_err());
+    assert!(backends::mujoco::available().is_err());
     std::fs::remove_dir_all(&empty).ok();
 }

@@ -20,7 +20,7 @@ fn require_setup() -> bool {
 #[test]
 fn the_build_found_the_set_ups_this_run_finds() {
     let python = hirl::env::gym::python::python_path();
-    let mujoco = hirl::env::mujoco::native::available();
+    let mujoco = hirl::env::backends::mujoco::available();
     if require_setup() {
         assert!(
             python.exists(),

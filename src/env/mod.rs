@@ -26,12 +26,12 @@
 //! assert_eq!(out.rewards.len(), 4);
 //! ```
 
+pub mod backends;
 pub mod box2d;
 pub mod car_racing;
 pub mod classic;
 mod error;
 mod frame;
-pub mod gym;
 pub mod mujoco;
 mod normalize;
 mod registration;
@@ -42,6 +42,7 @@ mod time_limit;
 mod vec_env;
 pub mod ziggurat;
 
+pub use backends::gym;
 pub use classic::{
     Acrobot, AcrobotEnv, CartPole, CartPoleEnv, Classic, Dynamics, MountainCar,
     MountainCarContinuous, MountainCarContinuousEnv, MountainCarEnv, Pendulum, PendulumEnv,

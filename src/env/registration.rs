@@ -3,7 +3,7 @@
 //! rapier3d tasks) keep their rows beside their task files; the registry
 //! lists every row.
 
-use super::gym::{paper_config, GymConfig};
+use super::backends::gym::{paper_config, GymConfig};
 use super::{Env, EnvError};
 
 /// What simulates a registered environment, and so what its returns can be

@@ -10,13 +10,13 @@
 //! bridge's table ([`paper_envs`]). Any other installed Gymnasium id runs as
 //! `gym:<id>`. Adding an environment: its file and one row.
 
+use super::backends::gym::{paper_envs, GymConfig};
 use super::box2d::{BipedalWalker, LunarLander};
 use super::car_racing;
 use super::classic::{
     Acrobot, AcrobotEnv, CartPole, CartPoleEnv, Dynamics, MountainCar, MountainCarContinuous,
     MountainCarContinuousEnv, MountainCarEnv, Pendulum, PendulumEnv,
 };
-use super::gym::{paper_envs, GymConfig};
 use super::mujoco::{RAPIER_REGISTRATIONS, V5_REGISTRATIONS};
 use super::registration::{Maker, Physics, Registration};
 use super::{Env, EnvError, Space, TimeLimit, VecEnv};
@@ -270,8 +270,8 @@ pub fn setup_script(id: &str) -> Option<&'static str> {
 pub fn missing_setup(id: &str) -> Option<&'static str> {
     let physics = registration(id).ok()?.physics;
     let installed = match physics {
-        Physics::Gymnasium(_) => super::gym::python::python_available(),
-        Physics::Mujoco => super::mujoco::native::available().is_ok(),
+        Physics::Gymnasium(_) => super::backends::gym::python::python_available(),
+        Physics::Mujoco => super::backends::mujoco::available().is_ok(),
         Physics::Box2d => cfg!(feature = "box2d"),
         Physics::Native | Physics::Rapier2d | Physics::Rapier3d => true,
     };

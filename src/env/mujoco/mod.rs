@@ -21,7 +21,7 @@
 //!
 //! The same eleven tasks on the real MuJoCo library are in [`v5`]
 //! (`<Name>-v5`, bit for bit with Gymnasium; the library is loaded at run
-//! time by [`native`] after `scripts/setup-mujoco.sh`). The rules both
+//! time by [`backends::mujoco`](crate::env::backends::mujoco) after `scripts/setup-mujoco.sh`). The rules both
 //! physics share (health and termination tests, forward velocity) are in
 //! [`rules`], the task constants in the task files; [`RAPIER_REGISTRATIONS`]
 //! and [`V5_REGISTRATIONS`] give each id's time limit, reward threshold and
@@ -38,7 +38,6 @@
 //! last step's reward components, which add up to the reward.
 
 pub mod model;
-pub mod native;
 pub mod rules;
 pub mod v5;
 pub mod world;

@@ -3,7 +3,7 @@
 
 use super::numpy::{norm, sum_sq_f32};
 use super::{body, put, Info, StepContext, V5Task};
-use crate::env::mujoco::native::{Model, Sim};
+use crate::env::backends::mujoco::{Model, Sim};
 use crate::env::{seeding::Pcg64, EnvError};
 
 fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {

@@ -9,7 +9,7 @@
 
 use super::numpy::{pairwise_sum, sum_sq_f64_with};
 use super::{put, Info, StepContext, V5Task};
-use crate::env::mujoco::native::Sim;
+use crate::env::backends::mujoco::Sim;
 use crate::env::mujoco::{humanoid, rules};
 use crate::env::seeding::Pcg64;
 

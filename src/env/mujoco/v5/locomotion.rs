@@ -8,7 +8,7 @@
 
 use super::numpy::{clip, norm, pairwise_sum, sum_sq_f32};
 use super::{body, put, Info, StepContext, V5Task};
-use crate::env::mujoco::native::{Model, Sim};
+use crate::env::backends::mujoco::{Model, Sim};
 use crate::env::mujoco::{ant, half_cheetah, hopper, rules, swimmer, walker2d};
 use crate::env::{seeding::Pcg64, standard_normal, EnvError};
 

@@ -1,5 +1,5 @@
 //! Gymnasium 1.4.0's MuJoCo v5 tasks on the real MuJoCo library (3.17.0,
-//! loaded at run time, see [`super::native`]), bit for bit: the same model
+//! loaded at run time, see [`crate::env::backends::mujoco`]), bit for bit: the same model
 //! files (`assets/mujoco/`), `MujocoEnv` semantics (`mujoco_env.py`: reset =
 //! `mj_resetData` + the task's `reset_model` + `set_state` with `mj_forward`;
 //! step = `ctrl` set, `mj_step` `frame_skip` times, `mj_rnePostConstraint`),
@@ -29,7 +29,7 @@ pub use humanoid::{Humanoid, HumanoidStandup};
 pub use locomotion::{Ant, HalfCheetah, Hopper, Swimmer, Walker2d};
 pub use pendulums::{InvertedDoublePendulum, InvertedPendulum};
 
-use super::native::{Model, Sim};
+use crate::env::backends::mujoco::{Model, Sim};
 use crate::env::{check_buffer, seeding::Pcg64, Action, Env, EnvError, Space, StepOutcome};
 use crate::env::{Physics, Registration};
 
@@ -436,7 +436,7 @@ pub fn make_with_state(id: &str) -> Option<Result<Box<dyn MujocoState>, EnvError
 /// Looks up a body id, failing with the task's id.
 pub(crate) fn body(model: &Model, env: &str, name: &str) -> Result<usize, EnvError> {
     model
-        .name2id(super::native::OBJ_BODY, name)
+        .name2id(crate::env::backends::mujoco::OBJ_BODY, name)
         .ok_or_else(|| EnvError::MujocoModel {
             env: env.to_string(),
             reason: format!("no body named {name:?}"),

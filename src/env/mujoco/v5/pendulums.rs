@@ -4,7 +4,7 @@
 
 use super::numpy::clip;
 use super::{put, Info, StepContext, V5Task};
-use crate::env::mujoco::native::Sim;
+use crate::env::backends::mujoco::Sim;
 use crate::env::mujoco::{inverted_double_pendulum as idp, inverted_pendulum as ip, rules};
 use crate::env::{seeding::Pcg64, standard_normal};
 
