@@ -17,7 +17,7 @@ mod python;
 use carracing_common::hex_value;
 
 use hirl::env::car_racing::track::{PolyKind, Track};
-use hirl::env::seeding::Pcg64;
+use hirl::env::Pcg64;
 use serde_json::Value;
 use std::path::Path;
 

@@ -290,7 +290,7 @@ fn the_sources_are_read_as_written() {
     assert!(g.files.len() > 150, "only {} files found", g.files.len());
     // A few edges any reading of the sources must find.
     for (from, to) in [
-        ("hirl::run::train", "hirl::env::vec_env"),
+        ("hirl::run::train", "hirl::env::core::vec_env"),
         ("hirl::agent::dqn", "hirl_core::fusion::smoothing"),
         ("bin:hirl", "hirl::run::launch"),
     ] {

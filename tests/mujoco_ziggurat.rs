@@ -1,4 +1,4 @@
-//! NumPy's `standard_normal` ziggurat (`hirl::env::ziggurat`) against draws
+//! NumPy's `standard_normal` ziggurat (`hirl::env::core::ziggurat`) against draws
 //! made by NumPy 2.4.6 (`tests/data/numpy_standard_normal.txt`:
 //! `np.random.default_rng(seed).standard_normal(4000)` for seeds 0, 1 and
 //! 12345 as f64 bit patterns, written by `scripts/gen-numpy-vectors.py`).

@@ -10,7 +10,7 @@
 //! bridge's table ([`paper_envs`]). Any other installed Gymnasium id runs as
 //! `gym:<id>`. Adding an environment: its file and one row.
 
-use super::backends::gym::{paper_envs, GymConfig};
+use super::backends::gym::{paper_config, paper_envs, GymConfig};
 use super::box2d::{BipedalWalker, LunarLander};
 use super::car_racing;
 use super::classic::{
@@ -18,7 +18,7 @@ use super::classic::{
     MountainCarContinuousEnv, MountainCarEnv, Pendulum, PendulumEnv,
 };
 use super::mujoco::{RAPIER_REGISTRATIONS, V5_REGISTRATIONS};
-use super::registration::{Maker, Physics, Registration};
+use super::core::{Maker, Physics, Registration};
 use super::{Env, EnvError, Space, TimeLimit, VecEnv};
 use std::sync::LazyLock;
 
@@ -108,6 +108,27 @@ static REGISTRY: LazyLock<Vec<Registration>> = LazyLock::new(|| {
         .chain(RAPIER_REGISTRATIONS)
         .collect()
 });
+
+/// A row's constructors, here where the rows meet the Gymnasium bridge
+/// (the row type itself, in the env core, names no backend).
+impl Registration {
+    /// The bridge config of a bridged row (`None` for a Rust row).
+    pub fn bridge_config(&self) -> Result<Option<GymConfig>, EnvError> {
+        match self.make {
+            Maker::Rust(_) => Ok(None),
+            Maker::Bridge => paper_config(self.id).map(Some),
+        }
+    }
+
+    /// The environment without the registry's time limit (a bridged env
+    /// has Gymnasium's own, inside the worker).
+    pub fn make_unlimited(&self) -> Result<Box<dyn Env>, EnvError> {
+        match self.make {
+            Maker::Rust(f) => f(),
+            Maker::Bridge => Ok(Box::new(paper_config(self.id)?.make()?)),
+        }
+    }
+}
 
 /// How to make an environment beyond its id.
 #[derive(Debug, Clone, Default, PartialEq)]

@@ -37,7 +37,7 @@ use super::world::{
     revolute, robot_collider, set_motor, touching, UnwrappedAngle, FPS, GROUND_GROUP, SCALE,
 };
 use super::{check_phase, f32_box, Phase};
-use crate::env::seeding::Pcg64;
+use crate::env::Pcg64;
 use crate::env::{check_buffer, Action, Env, EnvError, Space, StepOutcome};
 
 /// `MOTORS_TORQUE`.

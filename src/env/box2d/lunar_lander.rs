@@ -33,7 +33,7 @@ use super::world::{
     touching, SleepTimer, UnwrappedAngle, FPS, SCALE,
 };
 use super::{check_phase, f32_box, Phase};
-use crate::env::seeding::Pcg64;
+use crate::env::Pcg64;
 use crate::env::{check_buffer, Action, Env, EnvError, Space, StepOutcome};
 
 /// `MAIN_ENGINE_POWER`.

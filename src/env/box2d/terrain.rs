@@ -15,7 +15,7 @@
 //! `next_uint32` of PCG64); this was written from NumPy's algorithm and has not
 //! been checked against a Gymnasium run.
 
-use crate::env::seeding::Pcg64;
+use crate::env::Pcg64;
 use rand::RngCore;
 
 /// LunarLander viewport width in metres (`VIEWPORT_W / SCALE = 600 / 30`).

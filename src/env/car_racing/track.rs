@@ -13,7 +13,7 @@
 //! `tests/carracing_track.rs` compares every `f64` with
 //! `tests/python/carracing_tracks.py`.
 
-use crate::env::seeding::Pcg64;
+use crate::env::Pcg64;
 use std::f64::consts::PI;
 
 /// World units per track unit.

@@ -3,7 +3,7 @@
 //! wrapped into [-pi, pi], float32-rounded initial state.
 
 use super::{f32_box, pow2, Dynamics};
-use crate::env::{seeding::Pcg64, Action, Space};
+use crate::env::{Action, Pcg64, Space};
 use std::f64::consts::PI;
 
 const DT: f64 = 0.2;

@@ -2,7 +2,7 @@
 //! (docs/environments.md §4): explicit Euler by default, float64 state, float32 obs.
 
 use super::{f32_box, Dynamics};
-use crate::env::{seeding::Pcg64, Action, Space};
+use crate::env::{Action, Pcg64, Space};
 
 const GRAVITY: f64 = 9.8;
 const MASSPOLE: f64 = 0.1;

@@ -21,7 +21,7 @@ pub use mountain_car_continuous::MountainCarContinuous;
 pub use pendulum::Pendulum;
 
 use super::{check_buffer, Action, Env, EnvError, Space, StepOutcome};
-use crate::env::seeding::Pcg64;
+use crate::env::Pcg64;
 
 /// CartPole-v1 without time limit.
 pub type CartPoleEnv = Classic<CartPole>;

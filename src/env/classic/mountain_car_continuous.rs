@@ -9,7 +9,7 @@
 //! reproduces the NumPy type of its result.
 
 use super::{f32_box, Dynamics};
-use crate::env::{seeding::Pcg64, Action, Space};
+use crate::env::{Action, Pcg64, Space};
 
 const MIN_POSITION: f64 = -1.2;
 const MAX_POSITION: f64 = 0.6;

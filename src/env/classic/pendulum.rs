@@ -3,7 +3,7 @@
 //! float32, semi-implicit Euler, theta never wrapped.
 
 use super::{f32_box, pow2, powf2, Dynamics};
-use crate::env::{seeding::Pcg64, Action, Space};
+use crate::env::{Action, Pcg64, Space};
 use std::f64::consts::PI;
 
 const MAX_SPEED: f64 = 8.0;

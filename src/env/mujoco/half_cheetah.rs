@@ -12,7 +12,7 @@
 use super::hopper::{planar_motors, planar_obs, planar_root};
 use super::world::{Body, Geom, Joint, ModelSpec, World};
 use super::{add_normal, add_uniform, sum_sq, RewardTerms, Task};
-use crate::env::seeding::Pcg64;
+use crate::env::Pcg64;
 
 /// `<option timestep="0.01">`.
 pub const TIMESTEP: f64 = 0.01;

@@ -11,7 +11,7 @@
 
 use super::world::{Body, Geom, Joint, ModelSpec, Motor, World};
 use super::{add_uniform, sum_sq, RewardTerms, Task};
-use crate::env::seeding::Pcg64;
+use crate::env::Pcg64;
 
 /// `<option timestep="0.002">`.
 pub const TIMESTEP: f64 = 0.002;

@@ -10,7 +10,7 @@
 
 use super::world::{Body, Geom, Joint, ModelSpec, Motor, World};
 use super::{add_uniform, RewardTerms, Task};
-use crate::env::seeding::Pcg64;
+use crate::env::Pcg64;
 
 /// `inverted_pendulum.xml`: `<option timestep="0.02">`.
 pub const TIMESTEP: f64 = 0.02;

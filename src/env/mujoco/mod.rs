@@ -65,7 +65,7 @@ pub use swimmer::Swimmer;
 pub use walker2d::Walker2d;
 
 use super::{
-    check_buffer, seeding::Pcg64, Action, Env, EnvError, Physics, Registration, Space, StepOutcome,
+    check_buffer, Action, Env, EnvError, Pcg64, Physics, Registration, Space, StepOutcome,
 };
 use rand_distr::{Distribution, StandardNormal};
 use world::{ModelSpec, World};

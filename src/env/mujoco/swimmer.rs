@@ -9,7 +9,7 @@
 
 use super::world::{Body, Fluid, Geom, Joint, ModelSpec, Motor, World};
 use super::{add_uniform, sum_sq, RewardTerms, Task};
-use crate::env::seeding::Pcg64;
+use crate::env::Pcg64;
 
 /// `<option timestep="0.01">`.
 pub const TIMESTEP: f64 = 0.01;

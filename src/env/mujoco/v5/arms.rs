@@ -4,7 +4,7 @@
 use super::numpy::{norm, sum_sq_f32};
 use super::{body, put, Info, StepContext, V5Task};
 use crate::env::backends::mujoco::{Model, Sim};
-use crate::env::{seeding::Pcg64, EnvError};
+use crate::env::{EnvError, Pcg64};
 
 fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]

@@ -11,7 +11,7 @@ use super::numpy::{pairwise_sum, sum_sq_f64_with};
 use super::{put, Info, StepContext, V5Task};
 use crate::env::backends::mujoco::Sim;
 use crate::env::mujoco::{humanoid, rules};
-use crate::env::seeding::Pcg64;
+use crate::env::Pcg64;
 
 fn add_uniform(rng: &mut Pcg64, x: &mut [f64], scale: f64) {
     for v in x {

@@ -10,7 +10,7 @@ use super::numpy::{clip, norm, pairwise_sum, sum_sq_f32};
 use super::{body, put, Info, StepContext, V5Task};
 use crate::env::backends::mujoco::{Model, Sim};
 use crate::env::mujoco::{ant, half_cheetah, hopper, rules, swimmer, walker2d};
-use crate::env::{seeding::Pcg64, standard_normal, EnvError};
+use crate::env::{standard_normal, EnvError, Pcg64};
 
 fn add_uniform(rng: &mut Pcg64, x: &mut [f64], scale: f64) {
     for v in x {

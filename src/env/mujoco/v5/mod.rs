@@ -30,7 +30,7 @@ pub use locomotion::{Ant, HalfCheetah, Hopper, Swimmer, Walker2d};
 pub use pendulums::{InvertedDoublePendulum, InvertedPendulum};
 
 use crate::env::backends::mujoco::{Model, Sim};
-use crate::env::{check_buffer, seeding::Pcg64, Action, Env, EnvError, Space, StepOutcome};
+use crate::env::{check_buffer, Action, Env, EnvError, Pcg64, Space, StepOutcome};
 use crate::env::{Physics, Registration};
 
 /// Gymnasium's `info` dict of the last step: numeric terms by name, in the

@@ -6,7 +6,7 @@ use super::numpy::clip;
 use super::{put, Info, StepContext, V5Task};
 use crate::env::backends::mujoco::Sim;
 use crate::env::mujoco::{inverted_double_pendulum as idp, inverted_pendulum as ip, rules};
-use crate::env::{seeding::Pcg64, standard_normal};
+use crate::env::{standard_normal, Pcg64};
 
 /// `InvertedPendulum-v5`: observation `[qpos, qvel]`, reward 1 while alive.
 #[derive(Debug, Clone, Default)]

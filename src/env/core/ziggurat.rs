@@ -14,7 +14,7 @@ const NOR_R: f64 = 3.654_152_885_361_009;
 /// `ziggurat_nor_inv_r = 1 / r`.
 const NOR_INV_R: f64 = 0.273_661_237_329_758_3;
 
-const TABLE_TEXT: &str = include_str!("../../assets/numpy/ziggurat_normal.txt");
+const TABLE_TEXT: &str = include_str!("../../../assets/numpy/ziggurat_normal.txt");
 
 struct Tables {
     ki: [u64; 256],

@@ -1,9 +1,9 @@
 //! One row of the environment registry ([`Registration`]) and what
 //! simulates it ([`Physics`]). Families with many tasks (the MuJoCo v5 and
 //! rapier3d tasks) keep their rows beside their task files; the registry
-//! lists every row.
+//! lists every row and adds the constructors that need the Gymnasium bridge
+//! ([`Registration::make_unlimited`], [`Registration::bridge_config`]).
 
-use super::backends::gym::{paper_config, GymConfig};
 use super::{Env, EnvError};
 
 /// What simulates a registered environment, and so what its returns can be
@@ -67,7 +67,8 @@ pub enum Maker {
     /// limit.
     Rust(fn() -> Result<Box<dyn Env>, EnvError>),
     /// By the Gymnasium bridge from the id's preset
-    /// ([`paper_config`]); Gymnasium applies the time limit in the worker.
+    /// ([`paper_config`](crate::env::gym::paper_config)); Gymnasium applies
+    /// the time limit in the worker.
     Bridge,
 }
 
@@ -102,23 +103,6 @@ impl Registration {
             reward_threshold,
             physics,
             make: Maker::Rust(make),
-        }
-    }
-
-    /// The bridge config of a bridged row (`None` for a Rust row).
-    pub fn bridge_config(&self) -> Result<Option<GymConfig>, EnvError> {
-        match self.make {
-            Maker::Rust(_) => Ok(None),
-            Maker::Bridge => paper_config(self.id).map(Some),
-        }
-    }
-
-    /// The environment without the registry's time limit (a bridged env
-    /// has Gymnasium's own, inside the worker).
-    pub fn make_unlimited(&self) -> Result<Box<dyn Env>, EnvError> {
-        match self.make {
-            Maker::Rust(f) => f(),
-            Maker::Bridge => Ok(Box::new(paper_config(self.id)?.make()?)),
         }
     }
 }
