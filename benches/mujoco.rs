@@ -8,7 +8,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use hirl::env::backends;
-use hirl::env::mujoco::{RAPIER_REGISTRATIONS, V5_REGISTRATIONS};
+use hirl::env::tasks::{mujoco, rapier};
 use hirl::env::Registration;
 use hirl::env::{Action, Env};
 use rand::{rngs::StdRng, SeedableRng};
@@ -39,12 +39,12 @@ fn bench_one(c: &mut Criterion, group: &str, r: &Registration) {
 }
 
 fn bench_steps(c: &mut Criterion) {
-    for r in &RAPIER_REGISTRATIONS {
+    for r in &rapier::REGISTRATIONS {
         bench_one(c, "mujoco_step", r);
     }
     match backends::mujoco::available() {
         Ok(()) => {
-            for r in &V5_REGISTRATIONS {
+            for r in &mujoco::REGISTRATIONS {
                 bench_one(c, "mujoco_v5_step", r);
             }
         }

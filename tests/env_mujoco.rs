@@ -1,10 +1,11 @@
-//! MuJoCo-style tasks on rapier3d (`src/env/mujoco`): dimensions, morphology
+//! MuJoCo-style tasks on rapier3d (`src/env/tasks/rapier`): dimensions, morphology
 //! (masses against MuJoCo's compiled models), zero-action physics, reward
 //! terms, determinism, action handling and time limits.
 
-use hirl::env::mujoco::{
-    AntEnv, HalfCheetahEnv, HopperEnv, HumanoidEnv, HumanoidStandupEnv, InvertedDoublePendulumEnv,
-    InvertedPendulumEnv, MujocoEnv, PusherEnv, ReacherEnv, SwimmerEnv, Task, Walker2dEnv,
+use hirl::env::tasks::rapier::{
+    self, AntEnv, HalfCheetahEnv, HopperEnv, HumanoidEnv, HumanoidStandupEnv,
+    InvertedDoublePendulumEnv, InvertedPendulumEnv, MujocoEnv, PusherEnv, ReacherEnv, SwimmerEnv,
+    Task, Walker2dEnv,
 };
 use hirl::env::{ids, make, specs, Action, Env, EnvError, Space};
 use rand::{rngs::StdRng, SeedableRng};
@@ -161,10 +162,7 @@ fn walkers_fall_and_become_unhealthy_under_zero_action() {
         let s = env.step(Action::Continuous(&[0.0; 3])).unwrap();
         if s.terminated {
             assert_eq!(env.reward_terms().survive, 0.0);
-            assert!(!hirl::env::mujoco::Hopper::is_healthy(
-                env.qpos(),
-                env.qvel()
-            ));
+            assert!(!rapier::Hopper::is_healthy(env.qpos(), env.qvel()));
             break;
         }
         assert_eq!(env.reward_terms().survive, 1.0);
@@ -240,17 +238,17 @@ fn check_terms<T: Task>(seed: u64, steps: usize) {
 
 #[test]
 fn reward_terms_add_up_to_the_reward() {
-    check_terms::<hirl::env::mujoco::InvertedPendulum>(0, 200);
-    check_terms::<hirl::env::mujoco::InvertedDoublePendulum>(0, 200);
-    check_terms::<hirl::env::mujoco::Reacher>(0, 200);
-    check_terms::<hirl::env::mujoco::Swimmer>(0, 200);
-    check_terms::<hirl::env::mujoco::Hopper>(0, 200);
-    check_terms::<hirl::env::mujoco::HalfCheetah>(0, 200);
-    check_terms::<hirl::env::mujoco::Walker2d>(0, 200);
-    check_terms::<hirl::env::mujoco::Ant>(0, 200);
-    check_terms::<hirl::env::mujoco::Pusher>(0, 200);
-    check_terms::<hirl::env::mujoco::Humanoid>(0, 200);
-    check_terms::<hirl::env::mujoco::HumanoidStandup>(0, 200);
+    check_terms::<rapier::InvertedPendulum>(0, 200);
+    check_terms::<rapier::InvertedDoublePendulum>(0, 200);
+    check_terms::<rapier::Reacher>(0, 200);
+    check_terms::<rapier::Swimmer>(0, 200);
+    check_terms::<rapier::Hopper>(0, 200);
+    check_terms::<rapier::HalfCheetah>(0, 200);
+    check_terms::<rapier::Walker2d>(0, 200);
+    check_terms::<rapier::Ant>(0, 200);
+    check_terms::<rapier::Pusher>(0, 200);
+    check_terms::<rapier::Humanoid>(0, 200);
+    check_terms::<rapier::HumanoidStandup>(0, 200);
 }
 
 #[test]
@@ -464,22 +462,22 @@ fn motors_drive_their_joint_positively() {
         let vm = env.qvel()[dof];
         assert!(vp > vm + 1e-3, "{} motor {motor}: {vp} vs {vm}", T::ID);
     }
-    check::<hirl::env::mujoco::InvertedPendulum>(0, 0);
-    check::<hirl::env::mujoco::Reacher>(0, 0);
-    check::<hirl::env::mujoco::Reacher>(1, 1);
-    check::<hirl::env::mujoco::Swimmer>(0, 3);
-    check::<hirl::env::mujoco::Hopper>(0, 3);
-    check::<hirl::env::mujoco::Hopper>(2, 5);
-    check::<hirl::env::mujoco::HalfCheetah>(0, 3);
-    check::<hirl::env::mujoco::HalfCheetah>(5, 8);
-    check::<hirl::env::mujoco::Walker2d>(3, 6);
-    check::<hirl::env::mujoco::Ant>(0, 12);
-    check::<hirl::env::mujoco::Ant>(2, 6);
-    check::<hirl::env::mujoco::Pusher>(0, 0);
-    check::<hirl::env::mujoco::Pusher>(6, 6);
-    check::<hirl::env::mujoco::Humanoid>(0, 7);
-    check::<hirl::env::mujoco::Humanoid>(6, 12);
-    check::<hirl::env::mujoco::Humanoid>(16, 22);
+    check::<rapier::InvertedPendulum>(0, 0);
+    check::<rapier::Reacher>(0, 0);
+    check::<rapier::Reacher>(1, 1);
+    check::<rapier::Swimmer>(0, 3);
+    check::<rapier::Hopper>(0, 3);
+    check::<rapier::Hopper>(2, 5);
+    check::<rapier::HalfCheetah>(0, 3);
+    check::<rapier::HalfCheetah>(5, 8);
+    check::<rapier::Walker2d>(3, 6);
+    check::<rapier::Ant>(0, 12);
+    check::<rapier::Ant>(2, 6);
+    check::<rapier::Pusher>(0, 0);
+    check::<rapier::Pusher>(6, 6);
+    check::<rapier::Humanoid>(0, 7);
+    check::<rapier::Humanoid>(6, 12);
+    check::<rapier::Humanoid>(16, 22);
 }
 
 /// Pusher: the object starts where Gymnasium puts it, and the wrist capsules

@@ -5,7 +5,7 @@
 //! as ignored without it, failing under `HIRL_REQUIRE_SETUP=1`.
 
 use hirl::env::backends;
-use hirl::env::mujoco::V5_REGISTRATIONS;
+use hirl::env::tasks::mujoco;
 use hirl::env::{Action, Env, EnvError, TimeLimit};
 
 fn ready() -> bool {
@@ -23,7 +23,10 @@ fn ready() -> bool {
 }
 
 fn make(id: &str) -> Box<dyn Env> {
-    let r = V5_REGISTRATIONS.iter().find(|r| r.id == id).expect("v5 id");
+    let r = mujoco::REGISTRATIONS
+        .iter()
+        .find(|r| r.id == id)
+        .expect("v5 id");
     r.make_unlimited().expect("make")
 }
 
@@ -50,7 +53,7 @@ fn registrations_are_gymnasiums() {
         ("Humanoid-v5", 1000, None, 348, 17),
         ("HumanoidStandup-v5", 1000, None, 348, 17),
     ];
-    for (r, w) in V5_REGISTRATIONS.iter().zip(&want) {
+    for (r, w) in mujoco::REGISTRATIONS.iter().zip(&want) {
         assert_eq!(
             (r.id, r.max_episode_steps, r.reward_threshold),
             (w.0, Some(w.1), w.2)
@@ -132,7 +135,7 @@ fn set_state_reproduces_a_state_and_its_future() {
     if !ready() {
         return;
     }
-    for r in &V5_REGISTRATIONS {
+    for r in &mujoco::REGISTRATIONS {
         let mut a = r.make_unlimited().expect("make");
         let mut b = r.make_unlimited().expect("make");
         let obs0 = a.reset(Some(5)).expect("reset");

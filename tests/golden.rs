@@ -22,8 +22,7 @@ mod common;
 
 use common::Json;
 use hirl::env::backends;
-use hirl::env::mujoco::v5::make_with_state;
-use hirl::env::mujoco::V5_REGISTRATIONS;
+use hirl::env::tasks::mujoco::{self, make_with_state};
 use hirl::env::{make, Action, Env, TimeLimit};
 use std::path::{Path, PathBuf};
 
@@ -204,7 +203,7 @@ fn check_classic_episode(ep: &Json) -> (usize, usize, Vec<String>) {
 // ---------------------------------------------------------------- MuJoCo v5
 
 fn is_v5(id: &str) -> bool {
-    V5_REGISTRATIONS.iter().any(|r| r.id == id)
+    mujoco::REGISTRATIONS.iter().any(|r| r.id == id)
 }
 
 fn bits_diff(what: &str, got: &[f64], want: &[f64]) -> Option<String> {
@@ -243,7 +242,7 @@ fn field(j: &Json, name: &str) -> Result<Vec<f64>, String> {
 
 /// Replays one v5 episode; the first mismatch as "step N: field ...".
 fn check_v5_episode(ep: &Json, id: &str) -> Result<usize, String> {
-    let max = V5_REGISTRATIONS
+    let max = mujoco::REGISTRATIONS
         .iter()
         .find(|r| r.id == id)
         .and_then(|r| r.max_episode_steps)

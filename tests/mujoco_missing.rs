@@ -3,7 +3,7 @@
 //! its own process so the library is never loaded here).
 
 use hirl::env::backends;
-use hirl::env::mujoco::V5_REGISTRATIONS;
+use hirl::env::tasks::mujoco;
 use hirl::env::EnvError;
 
 #[test]
@@ -11,7 +11,7 @@ fn v5_without_the_library_names_the_setup_script() {
     let empty = std::env::temp_dir().join(format!("hirl-no-mujoco-{}", std::process::id()));
     std::fs::create_dir_all(&empty).expect("temp dir");
     std::env::set_var("HIRL_MUJOCO_DIR", &empty);
-    for r in V5_REGISTRATIONS {
+    for r in mujoco::REGISTRATIONS {
         match r.make_unlimited() {
             Err(e @ EnvError::MujocoUnavailable { .. }) => {
                 let msg = e.to_string();

@@ -1,10 +1,10 @@
-//! The NumPy arithmetic the v5 rewards use (`hirl::env::mujoco::v5::numpy`)
+//! The NumPy arithmetic the v5 rewards use (`hirl::env::tasks::mujoco::numpy`)
 //! against NumPy 2.4.6 itself: `np.sum(np.square(a))` of float32 arrays,
 //! `np.sum` of float64 arrays (pairwise summation) and `np.linalg.norm` of 2-
 //! and 3-vectors, bit for bit (`tests/data/numpy_sums.txt`, written by
 //! `scripts/gen-numpy-vectors.py`).
 
-use hirl::env::mujoco::v5::numpy::{norm, pairwise_sum, sum_sq_f32};
+use hirl::env::tasks::mujoco::numpy::{norm, pairwise_sum, sum_sq_f32};
 
 fn words(s: &str) -> impl Iterator<Item = u64> + '_ {
     s.split_whitespace()

@@ -4,21 +4,22 @@
 //! [`make`] is `gym.make`: the unwrapped env in its registered
 //! [`TimeLimit`] (a bridged env has Gymnasium's own, in the worker).
 //!
-//! Rows: classic control and the rapier2d Box2D tasks here; the MuJoCo v5
-//! and rapier3d tasks in `mujoco` ([`V5_REGISTRATIONS`],
-//! [`RAPIER_REGISTRATIONS`]); the bridged paper environments from the
-//! bridge's table ([`paper_envs`]). Any other installed Gymnasium id runs as
-//! `gym:<id>`. Adding an environment: its file and one row.
+//! Rows: classic control, CarRacing and the rapier2d Box2D tasks here; the
+//! MuJoCo v5 tasks and the rapier3d stand-ins beside their task files
+//! ([`mujoco::REGISTRATIONS`], [`rapier::REGISTRATIONS`]); the bridged paper
+//! environments from the bridge's table ([`paper_envs`]). Any other
+//! installed Gymnasium id runs as `gym:<id>`. Adding an environment: its
+//! file and one row.
 
 use super::backends::gym::{paper_config, paper_envs, GymConfig};
-use super::box2d::{BipedalWalker, LunarLander};
-use super::car_racing;
-use super::classic::{
+use super::core::{Maker, Physics, Registration};
+use super::tasks::box2d::{BipedalWalker, LunarLander};
+use super::tasks::car_racing;
+use super::tasks::classic::{
     Acrobot, AcrobotEnv, CartPole, CartPoleEnv, Dynamics, MountainCar, MountainCarContinuous,
     MountainCarContinuousEnv, MountainCarEnv, Pendulum, PendulumEnv,
 };
-use super::mujoco::{RAPIER_REGISTRATIONS, V5_REGISTRATIONS};
-use super::core::{Maker, Physics, Registration};
+use super::tasks::{mujoco, rapier};
 use super::{Env, EnvError, Space, TimeLimit, VecEnv};
 use std::sync::LazyLock;
 
@@ -102,10 +103,10 @@ static REGISTRY: LazyLock<Vec<Registration>> = LazyLock::new(|| {
     native
         .copied()
         .chain(bridged)
-        .chain(V5_REGISTRATIONS)
+        .chain(mujoco::REGISTRATIONS)
         .chain(box2d.copied())
         .chain(rapier2d.copied())
-        .chain(RAPIER_REGISTRATIONS)
+        .chain(rapier::REGISTRATIONS)
         .collect()
 });
 

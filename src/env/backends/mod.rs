@@ -5,10 +5,10 @@
 //!   one [`VecBackend`](crate::env::VecBackend) beside the native vector env.
 //! - [`mujoco`]: the MuJoCo 3.17.0 C library, loaded at run time (after
 //!   `scripts/setup-mujoco.sh`), that the `*-v5` tasks of
-//!   [`mujoco::v5`](crate::env::mujoco::v5) step.
+//!   [`tasks::mujoco`](crate::env::tasks::mujoco) step.
 //!
-//! Both use only the env interface, errors and the vector env; the registry
-//! joins them with the tasks.
+//! Both use only [`core`](crate::env::core) (the env interface, errors, the
+//! vector env); the registry joins them with the tasks.
 
 pub mod gym;
 pub mod mujoco;

@@ -5,8 +5,10 @@
 //! [`VecBackend`]), [`VecNormalize`], and the row type of the registry
 //! ([`Registration`], [`Physics`]).
 //!
-//! Nothing here names a task or a backend: the task families and the
-//! backends build on this, and the registry joins them.
+//! Nothing here names a task or a backend: the task families
+//! ([`tasks`](crate::env::tasks)) and the backends
+//! ([`backends`](crate::env::backends)) build on this, and the registry
+//! joins them.
 
 pub mod seeding;
 pub mod ziggurat;

@@ -10,14 +10,12 @@
 
 use super::world::{Body, Geom, Joint, ModelSpec, Motor, World};
 use super::{add_uniform, RewardTerms, Task};
+use crate::env::tasks::mujoco::gymnasium::inverted_pendulum::{FRAME_SKIP, RESET_NOISE};
+use crate::env::tasks::mujoco::rules;
 use crate::env::Pcg64;
 
 /// `inverted_pendulum.xml`: `<option timestep="0.02">`.
 pub const TIMESTEP: f64 = 0.02;
-/// `inverted_pendulum_v5.py`: `frame_skip=2`.
-pub const FRAME_SKIP: usize = 2;
-/// `reset_noise_scale=0.01`.
-pub const RESET_NOISE: f64 = 0.01;
 const DENSITY: f64 = 1000.0; // MuJoCo's default geom density
 
 /// Task state of `InvertedPendulum-rapier`.
@@ -85,7 +83,7 @@ impl Task for InvertedPendulum {
     }
 
     fn evaluate(&mut self, world: &World, _before: &[f64], _action: &[f32]) -> (RewardTerms, bool) {
-        let terminated = super::rules::pendulum_terminated(world.qpos(), world.qvel());
+        let terminated = rules::pendulum_terminated(world.qpos(), world.qvel());
         let terms = RewardTerms {
             survive: if terminated { 0.0 } else { 1.0 },
             ..RewardTerms::default()

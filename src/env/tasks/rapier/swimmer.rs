@@ -9,16 +9,12 @@
 
 use super::world::{Body, Fluid, Geom, Joint, ModelSpec, Motor, World};
 use super::{add_uniform, sum_sq, RewardTerms, Task};
+use crate::env::tasks::mujoco::gymnasium::swimmer::{CTRL_COST_WEIGHT, FRAME_SKIP, RESET_NOISE};
+use crate::env::tasks::mujoco::rules;
 use crate::env::Pcg64;
 
 /// `<option timestep="0.01">`.
 pub const TIMESTEP: f64 = 0.01;
-/// `frame_skip=4`.
-pub const FRAME_SKIP: usize = 4;
-/// `ctrl_cost_weight=1e-4`.
-pub const CTRL_COST_WEIGHT: f64 = 1e-4;
-/// `reset_noise_scale=0.1`.
-pub const RESET_NOISE: f64 = 0.1;
 const DENSITY: f64 = 1000.0;
 const ARMATURE: f64 = 0.1;
 
@@ -106,11 +102,11 @@ impl Task for Swimmer {
     }
 
     fn write_obs(&self, world: &World, obs: &mut [f32]) {
-        super::rules::state_obs(world.qpos(), world.qvel(), 2, None, obs);
+        rules::state_obs(world.qpos(), world.qvel(), 2, None, obs);
     }
 
     fn evaluate(&mut self, world: &World, before: &[f64], action: &[f32]) -> (RewardTerms, bool) {
-        let vx = super::rules::velocity(before[0], world.qpos()[0], world.dt());
+        let vx = rules::velocity(before[0], world.qpos()[0], world.dt());
         let terms = RewardTerms {
             forward: vx,
             ctrl: -CTRL_COST_WEIGHT * sum_sq(action),

@@ -1,5 +1,9 @@
-//! Gymnasium 1.4.0's MuJoCo tasks (`envs/mujoco/*_v5.py` with their
-//! `assets/*.xml` models) rebuilt on rapier3d.
+//! The `*-rapier` stand-ins, a secondary room: Gymnasium 1.4.0's MuJoCo
+//! tasks (`envs/mujoco/*_v5.py` with their `assets/*.xml` models) rebuilt on
+//! rapier3d, so that a run needs no set-up. They are not the paper's
+//! simulator: the paper's tasks are the `*-v5` ids of
+//! [`tasks::mujoco`](crate::env::tasks::mujoco), on the MuJoCo library and
+//! bit for bit with Gymnasium.
 //!
 //! Each task keeps Gymnasium v5's morphology (body sizes, densities, joint
 //! axes and ranges, damping, armature, stiffness, actuator gears and control
@@ -19,14 +23,15 @@
 //! default observation with `cinert`, `cvel`, `qfrc_actuator`, `cfrc_ext`),
 //! `HumanoidStandup-rapier` (348/17).
 //!
-//! The same eleven tasks on the real MuJoCo library are in [`v5`]
-//! (`<Name>-v5`, bit for bit with Gymnasium; the library is loaded at run
-//! time by [`backends::mujoco`](crate::env::backends::mujoco) after `scripts/setup-mujoco.sh`). The rules both
-//! physics share (health and termination tests, forward velocity) are in
-//! [`rules`], the task constants in the task files; [`RAPIER_REGISTRATIONS`]
-//! and [`V5_REGISTRATIONS`] give each id's time limit, reward threshold and
-//! constructor. The rapier model data are in [`model`], their rapier build in
-//! [`world`].
+//! What these tasks share with the `*-v5` ones is in
+//! [`tasks::mujoco`](crate::env::tasks::mujoco): the rules both physics use
+//! (health and termination tests, forward velocity, in
+//! [`rules`](crate::env::tasks::mujoco::rules)) and Gymnasium's task
+//! arguments (frame skip, weights, reset noise, in
+//! [`gymnasium`](crate::env::tasks::mujoco::gymnasium)); the task files here
+//! keep what the rapier models add. [`REGISTRATIONS`] gives each id's time
+//! limit, reward threshold and constructor. The rapier model data are in
+//! [`model`], their rapier build in [`world`].
 //!
 //! Common semantics of the rapier tasks (Gymnasium `MujocoEnv`): actions must have the action
 //! space's length and no NaN (else [`EnvError`]); the physics uses them clipped
@@ -38,8 +43,6 @@
 //! last step's reward components, which add up to the reward.
 
 pub mod model;
-pub mod rules;
-pub mod v5;
 pub mod world;
 
 mod ant;
@@ -64,7 +67,8 @@ pub use reacher::Reacher;
 pub use swimmer::Swimmer;
 pub use walker2d::Walker2d;
 
-use super::{
+use crate::env::tasks::mujoco::rules;
+use crate::env::{
     check_buffer, Action, Env, EnvError, Pcg64, Physics, Registration, Space, StepOutcome,
 };
 use rand_distr::{Distribution, StandardNormal};
@@ -123,7 +127,7 @@ const fn rapier<T: Task>(max_episode_steps: usize, reward_threshold: Option<f64>
 }
 
 /// The eleven `-rapier` ids with their time limits and thresholds, in registry order.
-pub const RAPIER_REGISTRATIONS: [Registration; 11] = [
+pub const REGISTRATIONS: [Registration; 11] = [
     rapier::<InvertedPendulum>(1000, Some(950.0)),
     rapier::<InvertedDoublePendulum>(1000, Some(9100.0)),
     rapier::<Reacher>(50, None),
@@ -136,9 +140,6 @@ pub const RAPIER_REGISTRATIONS: [Registration; 11] = [
     rapier::<Humanoid>(1000, None),
     rapier::<HumanoidStandup>(1000, None),
 ];
-
-/// The eleven `-v5` ids on the MuJoCo library ([`v5::REGISTRATIONS`]).
-pub const V5_REGISTRATIONS: [Registration; 11] = v5::REGISTRATIONS;
 
 /// The reward components of one step (Gymnasium's `info["reward_*"]`, signed
 /// as added: costs are negative). Unused terms are 0; they add up to the

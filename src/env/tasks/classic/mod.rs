@@ -20,8 +20,8 @@ pub use mountain_car::MountainCar;
 pub use mountain_car_continuous::MountainCarContinuous;
 pub use pendulum::Pendulum;
 
-use super::{check_buffer, Action, Env, EnvError, Space, StepOutcome};
 use crate::env::Pcg64;
+use crate::env::{check_buffer, Action, Env, EnvError, Space, StepOutcome};
 
 /// CartPole-v1 without time limit.
 pub type CartPoleEnv = Classic<CartPole>;

@@ -25,7 +25,7 @@ pub mod track;
 #[cfg(feature = "box2d")]
 pub use env::{CarRacing, CarState};
 
-use super::{Env, EnvError};
+use crate::env::{Env, EnvError};
 
 /// The discrete task's id.
 pub const ID_DISCRETE: &str = "CarRacing-box2d";

@@ -6,10 +6,11 @@
 //! `w * np.sum(np.square(action))` is float32 (float32 action, NEP 50), the
 //! forward and healthy terms float64, `reward = rewards - costs`.
 
+use super::gymnasium::{ant, half_cheetah, hopper, swimmer, walker2d};
 use super::numpy::{clip, norm, pairwise_sum, sum_sq_f32};
+use super::rules;
 use super::{body, put, Info, StepContext, V5Task};
 use crate::env::backends::mujoco::{Model, Sim};
-use crate::env::mujoco::{ant, half_cheetah, hopper, rules, swimmer, walker2d};
 use crate::env::{standard_normal, EnvError, Pcg64};
 
 fn add_uniform(rng: &mut Pcg64, x: &mut [f64], scale: f64) {

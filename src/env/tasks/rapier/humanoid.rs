@@ -24,24 +24,15 @@
 
 use super::world::{Body, Geom, Joint, ModelSpec, Motor, World};
 use super::{add_uniform, sum_sq, RewardTerms, Task};
+use crate::env::tasks::mujoco::gymnasium::humanoid::{
+    CONTACT_COST_MAX, CONTACT_COST_WEIGHT, CTRL_COST_WEIGHT, FORWARD_WEIGHT, FRAME_SKIP,
+    HEALTHY_REWARD, RESET_NOISE, STANDUP_IMPACT_WEIGHT,
+};
+use crate::env::tasks::mujoco::rules;
 use crate::env::Pcg64;
 
 /// `<option timestep="0.003">`.
 pub const TIMESTEP: f64 = 0.003;
-/// `frame_skip=5`.
-pub const FRAME_SKIP: usize = 5;
-/// `forward_reward_weight=1.25`.
-pub const FORWARD_WEIGHT: f64 = 1.25;
-/// `ctrl_cost_weight=0.1`.
-pub const CTRL_COST_WEIGHT: f64 = 0.1;
-/// `contact_cost_weight=5e-7`.
-pub const CONTACT_COST_WEIGHT: f64 = 5e-7;
-/// `contact_cost_range=(-inf, 10)`.
-pub const CONTACT_COST_MAX: f64 = 10.0;
-/// `healthy_reward=5.0`.
-pub const HEALTHY_REWARD: f64 = 5.0;
-/// `reset_noise_scale=1e-2`.
-pub const RESET_NOISE: f64 = 1e-2;
 const DENSITY: f64 = 1000.0;
 const FRICTION: f64 = 1.0;
 const NBODY: usize = 13;
@@ -379,7 +370,7 @@ impl Task for Humanoid {
     fn evaluate(&mut self, world: &World, _before: &[f64], action: &[f32]) -> (RewardTerms, bool) {
         world.contact_wrenches(&mut self.forces);
         let contact: f64 = self.forces.iter().flatten().map(|x| x * x).sum();
-        let healthy = super::rules::humanoid_healthy(world.qpos());
+        let healthy = rules::humanoid_healthy(world.qpos());
         let vx = (f64::from(world.robot_com().x) - self.com_before) / world.dt();
         let terms = RewardTerms {
             forward: FORWARD_WEIGHT * vx,
@@ -403,10 +394,6 @@ impl Task for Humanoid {
 pub struct HumanoidStandup {
     forces: [[f64; 6]; NBODY],
 }
-
-/// `uph_cost_weight=1`, `ctrl_cost_weight=0.1`, `impact_cost_weight=0.5e-6`,
-/// `impact_cost_range=(-inf, 10)`.
-pub const STANDUP_IMPACT_WEIGHT: f64 = 0.5e-6;
 
 impl Task for HumanoidStandup {
     const ID: &'static str = "HumanoidStandup-rapier";

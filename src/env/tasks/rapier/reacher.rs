@@ -12,12 +12,11 @@
 
 use super::world::{Body, Geom, Joint, ModelSpec, Motor, World};
 use super::{add_uniform, sum_sq, RewardTerms, Task};
+use crate::env::tasks::mujoco::gymnasium::reacher::FRAME_SKIP;
 use crate::env::Pcg64;
 
 /// `<option timestep="0.01">`.
 pub const TIMESTEP: f64 = 0.01;
-/// `frame_skip=2`.
-pub const FRAME_SKIP: usize = 2;
 const DENSITY: f64 = 1000.0;
 const FINGERTIP: usize = 2;
 const TARGET: usize = 3;

@@ -1,23 +1,28 @@
-//! Gymnasium 1.4.0's MuJoCo v5 tasks on the real MuJoCo library (3.17.0,
-//! loaded at run time, see [`crate::env::backends::mujoco`]), bit for bit: the same model
-//! files (`assets/mujoco/`), `MujocoEnv` semantics (`mujoco_env.py`: reset =
-//! `mj_resetData` + the task's `reset_model` + `set_state` with `mj_forward`;
-//! step = `ctrl` set, `mj_step` `frame_skip` times, `mj_rnePostConstraint`),
-//! the v5 default arguments, and reset noise drawn as NumPy draws it
-//! ([`Pcg64::uniform`], [`standard_normal`](crate::env::standard_normal)).
+//! The paper's MuJoCo tasks: Gymnasium 1.4.0's MuJoCo v5 tasks on the real
+//! MuJoCo library (3.17.0, loaded at run time by
+//! [`backends::mujoco`](crate::env::backends::mujoco)), bit for bit: the
+//! same model files (`assets/mujoco/`), `MujocoEnv` semantics
+//! (`mujoco_env.py`: reset = `mj_resetData` + the task's `reset_model` +
+//! `set_state` with `mj_forward`; step = `ctrl` set, `mj_step` `frame_skip`
+//! times, `mj_rnePostConstraint`), the v5 default arguments, and reset noise
+//! drawn as NumPy draws it ([`Pcg64::uniform`],
+//! [`standard_normal`](crate::env::standard_normal)).
 //!
 //! Registered ids: InvertedPendulum-v5, InvertedDoublePendulum-v5,
 //! Reacher-v5, Swimmer-v5, Hopper-v5, HalfCheetah-v5, Walker2d-v5, Ant-v5,
 //! Pusher-v5, Humanoid-v5, HumanoidStandup-v5 ([`REGISTRATIONS`]). The
-//! health and termination rules and the task constants are shared with the
-//! rapier tasks ([`super::rules`]).
+//! health and termination rules ([`rules`]) and Gymnasium's task arguments
+//! ([`gymnasium`]) are shared with the rapier3d stand-ins
+//! ([`tasks::rapier`](crate::env::tasks::rapier), `<Name>-rapier`).
 //!
 //! Observations are Gymnasium's float64 values cast to float32; `qpos`,
 //! `qvel`, rewards and the info terms ([`V5Env::info`]) are Gymnasium's
 //! float64 values exactly. Without the library, construction fails with
 //! [`EnvError::MujocoUnavailable`] naming `scripts/setup-mujoco.sh`.
 
+pub mod gymnasium;
 pub mod numpy;
+pub mod rules;
 
 mod arms;
 mod humanoid;
@@ -345,7 +350,7 @@ impl<T: V5Task> Env for V5Env<T> {
     /// `mj_resetData`, as a reset would do).
     fn set_state(&mut self, state: &[f64]) -> Result<Vec<f32>, EnvError> {
         let (nq, nv) = (self.init_qpos.len(), self.init_qvel.len());
-        let (qpos, qvel) = super::rules::split_state(T::ID, state, nq, nv)?;
+        let (qpos, qvel) = rules::split_state(T::ID, state, nq, nv)?;
         self.sim.reset_data();
         self.scratch_q.copy_from_slice(qpos);
         self.scratch_v.copy_from_slice(qvel);

@@ -1,9 +1,10 @@
 //! The physics-independent rules of the MuJoCo tasks (Gymnasium 1.4.0
 //! `*_v5.py`): health / termination tests and the forward velocity, written
-//! once over `qpos` / `qvel` slices and used by both the rapier tasks
-//! (`<Name>-rapier`) and the MuJoCo ones (`<Name>-v5`, [`super::v5`]).
-//! The health ranges are here too (`rules::hopper::HEALTHY_Z`, ...); the
-//! weights and noise scales are the constants of the task files.
+//! once over `qpos` / `qvel` slices and used by both the MuJoCo tasks
+//! (`<Name>-v5`, [`super`]) and the rapier3d stand-ins (`<Name>-rapier`,
+//! [`tasks::rapier`](crate::env::tasks::rapier)). The health ranges are here
+//! too (`rules::hopper::HEALTHY_Z`, ...); the weights and noise scales are in
+//! [`super::gymnasium`].
 
 /// The health and termination constants of `ant` (Gymnasium v5 defaults).
 pub mod ant {

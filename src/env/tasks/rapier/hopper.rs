@@ -11,18 +11,14 @@
 
 use super::world::{Body, Geom, Joint, ModelSpec, Motor, World};
 use super::{add_uniform, sum_sq, RewardTerms, Task};
+use crate::env::tasks::mujoco::gymnasium::hopper::{
+    CTRL_COST_WEIGHT, FRAME_SKIP, HEALTHY_REWARD, RESET_NOISE,
+};
+use crate::env::tasks::mujoco::rules;
 use crate::env::Pcg64;
 
 /// `<option timestep="0.002">`.
 pub const TIMESTEP: f64 = 0.002;
-/// `frame_skip=4`.
-pub const FRAME_SKIP: usize = 4;
-/// `ctrl_cost_weight=1e-3`.
-pub const CTRL_COST_WEIGHT: f64 = 1e-3;
-/// `healthy_reward=1.0`.
-pub const HEALTHY_REWARD: f64 = 1.0;
-/// `reset_noise_scale=5e-3`.
-pub const RESET_NOISE: f64 = 5e-3;
 const DENSITY: f64 = 1000.0;
 
 /// The planar root of hopper / walker / cheetah: `rootx`, `rootz` (with
@@ -128,7 +124,7 @@ pub(crate) fn torso() -> Body {
 
 /// Writes `[qpos[1:], clip(qvel, -10, 10)]`.
 pub(crate) fn planar_obs(world: &World, obs: &mut [f32], clip: bool) {
-    super::rules::state_obs(world.qpos(), world.qvel(), 1, clip.then_some(10.0), obs);
+    rules::state_obs(world.qpos(), world.qvel(), 1, clip.then_some(10.0), obs);
 }
 
 pub(crate) fn planar_motors(n: usize, gear: f64) -> Vec<Motor> {
@@ -149,7 +145,7 @@ impl Hopper {
     /// Gymnasium's `is_healthy` on a `[qpos, qvel]` state.
     #[must_use]
     pub fn is_healthy(qpos: &[f64], qvel: &[f64]) -> bool {
-        super::rules::hopper_healthy(qpos, qvel)
+        rules::hopper_healthy(qpos, qvel)
     }
 }
 
@@ -184,7 +180,7 @@ impl Task for Hopper {
     fn evaluate(&mut self, world: &World, before: &[f64], action: &[f32]) -> (RewardTerms, bool) {
         let healthy = Self::is_healthy(world.qpos(), world.qvel());
         let terms = RewardTerms {
-            forward: super::rules::velocity(before[0], world.qpos()[0], world.dt()),
+            forward: rules::velocity(before[0], world.qpos()[0], world.dt()),
             survive: if healthy { HEALTHY_REWARD } else { 0.0 },
             ctrl: -CTRL_COST_WEIGHT * sum_sq(action),
             ..RewardTerms::default()

@@ -619,7 +619,7 @@ impl Renderer {
             xtaps,
             ytaps: taps(WINDOW_H, STATE_H as i32),
             xcols,
-            font: Font::parse(include_str!("../../../assets/car_racing/glyphs.txt")),
+            font: Font::parse(include_str!("../../../../assets/car_racing/glyphs.txt")),
             text: vec![0; TEXT_H * TEXT_MAX_W],
             text_str: [0; TEXT_MAX_CHARS],
             text_len: usize::MAX,

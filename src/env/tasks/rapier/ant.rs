@@ -17,22 +17,15 @@
 
 use super::world::{Body, Geom, Joint, ModelSpec, Motor, World};
 use super::{add_normal, add_uniform, sum_sq, RewardTerms, Task};
+use crate::env::tasks::mujoco::gymnasium::ant::{
+    CONTACT_COST_WEIGHT, CONTACT_FORCE_RANGE, CTRL_COST_WEIGHT, FRAME_SKIP, HEALTHY_REWARD,
+    RESET_NOISE,
+};
+use crate::env::tasks::mujoco::rules;
 use crate::env::Pcg64;
 
 /// `<option timestep="0.01">`.
 pub const TIMESTEP: f64 = 0.01;
-/// `frame_skip=5`.
-pub const FRAME_SKIP: usize = 5;
-/// `ctrl_cost_weight=0.5`.
-pub const CTRL_COST_WEIGHT: f64 = 0.5;
-/// `contact_cost_weight=5e-4`.
-pub const CONTACT_COST_WEIGHT: f64 = 5e-4;
-/// `healthy_reward=1.0`.
-pub const HEALTHY_REWARD: f64 = 1.0;
-/// `contact_force_range=(-1.0, 1.0)`.
-pub const CONTACT_FORCE_RANGE: (f64, f64) = (-1.0, 1.0);
-/// `reset_noise_scale=0.1`.
-pub const RESET_NOISE: f64 = 0.1;
 const DENSITY: f64 = 5.0;
 const FRICTION: f64 = 1.0;
 const R: f64 = 0.08;
@@ -170,7 +163,7 @@ impl Task for Ant {
     }
 
     fn write_obs(&self, world: &World, obs: &mut [f32]) {
-        let mut i = super::rules::state_obs(world.qpos(), world.qvel(), 2, None, obs);
+        let mut i = rules::state_obs(world.qpos(), world.qvel(), 2, None, obs);
         for w in &self.forces {
             for x in w {
                 obs[i] = *x as f32;
@@ -189,9 +182,9 @@ impl Task for Ant {
             }
         }
         let (q, v) = (world.qpos(), world.qvel());
-        let healthy = super::rules::ant_healthy(q, v);
+        let healthy = rules::ant_healthy(q, v);
         let terms = RewardTerms {
-            forward: super::rules::velocity(before[0], q[0], world.dt()),
+            forward: rules::velocity(before[0], q[0], world.dt()),
             survive: if healthy { HEALTHY_REWARD } else { 0.0 },
             ctrl: -CTRL_COST_WEIGHT * sum_sq(action),
             contact: -CONTACT_COST_WEIGHT * contact,

@@ -17,18 +17,13 @@
 
 use super::world::{Body, Contact, Geom, Joint, ModelSpec, Motor, World};
 use super::{add_uniform, sum_sq, RewardTerms, Task};
+use crate::env::tasks::mujoco::gymnasium::pusher::{
+    CTRL_WEIGHT, DIST_WEIGHT, FRAME_SKIP, NEAR_WEIGHT,
+};
 use crate::env::Pcg64;
 
 /// `<option timestep="0.01">`.
 pub const TIMESTEP: f64 = 0.01;
-/// `frame_skip=5`.
-pub const FRAME_SKIP: usize = 5;
-/// `reward_near_weight=0.5`.
-pub const NEAR_WEIGHT: f64 = 0.5;
-/// `reward_dist_weight=1`.
-pub const DIST_WEIGHT: f64 = 1.0;
-/// `reward_control_weight=0.1`.
-pub const CTRL_WEIGHT: f64 = 0.1;
 const DENSITY: f64 = 300.0;
 const ARMATURE: f64 = 0.04;
 const WRIST_ROLL: usize = 8;

@@ -33,7 +33,7 @@ impl Reacher {
 impl V5Task for Reacher {
     const ID: &'static str = "Reacher-v5";
     const XML: &'static str = include_str!("../../../../assets/mujoco/reacher.xml");
-    const FRAME_SKIP: usize = crate::env::mujoco::reacher::FRAME_SKIP;
+    const FRAME_SKIP: usize = super::gymnasium::reacher::FRAME_SKIP;
     const OBS_DIM: usize = 10;
     const MAX_EPISODE_STEPS: usize = 50;
     const REWARD_THRESHOLD: Option<f64> = Some(-3.75);
@@ -92,12 +92,12 @@ pub struct Pusher {
 }
 
 /// `reward_near_weight=0.5`, `reward_dist_weight=1`, `reward_control_weight=0.1`.
-use crate::env::mujoco::pusher::{CTRL_WEIGHT, DIST_WEIGHT, NEAR_WEIGHT};
+use super::gymnasium::pusher::{CTRL_WEIGHT, DIST_WEIGHT, NEAR_WEIGHT};
 
 impl V5Task for Pusher {
     const ID: &'static str = "Pusher-v5";
     const XML: &'static str = include_str!("../../../../assets/mujoco/pusher_v5.xml");
-    const FRAME_SKIP: usize = crate::env::mujoco::pusher::FRAME_SKIP;
+    const FRAME_SKIP: usize = super::gymnasium::pusher::FRAME_SKIP;
     const OBS_DIM: usize = 23;
     const MAX_EPISODE_STEPS: usize = 100;
     const REWARD_THRESHOLD: Option<f64> = Some(0.0);

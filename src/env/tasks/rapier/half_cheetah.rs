@@ -12,16 +12,14 @@
 use super::hopper::{planar_motors, planar_obs, planar_root};
 use super::world::{Body, Geom, Joint, ModelSpec, World};
 use super::{add_normal, add_uniform, sum_sq, RewardTerms, Task};
+use crate::env::tasks::mujoco::gymnasium::half_cheetah::{
+    CTRL_COST_WEIGHT, FRAME_SKIP, RESET_NOISE,
+};
+use crate::env::tasks::mujoco::rules;
 use crate::env::Pcg64;
 
 /// `<option timestep="0.01">`.
 pub const TIMESTEP: f64 = 0.01;
-/// `frame_skip=5`.
-pub const FRAME_SKIP: usize = 5;
-/// `ctrl_cost_weight=0.1`.
-pub const CTRL_COST_WEIGHT: f64 = 0.1;
-/// `reset_noise_scale=0.1`.
-pub const RESET_NOISE: f64 = 0.1;
 /// `<compiler settotalmass="14">`.
 pub const TOTAL_MASS: f64 = 14.0;
 const FRICTION: f64 = 0.4;
@@ -177,7 +175,7 @@ impl Task for HalfCheetah {
 
     fn evaluate(&mut self, world: &World, before: &[f64], action: &[f32]) -> (RewardTerms, bool) {
         let terms = RewardTerms {
-            forward: super::rules::velocity(before[0], world.qpos()[0], world.dt()),
+            forward: rules::velocity(before[0], world.qpos()[0], world.dt()),
             ctrl: -CTRL_COST_WEIGHT * sum_sq(action),
             ..RewardTerms::default()
         };

@@ -11,18 +11,14 @@
 use super::hopper::{leg, planar_motors, planar_obs, torso};
 use super::world::{ModelSpec, World};
 use super::{add_uniform, sum_sq, RewardTerms, Task};
+use crate::env::tasks::mujoco::gymnasium::walker2d::{
+    CTRL_COST_WEIGHT, FRAME_SKIP, HEALTHY_REWARD, RESET_NOISE,
+};
+use crate::env::tasks::mujoco::rules;
 use crate::env::Pcg64;
 
 /// `<option timestep="0.002">`.
 pub const TIMESTEP: f64 = 0.002;
-/// `frame_skip=4`.
-pub const FRAME_SKIP: usize = 4;
-/// `ctrl_cost_weight=1e-3`.
-pub const CTRL_COST_WEIGHT: f64 = 1e-3;
-/// `healthy_reward=1.0`.
-pub const HEALTHY_REWARD: f64 = 1.0;
-/// `reset_noise_scale=5e-3`.
-pub const RESET_NOISE: f64 = 5e-3;
 
 /// Task state of `Walker2d-rapier`.
 #[derive(Debug, Clone, Default)]
@@ -66,9 +62,9 @@ impl Task for Walker2d {
     }
 
     fn evaluate(&mut self, world: &World, before: &[f64], action: &[f32]) -> (RewardTerms, bool) {
-        let healthy = super::rules::walker_healthy(world.qpos());
+        let healthy = rules::walker_healthy(world.qpos());
         let terms = RewardTerms {
-            forward: super::rules::velocity(before[0], world.qpos()[0], world.dt()),
+            forward: rules::velocity(before[0], world.qpos()[0], world.dt()),
             survive: if healthy { HEALTHY_REWARD } else { 0.0 },
             ctrl: -CTRL_COST_WEIGHT * sum_sq(action),
             ..RewardTerms::default()

@@ -14,16 +14,14 @@
 
 use super::world::{Body, Geom, Joint, ModelSpec, Motor, World};
 use super::{add_normal, add_uniform, RewardTerms, Task};
+use crate::env::tasks::mujoco::gymnasium::inverted_double_pendulum::{
+    FRAME_SKIP, HEALTHY_REWARD, RESET_NOISE,
+};
+use crate::env::tasks::mujoco::rules;
 use crate::env::Pcg64;
 
 /// `<option timestep="0.01">`.
 pub const TIMESTEP: f64 = 0.01;
-/// `frame_skip=5`.
-pub const FRAME_SKIP: usize = 5;
-/// `reset_noise_scale=0.1`.
-pub const RESET_NOISE: f64 = 0.1;
-/// `healthy_reward=10.0`.
-pub const HEALTHY_REWARD: f64 = 10.0;
 const DENSITY: f64 = 1000.0;
 const DAMPING: f64 = 0.05;
 /// Body index of `pole2`, and the tip site in its frame (`pos="0 0 .6"`).
@@ -102,7 +100,7 @@ impl Task for InvertedDoublePendulum {
 
     fn evaluate(&mut self, world: &World, _before: &[f64], _action: &[f32]) -> (RewardTerms, bool) {
         let [x, _, y] = world.body_point(POLE2, TIP);
-        let terminated = super::rules::double_pendulum_terminated(y);
+        let terminated = rules::double_pendulum_terminated(y);
         let v = world.qvel();
         let terms = RewardTerms {
             survive: if terminated { 0.0 } else { HEALTHY_REWARD },

@@ -2,10 +2,11 @@
 //! `inverted_pendulum_v5.py`, `inverted_double_pendulum_v5.py`, default
 //! arguments), on MuJoCo.
 
+use super::gymnasium::{inverted_double_pendulum as idp, inverted_pendulum as ip};
 use super::numpy::clip;
+use super::rules;
 use super::{put, Info, StepContext, V5Task};
 use crate::env::backends::mujoco::Sim;
-use crate::env::mujoco::{inverted_double_pendulum as idp, inverted_pendulum as ip, rules};
 use crate::env::{standard_normal, Pcg64};
 
 /// `InvertedPendulum-v5`: observation `[qpos, qvel]`, reward 1 while alive.

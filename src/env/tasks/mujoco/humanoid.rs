@@ -7,10 +7,11 @@
 //! `min(w * sum(cfrc_ext^2), 10)`; Humanoid's forward velocity is that of
 //! `mass_center` (`body_mass`-weighted `xipos`).
 
+use super::gymnasium::humanoid;
 use super::numpy::{pairwise_sum, sum_sq_f64_with};
+use super::rules;
 use super::{put, Info, StepContext, V5Task};
 use crate::env::backends::mujoco::Sim;
-use crate::env::mujoco::{humanoid, rules};
 use crate::env::Pcg64;
 
 fn add_uniform(rng: &mut Pcg64, x: &mut [f64], scale: f64) {

@@ -27,7 +27,7 @@ mod world;
 pub use bipedal_walker::BipedalWalker;
 pub use lunar_lander::LunarLander;
 
-use super::{EnvError, Space};
+use crate::env::{EnvError, Space};
 
 /// Episode phase, for Gymnasium's order rules (see [`crate::env::Env`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
