@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Creates <repo>/.venv-envs, the Python the Gymnasium bridge (src/env/gym)
+# Creates <repo>/.venv-envs, the Python the Gymnasium bridge (src/env/backends/gym)
 # runs: Python 3.11 with gymnasium 1.4.0, Box2D 2.3.10, ale-py 0.12.1 (ROMs
 # included), mujoco 3.17.0, metadrive-simulator 0.4.3, numpy 2.4.6 (the
 # MuJoCo goldens' version; metadrive 0.4.3 accepts it), tensorboard 2.22.0

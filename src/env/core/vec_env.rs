@@ -12,8 +12,8 @@
 //! Where the copies live is a [`VecBackend`]: in-process copies
 //! (`Box<dyn Env>`, stepped one by one by [`VecEnv::from_envs`]'s backend
 //! below) or any other implementation, such as the Gymnasium bridge's
-//! Python workers (`env/gym/vec.rs`), stepped with one message per step per
-//! worker and autoreset worker-side with the same semantics. The vector env
+//! Python workers (`env/backends/gym/vec.rs`), stepped with one message per
+//! step per worker and autoreset worker-side with the same semantics. The vector env
 //! keeps the episode bookkeeping and the checkpoint tapes in a [`Ledger`]
 //! that the backend reports each step and each episode's end to.
 

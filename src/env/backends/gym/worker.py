@@ -1,6 +1,6 @@
 # hirl Gymnasium worker: runs environment copies for the Rust bridge
-# (src/env/gym). Started as `python -u -c <this file>`; speaks the binary
-# protocol of src/env/gym/wire.rs over its stdin/stdout.
+# (src/env/backends/gym). Started as `python -u -c <this file>`; speaks the
+# binary protocol of src/env/backends/gym/wire.rs over its stdin/stdout.
 #
 # Every message is a 5-byte header (u8 op or status, u32 LE payload length)
 # and a payload. Requests: b'I' init (JSON), b'R' reset, b'S' step,
@@ -18,8 +18,8 @@ import sys
 
 # SIGINT, SIGTERM and SIGUSR1 go to the whole process group: the Rust
 # parent decides what they mean (checkpoint at the next step) and starts
-# this worker with them ignored (src/env/gym/worker.rs); the worker keeps
-# serving and exits when its stdin closes.
+# this worker with them ignored (src/env/backends/gym/worker.rs); the worker
+# keeps serving and exits when its stdin closes.
 
 _IN = os.fdopen(os.dup(0), "rb")
 _OUT = os.fdopen(os.dup(1), "wb")
