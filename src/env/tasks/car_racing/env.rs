@@ -6,9 +6,7 @@ use super::render::{Hud, Renderer, Scene, STATE_H, STATE_W};
 use super::track::{PolyKind, Track, BG_COLOR, GRASS_COLOR, PLAYFIELD, ROAD_COLOR};
 use super::{ID_CONTINUOUS, ID_DISCRETE};
 use crate::env::tasks::box2d::{check_phase, f32_box, Phase};
-use crate::env::{
-    check_buffer, Action, Env, EnvError, Frame, Pcg64, Space, StepOutcome, DEFAULT_SEED,
-};
+use crate::env::{check_buffer, Action, Env, EnvError, Frame, Pcg64, Space, StepOutcome};
 
 /// `car_racing.FPS`.
 const FPS: f64 = 50.0;

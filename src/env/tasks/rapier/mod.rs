@@ -25,9 +25,8 @@
 //!
 //! What these tasks share with the `*-v5` ones is in
 //! [`tasks::mujoco`](crate::env::tasks::mujoco): the rules both physics use
-//! (health and termination tests, forward velocity, in
-//! [`rules`](crate::env::tasks::mujoco::rules)) and Gymnasium's task
-//! arguments (frame skip, weights, reset noise, in
+//! (health and termination tests, forward velocity, in [`rules`]) and
+//! Gymnasium's task arguments (frame skip, weights, reset noise, in
 //! [`gymnasium`](crate::env::tasks::mujoco::gymnasium)); the task files here
 //! keep what the rapier models add. [`REGISTRATIONS`] gives each id's time
 //! limit, reward threshold and constructor. The rapier model data are in
