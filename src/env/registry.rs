@@ -4,21 +4,22 @@
 //! [`make`] is `gym.make`: the unwrapped env in its registered
 //! [`TimeLimit`] (a bridged env has Gymnasium's own, in the worker).
 //!
-//! Rows: classic control and the rapier2d Box2D tasks here; the MuJoCo v5
-//! and rapier3d tasks in `mujoco` ([`V5_REGISTRATIONS`],
-//! [`RAPIER_REGISTRATIONS`]); the bridged paper environments from the
-//! bridge's table ([`paper_envs`]). Any other installed Gymnasium id runs as
-//! `gym:<id>`. Adding an environment: its file and one row.
+//! Rows: classic control, CarRacing and the rapier2d Box2D tasks here; the
+//! MuJoCo v5 tasks and the rapier3d stand-ins beside their task files
+//! ([`mujoco::REGISTRATIONS`], [`rapier::REGISTRATIONS`]); the bridged paper
+//! environments from the bridge's table ([`paper_envs`]). Any other
+//! installed Gymnasium id runs as `gym:<id>`. Adding an environment: its
+//! file and one row.
 
-use super::box2d::{BipedalWalker, LunarLander};
-use super::car_racing;
-use super::classic::{
+use super::backends::gym::{paper_config, paper_envs, GymConfig};
+use super::core::{Maker, Physics, Registration};
+use super::tasks::box2d::{BipedalWalker, LunarLander};
+use super::tasks::car_racing;
+use super::tasks::classic::{
     Acrobot, AcrobotEnv, CartPole, CartPoleEnv, Dynamics, MountainCar, MountainCarContinuous,
     MountainCarContinuousEnv, MountainCarEnv, Pendulum, PendulumEnv,
 };
-use super::gym::{paper_envs, GymConfig};
-use super::mujoco::{RAPIER_REGISTRATIONS, V5_REGISTRATIONS};
-use super::registration::{Maker, Physics, Registration};
+use super::tasks::{mujoco, rapier};
 use super::{Env, EnvError, Space, TimeLimit, VecEnv};
 use std::sync::LazyLock;
 
@@ -102,12 +103,33 @@ static REGISTRY: LazyLock<Vec<Registration>> = LazyLock::new(|| {
     native
         .copied()
         .chain(bridged)
-        .chain(V5_REGISTRATIONS)
+        .chain(mujoco::REGISTRATIONS)
         .chain(box2d.copied())
         .chain(rapier2d.copied())
-        .chain(RAPIER_REGISTRATIONS)
+        .chain(rapier::REGISTRATIONS)
         .collect()
 });
+
+/// A row's constructors, here where the rows meet the Gymnasium bridge
+/// (the row type itself, in the env core, names no backend).
+impl Registration {
+    /// The bridge config of a bridged row (`None` for a Rust row).
+    pub fn bridge_config(&self) -> Result<Option<GymConfig>, EnvError> {
+        match self.make {
+            Maker::Rust(_) => Ok(None),
+            Maker::Bridge => paper_config(self.id).map(Some),
+        }
+    }
+
+    /// The environment without the registry's time limit (a bridged env
+    /// has Gymnasium's own, inside the worker).
+    pub fn make_unlimited(&self) -> Result<Box<dyn Env>, EnvError> {
+        match self.make {
+            Maker::Rust(f) => f(),
+            Maker::Bridge => Ok(Box::new(paper_config(self.id)?.make()?)),
+        }
+    }
+}
 
 /// How to make an environment beyond its id.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -270,8 +292,8 @@ pub fn setup_script(id: &str) -> Option<&'static str> {
 pub fn missing_setup(id: &str) -> Option<&'static str> {
     let physics = registration(id).ok()?.physics;
     let installed = match physics {
-        Physics::Gymnasium(_) => super::gym::python::python_available(),
-        Physics::Mujoco => super::mujoco::native::available().is_ok(),
+        Physics::Gymnasium(_) => super::backends::gym::python::python_available(),
+        Physics::Mujoco => super::backends::mujoco::available().is_ok(),
         Physics::Box2d => cfg!(feature = "box2d"),
         Physics::Native | Physics::Rapier2d | Physics::Rapier3d => true,
     };
