@@ -498,3 +498,30 @@ fn a_quick_run_is_the_same_whatever_is_installed() {
     );
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+/// A spec given by its absolute path is named for its folder: its results go
+/// to `<out>/<folder name>/`, not into the spec's folder.
+#[test]
+fn a_spec_given_by_absolute_path_writes_under_out() {
+    let dir = temp("abs-spec");
+    write_spec(&dir, "tiny", TINY);
+    let spec = dir.join("tiny").join("spec.toml");
+    let out = dir.join("out");
+    for arg in [spec.clone(), dir.join("tiny")] {
+        let o = hirl(&[
+            "reproduce",
+            arg.to_str().unwrap(),
+            "--plan",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let stdout = String::from_utf8_lossy(&o.stdout);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let expected = out.join("tiny").join("CartPole-v1__dqn__1.csv");
+        assert!(
+            stdout.contains(&expected.display().to_string()),
+            "{arg:?}: {stdout}"
+        );
+    }
+    std::fs::remove_dir_all(dir).unwrap();
+}

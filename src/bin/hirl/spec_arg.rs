@@ -9,7 +9,13 @@ use std::path::{Path, PathBuf};
 
 /// The specs folder and the experiment name that `arg` stands for.
 pub fn resolve(arg: &str, experiments: &Path) -> Result<(PathBuf, String), ConfigError> {
-    if experiments.join(arg).join("spec.toml").is_file() {
+    // A name is one plain path component: `experiments.join` of an
+    // absolute path (or of `a/b`) would be that path, not a name.
+    let is_name = matches!(
+        Path::new(arg).components().collect::<Vec<_>>()[..],
+        [std::path::Component::Normal(_)]
+    );
+    if is_name && experiments.join(arg).join("spec.toml").is_file() {
         return Ok((experiments.to_path_buf(), arg.to_string()));
     }
     let path = Path::new(arg);
