@@ -60,6 +60,11 @@ fn a2c_learns_on_cartpole() {
 // on seed 123 (the values in each comment); the equation tests in
 // src/agent/*/ check the formulas themselves.
 
+/// `--set`s that hold beta at `b` for the whole run.
+fn constant_beta(b: f64) -> [String; 2] {
+    [format!("beta_start={b}"), format!("beta_end={b}")]
+}
+
 /// Acrobot-v1 (random policy about -500, the 500-step limit). The count
 /// belief of eq. 3 covers every action the agent took since the start, so
 /// on Acrobot it stays close to uniform in every concept; at beta = 1 the
@@ -95,8 +100,7 @@ fn hi_dqn_acrobot_learns_at_beta_0_and_follows_its_belief_at_beta_1() {
 #[test]
 fn hi_ppo_cartpole_learns_at_beta_0_and_not_at_beta_1() {
     let at = |b: f64| {
-        let start = format!("beta_start={b}");
-        let end = format!("beta_end={b}");
+        let [start, end] = constant_beta(b);
         run("hi-ppo", 51_200, &[&start, &end]).eval_return_mean
     };
     let (zero, one) = (at(0.0), at(1.0));

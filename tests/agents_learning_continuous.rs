@@ -105,8 +105,7 @@ fn hi_sac_pendulum_learns_at_beta_0_and_not_at_beta_1() {
     let at = |b: f64| {
         let start = format!("beta_start={b}");
         let end = format!("beta_end={b}");
-        let sets = with(OFF, HI);
-        let mut sets: Vec<&str> = sets.to_vec();
+        let mut sets: Vec<&str> = with(OFF, HI);
         sets.extend([start.as_str(), end.as_str()]);
         run("hi-sac", 10_000, &sets).eval_return_mean
     };

@@ -11,9 +11,10 @@ use std::path::{Path, PathBuf};
 pub fn resolve(arg: &str, experiments: &Path) -> Result<(PathBuf, String), ConfigError> {
     // A name is one plain path component: `experiments.join` of an
     // absolute path (or of `a/b`) would be that path, not a name.
+    let mut parts = Path::new(arg).components();
     let is_name = matches!(
-        Path::new(arg).components().collect::<Vec<_>>()[..],
-        [std::path::Component::Normal(_)]
+        (parts.next(), parts.next()),
+        (Some(std::path::Component::Normal(_)), None)
     );
     if is_name && experiments.join(arg).join("spec.toml").is_file() {
         return Ok((experiments.to_path_buf(), arg.to_string()));
