@@ -199,6 +199,54 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    /// Any geometry with filters that fill 8- or 16-lane vectors (the
+    /// implicit products' path on CPUs with AVX2 or AVX-512), channels up
+    /// to 20.
+    #[test]
+    fn conv_with_vector_filters_matches_direct_loops(
+        c in 1usize..20, h in 1usize..14, w in 1usize..14, k in 1usize..6,
+        s in 1usize..4, p_frac in 0.0f64..1.0, o in prop_oneof![Just(8usize), Just(16), Just(32), Just(48)],
+        batch in 1usize..5, lay in layout(), seed in 0u64..1000,
+    ) {
+        let p = (p_frac * k as f64) as usize % k;
+        prop_assume!(h + 2 * p >= k && w + 2 * p >= k);
+        let input = ImageShape::new(c, h, w, lay).unwrap();
+        let spec = Conv2dSpec::new(o, k, s).padding(p);
+        prop_assert_eq!(check_conv(input, spec, batch, seed), Ok(()));
+    }
+}
+
+/// Every layer of the agents' encoders (XuanCe's CarRacing `Basic_CNN` at
+/// its batch of 32, SB3's NatureCNN and XuanCe's AC_CNN_Atari at a batch
+/// of several chunks, both not a multiple of the threads) and batches of
+/// one and three images, against the direct loops.
+#[test]
+fn agent_layers_match_direct_loops() {
+    let hwc = |c, h, w| ImageShape::new(c, h, w, ImageLayout::Hwc).unwrap();
+    let atari = ImageShape::new(4, 84, 84, ImageLayout::Chw).unwrap();
+    let s = Conv2dSpec::new;
+    let cases = [
+        (hwc(3, 96, 96), s(16, 8, 4).padding(2), [32, 1]),
+        (hwc(16, 24, 24), s(16, 4, 2).padding(1), [32, 3]),
+        (hwc(16, 12, 12), s(32, 3, 1).padding(1), [32, 1]),
+        (atari, s(32, 8, 4), [13, 1]),
+        (hwc(32, 20, 20), s(64, 4, 2), [27, 1]),
+        (hwc(64, 9, 9), s(64, 3, 1), [39, 3]),
+        (atari, s(32, 8, 4).padding(2), [11, 3]),
+        (hwc(32, 21, 21), s(64, 4, 2).padding(1), [27, 1]),
+        (hwc(64, 10, 10), s(64, 3, 1).padding(1), [39, 1]),
+    ];
+    for (input, spec, batches) in cases {
+        for batch in batches {
+            check_conv(input, spec, batch, 3)
+                .unwrap_or_else(|e| panic!("{input:?} {spec:?} batch {batch}: {e}"));
+        }
+    }
+}
+
 /// XuanCe's two first layers (Atari: 4x84x84 stacked frames, 32 filters
 /// 8x8 stride 4; CarRacing: 96x96 RGB, 16 filters 8x8 stride 4 padding 2)
 /// on batches whose unfolding takes several chunks.

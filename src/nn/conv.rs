@@ -1,13 +1,31 @@
 //! A runtime-sized 2-D convolution `y = act(conv(x, W) + b)` on dfdx
-//! tensors, as one tape operation on the crate's matrix kernel (im2col).
+//! tensors, as one tape operation.
 //!
-//! Each image of the batch is unfolded into a `(positions, k * k * C)`
-//! matrix of its receptive fields (im2col), so the convolution is one
-//! product with the `(k * k * C, out_channels)` weight, written channels-last
-//! (`(positions, out_channels)`, [`ImageLayout::Hwc`]). Images go through in
-//! chunks of at most [`COL_CHUNK`] unfolded values, so the unfolded copy of
-//! a 256-frame Atari batch (105 MB) never exists at once; the backward pass
-//! unfolds again instead of keeping it.
+//! The convolution is a product of each image's unfolded `(positions,
+//! k * k * C)` matrix of receptive fields (im2col) with the `(k * k * C,
+//! out_channels)` weight, written channels-last (`(positions,
+//! out_channels)`, [`ImageLayout::Hwc`]). Two paths compute it, with the
+//! same bits:
+//!
+//! - the implicit products ([`super::implicit_gemm`]), on CPUs with AVX-512
+//!   or AVX2 and FMA and filters that fill their vectors (16 or 8): the
+//!   unfolded matrix is never written; its entries are read from the image
+//!   (a zero-padded channels-last copy when the layer pads or reads
+//!   channels-first) through a table of tap offsets and one of position
+//!   offsets. Each output is summed as gemm sums it on the unfolded matrix
+//!   (`kernel::depth_block`), so the work can be cut for the threads freely:
+//!   the CarRacing batch of 32 runs as jobs of a few images or a few weight
+//!   rows on both cores.
+//! - the unfolded path: images go through in chunks of at most
+//!   [`COL_CHUNK`] unfolded values (the unfolded copy of a 256-frame Atari
+//!   batch, 105 MB, never exists at once), each chunk one
+//!   [`kernel::product`]; the backward pass unfolds again instead of keeping
+//!   it. It runs where the implicit products do not apply, and the tests
+//!   compare the two bit for bit.
+//!
+//! Either way the backward pass sums the weight gradient per chunk of
+//! [`Conv2d::chunk_images`] images, added in chunk order, so its bits do
+//! not depend on the number of threads.
 //!
 //! Weight rows are ordered `(ky, kx, c)`; PyTorch's `(out, c, ky, kx)`
 //! weight is this matrix transposed and permuted (see
@@ -15,12 +33,14 @@
 
 use super::affine::AffineParams;
 use super::image::{ImageLayout, ImageShape};
+use super::implicit_gemm::{self, Isa, Product};
 use super::kernel::{self, Layout};
 use super::{
     Activation, HasParams, Init, NnError, ParamMut, ParamRef, Result, Tp, Weights, T1, T2,
 };
 use dfdx::prelude::*;
 use rand::Rng;
+use std::ops::Range;
 
 /// Most unfolded values (f32) held at once: 4 MiB, which keeps a chunk's
 /// product in the cache-friendly sizes the kernel is fast at while covering
@@ -210,9 +230,13 @@ impl Conv2d {
     /// [`Conv2d::chunk_images`], and a number of chunks that is a multiple
     /// of rayon's threads (a rollout's 8 frames on both cores; no thread
     /// idle for the last chunk). Forward values do not depend on the cut
-    /// (each output row is its own dot products; `tests/nn_conv.rs`); the
-    /// backward pass keeps [`Conv2d::chunk_images`], whose cut the weight
-    /// gradient's sum follows.
+    /// for a depth `k * k * C` of at most 512 (each output row is its own
+    /// dot products; `tests/nn_conv.rs`); above, gemm sums a chunk of one
+    /// image with at most 64 positions in blocks of 512 and the rest, and
+    /// larger chunks in equal blocks ([`kernel::depth_block`]), which the
+    /// implicit path follows. The backward pass keeps
+    /// [`Conv2d::chunk_images`], whose cut the weight gradient's sum
+    /// follows.
     fn forward_chunk_images(&self, batch: usize) -> usize {
         let threads = rayon::current_num_threads().max(1);
         let chunks = batch
@@ -312,9 +336,9 @@ impl Conv2d {
     }
 
     /// `act(conv(x) + b)` on plain row-major values: inference with no
-    /// tape (the same kernel and order as the taped op, so the same bits).
-    /// Chunks of images run on rayon's threads (`RAYON_NUM_THREADS`), each
-    /// chunk the same product whichever thread runs it.
+    /// tape (the same products and order as the taped op, so the same bits).
+    /// Jobs of images run on rayon's threads (`RAYON_NUM_THREADS`), each
+    /// output summed the same way whichever thread runs it.
     pub fn forward_values(&self, x: &[f32], batch: usize, act: Activation) -> Result<Vec<f32>> {
         if x.len() != batch * self.in_dim() {
             return Err(NnError::shape(
@@ -323,11 +347,25 @@ impl Conv2d {
                 x.len(),
             ));
         }
+        let mut z = vec![0.0f32; batch * self.out_dim()];
+        if batch == 0 {
+            return Ok(z);
+        }
+        match self.implicit_isa().zip(self.forward_jobs(batch)) {
+            Some((isa, jobs)) => self.forward_implicit(isa, &jobs, x, act, &mut z),
+            None => self.forward_unfolded(x, batch, act, &mut z),
+        }
+        Ok(z)
+    }
+
+    /// The forward pass as products of unfolded chunks of images (im2col,
+    /// then [`kernel::product`]): the path where the implicit products do
+    /// not apply.
+    fn forward_unfolded(&self, x: &[f32], batch: usize, act: Activation, z: &mut [f32]) {
         let values = self.p.values();
         let (w, b) = (&values.0, &values.1);
         let (npos, field, c_out) = (self.positions(), self.field(), self.spec.out_channels);
         let in_dim = self.in_dim();
-        let mut z = vec![0.0f32; batch * npos * c_out];
         let chunk = self.forward_chunk_images(batch);
         let jobs: Vec<_> = x
             .chunks(chunk * in_dim)
@@ -359,7 +397,151 @@ impl Conv2d {
             });
             act.apply_in_place(zs);
         });
-        Ok(z)
+    }
+
+    /// The implicit products' instructions for this layer, if they give
+    /// the unfolded path's bits here: vectors of 16 (or 8) lanes that the
+    /// filters fill, on a CPU whose gemm sums as [`kernel::depth_block`]
+    /// says.
+    fn implicit_isa(&self) -> Option<Isa> {
+        [Isa::Avx512, Isa::Avx2]
+            .into_iter()
+            .find(|isa| isa.available() && self.spec.out_channels.is_multiple_of(isa.lanes()))
+            .filter(|_| kernel::depth_blocks_hold())
+    }
+
+    /// Where the implicit products read the input: each image as a
+    /// zero-padded channels-last copy, or the image itself when it already
+    /// is one (channels-last, or a single channel, and no padding).
+    fn gather(&self) -> Gather {
+        let (k, s, p) = (self.spec.kernel, self.spec.stride, self.spec.padding);
+        let c_in = self.input.channels;
+        let (h, w) = (self.input.height + 2 * p, self.input.width + 2 * p);
+        let row = w * c_in;
+        let taps = (0..k)
+            .flat_map(|ky| (0..k * c_in).map(move |t| ky * row + t))
+            .collect();
+        let corners = (0..self.output.height)
+            .flat_map(|oy| (0..self.output.width).map(move |ox| (oy * s * w + ox * s) * c_in))
+            .collect();
+        Gather {
+            copies: p > 0 || self.transposes(),
+            image: h * row,
+            row,
+            taps,
+            corners,
+        }
+    }
+
+    /// Writes image `x` into `dst` as [`Gather`] reads it: zero-padded and
+    /// channels-last.
+    fn pad_image(&self, x: &[f32], dst: &mut [f32]) {
+        let (c_in, h, w) = (self.input.channels, self.input.height, self.input.width);
+        let p = self.spec.padding;
+        let row = (w + 2 * p) * c_in;
+        dst.fill(0.0);
+        for y in 0..h {
+            let to = &mut dst[(y + p) * row + p * c_in..][..w * c_in];
+            if self.transposes() {
+                for (c, plane) in x.chunks_exact(h * w).enumerate() {
+                    for (i, &v) in plane[y * w..(y + 1) * w].iter().enumerate() {
+                        to[i * c_in + c] = v;
+                    }
+                }
+            } else {
+                to.copy_from_slice(&x[y * w * c_in..(y + 1) * w * c_in]);
+            }
+        }
+    }
+
+    /// The implicit forward's jobs: image ranges, each with the depth block
+    /// in which the unfolded path's product of those images sums (forward
+    /// chunks of a lone image can sum a depth above 512 in other blocks
+    /// than larger ones). `None` if a chunk's product is not on gemm's
+    /// blocked path. When every chunk has the same block, the jobs are cut
+    /// for the threads and the cache instead: a few images each, and at
+    /// least as many jobs as threads.
+    fn forward_jobs(&self, batch: usize) -> Option<Vec<(Range<usize>, usize)>> {
+        let (npos, field, c_out) = (self.positions(), self.field(), self.spec.out_channels);
+        let chunk = self.forward_chunk_images(batch);
+        let chunks = (0..batch)
+            .step_by(chunk)
+            .map(|i0| {
+                let images = i0..(i0 + chunk).min(batch);
+                let shape = (images.len() * npos, field, c_out);
+                kernel::depth_block(shape, Layout::Plain, Layout::Plain).map(|b| (images, b))
+            })
+            .collect::<Option<Vec<_>>>()?;
+        let block = chunks[0].1;
+        if chunks.iter().any(|c| c.1 != block) {
+            return Some(chunks);
+        }
+        let per_job = (IMPLICIT_JOB / self.in_dim()).clamp(1, batch.div_ceil(threads()));
+        Some(
+            (0..batch)
+                .step_by(per_job)
+                .map(|i0| (i0..(i0 + per_job).min(batch), block))
+                .collect(),
+        )
+    }
+
+    /// The forward pass as implicit products: each job pads its images
+    /// into a thread's buffer (when [`Gather`] copies), then sums every
+    /// output as the unfolded path does (the bias, plus one chain per depth
+    /// block) and applies ReLU as it writes it.
+    fn forward_implicit(
+        &self,
+        isa: Isa,
+        jobs: &[(Range<usize>, usize)],
+        x: &[f32],
+        act: Activation,
+        z: &mut [f32],
+    ) {
+        let values = self.p.values();
+        let (w, b) = (&values.0, &values.1);
+        let gather = self.gather();
+        let (in_dim, out_dim, c_out) = (self.in_dim(), self.out_dim(), self.spec.out_channels);
+        let mut rest = z;
+        let mut work = Vec::with_capacity(jobs.len());
+        for (images, block) in jobs {
+            let (zs, tail) = rest.split_at_mut(images.len() * out_dim);
+            rest = tail;
+            work.push((&x[images.start * in_dim..images.end * in_dim], zs, *block));
+        }
+        run_chunks(work, |(xs, zs, block)| {
+            let n = xs.len() / in_dim;
+            let len = if gather.copies { n * gather.image } else { 0 };
+            with_buffer(&IMAGES, len, |buf| {
+                let src = if gather.copies {
+                    for (img, dst) in xs
+                        .chunks_exact(in_dim)
+                        .zip(buf.chunks_exact_mut(gather.image))
+                    {
+                        self.pad_image(img, dst);
+                    }
+                    &*buf
+                } else {
+                    xs
+                };
+                let rows = gather.positions(0..n);
+                let product = Product {
+                    a: w,
+                    a_stride: c_out,
+                    width: c_out,
+                    b: src,
+                    rows: &rows,
+                    cols: &gather.taps,
+                    block,
+                    accumulate: false,
+                    bias: Some(b),
+                    relu: act == Activation::ReLU,
+                };
+                implicit_gemm::run(isa, &product, zs, c_out);
+            });
+            if act != Activation::ReLU {
+                act.apply_in_place(zs);
+            }
+        });
     }
 
     /// `act(conv(x) + b)` for a batch `x` of shape `(batch, C * H * W)` as
@@ -420,9 +602,9 @@ impl Conv2d {
     /// its output `z = act(conv(xs) + b)` and `g = dL/dz`: `g` becomes
     /// `dL/dz * act'(z)` (in place), then `db += sum g`, `dW += col^T g`
     /// (both with [`Weights::Train`]) and, when `gx` is given, `gx +=
-    /// col2im(g W^T)`. Chunks of images run on rayon's threads; each
-    /// chunk's `col^T g` is its own product, added to `dW` in chunk order,
-    /// so the bits do not depend on the number of threads.
+    /// col2im(g W^T)`. The batch is cut in chunks of [`Conv2d::chunk_images`]
+    /// images; each chunk's `col^T g` is its own product, added to `dW` in
+    /// chunk order, so the bits do not depend on the number of threads.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn backward_values(
         &self,
@@ -434,74 +616,17 @@ impl Conv2d {
         weights: Weights,
         gx: Option<&mut [f32]>,
     ) -> std::result::Result<(), dfdx::tensor::CpuError> {
-        let values = self.p.values();
-        let (npos, field, c_out) = (self.positions(), self.field(), self.spec.out_channels);
-        let in_dim = self.in_dim();
+        let (field, c_out) = (self.field(), self.spec.out_channels);
         let train = weights == Weights::Train;
-        let chunk = self.chunk_images();
-        let n_chunks = xs.len().div_ceil(chunk * in_dim);
-        let mut parts = vec![0.0f32; if train { n_chunks * field * c_out } else { 0 }];
-        {
-            let mut gw_parts = parts.chunks_mut(field * c_out);
-            let mut gx_parts = gx.map(|gx| gx.chunks_mut(chunk * in_dim));
-            let jobs: Vec<_> = xs
-                .chunks(chunk * in_dim)
-                .zip(g.chunks_mut(chunk * npos * c_out))
-                .zip(z.chunks(chunk * npos * c_out))
-                .map(|((xc, gc), zc)| {
-                    let gw = gw_parts.next();
-                    let gx = gx_parts.as_mut().and_then(Iterator::next);
-                    (xc, gc, zc, gw, gx)
-                })
-                .collect();
-            run_chunks(jobs, |(xc, gc, zc, gw, gx)| {
-                act.backprop_in_place(zc, gc);
-                let gc = &*gc;
-                let n = xc.len() / in_dim;
-                with_scratch(n * npos * field, |col, image| {
-                    if let Some(gw) = gw {
-                        for (img, c) in xc
-                            .chunks_exact(in_dim)
-                            .zip(col.chunks_exact_mut(npos * field))
-                        {
-                            self.im2col(img, c, image);
-                        }
-                        // dW_chunk (field, out) = col^T (field, n * npos) g (n * npos, out)
-                        let shape = (field, n * npos, c_out);
-                        kernel::product(
-                            shape,
-                            col,
-                            Layout::Transposed,
-                            gc,
-                            Layout::Plain,
-                            gw,
-                            false,
-                            kernel::Threads::This,
-                        );
-                    }
-                    if let Some(gx) = gx {
-                        // dcol (n * npos, field) = g (n * npos, out) W^T (out, field)
-                        let shape = (n * npos, c_out, field);
-                        kernel::product(
-                            shape,
-                            gc,
-                            Layout::Plain,
-                            &values.0,
-                            Layout::Transposed,
-                            col,
-                            false,
-                            kernel::Threads::This,
-                        );
-                        for (c, gimg) in col
-                            .chunks_exact(npos * field)
-                            .zip(gx.chunks_exact_mut(in_dim))
-                        {
-                            self.col2im_add(c, gimg, image);
-                        }
-                    }
-                });
-            });
-        }
+        let batch = xs.len() / self.in_dim();
+        let plan = (batch > 0)
+            .then(|| self.implicit_isa())
+            .flatten()
+            .and_then(|isa| self.backward_plan(isa, batch, train, gx.is_some()));
+        let parts = match plan {
+            Some(plan) => self.backward_implicit(&plan, xs, z, act, g, gx),
+            None => self.backward_unfolded(xs, z, act, g, train, gx),
+        };
         if train {
             let gb = grads.get_or_alloc_mut(self.p.bias())?;
             for row in g.chunks_exact(c_out) {
@@ -514,6 +639,392 @@ impl Conv2d {
         }
         Ok(())
     }
+
+    /// The backward products of [`Conv2d::backward_values`] on unfolded
+    /// chunks (im2col, then [`kernel::product`]), chunks on rayon's
+    /// threads: `g` becomes `dL/dz * act'(z)`, `gx += col2im(g W^T)`, and
+    /// the result is each chunk's `col^T g` (none without `train`).
+    fn backward_unfolded(
+        &self,
+        xs: &[f32],
+        z: &[f32],
+        act: Activation,
+        g: &mut [f32],
+        train: bool,
+        gx: Option<&mut [f32]>,
+    ) -> Vec<f32> {
+        let values = self.p.values();
+        let (npos, field, c_out) = (self.positions(), self.field(), self.spec.out_channels);
+        let in_dim = self.in_dim();
+        let chunk = self.chunk_images();
+        let n_chunks = xs.len().div_ceil(chunk * in_dim);
+        let mut parts = vec![0.0f32; if train { n_chunks * field * c_out } else { 0 }];
+        let mut gw_parts = parts.chunks_mut(field * c_out);
+        let mut gx_parts = gx.map(|gx| gx.chunks_mut(chunk * in_dim));
+        let jobs: Vec<_> = xs
+            .chunks(chunk * in_dim)
+            .zip(g.chunks_mut(chunk * npos * c_out))
+            .zip(z.chunks(chunk * npos * c_out))
+            .map(|((xc, gc), zc)| {
+                let gw = gw_parts.next();
+                let gx = gx_parts.as_mut().and_then(Iterator::next);
+                (xc, gc, zc, gw, gx)
+            })
+            .collect();
+        run_chunks(jobs, |(xc, gc, zc, gw, gx)| {
+            act.backprop_in_place(zc, gc);
+            let gc = &*gc;
+            let n = xc.len() / in_dim;
+            with_scratch(n * npos * field, |col, image| {
+                if let Some(gw) = gw {
+                    for (img, c) in xc
+                        .chunks_exact(in_dim)
+                        .zip(col.chunks_exact_mut(npos * field))
+                    {
+                        self.im2col(img, c, image);
+                    }
+                    // dW_chunk (field, out) = col^T (field, n * npos) g (n * npos, out)
+                    let shape = (field, n * npos, c_out);
+                    kernel::product(
+                        shape,
+                        col,
+                        Layout::Transposed,
+                        gc,
+                        Layout::Plain,
+                        gw,
+                        false,
+                        kernel::Threads::This,
+                    );
+                }
+                if let Some(gx) = gx {
+                    // dcol (n * npos, field) = g (n * npos, out) W^T (out, field)
+                    let shape = (n * npos, c_out, field);
+                    kernel::product(
+                        shape,
+                        gc,
+                        Layout::Plain,
+                        &values.0,
+                        Layout::Transposed,
+                        col,
+                        false,
+                        kernel::Threads::This,
+                    );
+                    for (c, gimg) in col
+                        .chunks_exact(npos * field)
+                        .zip(gx.chunks_exact_mut(in_dim))
+                    {
+                        self.col2im_add(c, gimg, image);
+                    }
+                }
+            });
+        });
+        parts
+    }
+
+    /// The implicit backward's chunks and the depth block of each chunk's
+    /// unfolded products (weight gradient with `train`, input gradient with
+    /// `input_grad`); `None` if one is not on gemm's blocked path.
+    fn backward_plan(
+        &self,
+        isa: Isa,
+        batch: usize,
+        train: bool,
+        input_grad: bool,
+    ) -> Option<BackwardPlan> {
+        let (npos, field, c_out) = (self.positions(), self.field(), self.spec.out_channels);
+        let chunk = self.chunk_images();
+        let chunks: Vec<_> = (0..batch)
+            .step_by(chunk)
+            .map(|i0| i0..(i0 + chunk).min(batch))
+            .collect();
+        let blocks = |on: bool, shape: &dyn Fn(usize) -> (usize, usize, usize), a, b| {
+            let blocks = chunks.iter().filter(|_| on);
+            blocks
+                .map(|c| kernel::depth_block(shape(c.len() * npos), a, b))
+                .collect::<Option<Vec<_>>>()
+        };
+        use Layout::{Plain, Transposed};
+        Some(BackwardPlan {
+            isa,
+            weight_blocks: blocks(train, &|p| (field, p, c_out), Transposed, Plain)?,
+            input_blocks: blocks(input_grad, &|p| (p, c_out, field), Plain, Transposed)?,
+            chunks,
+        })
+    }
+
+    /// The backward products of [`Conv2d::backward_values`] as implicit
+    /// products, with the unfolded path's bits. First, jobs of a few images
+    /// scale `g` by `act'(z)` and pad the images (when [`Gather`] copies
+    /// and the weights train); then jobs of two kinds share the threads:
+    /// rows (taps) of one chunk's weight gradient, and a few images' input
+    /// gradients.
+    fn backward_implicit(
+        &self,
+        plan: &BackwardPlan,
+        xs: &[f32],
+        z: &[f32],
+        act: Activation,
+        g: &mut [f32],
+        gx: Option<&mut [f32]>,
+    ) -> Vec<f32> {
+        let (field, c_out) = (self.field(), self.spec.out_channels);
+        let (in_dim, out_dim) = (self.in_dim(), self.out_dim());
+        let batch = xs.len() / in_dim;
+        let gather = self.gather();
+        let train = !plan.weight_blocks.is_empty();
+        let copy = train && gather.copies;
+        let mut parts = vec![0.0f32; plan.weight_blocks.len() * field * c_out];
+        let per_job = batch.div_ceil(4 * threads());
+        with_buffer(
+            &BATCH,
+            if copy { batch * gather.image } else { 0 },
+            |padded| {
+                let mut pads = padded.chunks_mut(per_job * gather.image.max(1));
+                let jobs: Vec<_> = g
+                    .chunks_mut(per_job * out_dim)
+                    .zip(z.chunks(per_job * out_dim))
+                    .zip(xs.chunks(per_job * in_dim))
+                    .map(|((gc, zc), xc)| (gc, zc, xc, if copy { pads.next() } else { None }))
+                    .collect();
+                run_chunks(jobs, |(gc, zc, xc, pad)| {
+                    act.backprop_in_place(zc, gc);
+                    for (img, dst) in pad.into_iter().flat_map(|pad| {
+                        xc.chunks_exact(in_dim)
+                            .zip(pad.chunks_exact_mut(gather.image))
+                    }) {
+                        self.pad_image(img, dst);
+                    }
+                });
+                let src: &[f32] = if copy { padded } else { xs };
+                let g: &[f32] = g;
+                let mut jobs = Vec::new();
+                if train {
+                    // Rows of a chunk's weight gradient per job: about four
+                    // jobs per thread, in whole tiles (24 rows: a multiple of
+                    // every tile height).
+                    let pieces = (4 * threads()).div_ceil(plan.chunks.len());
+                    let rows = field.div_ceil(pieces).next_multiple_of(24).min(field);
+                    let chunks = plan.chunks.iter().zip(&plan.weight_blocks);
+                    for ((images, &block), part) in chunks.zip(parts.chunks_mut(field * c_out)) {
+                        for (i, out) in part.chunks_mut(rows * c_out).enumerate() {
+                            let taps = i * rows..i * rows + out.len() / c_out;
+                            jobs.push(Job::Weight {
+                                images: images.clone(),
+                                block,
+                                taps,
+                                out,
+                            });
+                        }
+                    }
+                }
+                if let Some(gx) = gx {
+                    for (i, gx) in gx.chunks_mut(per_job * in_dim).enumerate() {
+                        let images = i * per_job..i * per_job + gx.len() / in_dim;
+                        jobs.push(Job::Input { images, gx });
+                    }
+                }
+                let wt = if jobs.iter().any(|j| matches!(j, Job::Input { .. })) {
+                    self.transposed_weight(plan.isa.lanes())
+                } else {
+                    Vec::new()
+                };
+                run_chunks(jobs, |job| match job {
+                    Job::Weight {
+                        images,
+                        block,
+                        taps,
+                        out,
+                    } => {
+                        let npos = self.positions();
+                        let cols = gather.positions(images.clone());
+                        let product = Product {
+                            a: &g[images.start * npos * c_out..images.end * npos * c_out],
+                            a_stride: c_out,
+                            width: c_out,
+                            b: src,
+                            rows: &gather.taps[taps],
+                            cols: &cols,
+                            block,
+                            accumulate: false,
+                            bias: None,
+                            relu: false,
+                        };
+                        implicit_gemm::run(plan.isa, &product, out, c_out);
+                    }
+                    Job::Input { images, gx } => {
+                        self.input_gradient(plan, &gather, &wt, g, images, gx);
+                    }
+                });
+            },
+        );
+        parts
+    }
+
+    /// `W^T` `(out_channels, field)`, each row padded with zeros to a
+    /// multiple of `lanes` values.
+    fn transposed_weight(&self, lanes: usize) -> Vec<f32> {
+        let values = self.p.values();
+        let (field, c_out) = (self.field(), self.spec.out_channels);
+        let stride = field.next_multiple_of(lanes);
+        let mut wt = vec![0.0f32; c_out * stride];
+        for (d, row) in values.0.chunks_exact(c_out).enumerate() {
+            for (o, &v) in row.iter().enumerate() {
+                wt[o * stride + d] = v;
+            }
+        }
+        wt
+    }
+
+    /// `gx += col2im(g W^T)` for the images `images` (gradients `gx`), a
+    /// group of positions at a time: the group's rows of the unfolded
+    /// gradient `g W^T` (one product with `wt`, see
+    /// [`Conv2d::transposed_weight`]), then each row added onto the image
+    /// in position order, as [`Conv2d::col2im_add`] adds them; on a
+    /// zero-padded channels-last copy of the gradient when [`Gather`]
+    /// copies.
+    fn input_gradient(
+        &self,
+        plan: &BackwardPlan,
+        gather: &Gather,
+        wt: &[f32],
+        g: &[f32],
+        images: Range<usize>,
+        gx: &mut [f32],
+    ) {
+        const GROUP: usize = 24;
+        let (npos, c_out, in_dim) = (self.positions(), self.spec.out_channels, self.in_dim());
+        let run = self.spec.kernel * self.input.channels;
+        let stride = wt.len() / c_out;
+        let depth: Vec<usize> = (0..c_out).collect();
+        let rows: Vec<usize> = (0..npos).map(|q| q * c_out).collect();
+        let chunk = self.chunk_images();
+        let pad_len = if gather.copies { gather.image } else { 0 };
+        with_buffer(&IMAGES, pad_len + GROUP * stride, |buf| {
+            let (pad, dcol) = buf.split_at_mut(pad_len);
+            for (i, gimg) in images.zip(gx.chunks_exact_mut(in_dim)) {
+                let target = if gather.copies {
+                    if self.transposes() {
+                        pad.fill(0.0);
+                    } else {
+                        self.pad_image(gimg, pad);
+                    }
+                    &mut *pad
+                } else {
+                    &mut *gimg
+                };
+                let g_img = &g[i * npos * c_out..(i + 1) * npos * c_out];
+                for q0 in (0..npos).step_by(GROUP) {
+                    let q1 = (q0 + GROUP).min(npos);
+                    let product = Product {
+                        a: wt,
+                        a_stride: stride,
+                        width: stride,
+                        b: g_img,
+                        rows: &rows[q0..q1],
+                        cols: &depth,
+                        block: plan.input_blocks[i / chunk],
+                        accumulate: false,
+                        bias: None,
+                        relu: false,
+                    };
+                    implicit_gemm::run(plan.isa, &product, dcol, stride);
+                    for (q, d) in (q0..q1).zip(dcol.chunks_exact(stride)) {
+                        let corner = gather.corners[q];
+                        for (ky, d) in d[..self.field()].chunks_exact(run).enumerate() {
+                            let to = &mut target[corner + ky * gather.row..][..run];
+                            to.iter_mut().zip(d).for_each(|(a, &v)| *a += v);
+                        }
+                    }
+                }
+                if gather.copies {
+                    self.unpad_add(pad, gimg);
+                }
+            }
+        });
+    }
+
+    /// The inverse of [`Conv2d::pad_image`] for a gradient: a channels-last
+    /// image takes the padded copy's inside (which started as its own
+    /// values), a channels-first one adds it.
+    fn unpad_add(&self, pad: &[f32], gimg: &mut [f32]) {
+        let (c_in, h, w) = (self.input.channels, self.input.height, self.input.width);
+        let p = self.spec.padding;
+        let row = (w + 2 * p) * c_in;
+        for y in 0..h {
+            let from = &pad[(y + p) * row + p * c_in..][..w * c_in];
+            if self.transposes() {
+                for (c, plane) in gimg.chunks_exact_mut(h * w).enumerate() {
+                    for (i, v) in plane[y * w..(y + 1) * w].iter_mut().enumerate() {
+                        *v += from[i * c_in + c];
+                    }
+                }
+            } else {
+                gimg[y * w * c_in..(y + 1) * w * c_in].copy_from_slice(from);
+            }
+        }
+    }
+}
+
+/// The implicit products' view of a layer's input (see [`Conv2d::gather`]).
+struct Gather {
+    /// Whether images are copied (zero-padded, channels-last) first.
+    copies: bool,
+    /// Values of one image as the products read it.
+    image: usize,
+    /// Values of one of its rows.
+    row: usize,
+    /// Offset of each tap `(ky, kx, c)` from its position's corner, in the
+    /// weight's row order: the unfolded matrix's columns.
+    taps: Vec<usize>,
+    /// Offset of each output position's corner (its first tap): the
+    /// unfolded matrix's rows.
+    corners: Vec<usize>,
+}
+
+impl Gather {
+    /// The corners of every output position of the images `images`, in a
+    /// buffer holding the images one after another from image 0.
+    fn positions(&self, images: Range<usize>) -> Vec<usize> {
+        images
+            .flat_map(|i| self.corners.iter().map(move |&c| i * self.image + c))
+            .collect()
+    }
+}
+
+/// What [`Conv2d::backward_implicit`] runs: the backward chunks (image
+/// ranges) and the depth block of each one's weight-gradient product
+/// (empty: frozen weights) and input-gradient product (empty: no input
+/// gradient).
+struct BackwardPlan {
+    isa: Isa,
+    chunks: Vec<Range<usize>>,
+    weight_blocks: Vec<usize>,
+    input_blocks: Vec<usize>,
+}
+
+/// A job of [`Conv2d::backward_implicit`]'s second phase.
+enum Job<'a> {
+    /// Rows `taps` of the weight gradient of the chunk of images `images`.
+    Weight {
+        images: Range<usize>,
+        block: usize,
+        taps: Range<usize>,
+        out: &'a mut [f32],
+    },
+    /// The input gradients of the images `images`.
+    Input {
+        images: Range<usize>,
+        gx: &'a mut [f32],
+    },
+}
+
+/// Values of input images per forward job of the implicit path (256 KiB:
+/// the job's padded copies stay in the core's L2 cache).
+const IMPLICIT_JOB: usize = 1 << 16;
+
+/// Threads of rayon's pool.
+fn threads() -> usize {
+    rayon::current_num_threads().max(1)
 }
 
 /// Copies one run of taps (`k * C` values: 32 for Atari's first layer)
@@ -539,7 +1050,7 @@ fn run_chunks<J: Send>(jobs: Vec<J>, f: impl Fn(J) + Sync + Send) {
     if jobs.len() <= 1 || rayon::current_num_threads() <= 1 {
         jobs.into_iter().for_each(f);
     } else {
-        jobs.into_par_iter().for_each(f);
+        jobs.into_par_iter().with_max_len(1).for_each(f);
     }
 }
 
@@ -548,6 +1059,33 @@ thread_local! {
     /// calls (a fresh 4 MB buffer per call costs its page faults again).
     static SCRATCH: std::cell::RefCell<(Vec<f32>, Vec<f32>)> =
         const { std::cell::RefCell::new((Vec::new(), Vec::new())) };
+}
+
+thread_local! {
+    /// A thread's buffer for the padded images of an implicit forward job
+    /// or the padded gradient of an input-gradient job.
+    static IMAGES: std::cell::Cell<Vec<f32>> = const { std::cell::Cell::new(Vec::new()) };
+    /// The calling thread's buffer for a backward pass's padded batch.
+    static BATCH: std::cell::Cell<Vec<f32>> = const { std::cell::Cell::new(Vec::new()) };
+}
+
+/// Calls `f` with `len` values of the thread's buffer `key`, kept between
+/// calls (fresh pages cost their faults again); stale values, which `f`
+/// overwrites before reading. The buffer is taken out meanwhile, so a
+/// nested call on the same thread (a job run while this thread waits)
+/// gets one of its own.
+fn with_buffer<R>(
+    key: &'static std::thread::LocalKey<std::cell::Cell<Vec<f32>>>,
+    len: usize,
+    f: impl FnOnce(&mut [f32]) -> R,
+) -> R {
+    let mut buf = key.take();
+    if buf.len() < len {
+        buf.resize(len, 0.0);
+    }
+    let r = f(&mut buf[..len]);
+    key.set(buf);
+    r
 }
 
 /// Calls `f` with this thread's unfold buffer (`len` values) and image scratch.
@@ -601,5 +1139,149 @@ impl HasParams for Conv2d {
 
     fn params_mut(&mut self) -> Vec<ParamMut<'_>> {
         self.p.params_mut()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn values(n: usize, seed: u64) -> Vec<f32> {
+        use rand::Rng;
+        let mut rng = super::super::seeded_rng(seed);
+        (0..n).map(|_| rng.gen_range(-1.0f32..1.0)).collect()
+    }
+
+    fn same_bits(a: &[f32], b: &[f32]) -> bool {
+        a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+    }
+
+    /// The forward and backward products of both paths on one layer, on
+    /// a pool of `threads` threads: the implicit ones must give the
+    /// unfolded ones' bits (outputs, `g * act'(z)`, every chunk's weight
+    /// gradient, and the input gradient added to a non-zero start).
+    fn check_paths(layer: &Conv2d, batch: usize, threads: usize) {
+        let what = format!(
+            "{:?} {:?} batch {batch}, {threads} threads",
+            layer.input, layer.spec
+        );
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let isa = layer.implicit_isa().expect("the implicit path applies");
+            let x = values(batch * layer.in_dim(), 1);
+            let jobs = layer.forward_jobs(batch).expect("forward jobs");
+            let forward = |act| {
+                let mut z0 = vec![0.0f32; batch * layer.out_dim()];
+                let mut z1 = z0.clone();
+                layer.forward_unfolded(&x, batch, act, &mut z0);
+                layer.forward_implicit(isa, &jobs, &x, act, &mut z1);
+                assert!(same_bits(&z0, &z1), "forward, {act:?}: {what}");
+                z0
+            };
+            forward(Activation::Tanh);
+            forward(Activation::Identity);
+            let act = Activation::ReLU;
+            let z0 = forward(act);
+            assert!(z0.iter().any(|&v| v > 0.0) && z0.contains(&0.0));
+            let g = values(z0.len(), 2);
+            let gx = values(x.len(), 3);
+            for (train, input_grad) in [(true, true), (true, false), (false, true)] {
+                let plan = layer
+                    .backward_plan(isa, batch, train, input_grad)
+                    .unwrap_or_else(|| panic!("no backward plan: {what}"));
+                let (mut g0, mut g1) = (g.clone(), g.clone());
+                let (mut gx0, mut gx1) = (gx.clone(), gx.clone());
+                let p0 = layer.backward_unfolded(
+                    &x,
+                    &z0,
+                    act,
+                    &mut g0,
+                    train,
+                    input_grad.then_some(&mut gx0[..]),
+                );
+                let p1 = layer.backward_implicit(
+                    &plan,
+                    &x,
+                    &z0,
+                    act,
+                    &mut g1,
+                    input_grad.then_some(&mut gx1[..]),
+                );
+                assert!(same_bits(&g0, &g1), "act': {what}");
+                assert!(same_bits(&p0, &p1), "weight gradient: {what}");
+                assert!(same_bits(&gx0, &gx1), "input gradient: {what}");
+                assert_eq!(p0.is_empty(), !train);
+                assert_eq!(gx0 != gx, input_grad);
+            }
+        });
+    }
+
+    fn layer(c: usize, h: usize, w: usize, layout: ImageLayout, spec: Conv2dSpec) -> Conv2d {
+        let input = ImageShape::new(c, h, w, layout).unwrap();
+        let dev = Cpu::default();
+        let mut rng = super::super::seeded_rng(7);
+        Conv2d::new(&dev, input, spec, Init::default(), &mut rng).unwrap()
+    }
+
+    /// The agents' layers (XuanCe's CarRacing encoder at batch 32, the
+    /// Atari encoders of SB3 and XuanCe at a batch of several chunks) and
+    /// small and odd batches, on 1, 2 and 3 threads.
+    #[test]
+    fn implicit_products_give_the_unfolded_bits_on_the_agents_layers() {
+        if Isa::Avx2.available() && !kernel::depth_blocks_hold() {
+            eprintln!("gemm does not sum in the expected blocks on this CPU: nothing to compare");
+            return;
+        }
+        use ImageLayout::{Chw, Hwc};
+        let s = Conv2dSpec::new;
+        let cases = [
+            (
+                layer(3, 96, 96, Hwc, s(16, 8, 4).padding(2)),
+                vec![32, 1, 3],
+            ),
+            (layer(16, 24, 24, Hwc, s(16, 4, 2).padding(1)), vec![32, 1]),
+            (layer(16, 12, 12, Hwc, s(32, 3, 1).padding(1)), vec![32, 5]),
+            (layer(4, 84, 84, Chw, s(32, 8, 4)), vec![23, 1, 2]),
+            (layer(32, 20, 20, Hwc, s(64, 4, 2)), vec![27, 1]),
+            (layer(64, 9, 9, Hwc, s(64, 3, 1)), vec![40, 1, 2, 3]),
+            (layer(4, 84, 84, Chw, s(32, 8, 4).padding(2)), vec![11]),
+            (layer(32, 21, 21, Hwc, s(64, 4, 2).padding(1)), vec![26]),
+            (layer(64, 10, 10, Hwc, s(64, 3, 1).padding(1)), vec![38, 1]),
+        ];
+        for (layer, batches) in &cases {
+            for &batch in batches {
+                for threads in [1, 2, 3] {
+                    check_paths(layer, batch, threads);
+                }
+            }
+        }
+    }
+
+    /// Odd geometries: channels-first inputs with and without padding, a
+    /// single channel, filters of 3 and 5 vectors, an output of a few
+    /// positions, a depth above 512 with a lone image per chunk.
+    #[test]
+    fn implicit_products_give_the_unfolded_bits_on_odd_layers() {
+        if Isa::Avx2.available() && !kernel::depth_blocks_hold() {
+            return;
+        }
+        use ImageLayout::{Chw, Hwc};
+        let s = Conv2dSpec::new;
+        let cases = [
+            (layer(5, 13, 9, Chw, s(16, 3, 2).padding(1)), 3),
+            (layer(1, 7, 8, Chw, s(32, 2, 1).padding(1)), 1),
+            (layer(3, 11, 6, Hwc, s(48, 5, 3).padding(2)), 2),
+            (layer(2, 8, 8, Hwc, s(80, 3, 1)), 1),
+            (layer(3, 10, 10, Hwc, s(8, 3, 1)), 2),
+            (layer(70, 6, 5, Chw, s(16, 3, 1).padding(2)), 3),
+        ];
+        for (layer, batch) in &cases {
+            for threads in [1, 2] {
+                check_paths(layer, *batch, threads);
+            }
+        }
     }
 }

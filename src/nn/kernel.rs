@@ -263,6 +263,86 @@ impl Block {
     }
 }
 
+/// The depth block in which [`product`] sums a `(m, k, n)` product on one
+/// thread, when gemm takes its blocked path: every output is then a chain
+/// of fused multiply-adds over the depth in order, from zero, in blocks of
+/// this many depths, each block's chain added to the output (stored, for
+/// the first block without `accumulate`). `None` where gemm takes one of
+/// its other paths (a depth of at most 2, a single row or column, at most
+/// 256 outputs with both operands contiguous along the depth), which sum
+/// in other orders.
+///
+/// The rule is gemm 0.19's (`gemm_basic_generic`): it transposes the
+/// problem when `c`'s rows are longer than one value; up to 64 by 64
+/// (transposed) outputs the block is `min(k, 512)`, else `kernel_params`
+/// cuts the depth into `ceil(k / 512)` equal blocks (its L1 bound is 512
+/// on x86 caches). [`depth_blocks_hold`] checks the rule against gemm
+/// itself on the running CPU.
+pub(crate) fn depth_block(
+    (m, k, n): (usize, usize, usize),
+    a_layout: Layout,
+    b_layout: Layout,
+) -> Option<usize> {
+    let (_, a_cs) = a_layout.strides(m, k);
+    let (b_rs, _) = b_layout.strides(k, n);
+    // gemm's lhs column and rhs row strides after its transposition.
+    let (m, n, lhs_cs, rhs_rs) = if n > 1 {
+        (n, m, b_rs, a_cs)
+    } else {
+        (m, n, a_cs, b_rs)
+    };
+    let horizontal = lhs_cs == 1 && rhs_rs == 1 && m * n <= 256;
+    if m <= 1 || n <= 1 || k <= 2 || horizontal {
+        return None;
+    }
+    Some(if m <= 64 && n <= 64 {
+        k.min(ONE_DEPTH_BLOCK)
+    } else {
+        k.div_ceil(k.div_ceil(ONE_DEPTH_BLOCK))
+    })
+}
+
+/// Whether [`product`] sums as [`depth_block`] says on this CPU, checked
+/// once per process on a product of each kind (one block of 512 and a
+/// rest; three equal blocks) against chains of `f32::mul_add`. False on a
+/// CPU without FMA, where gemm's portable kernel rounds each product.
+pub(crate) fn depth_blocks_hold() -> bool {
+    static HOLD: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *HOLD.get_or_init(|| {
+        [(3, 600, 2), (65, 1100, 2)].into_iter().all(|(m, k, n)| {
+            let value = |i: usize, salt: usize| ((i * 7919 + salt) % 1999) as f32 / 999.0 - 1.0;
+            let a: Vec<f32> = (0..m * k).map(|i| value(i, 1)).collect();
+            let b: Vec<f32> = (0..k * n).map(|i| value(i, 2)).collect();
+            let Some(block) = depth_block((m, k, n), Layout::Plain, Layout::Plain) else {
+                return false;
+            };
+            let mut c = vec![0.0f32; m * n];
+            product(
+                (m, k, n),
+                &a,
+                Layout::Plain,
+                &b,
+                Layout::Plain,
+                &mut c,
+                false,
+                Threads::This,
+            );
+            (0..m * n).all(|o| {
+                let (i, j) = (o / n, o % n);
+                let mut sum = 0.0f32;
+                for d0 in (0..k).step_by(block) {
+                    let mut s = 0.0f32;
+                    for d in d0..(d0 + block).min(k) {
+                        s = a[i * k + d].mul_add(b[d * n + j], s);
+                    }
+                    sum = if d0 == 0 { s } else { sum + s };
+                }
+                sum.to_bits() == c[o].to_bits()
+            })
+        })
+    })
+}
+
 /// One thread below [`PARALLEL_MACS`], else all of rayon's.
 fn parallelism(macs: usize) -> gemm::Parallelism {
     if macs >= PARALLEL_MACS && rayon::current_num_threads() > 1 {

@@ -22,9 +22,11 @@
 //!
 //! # Pixels
 //!
-//! [`Conv2d`] is the same kind of tape op for a convolution: each image is
-//! unfolded (im2col) and multiplied by the `(k * k * C, filters)` weight on
-//! the same kernel, with channels-last outputs ([`ImageShape`]; the first
+//! [`Conv2d`] is the same kind of tape op for a convolution: the product of
+//! each image's unfolded (im2col) matrix with the `(k * k * C, filters)`
+//! weight, read straight from the image on AVX-512 or AVX2 (implicit
+//! products with gemm's summation order) and unfolded for the same kernel
+//! elsewhere, with channels-last outputs ([`ImageShape`]; the first
 //! layer also reads channels-first rows, as Gymnasium stacks Atari frames),
 //! frozen weights and a skipped input gradient for the observation layer.
 //! [`AdaptiveMaxPool2d`] bins as PyTorch does; [`Cnn`] chains them from
@@ -74,6 +76,7 @@ mod export;
 mod fastmath;
 mod heads;
 mod image;
+mod implicit_gemm;
 mod init;
 mod io;
 pub mod kernel;

@@ -1,0 +1,466 @@
+//! The products of a convolution without its unfolded copy (implicit GEMM):
+//!
+//! `out[i][j] (+)= sum_d a[d][j] * b[rows[i] + cols[d]]`
+//!
+//! where `a` is a row-major matrix read 16 (AVX-512) or 8 (AVX2) columns at
+//! a time and the other operand is gathered from `b` through two offset
+//! tables. With `b` a zero-padded channels-last image, `cols` the offsets
+//! of a kernel's taps and `rows` those of the output positions' corners,
+//! `b[rows[i] + cols[d]]` is the unfolded (im2col) matrix's entry `(i, d)`,
+//! which therefore never has to be written (`super::conv` builds the
+//! tables for its forward pass, weight gradient and input gradient).
+//!
+//! Summation order: every output is one chain of fused multiply-adds over
+//! `d` in order, starting from zero, cut in blocks of [`Product::block`]
+//! depths; each block's chain is added to the output (for the first block:
+//! to the bias, or to the output when the product accumulates, or else
+//! stored). That is how gemm 0.19
+//! sums on CPUs with FMA, so with its depth block
+//! ([`super::kernel::depth_block`]) these products give the bits of
+//! [`super::kernel::product`] on the unfolded matrix. Rows and column
+//! vectors may be cut and visited in any order without changing a bit.
+
+/// Vector instructions the products run on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Isa {
+    /// 16 lanes (`avx512f`).
+    Avx512,
+    /// 8 lanes (`avx2` and `fma`).
+    Avx2,
+}
+
+impl Isa {
+    /// Whether this CPU has the instructions.
+    pub(crate) fn available(self) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        {
+            let fma = is_x86_feature_detected!("fma");
+            match self {
+                Isa::Avx512 => fma && is_x86_feature_detected!("avx512f"),
+                Isa::Avx2 => fma && is_x86_feature_detected!("avx2"),
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            false
+        }
+    }
+
+    /// Values per vector.
+    pub(crate) fn lanes(self) -> usize {
+        match self {
+            Isa::Avx512 => 16,
+            Isa::Avx2 => 8,
+        }
+    }
+}
+
+/// One product `out (+)= A B`, with `A (depth, width)` row-major and `B`
+/// `(rows, depth)` gathered from `b`.
+pub(crate) struct Product<'a> {
+    /// `A[d][j] = a[d * a_stride + j]`.
+    pub a: &'a [f32],
+    /// Distance between rows of `A`.
+    pub a_stride: usize,
+    /// Columns of `A` and of the output: a multiple of the lanes.
+    pub width: usize,
+    /// The values `B` is gathered from: `B[i][d] = b[rows[i] + cols[d]]`.
+    pub b: &'a [f32],
+    /// Offset of each output row in `b`.
+    pub rows: &'a [usize],
+    /// Offset of each depth in `b` (the depth is `cols.len()`).
+    pub cols: &'a [usize],
+    /// Depths summed in one chain before it is added to the output.
+    pub block: usize,
+    /// Whether the first block is added to the output (else stored).
+    pub accumulate: bool,
+    /// Added to the first block instead of the output, if given: one value
+    /// per column (as a layer's bias, which the unfolded path writes into
+    /// the output before an accumulating product: the same bits).
+    pub bias: Option<&'a [f32]>,
+    /// Whether the outputs go through ReLU (`v < 0` becomes 0; NaN and -0
+    /// stay, as in [`super::Activation::apply_in_place`]) after the last
+    /// block.
+    pub relu: bool,
+}
+
+/// Runs `p` into `out`, whose row `i` starts at `i * out_stride`.
+///
+/// # Panics
+/// If the CPU lacks the instructions, an offset or length reaches outside
+/// its slice, or the width is not a multiple of the lanes (a caller's bug).
+pub(crate) fn run(isa: Isa, p: &Product, out: &mut [f32], out_stride: usize) {
+    let (n_rows, depth) = (p.rows.len(), p.cols.len());
+    if n_rows == 0 || p.width == 0 {
+        return;
+    }
+    assert!(isa.available(), "implicit gemm: {isa:?} on this CPU");
+    assert!(p.width.is_multiple_of(isa.lanes()), "implicit gemm: width");
+    assert!(p.block > 0 && depth > 0, "implicit gemm: depth");
+    let reach = p.rows.iter().max().unwrap() + p.cols.iter().max().unwrap();
+    assert!(reach < p.b.len(), "implicit gemm: gathered operand");
+    assert!(
+        (depth - 1) * p.a_stride + p.width <= p.a.len(),
+        "implicit gemm: lhs"
+    );
+    assert!(
+        (n_rows - 1) * out_stride + p.width <= out.len(),
+        "implicit gemm: output"
+    );
+    assert!(
+        p.bias.is_none_or(|b| b.len() >= p.width),
+        "implicit gemm: bias"
+    );
+    // SAFETY: the CPU has the instructions, and the checks
+    // above keep every read and write inside the slices.
+    unsafe {
+        match isa {
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx512 => x86::run_avx512(p, out.as_mut_ptr(), out_stride),
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx2 => x86::run_avx2(p, out.as_mut_ptr(), out_stride),
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => unreachable!("no vector instructions detected"),
+        }
+    }
+}
+
+/// A vector of f32 lanes and the five operations the products need.
+trait Lanes: Copy {
+    /// Values per vector.
+    const N: usize;
+    unsafe fn zero() -> Self;
+    unsafe fn splat(p: *const f32) -> Self;
+    unsafe fn load(p: *const f32) -> Self;
+    unsafe fn store(self, p: *mut f32);
+    /// `a * b + c`, rounded once.
+    unsafe fn fma(a: Self, b: Self, c: Self) -> Self;
+    unsafe fn add(a: Self, b: Self) -> Self;
+    /// `v < 0 ? 0 : v` in every lane.
+    unsafe fn relu(v: Self) -> Self;
+    /// Runs the `j`-vector-wide column block starting at vector `j0` over
+    /// every row, in tiles of as many rows as the registers hold.
+    unsafe fn column_block(
+        p: &Product,
+        d0: usize,
+        d1: usize,
+        j0: usize,
+        j: usize,
+        out: *mut f32,
+        out_stride: usize,
+    );
+}
+
+/// What a depth block's chains are added to, and what follows.
+#[derive(Clone, Copy)]
+struct Epilogue {
+    /// The bias (already at the block's first column), for a first block.
+    bias: Option<*const f32>,
+    /// Whether the chains are added to the output (else stored, or added to the bias).
+    add: bool,
+    /// Whether ReLU follows (the last block).
+    relu: bool,
+}
+
+/// Every depth block, then every column block of at most four vectors.
+#[inline(always)]
+unsafe fn run_lanes<V: Lanes>(p: &Product, out: *mut f32, out_stride: usize) {
+    let (depth, vectors) = (p.cols.len(), p.width / V::N);
+    let mut d0 = 0;
+    while d0 < depth {
+        let d1 = (d0 + p.block).min(depth);
+        let mut j0 = 0;
+        while j0 < vectors {
+            let j = (vectors - j0).min(4);
+            V::column_block(p, d0, d1, j0, j, out, out_stride);
+            j0 += j;
+        }
+        d0 = d1;
+    }
+}
+
+/// Rows `R` at a time of a `J`-vector column block (the last tile repeats
+/// its last row and stores only the real ones).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+unsafe fn tiles<V: Lanes, const R: usize, const J: usize>(
+    p: &Product,
+    d0: usize,
+    d1: usize,
+    j0: usize,
+    out: *mut f32,
+    out_stride: usize,
+) {
+    let n_rows = p.rows.len();
+    let first = d0 == 0;
+    let end = Epilogue {
+        bias: p.bias.filter(|_| first).map(|b| b.as_ptr().add(j0 * V::N)),
+        add: !first || (p.accumulate && p.bias.is_none()),
+        relu: p.relu && d1 == p.cols.len(),
+    };
+    let a = p.a.as_ptr().add(d0 * p.a_stride + j0 * V::N);
+    let cols = &p.cols[d0..d1];
+    let mut i0 = 0;
+    while i0 < n_rows {
+        let live = (n_rows - i0).min(R);
+        let rows: [*const f32; R] =
+            std::array::from_fn(|i| p.b.as_ptr().add(p.rows[(i0 + i).min(n_rows - 1)]));
+        let o = out.add(i0 * out_stride + j0 * V::N);
+        tile::<V, R, J>(a, p.a_stride, &rows, cols, o, out_stride, live, end);
+        i0 += R;
+    }
+}
+
+/// The register tile: `R` rows by `J` vectors, summed over `cols` in one
+/// chain each, then written to the first `live` rows of `out` as `end`
+/// says.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+unsafe fn tile<V: Lanes, const R: usize, const J: usize>(
+    mut a: *const f32,
+    a_stride: usize,
+    rows: &[*const f32; R],
+    cols: &[usize],
+    out: *mut f32,
+    out_stride: usize,
+    live: usize,
+    end: Epilogue,
+) {
+    let mut acc = [[V::zero(); J]; R];
+    for &c in cols {
+        let mut av = [V::zero(); J];
+        for (j, v) in av.iter_mut().enumerate() {
+            *v = V::load(a.add(j * V::N));
+        }
+        for (row, &b) in acc.iter_mut().zip(rows) {
+            let bv = V::splat(b.add(c));
+            for (s, &v) in row.iter_mut().zip(&av) {
+                *s = V::fma(v, bv, *s);
+            }
+        }
+        a = a.add(a_stride);
+    }
+    for (i, row) in acc.iter().enumerate() {
+        if i < live {
+            for (j, &s) in row.iter().enumerate() {
+                let o = out.add(i * out_stride + j * V::N);
+                let mut v = match end.bias {
+                    Some(b) => V::add(V::load(b.add(j * V::N)), s),
+                    None if end.add => V::add(V::load(o), s),
+                    None => s,
+                };
+                if end.relu {
+                    v = V::relu(v);
+                }
+                v.store(o);
+            }
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    use super::{run_lanes, tiles, Lanes, Product};
+    use std::arch::x86_64::*;
+
+    #[derive(Clone, Copy)]
+    pub(super) struct Z(__m512);
+    #[derive(Clone, Copy)]
+    pub(super) struct Y(__m256);
+
+    /// Picks the tile height for `j` vectors: as many rows as leave the
+    /// accumulators and `a`'s vectors in the 32 (AVX-512) or 16 (AVX2)
+    /// registers.
+    macro_rules! column_block {
+        ($r1:literal, $r2:literal, $r3:literal, $r4:literal) => {
+            #[inline(always)]
+            unsafe fn column_block(
+                p: &Product,
+                d0: usize,
+                d1: usize,
+                j0: usize,
+                j: usize,
+                out: *mut f32,
+                out_stride: usize,
+            ) {
+                match j {
+                    1 => tiles::<Self, $r1, 1>(p, d0, d1, j0, out, out_stride),
+                    2 => tiles::<Self, $r2, 2>(p, d0, d1, j0, out, out_stride),
+                    3 => tiles::<Self, $r3, 3>(p, d0, d1, j0, out, out_stride),
+                    _ => tiles::<Self, $r4, 4>(p, d0, d1, j0, out, out_stride),
+                }
+            }
+        };
+    }
+
+    impl Lanes for Z {
+        const N: usize = 16;
+        #[inline(always)]
+        unsafe fn zero() -> Self {
+            Z(_mm512_setzero_ps())
+        }
+        #[inline(always)]
+        unsafe fn splat(p: *const f32) -> Self {
+            Z(_mm512_set1_ps(*p))
+        }
+        #[inline(always)]
+        unsafe fn load(p: *const f32) -> Self {
+            Z(_mm512_loadu_ps(p))
+        }
+        #[inline(always)]
+        unsafe fn store(self, p: *mut f32) {
+            _mm512_storeu_ps(p, self.0)
+        }
+        #[inline(always)]
+        unsafe fn fma(a: Self, b: Self, c: Self) -> Self {
+            Z(_mm512_fmadd_ps(a.0, b.0, c.0))
+        }
+        #[inline(always)]
+        unsafe fn add(a: Self, b: Self) -> Self {
+            Z(_mm512_add_ps(a.0, b.0))
+        }
+        #[inline(always)]
+        unsafe fn relu(v: Self) -> Self {
+            let zero = _mm512_setzero_ps();
+            let negative = _mm512_cmp_ps_mask::<_CMP_LT_OQ>(v.0, zero);
+            Z(_mm512_mask_mov_ps(v.0, negative, zero))
+        }
+        column_block!(12, 8, 8, 6);
+    }
+
+    impl Lanes for Y {
+        const N: usize = 8;
+        #[inline(always)]
+        unsafe fn zero() -> Self {
+            Y(_mm256_setzero_ps())
+        }
+        #[inline(always)]
+        unsafe fn splat(p: *const f32) -> Self {
+            Y(_mm256_set1_ps(*p))
+        }
+        #[inline(always)]
+        unsafe fn load(p: *const f32) -> Self {
+            Y(_mm256_loadu_ps(p))
+        }
+        #[inline(always)]
+        unsafe fn store(self, p: *mut f32) {
+            _mm256_storeu_ps(p, self.0)
+        }
+        #[inline(always)]
+        unsafe fn fma(a: Self, b: Self, c: Self) -> Self {
+            Y(_mm256_fmadd_ps(a.0, b.0, c.0))
+        }
+        #[inline(always)]
+        unsafe fn add(a: Self, b: Self) -> Self {
+            Y(_mm256_add_ps(a.0, b.0))
+        }
+        #[inline(always)]
+        unsafe fn relu(v: Self) -> Self {
+            let zero = _mm256_setzero_ps();
+            let negative = _mm256_cmp_ps::<_CMP_LT_OQ>(v.0, zero);
+            Y(_mm256_blendv_ps(v.0, zero, negative))
+        }
+        column_block!(8, 5, 3, 2);
+    }
+
+    #[target_feature(enable = "avx512f,fma")]
+    pub(super) unsafe fn run_avx512(p: &Product, out: *mut f32, out_stride: usize) {
+        run_lanes::<Z>(p, out, out_stride)
+    }
+
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn run_avx2(p: &Product, out: *mut f32, out_stride: usize) {
+        run_lanes::<Y>(p, out, out_stride)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The product summed as the module doc says, one value at a time.
+    fn chains(p: &Product, out: &mut [f32], out_stride: usize) {
+        for (i, &r) in p.rows.iter().enumerate() {
+            for j in 0..p.width {
+                let o = &mut out[i * out_stride + j];
+                for (d0, block) in p.cols.chunks(p.block).enumerate() {
+                    let d0 = d0 * p.block;
+                    let mut s = 0.0f32;
+                    for (d, &c) in block.iter().enumerate() {
+                        s = p.a[(d0 + d) * p.a_stride + j].mul_add(p.b[r + c], s);
+                    }
+                    *o = match p.bias {
+                        Some(b) if d0 == 0 => b[j] + s,
+                        _ if p.accumulate || d0 > 0 => *o + s,
+                        _ => s,
+                    };
+                }
+                if p.relu && *o < 0.0 {
+                    *o = 0.0;
+                }
+            }
+        }
+    }
+
+    fn values(n: usize, seed: u32) -> Vec<f32> {
+        (0..n)
+            .map(|i| (((i as u32).wrapping_mul(2654435761) ^ seed) % 2001) as f32 / 1000.0 - 1.0)
+            .collect()
+    }
+
+    #[test]
+    fn every_tile_shape_gives_the_bits_of_one_chain_per_output() {
+        for isa in [Isa::Avx512, Isa::Avx2]
+            .into_iter()
+            .filter(|i| i.available())
+        {
+            check_tiles(isa);
+        }
+    }
+
+    fn check_tiles(isa: Isa) {
+        let lanes = isa.lanes();
+        let b = values(5000, 3);
+        let bias = values(20 * lanes, 4);
+        for &(n_rows, vectors, depth, block, accumulate, with_bias, relu) in &[
+            (1, 1, 1, 1, false, false, false),
+            (13, 1, 40, 7, true, false, true),
+            (25, 2, 33, 33, false, true, true),
+            (7, 3, 100, 64, true, false, false),
+            (30, 4, 17, 5, false, false, true),
+            (9, 5, 20, 20, true, true, false),
+            (50, 9, 12, 4, false, true, true),
+        ] {
+            let width = vectors * lanes;
+            let a_stride = width + 3;
+            let a = values(depth * a_stride, 5);
+            let rows: Vec<usize> = (0..n_rows).map(|i| (i * 37) % 2000).collect();
+            let cols: Vec<usize> = (0..depth).map(|d| (d * 11) % 2900).collect();
+            let p = Product {
+                a: &a,
+                a_stride,
+                width,
+                b: &b,
+                rows: &rows,
+                cols: &cols,
+                block,
+                accumulate,
+                bias: with_bias.then_some(&bias[..]),
+                relu,
+            };
+            let out_stride = width + 1;
+            let start = values(n_rows * out_stride, 9);
+            let (mut got, mut want) = (start.clone(), start);
+            run(isa, &p, &mut got, out_stride);
+            chains(&p, &mut want, out_stride);
+            let same = got
+                .iter()
+                .zip(&want)
+                .all(|(x, y)| x.to_bits() == y.to_bits());
+            assert!(
+                same,
+                "{n_rows} rows, {vectors} vectors, depth {depth} block {block}"
+            );
+        }
+    }
+}
