@@ -252,29 +252,34 @@ impl Conv2d {
     /// offset `col`) and in the channels-last image (from offset `pixel`);
     /// taps on the padding are skipped.
     fn for_each_run(&self, mut f: impl FnMut(usize, usize, usize)) {
+        let field = self.field();
+        for q in 0..self.positions() {
+            self.runs_at(q, |col, pixel, len| f(q * field + col, pixel, len));
+        }
+    }
+
+    /// [`Conv2d::for_each_run`] for the output position `q` alone, `col`
+    /// counted from the start of its unfolded row.
+    fn runs_at(&self, q: usize, mut f: impl FnMut(usize, usize, usize)) {
         let (k, s, p) = (self.spec.kernel, self.spec.stride, self.spec.padding);
-        let (c_in, field) = (self.input.channels, self.field());
+        let c_in = self.input.channels;
         let (h, w) = (self.input.height, self.input.width);
-        for oy in 0..self.output.height {
-            for ox in 0..self.output.width {
-                let row = (oy * self.output.width + ox) * field;
-                // Padded coordinates: the image spans [p, side + p).
-                let x0 = ox * s;
-                let kx0 = p.saturating_sub(x0);
-                let kx1 = k.min((w + p).saturating_sub(x0));
-                if kx0 >= kx1 {
-                    continue;
-                }
-                let len = (kx1 - kx0) * c_in;
-                for ky in 0..k {
-                    let iy = oy * s + ky;
-                    if iy < p || iy >= h + p {
-                        continue;
-                    }
-                    let pixel = ((iy - p) * w + x0 + kx0 - p) * c_in;
-                    f(row + (ky * k + kx0) * c_in, pixel, len);
-                }
+        let (oy, ox) = (q / self.output.width, q % self.output.width);
+        // Padded coordinates: the image spans [p, side + p).
+        let x0 = ox * s;
+        let kx0 = p.saturating_sub(x0);
+        let kx1 = k.min((w + p).saturating_sub(x0));
+        if kx0 >= kx1 {
+            return;
+        }
+        let len = (kx1 - kx0) * c_in;
+        for ky in 0..k {
+            let iy = oy * s + ky;
+            if iy < p || iy >= h + p {
+                continue;
             }
+            let pixel = ((iy - p) * w + x0 + kx0 - p) * c_in;
+            f((ky * k + kx0) * c_in, pixel, len);
         }
     }
 
@@ -327,12 +332,7 @@ impl Conv2d {
         scratch.clear();
         scratch.resize(gx.len(), 0.0);
         add(scratch);
-        let (c_in, plane) = (self.input.channels, self.input.height * self.input.width);
-        for (c, values) in gx.chunks_exact_mut(plane).enumerate() {
-            for (i, v) in values.iter_mut().enumerate() {
-                *v += scratch[i * c_in + c];
-            }
-        }
+        add_transposed(scratch, gx, self.input.channels);
     }
 
     /// `act(conv(x) + b)` on plain row-major values: inference with no
@@ -427,7 +427,6 @@ impl Conv2d {
         Gather {
             copies: p > 0 || self.transposes(),
             image: h * row,
-            row,
             taps,
             corners,
         }
@@ -439,17 +438,29 @@ impl Conv2d {
         let (c_in, h, w) = (self.input.channels, self.input.height, self.input.width);
         let p = self.spec.padding;
         let row = (w + 2 * p) * c_in;
-        dst.fill(0.0);
+        // Zeros on the border only: the top and bottom rows, and the sides.
+        dst[..p * row].fill(0.0);
+        dst[(h + p) * row..].fill(0.0);
         for y in 0..h {
-            let to = &mut dst[(y + p) * row + p * c_in..][..w * c_in];
-            if self.transposes() {
-                for (c, plane) in x.chunks_exact(h * w).enumerate() {
-                    for (i, &v) in plane[y * w..(y + 1) * w].iter().enumerate() {
-                        to[i * c_in + c] = v;
+            let line = &mut dst[(y + p) * row..(y + p + 1) * row];
+            line[..p * c_in].fill(0.0);
+            line[(w + p) * c_in..].fill(0.0);
+            let to = &mut line[p * c_in..(w + p) * c_in];
+            if !self.transposes() {
+                to.copy_from_slice(&x[y * w * c_in..(y + 1) * w * c_in]);
+                continue;
+            }
+            match c_in {
+                2 => interleave::<2>(x, h * w, y * w, to),
+                3 => interleave::<3>(x, h * w, y * w, to),
+                4 => interleave::<4>(x, h * w, y * w, to),
+                _ => {
+                    for (c, plane) in x.chunks_exact(h * w).enumerate() {
+                        for (i, &v) in plane[y * w..(y + 1) * w].iter().enumerate() {
+                            to[i * c_in + c] = v;
+                        }
                     }
                 }
-            } else {
-                to.copy_from_slice(&x[y * w * c_in..(y + 1) * w * c_in]);
             }
         }
     }
@@ -852,7 +863,7 @@ impl Conv2d {
                         implicit_gemm::run(plan.isa, &product, out, c_out);
                     }
                     Job::Input { images, gx } => {
-                        self.input_gradient(plan, &gather, &wt, g, images, gx);
+                        self.input_gradient(plan, &wt, g, images, gx);
                     }
                 });
             },
@@ -879,13 +890,11 @@ impl Conv2d {
     /// group of positions at a time: the group's rows of the unfolded
     /// gradient `g W^T` (one product with `wt`, see
     /// [`Conv2d::transposed_weight`]), then each row added onto the image
-    /// in position order, as [`Conv2d::col2im_add`] adds them; on a
-    /// zero-padded channels-last copy of the gradient when [`Gather`]
-    /// copies.
+    /// in position order, as [`Conv2d::col2im_add`] adds them (through a
+    /// channels-last copy of a channels-first image's gradient).
     fn input_gradient(
         &self,
         plan: &BackwardPlan,
-        gather: &Gather,
         wt: &[f32],
         g: &[f32],
         images: Range<usize>,
@@ -893,22 +902,17 @@ impl Conv2d {
     ) {
         const GROUP: usize = 24;
         let (npos, c_out, in_dim) = (self.positions(), self.spec.out_channels, self.in_dim());
-        let run = self.spec.kernel * self.input.channels;
         let stride = wt.len() / c_out;
         let depth: Vec<usize> = (0..c_out).collect();
         let rows: Vec<usize> = (0..npos).map(|q| q * c_out).collect();
         let chunk = self.chunk_images();
-        let pad_len = if gather.copies { gather.image } else { 0 };
-        with_buffer(&IMAGES, pad_len + GROUP * stride, |buf| {
-            let (pad, dcol) = buf.split_at_mut(pad_len);
+        let image_len = if self.transposes() { in_dim } else { 0 };
+        with_buffer(&IMAGES, image_len + GROUP * stride, |buf| {
+            let (image, dcol) = buf.split_at_mut(image_len);
             for (i, gimg) in images.zip(gx.chunks_exact_mut(in_dim)) {
-                let target = if gather.copies {
-                    if self.transposes() {
-                        pad.fill(0.0);
-                    } else {
-                        self.pad_image(gimg, pad);
-                    }
-                    &mut *pad
+                let target = if self.transposes() {
+                    image.fill(0.0);
+                    &mut *image
                 } else {
                     &mut *gimg
                 };
@@ -929,39 +933,19 @@ impl Conv2d {
                     };
                     implicit_gemm::run(plan.isa, &product, dcol, stride);
                     for (q, d) in (q0..q1).zip(dcol.chunks_exact(stride)) {
-                        let corner = gather.corners[q];
-                        for (ky, d) in d[..self.field()].chunks_exact(run).enumerate() {
-                            let to = &mut target[corner + ky * gather.row..][..run];
-                            to.iter_mut().zip(d).for_each(|(a, &v)| *a += v);
-                        }
+                        self.runs_at(q, |col, pixel, len| {
+                            let to = &mut target[pixel..pixel + len];
+                            to.iter_mut()
+                                .zip(&d[col..col + len])
+                                .for_each(|(a, &v)| *a += v);
+                        });
                     }
                 }
-                if gather.copies {
-                    self.unpad_add(pad, gimg);
+                if self.transposes() {
+                    add_transposed(image, gimg, self.input.channels);
                 }
             }
         });
-    }
-
-    /// The inverse of [`Conv2d::pad_image`] for a gradient: a channels-last
-    /// image takes the padded copy's inside (which started as its own
-    /// values), a channels-first one adds it.
-    fn unpad_add(&self, pad: &[f32], gimg: &mut [f32]) {
-        let (c_in, h, w) = (self.input.channels, self.input.height, self.input.width);
-        let p = self.spec.padding;
-        let row = (w + 2 * p) * c_in;
-        for y in 0..h {
-            let from = &pad[(y + p) * row + p * c_in..][..w * c_in];
-            if self.transposes() {
-                for (c, plane) in gimg.chunks_exact_mut(h * w).enumerate() {
-                    for (i, v) in plane[y * w..(y + 1) * w].iter_mut().enumerate() {
-                        *v += from[i * c_in + c];
-                    }
-                }
-            } else {
-                gimg[y * w * c_in..(y + 1) * w * c_in].copy_from_slice(from);
-            }
-        }
     }
 }
 
@@ -971,8 +955,6 @@ struct Gather {
     copies: bool,
     /// Values of one image as the products read it.
     image: usize,
-    /// Values of one of its rows.
-    row: usize,
     /// Offset of each tap `(ky, kx, c)` from its position's corner, in the
     /// weight's row order: the unfolded matrix's columns.
     taps: Vec<usize>,
@@ -1040,6 +1022,30 @@ fn copy_run(dst: &mut [f32], src: &[f32]) {
     }
     for (d, &s) in d.into_remainder().iter_mut().zip(s.remainder()) {
         *d = s;
+    }
+}
+
+/// Writes the pixels `start..start + to.len() / C` of the `C` planes (of
+/// `plane` values each) of a channels-first image channels-last into `to`
+/// (a constant `C`, so that the loop vectorises).
+fn interleave<const C: usize>(planes: &[f32], plane: usize, start: usize, to: &mut [f32]) {
+    let (pixels, _) = to.as_chunks_mut::<C>();
+    let rows: [&[f32]; C] = std::array::from_fn(|c| &planes[c * plane + start..][..pixels.len()]);
+    for (i, px) in pixels.iter_mut().enumerate() {
+        for (v, row) in px.iter_mut().zip(&rows) {
+            *v = row[i];
+        }
+    }
+}
+
+/// Adds the channels-last image `hwc` (`channels` values per pixel) to
+/// the channels-first one `chw`.
+fn add_transposed(hwc: &[f32], chw: &mut [f32], channels: usize) {
+    let plane = chw.len() / channels;
+    for (c, values) in chw.chunks_exact_mut(plane).enumerate() {
+        for (i, v) in values.iter_mut().enumerate() {
+            *v += hwc[i * channels + c];
+        }
     }
 }
 
