@@ -748,17 +748,20 @@ impl Conv2d {
             .step_by(chunk)
             .map(|i0| i0..(i0 + chunk).min(batch))
             .collect();
-        let blocks = |on: bool, shape: &dyn Fn(usize) -> (usize, usize, usize), a, b| {
-            let blocks = chunks.iter().filter(|_| on);
-            blocks
-                .map(|c| kernel::depth_block(shape(c.len() * npos), a, b))
-                .collect::<Option<Vec<_>>>()
-        };
         use Layout::{Plain, Transposed};
+        // Each chunk's unfolded products: dW = col^T g, dcol = g W^T.
+        let weight_blocks = chunks
+            .iter()
+            .filter(|_| train)
+            .map(|c| kernel::depth_block((field, c.len() * npos, c_out), Transposed, Plain));
+        let input_blocks = chunks
+            .iter()
+            .filter(|_| input_grad)
+            .map(|c| kernel::depth_block((c.len() * npos, c_out, field), Plain, Transposed));
         Some(BackwardPlan {
             isa,
-            weight_blocks: blocks(train, &|p| (field, p, c_out), Transposed, Plain)?,
-            input_blocks: blocks(input_grad, &|p| (p, c_out, field), Plain, Transposed)?,
+            weight_blocks: weight_blocks.collect::<Option<_>>()?,
+            input_blocks: input_blocks.collect::<Option<_>>()?,
             chunks,
         })
     }
@@ -778,97 +781,126 @@ impl Conv2d {
         g: &mut [f32],
         gx: Option<&mut [f32]>,
     ) -> Vec<f32> {
-        let (field, c_out) = (self.field(), self.spec.out_channels);
-        let (in_dim, out_dim) = (self.in_dim(), self.out_dim());
+        let (field, c_out, in_dim) = (self.field(), self.spec.out_channels, self.in_dim());
         let batch = xs.len() / in_dim;
         let gather = self.gather();
         let train = !plan.weight_blocks.is_empty();
         let copy = train && gather.copies;
         let mut parts = vec![0.0f32; plan.weight_blocks.len() * field * c_out];
         let per_job = batch.div_ceil(4 * threads());
-        with_buffer(
-            &BATCH,
-            if copy { batch * gather.image } else { 0 },
-            |padded| {
-                let mut pads = padded.chunks_mut(per_job * gather.image.max(1));
-                let jobs: Vec<_> = g
-                    .chunks_mut(per_job * out_dim)
-                    .zip(z.chunks(per_job * out_dim))
-                    .zip(xs.chunks(per_job * in_dim))
-                    .map(|((gc, zc), xc)| (gc, zc, xc, if copy { pads.next() } else { None }))
-                    .collect();
-                run_chunks(jobs, |(gc, zc, xc, pad)| {
-                    act.backprop_in_place(zc, gc);
-                    for (img, dst) in pad.into_iter().flat_map(|pad| {
-                        xc.chunks_exact(in_dim)
-                            .zip(pad.chunks_exact_mut(gather.image))
-                    }) {
-                        self.pad_image(img, dst);
-                    }
-                });
-                let src: &[f32] = if copy { padded } else { xs };
-                let g: &[f32] = g;
-                let mut jobs = Vec::new();
-                if train {
-                    // Rows of a chunk's weight gradient per job: about four
-                    // jobs per thread, in whole tiles (24 rows: a multiple of
-                    // every tile height).
-                    let pieces = (4 * threads()).div_ceil(plan.chunks.len());
-                    let rows = field.div_ceil(pieces).next_multiple_of(24).min(field);
-                    let chunks = plan.chunks.iter().zip(&plan.weight_blocks);
-                    for ((images, &block), part) in chunks.zip(parts.chunks_mut(field * c_out)) {
-                        for (i, out) in part.chunks_mut(rows * c_out).enumerate() {
-                            let taps = i * rows..i * rows + out.len() / c_out;
-                            jobs.push(Job::Weight {
-                                images: images.clone(),
-                                block,
-                                taps,
-                                out,
-                            });
-                        }
-                    }
-                }
-                if let Some(gx) = gx {
-                    for (i, gx) in gx.chunks_mut(per_job * in_dim).enumerate() {
-                        let images = i * per_job..i * per_job + gx.len() / in_dim;
-                        jobs.push(Job::Input { images, gx });
-                    }
-                }
-                let wt = if jobs.iter().any(|j| matches!(j, Job::Input { .. })) {
-                    self.transposed_weight(plan.isa.lanes())
-                } else {
-                    Vec::new()
-                };
-                run_chunks(jobs, |job| match job {
-                    Job::Weight {
-                        images,
-                        block,
-                        taps,
-                        out,
-                    } => {
-                        let npos = self.positions();
-                        let cols = gather.positions(images.clone());
-                        let product = Product {
-                            a: &g[images.start * npos * c_out..images.end * npos * c_out],
-                            a_stride: c_out,
-                            width: c_out,
-                            b: src,
-                            rows: &gather.taps[taps],
-                            cols: &cols,
+        let padded_len = if copy { batch * gather.image } else { 0 };
+        with_buffer(&BATCH, padded_len, |padded| {
+            let pads = copy.then_some(&mut *padded);
+            self.scale_and_pad(&gather, act, z, g, xs, pads, per_job);
+            let src: &[f32] = if copy { padded } else { xs };
+            let g: &[f32] = g;
+            let mut jobs = Vec::new();
+            if train {
+                // Rows of a chunk's weight gradient per job: about four
+                // jobs per thread, in whole tiles (24 rows: a multiple of
+                // every tile height).
+                let pieces = (4 * threads()).div_ceil(plan.chunks.len());
+                let rows = field.div_ceil(pieces).next_multiple_of(24).min(field);
+                let chunks = plan.chunks.iter().zip(&plan.weight_blocks);
+                for ((images, &block), part) in chunks.zip(parts.chunks_mut(field * c_out)) {
+                    for (i, out) in part.chunks_mut(rows * c_out).enumerate() {
+                        let taps = i * rows..i * rows + out.len() / c_out;
+                        let images = images.clone();
+                        jobs.push(Job::Weight {
+                            images,
                             block,
-                            accumulate: false,
-                            bias: None,
-                            relu: false,
-                        };
-                        implicit_gemm::run(plan.isa, &product, out, c_out);
+                            taps,
+                            out,
+                        });
                     }
-                    Job::Input { images, gx } => {
-                        self.input_gradient(plan, &wt, g, images, gx);
-                    }
-                });
-            },
-        );
+                }
+            }
+            let wt = match gx {
+                Some(_) => self.transposed_weight(plan.isa.lanes()),
+                None => Vec::new(),
+            };
+            for (i, gx) in gx
+                .into_iter()
+                .flat_map(|gx| gx.chunks_mut(per_job * in_dim))
+                .enumerate()
+            {
+                let images = i * per_job..i * per_job + gx.len() / in_dim;
+                jobs.push(Job::Input { images, gx });
+            }
+            run_chunks(jobs, |job| match job {
+                Job::Weight {
+                    images,
+                    block,
+                    taps,
+                    out,
+                } => self.weight_gradient(plan.isa, &gather, src, g, images, block, taps, out),
+                Job::Input { images, gx } => self.input_gradient(plan, &wt, g, images, gx),
+            });
+        });
         parts
+    }
+
+    /// The backward pass's first phase, in jobs of `per_job` images: `g *=
+    /// act'(z)`, and each image padded into `padded` if given.
+    #[allow(clippy::too_many_arguments)]
+    fn scale_and_pad(
+        &self,
+        gather: &Gather,
+        act: Activation,
+        z: &[f32],
+        g: &mut [f32],
+        xs: &[f32],
+        padded: Option<&mut [f32]>,
+        per_job: usize,
+    ) {
+        let (in_dim, out_dim, image) = (self.in_dim(), self.out_dim(), gather.image);
+        let mut pads = padded.map(|p| p.chunks_mut(per_job * image));
+        let jobs: Vec<_> = g
+            .chunks_mut(per_job * out_dim)
+            .zip(z.chunks(per_job * out_dim))
+            .zip(xs.chunks(per_job * in_dim))
+            .map(|((gc, zc), xc)| (gc, zc, xc, pads.as_mut().and_then(Iterator::next)))
+            .collect();
+        run_chunks(jobs, |(gc, zc, xc, pad)| {
+            act.backprop_in_place(zc, gc);
+            if let Some(pad) = pad {
+                for (img, dst) in xc.chunks_exact(in_dim).zip(pad.chunks_exact_mut(image)) {
+                    self.pad_image(img, dst);
+                }
+            }
+        });
+    }
+
+    /// Rows `taps` of the weight gradient `col^T g` of the chunk of images
+    /// `images` into `out` (`taps.len()` rows of `out_channels`), gathering
+    /// `col` from `src` (the batch as [`Gather`] reads it).
+    #[allow(clippy::too_many_arguments)]
+    fn weight_gradient(
+        &self,
+        isa: Isa,
+        gather: &Gather,
+        src: &[f32],
+        g: &[f32],
+        images: Range<usize>,
+        block: usize,
+        taps: Range<usize>,
+        out: &mut [f32],
+    ) {
+        let (npos, c_out) = (self.positions(), self.spec.out_channels);
+        let cols = gather.positions(images.clone());
+        let product = Product {
+            a: &g[images.start * npos * c_out..images.end * npos * c_out],
+            a_stride: c_out,
+            width: c_out,
+            b: src,
+            rows: &gather.taps[taps],
+            cols: &cols,
+            block,
+            accumulate: false,
+            bias: None,
+            relu: false,
+        };
+        implicit_gemm::run(isa, &product, out, c_out);
     }
 
     /// `W^T` `(out_channels, field)`, each row padded with zeros to a

@@ -14,11 +14,14 @@
 //! `d` in order, starting from zero, cut in blocks of [`Product::block`]
 //! depths; each block's chain is added to the output (for the first block:
 //! to the bias, or to the output when the product accumulates, or else
-//! stored). That is how gemm 0.19
-//! sums on CPUs with FMA, so with its depth block
-//! ([`super::kernel::depth_block`]) these products give the bits of
+//! stored). That is how gemm 0.19 sums on CPUs with FMA, so with its depth
+//! block ([`super::kernel::depth_block`]) these products give the bits of
 //! [`super::kernel::product`] on the unfolded matrix. Rows and column
 //! vectors may be cut and visited in any order without changing a bit.
+//!
+//! The register tile is `R` rows by up to four vectors of columns (gemm's
+//! is 6 by 4 on AVX-512): per depth, the tile's vectors of `a` are loaded
+//! once and each row's value of `b` is broadcast to them.
 
 /// Vector instructions the products run on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -111,8 +114,8 @@ pub(crate) fn run(isa: Isa, p: &Product, out: &mut [f32], out_stride: usize) {
         p.bias.is_none_or(|b| b.len() >= p.width),
         "implicit gemm: bias"
     );
-    // SAFETY: the CPU has the instructions, and the checks
-    // above keep every read and write inside the slices.
+    // SAFETY: the CPU has the instructions, and the checks above keep
+    // every read and write inside the slices.
     unsafe {
         match isa {
             #[cfg(target_arch = "x86_64")]
@@ -125,7 +128,7 @@ pub(crate) fn run(isa: Isa, p: &Product, out: &mut [f32], out_stride: usize) {
     }
 }
 
-/// A vector of f32 lanes and the five operations the products need.
+/// A vector of f32 lanes and the operations the products need.
 trait Lanes: Copy {
     /// Values per vector.
     const N: usize;
