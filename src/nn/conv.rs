@@ -33,7 +33,7 @@
 
 use super::affine::AffineParams;
 use super::image::{ImageLayout, ImageShape};
-use super::implicit_gemm::{self, Isa, Product};
+use super::implicit_gemm::{self, with_buffer, Isa, Product};
 use super::kernel::{self, Layout};
 use super::{
     Activation, HasParams, Init, NnError, ParamMut, ParamRef, Result, Tp, Weights, T1, T2,
@@ -543,6 +543,7 @@ impl Conv2d {
                     rows: &rows,
                     cols: &gather.taps,
                     block,
+                    sweep: 0,
                     accumulate: false,
                     bias: Some(b),
                     relu: act == Activation::ReLU,
@@ -896,6 +897,7 @@ impl Conv2d {
             rows: &gather.taps[taps],
             cols: &cols,
             block,
+            sweep: WEIGHT_SWEEP,
             accumulate: false,
             bias: None,
             relu: false,
@@ -932,14 +934,13 @@ impl Conv2d {
         images: Range<usize>,
         gx: &mut [f32],
     ) {
-        const GROUP: usize = 24;
         let (npos, c_out, in_dim) = (self.positions(), self.spec.out_channels, self.in_dim());
         let stride = wt.len() / c_out;
         let depth: Vec<usize> = (0..c_out).collect();
         let rows: Vec<usize> = (0..npos).map(|q| q * c_out).collect();
         let chunk = self.chunk_images();
         let image_len = if self.transposes() { in_dim } else { 0 };
-        with_buffer(&IMAGES, image_len + GROUP * stride, |buf| {
+        with_buffer(&IMAGES, image_len + INPUT_GROUP * stride, |buf| {
             let (image, dcol) = buf.split_at_mut(image_len);
             for (i, gimg) in images.zip(gx.chunks_exact_mut(in_dim)) {
                 let target = if self.transposes() {
@@ -949,8 +950,8 @@ impl Conv2d {
                     &mut *gimg
                 };
                 let g_img = &g[i * npos * c_out..(i + 1) * npos * c_out];
-                for q0 in (0..npos).step_by(GROUP) {
-                    let q1 = (q0 + GROUP).min(npos);
+                for q0 in (0..npos).step_by(INPUT_GROUP) {
+                    let q1 = (q0 + INPUT_GROUP).min(npos);
                     let product = Product {
                         a: wt,
                         a_stride: stride,
@@ -959,6 +960,7 @@ impl Conv2d {
                         rows: &rows[q0..q1],
                         cols: &depth,
                         block: plan.input_blocks[i / chunk],
+                        sweep: 0,
                         accumulate: false,
                         bias: None,
                         relu: false,
@@ -1036,6 +1038,16 @@ enum Job<'a> {
 /// the job's padded copies stay in the core's L2 cache).
 const IMPLICIT_JOB: usize = 1 << 16;
 
+/// Positions per product of an input-gradient job: their rows of the
+/// unfolded gradient (at most 55 KiB) are added onto the image while in
+/// the cache.
+const INPUT_GROUP: usize = 24;
+
+/// Positions per sweep of a weight-gradient product: a sweep's rows of `g`
+/// (32 KiB for 64 filters) stay in the L1 cache while every tile of weight
+/// rows reads them.
+const WEIGHT_SWEEP: usize = 128;
+
 /// Threads of rayon's pool.
 fn threads() -> usize {
     rayon::current_num_threads().max(1)
@@ -1105,25 +1117,6 @@ thread_local! {
     static IMAGES: std::cell::Cell<Vec<f32>> = const { std::cell::Cell::new(Vec::new()) };
     /// The calling thread's buffer for a backward pass's padded batch.
     static BATCH: std::cell::Cell<Vec<f32>> = const { std::cell::Cell::new(Vec::new()) };
-}
-
-/// Calls `f` with `len` values of the thread's buffer `key`, kept between
-/// calls (fresh pages cost their faults again); stale values, which `f`
-/// overwrites before reading. The buffer is taken out meanwhile, so a
-/// nested call on the same thread (a job run while this thread waits)
-/// gets one of its own.
-fn with_buffer<R>(
-    key: &'static std::thread::LocalKey<std::cell::Cell<Vec<f32>>>,
-    len: usize,
-    f: impl FnOnce(&mut [f32]) -> R,
-) -> R {
-    let mut buf = key.take();
-    if buf.len() < len {
-        buf.resize(len, 0.0);
-    }
-    let r = f(&mut buf[..len]);
-    key.set(buf);
-    r
 }
 
 /// Calls `f` with this thread's unfold buffer (`len` values) and image scratch.

@@ -75,6 +75,11 @@ pub(crate) struct Product<'a> {
     pub cols: &'a [usize],
     /// Depths summed in one chain before it is added to the output.
     pub block: usize,
+    /// Depths per sweep over the rows (0: a whole block): a block's chains
+    /// are run a sweep at a time over every row, kept in a buffer between
+    /// sweeps (exactly: each is an f32 either way), so that a sweep's rows
+    /// of `a` stay in the L1 cache while every row tile reads them.
+    pub sweep: usize,
     /// Whether the first block is added to the output (else stored).
     pub accumulate: bool,
     /// Added to the first block instead of the output, if given: one value
@@ -114,18 +119,55 @@ pub(crate) fn run(isa: Isa, p: &Product, out: &mut [f32], out_stride: usize) {
         p.bias.is_none_or(|b| b.len() >= p.width),
         "implicit gemm: bias"
     );
-    // SAFETY: the CPU has the instructions, and the checks above keep
-    // every read and write inside the slices.
-    unsafe {
-        match isa {
-            #[cfg(target_arch = "x86_64")]
-            Isa::Avx512 => x86::run_avx512(p, out.as_mut_ptr(), out_stride),
-            #[cfg(target_arch = "x86_64")]
-            Isa::Avx2 => x86::run_avx2(p, out.as_mut_ptr(), out_stride),
-            #[cfg(not(target_arch = "x86_64"))]
-            _ => unreachable!("no vector instructions detected"),
+    let sweeps = p.sweep > 0 && p.sweep < p.block.min(depth);
+    // A chain per output, and room for the repeated rows of a last tile.
+    let kept = if sweeps {
+        (n_rows + MAX_TILE) * p.width
+    } else {
+        0
+    };
+    with_buffer(&PARTIAL, kept, |partial| {
+        // SAFETY: the CPU has the instructions, and the checks above keep
+        // every read and write inside the slices (`partial` holds a chain
+        // per output, and a tile's rows past the last).
+        unsafe {
+            match isa {
+                #[cfg(target_arch = "x86_64")]
+                Isa::Avx512 => x86::run_avx512(p, out.as_mut_ptr(), out_stride, partial),
+                #[cfg(target_arch = "x86_64")]
+                Isa::Avx2 => x86::run_avx2(p, out.as_mut_ptr(), out_stride, partial),
+                #[cfg(not(target_arch = "x86_64"))]
+                _ => unreachable!("no vector instructions detected"),
+            }
         }
+    });
+}
+
+/// Most rows of a register tile.
+const MAX_TILE: usize = 16;
+
+thread_local! {
+    /// A thread's buffer for the chains of a product run in sweeps.
+    static PARTIAL: std::cell::Cell<Vec<f32>> = const { std::cell::Cell::new(Vec::new()) };
+}
+
+/// Calls `f` with `len` values of the thread's buffer `key`, kept between
+/// calls (fresh pages cost their faults again); stale values, which `f`
+/// overwrites before reading. The buffer is taken out meanwhile, so a
+/// nested call on the same thread (a job run while this thread waits)
+/// gets one of its own.
+pub(crate) fn with_buffer<R>(
+    key: &'static std::thread::LocalKey<std::cell::Cell<Vec<f32>>>,
+    len: usize,
+    f: impl FnOnce(&mut [f32]) -> R,
+) -> R {
+    let mut buf = key.take();
+    if buf.len() < len {
+        buf.resize(len, 0.0);
     }
+    let r = f(&mut buf[..len]);
+    key.set(buf);
+    r
 }
 
 /// A vector of f32 lanes and the operations the products need.
@@ -145,13 +187,23 @@ trait Lanes: Copy {
     /// every row, in tiles of as many rows as the registers hold.
     unsafe fn column_block(
         p: &Product,
-        d0: usize,
-        d1: usize,
+        at: Sweep,
         j0: usize,
         j: usize,
         out: *mut f32,
         out_stride: usize,
     );
+}
+
+/// The depths one pass over the rows covers, within the depth block that
+/// starts at `block`: from `d0` to `d1`.
+#[derive(Clone, Copy)]
+struct Sweep {
+    block: usize,
+    d0: usize,
+    d1: usize,
+    /// Each row's chains (`width` values) between sweeps of a block.
+    partial: *mut f32,
 }
 
 /// What a depth block's chains are added to, and what follows.
@@ -163,73 +215,114 @@ struct Epilogue {
     add: bool,
     /// Whether ReLU follows (the last block).
     relu: bool,
+    /// Whether the chains continue from an earlier sweep (else from zero).
+    resume: bool,
+    /// Whether the chains end in this sweep (else they are kept).
+    finish: bool,
 }
 
-/// Every depth block, then every column block of at most four vectors.
+/// Every depth block, a sweep at a time, then every column block of at
+/// most four vectors.
 #[inline(always)]
-unsafe fn run_lanes<V: Lanes>(p: &Product, out: *mut f32, out_stride: usize) {
+unsafe fn run_lanes<V: Lanes>(p: &Product, out: *mut f32, out_stride: usize, partial: &mut [f32]) {
     let (depth, vectors) = (p.cols.len(), p.width / V::N);
-    let mut d0 = 0;
-    while d0 < depth {
-        let d1 = (d0 + p.block).min(depth);
-        let mut j0 = 0;
-        while j0 < vectors {
-            let j = (vectors - j0).min(4);
-            V::column_block(p, d0, d1, j0, j, out, out_stride);
-            j0 += j;
+    let sweep = if p.sweep == 0 { p.block } else { p.sweep };
+    let mut block = 0;
+    while block < depth {
+        let end = (block + p.block).min(depth);
+        let mut d0 = block;
+        while d0 < end {
+            let d1 = (d0 + sweep).min(end);
+            let at = Sweep {
+                block,
+                d0,
+                d1,
+                partial: partial.as_mut_ptr(),
+            };
+            let mut j0 = 0;
+            while j0 < vectors {
+                let j = (vectors - j0).min(4);
+                V::column_block(p, at, j0, j, out, out_stride);
+                j0 += j;
+            }
+            d0 = d1;
         }
-        d0 = d1;
+        block = end;
     }
 }
 
-/// Rows `R` at a time of a `J`-vector column block (the last tile repeats
-/// its last row and stores only the real ones).
+/// Rows `R` at a time of a `J`-vector column block over one sweep (the
+/// last tile repeats its last row and writes only the real ones).
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 unsafe fn tiles<V: Lanes, const R: usize, const J: usize>(
     p: &Product,
-    d0: usize,
-    d1: usize,
+    at: Sweep,
     j0: usize,
     out: *mut f32,
     out_stride: usize,
 ) {
     let n_rows = p.rows.len();
-    let first = d0 == 0;
+    let first = at.block == 0;
+    let block_end = (at.block + p.block).min(p.cols.len());
     let end = Epilogue {
         bias: p.bias.filter(|_| first).map(|b| b.as_ptr().add(j0 * V::N)),
         add: !first || (p.accumulate && p.bias.is_none()),
-        relu: p.relu && d1 == p.cols.len(),
+        relu: p.relu && block_end == p.cols.len(),
+        resume: at.d0 > at.block,
+        finish: at.d1 == block_end,
     };
-    let a = p.a.as_ptr().add(d0 * p.a_stride + j0 * V::N);
-    let cols = &p.cols[d0..d1];
+    let a = p.a.as_ptr().add(at.d0 * p.a_stride + j0 * V::N);
+    let cols = &p.cols[at.d0..at.d1];
     let mut i0 = 0;
     while i0 < n_rows {
         let live = (n_rows - i0).min(R);
         let rows: [*const f32; R] =
             std::array::from_fn(|i| p.b.as_ptr().add(p.rows[(i0 + i).min(n_rows - 1)]));
         let o = out.add(i0 * out_stride + j0 * V::N);
-        tile::<V, R, J>(a, p.a_stride, &rows, cols, o, out_stride, live, end);
+        let kept = at.partial.add(i0 * p.width + j0 * V::N);
+        let to = Rows {
+            out: o,
+            out_stride,
+            kept,
+            kept_stride: p.width,
+            live,
+        };
+        tile::<V, R, J>(a, p.a_stride, &rows, cols, to, end);
         i0 += R;
     }
 }
 
+/// Where a tile's rows go: the first `live` rows of `out`, and all its
+/// rows of `kept` for chains that continue in the next sweep.
+#[derive(Clone, Copy)]
+struct Rows {
+    out: *mut f32,
+    out_stride: usize,
+    kept: *mut f32,
+    kept_stride: usize,
+    live: usize,
+}
+
 /// The register tile: `R` rows by `J` vectors, summed over `cols` in one
-/// chain each, then written to the first `live` rows of `out` as `end`
-/// says.
+/// chain each (or continuing the kept chains), then written as `end` says.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 unsafe fn tile<V: Lanes, const R: usize, const J: usize>(
     mut a: *const f32,
     a_stride: usize,
     rows: &[*const f32; R],
     cols: &[usize],
-    out: *mut f32,
-    out_stride: usize,
-    live: usize,
+    to: Rows,
     end: Epilogue,
 ) {
-    let mut acc = [[V::zero(); J]; R];
+    // Kept chains of all R rows (the buffer has room for a last tile's
+    // repeated rows).
+    let mut acc: [[V; J]; R] = if end.resume {
+        std::array::from_fn(|i| {
+            std::array::from_fn(|j| V::load(to.kept.add(i * to.kept_stride + j * V::N)))
+        })
+    } else {
+        [[V::zero(); J]; R]
+    };
     for &c in cols {
         let mut av = [V::zero(); J];
         for (j, v) in av.iter_mut().enumerate() {
@@ -243,10 +336,18 @@ unsafe fn tile<V: Lanes, const R: usize, const J: usize>(
         }
         a = a.add(a_stride);
     }
-    for (i, row) in acc.iter().enumerate() {
-        if i < live {
+    if !end.finish {
+        for (i, row) in acc.iter().enumerate() {
             for (j, &s) in row.iter().enumerate() {
-                let o = out.add(i * out_stride + j * V::N);
+                s.store(to.kept.add(i * to.kept_stride + j * V::N));
+            }
+        }
+        return;
+    }
+    for (i, row) in acc.iter().enumerate() {
+        if i < to.live {
+            for (j, &s) in row.iter().enumerate() {
+                let o = to.out.add(i * to.out_stride + j * V::N);
                 let mut v = match end.bias {
                     Some(b) => V::add(V::load(b.add(j * V::N)), s),
                     None if end.add => V::add(V::load(o), s),
@@ -263,7 +364,7 @@ unsafe fn tile<V: Lanes, const R: usize, const J: usize>(
 
 #[cfg(target_arch = "x86_64")]
 mod x86 {
-    use super::{run_lanes, tiles, Lanes, Product};
+    use super::{run_lanes, tiles, Lanes, Product, Sweep};
     use std::arch::x86_64::*;
 
     #[derive(Clone, Copy)]
@@ -279,18 +380,17 @@ mod x86 {
             #[inline(always)]
             unsafe fn column_block(
                 p: &Product,
-                d0: usize,
-                d1: usize,
+                at: Sweep,
                 j0: usize,
                 j: usize,
                 out: *mut f32,
                 out_stride: usize,
             ) {
                 match j {
-                    1 => tiles::<Self, $r1, 1>(p, d0, d1, j0, out, out_stride),
-                    2 => tiles::<Self, $r2, 2>(p, d0, d1, j0, out, out_stride),
-                    3 => tiles::<Self, $r3, 3>(p, d0, d1, j0, out, out_stride),
-                    _ => tiles::<Self, $r4, 4>(p, d0, d1, j0, out, out_stride),
+                    1 => tiles::<Self, $r1, 1>(p, at, j0, out, out_stride),
+                    2 => tiles::<Self, $r2, 2>(p, at, j0, out, out_stride),
+                    3 => tiles::<Self, $r3, 3>(p, at, j0, out, out_stride),
+                    _ => tiles::<Self, $r4, 4>(p, at, j0, out, out_stride),
                 }
             }
         };
@@ -367,13 +467,13 @@ mod x86 {
     }
 
     #[target_feature(enable = "avx512f,fma")]
-    pub(super) unsafe fn run_avx512(p: &Product, out: *mut f32, out_stride: usize) {
-        run_lanes::<Z>(p, out, out_stride)
+    pub(super) unsafe fn run_avx512(p: &Product, out: *mut f32, stride: usize, kept: &mut [f32]) {
+        run_lanes::<Z>(p, out, stride, kept)
     }
 
     #[target_feature(enable = "avx2,fma")]
-    pub(super) unsafe fn run_avx2(p: &Product, out: *mut f32, out_stride: usize) {
-        run_lanes::<Y>(p, out, out_stride)
+    pub(super) unsafe fn run_avx2(p: &Product, out: *mut f32, stride: usize, kept: &mut [f32]) {
+        run_lanes::<Y>(p, out, stride, kept)
     }
 }
 
@@ -425,14 +525,15 @@ mod tests {
         let lanes = isa.lanes();
         let b = values(5000, 3);
         let bias = values(20 * lanes, 4);
-        for &(n_rows, vectors, depth, block, accumulate, with_bias, relu) in &[
-            (1, 1, 1, 1, false, false, false),
-            (13, 1, 40, 7, true, false, true),
-            (25, 2, 33, 33, false, true, true),
-            (7, 3, 100, 64, true, false, false),
-            (30, 4, 17, 5, false, false, true),
-            (9, 5, 20, 20, true, true, false),
-            (50, 9, 12, 4, false, true, true),
+        for &(n_rows, vectors, depth, block, sweep, accumulate, with_bias, relu) in &[
+            (1, 1, 1, 1, 0, false, false, false),
+            (13, 1, 40, 7, 3, true, false, true),
+            (25, 2, 33, 33, 0, false, true, true),
+            (7, 3, 100, 64, 10, true, false, false),
+            (30, 4, 17, 5, 0, false, false, true),
+            (9, 5, 20, 20, 7, true, true, false),
+            (50, 9, 12, 4, 1, false, true, true),
+            (31, 2, 300, 120, 32, false, false, false),
         ] {
             let width = vectors * lanes;
             let a_stride = width + 3;
@@ -447,6 +548,7 @@ mod tests {
                 rows: &rows,
                 cols: &cols,
                 block,
+                sweep,
                 accumulate,
                 bias: with_bias.then_some(&bias[..]),
                 relu,
