@@ -261,6 +261,10 @@ unsafe fn tiles<V: Lanes, const R: usize, const J: usize>(
     out: *mut f32,
     out_stride: usize,
 ) {
+    debug_assert!(
+        R <= MAX_TILE,
+        "the kept chains' buffer has room for a tile's rows"
+    );
     let n_rows = p.rows.len();
     let first = at.block == 0;
     let block_end = (at.block + p.block).min(p.cols.len());
