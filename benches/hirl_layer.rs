@@ -26,6 +26,22 @@ fn bench(c: &mut Criterion) {
         b.iter(|| concepts.assign_batch(black_box(&x), &mut labels).unwrap())
     });
 
+    // HI-PPO's minibatch on Atari: 256 stacked 4x84x84 frames.
+    let frame = 4 * 84 * 84;
+    let pixels = KMeansConceptParams::new(k)
+        .seed(1)
+        .standardise(false)
+        .fit(&states(200, frame, 4), frame)
+        .unwrap();
+    let frames = states(batch, frame, 5);
+    c.bench_function("concept_assign_batch_256_frames_k10", |b| {
+        b.iter(|| {
+            pixels
+                .assign_batch(black_box(&frames), &mut labels)
+                .unwrap()
+        })
+    });
+
     let mut belief = DiscreteBelief::new(k, 4).unwrap();
     let mut t = 0usize;
     c.bench_function("discrete_belief_update", |b| {

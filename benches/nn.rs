@@ -13,8 +13,10 @@
 //!   `g W^T`, weight gradient `x^T g`; m x k x n named), next to dfdx's own
 //!   matmul (gemm 0.15) at the forward shapes; `elem/s` is FLOP/s.
 //!
-//! - `conv/*`: each conv layer of XuanCe's two pixel encoders (Atari PPO
-//!   at minibatch 256: 4x84x84 -> 32 k8 s4 -> 64 k4 s2 -> 64 k3 s1;
+//! - `conv/*`: each conv layer of the three pixel encoders (Atari PPO at
+//!   minibatch 256: SB3's NatureCNN `atari`, 4x84x84 -> 32 k8 s4 -> 64 k4 s2
+//!   -> 64 k3 s1, and XuanCe's AC_CNN_Atari `atari_xuance`, the same with
+//!   paddings 2, 1, 1;
 //!   CarRacing DQN at batch 32: 96x96x3 -> 16 k8 s4 p2 -> 16 k4 s2 p1 ->
 //!   32 k3 s1 p1), forward alone and forward + backward (the first layer
 //!   skips its input gradient, as in the encoder); `elem/s` is FLOP/s of the
@@ -588,6 +590,16 @@ fn bench_conv(c: &mut Criterion) {
                 Conv2dSpec::new(32, 8, 4),
                 Conv2dSpec::new(64, 4, 2),
                 Conv2dSpec::new(64, 3, 1),
+            ],
+        ),
+        (
+            "atari_xuance",
+            256,
+            atari,
+            [
+                Conv2dSpec::new(32, 8, 4).padding(2),
+                Conv2dSpec::new(64, 4, 2).padding(1),
+                Conv2dSpec::new(64, 3, 1).padding(1),
             ],
         ),
         (

@@ -10,6 +10,7 @@
 //! | td3 / hi-td3 | SB3's TD3 defaults on Pendulum-v1 |
 //! | atari-ppo: ppo / hi-ppo | XuanCe's Atari PPO on ALE/Amidar-v5 (on request) |
 //! | atari-ppo-nature: ppo | the same with SB3's NatureCNN network (on request) |
+//! | carracing-dqn: dqn / hi-dqn | one update of XuanCe's CarRacing DQN (batch 32), timed alone (on request) |
 //!
 //! `cargo bench --bench throughput` prints the median of `HIRL_BENCH_RUNS`
 //! (default 3) runs per variant, baseline and HI interleaved so both see the
@@ -21,7 +22,11 @@
 //! measured first (above 100% when both cores work); and the heap
 //! allocations per env step. `HIRL_BENCH_ONLY=ppo` (any algorithm name) runs one case; the
 //! Atari cases (through the Gymnasium bridge) run only when named
-//! (`HIRL_BENCH_ONLY=atari-ppo`). The conv layers split their image chunks
+//! (`HIRL_BENCH_ONLY=atari-ppo`), with the GFLOP/s of the network's
+//! products per env step (a rollout's forward pass and the update's epochs
+//! of forward and backward passes); `HIRL_BENCH_ONLY=carracing-dqn` times
+//! the CarRacing DQN and HI-DQN update alone on a fixed batch of frames
+//! (needs `--features box2d`), in ms per update and GFLOP/s. The conv layers split their image chunks
 //! over rayon's threads (`RAYON_NUM_THREADS`, default all cores), as
 //! `hirl train` does.
 //! `scripts/speed-compare.sh` runs this and SB3 side by side.
@@ -106,6 +111,36 @@ fn mlp_flops(batch: f64, sizes: &[f64]) -> f64 {
     2.0 * batch * sizes.windows(2).map(|w| w[0] * w[1]).sum::<f64>()
 }
 
+/// FLOPs of one frame through a CNN's conv layers (`(filters, kernel,
+/// stride, padding)` each, square) from `(channels, side)`: the forward
+/// pass's total, its first layer's part, and the output (channels, side).
+fn conv_flops(
+    mut c: usize,
+    mut side: usize,
+    layers: &[(usize, usize, usize, usize)],
+) -> (f64, f64, usize, usize) {
+    let (mut total, mut first) = (0.0, 0.0);
+    for (i, &(f, k, s, p)) in layers.iter().enumerate() {
+        side = (side + 2 * p - k) / s + 1;
+        let flops = 2.0 * (side * side * f * k * k * c) as f64;
+        total += flops;
+        if i == 0 {
+            first = flops;
+        }
+        c = f;
+    }
+    (total, first, c, side)
+}
+
+/// PPO's products per env step on a CNN policy whose forward pass per frame
+/// is `fwd` FLOPs (`first` of them in the first layer, which computes no
+/// input gradient): one forward pass in the rollout, then per epoch a
+/// forward and a backward pass (twice the forward's products, less the
+/// first layer's input gradient).
+fn ppo_cnn_flops_per_step(fwd: f64, first: f64, epochs: f64) -> f64 {
+    fwd + epochs * (fwd + 2.0 * fwd - first)
+}
+
 fn main() {
     // As the `hirl` binary does (process-wide malloc thresholds).
     hirl::run::allocator::tune_allocator();
@@ -128,6 +163,19 @@ fn main() {
         + 2.0 * td3_critic
         + td3_actor
         + 0.5 * (td3_actor * 3.0 + td3_critic * 2.0);
+    // Atari PPO (4 epochs): the convs 32/64/64 (kernels 8/4/3, strides
+    // 4/2/1) on 4x84x84, then fc 512 and the 18-wide heads (policy and value).
+    let atari_ppo = |pads: [usize; 3]| {
+        let layers = [
+            (32, 8, 4, pads[0]),
+            (64, 4, 2, pads[1]),
+            (64, 3, 1, pads[2]),
+        ];
+        let (convs, first, c, side) = conv_flops(4, 84, &layers);
+        let fwd = convs + mlp_flops(1.0, &[(c * side * side) as f64, 512.0, 19.0]);
+        ppo_cnn_flops_per_step(fwd, first, 4.0)
+    };
+    let (atari_xuance, atari_nature) = (atari_ppo([2, 1, 1]), atari_ppo([0, 0, 0]));
     let peak = kernel_peak();
     println!(
         "kernel: gemm 0.19, {}; single-thread peak {peak:.0} GFLOP/s at 256x256x256 (forward shape)",
@@ -233,7 +281,7 @@ fn main() {
             steps: 16_384,
             sets: &[],
             hi_sets: &[],
-            flops_per_step: None,
+            flops_per_step: Some(atari_xuance),
         },
         // The same with SB3's CnnPolicy network (NatureCNN: no padding,
         // 3136 features), the configuration SB3 runs in
@@ -246,7 +294,7 @@ fn main() {
             steps: 16_384,
             sets: &["cnn_paddings=[0, 0, 0]"],
             hi_sets: &[],
-            flops_per_step: None,
+            flops_per_step: Some(atari_nature),
         },
     ];
     println!(
@@ -254,6 +302,10 @@ fn main() {
         "env", "algo", "steps", "median sps", "GFLOP/s", "allocs/step"
     );
     let only = std::env::var("HIRL_BENCH_ONLY").ok();
+    if only.as_deref() == Some("carracing-dqn") {
+        carracing_dqn_updates(runs, peak);
+        return;
+    }
     for case in cases.iter().filter(|c| match only.as_deref() {
         None => !c.on_request,
         Some(o) => c.name == o || (!c.on_request && c.algos.contains(&o)),
@@ -296,5 +348,90 @@ fn main() {
                 all.join(" ")
             );
         }
+    }
+}
+
+/// Updates per timing of [`carracing_dqn_updates`].
+const UPDATES: usize = 50;
+
+/// Times one update of DQN and HI-DQN on CarRacing-box2d with XuanCe's
+/// CarRacing settings (the task preset: batch 32, Basic_CNN 16/16/32 with
+/// its max-pool, fc 512, 5 actions) on a fixed batch of random frames: ms
+/// per update (median of `runs` timings of [`UPDATES`] updates each) and
+/// the GFLOP/s of its products (Q's forward and backward at s, the target
+/// network's forward at s'). HI-DQN's concepts are fitted first on 200
+/// frames (K = 10); its update adds the concepts of s' and the belief.
+fn carracing_dqn_updates(runs: usize, peak: f64) {
+    use hirl::agent::AnyAgent;
+    use hirl::buffer::Batch;
+    use rand::{Rng, SeedableRng};
+    let env = match spec("CarRacing-box2d") {
+        Ok(env) => env,
+        Err(e) => {
+            println!("carracing-dqn: skipped ({e}; build with --features box2d)");
+            return;
+        }
+    };
+    let dim = env.observation_space.dim();
+    let (convs, first, c, side) = conv_flops(3, 96, &[(16, 8, 4, 2), (16, 4, 2, 1), (32, 3, 1, 1)]);
+    // The max-pool leaves `c` features per frame.
+    let _ = side;
+    let fwd = convs + mlp_flops(1.0, &[c as f64, 512.0, 5.0]);
+    let batch = 32;
+    let flops = batch as f64 * (fwd + 2.0 * fwd - first + fwd);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+    let mut frames = |n: usize| -> Vec<f32> {
+        (0..n * dim)
+            .map(|_| rng.gen_range(0..=255u8) as f32)
+            .collect()
+    };
+    let b = Batch {
+        len: batch,
+        obs: frames(batch),
+        actions: Vec::new(),
+        actions_discrete: (0..batch).map(|i| i % 5).collect(),
+        rewards: vec![0.5; batch],
+        next_obs: frames(batch),
+        terminated: vec![0.0; batch],
+        indices: (0..batch).collect(),
+    };
+    let warmup = frames(200);
+    println!(
+        "{:<16} {:<8} {:>14} {:>16}  timings (ms/update)",
+        "env", "algo", "ms/update", "GFLOP/s"
+    );
+    for algo in ["dqn", "hi-dqn"] {
+        let sets = [parse_set("concept_warmup=200").unwrap()];
+        let sets = if algo == "hi-dqn" { &sets[..] } else { &[] };
+        let Ok(AnyAgent::Off(mut agent)) = build(algo, &env, sets, 2_000_000, 123) else {
+            panic!("{algo} builds as an off-policy agent on {}", env.id);
+        };
+        if algo == "hi-dqn" {
+            agent.fit_concepts(&warmup).unwrap();
+        }
+        agent.update(&b, 100_000).unwrap();
+        let mut ms: Vec<f64> = (0..runs)
+            .map(|r| {
+                let t = Instant::now();
+                for u in 0..UPDATES {
+                    agent
+                        .update(&b, 100_000 + (r * UPDATES + u) as u64)
+                        .unwrap();
+                }
+                t.elapsed().as_secs_f64() * 1e3 / UPDATES as f64
+            })
+            .collect();
+        ms.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        let median = ms[ms.len() / 2];
+        let g = flops / median / 1e6;
+        let all: Vec<String> = ms.iter().map(|x| format!("{x:.2}")).collect();
+        println!(
+            "{:<16} {:<8} {:>14.2} {:>16}  {}",
+            env.id,
+            algo,
+            median,
+            format!("{g:.1} ({:.0}%)", 100.0 * g / peak),
+            all.join(" ")
+        );
     }
 }

@@ -1,5 +1,5 @@
 """torch's nn.Conv2d + ReLU on the shapes of `cargo bench --bench nn -- conv`
-(XuanCe's Atari and CarRacing encoders), for a side-by-side figure measured
+(SB3's NatureCNN, XuanCe's AC_CNN_Atari and its CarRacing encoder), for a side-by-side figure measured
 on the same machine one after the other. Default torch threads (all cores,
 as a user runs it), CPU, fp32, NCHW. Prints one line per case: name,
 forward ms, forward+backward ms (medians over --runs timings of --iters
@@ -19,6 +19,7 @@ import torch
 # (name, batch, (C, H, W), [(filters, kernel, stride, padding), ...])
 NETS = [
     ("atari", 256, (4, 84, 84), [(32, 8, 4, 0), (64, 4, 2, 0), (64, 3, 1, 0)]),
+    ("atari_xuance", 256, (4, 84, 84), [(32, 8, 4, 2), (64, 4, 2, 1), (64, 3, 1, 1)]),
     ("carracing", 32, (3, 96, 96), [(16, 8, 4, 2), (16, 4, 2, 1), (32, 3, 1, 1)]),
 ]
 
