@@ -72,7 +72,8 @@ pub fn direct_counts() -> [[f64; 3]; 2] {
 
 /// Feeds [`COUNT_STEPS`] to `observe(obs, actions)` and checks that the
 /// counts `counts(concept)` of each cluster's concept (`concept_of` of its
-/// centre) equal [`direct_counts`], at every step after the fit.
+/// centre) equal [`direct_counts`], at every step after the fit, which
+/// comes with the second step (the 6th warm-up state), not before.
 pub fn check_counts(
     mut observe: impl FnMut(&[f32], &[usize]),
     concept_of: impl Fn(&[f32]) -> Option<usize>,
@@ -84,10 +85,13 @@ pub fn check_counts(
         for (j, a) in clusters.into_iter().zip(actions) {
             want[j][a] += 1.0;
         }
-        let Some(k0) = concept_of(&state(0, 0)) else {
-            assert!(step == 0, "not fitted after {} env steps", 3 * (step + 1));
+        let fitted = concept_of(&state(0, 0));
+        if step == 0 {
+            // 3 of the 6 warm-up states: the fit waits for the 6th.
+            assert_eq!(fitted, None, "fitted after 3 of the 6 warm-up states");
             continue;
-        };
+        }
+        let k0 = fitted.unwrap_or_else(|| panic!("not fitted after {} states", 3 * (step + 1)));
         let k1 = concept_of(&state(1, 0)).unwrap();
         assert_ne!(k0, k1, "the two clusters share a concept");
         for (j, k) in [(0, k0), (1, k1)] {

@@ -291,7 +291,7 @@ impl HiTd3 {
         let g = grads.get(&a0).as_vec();
         let (mut step_b, mut betas) = (vec![0.0f32; n * d], 0.0f64);
         let k = self.belief.n_concepts();
-        let (mut g_sum, mut counts) = (vec![0.0f32; k * d], vec![0usize; k]);
+        let (mut g_sum, mut seen) = (vec![0.0f32; k * d], vec![false; k]);
         for (i, &concept) in self.labels.iter().enumerate() {
             let gi = &g[i * d..(i + 1) * d];
             betas += f64::from(directional_step(
@@ -306,10 +306,10 @@ impl HiTd3 {
                 .iter_mut()
                 .zip(&g_hat)
                 .for_each(|(s, x)| *s += x);
-            counts[concept] += 1;
+            seen[concept] = true;
         }
-        // One EMA step per concept towards its batch-mean gradient direction.
-        for concept in (0..k).filter(|&c| counts[c] > 0) {
+        // One EMA step per concept in the batch towards its mean gradient direction.
+        for concept in (0..k).filter(|&c| seen[c]) {
             self.belief
                 .update(concept, &g_sum[concept * d..(concept + 1) * d])?;
         }

@@ -31,3 +31,20 @@ fn hi_belief_counts_every_env_copy_in_its_own_concept_after_the_warmup() {
         }
     }
 }
+
+#[test]
+fn hi_belief_is_uniform_before_the_fit() {
+    let params = HiDiscreteParams {
+        n_concepts: 2,
+        concept_warmup: 6,
+        concept_standardise: true,
+        pseudo_count: 0.0,
+        forgetting: 1.0,
+    };
+    let mut cb = ConceptBelief::new(params, 2, 3, 11).unwrap();
+    let obs = [-3.0f32, 2.0, 3.0, -2.5];
+    cb.observe(&obs, &[0, 2]).unwrap();
+    let mut out = vec![f32::NAN; 2 * 3];
+    cb.belief_batch(&obs, &mut out).unwrap();
+    assert_eq!(out, vec![1.0 / 3.0; 6]);
+}
