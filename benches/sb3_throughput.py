@@ -8,7 +8,7 @@ no evaluation during `learn` (hirl's figure excludes its evaluations too).
 
     python benches/sb3_throughput.py [dqn ppo sac td3 atari-ppo] [--runs 3]
 
-(atari-ppo needs ale-py and opencv: scripts/speed-compare.sh installs them.)
+(atari-ppo needs ale-py and opencv: scripts/setup-sb3.sh installs them.)
 """
 
 import argparse

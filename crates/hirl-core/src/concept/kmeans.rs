@@ -335,29 +335,46 @@ fn argmin_first(d: &[f32]) -> (usize, f32) {
     best
 }
 
-/// Lanes of one group of centroids in [`batch_distances`].
-const LANES: usize = 8;
-/// States that share one pass over the centroid columns.
-const ROWS: usize = 4;
+/// States whose sums advance together (one register of lanes each).
+const ROWS: usize = 8;
 
 /// `dist[i, k] = sum_j w_j (x_ij - c_kj)^2` for every state `i` of `states`
-/// and centroid `k` of `centroids` (`[K, dim]`), each sum taken in the order
-/// and with the roundings of [`KMeansConcepts::nearest`] (`j` ascending,
-/// `(w * t) * t` added to the running sum), so the bits are the same.
+/// and centroid `k` of `centroids` (`[K, dim]`), each sum taken in one fixed
+/// order with fixed roundings: `j` ascending, `t = x_ij - c_kj`, `(w_j * t)
+/// * t` added to the running sum (the plain per-pair loop's bits).
 ///
-/// The work is laid out as a matrix product: the centroids transposed to
-/// `[dim, K]` columns padded to [`LANES`], one running sum per (state,
-/// centroid) pair, and `j` in the outer loop, so that the K sums of a state
-/// advance side by side in vector lanes instead of one dependent chain per
-/// centroid (on 28,224-pixel frames about 8x faster than the per-row loop).
+/// The work is laid out as a matrix product: the centroids transposed into
+/// groups of `L` columns (`[group, dim, L]`, zero-padded), and for each
+/// group and block of [`ROWS`] states one running sum per (state, centroid)
+/// pair, held in registers while `j` runs, so that `ROWS * L` independent
+/// sums advance side by side in vector lanes instead of one dependent chain
+/// per pair. `L` is 16 with AVX-512, 8 with AVX2 (chosen at run time).
 fn batch_distances(centroids: &[f32], weights: &[f32], states: &[f32], dist: &mut [f32]) {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU has AVX2 (checked above), all that the body needs.
-        unsafe { batch_distances_avx2(centroids, weights, states, dist) };
-        return;
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has AVX-512F (checked above), all the body needs.
+            unsafe { batch_distances_avx512(centroids, weights, states, dist) };
+            return;
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked above), all the body needs.
+            unsafe { batch_distances_avx2(centroids, weights, states, dist) };
+            return;
+        }
     }
-    batch_distances_body(centroids, weights, states, dist);
+    batch_distances_body::<8>(centroids, weights, states, dist);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn batch_distances_avx512(
+    centroids: &[f32],
+    weights: &[f32],
+    states: &[f32],
+    dist: &mut [f32],
+) {
+    batch_distances_body::<16>(centroids, weights, states, dist);
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -368,41 +385,50 @@ unsafe fn batch_distances_avx2(
     states: &[f32],
     dist: &mut [f32],
 ) {
-    batch_distances_body(centroids, weights, states, dist);
+    batch_distances_body::<8>(centroids, weights, states, dist);
 }
 
-/// The body of [`batch_distances`]: element-wise lane arithmetic only (no
-/// fused multiply-add, no reassociation), so every instruction set gives the
-/// same bits.
+/// The body of [`batch_distances`] with `L` lanes per group: element-wise
+/// lane arithmetic only (no fused multiply-add, no reassociation), so every
+/// instruction set gives the same bits.
 #[inline(always)]
-fn batch_distances_body(centroids: &[f32], weights: &[f32], states: &[f32], dist: &mut [f32]) {
+fn batch_distances_body<const L: usize>(
+    centroids: &[f32],
+    weights: &[f32],
+    states: &[f32],
+    dist: &mut [f32],
+) {
     let dim = weights.len();
     let k = centroids.len() / dim;
-    let groups = k.div_ceil(LANES);
-    let mut columns = vec![[0.0f32; LANES]; dim * groups];
+    let n = states.len() / dim;
+    let groups = k.div_ceil(L);
+    let mut columns = vec![[0.0f32; L]; groups * dim];
     for (c, centroid) in centroids.chunks_exact(dim).enumerate() {
         for (j, &v) in centroid.iter().enumerate() {
-            columns[j * groups + c / LANES][c % LANES] = v;
+            columns[(c / L) * dim + j][c % L] = v;
         }
     }
-    let mut acc = vec![[0.0f32; LANES]; ROWS * groups];
-    for (rows, out) in states.chunks(ROWS * dim).zip(dist.chunks_mut(ROWS * k)) {
-        let r = rows.len() / dim;
-        acc.iter_mut().for_each(|a| *a = [0.0; LANES]);
-        for (j, (&w, column)) in weights.iter().zip(columns.chunks_exact(groups)).enumerate() {
-            for (i, sums) in acc.chunks_exact_mut(groups).take(r).enumerate() {
-                let x = rows[i * dim + j];
-                for (sum, c) in sums.iter_mut().zip(column) {
-                    for l in 0..LANES {
+    for (g, column) in columns.chunks_exact(dim).enumerate() {
+        let lanes = L.min(k - g * L);
+        for i0 in (0..n).step_by(ROWS) {
+            let r = ROWS.min(n - i0);
+            let rows: [&[f32]; ROWS] = std::array::from_fn(|i| {
+                let at = (i0 + i.min(r - 1)) * dim;
+                &states[at..at + dim]
+            });
+            let mut acc = [[0.0f32; L]; ROWS];
+            for (j, (&w, c)) in weights.iter().zip(column).enumerate() {
+                for (sum, row) in acc.iter_mut().zip(&rows) {
+                    let x = row[j];
+                    for l in 0..L {
                         let t = x - c[l];
                         sum[l] += w * t * t;
                     }
                 }
             }
-        }
-        for (sums, o) in acc.chunks_exact(groups).zip(out.chunks_exact_mut(k)) {
-            for (c, o) in o.iter_mut().enumerate() {
-                *o = sums[c / LANES][c % LANES];
+            for (i, sum) in acc.iter().enumerate().take(r) {
+                let out = &mut dist[(i0 + i) * k + g * L..];
+                out[..lanes].copy_from_slice(&sum[..lanes]);
             }
         }
     }
@@ -485,30 +511,40 @@ mod tests {
 
     #[test]
     fn batch_distances_are_the_per_pair_sums_bit_for_bit() {
-        // K = 1, 8, 10, 17 (one lane group, exactly one, a partial second, a
-        // third); 1, 4, 7 states (one pass of ROWS, less, and a partial
-        // second pass); dim 37, values over several magnitudes.
+        // K = 1, 8, 10, 17 (one lane group, exactly one of 8, a partial
+        // second, a third); 1, 7, 8, 9, 17 states (a partial block of ROWS,
+        // exactly one, one and a partial, two and a partial); dim 37, values
+        // over several magnitudes. The dispatching function and both lane
+        // widths of the body (whatever this CPU runs).
         let mut rng = ChaCha8Rng::seed_from_u64(11);
         let dim = 37;
+        type Body = fn(&[f32], &[f32], &[f32], &mut [f32]);
+        let paths: [(&str, Body); 3] = [
+            ("dispatch", batch_distances),
+            ("8 lanes", batch_distances_body::<8>),
+            ("16 lanes", batch_distances_body::<16>),
+        ];
         for k in [1, 8, 10, 17] {
             let centroids: Vec<f32> = (0..k * dim).map(|_| rng.gen_range(-300.0..300.0)).collect();
             let weights: Vec<f32> = (0..dim).map(|_| rng.gen_range(1e-3..4.0)).collect();
-            for n in [1, 4, 7] {
+            for n in [1, 7, 8, 9, 17] {
                 let states: Vec<f32> = (0..n * dim).map(|_| rng.gen_range(-300.0..300.0)).collect();
-                let mut got = vec![f32::NAN; n * k];
-                batch_distances(&centroids, &weights, &states, &mut got);
-                for i in 0..n {
-                    for c in 0..k {
-                        let want = direct_distance(
-                            &states[i * dim..(i + 1) * dim],
-                            &centroids[c * dim..(c + 1) * dim],
-                            &weights,
-                        );
-                        assert_eq!(
-                            got[i * k + c].to_bits(),
-                            want.to_bits(),
-                            "k {k} n {n} row {i} centroid {c}"
-                        );
+                for (name, path) in paths {
+                    let mut got = vec![f32::NAN; n * k];
+                    path(&centroids, &weights, &states, &mut got);
+                    for i in 0..n {
+                        for c in 0..k {
+                            let want = direct_distance(
+                                &states[i * dim..(i + 1) * dim],
+                                &centroids[c * dim..(c + 1) * dim],
+                                &weights,
+                            );
+                            assert_eq!(
+                                got[i * k + c].to_bits(),
+                                want.to_bits(),
+                                "{name}: k {k} n {n} row {i} centroid {c}"
+                            );
+                        }
                     }
                 }
             }
