@@ -205,3 +205,26 @@ fn hi_ppo_observe_counts_every_env_copy_in_its_own_concept() {
         |k| a.borrow().hi.as_ref().unwrap().belief().counts(k).to_vec(),
     );
 }
+
+/// `B`'s entropy stays finite where `B` has an action of probability 0
+/// (the belief never saw it and the policy's softmax underflows): `0 ln(0 +
+/// 1e-8) = 0`, not `0 ln(0 - 1e-8)`, a NaN.
+#[test]
+fn hi_ppo_entropy_is_finite_where_b_is_zero() {
+    let dev = Cpu::default();
+    // pi = softmax([0, -200]) = [1, 0] in f32; b = [1, 0]; B = [1, 0].
+    let (ratio, entropy) = hi_ratio(
+        nn::tensor2(&dev, &[0.0, -200.0], 1, 2).unwrap(),
+        &[1.0, 0.0],
+        0.5,
+        &[0],
+        nn::tensor1(&dev, &[0.0]),
+    )
+    .unwrap();
+    assert_eq!(ratio.as_vec(), vec![1.0]);
+    let h = entropy.as_vec()[0];
+    assert!(
+        h.is_finite() && h.abs() < 1e-6,
+        "entropy of B = [1, 0]: {h}"
+    );
+}
