@@ -291,7 +291,7 @@ impl HiTd3 {
         let g = grads.get(&a0).as_vec();
         let (mut step_b, mut betas) = (vec![0.0f32; n * d], 0.0f64);
         let k = self.belief.n_concepts();
-        let (mut g_sum, mut seen) = (vec![0.0f32; k * d], vec![false; k]);
+        let mut g_sum = vec![0.0f32; k * d];
         for (i, &concept) in self.labels.iter().enumerate() {
             let gi = &g[i * d..(i + 1) * d];
             betas += f64::from(directional_step(
@@ -302,16 +302,16 @@ impl HiTd3 {
             ));
             let mut g_hat = gi.to_vec();
             normalise_in_place(&mut g_hat);
-            g_sum[concept * d..(concept + 1) * d]
+            g_sum[concept * d..][..d]
                 .iter_mut()
                 .zip(&g_hat)
                 .for_each(|(s, x)| *s += x);
-            seen[concept] = true;
         }
-        // One EMA step per concept in the batch towards its mean gradient direction.
-        for concept in (0..k).filter(|&c| seen[c]) {
-            self.belief
-                .update(concept, &g_sum[concept * d..(concept + 1) * d])?;
+        // One EMA step per concept towards its batch's summed gradient
+        // directions (a concept absent from the batch sums to zero, which
+        // the belief's update leaves unchanged).
+        for (concept, g) in g_sum.chunks_exact(d).enumerate() {
+            self.belief.update(concept, g)?;
         }
         Ok((step_b, betas / n as f64))
     }

@@ -246,3 +246,31 @@ fn hi_sac_update_is_eq11_14_with_b_of_c_state_in_the_actor_and_temperature() {
         "belief_var",
     );
 }
+
+/// Acting greedily: `tanh` of the actor's own mean unless `act_fused`, then
+/// of B's mean at `s` (eq. 12 with the belief of `c(s)`), which differs here.
+#[test]
+fn hi_sac_acts_with_the_actor_unless_act_fused() {
+    let (mut a, _) = agent();
+    let s = obs(&[0, 1]);
+    let step = a.p.learning_starts;
+    let greedy = |a: &mut Sac| match a.act(&s, 2, false, step).unwrap() {
+        Actions::Continuous(v) => v,
+        other => panic!("continuous actions, not {other:?}"),
+    };
+    let x = nn::tensor2(&a.dev, &s, 2, 2).unwrap();
+    let actor = a.actor.mean_log_std(x.clone()).unwrap().0.tanh().as_vec();
+    let fused = a.dist(x, &s, 2, true).unwrap().0.tanh().as_vec();
+    assert!(
+        actor.iter().zip(&fused).any(|(p, b)| (p - b).abs() > 1e-2),
+        "the fixture's B and pi must act differently: {actor:?} {fused:?}"
+    );
+    let close = |got: Vec<f32>, want: &[f32], what: &str| {
+        for (g, w) in got.into_iter().zip(want) {
+            assert_close(f64::from(g), f64::from(*w), 1e-6, what);
+        }
+    };
+    close(greedy(&mut a), &actor, "act with act_fused = false");
+    a.p.hi.as_mut().unwrap().act_fused = true;
+    close(greedy(&mut a), &fused, "act with act_fused = true");
+}
