@@ -101,6 +101,9 @@ done
 # its codegen units and the test binaries are rebuilt. Measured on this
 # machine for one mutant of fusion/beta.rs: 37 s to rebuild with the release
 # profile, 7 s to rebuild and run every test with this one.
+# A run killed in the middle of a build can leave that cache inconsistent
+# (the unmutated baseline then fails to link, "undefined hidden symbol"):
+# remove target/mutants/incremental/hirl-* and start the shard again.
 export CARGO_INCREMENTAL=1
 # --timeout: the loaded 2-core machine needs room (the core baseline test
 # run takes about 10 s there; a mutant that loops is cut at 120 s and
