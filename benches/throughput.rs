@@ -373,9 +373,8 @@ fn carracing_dqn_updates(runs: usize, peak: f64) {
         }
     };
     let dim = env.observation_space.dim();
-    let (convs, first, c, side) = conv_flops(3, 96, &[(16, 8, 4, 2), (16, 4, 2, 1), (32, 3, 1, 1)]);
-    // The max-pool leaves `c` features per frame.
-    let _ = side;
+    // The max-pool leaves `c` features per frame, whatever the side.
+    let (convs, first, c, _) = conv_flops(3, 96, &[(16, 8, 4, 2), (16, 4, 2, 1), (32, 3, 1, 1)]);
     let fwd = convs + mlp_flops(1.0, &[c as f64, 512.0, 5.0]);
     let batch = 32;
     let flops = batch as f64 * (fwd + 2.0 * fwd - first + fwd);

@@ -5,15 +5,20 @@
 use super::*;
 use crate::agent::hi_fixtures::{check_counts, direct_counts};
 
-#[test]
-fn hi_belief_counts_every_env_copy_in_its_own_concept_after_the_warmup() {
-    let params = HiDiscreteParams {
+/// K = 2 concepts fitted on the first 6 states, plain counts.
+fn two_concepts() -> HiDiscreteParams {
+    HiDiscreteParams {
         n_concepts: 2,
         concept_warmup: 6,
         concept_standardise: true,
         pseudo_count: 0.0,
         forgetting: 1.0,
-    };
+    }
+}
+
+#[test]
+fn hi_belief_counts_every_env_copy_in_its_own_concept_after_the_warmup() {
+    let params = two_concepts();
     let cb = std::cell::RefCell::new(ConceptBelief::new(params, 2, 3, 11).unwrap());
     check_counts(
         |obs, a| cb.borrow_mut().observe(obs, a).unwrap(),
@@ -34,13 +39,7 @@ fn hi_belief_counts_every_env_copy_in_its_own_concept_after_the_warmup() {
 
 #[test]
 fn hi_belief_is_uniform_before_the_fit() {
-    let params = HiDiscreteParams {
-        n_concepts: 2,
-        concept_warmup: 6,
-        concept_standardise: true,
-        pseudo_count: 0.0,
-        forgetting: 1.0,
-    };
+    let params = two_concepts();
     let mut cb = ConceptBelief::new(params, 2, 3, 11).unwrap();
     let obs = [-3.0f32, 2.0, 3.0, -2.5];
     cb.observe(&obs, &[0, 2]).unwrap();
