@@ -42,6 +42,29 @@ fn bench(c: &mut Criterion) {
         })
     });
 
+    // HI-DQN on CarRacing: the 32 next states of an update, and the 2 states
+    // (one per env copy) of an env step; 96x96x3 frames.
+    let car = 96 * 96 * 3;
+    let car_map = KMeansConceptParams::new(k)
+        .seed(1)
+        .standardise(false)
+        .fit(&states(200, car, 6), car)
+        .unwrap();
+    for rows in [32, 2] {
+        let frames = states(rows, car, 7);
+        let mut labels = vec![0usize; rows];
+        c.bench_function(
+            &format!("concept_assign_batch_{rows}_carracing_frames_k10"),
+            |b| {
+                b.iter(|| {
+                    car_map
+                        .assign_batch(black_box(&frames), &mut labels)
+                        .unwrap()
+                })
+            },
+        );
+    }
+
     let mut belief = DiscreteBelief::new(k, 4).unwrap();
     let mut t = 0usize;
     c.bench_function("discrete_belief_update", |b| {

@@ -399,38 +399,59 @@ fn carracing_dqn_updates(runs: usize, peak: f64) {
         "{:<16} {:<8} {:>14} {:>16}  timings (ms/update)",
         "env", "algo", "ms/update", "GFLOP/s"
     );
-    for algo in ["dqn", "hi-dqn"] {
-        let sets = [parse_set("concept_warmup=200").unwrap()];
-        let sets = if algo == "hi-dqn" { &sets[..] } else { &[] };
-        let Ok(AnyAgent::Off(mut agent)) = build(algo, &env, sets, 2_000_000, 123) else {
-            panic!("{algo} builds as an off-policy agent on {}", env.id);
-        };
-        if algo == "hi-dqn" {
-            agent.fit_concepts(&warmup).unwrap();
+    let algos = ["dqn", "hi-dqn"];
+    let mut agents: Vec<_> = algos
+        .iter()
+        .map(|&algo| {
+            let sets = [parse_set("concept_warmup=200").unwrap()];
+            let sets = if algo == "hi-dqn" { &sets[..] } else { &[] };
+            let Ok(AnyAgent::Off(mut agent)) = build(algo, &env, sets, 2_000_000, 123) else {
+                panic!("{algo} builds as an off-policy agent on {}", env.id);
+            };
+            if algo == "hi-dqn" {
+                agent.fit_concepts(&warmup).unwrap();
+            }
+            agent.update(&b, 100_000).unwrap();
+            agent
+        })
+        .collect();
+    // DQN and HI-DQN alternate, so that both see the same minutes of this
+    // machine; the ratio is the median of the per-round ratios.
+    let mut ms = vec![Vec::new(); algos.len()];
+    for r in 0..runs {
+        for (agent, times) in agents.iter_mut().zip(&mut ms) {
+            let t = Instant::now();
+            for u in 0..UPDATES {
+                agent
+                    .update(&b, 100_000 + (r * UPDATES + u) as u64)
+                    .unwrap();
+            }
+            times.push(t.elapsed().as_secs_f64() * 1e3 / UPDATES as f64);
         }
-        agent.update(&b, 100_000).unwrap();
-        let mut ms: Vec<f64> = (0..runs)
-            .map(|r| {
-                let t = Instant::now();
-                for u in 0..UPDATES {
-                    agent
-                        .update(&b, 100_000 + (r * UPDATES + u) as u64)
-                        .unwrap();
-                }
-                t.elapsed().as_secs_f64() * 1e3 / UPDATES as f64
-            })
-            .collect();
-        ms.sort_by(|a, b| a.partial_cmp(b).unwrap());
-        let median = ms[ms.len() / 2];
-        let g = flops / median / 1e6;
-        let all: Vec<String> = ms.iter().map(|x| format!("{x:.2}")).collect();
+    }
+    let median = |v: &[f64]| {
+        let mut v = v.to_vec();
+        v.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        v[v.len() / 2]
+    };
+    for (algo, times) in algos.iter().zip(&ms) {
+        let m = median(times);
+        let g = flops / m / 1e6;
+        let all: Vec<String> = times.iter().map(|x| format!("{x:.2}")).collect();
         println!(
             "{:<16} {:<8} {:>14.2} {:>16}  {}",
             env.id,
             algo,
-            median,
+            m,
             format!("{g:.1} ({:.0}%)", 100.0 * g / peak),
             all.join(" ")
         );
     }
+    let ratios: Vec<f64> = ms[1].iter().zip(&ms[0]).map(|(h, d)| h / d).collect();
+    let all: Vec<String> = ratios.iter().map(|x| format!("{x:.3}")).collect();
+    println!(
+        "hi-dqn / dqn per round: median {:.3} ({})",
+        median(&ratios),
+        all.join(" ")
+    );
 }

@@ -250,6 +250,12 @@ fn hi_ddqn_is_one_row_that_inherits_ddqns_presets() {
     assert_eq!(t["buffer_size"], toml::Value::Integer(20_000));
     assert_eq!(t["concept_warmup"], toml::Value::Integer(10_000));
     assert_eq!(t["concept_standardise"], toml::Value::Boolean(false));
+    assert_eq!(t["concept_precision"], toml::Value::String("f32".into()));
+    let vector = hi_ddqn.resolved(&cartpole, &[]).unwrap();
+    assert_eq!(
+        vector["concept_precision"],
+        toml::Value::String("f64".into())
+    );
     assert_eq!(
         presets_but(&hi_ddqn, "CarRacing-v3", &keys),
         ddqn.env_presets("CarRacing-v3")

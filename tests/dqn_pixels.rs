@@ -94,6 +94,10 @@ fn carracing_gets_xuances_cnn_and_settings() {
         get("concept_standardise"),
         Some(toml::Value::Boolean(false))
     );
+    assert_eq!(
+        get("concept_precision"),
+        Some(toml::Value::String("f32".into()))
+    );
     let plain = agent::algorithm("dqn").unwrap().env_presets("CarRacing-v3");
     assert!(plain.iter().all(|(k, _, _)| *k != "concept_warmup"));
     let ddqn = off(

@@ -121,6 +121,10 @@ fn atari_gets_xuances_ac_cnn_atari_and_ppo_settings() {
         get("concept_standardise"),
         Some(toml::Value::Boolean(false))
     );
+    assert_eq!(
+        get("concept_precision"),
+        Some(toml::Value::String("f32".into()))
+    );
     let plain = agent::algorithm("ppo")
         .unwrap()
         .env_presets("ALE/Zaxxon-v5");

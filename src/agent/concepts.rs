@@ -6,7 +6,7 @@
 //! random numbers of its baseline.
 
 use super::AgentError;
-use crate::concept::{ConceptMap, KMeansConceptParams, KMeansConcepts};
+use crate::concept::{ConceptMap, FitPrecision, KMeansConceptParams, KMeansConcepts};
 use crate::config::{check, check_count, ConfigError};
 
 /// Checks the concept keys every HI agent has: `n_concepts >= 1` and a
@@ -29,6 +29,7 @@ pub struct WarmupConcepts {
     obs_dim: usize,
     seed: u64,
     standardise: bool,
+    precision: FitPrecision,
     sample: Vec<f32>,
     map: Option<KMeansConcepts>,
 }
@@ -42,6 +43,7 @@ impl WarmupConcepts {
             obs_dim,
             seed,
             standardise: true,
+            precision: FitPrecision::F64,
             sample: Vec::new(),
             map: None,
         }
@@ -54,10 +56,18 @@ impl WarmupConcepts {
         self
     }
 
+    /// The arithmetic of the K-means fit (f64 by default).
+    #[must_use]
+    pub fn precision(mut self, precision: FitPrecision) -> Self {
+        self.precision = precision;
+        self
+    }
+
     fn params(&self) -> KMeansConceptParams {
         KMeansConceptParams::new(self.n_concepts)
             .seed(self.seed)
             .standardise(self.standardise)
+            .precision(self.precision)
     }
 
     /// Number of concepts K.
@@ -81,6 +91,14 @@ impl WarmupConcepts {
     pub fn observe(&mut self, obs: &[f32]) -> Result<Option<Vec<f32>>, AgentError> {
         if self.map.is_some() {
             return Ok(None);
+        }
+        if self.sample.capacity() == 0 && !obs.is_empty() {
+            // The whole warm-up at once (calls of `obs.len()` each): no
+            // doubling, which would hold up to twice the sample's memory.
+            let calls = (self.warmup as usize)
+                .div_ceil(obs.len() / self.obs_dim)
+                .max(1);
+            self.sample.reserve_exact(calls * obs.len());
         }
         self.sample.extend_from_slice(obs);
         if (self.sample.len() / self.obs_dim) as u64 >= self.warmup {
@@ -123,5 +141,52 @@ impl crate::checkpoint::Persist for WarmupConcepts {
         ar.option("map", &mut self.map, || {
             Ok(KMeansConcepts::placeholder(k, dim))
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// 40 four-pixel "frames" around two patterns, in [0, 255].
+    fn frames() -> Vec<f32> {
+        (0..160)
+            .map(|e| {
+                let (i, j) = (e / 4, e % 4);
+                let base = if i % 2 == 0 { 30.0 } else { 200.0 };
+                base + ((i * 7 + j * 13) % 17) as f32
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_warm_up_fits_in_the_precision_it_is_given() {
+        let x = frames();
+        for precision in [FitPrecision::F64, FitPrecision::F32] {
+            let mut c = WarmupConcepts::new(2, 40, 4, 9)
+                .standardise(false)
+                .precision(precision);
+            // Ten calls of four states; the fit comes on the tenth.
+            for (call, obs) in x.chunks(16).enumerate() {
+                let fitted = c.observe(obs).unwrap();
+                assert_eq!(fitted.is_some(), call == 9, "call {call}");
+            }
+            let direct = KMeansConceptParams::new(2)
+                .seed(9)
+                .standardise(false)
+                .precision(precision)
+                .fit(&x, 4)
+                .unwrap();
+            assert_eq!(c.map(), Some(&direct), "{precision:?}");
+        }
+        let fit = |p| {
+            KMeansConceptParams::new(2)
+                .seed(9)
+                .standardise(false)
+                .precision(p)
+                .fit(&x, 4)
+                .unwrap()
+        };
+        assert_ne!(fit(FitPrecision::F32), fit(FitPrecision::F64));
     }
 }

@@ -164,6 +164,7 @@ impl Default for HiDqnParams {
                 n_concepts: 10,
                 concept_warmup: 1_000,
                 concept_standardise: true,
+                concept_precision: crate::concept::FitPrecision::F64,
                 pseudo_count: 0.0,
                 forgetting: 1.0,
             },

@@ -39,6 +39,9 @@ impl EnvPreset {
 /// CarRacing-v3 through the bridge and natively (the same task, 5 actions).
 const CAR_RACING: &[&str] = &["CarRacing-v3", crate::env::car_racing::ID_DISCRETE];
 
+/// Why the pixel presets fit K-means in f32 (not a XuanCe or authors' value).
+const PIXEL_FIT: &str = "hirl: K-means in f32 on the warm-up frames in place (an f64 copy of 5,000 Atari frames is 1.13 GB)";
+
 /// Every task preset.
 pub static ENV_PRESETS: &[EnvPreset] = &[EnvPreset {
     envs: CAR_RACING,
@@ -70,6 +73,7 @@ pub static ENV_PRESETS: &[EnvPreset] = &[EnvPreset {
             Preset::Flag(false),
             "authors' state_categorizer.py: K-means on the raw flattened frames",
         ),
+        ("concept_precision", Preset::Str("f32"), PIXEL_FIT),
     ],
 },
 EnvPreset {
@@ -124,5 +128,6 @@ EnvPreset {
             Preset::Flag(false),
             "authors' state_categorizer.py: K-means on the raw flattened 84x84x4 frames",
         ),
+        ("concept_precision", Preset::Str("f32"), PIXEL_FIT),
     ],
 }];

@@ -17,6 +17,7 @@
 
 use super::concepts::WarmupConcepts;
 use crate::belief::{DiscreteBelief, DiscreteBeliefParams};
+use crate::concept::FitPrecision;
 use crate::config::{check, ConfigError};
 use serde::{Deserialize, Serialize};
 
@@ -66,6 +67,10 @@ pub struct HiDiscreteParams {
     /// HI: K-means on standardised features (false: on the raw
     /// observation, the authors' choice for pixels).
     pub concept_standardise: bool,
+    /// HI: arithmetic of the K-means fit, "f64" (the default) or "f32" (on
+    /// the warm-up sample in place, no f64 copy: the pixel presets' choice).
+    #[serde(default)]
+    pub concept_precision: FitPrecision,
     /// HI: Dirichlet pseudo-count of the belief (0: eq. 3 as written).
     pub pseudo_count: f64,
     /// HI: per-visit forgetting factor of the belief (1: none).
@@ -116,7 +121,8 @@ impl ConceptBelief {
             .build()?;
         Ok(Self {
             concepts: WarmupConcepts::new(params.n_concepts, params.concept_warmup, obs_dim, seed)
-                .standardise(params.concept_standardise),
+                .standardise(params.concept_standardise)
+                .precision(params.concept_precision),
             n_actions,
             warmup_actions: Vec::new(),
             belief,

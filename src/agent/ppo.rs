@@ -192,6 +192,7 @@ impl Default for HiPpoParams {
                 n_concepts: 10,
                 concept_warmup: 2_560,
                 concept_standardise: true,
+                concept_precision: crate::concept::FitPrecision::F64,
                 pseudo_count: 0.0,
                 forgetting: 1.0,
             },

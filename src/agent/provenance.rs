@@ -59,6 +59,9 @@ const CNN_CARRACING: Origin = XuanCeDerived(
 const CONCEPTS_STANDARDISED: Origin = Suite(
     "K-means on standardised states for vector observations (the authors' code does not say); their pixel runs cluster raw frames (the CarRacing preset sets false)",
 );
+const CONCEPTS_PRECISION: Origin = Suite(
+    "f64 K-means (linfa) for vector observations; the Atari and CarRacing presets fit in f32 on the frames in place (the authors' scikit-learn precision is not recorded)",
+);
 const CONCEPTS_RAW: Origin = Suite(
     "false: the authors' concepts cluster raw observations; true (pixels only) clusters the network's features, an option of this suite",
 );
@@ -93,6 +96,7 @@ static ROWS: &[(&str, &str, Origin)] = &[
     ("dqn", "n_concepts", Authors("K = 10 (n_clusters in the authors' configs)")),
     ("dqn", "concept_warmup", CONCEPTS_OWN),
     ("dqn", "concept_standardise", CONCEPTS_STANDARDISED),
+    ("dqn", "concept_precision", CONCEPTS_PRECISION),
     ("dqn", "concept_features", CONCEPTS_RAW),
     ("dqn", "pseudo_count", BELIEF_PLAIN),
     ("dqn", "forgetting", BELIEF_PLAIN),
@@ -137,6 +141,7 @@ static ROWS: &[(&str, &str, Origin)] = &[
     ("ppo", "n_concepts", Authors("K = 10")),
     ("ppo", "concept_warmup", CONCEPTS_OWN),
     ("ppo", "concept_standardise", CONCEPTS_STANDARDISED),
+    ("ppo", "concept_precision", CONCEPTS_PRECISION),
     ("ppo", "concept_features", CONCEPTS_RAW),
     ("ppo", "pseudo_count", BELIEF_PLAIN),
     ("ppo", "forgetting", BELIEF_PLAIN),

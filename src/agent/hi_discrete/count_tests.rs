@@ -11,6 +11,7 @@ fn two_concepts() -> HiDiscreteParams {
         n_concepts: 2,
         concept_warmup: 6,
         concept_standardise: true,
+        concept_precision: crate::concept::FitPrecision::F64,
         pseudo_count: 0.0,
         forgetting: 1.0,
     }

@@ -8,13 +8,17 @@
 //! `w_j = 1 / std_j^2`, which is the same L2 distance on standardised features
 //! without standardising each query.
 
+use super::distances::Columns;
+use super::lane_l2::LaneL2;
 use super::{ConceptError, ConceptMap, ConceptRemap};
 use linfa::prelude::*;
 use linfa_clustering::KMeans;
+use linfa_nn::distance::{Distance, L2Dist};
 use ndarray::Array2;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
+use std::sync::OnceLock;
 
 /// Hyperparameters of K-means concept formation, checked by [`fit`](Self::fit).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -33,6 +37,30 @@ pub struct KMeansConceptParams {
     pub n_runs: usize,
     /// Standardise features before clustering (default true; docs/method.md §3.1).
     pub standardise: bool,
+    /// Arithmetic of the fit (default f64; f32 fits large samples such as
+    /// pixel frames without a copy, see [`FitPrecision`]).
+    #[serde(default)]
+    pub precision: FitPrecision,
+}
+
+/// The arithmetic linfa's K-means runs in.
+///
+/// - `F64` (the default): linfa on an f64 copy of the (standardised) sample
+///   with its own L2 distance.
+/// - `F32`: linfa on the f32 sample itself (a view when not standardising,
+///   one standardised f32 copy otherwise) with [`LaneL2`], a squared L2
+///   distance summed in 16 vector lanes. For 5,000 Atari frames this avoids
+///   1.13 GB of f64 copy and runs the fit several times faster; sums are
+///   taken in another order and precision, so the centroids differ in their
+///   last bits from the f64 fit's.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FitPrecision {
+    /// linfa in f64 on a copy of the sample.
+    #[default]
+    F64,
+    /// linfa in f32 on the sample in place.
+    F32,
 }
 
 impl KMeansConceptParams {
@@ -45,6 +73,7 @@ impl KMeansConceptParams {
             tolerance: 1e-4,
             n_runs: 1,
             standardise: true,
+            precision: FitPrecision::F64,
         }
     }
 
@@ -69,6 +98,12 @@ impl KMeansConceptParams {
     /// Turns feature standardisation on or off.
     pub fn standardise(mut self, on: bool) -> Self {
         self.standardise = on;
+        self
+    }
+
+    /// Sets the arithmetic of the fit.
+    pub fn precision(mut self, precision: FitPrecision) -> Self {
+        self.precision = precision;
         self
     }
 
@@ -155,26 +190,12 @@ impl KMeansConceptParams {
                 *sc = if sd > 1e-12 { sd } else { 1.0 };
             }
         }
-        let data = Array2::from_shape_fn((n, dim), |(i, j)| {
-            (f64::from(states[i * dim + j]) - mean[j]) / scale[j]
-        });
-        let dataset = DatasetBase::from(data);
-        let rng = ChaCha8Rng::seed_from_u64(self.seed);
-        let model = KMeans::params_with_rng(self.n_concepts, rng)
-            .max_n_iterations(self.max_iter)
-            .tolerance(self.tolerance)
-            .n_runs(self.n_runs)
-            .fit(&dataset)
-            .map_err(|e| ConceptError::Fit(e.to_string()))?;
-        let c = model.centroids();
-        if c.iter().any(|x| !x.is_finite()) {
+        let (centroids, inertia) = match self.precision {
+            FitPrecision::F64 => self.lloyd_f64(states, dim, &mean, &scale)?,
+            FitPrecision::F32 => self.lloyd_f32(states, dim, &mean, &scale)?,
+        };
+        if centroids.iter().any(|x| !x.is_finite()) {
             return Err(ConceptError::Fit("a centroid is not finite".into()));
-        }
-        let mut centroids = Vec::with_capacity(self.n_concepts * dim);
-        for k in 0..self.n_concepts {
-            for j in 0..dim {
-                centroids.push((c[[k, j]] * scale[j] + mean[j]) as f32);
-            }
         }
         let weights = scale.iter().map(|s| (1.0 / (s * s)) as f32).collect();
         Ok(KMeansConcepts {
@@ -182,8 +203,82 @@ impl KMeansConceptParams {
             n_concepts: self.n_concepts,
             centroids,
             weights,
-            inertia: model.inertia(),
+            inertia,
+            columns: OnceLock::new(),
         })
+    }
+
+    /// linfa's K-means on `data` (`[n, dim]`) with distance `dist`: the
+    /// centroids in raw coordinates (`[K, dim]`, undoing `mean` and `scale`)
+    /// and the inertia.
+    fn lloyd<F: linfa::Float + Into<f64>, D: Distance<F> + std::fmt::Debug>(
+        &self,
+        data: ndarray::ArrayView2<'_, F>,
+        dist: D,
+        mean: &[f64],
+        scale: &[f64],
+    ) -> Result<(Vec<f32>, f64), ConceptError> {
+        let dim = data.ncols();
+        let rng = ChaCha8Rng::seed_from_u64(self.seed);
+        let model = KMeans::params_with(self.n_concepts, rng, dist)
+            .max_n_iterations(self.max_iter)
+            .tolerance(F::cast(self.tolerance))
+            .n_runs(self.n_runs)
+            .fit(&DatasetBase::from(data))
+            .map_err(|e| ConceptError::Fit(e.to_string()))?;
+        let c = model.centroids();
+        let centroids = (0..self.n_concepts * dim)
+            .map(|i| {
+                let v: f64 = c[[i / dim, i % dim]].into();
+                (v * scale[i % dim] + mean[i % dim]) as f32
+            })
+            .collect();
+        Ok((centroids, model.inertia().into()))
+    }
+
+    /// f64: linfa's own L2 distance on a standardised f64 copy.
+    fn lloyd_f64(
+        &self,
+        states: &[f32],
+        dim: usize,
+        mean: &[f64],
+        scale: &[f64],
+    ) -> Result<(Vec<f32>, f64), ConceptError> {
+        let n = states.len() / dim;
+        let data = Array2::from_shape_fn((n, dim), |(i, j)| {
+            (f64::from(states[i * dim + j]) - mean[j]) / scale[j]
+        });
+        self.lloyd(data.view(), L2Dist, mean, scale)
+    }
+
+    /// f32: [`LaneL2`] on the sample itself when `mean` and `scale` are the
+    /// identity, else on one standardised f32 copy.
+    fn lloyd_f32(
+        &self,
+        states: &[f32],
+        dim: usize,
+        mean: &[f64],
+        scale: &[f64],
+    ) -> Result<(Vec<f32>, f64), ConceptError> {
+        let n = states.len() / dim;
+        let identity = mean.iter().all(|&m| m == 0.0) && scale.iter().all(|&s| s == 1.0);
+        let copy: Vec<f32>;
+        let data = if identity {
+            states
+        } else {
+            copy = states
+                .chunks_exact(dim)
+                .flat_map(|s| {
+                    s.iter()
+                        .zip(mean.iter().zip(scale))
+                        .map(|(&x, (&m, &sc))| ((f64::from(x) - m) / sc) as f32)
+                })
+                .collect();
+            &copy
+        };
+        let view = ndarray::ArrayView2::from_shape((n, dim), data)
+            .map_err(|e| ConceptError::Fit(e.to_string()))?;
+        self.lloyd(view, LaneL2, mean, scale)
     }
 }
 
@@ -203,7 +298,7 @@ fn count_distinct(states: &[f32], dim: usize, enough: usize) -> usize {
 
 /// K concepts given by centroids; a state belongs to the concept of its
 /// nearest centroid (standardised L2, first index on ties).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Serialize, Deserialize)]
 pub struct KMeansConcepts {
     dim: usize,
     n_concepts: usize,
@@ -214,6 +309,40 @@ pub struct KMeansConcepts {
     /// Mean (over the fitting sample) squared standardised distance to the
     /// nearest centroid at fit time: linfa's inertia, which divides by n.
     inertia: f64,
+    /// The centroids laid out for the distance pass, made on first use.
+    #[serde(skip)]
+    columns: OnceLock<Columns>,
+}
+
+impl PartialEq for KMeansConcepts {
+    /// The map itself (shape, centroids, weights, inertia), not its layout.
+    fn eq(&self, other: &Self) -> bool {
+        (
+            self.dim,
+            self.n_concepts,
+            &self.centroids,
+            &self.weights,
+            self.inertia,
+        ) == (
+            other.dim,
+            other.n_concepts,
+            &other.centroids,
+            &other.weights,
+            other.inertia,
+        )
+    }
+}
+
+impl std::fmt::Debug for KMeansConcepts {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("KMeansConcepts")
+            .field("dim", &self.dim)
+            .field("n_concepts", &self.n_concepts)
+            .field("centroids", &self.centroids)
+            .field("weights", &self.weights)
+            .field("inertia", &self.inertia)
+            .finish()
+    }
 }
 
 impl KMeansConcepts {
@@ -226,7 +355,13 @@ impl KMeansConcepts {
             centroids: vec![0.0; n_concepts * dim],
             weights: vec![1.0; dim],
             inertia: 0.0,
+            columns: OnceLock::new(),
         }
+    }
+
+    fn columns(&self) -> &Columns {
+        self.columns
+            .get_or_init(|| Columns::new(&self.centroids, self.dim))
     }
 
     /// Centroid of concept `k` in raw state coordinates.
@@ -248,7 +383,7 @@ impl KMeansConcepts {
     /// Nearest concept of `x` and its weighted squared distance, using `weights`.
     fn nearest(&self, x: &[f32], weights: &[f32]) -> (usize, f32) {
         let mut d = vec![0.0f32; self.n_concepts];
-        batch_distances(&self.centroids, weights, x, &mut d);
+        self.columns().distances(weights, x, &mut d);
         argmin_first(&d)
     }
 
@@ -311,7 +446,7 @@ impl ConceptMap for KMeansConcepts {
         }
         let k = self.n_concepts;
         let mut dist = vec![0.0f32; out.len() * k];
-        batch_distances(&self.centroids, &self.weights, states, &mut dist);
+        self.columns().distances(&self.weights, states, &mut dist);
         for (i, (o, d)) in out.iter_mut().zip(dist.chunks_exact(k)).enumerate() {
             let (best, d) = argmin_first(d);
             if !d.is_finite() {
@@ -335,111 +470,13 @@ fn argmin_first(d: &[f32]) -> (usize, f32) {
     best
 }
 
-/// States whose sums advance together (one register of lanes each).
-const ROWS: usize = 8;
-
-/// `dist[i, k] = sum_j w_j (x_ij - c_kj)^2` for every state `i` of `states`
-/// and centroid `k` of `centroids` (`[K, dim]`), each sum taken in one fixed
-/// order with fixed roundings: `j` ascending, `t = x_ij - c_kj`, `(w_j * t)
-/// * t` added to the running sum (the plain per-pair loop's bits).
-///
-/// The work is laid out as a matrix product: the centroids transposed into
-/// groups of `L` columns (`[group, dim, L]`, zero-padded), and for each
-/// group and block of [`ROWS`] states one running sum per (state, centroid)
-/// pair, held in registers while `j` runs, so that `ROWS * L` independent
-/// sums advance side by side in vector lanes instead of one dependent chain
-/// per pair. `L` is 16 with AVX-512, 8 with AVX2 (chosen at run time).
-fn batch_distances(centroids: &[f32], weights: &[f32], states: &[f32], dist: &mut [f32]) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU has AVX-512F (checked above), all the body needs.
-            unsafe { batch_distances_avx512(centroids, weights, states, dist) };
-            return;
-        }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2 (checked above), all the body needs.
-            unsafe { batch_distances_avx2(centroids, weights, states, dist) };
-            return;
-        }
-    }
-    batch_distances_body::<8>(centroids, weights, states, dist);
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-unsafe fn batch_distances_avx512(
-    centroids: &[f32],
-    weights: &[f32],
-    states: &[f32],
-    dist: &mut [f32],
-) {
-    batch_distances_body::<16>(centroids, weights, states, dist);
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn batch_distances_avx2(
-    centroids: &[f32],
-    weights: &[f32],
-    states: &[f32],
-    dist: &mut [f32],
-) {
-    batch_distances_body::<8>(centroids, weights, states, dist);
-}
-
-/// The body of [`batch_distances`] with `L` lanes per group: element-wise
-/// lane arithmetic only (no fused multiply-add, no reassociation), so every
-/// instruction set gives the same bits.
-#[inline(always)]
-fn batch_distances_body<const L: usize>(
-    centroids: &[f32],
-    weights: &[f32],
-    states: &[f32],
-    dist: &mut [f32],
-) {
-    let dim = weights.len();
-    let k = centroids.len() / dim;
-    let n = states.len() / dim;
-    let groups = k.div_ceil(L);
-    let mut columns = vec![[0.0f32; L]; groups * dim];
-    for (c, centroid) in centroids.chunks_exact(dim).enumerate() {
-        for (j, &v) in centroid.iter().enumerate() {
-            columns[(c / L) * dim + j][c % L] = v;
-        }
-    }
-    for (g, column) in columns.chunks_exact(dim).enumerate() {
-        let lanes = L.min(k - g * L);
-        for i0 in (0..n).step_by(ROWS) {
-            let r = ROWS.min(n - i0);
-            let rows: [&[f32]; ROWS] = std::array::from_fn(|i| {
-                let at = (i0 + i.min(r - 1)) * dim;
-                &states[at..at + dim]
-            });
-            let mut acc = [[0.0f32; L]; ROWS];
-            for (j, (&w, c)) in weights.iter().zip(column).enumerate() {
-                for (sum, row) in acc.iter_mut().zip(&rows) {
-                    let x = row[j];
-                    for l in 0..L {
-                        let t = x - c[l];
-                        sum[l] += w * t * t;
-                    }
-                }
-            }
-            for (i, sum) in acc.iter().enumerate().take(r) {
-                let out = &mut dist[(i0 + i) * k + g * L..];
-                out[..lanes].copy_from_slice(&sum[..lanes]);
-            }
-        }
-    }
-}
-
 impl crate::checkpoint::Persist for KMeansConcepts {
     fn persist(
         &mut self,
         ar: &mut crate::checkpoint::Archive,
     ) -> Result<(), crate::checkpoint::CheckpointError> {
         ar.slice("centroids", &mut self.centroids)?;
+        self.columns = OnceLock::new();
         ar.slice("weights", &mut self.weights)?;
         ar.val("inertia", &mut self.inertia)
     }
@@ -477,6 +514,62 @@ mod tests {
         assert_eq!(distinct.len(), 3);
     }
 
+    /// Frame-like states: three 200-pixel patterns in [0, 255] plus noise.
+    fn frames(n: usize, seed: u64) -> Vec<f32> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        (0..n * 200)
+            .map(|e| {
+                let (i, j) = (e / 200, e % 200);
+                let base = ((j * (i % 3 + 1) * 41) % 256) as f32;
+                (base + rng.gen_range(-20.0..20.0)).clamp(0.0, 255.0)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn f32_fit_finds_the_f64_fits_clusters_and_lloyds_fixed_point() {
+        for (x, dim, standardise) in [(blobs(300, 1), 2, true), (frames(300, 2), 200, false)] {
+            let p = KMeansConceptParams::new(3).seed(7).standardise(standardise);
+            let m64 = p.fit(&x, dim).unwrap();
+            let m32 = p.precision(FitPrecision::F32).fit(&x, dim).unwrap();
+            assert_ne!(m32, m64, "the f32 fit is not the f64 one");
+            let n = x.len() / dim;
+            let (mut l32, mut l64) = (vec![0; n], vec![0; n]);
+            m32.assign_batch(&x, &mut l32).unwrap();
+            m64.assign_batch(&x, &mut l64).unwrap();
+            for i in 0..n {
+                assert_eq!(l32[i], l32[i % 3], "f32: point {i} not with its cluster");
+                assert_eq!(l64[i], l64[i % 3], "f64: point {i} not with its cluster");
+            }
+            let distinct: std::collections::BTreeSet<_> = l32.iter().collect();
+            assert_eq!(distinct.len(), 3);
+            // Each f32 centroid is the mean of its members (Lloyd's fixed
+            // point) and the f64 fit's centroid of the same members.
+            for k in 0..3 {
+                let members: Vec<_> = (0..n).filter(|&i| l32[i] == k).collect();
+                let k64 = l64[members[0]];
+                for j in 0..dim {
+                    let mean = members
+                        .iter()
+                        .map(|&i| f64::from(x[i * dim + j]))
+                        .sum::<f64>()
+                        / members.len() as f64;
+                    let scale = mean.abs().max(1.0);
+                    let (c32, c64) = (m32.centroid(k)[j], m64.centroid(k64)[j]);
+                    assert!(
+                        (f64::from(c32) - mean).abs() < 1e-4 * scale,
+                        "{c32} vs mean {mean}"
+                    );
+                    assert!(
+                        (f64::from(c64) - mean).abs() < 1e-4 * scale,
+                        "{c64} vs mean {mean}"
+                    );
+                }
+            }
+            assert!((m32.inertia() - m64.inertia()).abs() < 1e-4 * m64.inertia());
+        }
+    }
+
     #[test]
     fn same_seed_same_concepts() {
         let x = blobs(90, 2);
@@ -499,58 +592,6 @@ mod tests {
         }
     }
 
-    /// The plain per-pair loop that `batch_distances` must reproduce bit for bit.
-    fn direct_distance(x: &[f32], c: &[f32], w: &[f32]) -> f32 {
-        let mut d = 0.0f32;
-        for ((&xi, &ci), &wi) in x.iter().zip(c).zip(w) {
-            let t = xi - ci;
-            d += wi * t * t;
-        }
-        d
-    }
-
-    #[test]
-    fn batch_distances_are_the_per_pair_sums_bit_for_bit() {
-        // K = 1, 8, 10, 17 (one lane group, exactly one of 8, a partial
-        // second, a third); 1, 7, 8, 9, 17 states (a partial block of ROWS,
-        // exactly one, one and a partial, two and a partial); dim 37, values
-        // over several magnitudes. The dispatching function and both lane
-        // widths of the body (whatever this CPU runs).
-        let mut rng = ChaCha8Rng::seed_from_u64(11);
-        let dim = 37;
-        type Body = fn(&[f32], &[f32], &[f32], &mut [f32]);
-        let paths: [(&str, Body); 3] = [
-            ("dispatch", batch_distances),
-            ("8 lanes", batch_distances_body::<8>),
-            ("16 lanes", batch_distances_body::<16>),
-        ];
-        for k in [1, 8, 10, 17] {
-            let centroids: Vec<f32> = (0..k * dim).map(|_| rng.gen_range(-300.0..300.0)).collect();
-            let weights: Vec<f32> = (0..dim).map(|_| rng.gen_range(1e-3..4.0)).collect();
-            for n in [1, 7, 8, 9, 17] {
-                let states: Vec<f32> = (0..n * dim).map(|_| rng.gen_range(-300.0..300.0)).collect();
-                for (name, path) in paths {
-                    let mut got = vec![f32::NAN; n * k];
-                    path(&centroids, &weights, &states, &mut got);
-                    for i in 0..n {
-                        for c in 0..k {
-                            let want = direct_distance(
-                                &states[i * dim..(i + 1) * dim],
-                                &centroids[c * dim..(c + 1) * dim],
-                                &weights,
-                            );
-                            assert_eq!(
-                                got[i * k + c].to_bits(),
-                                want.to_bits(),
-                                "{name}: k {k} n {n} row {i} centroid {c}"
-                            );
-                        }
-                    }
-                }
-            }
-        }
-    }
-
     #[test]
     fn the_nearest_is_the_first_of_equal_centroids_and_never_a_nan() {
         assert_eq!(argmin_first(&[3.0, 1.0, 1.0, 2.0]), (1, 1.0));
@@ -565,6 +606,7 @@ mod tests {
             centroids: vec![-5.0, 2.0, 2.0],
             weights: vec![1.0],
             inertia: 0.0,
+            columns: OnceLock::new(),
         };
         let mut out = vec![9; 3];
         m.assign_batch(&[1.9, 2.1, -4.0], &mut out).unwrap();
@@ -724,7 +766,18 @@ mod tests {
         let mut m = KMeansConceptParams::new(3).seed(4).fit(&x, 2).unwrap();
         let bytes = crate::checkpoint::Archive::save(&mut m).unwrap();
         let mut back = KMeansConcepts::placeholder(3, 2);
+        // An assignment before the load lays out the placeholder's centroids;
+        // the loaded map must assign with its own.
+        assert_eq!(back.assign(&x[..2]).unwrap(), 0);
         crate::checkpoint::Archive::load(&mut back, &bytes).unwrap();
         assert_eq!(back, m);
+        let (mut a, mut b) = (vec![0; 60], vec![0; 60]);
+        m.assign_batch(&x, &mut a).unwrap();
+        back.assign_batch(&x, &mut b).unwrap();
+        assert_eq!(a, b);
+        assert!(
+            a.iter().any(|&c| c != 0),
+            "the blobs fall in several concepts"
+        );
     }
 }

@@ -5,9 +5,12 @@
 //! paper's choice, K-means (linfa-clustering) on standardised features
 //! (docs/method.md §3.1), assigning each state to its nearest centroid in L2.
 
+mod distances;
 mod kmeans;
+mod lane_l2;
 
-pub use kmeans::{KMeansConceptParams, KMeansConcepts};
+pub use kmeans::{FitPrecision, KMeansConceptParams, KMeansConcepts};
+pub use lane_l2::LaneL2;
 
 /// Errors of concept formation; each names the parameter or input at fault.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
