@@ -626,3 +626,32 @@ fn quick_results_carry_the_banner_and_are_measured_against_the_quick_budgets() {
         "{full}"
     );
 }
+
+#[test]
+fn a_label_beside_its_sb3_twin_gets_a_figure_of_the_two_without_paper_cells() {
+    let t = TempDir::new("sb3pair");
+    let res = t.0.join("results").join("exp");
+    std::fs::create_dir_all(&res).unwrap();
+    for seed in [123, 321] {
+        write_csv(&res, "Hopper-v5", "sac", seed, 4, 1000.0);
+        write_csv(&res, "Hopper-v5", "sb3-sac", seed, 4, 800.0);
+        write_csv(&res, "Hopper-v5", "td3", seed, 4, 900.0);
+    }
+    let args = dir_args(&t);
+    let out = figures(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(
+        out.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let fig = t.0.join("figures").join("exp");
+    let all = std::fs::read_to_string(fig.join("Hopper-v5__learning_curve.svg")).unwrap();
+    let pair = std::fs::read_to_string(fig.join("Hopper-v5__sac_vs_sb3-sac.svg")).unwrap();
+    // Hopper-v5 has paper cells for sac: the figure of every run marks
+    // them, the pair's (budgets not the paper's) does not.
+    assert!(all.contains("Cross with bar"), "all runs: paper caption");
+    assert!(!pair.contains("Cross with bar"), "pair: no paper caption");
+    assert!(pair.contains("sac and sb3-sac") && !pair.contains("td3"));
+    // td3 has no sb3-td3 beside it: no pair figure.
+    assert!(!fig.join("Hopper-v5__td3_vs_sb3-td3.svg").exists());
+}

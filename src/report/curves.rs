@@ -16,7 +16,7 @@
 //! lowest and highest value cut.
 
 use super::aggregate::{CurvePoint, Group};
-use super::paper_values::lookup;
+use super::paper_values::{lookup, PaperCell};
 use super::ranges::return_range;
 use super::style::{
     figure_colors, format_steps, padded, trim, DrawResult, FONT, FOOT, GRID, LEGEND_W, MINOR_GRID,
@@ -37,6 +37,8 @@ pub(super) struct Curves<'a> {
     pub groups: &'a [&'a Group],
     /// Per group: steps its curve is shifted right by.
     pub offsets: &'a [u64],
+    /// Mark the paper's cell of each group at its budget.
+    pub paper: bool,
 }
 
 /// The algorithm family of a run label: the longest non-HI algorithm name
@@ -63,6 +65,15 @@ struct YRange {
 }
 
 impl Curves<'_> {
+    /// The paper's cell of `g`, when this figure marks them.
+    fn paper_cell(&self, g: &Group) -> Option<&'static PaperCell> {
+        if self.paper {
+            lookup(&g.env, &g.algo)
+        } else {
+            None
+        }
+    }
+
     /// The panels, left to right: (caption, group indices).
     pub fn panels(&self) -> Vec<(String, Vec<usize>)> {
         let end = |i: usize| self.groups[i].budget() + self.offsets[i];
@@ -171,7 +182,7 @@ impl Curves<'_> {
                 lo = lo.min(a.min(p.mean));
                 hi = hi.max(b.max(p.mean));
             }
-            if let Some(c) = lookup(&g.env, &g.algo) {
+            if let Some(c) = self.paper_cell(g) {
                 lo = lo.min(self.clip(c.mean - c.std));
                 hi = hi.max(self.clip(c.mean + c.std));
             }
@@ -268,11 +279,7 @@ impl Curves<'_> {
                 )
             }
         };
-        let paper = if self
-            .groups
-            .iter()
-            .any(|g| lookup(&g.env, &g.algo).is_some())
-        {
+        let paper = if self.groups.iter().any(|g| self.paper_cell(g).is_some()) {
             " Cross with bar at a run's budget: the paper's cell (mean ± its printed ±)."
         } else {
             ""
@@ -328,11 +335,7 @@ impl Curves<'_> {
                 y += 18;
             }
         }
-        if self
-            .groups
-            .iter()
-            .any(|g| lookup(&g.env, &g.algo).is_some())
-        {
+        if self.groups.iter().any(|g| self.paper_cell(g).is_some()) {
             y += 6;
             area.draw(&Cross::new((22, y + 8), 7, BLACK.stroke_width(2)))?;
             area.draw(&Text::new("paper's cell", (42, y), (FONT, 14)))?;
@@ -427,7 +430,7 @@ impl Curves<'_> {
                 chart.draw_series(line.iter().map(|&p| Circle::new(p, 3, color.filled())))?;
             }
             // The paper's cell for this algorithm, at the run's budget.
-            if let Some(c) = lookup(&g.env, &g.algo) {
+            if let Some(c) = self.paper_cell(g) {
                 let x = g.budget() as f64 + off;
                 let (lo, hi) = (self.clip(c.mean - c.std), self.clip(c.mean + c.std));
                 chart.draw_series(std::iter::once(PathElement::new(
@@ -502,6 +505,7 @@ mod tests {
             title: String::new(),
             groups: &refs,
             offsets,
+            paper: true,
         };
         c.panels()
             .into_iter()
@@ -565,6 +569,7 @@ mod tests {
             title: String::new(),
             groups: &refs,
             offsets: &[0, 0],
+            paper: true,
         };
         let y = c.y_range();
         let caption = c.caption(&y).join(" ");

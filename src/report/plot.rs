@@ -53,6 +53,20 @@ fn plot_err<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> ReportError + '_
     }
 }
 
+/// Draws `curves` as `<name>.png` and `<name>.svg` in `dir`.
+fn draw_curves(curves: &Curves, dir: &Path, name: &str) -> Result<[PathBuf; 2], ReportError> {
+    let png = dir.join(format!("{name}.png"));
+    let svg = dir.join(format!("{name}.svg"));
+    let size = curves.size();
+    curves
+        .draw(BitMapBackend::new(&png, size).into_drawing_area())
+        .map_err(plot_err(&png))?;
+    curves
+        .draw(SVGBackend::new(&svg, size).into_drawing_area())
+        .map_err(plot_err(&svg))?;
+    Ok([png, svg])
+}
+
 /// Draws both figures of every environment; returns the files written.
 /// `shift` gives, per run label, the steps its runs start after (the
 /// budget of the run they are warm-started from).
@@ -76,18 +90,30 @@ pub fn draw_experiment(
             title: format!("{env} ({experiment}): learning curves"),
             groups: &members,
             offsets: &offsets,
+            paper: true,
         };
-        let png = dir.join(format!("{stem}__learning_curve.png"));
-        let svg = dir.join(format!("{stem}__learning_curve.svg"));
-        let size = curves.size();
-        curves
-            .draw(BitMapBackend::new(&png, size).into_drawing_area())
-            .map_err(plot_err(&png))?;
-        curves
-            .draw(SVGBackend::new(&svg, size).into_drawing_area())
-            .map_err(plot_err(&svg))?;
-        written.push(png);
-        written.push(svg);
+        written.extend(draw_curves(
+            &curves,
+            dir,
+            &format!("{stem}__learning_curve"),
+        )?);
+        // A run label beside an outside implementation's `sb3-<label>`
+        // (experiments/sb3-check): the two alone, without the paper's
+        // cells (its budgets are not the paper's).
+        for (i, g) in members.iter().enumerate() {
+            let outside = format!("sb3-{}", g.algo);
+            if let Some(j) = members.iter().position(|o| o.algo == outside) {
+                let pair = [members[i], members[j]];
+                let curves = Curves {
+                    title: format!("{env} ({experiment}): {} and {outside}", g.algo),
+                    groups: &pair,
+                    offsets: &[offsets[i], offsets[j]],
+                    paper: false,
+                };
+                let name = format!("{stem}__{}_vs_{outside}", g.algo);
+                written.extend(draw_curves(&curves, dir, &name)?);
+            }
+        }
 
         let title = format!("{env} ({experiment}): final return");
         let png = dir.join(format!("{stem}__final_return.png"));
