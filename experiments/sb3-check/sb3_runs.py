@@ -31,6 +31,15 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.noise import NormalActionNoise
 
 ENV = "Hopper-v5"
+
+
+def num(x):
+    """A float as hirl's CSV writer prints it (Rust's `Display`: the
+    shortest round-trip digits, an integral value without `.0`)."""
+    x = float(x)
+    return str(int(x)) if x.is_integer() else repr(x)
+
+
 EXPERIMENT = "sb3-check"
 EVAL_SEED_OFFSET = 10_000
 COLUMNS = ["experiment", "env", "algo", "seed", "step", "wall_s",
@@ -99,8 +108,8 @@ class Run:
         wall = time.perf_counter() - self.t0
         train_s = max(wall - self.eval_s, 1e-9)
         self.rows.append([EXPERIMENT, ENV, f"sb3-{self.algo}", self.seed, step, f"{wall:.3f}",
-                          repr(mean), repr(std), self.episodes if step else 0,
-                          repr(step / train_s)])
+                          num(mean), num(std), self.episodes if step else 0,
+                          num(step / train_s)])
         print(f"sb3-{self.algo} seed {self.seed} step {step}: {mean:.2f} +- {std:.2f} "
               f"({wall:.0f} s)", flush=True)
         with open(self.path + ".partial", "w", newline="") as f:
