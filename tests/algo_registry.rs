@@ -314,3 +314,31 @@ fn flags_fixed_by_a_name_are_refused_as_overrides() {
         .to_string()
         .contains("unknown key `n_concepts`"));
 }
+
+/// `adv_norm_scope` picks what PPO, HI-PPO and A2C hand the rollout buffer:
+/// the rollout's statistics by default, each minibatch's with "minibatch"
+/// (XuanCe's), none without `normalize_advantage`; other values are refused
+/// before training with the allowed ones named.
+#[test]
+fn adv_norm_scope_reaches_the_on_policy_schedule() {
+    use hirl::buffer::AdvNorm;
+    let cartpole = hirl::env::spec("CartPole-v1").unwrap();
+    let minibatch = set("adv_norm_scope", &toml::Value::String("minibatch".into()));
+    let off = set("normalize_advantage", &toml::Value::Boolean(false));
+    for name in ["ppo", "hi-ppo", "a2c"] {
+        let a = algorithm(name).unwrap();
+        let norm = |o: &[(String, toml::Value)]| match a.build(&cartpole, o, 2_000, 1).unwrap() {
+            AnyAgent::On(agent) => agent.schedule().adv_norm,
+            AnyAgent::Off(_) => panic!("{name} is on-policy"),
+        };
+        assert_eq!(norm(&[]), AdvNorm::Buffer, "{name} default");
+        assert_eq!(norm(&minibatch), AdvNorm::Minibatch, "{name}");
+        assert_eq!(norm(&off), AdvNorm::None, "{name}");
+        let bad = set("adv_norm_scope", &toml::Value::String("batch".into()));
+        let err = a.check(&cartpole, &bad).unwrap_err().to_string();
+        assert!(
+            err.contains("adv_norm_scope") && err.contains("minibatch"),
+            "{name}: {err}"
+        );
+    }
+}

@@ -340,3 +340,40 @@ fn byte_observations_round_trip_and_refuse_non_pixels() {
     let mut wrong = ReplayBuffer::new(4, d, kind).unwrap();
     assert!(Archive::load(&mut wrong, &saved).is_err());
 }
+
+/// Mean and population std of `xs`, in f64.
+fn mean_std(xs: &[f32]) -> (f64, f64) {
+    let n = xs.len() as f64;
+    let m = xs.iter().map(|&x| f64::from(x)).sum::<f64>() / n;
+    let v = xs.iter().map(|&x| (f64::from(x) - m).powi(2)).sum::<f64>() / n;
+    (m, v.sqrt())
+}
+
+#[test]
+fn minibatch_scope_uses_each_minibatchs_statistics_and_buffer_scope_the_rollouts() {
+    let (mut raw, _, last) = random_rollout(7, 16, 4);
+    raw.compute_gae(&last, 0.99, 0.95, AdvNorm::None).unwrap();
+    let adv = raw.advantages().unwrap().to_vec();
+    let (rm, rs) = mean_std(&adv);
+    // A minibatch whose own statistics differ from the rollout's.
+    let rows = [0usize, 5, 9, 13, 22, 40, 41, 63];
+    let sub: Vec<f32> = rows.iter().map(|&i| adv[i]).collect();
+    let (bm, bs) = mean_std(&sub);
+    assert!(
+        (bm - rm).abs() > 1e-3,
+        "the test needs a minibatch off the rollout mean"
+    );
+    for (norm, (m, s)) in [(AdvNorm::Minibatch, (bm, bs)), (AdvNorm::Buffer, (rm, rs))] {
+        let (mut buf, _, last) = random_rollout(7, 16, 4);
+        buf.compute_gae(&last, 0.99, 0.95, norm).unwrap();
+        let mut out = RolloutBatch::default();
+        buf.fill_batch(&rows, &mut out).unwrap();
+        for (got, &a) in out.advantages.iter().zip(&sub) {
+            let want = (f64::from(a) - m) / (s + 1e-8);
+            assert!(
+                (f64::from(*got) - want).abs() < 1e-5,
+                "{norm:?}: {got} vs {want}"
+            );
+        }
+    }
+}

@@ -364,7 +364,20 @@ const TABLE: &[(&str, &str, &str, V)] = &[
         "norm_clip",
         V::F(5.0),
     ),
+    // use_advnorm: DummyOnPolicyBuffer.sample normalises each minibatch.
+    (
+        "ppo",
+        "ppo/classic_control/CartPole-v1.yaml",
+        "adv_norm_scope",
+        V::S("minibatch"),
+    ),
     // a2c/classic_control/CartPole-v1.yaml
+    (
+        "a2c",
+        "a2c/classic_control/CartPole-v1.yaml",
+        "adv_norm_scope",
+        V::S("minibatch"),
+    ),
     (
         "a2c",
         "a2c/classic_control/CartPole-v1.yaml",
@@ -560,6 +573,8 @@ fn every_default_is_xuances_or_a_recorded_deviation() {
     assert_eq!(
         deviations,
         [
+            "ppo.adv_norm_scope",
+            "a2c.adv_norm_scope",
             "a2c.rep_arch",
             "a2c.net_arch",
             "a2c.critic_arch",

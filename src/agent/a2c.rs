@@ -8,7 +8,7 @@
 //!
 //! Loss: `-mean(log pi(a|s) A) + vf_coef mean((V - R)^2) - ent_coef mean(H[pi])`.
 
-use super::actor_critic::{rollout_keys, PgPolicy};
+use super::actor_critic::{rollout_keys, AdvNormScope, PgPolicy};
 use super::family::{no_env_check, AnyAgent, Family};
 use super::{
     ensure_finite, metric_set, Actions, AgentError, AgentMetrics, Metrics, Normalization,
@@ -54,8 +54,11 @@ pub struct A2cParams {
     pub vf_coef: f64,
     /// Gradient-norm clipping (0: none).
     pub max_grad_norm: f64,
-    /// Normalise advantages over the rollout.
+    /// Normalise advantages (XuanCe's `use_advnorm`).
     pub normalize_advantage: bool,
+    /// Mean and std of the normalisation over the whole rollout
+    /// (`"rollout"`) or over each minibatch (`"minibatch"`, XuanCe's).
+    pub adv_norm_scope: AdvNormScope,
     /// Running observation normalisation.
     pub normalize_obs: bool,
     /// Running return-based reward scaling.
@@ -83,6 +86,7 @@ impl Default for A2cParams {
             vf_coef: 0.25,
             max_grad_norm: 0.5,
             normalize_advantage: true,
+            adv_norm_scope: AdvNormScope::Rollout,
             normalize_obs: true,
             normalize_reward: true,
             norm_clip: 5.0,

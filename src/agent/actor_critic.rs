@@ -26,6 +26,7 @@ use crate::nn::{
 use dfdx::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
 
 /// The rollout and normalisation keys PPO and A2C share (the same names in
 /// both hyperparameter structs; read them with [`rollout_keys!`]).
@@ -39,8 +40,10 @@ pub struct RolloutKeys {
     pub gamma: f64,
     /// GAE lambda.
     pub gae_lambda: f64,
-    /// Normalise advantages over the rollout.
+    /// Normalise advantages (`(A - mean) / (std + 1e-8)`).
     pub normalize_advantage: bool,
+    /// Over what `normalize_advantage` takes the mean and std.
+    pub adv_norm_scope: AdvNormScope,
     /// Running observation normalisation.
     pub normalize_obs: bool,
     /// Running return-based reward scaling.
@@ -57,10 +60,10 @@ impl RolloutKeys {
             n_steps: self.n_steps,
             gamma: self.gamma as f32,
             gae_lambda: self.gae_lambda as f32,
-            adv_norm: if self.normalize_advantage {
-                AdvNorm::Buffer
-            } else {
-                AdvNorm::None
+            adv_norm: match (self.normalize_advantage, self.adv_norm_scope) {
+                (false, _) => AdvNorm::None,
+                (true, AdvNormScope::Rollout) => AdvNorm::Buffer,
+                (true, AdvNormScope::Minibatch) => AdvNorm::Minibatch,
             },
         }
     }
@@ -76,7 +79,18 @@ impl RolloutKeys {
     }
 }
 
-/// The [`RolloutKeys`] of a hyperparameter struct with the eight same-named fields.
+/// Over what PPO and A2C normalise advantages (key `adv_norm_scope`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum AdvNormScope {
+    /// The whole rollout's mean and population std (this suite's default).
+    #[default]
+    Rollout,
+    /// Each minibatch's mean and population std (XuanCe 1.4.4).
+    Minibatch,
+}
+
+/// The [`RolloutKeys`] of a hyperparameter struct with the nine same-named fields.
 macro_rules! rollout_keys {
     ($p:expr) => {
         $crate::agent::actor_critic::RolloutKeys {
@@ -85,6 +99,7 @@ macro_rules! rollout_keys {
             gamma: $p.gamma,
             gae_lambda: $p.gae_lambda,
             normalize_advantage: $p.normalize_advantage,
+            adv_norm_scope: $p.adv_norm_scope,
             normalize_obs: $p.normalize_obs,
             normalize_reward: $p.normalize_reward,
             norm_clip: $p.norm_clip,

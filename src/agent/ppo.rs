@@ -15,7 +15,7 @@
 //! `pi_old` disagree). With `beta = 0` the HI path is skipped and the update
 //! is PPO's, bit for bit.
 
-use super::actor_critic::{rollout_keys, PgPolicy};
+use super::actor_critic::{rollout_keys, AdvNormScope, PgPolicy};
 use super::beta::BetaRamp;
 use super::family::{AnyAgent, Family};
 use super::hi_discrete::{check_concept_features, concept_input, ConceptBelief, HiDiscreteParams};
@@ -109,8 +109,11 @@ pub struct PpoParams {
     pub vf_coef: f64,
     /// Gradient-norm clipping (0: none).
     pub max_grad_norm: f64,
-    /// Normalise advantages over the rollout (XuanCe).
+    /// Normalise advantages (XuanCe's `use_advnorm`).
     pub normalize_advantage: bool,
+    /// Mean and std of the normalisation over the whole rollout
+    /// (`"rollout"`) or over each minibatch (`"minibatch"`, XuanCe's).
+    pub adv_norm_scope: AdvNormScope,
     /// Running observation normalisation.
     pub normalize_obs: bool,
     /// Running return-based reward scaling.
@@ -149,6 +152,7 @@ impl Default for PpoParams {
             vf_coef: 0.25,
             max_grad_norm: 0.5,
             normalize_advantage: true,
+            adv_norm_scope: AdvNormScope::Rollout,
             normalize_obs: true,
             normalize_reward: true,
             norm_clip: 5.0,

@@ -41,6 +41,9 @@ const NORM_OBS: Origin = XuanCeDerived(
 const NORM_REWARD: Origin = XuanCeDerived(
     "use_rewnorm (same switch, different arithmetic), computed as SB3's VecNormalize does (the running discounted return updates the statistics at every step); XuanCe adds one sample per finished episode and clips the return std to [0.1, 100] before dividing",
 );
+const ADV_NORM_SCOPE: Origin = Deviation(
+    "XuanCe 1.4.4 (and the authors' 1.1.1 fork) normalises each minibatch's advantages in DummyOnPolicyBuffer.sample (\"minibatch\"); the default takes the whole rollout's mean and std, as the committed discrete, ablation, Atari, CarRacing and MetaDrive rows ran; table1-continuous's MuJoCo and BipedalWalker-v3 rows set \"minibatch\"",
+);
 const WARMUP_UNIFORM: Origin = XuanCeDerived(
     "start_training (same count, different actions): before it XuanCe already acts with its policy (SAC sampling, TD3 and DDPG with noise); here the first learning_starts env steps act uniformly at random (SB3's and the TD3 paper's warm-up)",
 );
@@ -127,6 +130,7 @@ static ROWS: &[(&str, &str, Origin)] = &[
     ("ppo", "vf_coef", XuanCe("vf_coef")),
     ("ppo", "max_grad_norm", XuanCe("grad_clip_norm")),
     ("ppo", "normalize_advantage", XuanCe("use_advnorm")),
+    ("ppo", "adv_norm_scope", ADV_NORM_SCOPE),
     ("ppo", "normalize_obs", NORM_OBS),
     ("ppo", "normalize_reward", NORM_REWARD),
     ("ppo", "norm_clip", XuanCe("obsnorm_range")),
@@ -163,6 +167,7 @@ static ROWS: &[(&str, &str, Origin)] = &[
     ("a2c", "vf_coef", XuanCe("vf_coef")),
     ("a2c", "max_grad_norm", XuanCe("grad_clip_norm")),
     ("a2c", "normalize_advantage", XuanCe("use_advnorm")),
+    ("a2c", "adv_norm_scope", ADV_NORM_SCOPE),
     ("a2c", "normalize_obs", NORM_OBS),
     ("a2c", "normalize_reward", NORM_REWARD),
     ("a2c", "norm_clip", XuanCe("obsnorm_range")),

@@ -27,9 +27,10 @@ use rand::Rng;
 pub enum AdvNorm {
     /// Leave advantages as computed.
     None,
-    /// Over the whole buffer with the population std (XuanCe, numpy).
+    /// Over the whole buffer with the population std.
     Buffer,
-    /// Over each minibatch with the unbiased std (SB3, torch).
+    /// Over each minibatch with the population std (XuanCe 1.4.4's
+    /// `DummyOnPolicyBuffer.sample`, numpy's `np.std`), summed in f64.
     Minibatch,
 }
 
@@ -355,17 +356,15 @@ impl RolloutBuffer {
                 }
             }
             AdvNorm::Minibatch => {
-                let m = out.advantages.len().max(1) as f32;
-                let mean = out.advantages.iter().sum::<f32>() / m;
-                // Unbiased std, as torch's `Tensor::std` used by SB3.
-                let dof = (m - 1.0).max(1.0);
-                let std = (out
+                let m = out.advantages.len().max(1) as f64;
+                let mean = out.advantages.iter().map(|&a| f64::from(a)).sum::<f64>() / m;
+                let var = out
                     .advantages
                     .iter()
-                    .map(|a| (a - mean).powi(2))
-                    .sum::<f32>()
-                    / dof)
-                    .sqrt();
+                    .map(|&a| (f64::from(a) - mean).powi(2))
+                    .sum::<f64>()
+                    / m;
+                let (mean, std) = (mean as f32, var.sqrt() as f32);
                 for a in &mut out.advantages {
                     *a = (*a - mean) / (std + 1e-8);
                 }
