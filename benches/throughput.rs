@@ -360,7 +360,10 @@ const UPDATES: usize = 50;
 /// per update (median of `runs` timings of [`UPDATES`] updates each) and
 /// the GFLOP/s of its products (Q's forward and backward at s, the target
 /// network's forward at s'). HI-DQN's concepts are fitted first on 200
-/// frames (K = 10); its update adds the concepts of s' and the belief.
+/// frames (K = 10); its update adds the concepts of s' and the belief. Each
+/// update the batch holds 2 transitions never replayed before (new ids),
+/// as in a run, where the 2 envs store 2 transitions per update and each
+/// is replayed about 32 / 2 = 16 times: HI-DQN assigns those 2 s'.
 fn carracing_dqn_updates(runs: usize, peak: f64) {
     use hirl::agent::AnyAgent;
     use hirl::buffer::Batch;
@@ -384,7 +387,7 @@ fn carracing_dqn_updates(runs: usize, peak: f64) {
             .map(|_| rng.gen_range(0..=255u8) as f32)
             .collect()
     };
-    let b = Batch {
+    let mut b = Batch {
         len: batch,
         obs: frames(batch),
         actions: Vec::new(),
@@ -393,6 +396,16 @@ fn carracing_dqn_updates(runs: usize, peak: f64) {
         next_obs: frames(batch),
         terminated: vec![0.0; batch],
         indices: (0..batch).collect(),
+        ids: (0..batch as u64).collect(),
+    };
+    let mut next_id = batch as u64;
+    // Two rows of the batch become transitions not replayed before.
+    let mut two_new = |b: &mut Batch| {
+        for _ in 0..2 {
+            let row = (next_id % batch as u64) as usize;
+            b.ids[row] = next_id;
+            next_id += 1;
+        }
     };
     let warmup = frames(200);
     println!(
@@ -422,6 +435,7 @@ fn carracing_dqn_updates(runs: usize, peak: f64) {
         for (agent, times) in agents.iter_mut().zip(&mut ms) {
             let t = Instant::now();
             for u in 0..UPDATES {
+                two_new(&mut b);
                 agent
                     .update(&b, 100_000 + (r * UPDATES + u) as u64)
                     .unwrap();

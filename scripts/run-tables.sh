@@ -3,7 +3,7 @@
 # hirl build, so that every row of a table comes from the same binary
 # whatever the working tree does meanwhile.
 #
-#   scripts/run-tables.sh queue [--build COMMIT] [--runs LABELS] [--seeds SEEDS] EXP ENV...
+#   scripts/run-tables.sh queue [--build COMMIT] [--runs LABELS] [--seeds SEEDS] [--allow-mixed] EXP ENV...
 #                                          # append rows "<EXP> <ENV> <COMMIT> [runs=LABELS] [seeds=SEEDS]"
 #                                          # (default COMMIT: HEAD; runs: all the spec's, else e.g.
 #                                          # hi-sac,sac for `hirl reproduce --runs`; seeds: $SEEDS)
@@ -17,7 +17,7 @@
 # experiments/ that build's rows read; an older layout's tree/ is used for its
 # own commit), bin/hirl-<commit> (built once, the first time a row needs it),
 # results/<experiment>/ (the runs' --out), queue.txt (one "<experiment> <env>
-# [<commit> [runs=<labels>] [seeds=<seeds>]]" per line, worked top to bottom;
+# [<commit> [runs=<labels>] [seeds=<seeds>] [mixed]]" per line, worked top to bottom;
 # edit it while the queue runs), done.txt (each finished row's line without
 # its commit), driver.log (each start and each build records the CPU, since
 # gemm picks its kernels by CPU feature), reproduce.log. Each row runs
@@ -26,7 +26,9 @@
 # runs and resumes checkpointed ones, so `start` after `stop` (or after a
 # reboot) continues. A table whose rows name two builds stops at the first
 # row of the second: `hirl reproduce` refuses to add to results another build
-# wrote (the results manifest).
+# wrote (the results manifest), unless the row says `mixed` (queued with
+# --allow-mixed, after a sample run showed the two builds' rows bit for bit
+# equal): it then runs with --allow-mixed and the manifest lists both.
 # Environment: SEEDS (default 123,321,666), JOBS (default 2), NICE (default 10).
 set -euo pipefail
 repo="$(cd "$(dirname "$0")/.." && pwd)"
@@ -95,11 +97,12 @@ cmd_loop() {
   echo "start $(date -u +%FT%TZ) default build $SHA cpu: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs) avx512f: $(grep -qw avx512f /proc/cpuinfo && echo yes || echo no)" >> "$state/driver.log"
   while next="$(pending | head -n 1)"; [ -n "$next" ]; do
     set -- $next
-    local exp="$1" env="$2" sha="${3:-$SHA}" labels="" seeds="$SEEDS" opt tree rc=0
+    local exp="$1" env="$2" sha="${3:-$SHA}" labels="" seeds="$SEEDS" mixed="" opt tree rc=0
     for opt in "${@:4}"; do
       case "$opt" in
         runs=*) labels="${opt#runs=}" ;;
         seeds=*) seeds="${opt#seeds=}" ;;
+        mixed) mixed="--allow-mixed" ;;
         *) echo "row $next: unknown option $opt $(date -u +%FT%TZ)" >> "$state/driver.log"; rm -f "$state/driver.pid"; exit 2 ;;
       esac
     done
@@ -112,7 +115,7 @@ cmd_loop() {
     # the binary was built in.
     (cd "$tree" && HIRL_MUJOCO_DIR="$tree/.mujoco" HIRL_PYTHON="$tree/.venv-envs/bin/python" \
       exec nice -n "$NICE" "$state/bin/hirl-$sha" reproduce "$exp" --envs "$env" --seeds "$seeds" \
-      --jobs "$JOBS" --out "$state/results" ${labels:+--runs "$labels"}) >> "$state/reproduce.log" 2>&1 &
+      --jobs "$JOBS" --out "$state/results" ${labels:+--runs "$labels"} $mixed) >> "$state/reproduce.log" 2>&1 &
     child=$!
     wait "$child" || rc=$?
     echo "row $row: exit $rc $(date -u +%FT%TZ)" >> "$state/driver.log"
@@ -159,6 +162,7 @@ cmd_queue() {
       --build) rev="${2:?--build needs a commit}"; shift 2 ;;
       --runs) opts="$opts runs=${2:?--runs needs labels, e.g. hi-sac,sac}"; shift 2 ;;
       --seeds) opts="$opts seeds=${2:?--seeds needs seeds, e.g. 1000,2000}"; shift 2 ;;
+      --allow-mixed) opts="$opts mixed"; shift ;;
       *) break ;;
     esac
   done

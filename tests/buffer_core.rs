@@ -336,7 +336,12 @@ fn byte_observations_round_trip_and_refuse_non_pixels() {
     let saved = Archive::save(&mut bytes).unwrap();
     let mut loaded = ReplayBuffer::with_obs_encoding(4, d, kind, ObsEncoding::Bytes).unwrap();
     Archive::load(&mut loaded, &saved).unwrap();
-    assert_eq!(sample(&loaded), sample(&bytes));
+    // The transitions round-trip; their ids are renumbered by the load.
+    let without_ids = |mut b: Batch| {
+        b.ids.clear();
+        b
+    };
+    assert_eq!(without_ids(sample(&loaded)), without_ids(sample(&bytes)));
     let mut wrong = ReplayBuffer::new(4, d, kind).unwrap();
     assert!(Archive::load(&mut wrong, &saved).is_err());
 }
@@ -375,5 +380,57 @@ fn minibatch_scope_uses_each_minibatchs_statistics_and_buffer_scope_the_rollouts
                 "{norm:?}: {got} vs {want}"
             );
         }
+    }
+}
+
+/// The id of each sampled row names its stored transition: rows from one
+/// slot share it until the slot is overwritten; after a checkpoint load the
+/// restored transitions keep one id each, never one a later push gets.
+#[test]
+fn batch_ids_name_the_stored_transition() {
+    let mut b = ReplayBuffer::new(4, 1, ActionKind::Discrete).unwrap();
+    let push = |b: &mut ReplayBuffer, k: usize| {
+        b.push_discrete(&[k as f32], 0, k as f32, &[k as f32], false)
+            .unwrap()
+    };
+    for k in 0..4 {
+        push(&mut b, k);
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let ids_by_slot = |b: &ReplayBuffer, rng: &mut ChaCha8Rng| {
+        let s = b.sample(64, rng).unwrap();
+        let mut by_slot = [None; 4];
+        for ((&slot, &id), &r) in s.indices.iter().zip(&s.ids).zip(&s.rewards) {
+            assert_eq!(
+                *by_slot[slot].get_or_insert((id, r)),
+                (id, r),
+                "slot {slot}"
+            );
+        }
+        by_slot.map(|x| x.expect("64 draws reach every slot").0)
+    };
+    let before = ids_by_slot(&b, &mut rng);
+    let distinct: std::collections::BTreeSet<u64> = before.iter().copied().collect();
+    assert_eq!(distinct.len(), 4, "one id per transition: {before:?}");
+    push(&mut b, 4); // overwrites slot 0
+    let after = ids_by_slot(&b, &mut rng);
+    assert_ne!(after[0], before[0], "slot 0 holds a new transition");
+    assert_eq!(after[1..], before[1..]);
+
+    let blob = Archive::save(&mut b).unwrap();
+    let mut loaded = ReplayBuffer::new(4, 1, ActionKind::Discrete).unwrap();
+    Archive::load(&mut loaded, &blob).unwrap();
+    let restored = ids_by_slot(&loaded, &mut rng);
+    let mut seen: std::collections::BTreeSet<u64> = restored.iter().copied().collect();
+    assert_eq!(seen.len(), 4, "{restored:?}");
+    for k in 5..9 {
+        push(&mut loaded, k);
+        let now = ids_by_slot(&loaded, &mut rng);
+        let slot = (k - 4) % 4;
+        assert!(
+            seen.insert(now[slot]),
+            "push {k}: id {} given before",
+            now[slot]
+        );
     }
 }

@@ -181,6 +181,7 @@ fn batch(rng: &mut ChaCha8Rng, n: usize) -> Batch {
         rewards,
         terminated: vec![1.0; n],
         indices: (0..n).collect(),
+        ids: Vec::new(),
     }
 }
 

@@ -2,7 +2,7 @@
 # Each docstring here is the runtime one (tests/test_stubs.py checks that they
 # agree and that every runtime name has a stub).
 
-from typing import final, overload
+from typing import Literal, final, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -51,13 +51,17 @@ class KMeansConcepts:
         tolerance: float = 1e-4,
         n_runs: int = 1,
         standardise: bool = True,
+        precision: Literal["f64", "f32"] = "f64",
     ) -> KMeansConcepts:
         """Fits `n_concepts` concepts to the states of `states`, an (n, dim) array
         (the agent's own warm-up states by default in hirl). Defaults are
         scikit-learn's KMeans ones: at most 300 Lloyd iterations, tolerance
-        1e-4, one k-means++ run. A ValueError names the problem: K = 0, K
-        larger than the number of (distinct) states, a NaN or infinite state,
-        a zero dimension.
+        1e-4, one k-means++ run. `precision="f32"` runs the fit in f32 on the
+        states in place (no f64 copy: half the memory, several times faster on
+        image-sized states; centroids differ from the f64 fit's in their last
+        bits). A ValueError names the problem: K = 0, K larger than the number
+        of (distinct) states, a NaN or infinite state, a zero dimension, an
+        unknown precision.
         """
     def assign(self, state: ArrayLike) -> int:
         """The concept c(s) of one state, a (dim,) array."""
@@ -75,6 +79,7 @@ class KMeansConcepts:
         tolerance: float = 1e-4,
         n_runs: int = 1,
         standardise: bool = True,
+        precision: Literal["f64", "f32"] = "f64",
     ) -> tuple[KMeansConcepts, NDArray[np.int64], NDArray[np.int64]]:
         """Fits a new map on `states` with the given parameters and relates its
         concepts to this map's by nearest centroid (docs/method.md §3.1,

@@ -4,7 +4,7 @@
 
 use crate::arrays::{self, value_error, Flat};
 use crate::state::{self, Reduced, State, StateError};
-use hirl_core::concept::{ConceptMap, KMeansConceptParams, KMeansConcepts as Core};
+use hirl_core::concept::{ConceptMap, FitPrecision, KMeansConceptParams, KMeansConcepts as Core};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 
@@ -40,12 +40,23 @@ fn params(
     tolerance: f64,
     n_runs: i64,
     standardise: bool,
+    precision: &str,
 ) -> PyResult<KMeansConceptParams> {
+    let precision = match precision {
+        "f64" => FitPrecision::F64,
+        "f32" => FitPrecision::F32,
+        other => {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "precision must be \"f64\" or \"f32\", got {other:?}"
+            )))
+        }
+    };
     let mut p = KMeansConceptParams::new(arrays::index("n_concepts", n_concepts)?)
         .seed(seed)
         .max_iter(arrays::index("max_iter", max_iter)? as u64)
         .n_runs(arrays::index("n_runs", n_runs)?)
-        .standardise(standardise);
+        .standardise(standardise)
+        .precision(precision);
     p.tolerance = tolerance;
     Ok(p)
 }
@@ -61,11 +72,14 @@ impl KMeansConcepts {
     /// Fits `n_concepts` concepts to the states of `states`, an (n, dim) array
     /// (the agent's own warm-up states by default in hirl). Defaults are
     /// scikit-learn's KMeans ones: at most 300 Lloyd iterations, tolerance
-    /// 1e-4, one k-means++ run. A ValueError names the problem: K = 0, K
-    /// larger than the number of (distinct) states, a NaN or infinite state,
-    /// a zero dimension.
+    /// 1e-4, one k-means++ run. `precision="f32"` runs the fit in f32 on the
+    /// states in place (no f64 copy: half the memory, several times faster on
+    /// image-sized states; centroids differ from the f64 fit's in their last
+    /// bits). A ValueError names the problem: K = 0, K larger than the number
+    /// of (distinct) states, a NaN or infinite state, a zero dimension, an
+    /// unknown precision.
     #[staticmethod]
-    #[pyo3(signature = (states, n_concepts, *, seed = 0, max_iter = 300, tolerance = 1e-4, n_runs = 1, standardise = true))]
+    #[pyo3(signature = (states, n_concepts, *, seed = 0, max_iter = 300, tolerance = 1e-4, n_runs = 1, standardise = true, precision = "f64"))]
     #[allow(clippy::too_many_arguments)] // Python keyword arguments
     fn fit(
         py: Python<'_>,
@@ -76,8 +90,17 @@ impl KMeansConcepts {
         tolerance: f64,
         n_runs: i64,
         standardise: bool,
+        precision: &str,
     ) -> PyResult<Self> {
-        let p = params(n_concepts, seed, max_iter, tolerance, n_runs, standardise)?;
+        let p = params(
+            n_concepts,
+            seed,
+            max_iter,
+            tolerance,
+            n_runs,
+            standardise,
+            precision,
+        )?;
         let (s, dim) = states_2d(states)?;
         // K-means does not touch Python objects: other threads may run meanwhile.
         let inner = py.detach(|| p.fit(&s.data, dim)).map_err(value_error)?;
@@ -109,7 +132,7 @@ impl KMeansConcepts {
     /// concepts to this map's by nearest centroid (docs/method.md §3.1,
     /// "Refits"). Returns (new_map, new_to_old, old_to_new); carry a belief
     /// over with `belief.remap(new_to_old)`.
-    #[pyo3(signature = (states, n_concepts, *, seed = 0, max_iter = 300, tolerance = 1e-4, n_runs = 1, standardise = true))]
+    #[pyo3(signature = (states, n_concepts, *, seed = 0, max_iter = 300, tolerance = 1e-4, n_runs = 1, standardise = true, precision = "f64"))]
     #[allow(clippy::too_many_arguments)] // Python keyword arguments
     fn refit<'py>(
         &self,
@@ -121,8 +144,17 @@ impl KMeansConcepts {
         tolerance: f64,
         n_runs: i64,
         standardise: bool,
+        precision: &str,
     ) -> PyResult<(Self, Indices<'py>, Indices<'py>)> {
-        let p = params(n_concepts, seed, max_iter, tolerance, n_runs, standardise)?;
+        let p = params(
+            n_concepts,
+            seed,
+            max_iter,
+            tolerance,
+            n_runs,
+            standardise,
+            precision,
+        )?;
         let (s, _) = states_2d(states)?;
         let (inner, remap) = py
             .detach(|| self.inner.refit(&s.data, &p))

@@ -247,3 +247,21 @@ def test_damaged_pickled_states_are_value_errors(kind, state, message):
     restore = hc.DiscreteBelief(1, 1).__reduce__()[0]
     with pytest.raises(ValueError, match=message):
         restore(kind, state)
+
+
+def test_f32_fit_finds_the_f64_fits_concepts_and_refuses_other_precisions():
+    centres = np.array([[0.0, 0.0, 0.0], [8.0, 0.0, 1.0], [0.0, 8.0, -1.0], [8.0, 8.0, 0.0]])
+    states = centres[np.arange(400) % 4] + RNG.normal(scale=0.5, size=(400, 3))
+    f64 = hc.KMeansConcepts.fit(states, 4, seed=2)
+    f32 = hc.KMeansConcepts.fit(states, 4, seed=2, precision="f32")
+    a32, a64 = f32.assign_batch(states), f64.assign_batch(states)
+    # The same partition, maybe numbered otherwise: each f32 concept is one f64 concept.
+    perm = {int(k): int(a64[a32 == k][0]) for k in range(4)}
+    assert sorted(perm.values()) == [0, 1, 2, 3]
+    np.testing.assert_array_equal([perm[int(k)] for k in a32], a64)
+    order = [perm[k] for k in range(4)]
+    np.testing.assert_allclose(f32.centroids, f64.centroids[order], rtol=1e-4, atol=1e-4)
+    new, _, _ = f64.refit(states, 4, seed=2, precision="f32")
+    np.testing.assert_array_equal(new.assign_batch(states), f32.assign_batch(states))
+    with pytest.raises(ValueError, match='precision must be "f64" or "f32", got "f16"'):
+        hc.KMeansConcepts.fit(states, 4, precision="f16")

@@ -479,10 +479,14 @@ impl Dqn {
         self.metrics.set(DqnMetric::InvTemp, inv_temp);
         self.metrics.set(DqnMetric::Beta, f64::from(beta));
         let mut belief = vec![0.0f32; n * na];
-        let input = concept_input(&batch.next_obs, hp.concept_features, |o| {
-            self.q.features(o, n)
-        })?;
-        hi.belief_batch(&input, &mut belief)?;
+        if hp.concept_features {
+            // The encoder learns: concepts of its features are taken now.
+            let input = concept_input(&batch.next_obs, true, |o| self.q.features(o, n))?;
+            hi.belief_batch(&input, &mut belief)?;
+        } else {
+            // b(.|c(s')): each stored s' assigned once, when first replayed.
+            hi.belief_batch_replayed(&batch.next_obs, &batch.indices, &batch.ids, &mut belief)?;
+        }
         let q_online;
         let q_smooth: &[f32] = if self.p.double {
             q_online = self.q.values(&self.dev, &batch.next_obs, n)?;

@@ -105,6 +105,12 @@ pub struct ConceptBelief {
     belief: DiscreteBelief,
     labels: Vec<usize>,
     row: Vec<f64>,
+    /// Per replay slot, the id of the transition whose concept it holds and
+    /// that concept ([`Self::belief_batch_replayed`]); empty until used.
+    replayed: Vec<(u64, usize)>,
+    /// Rows of a batch whose concept is not in `replayed`, and their states.
+    misses: Vec<usize>,
+    miss_states: Vec<f32>,
 }
 
 impl ConceptBelief {
@@ -128,6 +134,9 @@ impl ConceptBelief {
             belief,
             labels: Vec::new(),
             row: vec![0.0; n_actions],
+            replayed: Vec::new(),
+            misses: Vec::new(),
+            miss_states: Vec::new(),
         })
     }
 
@@ -152,6 +161,7 @@ impl ConceptBelief {
     pub fn fit_now(&mut self, states: &[f32]) -> Result<(), AgentError> {
         self.concepts.fit_now(states)?;
         self.warmup_actions.clear();
+        self.replayed.clear();
         Ok(())
     }
 
@@ -180,7 +190,55 @@ impl ConceptBelief {
                 .for_each(|o| *o = 1.0 / self.n_actions as f32);
             return Ok(());
         }
-        for (i, &k) in self.labels.iter().enumerate() {
+        let labels = std::mem::take(&mut self.labels);
+        let written = self.write_beliefs(&labels, out);
+        self.labels = labels;
+        written
+    }
+
+    /// [`Self::belief_batch`] of replayed states: row `i` of `obs` is the
+    /// state of transition `ids[i]`, stored in replay slot `slots[i]`. The
+    /// concept of a transition is assigned the first time it is replayed and
+    /// kept with its id, so each stored state is assigned once, not every
+    /// time it is sampled; a state's concept depends on that state alone,
+    /// so the values are `belief_batch`'s. Without ids (a batch built by
+    /// hand) every row is assigned.
+    pub fn belief_batch_replayed(
+        &mut self,
+        obs: &[f32],
+        slots: &[usize],
+        ids: &[u64],
+        out: &mut [f32],
+    ) -> Result<(), AgentError> {
+        if !self.concepts.fitted() || ids.len() != slots.len() || slots.is_empty() {
+            return self.belief_batch(obs, out);
+        }
+        let dim = obs.len() / slots.len();
+        self.misses.clear();
+        self.miss_states.clear();
+        for (i, (&slot, &id)) in slots.iter().zip(ids).enumerate() {
+            if slot >= self.replayed.len() {
+                self.replayed.resize(slot + 1, (u64::MAX, 0));
+            }
+            if self.replayed[slot].0 != id {
+                self.misses.push(i);
+                self.miss_states
+                    .extend_from_slice(&obs[i * dim..(i + 1) * dim]);
+            }
+        }
+        if !self.misses.is_empty() {
+            self.concepts.assign(&self.miss_states, &mut self.labels)?;
+            for (&i, &k) in self.misses.iter().zip(&self.labels) {
+                self.replayed[slots[i]] = (ids[i], k);
+            }
+        }
+        let labels: Vec<usize> = slots.iter().map(|&s| self.replayed[s].1).collect();
+        self.write_beliefs(&labels, out)
+    }
+
+    /// `b(.|k)` of each concept of `labels` into the rows of `out`.
+    fn write_beliefs(&mut self, labels: &[usize], out: &mut [f32]) -> Result<(), AgentError> {
+        for (i, &k) in labels.iter().enumerate() {
             self.belief.belief_into(k, &mut self.row)?;
             for (o, &p) in out[i * self.n_actions..(i + 1) * self.n_actions]
                 .iter_mut()
@@ -198,6 +256,9 @@ impl crate::checkpoint::Persist for ConceptBelief {
         &mut self,
         ar: &mut crate::checkpoint::Archive,
     ) -> Result<(), crate::checkpoint::CheckpointError> {
+        if ar.is_loading() {
+            self.replayed.clear();
+        }
         ar.section("concepts", &mut self.concepts)?;
         ar.vec("warmup_actions", &mut self.warmup_actions)?;
         ar.section("belief", &mut self.belief)

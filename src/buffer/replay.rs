@@ -42,6 +42,11 @@ pub struct Batch {
     pub terminated: Vec<f32>,
     /// `(len,)`, the ring slots the rows came from.
     pub indices: Vec<usize>,
+    /// `(len,)`, which stored transition each row is: two rows with the same
+    /// id are the same transition, for the life of the buffer in memory (a
+    /// slot overwritten gets a new id; loading a checkpoint renumbers).
+    /// Empty for a batch built by hand: its rows have no identity.
+    pub ids: Vec<u64>,
 }
 
 /// Ring replay buffer.
@@ -56,6 +61,10 @@ pub struct ReplayBuffer {
     actions_discrete: Vec<usize>,
     rewards: Vec<f32>,
     terminated: Vec<bool>,
+    /// The id of each slot's transition (see [`Batch::ids`]).
+    ids: Vec<u64>,
+    /// Pushes since the buffer was made or loaded: the next id.
+    pushed: u64,
     pos: usize,
     len: usize,
 }
@@ -99,6 +108,8 @@ impl ReplayBuffer {
             actions_discrete: vec![0; n_disc],
             rewards: vec![0.0; capacity],
             terminated: vec![false; capacity],
+            ids: vec![u64::MAX; capacity],
+            pushed: 0,
             pos: 0,
             len: 0,
         })
@@ -157,6 +168,8 @@ impl ReplayBuffer {
         self.next_obs.write(i, next_obs);
         self.rewards[i] = reward;
         self.terminated[i] = terminated;
+        self.ids[i] = self.pushed;
+        self.pushed += 1;
         Ok(i)
     }
 
@@ -313,7 +326,9 @@ impl ReplayBuffer {
         out.actions_discrete.clear();
         out.rewards.clear();
         out.terminated.clear();
+        out.ids.clear();
         for &i in &out.indices {
+            out.ids.push(self.ids[i]);
             self.obs.extend_row(i, d, &mut out.obs);
             self.next_obs.extend_row(i, d, &mut out.next_obs);
             out.rewards.push(self.rewards[i]);
@@ -390,6 +405,14 @@ impl crate::checkpoint::Persist for ReplayBuffer {
         };
         ar.prefix("actions_discrete", &mut self.actions_discrete, nd)?;
         ar.prefix("rewards", &mut self.rewards, n)?;
-        ar.prefix("terminated", &mut self.terminated, n)
+        ar.prefix("terminated", &mut self.terminated, n)?;
+        if ar.is_loading() {
+            // Ids from the top down, never one a later push gives.
+            for (s, id) in self.ids.iter_mut().enumerate() {
+                *id = u64::MAX - 1 - s as u64;
+            }
+            self.pushed = 0;
+        }
+        Ok(())
     }
 }

@@ -215,3 +215,37 @@ fn hi_dqn_observe_counts_every_env_copy_in_its_own_concept() {
         |k| a.borrow().hi.as_ref().unwrap().belief().counts(k).to_vec(),
     );
 }
+
+/// With replay ids the concept of each stored `s'` is kept per slot: the
+/// target is the same as without ids, a slot whose transition changed (a
+/// new id) gets the concept of its new `s'`, and a repeated id keeps the
+/// concept it was first given.
+#[test]
+fn hi_dqn_target_with_replay_ids_takes_each_transitions_own_concept() {
+    let (mut a, beliefs) = agent_with_beliefs();
+    a.updates = 40;
+    let (beta, tau) = (0.42, 1.0 / 2.5);
+    let mut b = batch();
+    b.ids = vec![10, 11, 12, 13];
+    let want = direct_targets(&a, &b, &[1, 0, 1, 0], &beliefs, beta, tau);
+    let check = |a: &mut Dqn, b: &Batch, want: &[f64], what: &str| {
+        let got = a.td_target(b).unwrap();
+        for (i, (&g, &w)) in got.iter().zip(want).enumerate() {
+            assert_close(f64::from(g), w, 1e-5, &format!("{what}: y[{i}]"));
+        }
+    };
+    check(&mut a, &b, &want, "first replay");
+    check(&mut a, &b, &want, "replayed again");
+    // Slot 0 now holds another transition (new id) whose s' is in cluster 0.
+    let mut moved = b.clone();
+    moved.next_obs[..2].copy_from_slice(&state(0, 0));
+    moved.ids[0] = 14;
+    let want_moved = direct_targets(&a, &moved, &[0, 0, 1, 0], &beliefs, beta, tau);
+    check(&mut a, &moved, &want_moved, "slot 0 overwritten");
+    // The same id in slot 1 with another state keeps its concept: the id
+    // says the transition (and so its state) did not change.
+    let mut same_id = b.clone();
+    same_id.next_obs[2..4].copy_from_slice(&state(1, 0));
+    let want_kept = direct_targets(&a, &same_id, &[1, 0, 1, 0], &beliefs, beta, tau);
+    check(&mut a, &same_id, &want_kept, "slot 1, same id");
+}
