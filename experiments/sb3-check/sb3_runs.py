@@ -113,7 +113,7 @@ class Run:
         print(f"sb3-{self.algo} seed {self.seed} step {step}: {mean:.2f} +- {std:.2f} "
               f"({wall:.0f} s)", flush=True)
         with open(self.path + ".partial", "w", newline="") as f:
-            w = csv.writer(f)
+            w = csv.writer(f, lineterminator="\n")
             w.writerow(COLUMNS)
             w.writerows(self.rows)
 
