@@ -228,6 +228,22 @@ fn dir_args(t: &TempDir) -> Vec<String> {
         .collect()
 }
 
+/// `figures` on the folders of `t`.
+fn figures_in(t: &TempDir) -> std::process::Output {
+    let args = dir_args(t);
+    figures(&args.iter().map(String::as_str).collect::<Vec<_>>())
+}
+
+/// [`figures_in`], which must succeed.
+fn figures_ok(t: &TempDir) {
+    let out = figures_in(t);
+    assert!(
+        out.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 #[test]
 fn end_to_end_writes_figures_and_results_md() {
     let t = TempDir::new("e2e");
@@ -250,13 +266,7 @@ fn end_to_end_writes_figures_and_results_md() {
     std::fs::create_dir_all(&exp_dir).unwrap();
     std::fs::write(exp_dir.join("notebook.md"), "my notes\n").unwrap();
 
-    let args = dir_args(&t);
-    let out = figures(&args.iter().map(String::as_str).collect::<Vec<_>>());
-    assert!(
-        out.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    figures_ok(&t);
 
     let fig = t.0.join("figures").join("exp");
     for env in ["CartPole-v1", "Pendulum-v1"] {
@@ -373,8 +383,7 @@ fn reads_csvs_written_by_the_crates_logger() {
 #[test]
 fn no_results_folder_prints_no_results_yet() {
     let t = TempDir::new("empty");
-    let args = dir_args(&t);
-    let out = figures(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    let out = figures_in(&t);
     assert!(out.status.success());
     assert!(String::from_utf8_lossy(&out.stdout).contains("no results yet"));
     assert!(!t.0.join("figures").exists());
@@ -391,8 +400,7 @@ fn malformed_csv_exits_with_status_2() {
         format!("{HEADER}\nexp,CartPole-v1,dqn,2,1000,1.0,oops,1,1,,\n"),
     )
     .unwrap();
-    let args = dir_args(&t);
-    let out = figures(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    let out = figures_in(&t);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
@@ -637,13 +645,7 @@ fn a_label_beside_its_sb3_twin_gets_a_figure_of_the_two_without_paper_cells() {
         write_csv(&res, "Hopper-v5", "sb3-sac", seed, 4, 800.0);
         write_csv(&res, "Hopper-v5", "td3", seed, 4, 900.0);
     }
-    let args = dir_args(&t);
-    let out = figures(&args.iter().map(String::as_str).collect::<Vec<_>>());
-    assert!(
-        out.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    figures_ok(&t);
     let fig = t.0.join("figures").join("exp");
     let all = std::fs::read_to_string(fig.join("Hopper-v5__learning_curve.svg")).unwrap();
     let pair = std::fs::read_to_string(fig.join("Hopper-v5__sac_vs_sb3-sac.svg")).unwrap();

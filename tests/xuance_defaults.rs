@@ -641,153 +641,85 @@ fn table1_discrete_budgets_are_xuances() {
     assert_eq!(ddqn["target_update_interval"].as_integer(), Some(50));
 }
 
-/// XuanCe 1.4.4's settings of DDPG, PPO and A2C for the MuJoCo tasks
-/// (`{ddpg,ppo,a2c}/mujoco.yaml`) and BipedalWalker-v3
-/// (`{ddpg,ppo,a2c}/box2d/BipedalWalker-v3.yaml`), in our keys and units:
-/// PPO batch = parallels * horizon_size / n_minibatch; DDPG noise steps =
-/// running_steps / parallels (2M / 10 on BipedalWalker, whose file runs 2M);
-/// `adv_norm_scope` "minibatch" is DummyOnPolicyBuffer.sample's
-/// normalisation; Adam eps 1e-8 is torch's default in the DDPG learner.
-const MUJOCO_ROWS: &[(&str, &[(&str, V)])] = &[
+/// XuanCe 1.4.4's settings of DDPG, PPO and A2C, in our keys and units:
+/// (algorithm, key, `{ddpg,ppo,a2c}/mujoco.yaml` (the ten MuJoCo tasks),
+/// `{ddpg,ppo,a2c}/box2d/BipedalWalker-v3.yaml`). PPO batch = parallels *
+/// horizon_size / n_minibatch; DDPG noise steps = running_steps / parallels
+/// (2M / 10 on BipedalWalker, whose file runs 2M); `adv_norm_scope`
+/// "minibatch" is DummyOnPolicyBuffer.sample's normalisation; Adam eps
+/// 1e-8 is torch's default in the DDPG learner. A2C's 5 epochs of 8
+/// minibatches on BipedalWalker have no key here: hirl's A2C takes one
+/// full-batch step, the spec says so.
+const CONTINUOUS_ROWS: &[(&str, &str, V, V)] = &[
+    ("ddpg", "net_arch", V::L(&[400, 300]), V::L(&[256, 256])),
+    ("ddpg", "critic_arch", V::L(&[400, 300]), V::L(&[256, 256])),
+    ("ddpg", "activation", V::S("leaky_relu"), V::S("leaky_relu")),
+    ("ddpg", "n_envs", V::I(4), V::I(10)),
+    ("ddpg", "buffer_size", V::I(200_000), V::I(200_000)),
+    ("ddpg", "batch_size", V::I(100), V::I(256)),
+    ("ddpg", "learning_rate", V::F(1e-3), V::F(1e-3)),
+    ("ddpg", "critic_learning_rate", V::F(1e-3), V::F(1e-3)),
+    ("ddpg", "gamma", V::F(0.99), V::F(0.99)),
+    ("ddpg", "tau", V::F(0.005), V::F(0.005)),
+    ("ddpg", "exploration_noise_start", V::F(0.5), V::F(0.5)),
+    ("ddpg", "exploration_noise_end", V::F(0.1), V::F(0.1)),
     (
         "ddpg",
-        &[
-            ("net_arch", V::L(&[400, 300])),
-            ("critic_arch", V::L(&[400, 300])),
-            ("activation", V::S("leaky_relu")),
-            ("n_envs", V::I(4)),
-            ("buffer_size", V::I(200_000)),
-            ("batch_size", V::I(100)),
-            ("learning_rate", V::F(1e-3)),
-            ("critic_learning_rate", V::F(1e-3)),
-            ("gamma", V::F(0.99)),
-            ("tau", V::F(0.005)),
-            ("exploration_noise_start", V::F(0.5)),
-            ("exploration_noise_end", V::F(0.1)),
-            ("exploration_noise_steps", V::I(250_000)),
-            ("learning_starts", V::I(10_000)),
-            ("adam_eps", V::F(1e-8)),
-        ],
+        "exploration_noise_steps",
+        V::I(250_000),
+        V::I(200_000),
     ),
+    ("ddpg", "learning_starts", V::I(10_000), V::I(1_000)),
+    ("ddpg", "adam_eps", V::F(1e-8), V::F(1e-8)),
+    ("ppo", "rep_arch", V::L(&[]), V::L(&[128])),
+    ("ppo", "net_arch", V::L(&[256, 256]), V::L(&[128])),
+    ("ppo", "critic_arch", V::L(&[256, 256]), V::L(&[128])),
+    ("ppo", "activation", V::S("leaky_relu"), V::S("leaky_relu")),
+    ("ppo", "n_envs", V::I(16), V::I(10)),
+    ("ppo", "n_steps", V::I(256), V::I(256)),
+    ("ppo", "n_epochs", V::I(16), V::I(8)),
+    ("ppo", "batch_size", V::I(512), V::I(320)),
+    ("ppo", "learning_rate", V::F(4e-4), V::F(4e-4)),
+    ("ppo", "vf_coef", V::F(0.25), V::F(0.25)),
+    ("ppo", "ent_coef", V::F(0.0), V::F(0.01)),
+    ("ppo", "clip_range", V::F(0.2), V::F(0.2)),
+    ("ppo", "gamma", V::F(0.99), V::F(0.98)),
+    ("ppo", "gae_lambda", V::F(0.95), V::F(0.95)),
+    ("ppo", "normalize_advantage", V::B(true), V::B(true)),
     (
         "ppo",
-        &[
-            ("rep_arch", V::L(&[])),
-            ("net_arch", V::L(&[256, 256])),
-            ("critic_arch", V::L(&[256, 256])),
-            ("activation", V::S("leaky_relu")),
-            ("n_envs", V::I(16)),
-            ("n_steps", V::I(256)),
-            ("n_epochs", V::I(16)),
-            ("batch_size", V::I(512)),
-            ("learning_rate", V::F(4e-4)),
-            ("vf_coef", V::F(0.25)),
-            ("ent_coef", V::F(0.0)),
-            ("clip_range", V::F(0.2)),
-            ("gamma", V::F(0.99)),
-            ("gae_lambda", V::F(0.95)),
-            ("normalize_advantage", V::B(true)),
-            ("adv_norm_scope", V::S("minibatch")),
-            ("max_grad_norm", V::F(0.5)),
-            ("normalize_obs", V::B(true)),
-            ("normalize_reward", V::B(true)),
-            ("norm_clip", V::F(5.0)),
-            ("init_log_std", V::F(-1.0)),
-        ],
+        "adv_norm_scope",
+        V::S("minibatch"),
+        V::S("minibatch"),
     ),
+    ("ppo", "max_grad_norm", V::F(0.5), V::F(0.5)),
+    ("ppo", "normalize_obs", V::B(true), V::B(true)),
+    ("ppo", "normalize_reward", V::B(true), V::B(true)),
+    ("ppo", "norm_clip", V::F(5.0), V::F(5.0)),
+    ("ppo", "init_log_std", V::F(-1.0), V::F(-1.0)),
+    ("a2c", "rep_arch", V::L(&[256]), V::L(&[64])),
+    ("a2c", "net_arch", V::L(&[256]), V::L(&[64])),
+    ("a2c", "critic_arch", V::L(&[256]), V::L(&[64])),
+    ("a2c", "activation", V::S("leaky_relu"), V::S("leaky_relu")),
+    ("a2c", "n_envs", V::I(16), V::I(10)),
+    ("a2c", "n_steps", V::I(16), V::I(128)),
+    ("a2c", "learning_rate", V::F(7e-4), V::F(4e-4)),
+    ("a2c", "vf_coef", V::F(0.25), V::F(0.25)),
+    ("a2c", "ent_coef", V::F(0.0), V::F(0.01)),
+    ("a2c", "gamma", V::F(0.99), V::F(0.98)),
+    ("a2c", "gae_lambda", V::F(0.95), V::F(0.95)),
+    ("a2c", "normalize_advantage", V::B(true), V::B(true)),
     (
         "a2c",
-        &[
-            ("rep_arch", V::L(&[256])),
-            ("net_arch", V::L(&[256])),
-            ("critic_arch", V::L(&[256])),
-            ("activation", V::S("leaky_relu")),
-            ("n_envs", V::I(16)),
-            ("n_steps", V::I(16)),
-            ("learning_rate", V::F(7e-4)),
-            ("vf_coef", V::F(0.25)),
-            ("ent_coef", V::F(0.0)),
-            ("gamma", V::F(0.99)),
-            ("gae_lambda", V::F(0.95)),
-            ("normalize_advantage", V::B(true)),
-            ("adv_norm_scope", V::S("minibatch")),
-            ("max_grad_norm", V::F(0.5)),
-            ("normalize_obs", V::B(true)),
-            ("normalize_reward", V::B(true)),
-            ("norm_clip", V::F(5.0)),
-            ("init_log_std", V::F(-1.0)),
-        ],
+        "adv_norm_scope",
+        V::S("minibatch"),
+        V::S("minibatch"),
     ),
-];
-
-/// The same for BipedalWalker-v3 (A2C's 5 epochs of 8 minibatches have no
-/// key here: hirl's A2C takes one full-batch step, the spec says so).
-const BIPEDAL_ROW: &[(&str, &[(&str, V)])] = &[
-    (
-        "ddpg",
-        &[
-            ("net_arch", V::L(&[256, 256])),
-            ("critic_arch", V::L(&[256, 256])),
-            ("activation", V::S("leaky_relu")),
-            ("n_envs", V::I(10)),
-            ("buffer_size", V::I(200_000)),
-            ("batch_size", V::I(256)),
-            ("learning_rate", V::F(1e-3)),
-            ("critic_learning_rate", V::F(1e-3)),
-            ("gamma", V::F(0.99)),
-            ("tau", V::F(0.005)),
-            ("exploration_noise_start", V::F(0.5)),
-            ("exploration_noise_end", V::F(0.1)),
-            ("exploration_noise_steps", V::I(200_000)),
-            ("learning_starts", V::I(1_000)),
-            ("adam_eps", V::F(1e-8)),
-        ],
-    ),
-    (
-        "ppo",
-        &[
-            ("rep_arch", V::L(&[128])),
-            ("net_arch", V::L(&[128])),
-            ("critic_arch", V::L(&[128])),
-            ("activation", V::S("leaky_relu")),
-            ("n_envs", V::I(10)),
-            ("n_steps", V::I(256)),
-            ("n_epochs", V::I(8)),
-            ("batch_size", V::I(320)),
-            ("learning_rate", V::F(4e-4)),
-            ("vf_coef", V::F(0.25)),
-            ("ent_coef", V::F(0.01)),
-            ("clip_range", V::F(0.2)),
-            ("gamma", V::F(0.98)),
-            ("gae_lambda", V::F(0.95)),
-            ("adv_norm_scope", V::S("minibatch")),
-            ("max_grad_norm", V::F(0.5)),
-            ("normalize_obs", V::B(true)),
-            ("normalize_reward", V::B(true)),
-            ("init_log_std", V::F(-1.0)),
-        ],
-    ),
-    (
-        "a2c",
-        &[
-            ("rep_arch", V::L(&[64])),
-            ("net_arch", V::L(&[64])),
-            ("critic_arch", V::L(&[64])),
-            ("activation", V::S("leaky_relu")),
-            ("n_envs", V::I(10)),
-            ("n_steps", V::I(128)),
-            ("learning_rate", V::F(4e-4)),
-            ("vf_coef", V::F(0.25)),
-            ("ent_coef", V::F(0.01)),
-            ("gamma", V::F(0.98)),
-            ("gae_lambda", V::F(0.95)),
-            ("adv_norm_scope", V::S("minibatch")),
-            ("max_grad_norm", V::F(0.5)),
-            ("normalize_obs", V::B(true)),
-            ("normalize_reward", V::B(true)),
-            ("init_log_std", V::F(-1.0)),
-        ],
-    ),
+    ("a2c", "max_grad_norm", V::F(0.5), V::F(0.5)),
+    ("a2c", "normalize_obs", V::B(true), V::B(true)),
+    ("a2c", "normalize_reward", V::B(true), V::B(true)),
+    ("a2c", "norm_clip", V::F(5.0), V::F(5.0)),
+    ("a2c", "init_log_std", V::F(-1.0), V::F(-1.0)),
 ];
 
 /// Every DDPG, PPO and A2C run of table1-continuous's paper rows (the ten
@@ -800,17 +732,22 @@ fn table1_continuous_ddpg_ppo_a2c_run_xuances_settings() {
     let plan = hirl::run::experiment::plan(&spec, false, None).unwrap();
     let mut checked = 0;
     for run in &plan {
-        let rows = match run.env.as_str() {
-            "BipedalWalker-v3" => BIPEDAL_ROW,
-            env if env.ends_with("-v5") => MUJOCO_ROWS,
+        let bipedal = match run.env.as_str() {
+            "BipedalWalker-v3" => true,
+            env if env.ends_with("-v5") => false,
             _ => continue,
         };
-        let Some((_, values)) = rows.iter().find(|(a, _)| *a == run.algo) else {
+        let values: Vec<_> = CONTINUOUS_ROWS
+            .iter()
+            .filter(|r| r.0 == run.algo)
+            .map(|&(_, key, mujoco, box2d)| (key, if bipedal { box2d } else { mujoco }))
+            .collect();
+        if values.is_empty() {
             continue;
-        };
+        }
         assert_eq!(run.steps, 1_000_000, "{} {}", run.env, run.algo);
         let defaults = algorithm(&run.algo).unwrap().defaults();
-        for &(key, theirs) in *values {
+        for (key, theirs) in values {
             let ours = run
                 .overrides
                 .iter()

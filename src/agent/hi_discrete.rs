@@ -190,10 +190,7 @@ impl ConceptBelief {
                 .for_each(|o| *o = 1.0 / self.n_actions as f32);
             return Ok(());
         }
-        let labels = std::mem::take(&mut self.labels);
-        let written = self.write_beliefs(&labels, out);
-        self.labels = labels;
-        written
+        self.write_beliefs(out)
     }
 
     /// [`Self::belief_batch`] of replayed states: row `i` of `obs` is the
@@ -232,13 +229,15 @@ impl ConceptBelief {
                 self.replayed[slots[i]] = (ids[i], k);
             }
         }
-        let labels: Vec<usize> = slots.iter().map(|&s| self.replayed[s].1).collect();
-        self.write_beliefs(&labels, out)
+        self.labels.clear();
+        self.labels
+            .extend(slots.iter().map(|&s| self.replayed[s].1));
+        self.write_beliefs(out)
     }
 
-    /// `b(.|k)` of each concept of `labels` into the rows of `out`.
-    fn write_beliefs(&mut self, labels: &[usize], out: &mut [f32]) -> Result<(), AgentError> {
-        for (i, &k) in labels.iter().enumerate() {
+    /// `b(.|k)` of each concept `k` of `labels` into the rows of `out`.
+    fn write_beliefs(&mut self, out: &mut [f32]) -> Result<(), AgentError> {
+        for (i, &k) in self.labels.iter().enumerate() {
             self.belief.belief_into(k, &mut self.row)?;
             for (o, &p) in out[i * self.n_actions..(i + 1) * self.n_actions]
                 .iter_mut()

@@ -34,6 +34,18 @@ pub enum AdvNorm {
     Minibatch,
 }
 
+/// Mean and population std of `xs` (non-empty), summed in f64.
+fn mean_std(xs: &[f32]) -> (f32, f32) {
+    let n = xs.len() as f64;
+    let mean = xs.iter().map(|&a| f64::from(a)).sum::<f64>() / n;
+    let var = xs
+        .iter()
+        .map(|&a| (f64::from(a) - mean).powi(2))
+        .sum::<f64>()
+        / n;
+    (mean as f32, var.sqrt() as f32)
+}
+
 /// A minibatch of rollout data, row-major and contiguous.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct RolloutBatch {
@@ -267,19 +279,7 @@ impl RolloutBuffer {
                 next_value = self.values[i];
             }
         }
-        let n = self.step * e;
-        let mean = self.advantages[..n]
-            .iter()
-            .map(|&a| f64::from(a))
-            .sum::<f64>()
-            / n as f64;
-        let var = self.advantages[..n]
-            .iter()
-            .map(|&a| (f64::from(a) - mean).powi(2))
-            .sum::<f64>()
-            / n as f64;
-        self.adv_mean = mean as f32;
-        self.adv_std = var.sqrt() as f32;
+        (self.adv_mean, self.adv_std) = mean_std(&self.advantages[..self.step * e]);
         self.norm = norm;
         self.computed = true;
         Ok(())
@@ -356,15 +356,7 @@ impl RolloutBuffer {
                 }
             }
             AdvNorm::Minibatch => {
-                let m = out.advantages.len().max(1) as f64;
-                let mean = out.advantages.iter().map(|&a| f64::from(a)).sum::<f64>() / m;
-                let var = out
-                    .advantages
-                    .iter()
-                    .map(|&a| (f64::from(a) - mean).powi(2))
-                    .sum::<f64>()
-                    / m;
-                let (mean, std) = (mean as f32, var.sqrt() as f32);
+                let (mean, std) = mean_std(&out.advantages);
                 for a in &mut out.advantages {
                     *a = (*a - mean) / (std + 1e-8);
                 }
