@@ -62,9 +62,10 @@ const CASES: &[Case] = &[
         steps: 1000,
     },
     Case {
-        env: "CartPole-v1",
+        // The Gaussian mean through tanh onto Pendulum's +-2.
+        env: "Pendulum-v1",
         algo: "a2c",
-        sets: &[],
+        sets: &["mean_activation=\"tanh\""],
         steps: 600,
     },
     Case {

@@ -450,6 +450,18 @@ const TABLE: &[(&str, &str, &str, V)] = &[
         "max_grad_norm",
         V::F(0.5),
     ),
+    (
+        "a2c",
+        "a2c/classic_control/CartPole-v1.yaml",
+        "n_epochs",
+        V::I(1),
+    ),
+    (
+        "a2c",
+        "a2c/classic_control/CartPole-v1.yaml",
+        "n_minibatches",
+        V::I(8),
+    ),
     // sac/mujoco.yaml
     ("sac", "sac/mujoco.yaml", "net_arch", V::L(&[256, 256])),
     ("sac", "sac/mujoco.yaml", "critic_arch", V::L(&[256, 256])),
@@ -579,6 +591,7 @@ fn every_default_is_xuances_or_a_recorded_deviation() {
             "a2c.net_arch",
             "a2c.critic_arch",
             "a2c.n_steps",
+            "a2c.n_minibatches",
             "sac.activation",
             "td3.activation",
             "ddpg.activation",
@@ -697,6 +710,8 @@ const CONTINUOUS_ROWS: &[(&str, &str, V, V)] = &[
     ("ppo", "normalize_reward", V::B(true), V::B(true)),
     ("ppo", "norm_clip", V::F(5.0), V::F(5.0)),
     ("ppo", "init_log_std", V::F(-1.0), V::F(-1.0)),
+    ("ppo", "mean_activation", V::S("tanh"), V::S("tanh")),
+    ("ppo", "clip_actions", V::B(false), V::B(false)),
     ("a2c", "rep_arch", V::L(&[256]), V::L(&[64])),
     ("a2c", "net_arch", V::L(&[256]), V::L(&[64])),
     ("a2c", "critic_arch", V::L(&[256]), V::L(&[64])),
@@ -720,6 +735,10 @@ const CONTINUOUS_ROWS: &[(&str, &str, V, V)] = &[
     ("a2c", "normalize_reward", V::B(true), V::B(true)),
     ("a2c", "norm_clip", V::F(5.0), V::F(5.0)),
     ("a2c", "init_log_std", V::F(-1.0), V::F(-1.0)),
+    ("a2c", "mean_activation", V::S("tanh"), V::S("tanh")),
+    ("a2c", "clip_actions", V::B(false), V::B(false)),
+    ("a2c", "n_epochs", V::I(1), V::I(5)),
+    ("a2c", "n_minibatches", V::I(1), V::I(8)),
 ];
 
 /// Every DDPG, PPO and A2C run of table1-continuous's paper rows (the ten

@@ -1,14 +1,17 @@
-//! A2C (synchronous advantage actor-critic), discrete actions.
+//! A2C (synchronous advantage actor-critic), discrete and continuous
+//! actions.
 //!
 //! A baseline of the paper's Table 1. Defaults are XuanCe's A2C for
-//! CartPole-v1: shared representation [256], heads [256], leaky ReLU, 10
-//! envs, horizon 128, one gradient step per rollout on the whole batch,
-//! lr 4e-4, GAE(0.95), gamma 0.98, advantage/observation/reward
-//! normalisation.
+//! CartPole-v1 where the committed rows allow (`hirl list --algo a2c`
+//! names each deviation): shared representation [256], heads [256], leaky
+//! ReLU, 10 envs, horizon 128, one gradient step per rollout on the whole
+//! batch (`n_epochs` passes of `n_minibatches` shuffled minibatches as
+//! XuanCe's `n_epochs` and `n_minibatch` otherwise), lr 4e-4, GAE(0.95),
+//! gamma 0.98, advantage/observation/reward normalisation.
 //!
 //! Loss: `-mean(log pi(a|s) A) + vf_coef mean((V - R)^2) - ent_coef mean(H[pi])`.
 
-use super::actor_critic::{rollout_keys, AdvNormScope, PgPolicy};
+use super::actor_critic::{gaussian_keys, rollout_keys, AdvNormScope, MeanActivation, PgPolicy};
 use super::family::{no_env_check, AnyAgent, Family};
 use super::{
     ensure_finite, metric_set, Actions, AgentError, AgentMetrics, Metrics, Normalization,
@@ -22,6 +25,8 @@ use crate::env::Space;
 use crate::nn::ActivationName;
 use crate::nn::{self, Adam, AdamConfig};
 use dfdx::prelude::*;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 /// A2C hyperparameters. Defaults: XuanCe's A2C for CartPole-v1.
@@ -40,6 +45,13 @@ pub struct A2cParams {
     pub n_envs: usize,
     /// Steps per environment per rollout.
     pub n_steps: usize,
+    /// Passes over each rollout (XuanCe's `n_epochs`).
+    pub n_epochs: usize,
+    /// Minibatches per pass, of `n_envs * n_steps / n_minibatches` shuffled
+    /// rows each (XuanCe's `n_minibatch`, its integer division, the rest a
+    /// last smaller one). With one epoch of one minibatch the update is one
+    /// step on the whole rollout in stored order.
+    pub n_minibatches: usize,
     /// Adam learning rate.
     pub learning_rate: f64,
     /// Adam epsilon.
@@ -67,6 +79,14 @@ pub struct A2cParams {
     pub norm_clip: f64,
     /// Initial log-std of the Gaussian policy (continuous actions).
     pub init_log_std: f64,
+    /// What the Gaussian mean goes through: `"identity"` (the actor's
+    /// output) or `"tanh"` (onto the action bounds, XuanCe's
+    /// `activation_action`); continuous actions only.
+    pub mean_activation: MeanActivation,
+    /// Clip sampled actions to the bounds before the env gets them (SB3's
+    /// convention); `false` passes them as sampled (XuanCe's). Continuous
+    /// actions only.
+    pub clip_actions: bool,
 }
 
 impl Default for A2cParams {
@@ -78,6 +98,8 @@ impl Default for A2cParams {
             activation: ActivationName::LeakyRelu,
             n_envs: 10,
             n_steps: 128,
+            n_epochs: 1,
+            n_minibatches: 1,
             learning_rate: 4e-4,
             adam_eps: 1e-5,
             gamma: 0.98,
@@ -91,6 +113,8 @@ impl Default for A2cParams {
             normalize_reward: true,
             norm_clip: 5.0,
             init_log_std: 0.0,
+            mean_activation: MeanActivation::Identity,
+            clip_actions: true,
         }
     }
 }
@@ -102,6 +126,13 @@ impl ParamGuard for A2cParams {
         super::validate_net_arch("critic_arch", &self.critic_arch)?;
         check_count("n_envs", self.n_envs)?;
         check_count("n_steps", self.n_steps)?;
+        check_count("n_epochs", self.n_epochs)?;
+        check(
+            (1..=self.n_envs * self.n_steps).contains(&self.n_minibatches),
+            "n_minibatches",
+            self.n_minibatches,
+            "in 1..=n_envs * n_steps (a minibatch holds at least one row)",
+        )?;
         check_positive("learning_rate", self.learning_rate)?;
         check_positive("adam_eps", self.adam_eps)?;
         check_range("gamma", self.gamma, 0.0, 1.0)?;
@@ -149,6 +180,8 @@ pub struct A2c {
     p: A2cParams,
     policy: PgPolicy,
     opt: Adam,
+    /// Shuffles the rows into minibatches (unused with one of one).
+    shuffle_rng: ChaCha8Rng,
     batch: RolloutBatch,
     metrics: AgentMetrics<A2cMetric>,
 }
@@ -169,7 +202,7 @@ impl A2c {
             action_space,
             [&p.rep_arch, &p.net_arch, &p.critic_arch],
             act,
-            p.init_log_std as f32,
+            gaussian_keys!(p),
             seed,
         )?;
         let opt = Adam::new(
@@ -180,6 +213,7 @@ impl A2c {
             p,
             policy,
             opt,
+            shuffle_rng: ChaCha8Rng::seed_from_u64(seed.wrapping_add(super::SHUFFLE_STREAM)),
             batch: RolloutBatch::default(),
             metrics: AgentMetrics::new(),
         })
@@ -225,29 +259,47 @@ impl OnPolicyAgent for A2c {
     }
 
     fn update(&mut self, rollout: &RolloutBuffer, step: u64) -> Result<(), AgentError> {
-        // One step on the whole rollout, in stored order.
-        let rows: Vec<usize> = (0..rollout.steps() * self.p.n_envs).collect();
-        rollout.fill_batch(&rows, &mut self.batch)?;
-        let b = &self.batch;
-        let n = b.len;
-        let adv = self.policy.dev.tensor_from_vec(b.advantages.clone(), (n,));
-        let obs = self.policy.obs_tensor(&b.obs, n)?;
-        let (logp, entropy, values) = self.policy.evaluate(obs.leaky_trace(), b)?;
-        let entropy = entropy.mean();
-        let policy_loss = (logp * adv).mean().negate();
-        let value_loss = nn::mse_to_target(values, &b.returns)?;
-        let (pl, vl, ent) = (policy_loss.array(), value_loss.array(), entropy.array());
-        let loss =
-            policy_loss + value_loss * self.p.vf_coef as f32 - entropy * self.p.ent_coef as f32;
-        ensure_finite(loss.array(), "A2C loss", step)?;
-        let mut grads = loss.backward();
-        if self.p.max_grad_norm > 0.0 {
-            nn::clip_grad_norm(&self.policy.net, &mut grads, self.p.max_grad_norm as f32)?;
+        let rows = rollout.steps() * self.p.n_envs;
+        let minibatches = if self.p.n_epochs == 1 && self.p.n_minibatches == 1 {
+            // One step on the whole rollout, in stored order.
+            vec![(0..rows).collect()]
+        } else {
+            let size = rows / self.p.n_minibatches;
+            let mut all = Vec::new();
+            for _ in 0..self.p.n_epochs {
+                all.extend(rollout.minibatch_indices(size, &mut self.shuffle_rng)?);
+            }
+            all
+        };
+        let mut sums = [0.0f64; 3];
+        for idx in &minibatches {
+            rollout.fill_batch(idx, &mut self.batch)?;
+            let b = &self.batch;
+            let n = b.len;
+            let adv = self.policy.dev.tensor_from_vec(b.advantages.clone(), (n,));
+            let obs = self.policy.obs_tensor(&b.obs, n)?;
+            let (logp, entropy, values) = self.policy.evaluate(obs.leaky_trace(), b)?;
+            let entropy = entropy.mean();
+            let policy_loss = (logp * adv).mean().negate();
+            let value_loss = nn::mse_to_target(values, &b.returns)?;
+            let (pl, vl, ent) = (policy_loss.array(), value_loss.array(), entropy.array());
+            let loss =
+                policy_loss + value_loss * self.p.vf_coef as f32 - entropy * self.p.ent_coef as f32;
+            ensure_finite(loss.array(), "A2C loss", step)?;
+            let mut grads = loss.backward();
+            if self.p.max_grad_norm > 0.0 {
+                nn::clip_grad_norm(&self.policy.net, &mut grads, self.p.max_grad_norm as f32)?;
+            }
+            self.opt.step(&mut self.policy.net, &mut grads)?;
+            for (sum, v) in sums.iter_mut().zip([pl, vl, ent]) {
+                *sum += f64::from(v);
+            }
         }
-        self.opt.step(&mut self.policy.net, &mut grads)?;
-        self.metrics.set(A2cMetric::PolicyLoss, f64::from(pl));
-        self.metrics.set(A2cMetric::ValueLoss, f64::from(vl));
-        self.metrics.set(A2cMetric::Entropy, f64::from(ent));
+        // Means over the update's minibatches (one: its own values).
+        let [pl, vl, ent] = sums.map(|s| s / minibatches.len() as f64);
+        self.metrics.set(A2cMetric::PolicyLoss, pl);
+        self.metrics.set(A2cMetric::ValueLoss, vl);
+        self.metrics.set(A2cMetric::Entropy, ent);
         Ok(())
     }
 }
@@ -270,6 +322,10 @@ impl super::Learner for A2c {
     ) -> Result<(), crate::checkpoint::CheckpointError> {
         ar.section("policy", &mut self.policy)?;
         ar.section("opt", &mut self.opt)?;
+        ar.section("shuffle_rng", &mut self.shuffle_rng)?;
         ar.section("metrics", &mut self.metrics)
     }
 }
+
+#[cfg(test)]
+mod minibatch_tests;

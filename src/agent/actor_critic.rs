@@ -90,6 +90,46 @@ pub enum AdvNormScope {
     Minibatch,
 }
 
+/// What the Gaussian head's mean goes through (key `mean_activation`,
+/// continuous actions only).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MeanActivation {
+    /// The actor's output is the mean (this suite's default, SB3's).
+    #[default]
+    Identity,
+    /// `center + half_range * tanh(output)`: the mean stays inside the
+    /// action bounds (XuanCe 1.4.4's `activation_action: tanh`, which maps
+    /// to [-1, 1]; here to the bounds, DESIGN.md section 3.10).
+    Tanh,
+}
+
+/// The Gaussian head's keys PPO and A2C share (continuous actions only;
+/// read them with [`gaussian_keys!`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GaussianKeys {
+    /// Initial log-std (state-independent, learned).
+    pub init_log_std: f32,
+    /// What the mean goes through.
+    pub mean_activation: MeanActivation,
+    /// Whether sampled actions are clipped to the bounds before the env
+    /// gets them (SB3's convention; XuanCe passes them unclipped). The
+    /// rollout stores the unclipped sample either way.
+    pub clip_actions: bool,
+}
+
+/// The [`GaussianKeys`] of a hyperparameter struct with the three same-named fields.
+macro_rules! gaussian_keys {
+    ($p:expr) => {
+        $crate::agent::actor_critic::GaussianKeys {
+            init_log_std: $p.init_log_std as f32,
+            mean_activation: $p.mean_activation,
+            clip_actions: $p.clip_actions,
+        }
+    };
+}
+pub(crate) use gaussian_keys;
+
 /// The [`RolloutKeys`] of a hyperparameter struct with the nine same-named fields.
 macro_rules! rollout_keys {
     ($p:expr) => {
@@ -121,6 +161,52 @@ pub struct SharedActorCritic {
     pub critic: Mlp,
     /// Log-std of the Gaussian policy (continuous actions only), `(action_dim,)`.
     pub log_std: Option<T1>,
+    /// What the actor's output goes through to be the Gaussian mean.
+    pub mean: GaussianMean,
+}
+
+/// The map from the actor's output to the Gaussian mean.
+#[derive(Debug, Clone, PartialEq)]
+pub enum GaussianMean {
+    /// The output itself (and the logits of a categorical head).
+    Identity,
+    /// `center + half_range * tanh(output)`, per action dimension.
+    Tanh {
+        center: Vec<f32>,
+        half_range: Vec<f32>,
+    },
+}
+
+impl GaussianMean {
+    /// `Tanh` onto the bounds `[low, high]` (finite), or `Identity`.
+    fn new(activation: MeanActivation, low: &[f32], high: &[f32]) -> Self {
+        match activation {
+            MeanActivation::Identity => GaussianMean::Identity,
+            MeanActivation::Tanh => GaussianMean::Tanh {
+                center: low.iter().zip(high).map(|(l, h)| 0.5 * (l + h)).collect(),
+                half_range: low.iter().zip(high).map(|(l, h)| 0.5 * (h - l)).collect(),
+            },
+        }
+    }
+
+    /// The mean rows `(n, d)` from the actor's output rows, on `out`'s tape.
+    /// Bounds of [-1, 1] take `tanh` alone (XuanCe's arithmetic exactly).
+    fn apply<T: Tp>(&self, out: T2<T>) -> T2<T> {
+        let GaussianMean::Tanh { center, half_range } = self else {
+            return out;
+        };
+        let y = out.tanh();
+        if center.iter().all(|&c| c == 0.0) && half_range.iter().all(|&h| h == 1.0) {
+            return y;
+        }
+        let shape = *y.shape();
+        let dev = y.device().clone();
+        let row = |v: &[f32]| {
+            dev.tensor_from_vec(v.to_vec(), (shape.1,))
+                .broadcast_like::<_, Axis<0>>(&shape)
+        };
+        y * row(half_range) + row(center)
+    }
 }
 
 impl SharedActorCritic {
@@ -145,9 +231,9 @@ impl SharedActorCritic {
         }
     }
 
-    /// Logits `(n, n_actions)`.
+    /// Logits `(n, n_actions)`, or the Gaussian means `(n, action_dim)`.
     pub fn logits<T: Tp>(&self, obs: T2<T>) -> nn::Result<T2<T>> {
-        self.actor.forward(self.features(obs)?)
+        Ok(self.mean.apply(self.actor.forward(self.features(obs)?)?))
     }
 
     /// Values `(n,)`.
@@ -160,7 +246,7 @@ impl SharedActorCritic {
     /// Logits and values from one pass through the shared representation.
     pub fn logits_and_value<T: Tp>(&self, obs: T2<T>) -> nn::Result<(T2<T>, T1<T>)> {
         let f = self.features(obs)?;
-        let logits = self.actor.forward(f.with_empty_tape())?;
+        let logits = self.mean.apply(self.actor.forward(f.with_empty_tape())?);
         let v = self.critic.forward(f)?;
         let n = v.shape().0;
         Ok((logits, v.reshape_like(&(n,))))
@@ -200,10 +286,11 @@ impl HasParams for SharedActorCritic {
 }
 
 /// `{"kind": "shared_actor_critic", "encoder": cnn or null, "trunk": mlp or
-/// null, "actor": mlp, "critic": mlp, "log_std": "log_std" or null}`: the
-/// trunk reads the encoder's features (or the observation), actor and
-/// critic read the trunk's; output per row: the actor's outputs (logits,
-/// or the Gaussian mean) followed by V.
+/// null, "actor": mlp, "critic": mlp, "log_std": "log_std" or null, "mean":
+/// null or {"activation": "tanh", "center": [..], "half_range": [..]}}`:
+/// the trunk reads the encoder's features (or the observation), actor and
+/// critic read the trunk's; output per row: the logits, or the Gaussian
+/// mean (`center + half_range * tanh(actor)` when `mean` is given), then V.
 impl nn::Exportable for SharedActorCritic {
     fn param_names(&self) -> Vec<String> {
         let mut n = self
@@ -232,6 +319,12 @@ impl nn::Exportable for SharedActorCritic {
             "actor": nn::mlp_architecture(&self.actor, "actor"),
             "critic": nn::mlp_architecture(&self.critic, "critic"),
             "log_std": self.log_std.as_ref().map(|_| "log_std"),
+            "mean": match &self.mean {
+                GaussianMean::Identity => serde_json::Value::Null,
+                GaussianMean::Tanh { center, half_range } => serde_json::json!({
+                    "activation": "tanh", "center": center, "half_range": half_range,
+                }),
+            },
         })
     }
     fn infer(&self, input: &[f32], batch: usize) -> nn::Result<Vec<f32>> {
@@ -276,9 +369,14 @@ pub type Taped1 = nn::T1<OwnedTape<f32, Cpu>>;
 pub enum Head {
     /// Categorical over `n` actions.
     Discrete { n: usize },
-    /// Gaussian over `low.len()` dimensions; sampled actions are clipped to
-    /// the bounds for the env, stored unclipped (SB3's convention).
-    Continuous { low: Vec<f32>, high: Vec<f32> },
+    /// Gaussian over `low.len()` dimensions; with `clip`, sampled actions
+    /// are clipped to the bounds for the env (SB3's convention); the rollout
+    /// stores them unclipped.
+    Continuous {
+        low: Vec<f32>,
+        high: Vec<f32>,
+        clip: bool,
+    },
 }
 
 /// Actor and critic networks plus the sampling RNG.
@@ -294,23 +392,36 @@ impl PgPolicy {
     /// Builds the encoder (for `encoder = Some((image, spec))`),
     /// representation `[obs or features -> rep_arch]`, actor
     /// `[-> actor_arch -> logits or mean]` and critic `[-> critic_arch -> 1]`;
-    /// `init_log_std` is the Gaussian's initial log-std.
+    /// `gaussian` sets the Gaussian head (continuous actions). A `tanh`
+    /// mean needs finite bounds.
     pub fn new(
         obs_dim: usize,
         encoder: Option<(ImageShape, CnnSpec)>,
         action_space: &Space,
         arch: [&[usize]; 3],
         activation: Activation,
-        init_log_std: f32,
+        gaussian: GaussianKeys,
         seed: u64,
     ) -> Result<Self, AgentError> {
         let [rep_arch, actor_arch, critic_arch] = arch;
-        let head = match action_space {
-            Space::Discrete { n } => Head::Discrete { n: *n },
-            Space::Box { low, high } => Head::Continuous {
-                low: low.clone(),
-                high: high.clone(),
-            },
+        let (head, mean) = match action_space {
+            Space::Discrete { n } => (Head::Discrete { n: *n }, GaussianMean::Identity),
+            Space::Box { low, high } => {
+                let tanh = gaussian.mean_activation == MeanActivation::Tanh;
+                if tanh && low.iter().chain(high).any(|b| !b.is_finite()) {
+                    return Err(AgentError::UnsupportedActionSpace {
+                        agent: "PPO/A2C with mean_activation = \"tanh\"",
+                        needed: "a Box with finite bounds",
+                        got: action_space.to_string(),
+                    });
+                }
+                let head = Head::Continuous {
+                    low: low.clone(),
+                    high: high.clone(),
+                    clip: gaussian.clip_actions,
+                };
+                (head, GaussianMean::new(gaussian.mean_activation, low, high))
+            }
         };
         let out = match &head {
             Head::Discrete { n } => *n,
@@ -348,13 +459,14 @@ impl PgPolicy {
         let actor = NetSpec::new(actor_arch.to_vec()).activation(activation);
         let critic = NetSpec::new(critic_arch.to_vec()).activation(activation);
         let log_std = matches!(head, Head::Continuous { .. })
-            .then(|| dev.tensor_from_vec(vec![init_log_std; out], (out,)));
+            .then(|| dev.tensor_from_vec(vec![gaussian.init_log_std; out], (out,)));
         let net = SharedActorCritic {
             encoder,
             trunk,
             actor: Mlp::new(&dev, feat, out, &actor, Activation::Identity, &mut init_rng)?,
             critic: Mlp::new(&dev, feat, 1, &critic, Activation::Identity, &mut init_rng)?,
             log_std,
+            mean,
         };
         Ok(Self {
             dev,
@@ -413,7 +525,7 @@ impl PgPolicy {
                 }
                 (Actions::Discrete(actions), None, log_probs)
             }
-            Head::Continuous { low, high } => {
+            Head::Continuous { low, high, clip } => {
                 let d = low.len();
                 let std = self.std();
                 let mut a = out.to_vec();
@@ -426,16 +538,10 @@ impl PgPolicy {
                         log_probs[i / d] += -0.5 * e * e - std[i % d].ln() - half_log_2pi;
                     }
                 }
-                let clipped = a
-                    .iter()
-                    .enumerate()
-                    .map(|(i, &x)| x.clamp(low[i % d], high[i % d]))
-                    .collect();
-                (
-                    Actions::Continuous(a),
-                    Some(Actions::Continuous(clipped)),
-                    log_probs,
-                )
+                let bounded = |(i, &x): (usize, &f32)| x.clamp(low[i % d], high[i % d]);
+                let env_actions =
+                    clip.then(|| Actions::Continuous(a.iter().enumerate().map(bounded).collect()));
+                (Actions::Continuous(a), env_actions, log_probs)
             }
         }
     }
@@ -539,3 +645,6 @@ impl crate::checkpoint::Persist for PgPolicy {
         ar.section("rng", &mut self.rng)
     }
 }
+
+#[cfg(test)]
+mod gaussian_tests;

@@ -15,7 +15,7 @@
 //! `pi_old` disagree). With `beta = 0` the HI path is skipped and the update
 //! is PPO's, bit for bit.
 
-use super::actor_critic::{rollout_keys, AdvNormScope, PgPolicy};
+use super::actor_critic::{gaussian_keys, rollout_keys, AdvNormScope, MeanActivation, PgPolicy};
 use super::beta::BetaRamp;
 use super::family::{AnyAgent, Family};
 use super::hi_discrete::{check_concept_features, concept_input, ConceptBelief, HiDiscreteParams};
@@ -122,6 +122,14 @@ pub struct PpoParams {
     pub norm_clip: f64,
     /// Initial log-std of the Gaussian policy (continuous actions).
     pub init_log_std: f64,
+    /// What the Gaussian mean goes through: `"identity"` (the actor's
+    /// output) or `"tanh"` (onto the action bounds, XuanCe's
+    /// `activation_action`); continuous actions only.
+    pub mean_activation: MeanActivation,
+    /// Clip sampled actions to the bounds before the env gets them (SB3's
+    /// convention); `false` passes them as sampled (XuanCe's). Continuous
+    /// actions only.
+    pub clip_actions: bool,
     /// Pixels only: the CNN encoder, the `cnn_*` keys (XuanCe's
     /// `AC_CNN_Atari`: orthogonal gain sqrt 2, also on `rep_arch`).
     #[serde(flatten)]
@@ -157,6 +165,8 @@ impl Default for PpoParams {
             normalize_reward: true,
             norm_clip: 5.0,
             init_log_std: 0.0,
+            mean_activation: MeanActivation::Identity,
+            clip_actions: true,
             cnn: CnnParams {
                 filters: vec![32, 64, 64],
                 kernels: vec![8, 4, 3],
@@ -351,7 +361,7 @@ impl Ppo {
             action_space,
             [&p.rep_arch, &p.net_arch, &p.critic_arch],
             act,
-            p.init_log_std as f32,
+            gaussian_keys!(p),
             seed,
         )?;
         let n_actions = match (policy.n_actions(), &p.hi) {

@@ -44,6 +44,15 @@ const NORM_REWARD: Origin = XuanCeDerived(
 const ADV_NORM_SCOPE: Origin = Deviation(
     "XuanCe 1.4.4 (and the authors' 1.1.1 fork) normalises each minibatch's advantages in DummyOnPolicyBuffer.sample (\"minibatch\"); the default takes the whole rollout's mean and std, as the committed discrete, ablation, Atari, CarRacing and MetaDrive rows ran; table1-continuous's MuJoCo and BipedalWalker-v3 rows set \"minibatch\"",
 );
+const INIT_LOG_STD: Origin = Deviation(
+    "Gaussian heads only (continuous actions): log std starts at 0; XuanCe's Gaussian_AC starts it at -1 (table1-continuous's MuJoCo and BipedalWalker-v3 rows set -1)",
+);
+const MEAN_ACTIVATION: Origin = Deviation(
+    "Gaussian heads only: the actor's output is the mean (SB3's), kept so that the committed Pendulum rows reproduce; XuanCe's activation_action tanh squashes it (onto [-1, 1]; \"tanh\" here maps onto the bounds, DESIGN.md section 3.10), and table1-continuous's MuJoCo and BipedalWalker-v3 rows set \"tanh\"",
+);
+const CLIP_ACTIONS: Origin = Deviation(
+    "Gaussian heads only: sampled actions are clipped to the bounds before the env gets them (SB3's), kept so that the committed Pendulum rows reproduce; XuanCe passes them as sampled (MuJoCo clamps the controls, Gymnasium's control cost takes the unclipped action), and table1-continuous's MuJoCo and BipedalWalker-v3 rows set false",
+);
 const WARMUP_UNIFORM: Origin = XuanCeDerived(
     "start_training (same count, different actions): before it XuanCe already acts with its policy (SAC sampling, TD3 and DDPG with noise); here the first learning_starts env steps act uniformly at random (SB3's and the TD3 paper's warm-up)",
 );
@@ -141,7 +150,9 @@ static ROWS: &[(&str, &str, Origin)] = &[
     ("ppo", "cnn_pool", XuanCeDerived("pixels only: AC_CNN_Atari flattens the last conv layer, no pool")),
     ("ppo", "cnn_input_scale", XuanCeDerived("pixels only: AC_CNN_Atari divides the observation by 255")),
     ("ppo", "cnn_init_gain", XuanCeDerived("pixels only: AC_CNN_Atari's _init_layer: orthogonal gain sqrt(2) on the conv layers and the fc layers (rep_arch)")),
-    ("ppo", "init_log_std", Deviation("Gaussian heads only (continuous actions): log std starts at 0; XuanCe's Gaussian_AC starts it at -1 (table1-continuous's MuJoCo and BipedalWalker-v3 rows set -1). XuanCe also squashes the mean with tanh, here the mean is linear")),
+    ("ppo", "init_log_std", INIT_LOG_STD),
+    ("ppo", "mean_activation", MEAN_ACTIVATION),
+    ("ppo", "clip_actions", CLIP_ACTIONS),
     ("ppo", "n_concepts", Authors("K = 10")),
     ("ppo", "concept_warmup", CONCEPTS_OWN),
     ("ppo", "concept_standardise", CONCEPTS_STANDARDISED),
@@ -157,6 +168,8 @@ static ROWS: &[(&str, &str, Origin)] = &[
     ("a2c", "net_arch", Deviation("as rep_arch: XuanCe's CartPole A2C [128], MuJoCo A2C [256]")),
     ("a2c", "critic_arch", Deviation("as rep_arch: XuanCe's CartPole A2C [128], MuJoCo A2C [256]")),
     ("a2c", "n_steps", Deviation("XuanCe's CartPole A2C horizon_size is 256; the Pendulum rows set 16 (rl-zoo's)")),
+    ("a2c", "n_epochs", XuanCe("n_epochs")),
+    ("a2c", "n_minibatches", Deviation("XuanCe's CartPole A2C has n_minibatch 8 (eight steps on shuffled eighths of each rollout); the default takes one step on the whole rollout, as the committed discrete and Pendulum A2C rows ran; table1-continuous's BipedalWalker-v3 row sets XuanCe's 5 epochs of 8, its MuJoCo rows XuanCe's 1 of 1")),
     ("a2c", "activation", XuanCe("activation")),
     ("a2c", "n_envs", XuanCe("parallels")),
     ("a2c", "learning_rate", XuanCe("learning_rate")),
@@ -171,7 +184,9 @@ static ROWS: &[(&str, &str, Origin)] = &[
     ("a2c", "normalize_obs", NORM_OBS),
     ("a2c", "normalize_reward", NORM_REWARD),
     ("a2c", "norm_clip", XuanCe("obsnorm_range")),
-    ("a2c", "init_log_std", Deviation("Gaussian heads only: log std starts at 0; XuanCe's Gaussian_AC starts it at -1 (table1-continuous's MuJoCo and BipedalWalker-v3 rows set -1). XuanCe also squashes the mean with tanh, here the mean is linear")),
+    ("a2c", "init_log_std", INIT_LOG_STD),
+    ("a2c", "mean_activation", MEAN_ACTIVATION),
+    ("a2c", "clip_actions", CLIP_ACTIONS),
     // Off-policy continuous families.
     ("sac", "net_arch", XuanCe("actor_hidden_size")),
     ("sac", "critic_arch", XuanCe("critic_hidden_size")),

@@ -62,9 +62,13 @@ def forward(t, prefix, arch, x):
         return np.concatenate([q1, q2], axis=1)
     if kind == "shared_actor_critic":
         f = x if arch["trunk"] is None else mlp(t, prefix, arch["trunk"], x)
-        return np.concatenate(
-            [mlp(t, prefix, arch["actor"], f), mlp(t, prefix, arch["critic"], f)], axis=1
-        )
+        out = mlp(t, prefix, arch["actor"], f)
+        mean = arch.get("mean")
+        if mean is not None:
+            assert mean["activation"] == "tanh", mean
+            center = np.array(mean["center"], dtype=np.float32)
+            out = center + np.array(mean["half_range"], dtype=np.float32) * np.tanh(out)
+        return np.concatenate([out, mlp(t, prefix, arch["critic"], f)], axis=1)
     raise ValueError(f"unknown network kind {kind}")
 
 
