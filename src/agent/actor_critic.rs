@@ -15,7 +15,7 @@
 //! max-pool, no fc), the representation's layers then initialised with the
 //! encoder's gain.
 
-use super::continuous::normal;
+use super::continuous::{normal, ActionScale};
 use super::{Actions, AgentError, Normalization, OnPolicySchedule, RolloutStep};
 use crate::buffer::{AdvNorm, RolloutBatch};
 use crate::env::Space;
@@ -95,12 +95,14 @@ pub enum AdvNormScope {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum MeanActivation {
-    /// The actor's output is the mean (this suite's default, SB3's).
+    /// The actor's output is the mean, in the env's units (this suite's
+    /// default, SB3's).
     #[default]
     Identity,
-    /// `center + half_range * tanh(output)`: the mean stays inside the
-    /// action bounds (XuanCe 1.4.4's `activation_action: tanh`, which maps
-    /// to [-1, 1]; here to the bounds, DESIGN.md section 3.10).
+    /// `tanh(output)`: the Gaussian lives in `[-1, 1]` units (XuanCe
+    /// 1.4.4's `activation_action: tanh`), and its samples reach the env
+    /// through the affine map onto the bounds (DESIGN.md section 3.10; the
+    /// identity where the bounds are +-1).
     Tanh,
 }
 
@@ -162,51 +164,7 @@ pub struct SharedActorCritic {
     /// Log-std of the Gaussian policy (continuous actions only), `(action_dim,)`.
     pub log_std: Option<T1>,
     /// What the actor's output goes through to be the Gaussian mean.
-    pub mean: GaussianMean,
-}
-
-/// The map from the actor's output to the Gaussian mean.
-#[derive(Debug, Clone, PartialEq)]
-pub enum GaussianMean {
-    /// The output itself (and the logits of a categorical head).
-    Identity,
-    /// `center + half_range * tanh(output)`, per action dimension.
-    Tanh {
-        center: Vec<f32>,
-        half_range: Vec<f32>,
-    },
-}
-
-impl GaussianMean {
-    /// `Tanh` onto the bounds `[low, high]` (finite), or `Identity`.
-    fn new(activation: MeanActivation, low: &[f32], high: &[f32]) -> Self {
-        match activation {
-            MeanActivation::Identity => GaussianMean::Identity,
-            MeanActivation::Tanh => GaussianMean::Tanh {
-                center: low.iter().zip(high).map(|(l, h)| 0.5 * (l + h)).collect(),
-                half_range: low.iter().zip(high).map(|(l, h)| 0.5 * (h - l)).collect(),
-            },
-        }
-    }
-
-    /// The mean rows `(n, d)` from the actor's output rows, on `out`'s tape.
-    /// Bounds of [-1, 1] take `tanh` alone (XuanCe's arithmetic exactly).
-    fn apply<T: Tp>(&self, out: T2<T>) -> T2<T> {
-        let GaussianMean::Tanh { center, half_range } = self else {
-            return out;
-        };
-        let y = out.tanh();
-        if center.iter().all(|&c| c == 0.0) && half_range.iter().all(|&h| h == 1.0) {
-            return y;
-        }
-        let shape = *y.shape();
-        let dev = y.device().clone();
-        let row = |v: &[f32]| {
-            dev.tensor_from_vec(v.to_vec(), (shape.1,))
-                .broadcast_like::<_, Axis<0>>(&shape)
-        };
-        y * row(half_range) + row(center)
-    }
+    pub mean: MeanActivation,
 }
 
 impl SharedActorCritic {
@@ -233,7 +191,15 @@ impl SharedActorCritic {
 
     /// Logits `(n, n_actions)`, or the Gaussian means `(n, action_dim)`.
     pub fn logits<T: Tp>(&self, obs: T2<T>) -> nn::Result<T2<T>> {
-        Ok(self.mean.apply(self.actor.forward(self.features(obs)?)?))
+        Ok(self.mean_of(self.actor.forward(self.features(obs)?)?))
+    }
+
+    /// The actor's output rows through [`SharedActorCritic::mean`], on its tape.
+    fn mean_of<T: Tp>(&self, out: T2<T>) -> T2<T> {
+        match self.mean {
+            MeanActivation::Identity => out,
+            MeanActivation::Tanh => out.tanh(),
+        }
     }
 
     /// Values `(n,)`.
@@ -246,7 +212,7 @@ impl SharedActorCritic {
     /// Logits and values from one pass through the shared representation.
     pub fn logits_and_value<T: Tp>(&self, obs: T2<T>) -> nn::Result<(T2<T>, T1<T>)> {
         let f = self.features(obs)?;
-        let logits = self.mean.apply(self.actor.forward(f.with_empty_tape())?);
+        let logits = self.mean_of(self.actor.forward(f.with_empty_tape())?);
         let v = self.critic.forward(f)?;
         let n = v.shape().0;
         Ok((logits, v.reshape_like(&(n,))))
@@ -287,10 +253,10 @@ impl HasParams for SharedActorCritic {
 
 /// `{"kind": "shared_actor_critic", "encoder": cnn or null, "trunk": mlp or
 /// null, "actor": mlp, "critic": mlp, "log_std": "log_std" or null, "mean":
-/// null or {"activation": "tanh", "center": [..], "half_range": [..]}}`:
-/// the trunk reads the encoder's features (or the observation), actor and
-/// critic read the trunk's; output per row: the logits, or the Gaussian
-/// mean (`center + half_range * tanh(actor)` when `mean` is given), then V.
+/// "identity" or "tanh"}`: the trunk reads the encoder's features (or the
+/// observation), actor and critic read the trunk's; output per row: the
+/// logits, or the Gaussian mean (`tanh(actor)` with "tanh", in `[-1, 1]`
+/// units: the env gets `low + (a + 1) (high - low) / 2`), then V.
 impl nn::Exportable for SharedActorCritic {
     fn param_names(&self) -> Vec<String> {
         let mut n = self
@@ -319,12 +285,7 @@ impl nn::Exportable for SharedActorCritic {
             "actor": nn::mlp_architecture(&self.actor, "actor"),
             "critic": nn::mlp_architecture(&self.critic, "critic"),
             "log_std": self.log_std.as_ref().map(|_| "log_std"),
-            "mean": match &self.mean {
-                GaussianMean::Identity => serde_json::Value::Null,
-                GaussianMean::Tanh { center, half_range } => serde_json::json!({
-                    "activation": "tanh", "center": center, "half_range": half_range,
-                }),
-            },
+            "mean": self.mean,
         })
     }
     fn infer(&self, input: &[f32], batch: usize) -> nn::Result<Vec<f32>> {
@@ -369,12 +330,14 @@ pub type Taped1 = nn::T1<OwnedTape<f32, Cpu>>;
 pub enum Head {
     /// Categorical over `n` actions.
     Discrete { n: usize },
-    /// Gaussian over `low.len()` dimensions; with `clip`, sampled actions
-    /// are clipped to the bounds for the env (SB3's convention); the rollout
-    /// stores them unclipped.
+    /// Gaussian over `low.len()` dimensions, in the env's units, or with
+    /// `scale` in `[-1, 1]` units mapped onto the bounds for the env; with
+    /// `clip`, the env gets actions clipped to the bounds (SB3's
+    /// convention). The rollout stores the sample as drawn.
     Continuous {
         low: Vec<f32>,
         high: Vec<f32>,
+        scale: Option<ActionScale>,
         clip: bool,
     },
 }
@@ -405,22 +368,27 @@ impl PgPolicy {
     ) -> Result<Self, AgentError> {
         let [rep_arch, actor_arch, critic_arch] = arch;
         let (head, mean) = match action_space {
-            Space::Discrete { n } => (Head::Discrete { n: *n }, GaussianMean::Identity),
+            Space::Discrete { n } => (Head::Discrete { n: *n }, MeanActivation::Identity),
             Space::Box { low, high } => {
-                let tanh = gaussian.mean_activation == MeanActivation::Tanh;
-                if tanh && low.iter().chain(high).any(|b| !b.is_finite()) {
-                    return Err(AgentError::UnsupportedActionSpace {
-                        agent: "PPO/A2C with mean_activation = \"tanh\"",
-                        needed: "a Box with finite bounds",
-                        got: action_space.to_string(),
-                    });
-                }
+                let scale = match gaussian.mean_activation {
+                    MeanActivation::Identity => None,
+                    MeanActivation::Tanh => {
+                        Some(ActionScale::from_space(action_space).map_err(|_| {
+                            AgentError::UnsupportedActionSpace {
+                                agent: "PPO/A2C with mean_activation = \"tanh\"",
+                                needed: "a Box with finite bounds",
+                                got: action_space.to_string(),
+                            }
+                        })?)
+                    }
+                };
                 let head = Head::Continuous {
                     low: low.clone(),
                     high: high.clone(),
+                    scale,
                     clip: gaussian.clip_actions,
                 };
-                (head, GaussianMean::new(gaussian.mean_activation, low, high))
+                (head, gaussian.mean_activation)
             }
         };
         let out = match &head {
@@ -525,7 +493,12 @@ impl PgPolicy {
                 }
                 (Actions::Discrete(actions), None, log_probs)
             }
-            Head::Continuous { low, high, clip } => {
+            Head::Continuous {
+                low,
+                high,
+                scale,
+                clip,
+            } => {
                 let d = low.len();
                 let std = self.std();
                 let mut a = out.to_vec();
@@ -538,9 +511,17 @@ impl PgPolicy {
                         log_probs[i / d] += -0.5 * e * e - std[i % d].ln() - half_log_2pi;
                     }
                 }
-                let bounded = |(i, &x): (usize, &f32)| x.clamp(low[i % d], high[i % d]);
-                let env_actions =
-                    clip.then(|| Actions::Continuous(a.iter().enumerate().map(bounded).collect()));
+                let env_actions = match scale {
+                    Some(scale) => {
+                        let mut env = a.clone();
+                        scale.to_env_with(&mut env, *clip);
+                        Some(Actions::Continuous(env))
+                    }
+                    None => clip.then(|| {
+                        let bounded = |(i, &x): (usize, &f32)| x.clamp(low[i % d], high[i % d]);
+                        Actions::Continuous(a.iter().enumerate().map(bounded).collect())
+                    }),
+                };
                 (Actions::Continuous(a), env_actions, log_probs)
             }
         }

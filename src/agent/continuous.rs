@@ -36,12 +36,21 @@ impl ActionScale {
         self.low.len()
     }
 
-    /// `[-1, 1]` to env units, in place (rows of `dim`).
+    /// `[-1, 1]` to env units, in place (rows of `dim`), values outside
+    /// `[-1, 1]` clipped first.
     pub fn to_env(&self, a: &mut [f32]) {
+        self.to_env_with(a, true);
+    }
+
+    /// [`ActionScale::to_env`], or with `clip = false` the same affine map
+    /// on values as they are (an unclipped Gaussian sample lands outside
+    /// the bounds).
+    pub fn to_env_with(&self, a: &mut [f32], clip: bool) {
         let d = self.dim();
         for (j, x) in a.iter_mut().enumerate() {
             let (lo, hi) = (self.low[j % d], self.high[j % d]);
-            *x = lo + (x.clamp(-1.0, 1.0) + 1.0) * 0.5 * (hi - lo);
+            let v = if clip { x.clamp(-1.0, 1.0) } else { *x };
+            *x = lo + (v + 1.0) * 0.5 * (hi - lo);
         }
     }
 

@@ -48,7 +48,7 @@ const INIT_LOG_STD: Origin = Deviation(
     "Gaussian heads only (continuous actions): log std starts at 0; XuanCe's Gaussian_AC starts it at -1 (table1-continuous's MuJoCo and BipedalWalker-v3 rows set -1)",
 );
 const MEAN_ACTIVATION: Origin = Deviation(
-    "Gaussian heads only: the actor's output is the mean (SB3's), kept so that the committed Pendulum rows reproduce; XuanCe's activation_action tanh squashes it (onto [-1, 1]; \"tanh\" here maps onto the bounds, DESIGN.md section 3.10), and table1-continuous's MuJoCo and BipedalWalker-v3 rows set \"tanh\"",
+    "Gaussian heads only: the actor's output is the mean (SB3's), kept so that the committed Pendulum rows reproduce; XuanCe's activation_action tanh squashes it into [-1, 1] (\"tanh\" here; the env gets the sample mapped onto the bounds, DESIGN.md section 3.10), and table1-continuous's MuJoCo and BipedalWalker-v3 rows set \"tanh\"",
 );
 const CLIP_ACTIONS: Origin = Deviation(
     "Gaussian heads only: sampled actions are clipped to the bounds before the env gets them (SB3's), kept so that the committed Pendulum rows reproduce; XuanCe passes them as sampled (MuJoCo clamps the controls, Gymnasium's control cost takes the unclipped action), and table1-continuous's MuJoCo and BipedalWalker-v3 rows set false",

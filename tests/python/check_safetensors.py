@@ -63,11 +63,10 @@ def forward(t, prefix, arch, x):
     if kind == "shared_actor_critic":
         f = x if arch["trunk"] is None else mlp(t, prefix, arch["trunk"], x)
         out = mlp(t, prefix, arch["actor"], f)
-        mean = arch.get("mean")
-        if mean is not None:
-            assert mean["activation"] == "tanh", mean
-            center = np.array(mean["center"], dtype=np.float32)
-            out = center + np.array(mean["half_range"], dtype=np.float32) * np.tanh(out)
+        # A Gaussian mean through tanh is in [-1, 1] units (the env gets it
+        # mapped onto the action bounds).
+        if arch.get("mean") == "tanh":
+            out = np.tanh(out)
         return np.concatenate([out, mlp(t, prefix, arch["critic"], f)], axis=1)
     raise ValueError(f"unknown network kind {kind}")
 

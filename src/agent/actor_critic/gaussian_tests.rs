@@ -1,5 +1,6 @@
-//! The Gaussian head's options: the mean through `tanh` onto the bounds,
-//! its log-probability on the tape, and unclipped env actions.
+//! The Gaussian head's options: the mean through `tanh` in `[-1, 1]` units
+//! with samples mapped onto the bounds, its log-probability on the tape,
+//! and unclipped env actions.
 
 use super::*;
 use crate::agent::Actions;
@@ -22,7 +23,7 @@ fn policy(mean_activation: MeanActivation, clip_actions: bool, init_log_std: f32
         None,
         &space,
         [&[16], &[16], &[16]],
-        Activation::Tanh,
+        Activation::ReLU,
         gaussian,
         7,
     )
@@ -41,69 +42,52 @@ fn raw_output(p: &PgPolicy, obs: &[f32], n: usize) -> Vec<f32> {
     p.net.actor.forward(f).unwrap().as_vec()
 }
 
+/// `[-1, 1]` units onto the bounds, unclipped.
+fn onto_bounds(i: usize, u: f32) -> f32 {
+    let (lo, hi) = (LOW[i % 3], HIGH[i % 3]);
+    lo + (u + 1.0) * 0.5 * (hi - lo)
+}
+
+fn continuous(a: Actions) -> Vec<f32> {
+    match a {
+        Actions::Continuous(v) => v,
+        Actions::Discrete(_) => panic!("continuous head"),
+    }
+}
+
 #[test]
-fn tanh_mean_is_the_bounds_center_plus_half_range_times_tanh() {
+fn tanh_mean_is_tanh_of_the_output_and_acts_onto_the_bounds() {
     let n = 6;
     let mut p = policy(MeanActivation::Tanh, true, 0.0);
     let obs = observations(n);
     let raw = raw_output(&p, &obs, n);
-    let Actions::Continuous(mean) = p.act(&obs, n, false).unwrap() else {
-        panic!("continuous head")
-    };
-    for (i, (&m, &o)) in mean.iter().zip(&raw).enumerate() {
-        let (lo, hi) = (LOW[i % 3], HIGH[i % 3]);
-        let want = 0.5 * (lo + hi) + 0.5 * (hi - lo) * o.tanh();
-        assert!((m - want).abs() < 1e-6, "mean {m} vs {want} at {i}");
-        assert!((lo..=hi).contains(&m), "mean {m} outside [{lo}, {hi}]");
+    // The network's mean, in [-1, 1] units: tanh of the actor, bit for bit.
+    let mean = p
+        .net
+        .logits(p.obs_tensor(&obs, n).unwrap())
+        .unwrap()
+        .as_vec();
+    let tanh: Vec<f32> = raw.iter().map(|o| o.tanh()).collect();
+    assert_eq!(mean, tanh);
+    // The env's deterministic action: that mean mapped onto the bounds.
+    let acted = continuous(p.act(&obs, n, false).unwrap());
+    for (i, (&a, &m)) in acted.iter().zip(&mean).enumerate() {
+        let want = onto_bounds(i, m);
+        assert!((a - want).abs() < 1e-6, "action {a} vs {want} at {i}");
+        assert!((LOW[i % 3]..=HIGH[i % 3]).contains(&a), "{a} at {i}");
     }
     // Inputs this large saturate an untrained actor somewhere: the raw
-    // output leaves the bounds where the squashed mean cannot.
-    assert!(raw
-        .iter()
-        .enumerate()
-        .any(|(i, &o)| o < LOW[i % 3] || o > HIGH[i % 3]));
+    // output leaves [-1, 1] where the mean cannot.
+    assert!(raw.iter().any(|o| o.abs() > 1.0));
 }
 
 #[test]
-fn identity_mean_is_the_actor_output() {
+fn identity_mean_is_the_actor_output_in_env_units() {
     let n = 4;
     let mut p = policy(MeanActivation::Identity, false, 0.0);
     let obs = observations(n);
     let raw = raw_output(&p, &obs, n);
-    let Actions::Continuous(mean) = p.act(&obs, n, false).unwrap() else {
-        panic!("continuous head")
-    };
-    assert_eq!(mean, raw);
-}
-
-#[test]
-fn unit_bounds_take_tanh_alone() {
-    let space = Space::Box {
-        low: vec![-1.0; 2],
-        high: vec![1.0; 2],
-    };
-    let gaussian = GaussianKeys {
-        init_log_std: -1.0,
-        mean_activation: MeanActivation::Tanh,
-        clip_actions: false,
-    };
-    let mut p = PgPolicy::new(
-        5,
-        None,
-        &space,
-        [&[8], &[8], &[8]],
-        Activation::ReLU,
-        gaussian,
-        3,
-    )
-    .unwrap();
-    let obs = observations(3);
-    let raw = raw_output(&p, &obs, 3);
-    let Actions::Continuous(mean) = p.act(&obs, 3, false).unwrap() else {
-        panic!("continuous head")
-    };
-    let want: Vec<f32> = raw.iter().map(|o| o.tanh()).collect();
-    assert_eq!(mean, want, "XuanCe's tanh(mu), bit for bit");
+    assert_eq!(continuous(p.act(&obs, n, false).unwrap()), raw);
 }
 
 #[test]
@@ -113,6 +97,7 @@ fn log_probability_and_its_gradient_go_through_the_tanh_mean() {
     let p = policy(MeanActivation::Tanh, true, log_std);
     let obs = observations(n);
     let raw = raw_output(&p, &obs, n);
+    // Stored actions are in [-1, 1] units (the rollout keeps the sample).
     let actions: Vec<f32> = (0..n * d).map(|i| 0.3 * ((i % 7) as f32 - 3.0)).collect();
     let batch = RolloutBatch {
         len: n,
@@ -125,17 +110,15 @@ fn log_probability_and_its_gradient_go_through_the_tanh_mean() {
     let got = logp.as_vec();
     let std = log_std.exp();
     let half_log_2pi = 0.5 * (2.0 * std::f32::consts::PI).ln();
-    // d sum(logp) / d raw output = (a - m) / std^2 * half_range * (1 - tanh^2).
+    // d sum(logp) / d raw output = (a - tanh(o)) / std^2 * (1 - tanh^2(o)).
     let mut dlogp_draw = vec![0.0f32; n * d];
     for row in 0..n {
         let mut want = 0.0f32;
         for j in 0..d {
-            let (lo, hi) = (LOW[j], HIGH[j]);
             let t = raw[row * d + j].tanh();
-            let m = 0.5 * (lo + hi) + 0.5 * (hi - lo) * t;
-            let z = (actions[row * d + j] - m) / std;
+            let z = (actions[row * d + j] - t) / std;
             want += -0.5 * z * z - log_std - half_log_2pi;
-            dlogp_draw[row * d + j] = z / std * 0.5 * (hi - lo) * (1.0 - t * t);
+            dlogp_draw[row * d + j] = z / std * (1.0 - t * t);
         }
         assert!(
             (got[row] - want).abs() < 1e-4,
@@ -157,38 +140,44 @@ fn log_probability_and_its_gradient_go_through_the_tanh_mean() {
 }
 
 #[test]
-fn clip_actions_decides_what_the_env_gets() {
+fn clip_actions_decides_whether_the_env_gets_actions_inside_the_bounds() {
     let n = 8;
     let obs = observations(n);
-    for clip in [true, false] {
+    for (mean, clip) in [
+        (MeanActivation::Tanh, true),
+        (MeanActivation::Tanh, false),
+        (MeanActivation::Identity, true),
+        (MeanActivation::Identity, false),
+    ] {
         // A wide Gaussian: samples leave the bounds.
-        let mut p = policy(MeanActivation::Tanh, clip, 1.5);
+        let mut p = policy(mean, clip, 1.5);
         let step = p.act_rollout(&obs, n).unwrap();
-        let Actions::Continuous(sampled) = &step.actions else {
-            panic!("continuous head")
+        let sampled = continuous(step.actions.clone());
+        let in_env_units = |i: usize, a: f32| match mean {
+            MeanActivation::Tanh => onto_bounds(i, a),
+            MeanActivation::Identity => a,
         };
-        let outside = sampled
-            .iter()
-            .enumerate()
-            .any(|(i, &a)| a < LOW[i % 3] || a > HIGH[i % 3]);
-        assert!(outside, "std e^1.5 leaves the bounds somewhere");
-        match (clip, &step.env_actions) {
-            (true, Some(Actions::Continuous(env))) => {
-                for (i, (&e, &a)) in env.iter().zip(sampled).enumerate() {
-                    assert_eq!(e, a.clamp(LOW[i % 3], HIGH[i % 3]));
-                }
-            }
-            (false, None) => {}
-            (clip, other) => panic!("clip_actions = {clip}: env actions {other:?}"),
+        let outside = |i: usize, a: f32| a < LOW[i % 3] || a > HIGH[i % 3];
+        assert!(
+            (0..sampled.len()).any(|i| outside(i, in_env_units(i, sampled[i]))),
+            "std e^1.5 leaves the bounds somewhere"
+        );
+        let env = step.env_actions.map(continuous).unwrap_or(sampled.clone());
+        for (i, (&e, &a)) in env.iter().zip(&sampled).enumerate() {
+            let unclipped = in_env_units(i, a);
+            let want = if clip {
+                unclipped.clamp(LOW[i % 3], HIGH[i % 3])
+            } else {
+                unclipped
+            };
+            assert!(
+                (e - want).abs() < 1e-5,
+                "{mean:?} clip {clip}: {e} vs {want} at {i}"
+            );
         }
-        let Actions::Continuous(acted) = p.act(&obs, n, true).unwrap() else {
-            panic!("continuous head")
-        };
-        let inside = acted
-            .iter()
-            .enumerate()
-            .all(|(i, &a)| (LOW[i % 3]..=HIGH[i % 3]).contains(&a));
-        assert_eq!(inside, clip, "act gives the env's actions");
+        let acted = continuous(p.act(&obs, n, true).unwrap());
+        let inside = acted.iter().enumerate().all(|(i, &a)| !outside(i, a));
+        assert_eq!(inside, clip, "{mean:?}: act gives the env's actions");
     }
 }
 
