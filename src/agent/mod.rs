@@ -288,7 +288,8 @@ pub struct OnPolicySchedule {
 pub struct RolloutStep {
     /// The actions sampled (stored in the rollout buffer).
     pub actions: Actions,
-    /// The actions as the env takes them, when they differ (clipped to the bounds).
+    /// The actions as the env takes them, when they differ (clipped to the
+    /// bounds, or mapped onto them from `[-1, 1]` units).
     pub env_actions: Option<Actions>,
     /// Log-probability of each env's action under the rollout policy.
     pub log_probs: Vec<f32>,
