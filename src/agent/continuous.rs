@@ -92,6 +92,14 @@ mod tests {
         assert_eq!(a, vec![-2.0, 1.0, 0.0, 0.5]);
         s.from_env(&mut a);
         assert_eq!(a, vec![-1.0, 1.0, 0.0, 0.0]);
+        // Unclipped, the same map carries values past the bounds; clipped,
+        // they stop at them.
+        let mut b = vec![2.0, -3.0];
+        s.to_env_with(&mut b, false);
+        assert_eq!(b, vec![4.0, -1.0]);
+        let mut c = vec![2.0, -3.0];
+        s.to_env_with(&mut c, true);
+        assert_eq!(c, vec![2.0, 0.0]);
         assert!(ActionScale::from_space(&Space::Discrete { n: 2 }).is_err());
     }
 }
