@@ -80,8 +80,9 @@ pub struct A2cParams {
     /// Initial log-std of the Gaussian policy (continuous actions).
     pub init_log_std: f64,
     /// What the Gaussian mean goes through: `"identity"` (the actor's
-    /// output) or `"tanh"` (onto the action bounds, XuanCe's
-    /// `activation_action`); continuous actions only.
+    /// output, in the env's units) or `"tanh"` (XuanCe's
+    /// `activation_action`: the Gaussian in `[-1, 1]` units, each sample
+    /// mapped onto the action bounds for the env); continuous actions only.
     pub mean_activation: MeanActivation,
     /// Clip sampled actions to the bounds before the env gets them (SB3's
     /// convention); `false` passes them as sampled (XuanCe's). Continuous

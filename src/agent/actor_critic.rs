@@ -101,8 +101,8 @@ pub enum MeanActivation {
     Identity,
     /// `tanh(output)`: the Gaussian lives in `[-1, 1]` units (XuanCe
     /// 1.4.4's `activation_action: tanh`), and its samples reach the env
-    /// through the affine map onto the bounds (DESIGN.md section 3.10; the
-    /// identity where the bounds are +-1).
+    /// through the affine map onto the bounds (DESIGN.md section 3.10; up
+    /// to rounding the identity where the bounds are +-1).
     Tanh,
 }
 
