@@ -6,6 +6,7 @@
 use super::conv::{Conv2d, Conv2dSpec};
 use super::image::ImageShape;
 use super::pool::AdaptiveMaxPool2d;
+use super::reuse::Reused;
 use super::{Activation, HasParams, Init, NnError, ParamMut, ParamRef, Result, Tp, Weights, T2};
 use dfdx::prelude::*;
 use rand::Rng;
@@ -173,10 +174,13 @@ impl Cnn {
         if in_dim != self.in_dim() {
             return Err(NnError::shape("Cnn input columns", self.in_dim(), in_dim));
         }
-        let mut xs = vec![0.0f32; batch * in_dim];
+        let mut xs = Reused::stale(batch * in_dim);
         x.copy_into(&mut xs);
         self.scale_input(&mut xs);
-        let zs = self.conv_values(&xs, batch)?;
+        // With a tape that trains the weights, each layer keeps the padded
+        // copy of its input that its backward pass reads.
+        let keep = T::OWNS_TAPE && weights == Weights::Train;
+        let (zs, kept) = self.conv_values(&xs, batch, keep)?;
         let last = &zs[zs.len() - 1];
         let (out, arg) = match &self.pool {
             Some(p) => {
@@ -199,11 +203,12 @@ impl Cnn {
                 g = gl;
             }
             for (i, layer) in net.convs.iter().enumerate().rev() {
-                let input = if i == 0 { &xs } else { &zs[i - 1] };
+                let input = if i == 0 { &xs[..] } else { &zs[i - 1][..] };
                 // The observation gets no gradient.
                 let mut gx = (i > 0).then(|| vec![0.0f32; input.len()]);
                 layer.backward_values(
                     input,
+                    kept[i].as_deref(),
                     &zs[i],
                     net.activation,
                     &mut g,
@@ -221,23 +226,36 @@ impl Cnn {
     }
 
     /// Multiplies the input by the input scale (the same product as dfdx's
-    /// `x * scale`).
+    /// `x * scale`), in pieces on rayon's threads (each value its own
+    /// product: the same bits however the batch is cut).
     fn scale_input(&self, x: &mut [f32]) {
+        use rayon::prelude::*;
         if self.input_scale != 1.0 {
             let s = self.input_scale;
-            x.iter_mut().for_each(|v| *v *= s);
+            x.par_chunks_mut(1 << 16)
+                .for_each(|piece| piece.iter_mut().for_each(|v| *v *= s));
         }
     }
 
     /// Every conv layer's output for an (already scaled) input batch, input
-    /// to output.
-    fn conv_values(&self, x: &[f32], batch: usize) -> Result<Vec<Vec<f32>>> {
+    /// to output, and with `keep` the padded input copies the layers keep
+    /// for their backward passes ([`Conv2d::forward_kept`]).
+    #[allow(clippy::type_complexity)]
+    fn conv_values(
+        &self,
+        x: &[f32],
+        batch: usize,
+        keep: bool,
+    ) -> Result<(Vec<Vec<f32>>, Vec<Option<Reused>>)> {
         let mut zs: Vec<Vec<f32>> = Vec::with_capacity(self.convs.len());
+        let mut kept = Vec::with_capacity(self.convs.len());
         for layer in &self.convs {
             let input = zs.last().map_or(x, Vec::as_slice);
-            zs.push(layer.forward_values(input, batch, self.activation)?);
+            let (z, k) = layer.forward_kept(input, batch, self.activation, keep)?;
+            zs.push(z);
+            kept.push(k);
         }
-        Ok(zs)
+        Ok((zs, kept))
     }
 
     /// Inference on a flat row-major batch, with no tape (same bits as
@@ -251,7 +269,7 @@ impl Cnn {
             self.scale_input(&mut scaled);
             &scaled
         };
-        let mut zs = self.conv_values(x, batch)?;
+        let (mut zs, _) = self.conv_values(x, batch, false)?;
         let last = zs.pop().expect("a Cnn has at least one layer");
         match &self.pool {
             Some(p) => Ok(p.forward_values(&last, batch)?.0),

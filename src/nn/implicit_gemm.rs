@@ -280,8 +280,6 @@ unsafe fn tiles<V: Lanes, const R: usize, const J: usize>(
     let mut i0 = 0;
     while i0 < n_rows {
         let live = (n_rows - i0).min(R);
-        let rows: [*const f32; R] =
-            std::array::from_fn(|i| p.b.as_ptr().add(p.rows[(i0 + i).min(n_rows - 1)]));
         let o = out.add(i0 * out_stride + j0 * V::N);
         let kept = at.partial.add(i0 * p.width + j0 * V::N);
         let to = Rows {
@@ -291,8 +289,63 @@ unsafe fn tiles<V: Lanes, const R: usize, const J: usize>(
             kept_stride: p.width,
             live,
         };
-        tile::<V, R, J>(a, p.a_stride, &rows, cols, to, end);
+        let first = p.b.as_ptr().add(p.rows[i0]);
+        // A tile of more rows than the registers hold pointers for
+        // (AVX-512's one-vector tile of 12 rows: 12 pointers and the
+        // loop's own spill, each broadcast then waiting for a load of its
+        // pointer) reads evenly spaced rows from one pointer instead.
+        let spaced = if R > 8 && live == R {
+            even_step(&p.rows[i0..i0 + R])
+        } else {
+            None
+        };
+        match spaced {
+            Some(1) => tile::<V, R, J, _>(a, p.a_stride, &Spaced::<1>(first), cols, to, end),
+            Some(12) => tile::<V, R, J, _>(a, p.a_stride, &Spaced::<12>(first), cols, to, end),
+            Some(32) => tile::<V, R, J, _>(a, p.a_stride, &Spaced::<32>(first), cols, to, end),
+            _ => {
+                let rows: [*const f32; R] =
+                    std::array::from_fn(|i| p.b.as_ptr().add(p.rows[(i0 + i).min(n_rows - 1)]));
+                tile::<V, R, J, _>(a, p.a_stride, &rows, cols, to, end);
+            }
+        }
         i0 += R;
+    }
+}
+
+/// The distance between neighbouring offsets if it is the same for all.
+fn even_step(rows: &[usize]) -> Option<usize> {
+    let step = rows.get(1)?.checked_sub(rows[0])?;
+    rows.windows(2)
+        .all(|w| w[1].checked_sub(w[0]) == Some(step))
+        .then_some(step)
+}
+
+/// Where a tile's rows of the gathered operand start.
+trait RowStarts<const R: usize> {
+    /// Row `i`'s value at offset `c`.
+    unsafe fn at(&self, i: usize, c: usize) -> *const f32;
+}
+
+/// A pointer per row.
+impl<const R: usize> RowStarts<R> for [*const f32; R] {
+    #[inline(always)]
+    unsafe fn at(&self, i: usize, c: usize) -> *const f32 {
+        self[i].add(c)
+    }
+}
+
+/// Rows `STEP` values apart from the first: one pointer, and offsets the
+/// instructions hold as constants. The steps are those of the
+/// one-vector layers (16 filters): the weight gradient's taps (1) and
+/// CarRacing's output positions (12: stride 4 on 3 channels; 32: stride
+/// 2 on 16).
+struct Spaced<const STEP: usize>(*const f32);
+
+impl<const R: usize, const STEP: usize> RowStarts<R> for Spaced<STEP> {
+    #[inline(always)]
+    unsafe fn at(&self, i: usize, c: usize) -> *const f32 {
+        self.0.add(c + i * STEP)
     }
 }
 
@@ -310,10 +363,10 @@ struct Rows {
 /// The register tile: `R` rows by `J` vectors, summed over `cols` in one
 /// chain each (or continuing the kept chains), then written as `end` says.
 #[inline(always)]
-unsafe fn tile<V: Lanes, const R: usize, const J: usize>(
+unsafe fn tile<V: Lanes, const R: usize, const J: usize, S: RowStarts<R>>(
     mut a: *const f32,
     a_stride: usize,
-    rows: &[*const f32; R],
+    rows: &S,
     cols: &[usize],
     to: Rows,
     end: Epilogue,
@@ -332,8 +385,8 @@ unsafe fn tile<V: Lanes, const R: usize, const J: usize>(
         for (j, v) in av.iter_mut().enumerate() {
             *v = V::load(a.add(j * V::N));
         }
-        for (row, &b) in acc.iter_mut().zip(rows) {
-            let bv = V::splat(b.add(c));
+        for (i, row) in acc.iter_mut().enumerate() {
+            let bv = V::splat(rows.at(i, c));
             for (s, &v) in row.iter_mut().zip(&av) {
                 *s = V::fma(v, bv, *s);
             }
@@ -539,37 +592,43 @@ mod tests {
             (50, 9, 12, 4, 1, false, true, true),
             (31, 2, 300, 120, 32, false, false, false),
         ] {
-            let width = vectors * lanes;
-            let a_stride = width + 3;
-            let a = values(depth * a_stride, 5);
-            let rows: Vec<usize> = (0..n_rows).map(|i| (i * 37) % 2000).collect();
-            let cols: Vec<usize> = (0..depth).map(|d| (d * 11) % 2900).collect();
-            let p = Product {
-                a: &a,
-                a_stride,
-                width,
-                b: &b,
-                rows: &rows,
-                cols: &cols,
-                block,
-                sweep,
-                accumulate,
-                bias: with_bias.then_some(&bias[..]),
-                relu,
-            };
-            let out_stride = width + 1;
-            let start = values(n_rows * out_stride, 9);
-            let (mut got, mut want) = (start.clone(), start);
-            run(isa, &p, &mut got, out_stride);
-            chains(&p, &mut want, out_stride);
-            let same = got
-                .iter()
-                .zip(&want)
-                .all(|(x, y)| x.to_bits() == y.to_bits());
-            assert!(
-                same,
-                "{n_rows} rows, {vectors} vectors, depth {depth} block {block}"
-            );
+            // Scattered rows, and evenly spaced ones (the steps with a tile
+            // of their own, and one without).
+            for step in [None, Some(1), Some(12), Some(32), Some(7)] {
+                let width = vectors * lanes;
+                let a_stride = width + 3;
+                let a = values(depth * a_stride, 5);
+                let rows: Vec<usize> = (0..n_rows)
+                    .map(|i| step.map_or((i * 37) % 2000, |s| 3 + i * s))
+                    .collect();
+                let cols: Vec<usize> = (0..depth).map(|d| (d * 11) % 2900).collect();
+                let p = Product {
+                    a: &a,
+                    a_stride,
+                    width,
+                    b: &b,
+                    rows: &rows,
+                    cols: &cols,
+                    block,
+                    sweep,
+                    accumulate,
+                    bias: with_bias.then_some(&bias[..]),
+                    relu,
+                };
+                let out_stride = width + 1;
+                let start = values(n_rows * out_stride, 9);
+                let (mut got, mut want) = (start.clone(), start);
+                run(isa, &p, &mut got, out_stride);
+                chains(&p, &mut want, out_stride);
+                let same = got
+                    .iter()
+                    .zip(&want)
+                    .all(|(x, y)| x.to_bits() == y.to_bits());
+                assert!(
+                    same,
+                    "{n_rows} rows (step {step:?}), {vectors} vectors, depth {depth} block {block}"
+                );
+            }
         }
     }
 }

@@ -85,6 +85,7 @@ mod mlp;
 mod ops;
 mod params;
 mod pool;
+mod reuse;
 pub mod safetensors;
 
 pub use activation::{Activation, ActivationName};

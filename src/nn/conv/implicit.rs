@@ -104,9 +104,11 @@ impl Conv2d {
     }
 
     /// The forward pass as implicit products: each job pads its images
-    /// into a thread's buffer (when [`Gather`] copies), then sums every
-    /// output as the unfolded path does (the bias, plus one chain per depth
-    /// block) and applies ReLU as it writes it.
+    /// (when [`Gather`] copies) into its part of `keep` if given (a
+    /// batch of [`Gather`] images, which the backward pass then reads
+    /// instead of padding again) or else into a thread's buffer, then sums
+    /// every output as the unfolded path does (the bias, plus one chain per
+    /// depth block) and applies ReLU as it writes it.
     pub(super) fn forward_implicit(
         &self,
         isa: Isa,
@@ -114,22 +116,39 @@ impl Conv2d {
         x: &[f32],
         act: Activation,
         z: &mut [f32],
+        keep: Option<&mut [f32]>,
     ) {
         let values = self.p.values();
         let (w, b) = (&values.0, &values.1);
         let gather = self.gather();
         let (in_dim, out_dim, c_out) = (self.in_dim(), self.out_dim(), self.spec.out_channels);
         let mut rest = z;
+        let mut kept = keep.filter(|_| gather.copies);
         let mut work = Vec::with_capacity(jobs.len());
         for (images, block) in jobs {
             let (zs, tail) = rest.split_at_mut(images.len() * out_dim);
             rest = tail;
-            work.push((&x[images.start * in_dim..images.end * in_dim], zs, *block));
+            let pads = kept.take().map(|k| {
+                let (mine, tail) = k.split_at_mut(images.len() * gather.image);
+                kept = Some(tail);
+                mine
+            });
+            work.push((
+                &x[images.start * in_dim..images.end * in_dim],
+                zs,
+                *block,
+                pads,
+            ));
         }
-        run_chunks(work, |(xs, zs, block)| {
+        run_chunks(work, |(xs, zs, block, pads)| {
             let n = xs.len() / in_dim;
-            let len = if gather.copies { n * gather.image } else { 0 };
+            let len = if gather.copies && pads.is_none() {
+                n * gather.image
+            } else {
+                0
+            };
             with_buffer(&IMAGES, len, |buf| {
+                let buf = pads.unwrap_or(buf);
                 let src = if gather.copies {
                     for (img, dst) in xs
                         .chunks_exact(in_dim)
@@ -199,33 +218,43 @@ impl Conv2d {
 
     /// The backward products of [`Conv2d::backward_values`] as implicit
     /// products, with the unfolded path's bits. First, jobs of a few images
-    /// scale `g` by `act'(z)` and pad the images (when [`Gather`] copies
-    /// and the weights train); then jobs of two kinds share the threads:
-    /// rows (taps) of one chunk's weight gradient, and a few images' input
-    /// gradients.
+    /// scale `g` by `act'(z)` and pad the images (when [`Gather`] copies,
+    /// the weights train and the forward pass kept no padded batch,
+    /// `kept`); then jobs of three kinds share the threads: the bias
+    /// gradient `gb += sum g` if `gb` is given (one job, first, in row
+    /// order), rows (taps) of one chunk's weight gradient, and a few
+    /// images' input gradients.
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn backward_implicit(
         &self,
         plan: &BackwardPlan,
         xs: &[f32],
+        kept: Option<&[f32]>,
         z: &[f32],
         act: Activation,
         g: &mut [f32],
         gx: Option<&mut [f32]>,
+        gb: Option<&mut [f32]>,
     ) -> Vec<f32> {
         let (field, c_out, in_dim) = (self.field(), self.spec.out_channels, self.in_dim());
         let batch = xs.len() / in_dim;
         let gather = self.gather();
         let train = !plan.weight_blocks.is_empty();
-        let copy = train && gather.copies;
+        let kept = kept.filter(|k| gather.copies && k.len() == batch * gather.image);
+        let copy = train && gather.copies && kept.is_none();
         let mut parts = vec![0.0f32; plan.weight_blocks.len() * field * c_out];
         let per_job = batch.div_ceil(4 * threads());
         let padded_len = if copy { batch * gather.image } else { 0 };
         with_buffer(&BATCH, padded_len, |padded| {
             let pads = copy.then_some(&mut *padded);
             self.scale_and_pad(&gather, act, z, g, xs, pads, per_job);
-            let src: &[f32] = if copy { padded } else { xs };
+            let src: &[f32] = match kept {
+                Some(kept) => kept,
+                None if copy => padded,
+                None => xs,
+            };
             let g: &[f32] = g;
-            let mut jobs = Vec::new();
+            let mut jobs: Vec<_> = gb.into_iter().map(Job::Bias).collect();
             if train {
                 // Rows of a chunk's weight gradient per job: about four
                 // jobs per thread, in whole tiles (24 rows: a multiple of
@@ -266,6 +295,7 @@ impl Conv2d {
                     out,
                 } => self.weight_gradient(plan.isa, &gather, src, g, images, block, taps, out),
                 Job::Input { images, gx } => self.input_gradient(plan, &wt, g, images, gx),
+                Job::Bias(gb) => add_rows(g, gb),
             });
         });
         parts
@@ -428,6 +458,16 @@ pub(super) struct Gather {
 }
 
 impl Gather {
+    /// Values of a batch of `batch` images as the products read them,
+    /// if they are copies (else the batch is read in place: 0).
+    pub(super) fn batch_len(&self, batch: usize) -> usize {
+        if self.copies {
+            batch * self.image
+        } else {
+            0
+        }
+    }
+
     /// The corners of every output position of the images `images`, in a
     /// buffer holding the images one after another from image 0.
     fn positions(&self, images: Range<usize>) -> Vec<usize> {
@@ -462,6 +502,8 @@ enum Job<'a> {
         images: Range<usize>,
         gx: &'a mut [f32],
     },
+    /// The bias gradient.
+    Bias(&'a mut [f32]),
 }
 
 /// Values of input images per forward job of the implicit path (256 KiB:

@@ -35,6 +35,7 @@ use super::affine::AffineParams;
 use super::image::{ImageLayout, ImageShape};
 use super::implicit_gemm::{self, with_buffer, Isa, Product};
 use super::kernel::{self, Layout};
+use super::reuse::Reused;
 use super::{
     Activation, HasParams, Init, NnError, ParamMut, ParamRef, Result, Tp, Weights, T1, T2,
 };
@@ -281,6 +282,20 @@ impl Conv2d {
     /// Jobs of images run on rayon's threads (`RAYON_NUM_THREADS`), each
     /// output summed the same way whichever thread runs it.
     pub fn forward_values(&self, x: &[f32], batch: usize, act: Activation) -> Result<Vec<f32>> {
+        self.forward_kept(x, batch, act, false).map(|(z, _)| z)
+    }
+
+    /// [`Conv2d::forward_values`], and with `keep` the zero-padded
+    /// channels-last copy of the batch that the implicit products read
+    /// (when they copy the input), which [`Conv2d::backward_values`] then
+    /// reads instead of making it again.
+    pub(crate) fn forward_kept(
+        &self,
+        x: &[f32],
+        batch: usize,
+        act: Activation,
+        keep: bool,
+    ) -> Result<(Vec<f32>, Option<Reused>)> {
         if x.len() != batch * self.in_dim() {
             return Err(NnError::shape(
                 "Conv2d input length",
@@ -290,13 +305,23 @@ impl Conv2d {
         }
         let mut z = vec![0.0f32; batch * self.out_dim()];
         if batch == 0 {
-            return Ok(z);
+            return Ok((z, None));
         }
+        let mut kept = None;
         match self.implicit_isa().zip(self.forward_jobs(batch)) {
-            Some((isa, jobs)) => self.forward_implicit(isa, &jobs, x, act, &mut z),
+            Some((isa, jobs)) => {
+                let len = if keep {
+                    self.gather().batch_len(batch)
+                } else {
+                    0
+                };
+                // Every value is written: each padded image in full.
+                kept = (len > 0).then(|| Reused::stale(len));
+                self.forward_implicit(isa, &jobs, x, act, &mut z, kept.as_deref_mut());
+            }
             None => self.forward_unfolded(x, batch, act, &mut z),
         }
-        Ok(z)
+        Ok((z, kept))
     }
 
     /// `act(conv(x) + b)` for a batch `x` of shape `(batch, C * H * W)` as
@@ -318,9 +343,10 @@ impl Conv2d {
                 in_dim,
             ));
         }
-        let mut xs = vec![0.0f32; batch * in_dim];
+        let mut xs = Reused::stale(batch * in_dim);
         x.copy_into(&mut xs);
-        let z = self.forward_values(&xs, batch, act)?;
+        let train = weights == Weights::Train;
+        let (z, kept) = self.forward_kept(&xs, batch, act, T::OWNS_TAPE && train)?;
         let out_dim = self.out_dim();
         if !T::OWNS_TAPE {
             return Ok(x
@@ -337,6 +363,7 @@ impl Conv2d {
             let mut gx = (input_grad == InputGrad::Needed).then(|| vec![0.0f32; xs.len()]);
             layer.backward_values(
                 &xs,
+                kept.as_deref(),
                 &z_values,
                 act,
                 &mut g,
@@ -353,7 +380,8 @@ impl Conv2d {
         Ok(z.put_tape(tape))
     }
 
-    /// The backward pass on plain values, given the layer's input `xs`,
+    /// The backward pass on plain values, given the layer's input `xs`
+    /// (and the padded copy [`Conv2d::forward_kept`] kept of it, if any),
     /// its output `z = act(conv(xs) + b)` and `g = dL/dz`: `g` becomes
     /// `dL/dz * act'(z)` (in place), then `db += sum g`, `dW += col^T g`
     /// (both with [`Weights::Train`]) and, when `gx` is given, `gx +=
@@ -364,6 +392,7 @@ impl Conv2d {
     pub(crate) fn backward_values(
         &self,
         xs: &[f32],
+        kept: Option<&[f32]>,
         z: &[f32],
         act: Activation,
         g: &mut [f32],
@@ -379,20 +408,43 @@ impl Conv2d {
             .flatten()
             .and_then(|isa| self.backward_plan(isa, batch, train, gx.is_some()));
         let parts = match plan {
-            Some(plan) => self.backward_implicit(&plan, xs, z, act, g, gx),
-            None => self.backward_unfolded(xs, z, act, g, train, gx),
+            Some(plan) => {
+                // The bias gradient is one of the implicit backward's jobs
+                // (on a copy: the same sums, in the same order).
+                let mut gb = match train {
+                    true => Some(grads.get_or_alloc_mut(self.p.bias())?.to_vec()),
+                    false => None,
+                };
+                let parts =
+                    self.backward_implicit(&plan, xs, kept, z, act, g, gx, gb.as_deref_mut());
+                if let Some(gb) = gb {
+                    grads.get_or_alloc_mut(self.p.bias())?.copy_from_slice(&gb);
+                }
+                parts
+            }
+            None => {
+                let parts = self.backward_unfolded(xs, z, act, g, train, gx);
+                if train {
+                    add_rows(g, grads.get_or_alloc_mut(self.p.bias())?);
+                }
+                parts
+            }
         };
         if train {
-            let gb = grads.get_or_alloc_mut(self.p.bias())?;
-            for row in g.chunks_exact(c_out) {
-                gb.iter_mut().zip(row).for_each(|(a, &v)| *a += v);
-            }
             let gw = grads.get_or_alloc_mut(self.p.weight())?;
             for part in parts.chunks_exact(field * c_out) {
                 gw.iter_mut().zip(part).for_each(|(a, &v)| *a += v);
             }
         }
         Ok(())
+    }
+}
+
+/// `gb += row` for every row of `g` (rows of `gb.len()` values), in row
+/// order: the bias gradient.
+fn add_rows(g: &[f32], gb: &mut [f32]) {
+    for row in g.chunks_exact(gb.len()) {
+        gb.iter_mut().zip(row).for_each(|(a, &v)| *a += v);
     }
 }
 

@@ -27,12 +27,31 @@ fn check_paths(layer: &Conv2d, batch: usize, threads: usize) {
         let isa = layer.implicit_isa().expect("the implicit path applies");
         let x = values(batch * layer.in_dim(), 1);
         let jobs = layer.forward_jobs(batch).expect("forward jobs");
+        // The padded copy a taped forward keeps (NaN where the jobs must
+        // write), and each image padded alone.
+        let len = layer.gather().batch_len(batch);
+        let mut want = vec![0.0f32; len];
+        if len > 0 {
+            for (img, dst) in x
+                .chunks_exact(layer.in_dim())
+                .zip(want.chunks_exact_mut(len / batch))
+            {
+                layer.pad_image(img, dst);
+            }
+        }
         let forward = |act| {
             let mut z0 = vec![0.0f32; batch * layer.out_dim()];
-            let mut z1 = z0.clone();
+            let (mut z1, mut z2) = (z0.clone(), z0.clone());
+            let mut kept = vec![f32::NAN; len];
             layer.forward_unfolded(&x, batch, act, &mut z0);
-            layer.forward_implicit(isa, &jobs, &x, act, &mut z1);
+            layer.forward_implicit(isa, &jobs, &x, act, &mut z1, None);
+            layer.forward_implicit(isa, &jobs, &x, act, &mut z2, Some(&mut kept));
             assert!(same_bits(&z0, &z1), "forward, {act:?}: {what}");
+            assert!(
+                same_bits(&z0, &z2),
+                "forward keeping the copy, {act:?}: {what}"
+            );
+            assert!(same_bits(&kept, &want), "kept copy: {what}");
             z0
         };
         forward(Activation::Tanh);
@@ -59,14 +78,38 @@ fn check_paths(layer: &Conv2d, batch: usize, threads: usize) {
             let p1 = layer.backward_implicit(
                 &plan,
                 &x,
+                None,
                 &z0,
                 act,
                 &mut g1,
                 input_grad.then_some(&mut gx1[..]),
+                None,
             );
             assert!(same_bits(&g0, &g1), "act': {what}");
             assert!(same_bits(&p0, &p1), "weight gradient: {what}");
             assert!(same_bits(&gx0, &gx1), "input gradient: {what}");
+            // Reading the kept copy instead of padding again, and the bias
+            // gradient as a job (added to a non-zero start).
+            let (mut g2, mut gx2) = (g.clone(), gx.clone());
+            let mut gb2 = values(layer.spec.out_channels, 4);
+            let mut gb0 = gb2.clone();
+            add_rows(&g0, &mut gb0);
+            let p2 = layer.backward_implicit(
+                &plan,
+                &x,
+                (len > 0).then_some(&want[..]),
+                &z0,
+                act,
+                &mut g2,
+                input_grad.then_some(&mut gx2[..]),
+                train.then_some(&mut gb2[..]),
+            );
+            if train {
+                assert!(same_bits(&gb0, &gb2), "bias gradient: {what}");
+            }
+            assert!(same_bits(&g0, &g2), "act', kept copy: {what}");
+            assert!(same_bits(&p0, &p2), "weight gradient, kept copy: {what}");
+            assert!(same_bits(&gx0, &gx2), "input gradient, kept copy: {what}");
             assert_eq!(p0.is_empty(), !train);
             assert_eq!(gx0 != gx, input_grad);
         }
