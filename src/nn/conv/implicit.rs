@@ -240,7 +240,10 @@ impl Conv2d {
         let batch = xs.len() / in_dim;
         let gather = self.gather();
         let train = !plan.weight_blocks.is_empty();
-        let kept = kept.filter(|k| gather.copies && k.len() == batch * gather.image);
+        assert!(
+            kept.is_none_or(|k| gather.copies && k.len() == batch * gather.image),
+            "Conv2d backward: the kept copy is not this batch's padded input"
+        );
         let copy = train && gather.copies && kept.is_none();
         let mut parts = vec![0.0f32; plan.weight_blocks.len() * field * c_out];
         let per_job = batch.div_ceil(4 * threads());
