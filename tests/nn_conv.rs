@@ -571,7 +571,7 @@ fn cnn_single_op_is_its_layers_chained_bit_for_bit() {
             .iter()
             .map(|v| ((v + 1.0) * 127.5).floor())
             .collect();
-        let xt: T2 = dev.tensor_from_vec(x, (batch, input.len()));
+        let xt: T2 = dev.tensor_from_vec(x.clone(), (batch, input.len()));
         let d = cnn.out_dim();
         let head: T2 = dev.tensor_from_vec(values(batch * d, 6), (batch, d));
         // A loss that reads the features twice (two consumers, as the
@@ -600,6 +600,14 @@ fn cnn_single_op_is_its_layers_chained_bit_for_bit() {
         }
         for weights in [Weights::Train, Weights::Frozen] {
             let fused = cnn.forward_with(xt.leaky_trace(), weights).unwrap();
+            // The rows read in place (no input tensor): the same bits.
+            let in_place = (weights == Weights::Train).then(|| {
+                let z = cnn
+                    .forward_rows(&dev, &x, batch, OwnedTape::default())
+                    .unwrap();
+                assert_eq!(z.as_vec(), fused.as_vec(), "rows in place: outputs");
+                loss(z).backward()
+            });
             let mut h = (xt.clone() * cnn.input_scale).leaky_trace();
             for (i, layer) in layers.iter().enumerate() {
                 let ig = if i == 0 {
@@ -627,7 +635,17 @@ fn cnn_single_op_is_its_layers_chained_bit_for_bit() {
                 assert!(a.iter().any(|&v| v != 0.0), "a weight gradient");
                 let (a, b) = (g1.get(layer.bias()).as_vec(), g2.get(alone.bias()).as_vec());
                 assert_eq!(a, b, "bias gradient");
+                let g3 = in_place.as_ref().expect("taped with trained weights");
+                assert_eq!(
+                    g3.get(layer.weight()).as_vec(),
+                    g1.get(layer.weight()).as_vec()
+                );
+                assert_eq!(g3.get(layer.bias()).as_vec(), g1.get(layer.bias()).as_vec());
             }
+            let untaped = cnn.forward_rows(&dev, &x, batch, NoneTape).unwrap();
+            assert_eq!(untaped.as_vec(), cnn.forward_slice(&x, batch).unwrap());
+            let short = cnn.forward_rows(&dev, &x[1..], batch, NoneTape);
+            assert!(short.is_err(), "rows of the wrong length accepted");
         }
     }
 }

@@ -278,8 +278,7 @@ impl OnPolicyAgent for A2c {
             let b = &self.batch;
             let n = b.len;
             let adv = self.policy.dev.tensor_from_vec(b.advantages.clone(), (n,));
-            let obs = self.policy.obs_tensor(&b.obs, n)?;
-            let (logp, entropy, values) = self.policy.evaluate(obs.leaky_trace(), b)?;
+            let (logp, entropy, values) = self.policy.evaluate(b)?;
             let entropy = entropy.mean();
             let policy_loss = (logp * adv).mean().negate();
             let value_loss = nn::mse_to_target(values, &b.returns)?;

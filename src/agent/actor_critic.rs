@@ -20,8 +20,8 @@ use super::{Actions, AgentError, Normalization, OnPolicySchedule, RolloutStep};
 use crate::buffer::{AdvNorm, RolloutBatch};
 use crate::env::Space;
 use crate::nn::{
-    self, Activation, Cnn, CnnSpec, HasParams, ImageShape, Mlp, NetSpec, ParamMut, ParamRef, Tp,
-    T1, T2,
+    self, Activation, Cnn, CnnSpec, EncoderInput, HasParams, ImageShape, Mlp, NetSpec, ParamMut,
+    ParamRef, Rows, Tp, T1, T2,
 };
 use dfdx::prelude::*;
 use rand::{Rng, SeedableRng};
@@ -168,11 +168,8 @@ pub struct SharedActorCritic {
 }
 
 impl SharedActorCritic {
-    fn features<T: Tp>(&self, obs: T2<T>) -> nn::Result<T2<T>> {
-        let x = match &self.encoder {
-            Some(cnn) => cnn.forward(obs)?,
-            None => obs,
-        };
+    fn features<T: Tp>(&self, obs: impl EncoderInput<T>) -> nn::Result<T2<T>> {
+        let x = obs.encoded(self.encoder.as_ref())?;
         match &self.trunk {
             Some(t) => t.forward(x),
             None => Ok(x),
@@ -190,7 +187,7 @@ impl SharedActorCritic {
     }
 
     /// Logits `(n, n_actions)`, or the Gaussian means `(n, action_dim)`.
-    pub fn logits<T: Tp>(&self, obs: T2<T>) -> nn::Result<T2<T>> {
+    pub fn logits<T: Tp>(&self, obs: impl EncoderInput<T>) -> nn::Result<T2<T>> {
         Ok(self.mean_of(self.actor.forward(self.features(obs)?)?))
     }
 
@@ -203,14 +200,14 @@ impl SharedActorCritic {
     }
 
     /// Values `(n,)`.
-    pub fn value<T: Tp>(&self, obs: T2<T>) -> nn::Result<T1<T>> {
+    pub fn value<T: Tp>(&self, obs: impl EncoderInput<T>) -> nn::Result<T1<T>> {
         let v = self.critic.forward(self.features(obs)?)?;
         let n = v.shape().0;
         Ok(v.reshape_like(&(n,)))
     }
 
     /// Logits and values from one pass through the shared representation.
-    pub fn logits_and_value<T: Tp>(&self, obs: T2<T>) -> nn::Result<(T2<T>, T1<T>)> {
+    pub fn logits_and_value<T: Tp>(&self, obs: impl EncoderInput<T>) -> nn::Result<(T2<T>, T1<T>)> {
         let f = self.features(obs)?;
         let logits = self.mean_of(self.actor.forward(f.with_empty_tape())?);
         let v = self.critic.forward(f)?;
@@ -453,15 +450,37 @@ impl PgPolicy {
         }
     }
 
-    /// Observations as a `(n, obs_dim)` tensor.
-    pub fn obs_tensor(&self, obs: &[f32], n: usize) -> Result<nn::T2, AgentError> {
-        Ok(nn::tensor2(&self.dev, obs, n, self.obs_dim)?)
+    /// `n` observation rows as the network reads them, recording on `tape`
+    /// (a pixel encoder reads the rows in place: no tensor of frames).
+    pub fn obs_rows<'a, T: Tp>(
+        &'a self,
+        obs: &'a [f32],
+        n: usize,
+        tape: T,
+    ) -> Result<Rows<'a, T>, AgentError> {
+        if obs.len() != n * self.obs_dim {
+            return Err(nn::NnError::shape(
+                "observation rows",
+                format!("{n} * {}", self.obs_dim),
+                obs.len(),
+            )
+            .into());
+        }
+        Ok(Rows {
+            dev: &self.dev,
+            rows: obs,
+            n,
+            tape,
+        })
     }
 
     /// The representation the heads read for `n` observations, without a
     /// tape: `n` rows of [`SharedActorCritic::representation_dim`] values.
     pub fn representation(&self, obs: &[f32], n: usize) -> Result<Vec<f32>, AgentError> {
-        Ok(self.net.features(self.obs_tensor(obs, n)?)?.as_vec())
+        Ok(self
+            .net
+            .features(self.obs_rows(obs, n, NoneTape)?)?
+            .as_vec())
     }
 
     fn std(&self) -> Vec<f32> {
@@ -528,7 +547,7 @@ impl PgPolicy {
     }
 
     /// The actor head's output for acting: log-probabilities (discrete) or the mean (continuous).
-    fn head_output(&self, x: nn::T2) -> Result<Vec<f32>, AgentError> {
+    fn head_output(&self, x: Rows<'_, NoneTape>) -> Result<Vec<f32>, AgentError> {
         let out = self.net.logits(x)?;
         Ok(match self.head {
             Head::Discrete { .. } => nn::log_softmax(out).as_vec(),
@@ -538,14 +557,16 @@ impl PgPolicy {
 
     /// Greedy / mean (explore = false) or sampled actions, as the env takes them.
     pub fn act(&mut self, obs: &[f32], n: usize, explore: bool) -> Result<Actions, AgentError> {
-        let out = self.head_output(self.obs_tensor(obs, n)?)?;
+        let out = self.head_output(self.obs_rows(obs, n, NoneTape)?)?;
         let (actions, env_actions, _) = self.actions_from(&out, explore);
         Ok(env_actions.unwrap_or(actions))
     }
 
     /// Sampled actions with `log pi(a|s)` and `V(s)`.
     pub fn act_rollout(&mut self, obs: &[f32], n: usize) -> Result<RolloutStep, AgentError> {
-        let (out, values) = self.net.logits_and_value(self.obs_tensor(obs, n)?)?;
+        let (out, values) = self
+            .net
+            .logits_and_value(self.obs_rows(obs, n, NoneTape)?)?;
         let out = match self.head {
             Head::Discrete { .. } => nn::log_softmax(out).as_vec(),
             Head::Continuous { .. } => out.as_vec(),
@@ -561,16 +582,13 @@ impl PgPolicy {
 
     /// `V(s)` for each row of `obs`.
     pub fn values(&self, obs: &[f32], n: usize) -> Result<Vec<f32>, AgentError> {
-        Ok(self.net.value(self.obs_tensor(obs, n)?)?.as_vec())
+        Ok(self.net.value(self.obs_rows(obs, n, NoneTape)?)?.as_vec())
     }
 
-    /// `(log pi(a|s), H[pi(.|s)], V(s))` of a minibatch's stored actions, on a tape
-    /// (one pass through the shared representation).
-    pub fn evaluate(
-        &self,
-        obs: nn::T2<OwnedTape<f32, Cpu>>,
-        b: &RolloutBatch,
-    ) -> Result<(Taped1, Taped1, Taped1), AgentError> {
+    /// `(log pi(a|s), H[pi(.|s)], V(s))` of a minibatch's stored actions, on a
+    /// new tape (one pass through the shared representation).
+    pub fn evaluate(&self, b: &RolloutBatch) -> Result<(Taped1, Taped1, Taped1), AgentError> {
+        let obs = self.obs_rows(&b.obs, b.len, OwnedTape::default())?;
         let (out, values) = self.net.logits_and_value(obs)?;
         let (logp, entropy) = match &self.head {
             Head::Discrete { .. } => {

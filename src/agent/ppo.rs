@@ -423,17 +423,17 @@ type RatioEntropyValue<T> = (nn::T1<T>, nn::T1<T>, nn::T1<T>);
 
 /// HI-PPO's ratio `B(a|s) / pi_old(a|s)`, the entropy of `B` and `V(s)` of a
 /// minibatch (eq. 9-10), with `b(.|c(s))` of each row's concept.
-fn hi_minibatch<T: nn::Tp>(
+fn hi_minibatch(
     hi: &mut ConceptBelief,
     policy: &PgPolicy,
     concept_features: bool,
-    obs: nn::T2<T>,
     b: &RolloutBatch,
     beta: f32,
     old_log_probs: nn::T1,
-) -> Result<RatioEntropyValue<T>, AgentError> {
+) -> Result<RatioEntropyValue<OwnedTape<f32, Cpu>>, AgentError> {
     let n = b.len;
     let na = policy.n_actions().expect("HI-PPO is discrete");
+    let obs = policy.obs_rows(&b.obs, n, OwnedTape::default())?;
     let (logits, values) = policy.net.logits_and_value(obs)?;
     let mut belief = vec![0.0f32; n * na];
     let input = concept_input(&b.obs, concept_features, |o| policy.representation(o, n))?;
@@ -508,7 +508,6 @@ impl OnPolicyAgent for Ppo {
                 let b = &self.batch;
                 let n = b.len;
                 let dev = self.policy.dev.clone();
-                let obs = self.policy.obs_tensor(&b.obs, n)?;
                 let adv = dev.tensor_from_vec(b.advantages.clone(), (n,));
                 let old_logp = dev.tensor_from_vec(b.log_probs.clone(), (n,));
                 let beta = self.hi_beta();
@@ -518,17 +517,9 @@ impl OnPolicyAgent for Ppo {
                 let (ratio, entropy, values) = if beta > 0.0 {
                     let hi = self.hi.as_mut().expect("beta > 0 only with HI");
                     let features = self.p.concept_features();
-                    hi_minibatch(
-                        hi,
-                        &self.policy,
-                        features,
-                        obs.leaky_trace(),
-                        b,
-                        beta,
-                        old_logp,
-                    )?
+                    hi_minibatch(hi, &self.policy, features, b, beta, old_logp)?
                 } else {
-                    let (logp, entropy, values) = self.policy.evaluate(obs.leaky_trace(), b)?;
+                    let (logp, entropy, values) = self.policy.evaluate(b)?;
                     ((logp - old_logp).exp(), entropy, values)
                 };
                 // Diagnostics from the ratio before the gradient step.

@@ -169,7 +169,7 @@ impl Cnn {
     /// turn. The arithmetic is that of the layers' own ops chained (the
     /// same bits; `tests/nn_conv.rs` checks both).
     pub fn forward_with<T: Tp>(&self, x: T2<T>, weights: Weights) -> Result<T2<T>> {
-        let (x, mut tape) = x.split_tape();
+        let (x, tape) = x.split_tape();
         let (batch, in_dim) = *x.shape();
         if in_dim != self.in_dim() {
             return Err(NnError::shape("Cnn input columns", self.in_dim(), in_dim));
@@ -177,6 +177,41 @@ impl Cnn {
         let mut xs = Reused::stale(batch * in_dim);
         x.copy_into(&mut xs);
         self.scale_input(&mut xs);
+        self.forward_scaled(x.device(), xs, batch, tape, weights)
+    }
+
+    /// [`Cnn::forward`] on `batch` row-major input rows with the tape
+    /// `tape`, without a tensor of the rows: the scaled copy the layers read
+    /// is made straight from `rows` (one pass over the frames where a tensor
+    /// costs two more: its own copy and the encoder's). Same bits.
+    pub fn forward_rows<T: Tp>(
+        &self,
+        dev: &Cpu,
+        rows: &[f32],
+        batch: usize,
+        tape: T,
+    ) -> Result<T2<T>> {
+        if rows.len() != batch * self.in_dim() {
+            return Err(NnError::shape(
+                "Cnn input rows",
+                format!("{batch} * {}", self.in_dim()),
+                rows.len(),
+            ));
+        }
+        let mut xs = Reused::stale(rows.len());
+        self.scaled_copy(rows, &mut xs);
+        self.forward_scaled(dev, xs, batch, tape, Weights::Train)
+    }
+
+    /// The taped forward pass on the scaled input `xs` of `batch` images.
+    fn forward_scaled<T: Tp>(
+        &self,
+        dev: &Cpu,
+        xs: Reused,
+        batch: usize,
+        mut tape: T,
+        weights: Weights,
+    ) -> Result<T2<T>> {
         // With a tape that trains the weights, each layer keeps the padded
         // copy of its input that its backward pass reads.
         let keep = T::OWNS_TAPE && weights == Weights::Train;
@@ -189,23 +224,26 @@ impl Cnn {
             }
             None => (last.clone(), None),
         };
-        let z = x.device().tensor_from_vec(out, (batch, self.out_dim()));
+        let z = dev.tensor_from_vec(out, (batch, self.out_dim()));
         if !T::OWNS_TAPE {
             return Ok(z.put_tape(tape));
         }
         let net = self.clone();
         let z_key = z.clone();
         tape.add_backward_op(move |grads| {
-            let mut g: Vec<f32> = std::mem::take(&mut **grads.get_or_alloc_mut(&z_key)?);
+            // The output's gradient, then each layer's input gradient in
+            // turn (pooled buffers: no zeroed allocation per update).
+            type Grad = Box<dyn std::ops::DerefMut<Target = [f32]>>;
+            let mut g: Grad = Box::new(std::mem::take(&mut **grads.get_or_alloc_mut(&z_key)?));
             if let (Some(p), Some(arg)) = (&net.pool, &arg) {
-                let mut gl = vec![0.0f32; zs[zs.len() - 1].len()];
+                let mut gl = Reused::zeroed(zs[zs.len() - 1].len());
                 p.backward_values(&g, arg, &mut gl);
-                g = gl;
+                g = Box::new(gl);
             }
             for (i, layer) in net.convs.iter().enumerate().rev() {
                 let input = if i == 0 { &xs[..] } else { &zs[i - 1][..] };
                 // The observation gets no gradient.
-                let mut gx = (i > 0).then(|| vec![0.0f32; input.len()]);
+                let mut gx = (i > 0).then(|| Reused::zeroed(input.len()));
                 layer.backward_values(
                     input,
                     kept[i].as_deref(),
@@ -217,7 +255,7 @@ impl Cnn {
                     gx.as_deref_mut(),
                 )?;
                 if let Some(gx) = gx {
-                    g = gx;
+                    g = Box::new(gx);
                 }
             }
             Ok(())
@@ -235,6 +273,22 @@ impl Cnn {
             x.par_chunks_mut(1 << 16)
                 .for_each(|piece| piece.iter_mut().for_each(|v| *v *= s));
         }
+    }
+
+    /// `dst = src * input_scale` value by value (the product of
+    /// [`Cnn::scale_input`]), in pieces on rayon's threads.
+    fn scaled_copy(&self, src: &[f32], dst: &mut [f32]) {
+        use rayon::prelude::*;
+        let s = self.input_scale;
+        dst.par_chunks_mut(1 << 16)
+            .zip(src.par_chunks(1 << 16))
+            .for_each(|(d, x)| {
+                if s == 1.0 {
+                    d.copy_from_slice(x);
+                } else {
+                    d.iter_mut().zip(x).for_each(|(d, &x)| *d = x * s);
+                }
+            });
     }
 
     /// Every conv layer's output for an (already scaled) input batch, input
@@ -261,12 +315,12 @@ impl Cnn {
     /// Inference on a flat row-major batch, with no tape (same bits as
     /// [`Cnn::forward`]).
     pub fn forward_slice(&self, x: &[f32], batch: usize) -> Result<Vec<f32>> {
-        let mut scaled: Vec<f32>;
+        let mut scaled: Reused;
         let x = if self.input_scale == 1.0 {
             x
         } else {
-            scaled = x.to_vec();
-            self.scale_input(&mut scaled);
+            scaled = Reused::stale(x.len());
+            self.scaled_copy(x, &mut scaled);
             &scaled
         };
         let (mut zs, _) = self.conv_values(x, batch, false)?;
@@ -274,6 +328,51 @@ impl Cnn {
         match &self.pool {
             Some(p) => Ok(p.forward_values(&last, batch)?.0),
             None => Ok(last),
+        }
+    }
+}
+
+/// Observations on their way into a network that may start with a
+/// [`Cnn`]: a tensor, or [`Rows`] that the encoder reads without a tensor
+/// of them.
+pub trait EncoderInput<T: Tp> {
+    /// The encoder's output for these observations (`encoder: None`: the
+    /// observations themselves as a tensor).
+    fn encoded(self, encoder: Option<&Cnn>) -> Result<T2<T>>;
+}
+
+impl<T: Tp> EncoderInput<T> for T2<T> {
+    fn encoded(self, encoder: Option<&Cnn>) -> Result<T2<T>> {
+        match encoder {
+            Some(cnn) => cnn.forward(self),
+            None => Ok(self),
+        }
+    }
+}
+
+/// `n` row-major observation rows of `rows.len() / n` values and the tape
+/// they start: for a [`Cnn`] the same bits as a tensor of the rows, one
+/// copy of the frames instead of three ([`Cnn::forward_rows`]).
+#[derive(Debug)]
+pub struct Rows<'a, T> {
+    /// The device the output tensors live on.
+    pub dev: &'a Cpu,
+    /// The observations, row after row.
+    pub rows: &'a [f32],
+    /// Number of rows.
+    pub n: usize,
+    /// The tape the pass records on (`NoneTape` for inference).
+    pub tape: T,
+}
+
+impl<T: Tp> EncoderInput<T> for Rows<'_, T> {
+    fn encoded(self, encoder: Option<&Cnn>) -> Result<T2<T>> {
+        match encoder {
+            Some(cnn) => cnn.forward_rows(self.dev, self.rows, self.n, self.tape),
+            None => {
+                let cols = self.rows.len().checked_div(self.n).unwrap_or(0);
+                Ok(super::tensor2(self.dev, self.rows, self.n, cols)?.put_tape(self.tape))
+            }
         }
     }
 }

@@ -90,7 +90,7 @@ pub mod safetensors;
 
 pub use activation::{Activation, ActivationName};
 pub use adam::{Adam, AdamConfig, AdamState};
-pub use cnn::{Cnn, CnnSpec};
+pub use cnn::{Cnn, CnnSpec, EncoderInput, Rows};
 pub use conv::{
     conv_weight_from_torch, conv_weight_to_torch, Conv2d, Conv2dSpec, InputGrad, COL_CHUNK,
 };

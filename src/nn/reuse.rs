@@ -42,6 +42,15 @@ impl Reused {
         Self::stale_from(&POOL, len)
     }
 
+    /// `len` zeros (the fill in pieces on rayon's threads): for a caller
+    /// that adds into the buffer.
+    pub(crate) fn zeroed(len: usize) -> Self {
+        use rayon::prelude::*;
+        let mut r = Self::stale(len);
+        r.par_chunks_mut(1 << 16).for_each(|piece| piece.fill(0.0));
+        r
+    }
+
     fn stale_from(pool: &'static Pool, len: usize) -> Self {
         let pooled = pool.buffers.lock().ok().and_then(|mut held| {
             // The smallest buffer that is large enough.
@@ -112,5 +121,15 @@ mod tests {
         drop(big);
         let held: usize = POOL.buffers.lock().unwrap().iter().map(Vec::len).sum();
         assert!(held <= 1000, "the pool holds {held} values");
+    }
+
+    #[test]
+    fn zeroed_clears_what_an_earlier_owner_left() {
+        let mut a = Reused::stale(300_000);
+        a.fill(3.0);
+        drop(a);
+        let b = Reused::zeroed(290_000);
+        assert_eq!(b.len(), 290_000);
+        assert!(b.iter().all(|&v| v == 0.0));
     }
 }

@@ -38,7 +38,10 @@ fn observations(n: usize) -> Vec<f32> {
 
 /// The actor's raw output rows, computed without the head's mean map.
 fn raw_output(p: &PgPolicy, obs: &[f32], n: usize) -> Vec<f32> {
-    let f = p.net.features(p.obs_tensor(obs, n).unwrap()).unwrap();
+    let f = p
+        .net
+        .features(p.obs_rows(obs, n, NoneTape).unwrap())
+        .unwrap();
     p.net.actor.forward(f).unwrap().as_vec()
 }
 
@@ -64,7 +67,7 @@ fn tanh_mean_is_tanh_of_the_output_and_acts_onto_the_bounds() {
     // The network's mean, in [-1, 1] units: tanh of the actor, bit for bit.
     let mean = p
         .net
-        .logits(p.obs_tensor(&obs, n).unwrap())
+        .logits(p.obs_rows(&obs, n, NoneTape).unwrap())
         .unwrap()
         .as_vec();
     let tanh: Vec<f32> = raw.iter().map(|o| o.tanh()).collect();
@@ -105,8 +108,7 @@ fn log_probability_and_its_gradient_go_through_the_tanh_mean() {
         actions: actions.clone(),
         ..RolloutBatch::default()
     };
-    let x = p.obs_tensor(&obs, n).unwrap();
-    let (logp, _, _) = p.evaluate(x.leaky_trace(), &batch).unwrap();
+    let (logp, _, _) = p.evaluate(&batch).unwrap();
     let got = logp.as_vec();
     let std = log_std.exp();
     let half_log_2pi = 0.5 * (2.0 * std::f32::consts::PI).ln();

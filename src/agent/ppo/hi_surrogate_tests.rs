@@ -109,7 +109,7 @@ fn hi_ppo_ratio_and_surrogate_at_theta_old_are_eq8_10_at_the_minibatch_count() {
     let logits = a
         .policy
         .net
-        .logits(a.policy.obs_tensor(&all.obs, all.len).unwrap())
+        .logits(a.policy.obs_rows(&all.obs, all.len, NoneTape).unwrap())
         .unwrap()
         .as_vec();
 
