@@ -29,6 +29,10 @@
 //! (needs `--features box2d`), in ms per update and GFLOP/s. The conv layers split their image chunks
 //! over rayon's threads (`RAYON_NUM_THREADS`, default all cores), as
 //! `hirl train` does.
+//! `HIRL_BENCH_MARGINAL=1` also runs every variant at twice its steps and
+//! prints the marginal env steps/s of the second half (`steps / (t(2 steps)
+//! - t(steps))`, per run pair): what a long run sustains once one-off work
+//! such as HI-PPO's K-means fit inside the first `steps` is paid.
 //! `scripts/speed-compare.sh` runs this and SB3 side by side.
 
 use hirl::agent::build;
@@ -302,6 +306,7 @@ fn main() {
         "env", "algo", "steps", "median sps", "GFLOP/s", "allocs/step"
     );
     let only = std::env::var("HIRL_BENCH_ONLY").ok();
+    let with_marginal = std::env::var("HIRL_BENCH_MARGINAL").is_ok_and(|v| v == "1");
     if only.as_deref() == Some("carracing-dqn") {
         carracing_dqn_updates(runs, peak);
         return;
@@ -311,21 +316,36 @@ fn main() {
         Some(o) => c.name == o || (!c.on_request && c.algos.contains(&o)),
     }) {
         let mut sps = vec![Vec::new(); case.algos.len()];
+        let mut marginal = vec![Vec::new(); case.algos.len()];
         let mut allocs = vec![0.0f64; case.algos.len()];
+        // Env steps/s and training seconds (evaluation excluded) of one run.
+        let run = |v: usize, algo: &str, steps: u64| {
+            let mut sets: Vec<_> = case.sets.iter().map(|s| parse_set(s).unwrap()).collect();
+            if v == 1 {
+                sets.extend(case.hi_sets.iter().map(|s| parse_set(s).unwrap()));
+            }
+            let env = spec(case.env).unwrap();
+            let agent = build(algo, &env, &sets, steps, 123).unwrap();
+            let mut cfg = RunConfig::new(case.env, algo, steps, 123, steps * 10);
+            cfg.eval_episodes = 1;
+            let summary = train(&cfg, agent).unwrap();
+            (
+                summary.sps,
+                summary.steps as f64 / summary.sps,
+                summary.steps,
+            )
+        };
         for _ in 0..runs {
             for (v, algo) in case.algos.iter().enumerate() {
-                let mut sets: Vec<_> = case.sets.iter().map(|s| parse_set(s).unwrap()).collect();
-                if v == 1 {
-                    sets.extend(case.hi_sets.iter().map(|s| parse_set(s).unwrap()));
-                }
-                let env = spec(case.env).unwrap();
-                let agent = build(algo, &env, &sets, case.steps, 123).unwrap();
-                let mut cfg = RunConfig::new(case.env, algo, case.steps, 123, case.steps * 10);
-                cfg.eval_episodes = 1;
                 let before = ALLOCATIONS.load(Ordering::Relaxed);
-                sps[v].push(train(&cfg, agent).unwrap().sps);
+                let (rate, t, done) = run(v, algo, case.steps);
+                sps[v].push(rate);
                 allocs[v] =
                     (ALLOCATIONS.load(Ordering::Relaxed) - before) as f64 / case.steps as f64;
+                if with_marginal {
+                    let (_, t2, done2) = run(v, algo, 2 * case.steps);
+                    marginal[v].push((done2 - done) as f64 / (t2 - t));
+                }
             }
         }
         for (v, algo) in case.algos.iter().enumerate() {
@@ -347,6 +367,23 @@ fn main() {
                 allocs[v],
                 all.join(" ")
             );
+            if with_marginal {
+                let mut m = marginal[v].clone();
+                m.sort_by(|a, b| a.partial_cmp(b).unwrap());
+                let all: Vec<String> = m.iter().map(|x| format!("{x:.0}")).collect();
+                println!(
+                    "{:<14} {:<8} {:>10} {:>12.0} {:>12} {:>14}  {} (marginal: steps {} to {})",
+                    case.env,
+                    algo,
+                    2 * case.steps,
+                    m[m.len() / 2],
+                    "-",
+                    "-",
+                    all.join(" "),
+                    case.steps,
+                    2 * case.steps
+                );
+            }
         }
     }
 }
