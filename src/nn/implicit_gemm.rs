@@ -58,6 +58,39 @@ impl Isa {
     }
 }
 
+/// `to[i] += from[i]` for every `i` (equal lengths), in vectors of `isa`'s
+/// width: each value is one addition, so the bits are those of a scalar
+/// loop on any width.
+pub(crate) fn add_assign(isa: Isa, to: &mut [f32], from: &[f32]) {
+    #[inline(always)]
+    fn body(to: &mut [f32], from: &[f32]) {
+        to.iter_mut().zip(from).for_each(|(a, &v)| *a += v);
+    }
+    assert_eq!(to.len(), from.len(), "add_assign lengths");
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx512f")]
+        unsafe fn avx512(to: &mut [f32], from: &[f32]) {
+            body(to, from)
+        }
+        #[target_feature(enable = "avx2")]
+        unsafe fn avx2(to: &mut [f32], from: &[f32]) {
+            body(to, from)
+        }
+        // SAFETY: an `Isa` is only used where `Isa::available` said the
+        // CPU has its instructions.
+        match isa {
+            Isa::Avx512 => unsafe { avx512(to, from) },
+            Isa::Avx2 => unsafe { avx2(to, from) },
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        let _ = isa;
+        body(to, from)
+    }
+}
+
 /// One product `out (+)= A B`, with `A (depth, width)` row-major and `B`
 /// `(rows, depth)` gathered from `b`.
 pub(crate) struct Product<'a> {
@@ -566,6 +599,26 @@ mod tests {
         (0..n)
             .map(|i| (((i as u32).wrapping_mul(2654435761) ^ seed) % 2001) as f32 / 1000.0 - 1.0)
             .collect()
+    }
+
+    #[test]
+    fn vector_adds_give_a_scalar_loops_bits() {
+        for isa in [Isa::Avx512, Isa::Avx2]
+            .into_iter()
+            .filter(|i| i.available())
+        {
+            for len in [0, 1, 7, 8, 15, 16, 17, 192, 577] {
+                let (from, start) = (values(len, 3), values(len, 9));
+                let mut got: Vec<f32> = start.iter().map(|v| v * 1e3).collect();
+                let mut want = got.clone();
+                for (a, &v) in want.iter_mut().zip(&from) {
+                    *a += v;
+                }
+                add_assign(isa, &mut got, &from);
+                let bits = |x: &[f32]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&got), bits(&want), "{isa:?}, {len} values");
+            }
+        }
     }
 
     #[test]

@@ -432,9 +432,7 @@ impl Conv2d {
                     for (q, d) in (q0..q1).zip(dcol.chunks_exact(stride)) {
                         self.runs_at(q, |col, pixel, len| {
                             let to = &mut target[pixel..pixel + len];
-                            to.iter_mut()
-                                .zip(&d[col..col + len])
-                                .for_each(|(a, &v)| *a += v);
+                            implicit_gemm::add_assign(plan.isa, to, &d[col..col + len]);
                         });
                     }
                 }
