@@ -21,8 +21,14 @@
 //!   32 k3 s1 p1), forward alone and forward + backward (the first layer
 //!   skips its input gradient, as in the encoder); `elem/s` is FLOP/s of the
 //!   products (2 per multiply-add: forward 1x, backward 2x, 1x for a layer
-//!   without input gradient). `benches/torch_conv.py` times torch's
-//!   `nn.Conv2d` on the same shapes.
+//!   without input gradient). Both run the layer as the encoder's one tape
+//!   op does (`Conv2d::forward_kept`, then `Conv2d::backward_values` with
+//!   `dL/dz = 1`, the gradient of torch's `relu(conv(x)).sum()`, and a
+//!   zeroed input gradient as the encoder's pooled one), not the per-layer
+//!   tape op `Conv2d::forward_with`, which no agent runs: its copies of the
+//!   input and output and dfdx's serial sum on the calling thread took
+//!   about a third of CarRacing layer 1's time. `benches/torch_conv.py`
+//!   times torch's `nn.Conv2d` on the same shapes.
 //!
 //! `runtime_dfdx` is the chosen design (`hirl::nn`); `const_dfdx` is dfdx's
 //! const-generic `Linear<I, O>` with dfdx's Adam, `handwritten` is a
@@ -576,6 +582,7 @@ fn bench_conv(c: &mut Criterion) {
     use hirl::nn::{
         Activation, Conv2d, Conv2dSpec, ImageLayout, ImageShape, Init, InputGrad, Weights,
     };
+    use rayon::prelude::*;
     let mut g = c.benchmark_group("conv");
     let atari = ImageShape::new(4, 84, 84, ImageLayout::Chw).unwrap();
     let car = ImageShape::new(3, 96, 96, ImageLayout::Hwc).unwrap();
@@ -649,18 +656,31 @@ fn bench_conv(c: &mut Criterion) {
         };
         let passes = if first { 4 } else { 6 };
         g.throughput(Throughput::Elements((passes * macs) as u64));
-        let xt: T2 = dev.tensor_from_vec(x.clone(), (batch, input.len()));
+        let mut grads = nn::Grads::leaky();
+        let mut gz = vec![0.0f32; batch * out.len()];
+        let mut gx = (input_grad == InputGrad::Needed).then(|| vec![0.0f32; x.len()]);
         g.bench_function(format!("forward_backward/{name}"), |bch| {
             bch.iter(|| {
-                let z = layer
-                    .forward_with(
-                        xt.leaky_trace(),
+                let (z, kept) = layer
+                    .forward_kept(&x, batch, Activation::ReLU, true)
+                    .unwrap();
+                gz.fill(1.0);
+                if let Some(gx) = gx.as_mut() {
+                    gx.par_chunks_mut(1 << 16).for_each(|p| p.fill(0.0));
+                }
+                layer
+                    .backward_values(
+                        &x,
+                        kept.as_deref(),
+                        &z,
                         Activation::ReLU,
+                        &mut gz,
+                        &mut grads,
                         Weights::Train,
-                        input_grad,
+                        gx.as_deref_mut(),
                     )
                     .unwrap();
-                black_box(z.sum().backward())
+                black_box(gz[0])
             })
         });
     }

@@ -23,6 +23,8 @@
 //! is 6 by 4 on AVX-512): per depth, the tile's vectors of `a` are loaded
 //! once and each row's value of `b` is broadcast to them.
 
+use std::mem::MaybeUninit;
+
 /// Vector instructions the products run on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Isa {
@@ -131,6 +133,35 @@ pub(crate) struct Product<'a> {
 /// If the CPU lacks the instructions, an offset or length reaches outside
 /// its slice, or the width is not a multiple of the lanes (a caller's bug).
 pub(crate) fn run(isa: Isa, p: &Product, out: &mut [f32], out_stride: usize) {
+    // SAFETY: initialised values, and `run_raw` writes only f32 values.
+    let out = unsafe { &mut *(out as *mut [f32] as *mut [MaybeUninit<f32>]) };
+    run_raw(isa, p, out, out_stride)
+}
+
+/// [`run`] into values not yet written, for a product that does not
+/// accumulate: the first depth block stores every output (the bias plus
+/// its chain, or the chain) before a later block or ReLU reads it, so
+/// afterwards the first `width` values of every row are written.
+///
+/// # Panics
+/// As [`run`], and if `p` accumulates.
+pub(crate) fn run_uninit(isa: Isa, p: &Product, out: &mut [MaybeUninit<f32>], out_stride: usize) {
+    assert!(
+        !p.accumulate,
+        "implicit gemm: accumulating into unwritten values"
+    );
+    run_raw(isa, p, out, out_stride)
+}
+
+/// `s` as the values it holds, once every one is written.
+///
+/// # Safety
+/// Every value of `s` is initialised.
+pub(crate) unsafe fn assume_init(s: &mut [MaybeUninit<f32>]) -> &mut [f32] {
+    &mut *(s as *mut [MaybeUninit<f32>] as *mut [f32])
+}
+
+fn run_raw(isa: Isa, p: &Product, out: &mut [MaybeUninit<f32>], out_stride: usize) {
     let (n_rows, depth) = (p.rows.len(), p.cols.len());
     if n_rows == 0 || p.width == 0 {
         return;
@@ -166,9 +197,9 @@ pub(crate) fn run(isa: Isa, p: &Product, out: &mut [f32], out_stride: usize) {
         unsafe {
             match isa {
                 #[cfg(target_arch = "x86_64")]
-                Isa::Avx512 => x86::run_avx512(p, out.as_mut_ptr(), out_stride, partial),
+                Isa::Avx512 => x86::run_avx512(p, out.as_mut_ptr().cast(), out_stride, partial),
                 #[cfg(target_arch = "x86_64")]
-                Isa::Avx2 => x86::run_avx2(p, out.as_mut_ptr(), out_stride, partial),
+                Isa::Avx2 => x86::run_avx2(p, out.as_mut_ptr().cast(), out_stride, partial),
                 #[cfg(not(target_arch = "x86_64"))]
                 _ => unreachable!("no vector instructions detected"),
             }

@@ -119,6 +119,7 @@ pub use params::{
     ParamMut, ParamRef,
 };
 pub use pool::AdaptiveMaxPool2d;
+pub use reuse::Reused;
 
 use dfdx::tensor::{Cpu, NoneTape, Tape, Tensor};
 

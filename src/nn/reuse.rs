@@ -7,9 +7,10 @@
 
 use std::sync::Mutex;
 
-/// `len` f32 values in a pooled buffer (derefs to `[f32]`).
+/// `len` f32 values in a pooled buffer (derefs to `[f32]`): what
+/// [`super::Conv2d::forward_kept`] keeps for the backward pass.
 #[derive(Debug)]
-pub(crate) struct Reused {
+pub struct Reused {
     buf: Vec<f32>,
     len: usize,
     pool: &'static Pool,

@@ -4,6 +4,7 @@
 //! output summed in the unfolded product's order.
 
 use super::*;
+use std::mem::MaybeUninit;
 
 impl Conv2d {
     /// The implicit products' instructions for this layer, if they give
@@ -108,14 +109,15 @@ impl Conv2d {
     /// batch of [`Gather`] images, which the backward pass then reads
     /// instead of padding again) or else into a thread's buffer, then sums
     /// every output as the unfolded path does (the bias, plus one chain per
-    /// depth block) and applies ReLU as it writes it.
+    /// depth block) and applies ReLU as it writes it. Every value of `z`
+    /// is written (it may start unwritten: no zeroing pass).
     pub(super) fn forward_implicit(
         &self,
         isa: Isa,
         jobs: &[(Range<usize>, usize)],
         x: &[f32],
         act: Activation,
-        z: &mut [f32],
+        z: &mut [MaybeUninit<f32>],
         keep: Option<&mut [f32]>,
     ) {
         let values = self.p.values();
@@ -174,10 +176,12 @@ impl Conv2d {
                     bias: Some(b),
                     relu: act == Activation::ReLU,
                 };
-                implicit_gemm::run(isa, &product, zs, c_out);
+                implicit_gemm::run_uninit(isa, &product, zs, c_out);
             });
             if act != Activation::ReLU {
-                act.apply_in_place(zs);
+                // SAFETY: the product wrote every value (all rows, `c_out`
+                // columns each, `c_out` apart).
+                act.apply_in_place(unsafe { implicit_gemm::assume_init(zs) });
             }
         });
     }

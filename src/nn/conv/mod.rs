@@ -288,8 +288,9 @@ impl Conv2d {
     /// [`Conv2d::forward_values`], and with `keep` the zero-padded
     /// channels-last copy of the batch that the implicit products read
     /// (when they copy the input), which [`Conv2d::backward_values`] then
-    /// reads instead of making it again.
-    pub(crate) fn forward_kept(
+    /// reads instead of making it again. With `backward_values`, the
+    /// layer's pass as [`super::Cnn`]'s one tape op runs it.
+    pub fn forward_kept(
         &self,
         x: &[f32],
         batch: usize,
@@ -303,11 +304,10 @@ impl Conv2d {
                 x.len(),
             ));
         }
-        let mut z = vec![0.0f32; batch * self.out_dim()];
+        let n = batch * self.out_dim();
         if batch == 0 {
-            return Ok((z, None));
+            return Ok((Vec::new(), None));
         }
-        let mut kept = None;
         match self.implicit_isa().zip(self.forward_jobs(batch)) {
             Some((isa, jobs)) => {
                 let len = if keep {
@@ -315,13 +315,22 @@ impl Conv2d {
                 } else {
                     0
                 };
-                // Every value is written: each padded image in full.
-                kept = (len > 0).then(|| Reused::stale(len));
-                self.forward_implicit(isa, &jobs, x, act, &mut z, kept.as_deref_mut());
+                // Every value is written: each padded image in full, and
+                // each output (so the output gets no zeroing pass either).
+                let mut kept = (len > 0).then(|| Reused::stale(len));
+                let mut z = Vec::with_capacity(n);
+                let to = &mut z.spare_capacity_mut()[..n];
+                self.forward_implicit(isa, &jobs, x, act, to, kept.as_deref_mut());
+                // SAFETY: `forward_implicit` wrote all `n` values.
+                unsafe { z.set_len(n) };
+                Ok((z, kept))
             }
-            None => self.forward_unfolded(x, batch, act, &mut z),
+            None => {
+                let mut z = vec![0.0f32; n];
+                self.forward_unfolded(x, batch, act, &mut z);
+                Ok((z, None))
+            }
         }
-        Ok((z, kept))
     }
 
     /// `act(conv(x) + b)` for a batch `x` of shape `(batch, C * H * W)` as
@@ -389,7 +398,7 @@ impl Conv2d {
     /// images; each chunk's `col^T g` is its own product, added to `dW` in
     /// chunk order, so the bits do not depend on the number of threads.
     #[allow(clippy::too_many_arguments)]
-    pub(crate) fn backward_values(
+    pub fn backward_values(
         &self,
         xs: &[f32],
         kept: Option<&[f32]>,

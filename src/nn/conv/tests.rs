@@ -41,11 +41,20 @@ fn check_paths(layer: &Conv2d, batch: usize, threads: usize) {
         }
         let forward = |act| {
             let mut z0 = vec![0.0f32; batch * layer.out_dim()];
-            let (mut z1, mut z2) = (z0.clone(), z0.clone());
+            // NaN where the implicit forward must write (it is handed
+            // unwritten values).
+            use std::mem::MaybeUninit;
+            let mut u1 = vec![MaybeUninit::new(f32::NAN); z0.len()];
+            let mut u2 = u1.clone();
             let mut kept = vec![f32::NAN; len];
             layer.forward_unfolded(&x, batch, act, &mut z0);
-            layer.forward_implicit(isa, &jobs, &x, act, &mut z1, None);
-            layer.forward_implicit(isa, &jobs, &x, act, &mut z2, Some(&mut kept));
+            layer.forward_implicit(isa, &jobs, &x, act, &mut u1, None);
+            layer.forward_implicit(isa, &jobs, &x, act, &mut u2, Some(&mut kept));
+            // SAFETY: every value started as a NaN (and only f32s are written).
+            let read = |u: &[MaybeUninit<f32>]| -> Vec<f32> {
+                u.iter().map(|v| unsafe { v.assume_init() }).collect()
+            };
+            let (z1, z2) = (read(&u1), read(&u2));
             assert!(same_bits(&z0, &z1), "forward, {act:?}: {what}");
             assert!(
                 same_bits(&z0, &z2),
