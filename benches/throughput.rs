@@ -466,10 +466,16 @@ fn carracing_dqn_updates(runs: usize, peak: f64) {
         })
         .collect();
     // DQN and HI-DQN alternate, so that both see the same minutes of this
-    // machine; the ratio is the median of the per-round ratios.
+    // machine, and take turns at going first (each round's second run
+    // finds the caches as the first left them); the ratio is the median of
+    // the per-round ratios.
     let mut ms = vec![Vec::new(); algos.len()];
     for r in 0..runs {
-        for (agent, times) in agents.iter_mut().zip(&mut ms) {
+        let mut order: Vec<_> = agents.iter_mut().zip(&mut ms).collect();
+        if r % 2 == 1 {
+            order.reverse();
+        }
+        for (agent, times) in order {
             let t = Instant::now();
             for u in 0..UPDATES {
                 two_new(&mut b);
