@@ -26,7 +26,8 @@
 //! products per env step (a rollout's forward pass and the update's epochs
 //! of forward and backward passes); `HIRL_BENCH_ONLY=carracing-dqn` times
 //! the CarRacing DQN and HI-DQN update alone on a fixed batch of frames
-//! (needs `--features box2d`), in ms per update and GFLOP/s. The conv layers split their image chunks
+//! (needs `--features box2d`), in ms per update and GFLOP/s
+//! (`HIRL_BENCH_DQN_PAIR=dqn,dqn`: DQN against itself, the pairing's control). The conv layers split their image chunks
 //! over rayon's threads (`RAYON_NUM_THREADS`, default all cores), as
 //! `hirl train` does.
 //! `HIRL_BENCH_MARGINAL=1` also runs every variant at twice its steps and
@@ -449,7 +450,14 @@ fn carracing_dqn_updates(runs: usize, peak: f64) {
         "{:<16} {:<8} {:>14} {:>16}  timings (ms/update)",
         "env", "algo", "ms/update", "GFLOP/s"
     );
-    let algos = ["dqn", "hi-dqn"];
+    // `HIRL_BENCH_DQN_PAIR=dqn,dqn` times DQN against itself: the control
+    // that shows what the pairing alone does to the ratio.
+    let pair = std::env::var("HIRL_BENCH_DQN_PAIR").unwrap_or_else(|_| "dqn,hi-dqn".into());
+    let algos: Vec<&str> = pair.split(',').collect();
+    assert!(
+        algos.len() == 2 && algos.iter().all(|a| ["dqn", "hi-dqn"].contains(a)),
+        "HIRL_BENCH_DQN_PAIR is two of dqn, hi-dqn (e.g. dqn,dqn), not {pair}"
+    );
     let mut agents: Vec<_> = algos
         .iter()
         .map(|&algo| {
@@ -507,7 +515,9 @@ fn carracing_dqn_updates(runs: usize, peak: f64) {
     let ratios: Vec<f64> = ms[1].iter().zip(&ms[0]).map(|(h, d)| h / d).collect();
     let all: Vec<String> = ratios.iter().map(|x| format!("{x:.3}")).collect();
     println!(
-        "hi-dqn / dqn per round: median {:.3} ({})",
+        "{} (2nd) / {} (1st) per round: median {:.3} ({})",
+        algos[1],
+        algos[0],
         median(&ratios),
         all.join(" ")
     );

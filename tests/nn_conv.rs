@@ -608,7 +608,7 @@ fn cnn_single_op_is_its_layers_chained_bit_for_bit() {
                 assert_eq!(z.as_vec(), fused.as_vec(), "rows in place: outputs");
                 loss(z).backward()
             });
-            let mut h = (xt.clone() * cnn.input_scale).leaky_trace();
+            let mut h = (xt.clone() * cnn.input_scale()).leaky_trace();
             for (i, layer) in layers.iter().enumerate() {
                 let ig = if i == 0 {
                     InputGrad::Skipped
@@ -647,6 +647,88 @@ fn cnn_single_op_is_its_layers_chained_bit_for_bit() {
             let short = cnn.forward_rows(&dev, &x[1..], batch, NoneTape);
             assert!(short.is_err(), "rows of the wrong length accepted");
         }
+    }
+}
+
+/// A layer with an input scale on raw pixels is the unscaled layer on the
+/// scaled values, bit for bit: outputs, weight and bias gradients, and the
+/// input gradient (that of `x * s` followed by the unscaled layer), on the
+/// paper's first layers (padded channels-last, unpadded channels-first),
+/// an unpadded channels-last layer (which copies only to scale) and one
+/// whose filters take the unfolded path; a scale must be finite and > 0.
+#[test]
+fn a_scaled_conv_layer_is_the_layer_on_scaled_values_bit_for_bit() {
+    let dev = Cpu::default();
+    let s = 1.0f32 / 255.0;
+    let cases = [
+        (
+            ImageShape::new(3, 96, 96, ImageLayout::Hwc).unwrap(),
+            Conv2dSpec::new(16, 8, 4).padding(2),
+        ),
+        (
+            ImageShape::new(4, 84, 84, ImageLayout::Chw).unwrap(),
+            Conv2dSpec::new(32, 8, 4),
+        ),
+        (
+            ImageShape::new(3, 20, 20, ImageLayout::Hwc).unwrap(),
+            Conv2dSpec::new(16, 3, 1),
+        ),
+        (
+            ImageShape::new(2, 11, 9, ImageLayout::Chw).unwrap(),
+            Conv2dSpec::new(7, 3, 2).padding(1),
+        ),
+    ];
+    for (input, spec) in cases {
+        let plain =
+            Conv2d::new(&dev, input, spec, Init::default(), &mut nn::seeded_rng(4)).unwrap();
+        let scaled = plain.clone().with_input_scale(s).unwrap();
+        for batch in [1, 5] {
+            let x: Vec<f32> = values(batch * input.len(), 9)
+                .iter()
+                .map(|v| ((v + 1.0) * 127.5).floor())
+                .collect();
+            let xt: T2 = dev.tensor_from_vec(x.clone(), (batch, input.len()));
+            let d = plain.out_dim();
+            let head: T2 = dev.tensor_from_vec(values(batch * d, 10), (batch, d));
+            let act = Activation::ReLU;
+            let a = scaled
+                .forward_with(xt.leaky_trace(), act, Weights::Train, InputGrad::Needed)
+                .unwrap();
+            let b = plain
+                .forward_with(xt.leaky_trace() * s, act, Weights::Train, InputGrad::Needed)
+                .unwrap();
+            let what = format!("{input:?} {spec:?} batch {batch}");
+            assert_eq!(a.as_vec(), b.as_vec(), "outputs: {what}");
+            assert!(a.as_vec().iter().any(|&v| v > 0.0), "outputs: {what}");
+            let untaped = scaled.forward_values(&x, batch, act).unwrap();
+            assert_eq!(untaped, a.as_vec(), "untaped outputs: {what}");
+            let (ga, gb) = (
+                (a * head.clone()).sum().backward(),
+                (b * head.clone()).sum().backward(),
+            );
+            for (p, q) in [
+                (ga.get(scaled.weight()), gb.get(plain.weight())),
+                (ga.get(&xt), gb.get(&xt)),
+            ] {
+                let (p, q) = (p.as_vec(), q.as_vec());
+                assert!(p.iter().any(|&v| v != 0.0), "a gradient: {what}");
+                assert!(
+                    p.iter().zip(&q).all(|(u, v)| u.to_bits() == v.to_bits()),
+                    "gradients: {what}"
+                );
+            }
+            assert_eq!(
+                ga.get(scaled.bias()).as_vec(),
+                gb.get(plain.bias()).as_vec(),
+                "bias gradient: {what}"
+            );
+        }
+    }
+    for bad in [0.0, -1.0, f32::NAN, f32::INFINITY] {
+        let (input, spec) = cases[0];
+        let layer =
+            Conv2d::new(&dev, input, spec, Init::default(), &mut nn::seeded_rng(4)).unwrap();
+        assert!(layer.with_input_scale(bad).is_err(), "input scale {bad}");
     }
 }
 

@@ -94,7 +94,10 @@ impl CnnSpec {
 }
 
 /// Conv layers, then an optional adaptive max-pool; the output row is the
-/// last image, channels-last, as a flat feature vector.
+/// last image, channels-last, as a flat feature vector. The input scale is
+/// the first layer's ([`Conv2d::with_input_scale`]): it multiplies each
+/// value as it copies the image for its products, so raw frames reach the
+/// encoder without a scaled copy of their own.
 #[derive(Debug, Clone)]
 pub struct Cnn {
     /// Conv layers, input to output.
@@ -103,8 +106,23 @@ pub struct Cnn {
     pub pool: Option<AdaptiveMaxPool2d>,
     /// Activation after every conv layer.
     pub activation: Activation,
-    /// Factor applied to the input before the first layer.
-    pub input_scale: f32,
+}
+
+/// The input batch of a taped pass: a buffer the pass owns (copied from a
+/// tensor) or the caller's rows.
+enum Input<'a> {
+    Owned(Reused),
+    Rows(&'a [f32]),
+}
+
+impl std::ops::Deref for Input<'_> {
+    type Target = [f32];
+    fn deref(&self) -> &[f32] {
+        match self {
+            Input::Owned(xs) => xs,
+            Input::Rows(rows) => rows,
+        }
+    }
 }
 
 impl Cnn {
@@ -126,8 +144,11 @@ impl Cnn {
         }
         let mut convs = Vec::with_capacity(spec.convs.len());
         let mut shape = input;
-        for &c in &spec.convs {
-            let layer = Conv2d::new(dev, shape, c, spec.init, rng)?;
+        for (i, &c) in spec.convs.iter().enumerate() {
+            let mut layer = Conv2d::new(dev, shape, c, spec.init, rng)?;
+            if i == 0 {
+                layer = layer.with_input_scale(spec.input_scale)?;
+            }
             shape = layer.output_shape();
             convs.push(layer);
         }
@@ -139,8 +160,12 @@ impl Cnn {
             convs,
             pool,
             activation: spec.activation,
-            input_scale: spec.input_scale,
         })
+    }
+
+    /// The factor applied to every input value (the first layer's).
+    pub fn input_scale(&self) -> f32 {
+        self.convs[0].input_scale()
     }
 
     /// Values per input row (one image).
@@ -176,14 +201,13 @@ impl Cnn {
         }
         let mut xs = Reused::stale(batch * in_dim);
         x.copy_into(&mut xs);
-        self.scale_input(&mut xs);
-        self.forward_scaled(x.device(), xs, batch, tape, weights)
+        self.forward_taped(x.device(), Input::Owned(xs), batch, tape, weights)
     }
 
     /// [`Cnn::forward`] on `batch` row-major input rows with the tape
-    /// `tape`, without a tensor of the rows: the scaled copy the layers read
-    /// is made straight from `rows` (one pass over the frames where a tensor
-    /// costs two more: its own copy and the encoder's). Same bits.
+    /// `tape`, without a tensor of the rows: the first layer reads `rows`
+    /// (its padded, scaled copy is the one pass over the frames where a
+    /// tensor costs two more: its own copy and the encoder's). Same bits.
     pub fn forward_rows<T: Tp>(
         &self,
         dev: &Cpu,
@@ -198,24 +222,23 @@ impl Cnn {
                 rows.len(),
             ));
         }
-        let mut xs = Reused::stale(rows.len());
-        self.scaled_copy(rows, &mut xs);
-        self.forward_scaled(dev, xs, batch, tape, Weights::Train)
+        self.forward_taped(dev, Input::Rows(rows), batch, tape, Weights::Train)
     }
 
-    /// The taped forward pass on the scaled input `xs` of `batch` images.
-    fn forward_scaled<T: Tp>(
+    /// The taped forward pass on the input `x` (raw values) of `batch`
+    /// images.
+    fn forward_taped<T: Tp>(
         &self,
         dev: &Cpu,
-        xs: Reused,
+        x: Input<'_>,
         batch: usize,
         mut tape: T,
         weights: Weights,
     ) -> Result<T2<T>> {
         // With a tape that trains the weights, each layer keeps the padded
         // copy of its input that its backward pass reads.
-        let keep = T::OWNS_TAPE && weights == Weights::Train;
-        let (zs, kept) = self.conv_values(&xs, batch, keep)?;
+        let train = T::OWNS_TAPE && weights == Weights::Train;
+        let (zs, kept) = self.conv_values(&x, batch, train)?;
         let last = &zs[zs.len() - 1];
         let (out, arg) = match &self.pool {
             Some(p) => {
@@ -228,6 +251,20 @@ impl Cnn {
         if !T::OWNS_TAPE {
             return Ok(z.put_tape(tape));
         }
+        // The first layer's input outlives the call only if its backward
+        // pass reads it: weights that train, and no kept copy standing in.
+        let first = &self.convs[0];
+        let xs = match x {
+            _ if !(train && first.backward_reads_input(batch, kept[0].is_some(), true, false)) => {
+                None
+            }
+            Input::Owned(xs) => Some(xs),
+            Input::Rows(rows) => {
+                let mut xs = Reused::stale(rows.len());
+                xs.copy_from_slice(rows);
+                Some(xs)
+            }
+        };
         let net = self.clone();
         let z_key = z.clone();
         tape.add_backward_op(move |grads| {
@@ -241,7 +278,15 @@ impl Cnn {
                 g = Box::new(gl);
             }
             for (i, layer) in net.convs.iter().enumerate().rev() {
-                let input = if i == 0 { &xs[..] } else { &zs[i - 1][..] };
+                // Frozen weights: the first layer's backward pass would
+                // compute nothing (the observation gets no gradient).
+                if i == 0 && !train {
+                    break;
+                }
+                let input = match i {
+                    0 => xs.as_deref().unwrap_or(&[]),
+                    _ => &zs[i - 1][..],
+                };
                 // The observation gets no gradient.
                 let mut gx = (i > 0).then(|| Reused::zeroed(input.len()));
                 layer.backward_values(
@@ -263,37 +308,9 @@ impl Cnn {
         Ok(z.put_tape(tape))
     }
 
-    /// Multiplies the input by the input scale (the same product as dfdx's
-    /// `x * scale`), in pieces on rayon's threads (each value its own
-    /// product: the same bits however the batch is cut).
-    fn scale_input(&self, x: &mut [f32]) {
-        use rayon::prelude::*;
-        if self.input_scale != 1.0 {
-            let s = self.input_scale;
-            x.par_chunks_mut(1 << 16)
-                .for_each(|piece| piece.iter_mut().for_each(|v| *v *= s));
-        }
-    }
-
-    /// `dst = src * input_scale` value by value (the product of
-    /// [`Cnn::scale_input`]), in pieces on rayon's threads.
-    fn scaled_copy(&self, src: &[f32], dst: &mut [f32]) {
-        use rayon::prelude::*;
-        let s = self.input_scale;
-        dst.par_chunks_mut(1 << 16)
-            .zip(src.par_chunks(1 << 16))
-            .for_each(|(d, x)| {
-                if s == 1.0 {
-                    d.copy_from_slice(x);
-                } else {
-                    d.iter_mut().zip(x).for_each(|(d, &x)| *d = x * s);
-                }
-            });
-    }
-
-    /// Every conv layer's output for an (already scaled) input batch, input
-    /// to output, and with `keep` the padded input copies the layers keep
-    /// for their backward passes ([`Conv2d::forward_kept`]).
+    /// Every conv layer's output for a (raw) input batch, input to output,
+    /// and with `keep` the padded input copies the layers keep for their
+    /// backward passes ([`Conv2d::forward_kept`]).
     #[allow(clippy::type_complexity)]
     fn conv_values(
         &self,
@@ -315,14 +332,6 @@ impl Cnn {
     /// Inference on a flat row-major batch, with no tape (same bits as
     /// [`Cnn::forward`]).
     pub fn forward_slice(&self, x: &[f32], batch: usize) -> Result<Vec<f32>> {
-        let mut scaled: Reused;
-        let x = if self.input_scale == 1.0 {
-            x
-        } else {
-            scaled = Reused::stale(x.len());
-            self.scaled_copy(x, &mut scaled);
-            &scaled
-        };
         let (mut zs, _) = self.conv_values(x, batch, false)?;
         let last = zs.pop().expect("a Cnn has at least one layer");
         match &self.pool {

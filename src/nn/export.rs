@@ -115,7 +115,7 @@ pub fn cnn_architecture(cnn: &Cnn, prefix: &str) -> Value {
         "conv": (0..cnn.convs.len()).map(|i| join(prefix, &(2 * i).to_string())).collect::<Vec<_>>(),
         "input": [input.channels, input.height, input.width],
         "input_layout": match input.layout { ImageLayout::Hwc => "hwc", ImageLayout::Chw => "chw" },
-        "input_scale": cnn.input_scale,
+        "input_scale": cnn.input_scale(),
         "filters": specs.iter().map(|s| s.out_channels).collect::<Vec<_>>(),
         "kernels": specs.iter().map(|s| s.kernel).collect::<Vec<_>>(),
         "strides": specs.iter().map(|s| s.stride).collect::<Vec<_>>(),

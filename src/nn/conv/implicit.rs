@@ -19,8 +19,9 @@ impl Conv2d {
     }
 
     /// Where the implicit products read the input: each image as a
-    /// zero-padded channels-last copy, or the image itself when it already
-    /// is one (channels-last, or a single channel, and no padding).
+    /// zero-padded, channels-last and scaled copy, or the image itself when
+    /// it already is one (channels-last, or a single channel, no padding
+    /// and no input scale).
     pub(super) fn gather(&self) -> Gather {
         let (k, s, p) = (self.spec.kernel, self.spec.stride, self.spec.padding);
         let c_in = self.input.channels;
@@ -33,18 +34,19 @@ impl Conv2d {
             .flat_map(|oy| (0..self.output.width).map(move |ox| (oy * s * w + ox * s) * c_in))
             .collect();
         Gather {
-            copies: p > 0 || self.transposes(),
+            copies: p > 0 || self.transposes() || self.input_scale != 1.0,
             image: h * row,
             taps,
             corners,
         }
     }
 
-    /// Writes image `x` into `dst` as [`Gather`] reads it: zero-padded and
-    /// channels-last.
+    /// Writes image `x` into `dst` as [`Gather`] reads it: zero-padded,
+    /// channels-last, each value times the input scale (`x * 1` is `x`
+    /// exactly, so an unscaled layer's values are copied).
     pub(super) fn pad_image(&self, x: &[f32], dst: &mut [f32]) {
         let (c_in, h, w) = (self.input.channels, self.input.height, self.input.width);
-        let p = self.spec.padding;
+        let (p, s) = (self.spec.padding, self.input_scale);
         let row = (w + 2 * p) * c_in;
         // Zeros on the border only: the top and bottom rows, and the sides.
         dst[..p * row].fill(0.0);
@@ -55,17 +57,18 @@ impl Conv2d {
             line[(w + p) * c_in..].fill(0.0);
             let to = &mut line[p * c_in..(w + p) * c_in];
             if !self.transposes() {
-                to.copy_from_slice(&x[y * w * c_in..(y + 1) * w * c_in]);
+                let from = &x[y * w * c_in..(y + 1) * w * c_in];
+                to.iter_mut().zip(from).for_each(|(d, &v)| *d = v * s);
                 continue;
             }
             match c_in {
-                2 => interleave::<2>(x, h * w, y * w, to),
-                3 => interleave::<3>(x, h * w, y * w, to),
-                4 => interleave::<4>(x, h * w, y * w, to),
+                2 => interleave::<2>(x, h * w, y * w, s, to),
+                3 => interleave::<3>(x, h * w, y * w, s, to),
+                4 => interleave::<4>(x, h * w, y * w, s, to),
                 _ => {
                     for (c, plane) in x.chunks_exact(h * w).enumerate() {
                         for (i, &v) in plane[y * w..(y + 1) * w].iter().enumerate() {
-                            to[i * c_in + c] = v;
+                            to[i * c_in + c] = v * s;
                         }
                     }
                 }
@@ -241,7 +244,7 @@ impl Conv2d {
         gb: Option<&mut [f32]>,
     ) -> Vec<f32> {
         let (field, c_out, in_dim) = (self.field(), self.spec.out_channels, self.in_dim());
-        let batch = xs.len() / in_dim;
+        let batch = z.len() / self.out_dim();
         let gather = self.gather();
         let train = !plan.weight_blocks.is_empty();
         assert!(
@@ -322,16 +325,19 @@ impl Conv2d {
         per_job: usize,
     ) {
         let (in_dim, out_dim, image) = (self.in_dim(), self.out_dim(), gather.image);
-        let mut pads = padded.map(|p| p.chunks_mut(per_job * image));
+        // The images are read only to be padded (`xs` may be empty if not).
+        let mut pads = padded.map(|p| {
+            p.chunks_mut(per_job * image)
+                .zip(xs.chunks(per_job * in_dim))
+        });
         let jobs: Vec<_> = g
             .chunks_mut(per_job * out_dim)
             .zip(z.chunks(per_job * out_dim))
-            .zip(xs.chunks(per_job * in_dim))
-            .map(|((gc, zc), xc)| (gc, zc, xc, pads.as_mut().and_then(Iterator::next)))
+            .map(|(gc, zc)| (gc, zc, pads.as_mut().and_then(Iterator::next)))
             .collect();
-        run_chunks(jobs, |(gc, zc, xc, pad)| {
+        run_chunks(jobs, |(gc, zc, pad)| {
             act.backprop_in_place(zc, gc);
-            if let Some(pad) = pad {
+            if let Some((pad, xc)) = pad {
                 for (img, dst) in xc.chunks_exact(in_dim).zip(pad.chunks_exact_mut(image)) {
                     self.pad_image(img, dst);
                 }
@@ -526,14 +532,20 @@ const INPUT_GROUP: usize = 24;
 const WEIGHT_SWEEP: usize = 128;
 
 /// Writes the pixels `start..start + to.len() / C` of the `C` planes (of
-/// `plane` values each) of a channels-first image channels-last into `to`
-/// (a constant `C`, so that the loop vectorises).
-fn interleave<const C: usize>(planes: &[f32], plane: usize, start: usize, to: &mut [f32]) {
+/// `plane` values each) of a channels-first image channels-last into `to`,
+/// each value times `scale` (a constant `C`, so that the loop vectorises).
+fn interleave<const C: usize>(
+    planes: &[f32],
+    plane: usize,
+    start: usize,
+    scale: f32,
+    to: &mut [f32],
+) {
     let (pixels, _) = to.as_chunks_mut::<C>();
     let rows: [&[f32]; C] = std::array::from_fn(|c| &planes[c * plane + start..][..pixels.len()]);
     for (i, px) in pixels.iter_mut().enumerate() {
         for (v, row) in px.iter_mut().zip(&rows) {
-            *v = row[i];
+            *v = row[i] * scale;
         }
     }
 }

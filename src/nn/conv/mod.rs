@@ -10,9 +10,9 @@
 //! - the implicit products ([`super::implicit_gemm`]), on CPUs with AVX-512
 //!   or AVX2 and FMA and filters that fill their vectors (16 or 8): the
 //!   unfolded matrix is never written; its entries are read from the image
-//!   (a zero-padded channels-last copy when the layer pads or reads
-//!   channels-first) through a table of tap offsets and one of position
-//!   offsets. Each output is summed as gemm sums it on the unfolded matrix
+//!   (a zero-padded channels-last copy when the layer pads, reads
+//!   channels-first or scales its input) through a table of tap offsets
+//!   and one of position offsets. Each output is summed as gemm sums it on the unfolded matrix
 //!   (`kernel::depth_block`), so the work can be cut for the threads freely:
 //!   the CarRacing batch of 32 runs as jobs of a few images or a few weight
 //!   rows on both cores.
@@ -129,6 +129,8 @@ pub struct Conv2d {
     spec: Conv2dSpec,
     input: ImageShape,
     output: ImageShape,
+    /// Factor applied to every input value as the layer reads it (1: none).
+    input_scale: f32,
     p: AffineParams,
 }
 
@@ -161,8 +163,27 @@ impl Conv2d {
             spec,
             input,
             output,
+            input_scale: 1.0,
             p: AffineParams::new(dev, w, b, rows, spec.out_channels),
         })
+    }
+
+    /// The layer on `scale * x` instead of `x`: every input value is
+    /// multiplied by `scale` (finite, > 0) where the layer copies or unfolds
+    /// its input, as [`super::Cnn`]'s first layer reads raw pixels. Each
+    /// value gets the one product `x * scale`, so the outputs are those of
+    /// the unscaled layer on a scaled copy, bit for bit, without that copy.
+    pub fn with_input_scale(mut self, scale: f32) -> Result<Self> {
+        if !(scale.is_finite() && scale > 0.0) {
+            return Err(NnError::param("conv input_scale", scale, "finite and > 0"));
+        }
+        self.input_scale = scale;
+        Ok(self)
+    }
+
+    /// The factor applied to the input as the layer reads it.
+    pub fn input_scale(&self) -> f32 {
+        self.input_scale
     }
 
     /// The layer's kernel, stride, padding and filters.
@@ -390,11 +411,12 @@ impl Conv2d {
     }
 
     /// The backward pass on plain values, given the layer's input `xs`
-    /// (and the padded copy [`Conv2d::forward_kept`] kept of it, if any),
-    /// its output `z = act(conv(xs) + b)` and `g = dL/dz`: `g` becomes
-    /// `dL/dz * act'(z)` (in place), then `db += sum g`, `dW += col^T g`
-    /// (both with [`Weights::Train`]) and, when `gx` is given, `gx +=
-    /// col2im(g W^T)`. The batch is cut in chunks of [`Conv2d::chunk_images`]
+    /// (and the padded copy [`Conv2d::forward_kept`] kept of it, if any;
+    /// `xs` may then be empty where [`Conv2d::backward_reads_input`] says
+    /// it is not read), its output `z = act(conv(s xs) + b)` (`s` the input
+    /// scale) and `g = dL/dz`: `g` becomes `dL/dz * act'(z)` (in place),
+    /// then `db += sum g`, `dW += col^T g` (both with [`Weights::Train`])
+    /// and, when `gx` is given, `gx += s col2im(g W^T)`. The batch is cut in chunks of [`Conv2d::chunk_images`]
     /// images; each chunk's `col^T g` is its own product, added to `dW` in
     /// chunk order, so the bits do not depend on the number of threads.
     #[allow(clippy::too_many_arguments)]
@@ -411,11 +433,77 @@ impl Conv2d {
     ) -> std::result::Result<(), dfdx::tensor::CpuError> {
         let (field, c_out) = (self.field(), self.spec.out_channels);
         let train = weights == Weights::Train;
-        let batch = xs.len() / self.in_dim();
+        let batch = z.len() / self.out_dim();
+        // With an input scale, d/dx conv(s x) = s conv^T: the products add
+        // onto a zeroed buffer, scaled onto `gx` after.
+        let (mut gx, mut unscaled) = (gx, None);
+        if self.input_scale != 1.0 {
+            if let Some(to) = gx.take() {
+                unscaled = Some((to, vec![0.0f32; batch * self.in_dim()]));
+            }
+        }
+        let gx_inner = match &mut unscaled {
+            Some((_, tmp)) => Some(&mut tmp[..]),
+            None => gx,
+        };
+        let parts = self.backward_parts(xs, kept, z, act, g, grads, train, batch, gx_inner)?;
+        if let Some((to, tmp)) = unscaled {
+            let s = self.input_scale;
+            to.iter_mut().zip(&tmp).for_each(|(a, &v)| *a += s * v);
+        }
+        if train {
+            let gw = grads.get_or_alloc_mut(self.p.weight())?;
+            for part in parts.chunks_exact(field * c_out) {
+                gw.iter_mut().zip(part).for_each(|(a, &v)| *a += v);
+            }
+        }
+        Ok(())
+    }
+
+    /// Whether [`Conv2d::backward_values`] on `batch` images reads its
+    /// input `xs`: it does unless the forward pass kept its copy (`kept`)
+    /// and the implicit products run the backward pass (weights trained
+    /// with `train`, the input's gradient with `input_grad`).
+    pub fn backward_reads_input(
+        &self,
+        batch: usize,
+        kept: bool,
+        train: bool,
+        input_grad: bool,
+    ) -> bool {
+        let implicit = || {
+            self.implicit_isa()
+                .and_then(|isa| self.backward_plan(isa, batch, train, input_grad))
+                .is_some()
+        };
+        !(kept && implicit())
+    }
+
+    /// [`Conv2d::backward_values`]'s products and bias gradient: the weight
+    /// gradient's per-chunk parts (added by the caller in chunk order).
+    #[allow(clippy::too_many_arguments)]
+    fn backward_parts(
+        &self,
+        xs: &[f32],
+        kept: Option<&[f32]>,
+        z: &[f32],
+        act: Activation,
+        g: &mut [f32],
+        grads: &mut super::Grads,
+        train: bool,
+        batch: usize,
+        gx: Option<&mut [f32]>,
+    ) -> std::result::Result<Vec<f32>, dfdx::tensor::CpuError> {
         let plan = (batch > 0)
             .then(|| self.implicit_isa())
             .flatten()
             .and_then(|isa| self.backward_plan(isa, batch, train, gx.is_some()));
+        // The input is read where no kept copy stands in for it
+        // ([`Conv2d::backward_reads_input`]).
+        assert!(
+            xs.len() == batch * self.in_dim() || kept.is_some() && plan.is_some(),
+            "Conv2d backward: no input for this batch (and no kept copy)"
+        );
         let parts = match plan {
             Some(plan) => {
                 // The bias gradient is one of the implicit backward's jobs
@@ -439,13 +527,7 @@ impl Conv2d {
                 parts
             }
         };
-        if train {
-            let gw = grads.get_or_alloc_mut(self.p.weight())?;
-            for part in parts.chunks_exact(field * c_out) {
-                gw.iter_mut().zip(part).for_each(|(a, &v)| *a += v);
-            }
-        }
-        Ok(())
+        Ok(parts)
     }
 }
 

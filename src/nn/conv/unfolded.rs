@@ -19,17 +19,23 @@ impl Conv2d {
     }
 
     /// Unfolds one image `x` into `col` `(positions, k * k * C)` (zeros
-    /// where a tap lies on the padding); `scratch` holds the channels-last
-    /// copy of a channels-first image.
+    /// where a tap lies on the padding), each value times the input scale;
+    /// `scratch` holds the channels-last (and scaled) copy of a
+    /// channels-first (or scaled) image.
     pub(super) fn im2col(&self, x: &[f32], col: &mut [f32], scratch: &mut Vec<f32>) {
+        let s = self.input_scale;
         let x = if self.transposes() {
             let (c_in, plane) = (self.input.channels, self.input.height * self.input.width);
             scratch.resize(x.len(), 0.0);
             for (c, values) in x.chunks_exact(plane).enumerate() {
                 for (i, &v) in values.iter().enumerate() {
-                    scratch[i * c_in + c] = v;
+                    scratch[i * c_in + c] = v * s;
                 }
             }
+            &scratch[..]
+        } else if s != 1.0 {
+            scratch.clear();
+            scratch.extend(x.iter().map(|&v| v * s));
             &scratch[..]
         } else {
             x
