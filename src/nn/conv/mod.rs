@@ -416,7 +416,8 @@ impl Conv2d {
     /// it is not read), its output `z = act(conv(s xs) + b)` (`s` the input
     /// scale) and `g = dL/dz`: `g` becomes `dL/dz * act'(z)` (in place),
     /// then `db += sum g`, `dW += col^T g` (both with [`Weights::Train`])
-    /// and, when `gx` is given, `gx += s col2im(g W^T)`. The batch is cut in chunks of [`Conv2d::chunk_images`]
+    /// and, when `gx` is given, `gx += s col2im(g W^T)`. The batch is cut
+    /// in chunks of [`Conv2d::chunk_images`]
     /// images; each chunk's `col^T g` is its own product, added to `dW` in
     /// chunk order, so the bits do not depend on the number of threads.
     #[allow(clippy::too_many_arguments)]
@@ -446,7 +447,39 @@ impl Conv2d {
             Some((_, tmp)) => Some(&mut tmp[..]),
             None => gx,
         };
-        let parts = self.backward_parts(xs, kept, z, act, g, grads, train, batch, gx_inner)?;
+        let plan = (batch > 0)
+            .then(|| self.implicit_isa())
+            .flatten()
+            .and_then(|isa| self.backward_plan(isa, batch, train, gx_inner.is_some()));
+        // The input is read where no kept copy stands in for it
+        // ([`Conv2d::backward_reads_input`]).
+        assert!(
+            xs.len() == batch * self.in_dim() || kept.is_some() && plan.is_some(),
+            "Conv2d backward: no input for this batch (and no kept copy)"
+        );
+        let parts = match plan {
+            Some(plan) => {
+                // The bias gradient is one of the implicit backward's jobs
+                // (on a copy: the same sums, in the same order).
+                let mut gb = match train {
+                    true => Some(grads.get_or_alloc_mut(self.p.bias())?.to_vec()),
+                    false => None,
+                };
+                let parts =
+                    self.backward_implicit(&plan, xs, kept, z, act, g, gx_inner, gb.as_deref_mut());
+                if let Some(gb) = gb {
+                    grads.get_or_alloc_mut(self.p.bias())?.copy_from_slice(&gb);
+                }
+                parts
+            }
+            None => {
+                let parts = self.backward_unfolded(xs, z, act, g, train, gx_inner);
+                if train {
+                    add_rows(g, grads.get_or_alloc_mut(self.p.bias())?);
+                }
+                parts
+            }
+        };
         if let Some((to, tmp)) = unscaled {
             let s = self.input_scale;
             to.iter_mut().zip(&tmp).for_each(|(a, &v)| *a += s * v);
@@ -477,57 +510,6 @@ impl Conv2d {
                 .is_some()
         };
         !(kept && implicit())
-    }
-
-    /// [`Conv2d::backward_values`]'s products and bias gradient: the weight
-    /// gradient's per-chunk parts (added by the caller in chunk order).
-    #[allow(clippy::too_many_arguments)]
-    fn backward_parts(
-        &self,
-        xs: &[f32],
-        kept: Option<&[f32]>,
-        z: &[f32],
-        act: Activation,
-        g: &mut [f32],
-        grads: &mut super::Grads,
-        train: bool,
-        batch: usize,
-        gx: Option<&mut [f32]>,
-    ) -> std::result::Result<Vec<f32>, dfdx::tensor::CpuError> {
-        let plan = (batch > 0)
-            .then(|| self.implicit_isa())
-            .flatten()
-            .and_then(|isa| self.backward_plan(isa, batch, train, gx.is_some()));
-        // The input is read where no kept copy stands in for it
-        // ([`Conv2d::backward_reads_input`]).
-        assert!(
-            xs.len() == batch * self.in_dim() || kept.is_some() && plan.is_some(),
-            "Conv2d backward: no input for this batch (and no kept copy)"
-        );
-        let parts = match plan {
-            Some(plan) => {
-                // The bias gradient is one of the implicit backward's jobs
-                // (on a copy: the same sums, in the same order).
-                let mut gb = match train {
-                    true => Some(grads.get_or_alloc_mut(self.p.bias())?.to_vec()),
-                    false => None,
-                };
-                let parts =
-                    self.backward_implicit(&plan, xs, kept, z, act, g, gx, gb.as_deref_mut());
-                if let Some(gb) = gb {
-                    grads.get_or_alloc_mut(self.p.bias())?.copy_from_slice(&gb);
-                }
-                parts
-            }
-            None => {
-                let parts = self.backward_unfolded(xs, z, act, g, train, gx);
-                if train {
-                    add_rows(g, grads.get_or_alloc_mut(self.p.bias())?);
-                }
-                parts
-            }
-        };
-        Ok(parts)
     }
 }
 
